@@ -1,0 +1,45 @@
+# eomgen — the two commands a new user needs are `make demo` and `make test`.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+SYSTEMS := $(sort $(wildcard systems/*.yaml))
+DEMO := systems/spring_pendulum.yaml
+
+.PHONY: demo test lint generate check-generated bench example clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+# Reinstall whenever the project metadata changes.
+$(STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+demo: $(STAMP)  ## derive, emit and check one system end to end
+	$(BIN)/eomgen derive $(DEMO) -o generated
+	$(BIN)/eomgen check $(DEMO)
+
+test: $(STAMP)  ## the whole test suite
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check eomgen tests benchmarks
+	$(BIN)/mypy
+
+generate: $(STAMP)  ## regenerate every file in generated/
+	$(BIN)/eomgen derive $(SYSTEMS) -o generated
+
+check-generated: $(STAMP)
+	$(BIN)/eomgen derive --check $(SYSTEMS) -o generated
+
+bench: $(STAMP)  ## measure derivation, emission and evaluation speed against peers
+	$(BIN)/python -m pip install --quiet -e '.[dev,bench]'
+	$(BIN)/python benchmarks/run.py --output benchmarks/RESULTS.md
+
+example: $(STAMP)  ## build and run the C example that integrates an emitted header
+	$(MAKE) -C examples run
+
+clean:
+	rm -rf build *.egg-info .pytest_cache .mypy_cache .ruff_cache examples/rk4_spring_pendulum

@@ -1,0 +1,55 @@
+"""The Python API the CLI is a thin layer over: load → derive → emit."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from eomgen.derive import FORMS, derive
+from eomgen.emit.files import write_atomically
+from eomgen.emit.render import TARGETS, render
+from eomgen.equations import Equations
+from eomgen.model import Model, build_model
+from eomgen.spec.loader import load_spec
+from eomgen.spec.schema import Spec
+
+
+@dataclass(frozen=True)
+class System:
+    """A loaded, validated system file and its symbolic model."""
+
+    spec: Spec
+    model: Model
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    def derive(self, form: str = "lagrange") -> Equations:
+        """Derive the equations of motion in one formulation (see eomgen.derive.FORMS)."""
+        return derive(self.model, form)
+
+
+def load(path: str | Path) -> System:
+    """Read, validate and build the system in `path`; raises SpecError on bad input."""
+    spec = load_spec(path)
+    return System(spec, build_model(spec))
+
+
+def generated_files(eqs: Equations, out_dir: str | Path, targets: tuple[str, ...] = TARGETS) -> dict[Path, str]:
+    """Render `targets` for `eqs` into {path under out_dir/<name>/: text}, writing nothing."""
+    folder = Path(out_dir) / eqs.name
+    files: dict[Path, str] = {}
+    for name, text in render(eqs, targets).items():
+        files[folder / name] = text
+    return files
+
+
+def emit(eqs: Equations, target: str, out_dir: str | Path) -> list[Path]:
+    """Render one target and write it atomically; returns the paths written."""
+    files = generated_files(eqs, out_dir, (target,))
+    write_atomically(files)
+    return sorted(files)
+
+
+__all__ = ["FORMS", "System", "emit", "generated_files", "load"]

@@ -1,0 +1,37 @@
+"""Numeric evaluation of check expressions (closed forms, initial values) over sample arrays.
+
+Expressions come from eomgen's own parser; SymEngine's Lambdify compiles them
+to native callbacks, so nothing is ever handed to Python's `eval`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import symengine
+import sympy
+
+from eomgen.derive.engine import to_engine
+
+
+def evaluate(exprs: Sequence[sympy.Expr], values: Mapping[sympy.Symbol, np.ndarray | float],
+             samples: int) -> np.ndarray:
+    """Evaluate `exprs` at `samples` points; `values` maps every free symbol to an array or a number."""
+    symbols = sorted({s for e in exprs for s in e.free_symbols}, key=lambda s: s.name)
+    missing = [s.name for s in symbols if s not in values]
+    if missing:
+        raise KeyError(", ".join(missing))
+    if not symbols:
+        constant = [float(sympy.N(e)) for e in exprs]
+        return np.tile(np.asarray(constant), (samples, 1))
+    args = np.empty((samples, len(symbols)))
+    for k, s in enumerate(symbols):
+        args[:, k] = np.broadcast_to(np.asarray(values[s], dtype=float), (samples,))
+    function = symengine.Lambdify([to_engine(s) for s in symbols], [to_engine(e) for e in exprs], real=True)
+    return np.asarray(function(args), dtype=float).reshape(samples, len(exprs))
+
+
+def constant(expr: sympy.Expr, values: Mapping[sympy.Symbol, float]) -> float:
+    """Evaluate an expression that must reduce to a number once `values` are substituted."""
+    return float(evaluate([expr], values, 1)[0, 0])

@@ -1,0 +1,110 @@
+"""Compile an emitted C header into a shared library with the system compiler and call it."""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from eomgen.errors import SpecError
+
+WRAPPER = """#include "{name}.h"
+#define EXPORT __attribute__((visibility("default")))
+EXPORT int eomgen_call(int which, int count, const double *t, const double *x, const double *p,
+                       const double *u, double *out)
+{{
+    int k, status = 0, width;
+    width = which == 0 ? {upper}_NX : which == 1 ? {upper}_NY : which == 2 ? {upper}_NQ * {upper}_NQ : {upper}_NQ;
+    for (k = 0; k < count; ++k) {{
+        const double *xk = x + k * {upper}_NX;
+        const double *uk = u + k * ({upper}_NU > 0 ? {upper}_NU : 1);
+        double *ok = out + k * width;
+        int s = which == 0 ? {name}_rhs(t[k], xk, p, uk, ok)
+              : which == 1 ? {name}_outputs(t[k], xk, p, uk, ok)
+              : which == 2 ? {name}_mass_matrix(t[k], xk, p, uk, ok)
+              : {name}_forcing(t[k], xk, p, uk, ok);
+        if (s != 0) status = s;
+    }}
+    return status;
+}}
+"""
+FUNCTIONS = {"rhs": 0, "outputs": 1, "mass_matrix": 2, "forcing": 3}
+
+
+def compiler() -> str:
+    """The system C compiler ($CC, else cc or gcc)."""
+    for candidate in (os.environ.get("CC"), "cc", "gcc"):
+        if candidate and shutil.which(candidate):
+            return candidate
+    raise SpecError(None, "no C compiler found", "install gcc or set CC")
+
+
+class NativeModel:
+    """The emitted C functions, called through ctypes on batches of states."""
+
+    def __init__(self, header: Path, name: str, nx: int, nq: int, ny: int, nu: int) -> None:
+        self.nx, self.nq, self.ny, self.nu = nx, nq, ny, nu
+        source = WRAPPER.format(name=name, upper=name.upper())
+        digest = hashlib.sha256(header.read_bytes() + source.encode()).hexdigest()[:16]
+        build = Path(tempfile.gettempdir()) / "eomgen-native"
+        build.mkdir(exist_ok=True)
+        library = build / f"{name}-{digest}.so"
+        if not library.exists():
+            wrapper = build / f"{name}-{digest}.c"
+            wrapper.write_text(source, encoding="utf-8")
+            partial = build / f"{name}-{digest}.{os.getpid()}.so"
+            command = [compiler(), "-O2", "-std=c99", "-ffp-contract=off", "-fPIC", "-shared",
+                       f"-I{header.parent}", str(wrapper), "-o", str(partial), "-lm"]
+            result = subprocess.run(command, capture_output=True, text=True, check=False)
+            if result.returncode != 0:
+                raise RuntimeError(f"compiling {header} failed:\n{result.stderr}")
+            os.replace(partial, library)
+        self._lib = ctypes.CDLL(str(library))
+        self._call = self._lib.eomgen_call
+        self._call.restype = ctypes.c_int
+
+    def rhs_function(self, p: np.ndarray) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
+        """A fast single-state rhs(t, x, u) for the integrator, with preallocated buffers."""
+        params = np.ascontiguousarray(p if p.size else np.zeros(1), dtype=float)
+        out = np.zeros(self.nx)
+        t_buf = np.zeros(1)
+        x_buf = np.zeros(self.nx)
+        u_buf = np.zeros(max(self.nu, 1))
+        args = [ctypes.c_void_p(a.ctypes.data) for a in (t_buf, x_buf, params, u_buf, out)]
+        call = self._call
+
+        def rhs(t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+            t_buf[0] = t
+            x_buf[:] = x
+            if self.nu:
+                u_buf[: self.nu] = u
+            if call(0, 1, *args) != 0:
+                raise FloatingPointError(f"singular mass matrix at t = {t:.6g}")
+            return out.copy()
+
+        return rhs
+
+    def __call__(self, function: str, t: np.ndarray, x: np.ndarray, p: np.ndarray,
+                 u: np.ndarray) -> tuple[np.ndarray, int]:
+        """Evaluate `function` at each row of x (shape (k, nx)); returns (values, status)."""
+        which = FUNCTIONS[function]
+        count = x.shape[0]
+        width = [self.nx, self.ny, self.nq * self.nq, self.nq][which]
+        out = np.zeros((count, width))
+        x = np.ascontiguousarray(x, dtype=float)
+        t = np.ascontiguousarray(np.broadcast_to(t, (count,)), dtype=float)
+        u = np.ascontiguousarray(u.reshape(count, -1) if self.nu else np.zeros((count, 1)), dtype=float)
+        p = np.ascontiguousarray(p if p.size else np.zeros(1), dtype=float)
+
+        def ptr(a: np.ndarray) -> ctypes.c_void_p:
+            return a.ctypes.data_as(ctypes.c_void_p)
+
+        status = self._call(which, count, ptr(t), ptr(x), ptr(p), ptr(u), ptr(out))
+        return out, int(status)

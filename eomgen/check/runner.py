@@ -1,0 +1,342 @@
+"""`eomgen check`: integrate the emitted code and compare it with the checks of the YAML file.
+
+For one system: derive, emit C and NumPy into a scratch folder, import the
+NumPy module, compile the C header, then for each check produce a Result
+(max error against tolerance). Runs integrate the C right-hand side (through
+ctypes) with SciPy's DOP853 at rtol 1e-10, atol 1e-12; outputs and
+accelerations along the run come from the NumPy module, and C and NumPy are
+compared at states drawn from the runs.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+import sympy
+from scipy.integrate import solve_ivp
+
+from eomgen.api import System, generated_files
+from eomgen.check.evaluate import constant, evaluate
+from eomgen.check.native import NativeModel
+from eomgen.emit.files import write_atomically
+from eomgen.equations import Equations
+from eomgen.errors import SpecError
+from eomgen.spec.expressions import Scope, parse_expression
+from eomgen.spec.schema import Run, Source
+
+RTOL, ATOL = 1e-10, 1e-12
+
+
+@dataclass(frozen=True)
+class Result:
+    system: str
+    check: str
+    error: float
+    tol: float
+    note: str = ""
+
+    @property
+    def passed(self) -> bool:
+        return bool(np.isfinite(self.error)) and self.error <= self.tol
+
+
+@dataclass
+class Trajectory:
+    """Samples of one run: times, states, accelerations, outputs and channel inputs."""
+
+    run: Run
+    parameters: np.ndarray
+    t: np.ndarray
+    x: np.ndarray
+    a: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+
+
+class Checker:
+    """Holds the emitted modules of one system while its checks run."""
+
+    def __init__(self, system: System, eqs: Equations, folder: Path) -> None:
+        self.system, self.eqs = system, eqs
+        write_atomically(generated_files(eqs, folder))
+        self.module = _import(folder / eqs.name / f"{eqs.name}.py", eqs.name)
+        self.native = NativeModel(folder / eqs.name / f"{eqs.name}.h", eqs.name, eqs.nx, eqs.nq,
+                                  len(eqs.outputs), len(eqs.channels))
+        self.output_symbols = {name: sympy.Symbol(name) for name in eqs.outputs}
+        base = system.model.output_scope()
+        names = {**base.names, **self.output_symbols}
+        names["energy"] = self.output_symbols["energy"]
+        self.scope = Scope(names, base.families)
+        self.parameter_scope = Scope({p.name: p for p in eqs.parameters} | {"t": eqs.t}
+                                     | {k: sympy.Integer(v) for k, v in system.model.sizes.items()})
+
+    def name(self) -> str:
+        return self.eqs.name
+
+    # -- runs --------------------------------------------------------------------------------
+
+    def integrate(self, run: Run) -> Trajectory:
+        eqs = self.eqs
+        params = self.run_parameters(run)
+        values = dict(zip(eqs.parameters, params))
+        x0 = self.initial_state(run, values)
+        channel = self.channel_function(run, values)
+        p = np.asarray(params)
+        native_rhs = self.native.rhs_function(p)
+
+        def f(t: float, x: np.ndarray) -> np.ndarray:
+            return native_rhs(t, x, channel(t))
+
+        t_eval = np.linspace(0.0, run.t_end, run.samples)
+        try:
+            sol = solve_ivp(f, (0.0, run.t_end), x0, method="DOP853", rtol=RTOL, atol=ATOL, t_eval=t_eval)
+        except FloatingPointError as exc:
+            raise SpecError(run.location, f"run '{run.name}': {exc}") from None
+        if not sol.success:
+            raise SpecError(run.location, f"run '{run.name}' failed to integrate: {sol.message}")
+        x = sol.y.T
+        u = np.stack([channel(np.asarray(t)) for t in sol.t]) if eqs.channels else np.zeros((len(sol.t), 0))
+        dx = self.module.rhs(sol.t, x, p, u if eqs.channels else None)
+        y = self.module.outputs(sol.t, x, p, u if eqs.channels else None)
+        return Trajectory(run, p, sol.t, x, dx[:, eqs.nq:], y, u)
+
+    def run_parameters(self, run: Run) -> list[float]:
+        eqs = self.eqs
+        values = dict(zip(eqs.parameters, eqs.parameter_defaults))
+        by_name = {p.name: p for p in eqs.parameters}
+        for key, src in run.parameters.items():
+            if key not in by_name:
+                raise SpecError(src.location, f"run '{run.name}' sets unknown parameter '{key}'",
+                                "only non-structural parameters can be changed per run")
+            expr = parse_expression(src.text, src.location, self.parameter_scope)
+            values[by_name[key]] = _constant(expr, values, src)
+        return [values[p] for p in eqs.parameters]
+
+    def initial_state(self, run: Run, values: dict[sympy.Symbol, float]) -> np.ndarray:
+        names = list(self.eqs.state_names)
+        x0 = np.zeros(self.eqs.nx)
+        for key, src in run.initial.items():
+            if key.replace(" ", "") not in names:
+                raise SpecError(src.location, f"'{key}' in initial is not a state",
+                                f"states: {', '.join(names[:8])}{' ...' if len(names) > 8 else ''}")
+            expr = parse_expression(src.text, src.location, self.parameter_scope)
+            x0[names.index(key.replace(" ", ""))] = _constant(expr, values, src)
+        return x0
+
+    def channel_function(self, run: Run, values: dict[sympy.Symbol, float]) -> Callable[[Any], np.ndarray]:
+        channels = [c.name for c in self.eqs.channels]
+        exprs: list[sympy.Expr] = [sympy.Integer(0)] * len(channels)
+        for key, src in run.inputs.items():
+            if key not in channels:
+                raise SpecError(src.location, f"'{key}' is not an input channel of this system")
+            exprs[channels.index(key)] = parse_expression(src.text, src.location, self.parameter_scope)
+        if not channels:
+            return lambda t: np.zeros(0)
+        if not any(self.eqs.t in e.free_symbols for e in exprs):
+            fixed = np.array([_constant(e, values, run.location) for e in exprs])
+            return lambda t: fixed
+        t = self.eqs.t
+        return lambda tt: evaluate(exprs, {**values, t: float(tt)}, 1)[0]
+
+    def run_results(self, traj: Trajectory) -> list[Result]:
+        run = traj.run
+        arrays = self.sample_values(traj)
+        results = []
+        for exp in run.expect:
+            quantity = self.parse(Source(exp.quantity, exp.location))
+            value = self.parse(exp.value)
+            both = self.values(exp.location, [quantity, value], arrays, len(traj.t))
+            mask = np.ones(len(traj.t), dtype=bool)
+            if exp.start is not None:
+                mask &= traj.t >= exp.start
+            if exp.stop is not None:
+                mask &= traj.t <= exp.stop
+            error = float(np.max(np.abs(both[mask, 0] - both[mask, 1]))) if mask.any() else np.nan
+            window = "" if exp.start is None and exp.stop is None else f" on [{exp.start}, {exp.stop}]"
+            shown = " ".join(exp.value.text.split())
+            shown = shown if len(shown) <= 40 else shown[:37] + "..."
+            results.append(Result(self.name(), f"{run.name}: {exp.quantity} = {shown}{window}",
+                                  error, exp.tol))
+        for bound in run.conserved:
+            series = self.values(bound.location, [self.parse(Source(bound.quantity, bound.location))],
+                                 arrays, len(traj.t))[:, 0]
+            results.append(Result(self.name(), f"{run.name}: {bound.quantity} conserved",
+                                  float(np.max(np.abs(series - series[0]))), bound.tol))
+        for bound in run.decreasing:
+            series = self.values(bound.location, [self.parse(Source(bound.quantity, bound.location))],
+                                 arrays, len(traj.t))[:, 0]
+            rise = float(max(0.0, np.max(np.diff(series))))
+            drop = series[0] - series[-1]
+            results.append(Result(self.name(), f"{run.name}: {bound.quantity} never increases",
+                                  rise if drop > 0 else np.inf, bound.tol,
+                                  f"total decrease {drop:.3g}"))
+        return results
+
+    def parse(self, src: Source) -> sympy.Expr:
+        expr = parse_expression(src.text, src.location, self.scope)
+        return expr.xreplace(self.system.model.explicit_inputs)
+
+    def sample_values(self, traj: Trajectory) -> dict[sympy.Symbol, Any]:
+        eqs = self.eqs
+        values: dict[sympy.Symbol, Any] = {eqs.t: traj.t}
+        values.update(zip(eqs.parameters, traj.parameters))
+        values.update((s, traj.x[:, i]) for i, s in enumerate(eqs.states))
+        values.update((s, traj.a[:, i]) for i, s in enumerate(eqs.accelerations))
+        values.update((s, traj.u[:, i]) for i, s in enumerate(eqs.channels))
+        values.update((self.output_symbols[n], traj.y[:, i]) for i, n in enumerate(eqs.outputs))
+        return values
+
+    def values(self, location: Any, exprs: list[sympy.Expr], arrays: dict[sympy.Symbol, Any],
+               samples: int) -> np.ndarray:
+        try:
+            return evaluate(exprs, arrays, samples)
+        except KeyError as exc:
+            raise SpecError(location, f"check uses {exc.args[0]}, which has no value in a run",
+                            "add an output for it (momenta p_q, for example, are not sampled)") from None
+
+    # -- C against NumPy ---------------------------------------------------------------------
+
+    def agreement(self, trajectories: list[Trajectory]) -> list[Result]:
+        eqs, checks = self.eqs, self.system.spec.checks
+        rng = np.random.default_rng(0)
+        count = checks.agreement_states
+        if trajectories:
+            pool = np.concatenate([tr.x for tr in trajectories])
+            times = np.concatenate([tr.t for tr in trajectories])
+            pick = rng.choice(len(pool), size=min(count, len(pool)), replace=False)
+            x = pool[pick] * (1.0 + 0.05 * rng.standard_normal((len(pick), eqs.nx)))
+            t = times[pick]
+            p = trajectories[0].parameters
+        else:
+            x = rng.uniform(0.2, 0.9, size=(count, eqs.nx))
+            t = rng.uniform(0.0, 1.0, size=count)
+            p = np.asarray(eqs.parameter_defaults)
+        u = rng.uniform(-1.0, 1.0, size=(len(x), len(eqs.channels)))
+        results = []
+        for function in ("rhs", "outputs", "mass_matrix", "forcing"):
+            reference = np.asarray(getattr(self.module, function)(t, x, p, u if eqs.channels else None))
+            reference = reference.reshape(len(x), -1)
+            native, status = self.native(function, t, x, p, u)
+            scale = np.maximum(np.max(np.abs(reference), axis=1), np.finfo(float).tiny)
+            error = float(np.max(np.max(np.abs(native - reference), axis=1) / scale))
+            note = "" if status == 0 else f"C returned status {status}"
+            results.append(Result(self.name(), f"C = NumPy: {function} at {len(x)} states (relative)",
+                                  error if status == 0 else np.inf, checks.agreement_tol, note))
+        results += self.symbolic_agreement(t, x, p, u)
+        return results
+
+    def symbolic_agreement(self, t: np.ndarray, x: np.ndarray, p: np.ndarray, u: np.ndarray) -> list[Result]:
+        """The emitted NumPy code against the derived expressions, evaluated without printing."""
+        eqs = self.eqs
+        values: dict[sympy.Symbol, Any] = {eqs.t: t}
+        values.update(zip(eqs.parameters, p))
+        values.update((s, x[:, i]) for i, s in enumerate(eqs.states))
+        values.update((s, u[:, i]) for i, s in enumerate(eqs.channels))
+        inputs = u if eqs.channels else None
+        accel = np.asarray(self.module.rhs(t, x, p, inputs))[:, eqs.nq:]
+        values.update((s, accel[:, i]) for i, s in enumerate(eqs.accelerations))
+        cells = sorted(eqs.mass)
+        pairs = {
+            "mass_matrix": ([eqs.mass[c] for c in cells],
+                            self.module.mass_matrix(t, x, p, inputs)[:, [c[0] for c in cells], [c[1] for c in cells]]),
+            "forcing": (list(eqs.forcing), self.module.forcing(t, x, p, inputs)),
+            "outputs": (list(eqs.outputs.values()), self.module.outputs(t, x, p, inputs)),
+        }
+        results = []
+        for function, (exprs, emitted) in pairs.items():
+            reference = evaluate(exprs, values, len(x))
+            scale = np.maximum(np.max(np.abs(reference), axis=1), np.finfo(float).tiny)
+            error = float(np.max(np.max(np.abs(np.asarray(emitted) - reference), axis=1) / scale))
+            results.append(Result(self.name(), f"NumPy = derived expressions: {function} (relative)",
+                                  error, 1e-12))
+        return results
+
+    # -- symbolic and modal checks -----------------------------------------------------------
+
+    def accelerations(self) -> list[Result]:
+        expected = self.system.spec.checks.accelerations
+        if not expected:
+            return []
+        eqs, model = self.eqs, self.system.model
+        solved = eqs.explicit_accelerations()
+        results = []
+        for key, src in expected.items():
+            if key not in eqs.coordinate_names:
+                raise SpecError(src.location, f"'{key}' in accelerations is not a coordinate")
+            i = eqs.coordinate_names.index(key)
+            want = parse_expression(src.text, src.location, model.output_scope())
+            want = want.xreplace(model.explicit_inputs).xreplace(dict(zip(eqs.accelerations, solved)))
+            difference = sympy.simplify(solved[i] - want)
+            error = 0.0 if difference == 0 else _sampled_size(difference, eqs)
+            note = "symbolically equal" if difference == 0 else f"differs by {difference}"
+            results.append(Result(self.name(), f"{key}_ddot equals {src.text}", error, 0.0, note))
+        return results
+
+    def modes(self) -> list[Result]:
+        modes = self.system.spec.checks.modes
+        if modes is None:
+            return []
+        eqs = self.eqs
+        p = np.asarray(eqs.parameter_defaults)
+        h = 1e-3
+        x = np.vstack([np.eye(eqs.nx) * h, -np.eye(eqs.nx) * h])
+        f = np.asarray(self.module.rhs(0.0, x, p, np.zeros((2 * eqs.nx, len(eqs.channels))) if eqs.channels else None))
+        jacobian = ((f[: eqs.nx] - f[eqs.nx:]) / (2 * h)).T
+        eig = np.linalg.eigvals(jacobian)
+        found = np.sort(np.abs(eig.imag[eig.imag > 0]))
+        index = sympy.Symbol(modes.index)
+        scope = Scope({**self.parameter_scope.names, modes.index: index})
+        expr = parse_expression(modes.frequency.text, modes.frequency.location, scope)
+        values: dict[sympy.Symbol, Any] = dict(zip(eqs.parameters, p))
+        values[index] = np.arange(1, eqs.nq + 1, dtype=float)
+        want = np.sort(evaluate([expr], values, eqs.nq)[:, 0])
+        if len(found) != len(want):
+            return [Result(self.name(), "modal frequencies", np.inf, modes.tol,
+                           f"found {len(found)} oscillatory modes, expected {len(want)}")]
+        error = float(np.max(np.abs(found - want) / want))
+        return [Result(self.name(), f"{eqs.nq} modal frequencies = {modes.frequency.text} (relative)",
+                       error, modes.tol)]
+
+
+def _constant(expr: sympy.Expr, values: dict[sympy.Symbol, float], src: Any) -> float:
+    location = src.location if hasattr(src, "location") else src
+    if expr.free_symbols - set(values):
+        raise SpecError(location, "this value may use only numbers and parameters")
+    return constant(expr, values)
+
+
+def _sampled_size(expr: sympy.Expr, eqs: Equations) -> float:
+    rng = np.random.default_rng(1)
+    symbols = sorted(expr.free_symbols, key=lambda s: s.name)
+    values = {s: rng.uniform(0.2, 0.9, size=8) for s in symbols}
+    values.update(zip(eqs.parameters, eqs.parameter_defaults))
+    return float(np.max(np.abs(evaluate([expr], values, 8))))
+
+
+def _import(path: Path, name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(f"eomgen_generated_{name}", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def check_system(system: System) -> list[Result]:
+    """Every check of one system, in a scratch folder that is removed afterwards."""
+    eqs = system.derive()
+    with tempfile.TemporaryDirectory(prefix="eomgen-check-") as folder:
+        checker = Checker(system, eqs, Path(folder))
+        trajectories = [checker.integrate(run) for run in system.spec.checks.runs]
+        results = checker.agreement(trajectories)
+        for traj in trajectories:
+            results += checker.run_results(traj)
+        results += checker.accelerations()
+        results += checker.modes()
+    return results

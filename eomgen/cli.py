@@ -1,0 +1,120 @@
+"""Command line: `eomgen derive` and `eomgen check`, a thin layer over eomgen.api."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+
+from eomgen import __version__
+from eomgen.api import generated_files, load
+from eomgen.derive import FORMS
+from eomgen.emit.files import stale_files, write_atomically
+from eomgen.emit.render import TARGETS
+from eomgen.errors import SpecError
+
+DESCRIPTION = """\
+eomgen derives equations of motion from a YAML system file and emits a C99
+header and a NumPy module for them.
+
+  eomgen derive systems/spring_pendulum.yaml      # -> generated/spring_pendulum/
+  eomgen derive --check systems/*.yaml            # exit 1 if generated/ is stale
+  eomgen check systems/spring_pendulum.yaml       # integrate and compare with the checks
+
+The file format is described in docs/spec.md.
+"""
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="eomgen", description=DESCRIPTION,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"eomgen {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    derive = sub.add_parser("derive", help="derive and emit code for system files",
+                            description="Derive the equations of motion and write one folder per system.")
+    derive.add_argument("files", nargs="+", metavar="FILE", help="system YAML files")
+    derive.add_argument("-o", "--output", default="generated", metavar="DIR",
+                        help="output folder; each system goes to DIR/<name>/ (default: generated)")
+    derive.add_argument("--target", default=",".join(TARGETS), metavar="LIST",
+                        help=f"comma-separated targets among {', '.join(TARGETS)} (default: all)")
+    derive.add_argument("--form", default="lagrange", choices=sorted(FORMS),
+                        help="formulation of the equations (default: lagrange)")
+    derive.add_argument("--check", action="store_true",
+                        help="write nothing; exit 1 if regenerating would change any file")
+    derive.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    check = sub.add_parser("check", help="integrate emitted code and compare with the file's checks",
+                           description="Emit C and NumPy into a scratch folder, compile the C, integrate "
+                                       "with DOP853 (rtol 1e-10, atol 1e-12) and print a table of checks.")
+    check.add_argument("files", nargs="+", metavar="FILE", help="system YAML files")
+    return parser
+
+
+def _progress(quiet: bool, message: str) -> None:
+    if not quiet:
+        print(message, file=sys.stderr, flush=True)
+
+
+def _derive(args: argparse.Namespace) -> int:
+    targets = tuple(t.strip() for t in args.target.split(",") if t.strip())
+    unknown = [t for t in targets if t not in TARGETS]
+    if unknown or not targets:
+        raise SpecError(None, f"unknown target '{','.join(unknown)}'", f"targets: {', '.join(TARGETS)}")
+    files: dict[Path, str] = {}
+    for path in args.files:
+        start = time.perf_counter()
+        system = load(path)
+        eqs = system.derive(args.form)
+        derived = time.perf_counter()
+        files.update(generated_files(eqs, args.output, targets))
+        _progress(args.quiet, f"{system.name}: derived ({args.form}) in {derived - start:.2f} s, "
+                              f"emitted {', '.join(targets)} in {time.perf_counter() - derived:.2f} s")
+    if args.check:
+        stale = stale_files(files)
+        for path in stale:
+            print(f"out of date: {path}")
+        if not stale:
+            _progress(args.quiet, f"{len(files)} generated files are up to date")
+        return 1 if stale else 0
+    write_atomically(files)
+    for path in sorted(files):
+        _progress(args.quiet, f"wrote {path}")
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from eomgen.check.report import table
+    from eomgen.check.runner import check_system
+
+    systems = [load(path) for path in args.files]
+    results = []
+    for system in systems:
+        _progress(False, f"checking {system.name} ...")
+        results += check_system(system)
+    print(table(results))
+    return 0 if all(r.passed for r in results) else 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the `eomgen` console script."""
+    args = _parser().parse_args(argv)
+    try:
+        return _derive(args) if args.command == "derive" else _check(args)
+    except SpecError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    except Exception as exc:  # an eomgen bug: say so briefly, show details on request
+        if os.environ.get("EOMGEN_DEBUG"):
+            traceback.print_exc()
+        print(f"eomgen: internal error: {type(exc).__name__}: {exc}\n"
+              "  hint: this is a bug in eomgen; rerun with EOMGEN_DEBUG=1 for details", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,104 @@
+"""Euler–Lagrange equations (2.40) with reactions and polygenic forces (2.45), (2.49)–(2.50).
+
+    d/dt(∂L/∂q̇) − ∂L/∂q = Q    ⇒    M(q,t) q̈ = F(q,q̇,t,u)
+
+with M = ∂²L/∂q̇∂q̇ (the Hessian of L in the speeds) and
+F = ∂L/∂q − (∂p/∂q) q̇ − ∂p/∂t + Q, where p = ∂L/∂q̇ (2.91) and the total time
+derivative is written out over plain symbols. The energy function
+E = q̇·∂L/∂q̇ − L (2.87) is always an output.
+"""
+
+from __future__ import annotations
+
+import sympy
+
+from eomgen.derive.engine import EngineExpr, free_symbols, gradient, to_engine, to_sympy, zero
+from eomgen.derive.regularity import check_mass_matrix
+from eomgen.equations import Equations
+from eomgen.errors import ModelError
+from eomgen.model import Model
+
+
+def euler_lagrange(model: Model) -> Equations:
+    """Derive M q̈ = F for an unconstrained system (2.40) with generalized forces Q (2.50)."""
+    coords = model.coordinates
+    qs = [to_engine(c.q) for c in coords]
+    us = [to_engine(c.speed) for c in coords]
+    t = to_engine(model.t)
+    explicit = {to_engine(k): to_engine(v) for k, v in model.explicit_inputs.items()}
+    lagrangian = to_engine(model.lagrangian).xreplace(explicit) if explicit else to_engine(model.lagrangian)
+    momenta = gradient(lagrangian, us)
+    dl_dq = gradient(lagrangian, qs)
+    position = {s: k for k, s in enumerate(us)}
+    position.update({s: k for k, s in enumerate(qs)})
+    speed_set = set(us)
+    mass: dict[tuple[int, int], sympy.Expr] = {}
+    forcing: list[EngineExpr] = []
+    for i, p_i in enumerate(momenta):
+        present = free_symbols(p_i)
+        speeds = sorted(j for j in (position[s] for s in present & speed_set) if j >= i)
+        config = sorted(position[s] for s in present if s in position and s not in speed_set)
+        for j, entry in zip(speeds, gradient(p_i, [us[j] for j in speeds])):
+            if free_symbols(entry) & speed_set:
+                src = model.spec.kinetic or model.spec.lagrangian
+                raise ModelError(
+                    src.location if src else None,
+                    "the kinetic energy is not quadratic in the speeds: ∂²L/∂q̇² depends on a speed",
+                    "eomgen needs M(q, t) independent of the speeds; check the powers of the *_dot terms",
+                )
+            if entry != 0:
+                mass[(i, j)] = mass[(j, i)] = to_sympy(entry)  # M is symmetric
+        f_i = dl_dq[i] - p_i.diff(t)
+        for j, d in zip(config, gradient(p_i, [qs[j] for j in config])):
+            f_i = f_i - d * us[j]
+        forcing.append(f_i)
+    f = sympy.Matrix([to_sympy(fi) + q for fi, q in zip(forcing, model.forces)])
+    f = f.xreplace(model.explicit_inputs)
+    check_mass_matrix(model, mass)
+    energy = sum((u * p for u, p in zip(us, momenta)), zero()) - lagrangian
+    outputs = _outputs(model, [to_sympy(p) for p in momenta], to_sympy(energy))
+    return Equations(
+        name=model.name,
+        form="lagrange",
+        source_path=model.spec.path,
+        source_hash=model.spec.text_hash,
+        t=model.t,
+        coordinates=tuple(c.q for c in coords),
+        speeds=tuple(c.speed for c in coords),
+        accelerations=tuple(c.accel for c in coords),
+        coordinate_names=tuple(c.name for c in coords),
+        speed_names=tuple(f"{c.name.partition('[')[0]}_dot{c.name[len(c.name.partition('[')[0]):]}"
+                          for c in coords),
+        state_idents=tuple(c.ident for c in coords) + tuple(f"{c.ident}_dot" for c in coords),
+        parameters=tuple(p.symbol for p in model.parameters),
+        parameter_defaults=tuple(p.default for p in model.parameters),
+        channels=model.channels,
+        kinematics=tuple(c.speed for c in coords),
+        mass=mass,
+        forcing=f,
+        outputs=outputs,
+    )
+
+
+def _outputs(model: Model, momenta: list[sympy.Expr], energy: sympy.Expr) -> dict[str, sympy.Expr]:
+    """Energy (2.87), the user's outputs, and the driving force of each explicit input (2.102)."""
+    derived = {c.momentum: p for c, p in zip(model.coordinates, momenta)}
+    derived[model.energy] = energy
+    outputs: dict[str, sympy.Expr] = {"energy": energy.xreplace(model.explicit_inputs)}
+    for name, expr in model.outputs.items():
+        outputs[name] = expr.xreplace(derived).xreplace(model.explicit_inputs)
+    for name, input_name in model.reactions.items():
+        outputs[name] = _input_reaction(model, sympy.Symbol(input_name))
+    return outputs
+
+
+def _input_reaction(model: Model, u: sympy.Symbol) -> sympy.Expr:
+    """k_u = d/dt(∂L/∂u̇) − ∂L/∂u: the force that must act to drive input u(t), as in (2.102)."""
+    u_dot = sympy.Symbol(f"{u.name}_dot")
+    lagrangian = model.lagrangian
+    momentum = sympy.diff(lagrangian, u_dot).xreplace(model.explicit_inputs)
+    total = sympy.diff(momentum, model.t)
+    for c in model.coordinates:
+        total += sympy.diff(momentum, c.q) * c.speed + sympy.diff(momentum, c.speed) * c.accel
+    return sympy.expand(total - sympy.diff(lagrangian, u).xreplace(model.explicit_inputs))
+

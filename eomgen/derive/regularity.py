@@ -1,0 +1,53 @@
+"""Refuse a singular mass matrix at derive time, with the coordinate that lacks inertia."""
+
+from __future__ import annotations
+
+import numpy as np
+import symengine
+import sympy
+
+from eomgen.derive.engine import to_engine
+from eomgen.errors import ModelError
+from eomgen.model import Model
+
+SAMPLE_SEEDS = (1, 2)
+
+
+def check_mass_matrix(model: Model, mass: dict[tuple[int, int], sympy.Expr]) -> None:
+    """Evaluate M at two generic states (default parameters); raise if singular at both."""
+    n = len(model.coordinates)
+    cells = sorted(mass)
+    rows = {i for i, _ in cells}
+    zero_rows = [i for i in range(n) if i not in rows]
+    src = model.spec.kinetic or model.spec.lagrangian
+    where = src.location if src else None
+    if zero_rows:
+        name = model.coordinates[zero_rows[0]].name
+        raise ModelError(
+            where,
+            f"the mass matrix is singular: coordinate '{name}' has no kinetic energy",
+            f"add a term in {name.partition('[')[0]}_dot to the kinetic energy, or drop '{name}'",
+        )
+    symbols = [c.q for c in model.coordinates] + [c.speed for c in model.coordinates]
+    symbols += [model.t, *(p.symbol for p in model.parameters), *model.channels]
+    evaluate = symengine.Lambdify([to_engine(s) for s in symbols], [to_engine(mass[c]) for c in cells])
+    defaults = [p.default for p in model.parameters]
+    singular = True
+    for seed in SAMPLE_SEEDS:
+        rng = np.random.default_rng(seed)
+        state = rng.uniform(0.2, 0.9, size=2 * n + 1).tolist()
+        values = np.asarray(evaluate(state + defaults + [0.0] * len(model.channels)), dtype=float)
+        dense = np.zeros((n, n))
+        for (i, j), v in zip(cells, values.ravel()):
+            dense[i, j] = v
+        diagonal = all(i == j for i, j in cells)
+        regular = np.all(np.diag(dense) != 0) if diagonal else np.linalg.matrix_rank(dense) == n
+        if np.all(np.isfinite(dense)) and regular:
+            singular = False
+            break
+    if singular:
+        raise ModelError(
+            where,
+            "the mass matrix ∂²L/∂q̇² is singular at generic states (with default parameters)",
+            "some coordinates have no independent inertia; check the kinetic energy",
+        )

@@ -1,0 +1,52 @@
+"""C99 header emitter: prints the plan's functions as C, for templates/c/header.h.j2."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from eomgen.emit.layout import argument_names, layout
+from eomgen.emit.plan import Plan, Slot
+from eomgen.emit.printing import CPrinter, print_function
+from eomgen.equations import Equations
+
+
+def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
+    """Everything the C template needs, as strings and numbers."""
+    lay = layout(eqs)
+    nq = eqs.nq
+    names = argument_names(eqs, "x[{}]", "p[{}]", "u[{}]", "_a[{}]")
+
+    rhs, plain = (lambda slot: _slot(slot, nq, True)), (lambda slot: _slot(slot, nq, False))
+    return {
+        "lower": eqs.name,
+        "upper": eqs.name.upper(),
+        "nq": nq,
+        "nx": eqs.nx,
+        "np": len(eqs.parameters),
+        "nu": len(eqs.channels),
+        "ny": len(eqs.outputs),
+        "states": lay.states,
+        "parameters": lay.parameters,
+        "parameter_defaults": [repr(float(v)) for v in eqs.parameter_defaults],
+        "channels": lay.channels,
+        "outputs": lay.outputs,
+        "diagonal": plan.diagonal,
+        "mass": print_function(plan.mass_matrix, CPrinter(names), plain),
+        "forcing": print_function(plan.forcing, CPrinter(names), plain),
+        "rhs": print_function(plan.rhs, CPrinter(names), rhs),
+        "outputs_block": print_function(plan.outputs, CPrinter(names), plain),
+        "outputs_need_rhs": lay.uses_accelerations,
+        "operations": plan.operations(),
+    }
+
+
+def _slot(slot: Slot, nq: int, in_rhs: bool) -> str:
+    """C lvalue of a planned slot; inside _rhs, M is the local _M, M_ii is _m[i] and F is dxdt[nq:]."""
+    kind, index = slot
+    if kind == "M":
+        return f"{'_M' if in_rhs else 'M'}[{index[0] * nq + index[1]}]"
+    if kind == "Md":
+        return f"_m[{index[0]}]"
+    if kind == "F" and in_rhs:
+        return f"dxdt[{nq + index[0]}]"
+    return f"{kind}[{index[0]}]"

@@ -1,0 +1,75 @@
+"""Names and numbering shared by every emitter: which symbol sits where in x, p, u and y."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import sympy
+
+from eomgen.equations import Equations
+from eomgen.errors import ModelError
+
+
+@dataclass(frozen=True)
+class Slot:
+    """One element of an argument array: its display name, macro suffix and index."""
+
+    name: str
+    macro: str
+    index: int
+
+
+@dataclass(frozen=True)
+class Layout:
+    states: tuple[Slot, ...]
+    parameters: tuple[Slot, ...]
+    channels: tuple[Slot, ...]
+    outputs: tuple[Slot, ...]
+    uses_accelerations: bool
+
+
+def macro_name(text: str) -> str:
+    """`theta_dot` → `THETA_DOT`, `q[3]` → `Q_3`."""
+    return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_").upper()
+
+
+def layout(eqs: Equations) -> Layout:
+    """Number the states, parameters, channels and outputs, refusing macro clashes."""
+
+    def slots(names: list[str], what: str) -> tuple[Slot, ...]:
+        result = tuple(Slot(n, macro_name(n), i) for i, n in enumerate(names))
+        seen: dict[str, str] = {}
+        for slot in result:
+            if slot.macro in seen:
+                raise ModelError(
+                    None,
+                    f"{what} '{slot.name}' and '{seen[slot.macro]}' give the same C macro {slot.macro}",
+                    "names must differ by more than letter case",
+                )
+            seen[slot.macro] = slot.name
+        return result
+
+    accel = set(eqs.accelerations)
+    return Layout(
+        states=slots(list(eqs.state_names), "state"),
+        parameters=slots([p.name for p in eqs.parameters], "parameter"),
+        channels=slots([u.name for u in eqs.channels], "input"),
+        outputs=slots(list(eqs.outputs), "output"),
+        uses_accelerations=any(e.free_symbols & accel for e in eqs.outputs.values()),
+    )
+
+
+def argument_names(eqs: Equations, state: str, param: str, channel: str,
+                   accel: str) -> dict[sympy.Symbol, str]:
+    """Map every symbol to its printed name; the format strings take the slot index."""
+    names: dict[sympy.Symbol, str] = {eqs.t: "t"}
+    for i, s in enumerate(eqs.states):
+        names[s] = state.format(i)
+    for i, s in enumerate(eqs.parameters):
+        names[s] = param.format(i)
+    for i, s in enumerate(eqs.channels):
+        names[s] = channel.format(i)
+    for i, s in enumerate(eqs.accelerations):
+        names[s] = accel.format(i)
+    return names

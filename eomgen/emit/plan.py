@@ -1,0 +1,60 @@
+"""The target-independent part of emission: what each function computes, after one CSE.
+
+Each emitted function is a list of (slot, expression) pairs — a slot is a named
+array and an index, e.g. ("M", (0, 1)) or ("dxdt", 3) — reduced by a single
+`sympy.cse`. The C and NumPy emitters only print the same plan differently.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy
+
+from eomgen.equations import Equations, MassStructure
+
+Slot = tuple[str, tuple[int, ...]]
+
+
+@dataclass(frozen=True)
+class FunctionPlan:
+    """CSE temporaries and the assignments of one function, with its operation count."""
+
+    slots: tuple[Slot, ...]
+    temps: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+    values: tuple[sympy.Expr, ...]
+    operations: int
+
+
+@dataclass(frozen=True)
+class Plan:
+    mass_matrix: FunctionPlan
+    forcing: FunctionPlan
+    rhs: FunctionPlan
+    outputs: FunctionPlan
+    diagonal: bool
+
+    def operations(self) -> dict[str, int]:
+        return {name: getattr(self, name).operations for name in ("rhs", "mass_matrix", "forcing", "outputs")}
+
+
+def _reduce(slots: list[Slot], exprs: list[sympy.Expr]) -> FunctionPlan:
+    temps, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_w"), order="canonical")
+    ops = sum(int(sympy.count_ops(v)) for _, v in temps) + sum(int(sympy.count_ops(v)) for v in reduced)
+    return FunctionPlan(tuple(slots), tuple(temps), tuple(reduced), ops)
+
+
+def plan(eqs: Equations) -> Plan:
+    """CSE every emitted function of `eqs` once; both emitters print the same plan."""
+    nq = eqs.nq
+    upper = eqs.mass_upper
+    diagonal = eqs.mass_structure is MassStructure.DIAGONAL
+    mass_values = [eqs.mass[c] for c in upper]
+    mass = _reduce([("M", c) for c in upper], mass_values)
+    forcing = _reduce([("F", (i,)) for i in range(nq)], list(eqs.forcing))
+    rhs_slots: list[Slot] = [("dxdt", (i,)) for i in range(nq)]
+    rhs_slots += [("Md", (c[0],)) for c in upper] if diagonal else [("M", c) for c in upper]
+    rhs_slots += [("F", (i,)) for i in range(nq)]
+    rhs = _reduce(rhs_slots, list(eqs.kinematics) + mass_values + list(eqs.forcing))
+    outputs = _reduce([("y", (i,)) for i in range(len(eqs.outputs))], list(eqs.outputs.values()))
+    return Plan(mass, forcing, rhs, outputs, diagonal)

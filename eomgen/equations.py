@@ -1,0 +1,102 @@
+"""The one intermediate representation every formulation produces and every emitter consumes.
+
+A first-order system with states x = (q, s) of coordinates q and speeds s:
+
+    q̇ = K(x, t, p)                      (kinematics; K = s for Euler–Lagrange)
+    M(x, t, p) ṡ = F(x, t, p, u)        (dynamics, solved numerically in emitted code)
+
+plus named outputs, which may use the accelerations ṡ (the emitted code then
+solves for them first). M and F are kept apart: M is never inverted symbolically.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from pathlib import Path
+
+import sympy
+
+
+class MassStructure(Enum):
+    """How the emitted code solves M ṡ = F."""
+
+    DIAGONAL = "diagonal"  # ṡ_i = F_i / M_ii
+    DENSE = "dense"  # in-code LU with partial pivoting
+
+
+@dataclass(frozen=True)
+class Equations:
+    name: str
+    form: str
+    source_path: str
+    source_hash: str
+    t: sympy.Symbol
+    coordinates: tuple[sympy.Symbol, ...]
+    speeds: tuple[sympy.Symbol, ...]
+    accelerations: tuple[sympy.Symbol, ...]  # the unknowns ṡ of M ṡ = F
+    coordinate_names: tuple[str, ...]
+    speed_names: tuple[str, ...]
+    state_idents: tuple[str, ...]  # C-safe names of the states, in x order
+    parameters: tuple[sympy.Symbol, ...]
+    parameter_defaults: tuple[float, ...]
+    channels: tuple[sympy.Symbol, ...]
+    kinematics: tuple[sympy.Expr, ...]
+    mass: dict[tuple[int, int], sympy.Expr]  # the non-zero entries M[i, j]; M is symmetric
+    forcing: sympy.Matrix
+    outputs: dict[str, sympy.Expr]
+
+    @property
+    def nq(self) -> int:
+        return len(self.coordinates)
+
+    @property
+    def nx(self) -> int:
+        return len(self.coordinates) + len(self.speeds)
+
+    @property
+    def states(self) -> tuple[sympy.Symbol, ...]:
+        return self.coordinates + self.speeds
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.coordinate_names + self.speed_names
+
+    @property
+    def mass_matrix(self) -> sympy.Matrix:
+        """M as a dense SymPy matrix (for analysis of small systems)."""
+        m = sympy.zeros(self.nq, self.nq)
+        for (i, j), entry in self.mass.items():
+            m[i, j] = entry
+        return m
+
+    @property
+    def mass_upper(self) -> list[tuple[int, int]]:
+        """The non-zero cells on and above the diagonal, row by row."""
+        return sorted(cell for cell in self.mass if cell[0] <= cell[1])
+
+    @property
+    def mass_structure(self) -> MassStructure:
+        diagonal = all(i == j for i, j in self.mass)
+        return MassStructure.DIAGONAL if diagonal else MassStructure.DENSE
+
+    @property
+    def mass_is_constant(self) -> bool:
+        """True when M depends on parameters only (not on states or time)."""
+        moving = set(self.states) | {self.t}
+        return not any(entry.free_symbols & moving for entry in self.mass.values())
+
+    def explicit_accelerations(self) -> sympy.Matrix:
+        """ṡ = M⁻¹F solved symbolically: for analysis and tests of small systems only."""
+        return self.mass_matrix.LUsolve(self.forcing).applyfunc(sympy.simplify)
+
+    def _repr_latex_(self) -> str:
+        q = sympy.Matrix(self.accelerations)
+        body = sympy.latex(self.mass_matrix) + sympy.latex(q) + " = " + sympy.latex(self.forcing)
+        return f"$\\displaystyle {body}$"
+
+    def emit(self, target: str, out_dir: str | Path) -> list[Path]:
+        """Write the `target` ("c" or "numpy") code into out_dir/<name>/; returns the paths."""
+        from eomgen.api import emit  # the emitters depend on this module, not the reverse
+
+        return emit(self, target, out_dir)

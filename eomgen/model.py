@@ -1,0 +1,259 @@
+"""The symbolic system built from a Spec: symbols for q, q̇, q̈, parameters, inputs, and L.
+
+Coordinates, speeds and accelerations are plain SymPy Symbols (never
+`Function('q')(t)`); the total time derivative is written out where needed.
+Naming convention: a coordinate `q` has speed `q_dot`, acceleration `q_ddot`
+and generalized momentum `p_q`; a family `q[1..n]` has `q_dot[i]`, `q_ddot[i]`, `p_q[i]`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import sympy
+
+from eomgen.errors import Location, SpecError
+from eomgen.spec.expressions import CONSTANTS, FUNCTIONS, Family, Scope, parse_expression
+from eomgen.spec.schema import Source, Spec
+
+RESERVED = {"t", "energy", "sum", *FUNCTIONS, *CONSTANTS}
+
+
+@dataclass(frozen=True)
+class Coordinate:
+    """One generalized coordinate; `name` is as written (q[3]), `ident` is C-safe (q_3)."""
+
+    name: str
+    ident: str
+    q: sympy.Symbol
+    speed: sympy.Symbol
+    accel: sympy.Symbol
+    momentum: sympy.Symbol
+
+
+@dataclass(frozen=True)
+class ParameterInfo:
+    name: str
+    symbol: sympy.Symbol
+    default: float
+    units: str
+    description: str
+
+
+@dataclass(frozen=True)
+class Model:
+    """Everything needed to derive equations; expressions are SymPy and fully parsed."""
+
+    spec: Spec
+    t: sympy.Symbol
+    parameters: tuple[ParameterInfo, ...]
+    sizes: dict[str, int]
+    coordinates: tuple[Coordinate, ...]
+    channels: tuple[sympy.Symbol, ...]
+    explicit_inputs: dict[sympy.Symbol, sympy.Expr]  # u, u_dot, u_ddot -> functions of t
+    lagrangian: sympy.Expr
+    forces: tuple[sympy.Expr, ...]
+    outputs: dict[str, sympy.Expr]
+    reactions: dict[str, str]  # output name -> explicit input it drives
+    energy: sympy.Symbol
+    scope: Scope = field(repr=False)
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    def output_scope(self) -> Scope:
+        """Names usable in outputs and checks: the model's plus q̈, p and energy."""
+        return _extend(self.scope, self.coordinates, derived=True, energy=self.energy)
+
+
+def build_model(spec: Spec) -> Model:
+    """Parse every expression of `spec` into SymPy, checking names and index ranges."""
+    t = sympy.Symbol("t")
+    constants: dict[str, sympy.Expr] = {}
+    parameters: list[ParameterInfo] = []
+    sizes: dict[str, int] = {}
+    for par in spec.parameters:
+        _not_reserved(par.name, par.location)
+        value = parse_expression(par.value.text, par.value.location, Scope(constants))
+        if not value.is_number:
+            raise SpecError(par.value.location, f"value of '{par.name}' must be a number")
+        if par.integer:
+            if not value.is_Integer:
+                raise SpecError(par.value.location, f"structural parameter '{par.name}' must be an integer")
+            sizes[par.name] = int(value)
+            constants[par.name] = sympy.Integer(int(value))
+        else:
+            symbol = sympy.Symbol(par.name)
+            parameters.append(ParameterInfo(par.name, symbol, float(value), par.units, par.description))
+            constants[par.name] = value
+    size_scope = Scope({k: sympy.Integer(v) for k, v in sizes.items()})
+    coordinates = _coordinates(spec, size_scope)
+    names: dict[str, sympy.Expr] = {"t": t}
+    declared: dict[str, Location] = {}
+
+    def declare(name: str, value: sympy.Expr, where: Location) -> None:
+        if name in declared or name in names:
+            raise SpecError(where, f"name '{name}' is declared twice", "every name must be unique")
+        names[name] = value
+        declared[name] = where
+
+    for par in spec.parameters:
+        value = sympy.Integer(sizes[par.name]) if par.integer else sympy.Symbol(par.name)
+        declare(par.name, value, par.location)
+    scope = _extend(Scope(names), coordinates, derived=False, energy=None)
+    for name in scope.names:
+        if name in declared or name == "t":
+            continue
+        declared[name] = spec.location
+    channels: list[sympy.Symbol] = []
+    explicit: dict[sympy.Symbol, sympy.Expr] = {}
+    reactions: dict[str, str] = {}
+    base = Scope(dict(names) | {k: v for k, v in scope.names.items()}, scope.families, scope.hints)
+    input_scope = Scope({"t": t, **{p.name: names[p.name] for p in spec.parameters}})
+    extra: dict[str, sympy.Expr] = {}
+    for inp in spec.inputs:
+        _not_reserved(inp.name, inp.location)
+        if inp.name in base.names or inp.name in base.families:
+            raise SpecError(inp.location, f"input '{inp.name}' clashes with another name")
+        symbol = sympy.Symbol(inp.name)
+        extra[inp.name] = symbol
+        if inp.expression is None:
+            channels.append(symbol)
+            continue
+        expr = parse_expression(inp.expression.text, inp.expression.location, input_scope)
+        for order, suffix in enumerate(("", "_dot", "_ddot")):
+            derivative = sympy.Symbol(inp.name + suffix)
+            extra[inp.name + suffix] = derivative
+            explicit[derivative] = sympy.diff(expr, t, order) if order else expr
+        if inp.reaction:
+            reactions[inp.reaction] = inp.name
+    hints = {f"{c.name}_dot": f"'{c.name}' is an input channel; its derivative is not known"
+             for c in spec.inputs if c.expression is None}
+    full = Scope({**base.names, **extra}, base.families, hints)
+    lagrangian = _lagrangian(spec, full)
+    forces = _forces(spec, full, coordinates)
+    energy = sympy.Symbol("energy")
+    model = Model(
+        spec=spec,
+        t=t,
+        parameters=tuple(parameters),
+        sizes=sizes,
+        coordinates=tuple(coordinates),
+        channels=tuple(channels),
+        explicit_inputs=explicit,
+        lagrangian=lagrangian,
+        forces=forces,
+        outputs={},
+        reactions=reactions,
+        energy=energy,
+        scope=full,
+    )
+    out_scope = model.output_scope()
+    outputs: dict[str, sympy.Expr] = {}
+    for name, src in spec.outputs.items():
+        if name in out_scope.names or name in out_scope.families:
+            raise SpecError(src.location, f"output '{name}' clashes with a declared name")
+        outputs[name] = parse_expression(src.text, src.location, out_scope)
+    for name in reactions:
+        if name in outputs or name in out_scope.names:
+            raise SpecError(spec.location, f"reaction output '{name}' clashes with another name")
+    return Model(**{**model.__dict__, "outputs": outputs})
+
+
+def _not_reserved(name: str, where: Location) -> None:
+    if name in RESERVED:
+        raise SpecError(where, f"'{name}' is reserved", f"reserved names: {', '.join(sorted(RESERVED))}")
+
+
+def _coordinates(spec: Spec, sizes: Scope) -> list[Coordinate]:
+    result: list[Coordinate] = []
+    for decl in spec.coordinates:
+        _not_reserved(decl.name, decl.location)
+        if decl.first is None or decl.last is None:
+            result.append(_coordinate(decl.name, decl.name))
+            continue
+        first = _bound(decl.first, sizes)
+        last = _bound(decl.last, sizes)
+        if last < first:
+            raise SpecError(decl.location, f"family '{decl.name}' is empty ({first}..{last})")
+        result.extend(_coordinate(f"{decl.name}[{i}]", f"{decl.name}_{i}") for i in range(first, last + 1))
+    seen: set[str] = set()
+    for c in result:
+        if c.ident in seen:
+            raise SpecError(spec.location, f"coordinate '{c.name}' is declared twice")
+        seen.add(c.ident)
+    return result
+
+
+def _bound(src: Source, sizes: Scope) -> int:
+    value = parse_expression(src.text, src.location, sizes)
+    if not value.is_Integer:
+        raise SpecError(src.location, f"family bound '{src.text}' must be an integer", "use a parameter with integer: true")
+    return int(value)
+
+
+def _coordinate(name: str, ident: str) -> Coordinate:
+    base, _, index = name.partition("[")
+    suffix = f"[{index}" if index else ""
+
+    def sym(kind: str) -> sympy.Symbol:
+        return sympy.Symbol(kind.format(base) + suffix)
+
+    return Coordinate(name, ident, sym("{}"), sym("{}_dot"), sym("{}_ddot"), sym("p_{}"))
+
+
+def _extend(scope: Scope, coords: tuple[Coordinate, ...] | list[Coordinate], derived: bool,
+            energy: sympy.Symbol | None) -> Scope:
+    """Add coordinates and speeds (and, if `derived`, q̈, momenta and energy) to a scope."""
+    names = dict(scope.names)
+    families: dict[str, Family] = dict(scope.families)
+    kinds: list[tuple[str, Callable[[Coordinate], sympy.Symbol]]] = [
+        ("{}", lambda c: c.q), ("{}_dot", lambda c: c.speed)]
+    if derived:
+        kinds += [("{}_ddot", lambda c: c.accel), ("p_{}", lambda c: c.momentum)]
+    groups: dict[str, list[Coordinate]] = {}
+    for c in coords:
+        base, _, index = c.name.partition("[")
+        if index:
+            groups.setdefault(base, []).append(c)
+        else:
+            for pattern, pick in kinds:
+                names[pattern.format(c.name)] = pick(c)
+    for base, members in groups.items():
+        first = int(members[0].name.partition("[")[2][:-1])
+        for pattern, pick in kinds:
+            table = {first + k: pick(m) for k, m in enumerate(members)}
+            fam = pattern.format(base)
+            families[fam] = Family(fam, first, first + len(members) - 1, table.__getitem__)
+    if energy is not None:
+        names["energy"] = energy
+    return Scope(names, families, scope.hints)
+
+
+def _lagrangian(spec: Spec, scope: Scope) -> sympy.Expr:
+    if spec.lagrangian is not None:
+        return parse_expression(spec.lagrangian.text, spec.lagrangian.location, scope)
+    assert spec.kinetic is not None
+    kinetic = parse_expression(spec.kinetic.text, spec.kinetic.location, scope)
+    potential = (
+        parse_expression(spec.potential.text, spec.potential.location, scope)
+        if spec.potential is not None
+        else sympy.Integer(0)
+    )
+    return kinetic - potential
+
+
+def _forces(spec: Spec, scope: Scope, coords: list[Coordinate]) -> tuple[sympy.Expr, ...]:
+    index = {c.name: i for i, c in enumerate(coords)}
+    forces = [sympy.Integer(0)] * len(coords)
+    for key, src in spec.forces.items():
+        if key.replace(" ", "") not in index:
+            import difflib
+
+            close = difflib.get_close_matches(key, list(index), n=1)
+            hint = f"did you mean '{close[0]}'?" if close else "forces are keyed by coordinate name"
+            raise SpecError(src.location, f"'{key}' in forces is not a coordinate", hint)
+        forces[index[key.replace(" ", "")]] = parse_expression(src.text, src.location, scope)
+    return tuple(forces)

@@ -1,0 +1,351 @@
+"""Validate located YAML nodes into a `Spec`: every key, type and name is checked here."""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import re
+from pathlib import Path
+
+from eomgen.errors import Location, SpecError
+from eomgen.spec.schema import (
+    Bound,
+    Checks,
+    CoordinateDecl,
+    Expectation,
+    Input,
+    Modes,
+    Parameter,
+    Run,
+    Source,
+    Spec,
+)
+from eomgen.spec.yamlnodes import Mapping, Node, Scalar, Sequence, read_yaml
+
+IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
+FAMILY = re.compile(r"([A-Za-z][A-Za-z0-9_]*)\[(.+)\.\.(.+)\]\Z")
+TOP_KEYS = {
+    "name": True,
+    "description": False,
+    "parameters": False,
+    "coordinates": True,
+    "inputs": False,
+    "lagrangian": False,
+    "kinetic": False,
+    "potential": False,
+    "forces": False,
+    "outputs": False,
+    "checks": False,
+}
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read and validate one system file; raises SpecError with file:line:col on any mistake."""
+    shown = Path(path).as_posix()
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise SpecError(None, f"cannot read '{shown}': {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SpecError(Location(shown, 1, 1), "the file is not UTF-8 text") from None
+    root = read_yaml(shown, text)
+    return _spec(shown, hashlib.sha256(raw).hexdigest(), _mapping(root, "the system file"))
+
+
+def _spec(path: str, digest: str, top: Mapping) -> Spec:
+    _keys(top, TOP_KEYS, "a system file")
+    name = _identifier(_scalar(top.get("name"), "name"))
+    has_l = top.get("lagrangian") is not None
+    has_tv = top.get("kinetic") is not None or top.get("potential") is not None
+    if has_l == has_tv:
+        raise SpecError(
+            top.location,
+            "give either 'lagrangian' or 'kinetic' (and optionally 'potential')",
+            "e.g. kinetic: m/2*q_dot**2 and potential: k/2*q**2",
+        )
+    if has_tv and top.get("kinetic") is None:
+        raise SpecError(top.key_location("potential"), "'potential' needs a 'kinetic' beside it")
+    return Spec(
+        path=path,
+        text_hash=digest,
+        name=name.text,
+        description=_text(top.get("description"), "description"),
+        parameters=tuple(_parameters(top.get("parameters"))),
+        coordinates=tuple(_coordinates(top)),
+        inputs=tuple(_inputs(top.get("inputs"))),
+        lagrangian=_optional_source(top.get("lagrangian"), "lagrangian"),
+        kinetic=_optional_source(top.get("kinetic"), "kinetic"),
+        potential=_optional_source(top.get("potential"), "potential"),
+        forces=_sources(top.get("forces"), "forces"),
+        outputs=_named_sources(top.get("outputs"), "outputs"),
+        checks=_checks(top.get("checks")),
+        location=top.location,
+    )
+
+
+# -- small typed readers -------------------------------------------------------------------
+
+
+def _mapping(node: Node | None, what: str) -> Mapping:
+    if not isinstance(node, Mapping):
+        loc = node.location if node is not None else None
+        raise SpecError(loc, f"{what} must be a mapping of 'key: value' lines")
+    return node
+
+
+def _scalar(node: Node | None, what: str) -> Scalar:
+    if not isinstance(node, Scalar) or node.tag.endswith(":null"):
+        loc = node.location if node is not None else None
+        raise SpecError(loc, f"'{what}' must be a single value, not a list or mapping")
+    return node
+
+
+def _keys(node: Mapping, allowed: dict[str, bool], what: str) -> None:
+    for key, (key_node, _) in node.entries.items():
+        if key not in allowed:
+            close = difflib.get_close_matches(key, list(allowed), n=1)
+            hint = f"did you mean '{close[0]}'?" if close else f"allowed keys: {', '.join(allowed)}"
+            raise SpecError(key_node.location, f"unknown key '{key}' in {what}", hint)
+    for key, required in allowed.items():
+        if required and key not in node.entries:
+            raise SpecError(node.location, f"missing key '{key}' in {what}")
+
+
+def _identifier(node: Scalar) -> Scalar:
+    if not IDENT.match(node.text):
+        raise SpecError(
+            node.location,
+            f"'{node.text}' is not a valid name",
+            "names start with a letter and use letters, digits and '_'",
+        )
+    return node
+
+
+def _text(node: Node | None, what: str) -> str:
+    return "" if node is None else _scalar(node, what).text
+
+
+def _source(node: Node | None, what: str) -> Source:
+    scalar = _scalar(node, what)
+    if scalar.tag.endswith(":bool"):
+        raise SpecError(scalar.location, f"'{what}' must be an expression, got '{scalar.text}'")
+    return Source(scalar.text, scalar.text_location)
+
+
+def _optional_source(node: Node | None, what: str) -> Source | None:
+    return None if node is None else _source(node, what)
+
+
+def _float(node: Node | None, what: str) -> float:
+    scalar = _scalar(node, what)
+    try:
+        return float(scalar.text)
+    except ValueError:
+        raise SpecError(scalar.location, f"'{what}' must be a number, got '{scalar.text}'") from None
+
+
+def _int(node: Node | None, what: str) -> int:
+    scalar = _scalar(node, what)
+    if not re.fullmatch(r"[0-9]+", scalar.text):
+        raise SpecError(scalar.location, f"'{what}' must be a whole number, got '{scalar.text}'")
+    return int(scalar.text)
+
+
+def _bool(node: Node | None, what: str) -> bool:
+    scalar = _scalar(node, what)
+    if not scalar.tag.endswith(":bool"):
+        raise SpecError(scalar.location, f"'{what}' must be true or false, got '{scalar.text}'")
+    return scalar.text.lower() in ("true", "yes", "on")
+
+
+def _sources(node: Node | None, what: str) -> dict[str, Source]:
+    if node is None:
+        return {}
+    mapping = _mapping(node, f"'{what}'")
+    return {key: _source(value, f"{what}.{key}") for key, (_, value) in mapping.entries.items()}
+
+
+def _named_sources(node: Node | None, what: str) -> dict[str, Source]:
+    if node is None:
+        return {}
+    mapping = _mapping(node, f"'{what}'")
+    for key_node, _ in mapping.entries.values():
+        _identifier(key_node)
+    return _sources(mapping, what)
+
+
+# -- sections ------------------------------------------------------------------------------
+
+
+def _parameters(node: Node | None) -> list[Parameter]:
+    if node is None:
+        return []
+    result = []
+    for key, (key_node, value) in _mapping(node, "'parameters'").entries.items():
+        _identifier(key_node)
+        where = f"parameters.{key}"
+        if isinstance(value, Mapping):
+            _keys(value, {"value": True, "integer": False, "units": False, "description": False}, where)
+            result.append(
+                Parameter(
+                    key,
+                    _source(value.get("value"), f"{where}.value"),
+                    _bool(value.get("integer"), f"{where}.integer") if value.get("integer") else False,
+                    _text(value.get("units"), f"{where}.units"),
+                    _text(value.get("description"), f"{where}.description"),
+                    key_node.location,
+                )
+            )
+        else:
+            result.append(Parameter(key, _source(value, where), False, "", "", key_node.location))
+    return result
+
+
+def _coordinates(top: Mapping) -> list[CoordinateDecl]:
+    node = top.get("coordinates")
+    if not isinstance(node, Sequence) or not node.items:
+        loc = node.location if node is not None else top.location
+        raise SpecError(loc, "'coordinates' must be a non-empty list", "e.g. coordinates: [r, theta]")
+    result = []
+    for item in node.items:
+        scalar = _scalar(item, "coordinates")
+        family = FAMILY.match(scalar.text.replace(" ", ""))
+        if family:
+            name, first, last = family.groups()
+            loc = scalar.text_location
+            result.append(CoordinateDecl(name, Source(first, loc), Source(last, loc), scalar.location))
+        else:
+            _identifier(scalar)
+            result.append(CoordinateDecl(scalar.text, None, None, scalar.location))
+    return result
+
+
+def _inputs(node: Node | None) -> list[Input]:
+    if node is None:
+        return []
+    result = []
+    for key, (key_node, value) in _mapping(node, "'inputs'").entries.items():
+        _identifier(key_node)
+        where = f"inputs.{key}"
+        if isinstance(value, Mapping):
+            _keys(value, {"expression": False, "channel": False, "reaction": False}, where)
+            channel = value.get("channel") is not None and _bool(value.get("channel"), f"{where}.channel")
+            expression = _optional_source(value.get("expression"), f"{where}.expression")
+            if channel == (expression is not None):
+                raise SpecError(
+                    value.location,
+                    f"input '{key}' needs exactly one of 'expression' or 'channel: true'",
+                    "an explicit input is a function of t; a channel is passed at run time in u[]",
+                )
+            reaction = None
+            if value.get("reaction") is not None:
+                if channel:
+                    raise SpecError(value.key_location("reaction"), "only explicit inputs have a reaction")
+                reaction = _identifier(_scalar(value.get("reaction"), f"{where}.reaction")).text
+            result.append(Input(key, expression, reaction, key_node.location))
+        else:
+            result.append(Input(key, _source(value, where), None, key_node.location))
+    return result
+
+
+def _checks(node: Node | None) -> Checks:
+    if node is None:
+        return Checks()
+    top = _mapping(node, "'checks'")
+    allowed = {"runs": False, "accelerations": False, "modes": False, "agreement": False}
+    _keys(top, allowed, "'checks'")
+    runs_node = top.get("runs")
+    runs: list[Run] = []
+    if runs_node is not None:
+        if not isinstance(runs_node, Sequence):
+            raise SpecError(runs_node.location, "'checks.runs' must be a list of runs")
+        runs = [_run(item, i) for i, item in enumerate(runs_node.items)]
+    agreement = top.get("agreement")
+    states, tol = 16, 1e-12
+    if agreement is not None:
+        am = _mapping(agreement, "'checks.agreement'")
+        _keys(am, {"states": False, "tol": False}, "'checks.agreement'")
+        states = _int(am.get("states"), "agreement.states") if am.get("states") else states
+        tol = _float(am.get("tol"), "agreement.tol") if am.get("tol") else tol
+    return Checks(
+        tuple(runs),
+        _sources(top.get("accelerations"), "checks.accelerations"),
+        _modes(top.get("modes")),
+        states,
+        tol,
+    )
+
+
+def _modes(node: Node | None) -> Modes | None:
+    if node is None:
+        return None
+    mm = _mapping(node, "'checks.modes'")
+    _keys(mm, {"index": True, "frequency": True, "tol": False}, "'checks.modes'")
+    tol = _float(mm.get("tol"), "modes.tol") if mm.get("tol") else 1e-9
+    index = _identifier(_scalar(mm.get("index"), "modes.index")).text
+    return Modes(index, _source(mm.get("frequency"), "modes.frequency"), tol, mm.location)
+
+
+RUN_KEYS = {
+    "name": True,
+    "t_end": True,
+    "samples": False,
+    "parameters": False,
+    "initial": False,
+    "inputs": False,
+    "expect": False,
+    "conserved": False,
+    "decreasing": False,
+}
+
+
+def _run(node: Node, position: int) -> Run:
+    rm = _mapping(node, f"run {position + 1}")
+    _keys(rm, RUN_KEYS, f"run {position + 1}")
+    samples = _int(rm.get("samples"), "samples") if rm.get("samples") else 201
+    if samples < 2:
+        raise SpecError(rm.key_location("samples"), "'samples' must be at least 2")
+    t_end = _float(rm.get("t_end"), "t_end")
+    if t_end <= 0:
+        raise SpecError(rm.key_location("t_end"), "'t_end' must be positive")
+    return Run(
+        name=_scalar(rm.get("name"), "name").text,
+        t_end=t_end,
+        samples=samples,
+        parameters=_sources(rm.get("parameters"), "parameters"),
+        initial=_sources(rm.get("initial"), "initial"),
+        inputs=_sources(rm.get("inputs"), "inputs"),
+        expect=tuple(_expectations(rm.get("expect"))),
+        conserved=tuple(_bounds(rm.get("conserved"), "conserved")),
+        decreasing=tuple(_bounds(rm.get("decreasing"), "decreasing")),
+        location=rm.location,
+    )
+
+
+def _expectations(node: Node | None) -> list[Expectation]:
+    if node is None:
+        return []
+    result = []
+    for key, (key_node, value) in _mapping(node, "'expect'").entries.items():
+        if isinstance(value, Mapping):
+            _keys(value, {"value": True, "tol": False, "from": False, "to": False}, f"expect.{key}")
+            tol = _float(value.get("tol"), "tol") if value.get("tol") else 1e-8
+            start = _float(value.get("from"), "from") if value.get("from") else None
+            stop = _float(value.get("to"), "to") if value.get("to") else None
+            result.append(
+                Expectation(key, _source(value.get("value"), "value"), tol, start, stop, key_node.location)
+            )
+        else:
+            result.append(Expectation(key, _source(value, key), 1e-8, None, None, key_node.location))
+    return result
+
+
+def _bounds(node: Node | None, what: str) -> list[Bound]:
+    if node is None:
+        return []
+    return [
+        Bound(key, _float(value, f"{what}.{key}"), key_node.location)
+        for key, (key_node, value) in _mapping(node, f"'{what}'").entries.items()
+    ]
