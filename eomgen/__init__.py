@@ -1,13 +1,12 @@
 """eomgen: symbolic equations of motion from YAML, emitted as checked C and NumPy code.
 
-    import eomgen
-    system = eomgen.load("systems/spring_pendulum.yaml")
-    eqs = system.derive()              # Equations: M q_ddot = F, outputs, ...
-    eqs.emit("c", "generated")         # writes generated/spring_pendulum/spring_pendulum.h
+import eomgen
+system = eomgen.load("systems/spring_pendulum.yaml")
+eqs = system.derive()              # Equations: M q_ddot = F, outputs, ...
+eqs.emit("c", "generated")         # writes generated/spring_pendulum/spring_pendulum.h
 """
 
-__version__ = "0.1.0"
-
-from eomgen.api import System, load  # noqa: E402
+from eomgen.api import System, load
+from eomgen.version import __version__
 
 __all__ = ["System", "__version__", "load"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,13 +31,18 @@ class System:
         return derive(self.model, form)
 
 
-def load(path: str | Path) -> System:
-    """Read, validate and build the system in `path`; raises SpecError on bad input."""
+def load(path: str | Path, overrides: Mapping[str, float] | None = None) -> System:
+    """Read, validate and build the system in `path`; raises SpecError on bad input.
+
+    `overrides` replaces parameter values, e.g. load("systems/n_link_pendulum.yaml", {"N": 8}).
+    """
     spec = load_spec(path)
-    return System(spec, build_model(spec))
+    return System(spec, build_model(spec, overrides))
 
 
-def generated_files(eqs: Equations, out_dir: str | Path, targets: tuple[str, ...] = TARGETS) -> dict[Path, str]:
+def generated_files(
+    eqs: Equations, out_dir: str | Path, targets: tuple[str, ...] = TARGETS
+) -> dict[Path, str]:
     """Render `targets` for `eqs` into {path under out_dir/<name>/: text}, writing nothing."""
     folder = Path(out_dir) / eqs.name
     files: dict[Path, str] = {}

@@ -10,12 +10,12 @@ import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-from eomgen import __version__
 from eomgen.api import generated_files, load
 from eomgen.derive import FORMS
 from eomgen.emit.files import stale_files, write_atomically
 from eomgen.emit.render import TARGETS
 from eomgen.errors import SpecError
+from eomgen.version import __version__
 
 DESCRIPTION = """\
 eomgen derives equations of motion from a YAML system file and emits a C99
@@ -30,27 +30,78 @@ The file format is described in docs/spec.md.
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="eomgen", description=DESCRIPTION,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="eomgen", description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--version", action="version", version=f"eomgen {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    derive = sub.add_parser("derive", help="derive and emit code for system files",
-                            description="Derive the equations of motion and write one folder per system.")
+    derive = sub.add_parser(
+        "derive",
+        help="derive and emit code for system files",
+        description="Derive the equations of motion and write one folder per system.",
+    )
     derive.add_argument("files", nargs="+", metavar="FILE", help="system YAML files")
-    derive.add_argument("-o", "--output", default="generated", metavar="DIR",
-                        help="output folder; each system goes to DIR/<name>/ (default: generated)")
-    derive.add_argument("--target", default=",".join(TARGETS), metavar="LIST",
-                        help=f"comma-separated targets among {', '.join(TARGETS)} (default: all)")
-    derive.add_argument("--form", default="lagrange", choices=sorted(FORMS),
-                        help="formulation of the equations (default: lagrange)")
-    derive.add_argument("--check", action="store_true",
-                        help="write nothing; exit 1 if regenerating would change any file")
+    derive.add_argument(
+        "-o",
+        "--output",
+        default="generated",
+        metavar="DIR",
+        help="output folder; each system goes to DIR/<name>/ (default: generated)",
+    )
+    derive.add_argument(
+        "--target",
+        default=",".join(TARGETS),
+        metavar="LIST",
+        help=f"comma-separated targets among {', '.join(TARGETS)} (default: all)",
+    )
+    derive.add_argument(
+        "--form",
+        default="lagrange",
+        choices=sorted(FORMS),
+        help="formulation of the equations (default: lagrange)",
+    )
+    derive.add_argument(
+        "--check",
+        action="store_true",
+        help="write nothing; exit 1 if regenerating would change any file",
+    )
     derive.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
-    check = sub.add_parser("check", help="integrate emitted code and compare with the file's checks",
-                           description="Emit C and NumPy into a scratch folder, compile the C, integrate "
-                                       "with DOP853 (rtol 1e-10, atol 1e-12) and print a table of checks.")
+    derive.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value, e.g. --set N=8 (repeatable)",
+    )
+    check = sub.add_parser(
+        "check",
+        help="integrate emitted code and compare with the file's checks",
+        description="Emit C and NumPy into a scratch folder, compile the C, integrate "
+        "with DOP853 (rtol 1e-10, atol 1e-12) and print a table of checks.",
+    )
     check.add_argument("files", nargs="+", metavar="FILE", help="system YAML files")
+    check.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value, e.g. --set n=100 (repeatable)",
+    )
     return parser
+
+
+def _overrides(settings: list[str]) -> dict[str, float]:
+    """--set NAME=VALUE pairs; the value must be a plain number."""
+    result = {}
+    for item in settings:
+        name, sep, value = item.partition("=")
+        try:
+            result[name.strip()] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not name.strip():
+            raise SpecError(None, f"--set expects NAME=NUMBER, got '{item}'", "e.g. --set N=8")
+    return result
 
 
 def _progress(quiet: bool, message: str) -> None:
@@ -62,16 +113,22 @@ def _derive(args: argparse.Namespace) -> int:
     targets = tuple(t.strip() for t in args.target.split(",") if t.strip())
     unknown = [t for t in targets if t not in TARGETS]
     if unknown or not targets:
-        raise SpecError(None, f"unknown target '{','.join(unknown)}'", f"targets: {', '.join(TARGETS)}")
+        raise SpecError(
+            None, f"unknown target '{','.join(unknown)}'", f"targets: {', '.join(TARGETS)}"
+        )
     files: dict[Path, str] = {}
+    overrides = _overrides(args.set)
     for path in args.files:
         start = time.perf_counter()
-        system = load(path)
+        system = load(path, overrides)
         eqs = system.derive(args.form)
         derived = time.perf_counter()
         files.update(generated_files(eqs, args.output, targets))
-        _progress(args.quiet, f"{system.name}: derived ({args.form}) in {derived - start:.2f} s, "
-                              f"emitted {', '.join(targets)} in {time.perf_counter() - derived:.2f} s")
+        _progress(
+            args.quiet,
+            f"{system.name}: derived ({args.form}) in {derived - start:.2f} s, "
+            f"emitted {', '.join(targets)} in {time.perf_counter() - derived:.2f} s",
+        )
     if args.check:
         stale = stale_files(files)
         for path in stale:
@@ -89,7 +146,8 @@ def _check(args: argparse.Namespace) -> int:
     from eomgen.check.report import table
     from eomgen.check.runner import check_system
 
-    systems = [load(path) for path in args.files]
+    overrides = _overrides(args.set)
+    systems = [load(path, overrides) for path in args.files]
     results = []
     for system in systems:
         _progress(False, f"checking {system.name} ...")
@@ -111,8 +169,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # an eomgen bug: say so briefly, show details on request
         if os.environ.get("EOMGEN_DEBUG"):
             traceback.print_exc()
-        print(f"eomgen: internal error: {type(exc).__name__}: {exc}\n"
-              "  hint: this is a bug in eomgen; rerun with EOMGEN_DEBUG=1 for details", file=sys.stderr)
+        print(
+            f"eomgen: internal error: {type(exc).__name__}: {exc}\n"
+            "  hint: this is a bug in eomgen; rerun with EOMGEN_DEBUG=1 for details",
+            file=sys.stderr,
+        )
         return 3
 
 

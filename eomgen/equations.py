@@ -31,6 +31,7 @@ class Equations:
     form: str
     source_path: str
     source_hash: str
+    settings: tuple[tuple[str, float], ...]  # parameter overrides the code was derived with
     t: sympy.Symbol
     coordinates: tuple[sympy.Symbol, ...]
     speeds: tuple[sympy.Symbol, ...]

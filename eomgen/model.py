@@ -8,7 +8,7 @@ and generalized momentum `p_q`; a family `q[1..n]` has `q_dot[i]`, `q_ddot[i]`, 
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import sympy
@@ -57,6 +57,7 @@ class Model:
     outputs: dict[str, sympy.Expr]
     reactions: dict[str, str]  # output name -> explicit input it drives
     energy: sympy.Symbol
+    overrides: dict[str, float]  # parameter values set on the command line or by the API
     scope: Scope = field(repr=False)
 
     @property
@@ -68,15 +69,25 @@ class Model:
         return _extend(self.scope, self.coordinates, derived=True, energy=self.energy)
 
 
-def build_model(spec: Spec) -> Model:
-    """Parse every expression of `spec` into SymPy, checking names and index ranges."""
+def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Model:
+    """Parse every expression of `spec` into SymPy, checking names and index ranges.
+
+    `overrides` replaces parameter values (e.g. {"N": 8} for a structural size).
+    """
     t = sympy.Symbol("t")
     constants: dict[str, sympy.Expr] = {}
     parameters: list[ParameterInfo] = []
     sizes: dict[str, int] = {}
+    overrides = dict(overrides or {})
+    unknown = sorted(set(overrides) - {p.name for p in spec.parameters})
+    if unknown:
+        raise SpecError(None, f"cannot set '{unknown[0]}': {spec.path} has no such parameter",
+                        f"parameters: {', '.join(p.name for p in spec.parameters)}")
     for par in spec.parameters:
         _not_reserved(par.name, par.location)
         value = parse_expression(par.value.text, par.value.location, Scope(constants))
+        if par.name in overrides:
+            value = sympy.nsimplify(overrides[par.name], rational=True)
         if not value.is_number:
             raise SpecError(par.value.location, f"value of '{par.name}' must be a number")
         if par.integer:
@@ -148,6 +159,7 @@ def build_model(spec: Spec) -> Model:
         outputs={},
         reactions=reactions,
         energy=energy,
+        overrides=overrides,
         scope=full,
     )
     out_scope = model.output_scope()

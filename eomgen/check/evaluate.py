@@ -15,8 +15,9 @@ import sympy
 from eomgen.derive.engine import to_engine
 
 
-def evaluate(exprs: Sequence[sympy.Expr], values: Mapping[sympy.Symbol, np.ndarray | float],
-             samples: int) -> np.ndarray:
+def evaluate(
+    exprs: Sequence[sympy.Expr], values: Mapping[sympy.Symbol, np.ndarray | float], samples: int
+) -> np.ndarray:
     """Evaluate `exprs` at `samples` points; `values` maps every free symbol to an array or a number."""
     symbols = sorted({s for e in exprs for s in e.free_symbols}, key=lambda s: s.name)
     missing = [s.name for s in symbols if s not in values]
@@ -28,7 +29,9 @@ def evaluate(exprs: Sequence[sympy.Expr], values: Mapping[sympy.Symbol, np.ndarr
     args = np.empty((samples, len(symbols)))
     for k, s in enumerate(symbols):
         args[:, k] = np.broadcast_to(np.asarray(values[s], dtype=float), (samples,))
-    function = symengine.Lambdify([to_engine(s) for s in symbols], [to_engine(e) for e in exprs], real=True)
+    function = symengine.Lambdify(
+        [to_engine(s) for s in symbols], [to_engine(e) for e in exprs], real=True
+    )
     return np.asarray(function(args), dtype=float).reshape(samples, len(exprs))
 
 

@@ -60,8 +60,19 @@ class NativeModel:
             wrapper = build / f"{name}-{digest}.c"
             wrapper.write_text(source, encoding="utf-8")
             partial = build / f"{name}-{digest}.{os.getpid()}.so"
-            command = [compiler(), "-O2", "-std=c99", "-ffp-contract=off", "-fPIC", "-shared",
-                       f"-I{header.parent}", str(wrapper), "-o", str(partial), "-lm"]
+            command = [
+                compiler(),
+                "-O2",
+                "-std=c99",
+                "-ffp-contract=off",
+                "-fPIC",
+                "-shared",
+                f"-I{header.parent}",
+                str(wrapper),
+                "-o",
+                str(partial),
+                "-lm",
+            ]
             result = subprocess.run(command, capture_output=True, text=True, check=False)
             if result.returncode != 0:
                 raise RuntimeError(f"compiling {header} failed:\n{result.stderr}")
@@ -91,8 +102,9 @@ class NativeModel:
 
         return rhs
 
-    def __call__(self, function: str, t: np.ndarray, x: np.ndarray, p: np.ndarray,
-                 u: np.ndarray) -> tuple[np.ndarray, int]:
+    def __call__(
+        self, function: str, t: np.ndarray, x: np.ndarray, p: np.ndarray, u: np.ndarray
+    ) -> tuple[np.ndarray, int]:
         """Evaluate `function` at each row of x (shape (k, nx)); returns (values, status)."""
         which = FUNCTIONS[function]
         count = x.shape[0]
@@ -100,7 +112,9 @@ class NativeModel:
         out = np.zeros((count, width))
         x = np.ascontiguousarray(x, dtype=float)
         t = np.ascontiguousarray(np.broadcast_to(t, (count,)), dtype=float)
-        u = np.ascontiguousarray(u.reshape(count, -1) if self.nu else np.zeros((count, 1)), dtype=float)
+        u = np.ascontiguousarray(
+            u.reshape(count, -1) if self.nu else np.zeros((count, 1)), dtype=float
+        )
         p = np.ascontiguousarray(p if p.size else np.zeros(1), dtype=float)
 
         def ptr(a: np.ndarray) -> ctypes.c_void_p:

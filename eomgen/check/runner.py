@@ -67,15 +67,24 @@ class Checker:
         self.system, self.eqs = system, eqs
         write_atomically(generated_files(eqs, folder))
         self.module = _import(folder / eqs.name / f"{eqs.name}.py", eqs.name)
-        self.native = NativeModel(folder / eqs.name / f"{eqs.name}.h", eqs.name, eqs.nx, eqs.nq,
-                                  len(eqs.outputs), len(eqs.channels))
+        self.native = NativeModel(
+            folder / eqs.name / f"{eqs.name}.h",
+            eqs.name,
+            eqs.nx,
+            eqs.nq,
+            len(eqs.outputs),
+            len(eqs.channels),
+        )
         self.output_symbols = {name: sympy.Symbol(name) for name in eqs.outputs}
         base = system.model.output_scope()
         names = {**base.names, **self.output_symbols}
         names["energy"] = self.output_symbols["energy"]
         self.scope = Scope(names, base.families)
-        self.parameter_scope = Scope({p.name: p for p in eqs.parameters} | {"t": eqs.t}
-                                     | {k: sympy.Integer(v) for k, v in system.model.sizes.items()})
+        self.parameter_scope = Scope(
+            {p.name: p for p in eqs.parameters}
+            | {"t": eqs.t}
+            | {k: sympy.Integer(v) for k, v in system.model.sizes.items()}
+        )
 
     def name(self) -> str:
         return self.eqs.name
@@ -96,16 +105,22 @@ class Checker:
 
         t_eval = np.linspace(0.0, run.t_end, run.samples)
         try:
-            sol = solve_ivp(f, (0.0, run.t_end), x0, method="DOP853", rtol=RTOL, atol=ATOL, t_eval=t_eval)
+            sol = solve_ivp(
+                f, (0.0, run.t_end), x0, method="DOP853", rtol=RTOL, atol=ATOL, t_eval=t_eval
+            )
         except FloatingPointError as exc:
             raise SpecError(run.location, f"run '{run.name}': {exc}") from None
         if not sol.success:
             raise SpecError(run.location, f"run '{run.name}' failed to integrate: {sol.message}")
         x = sol.y.T
-        u = np.stack([channel(np.asarray(t)) for t in sol.t]) if eqs.channels else np.zeros((len(sol.t), 0))
+        u = (
+            np.stack([channel(np.asarray(t)) for t in sol.t])
+            if eqs.channels
+            else np.zeros((len(sol.t), 0))
+        )
         dx = self.module.rhs(sol.t, x, p, u if eqs.channels else None)
         y = self.module.outputs(sol.t, x, p, u if eqs.channels else None)
-        return Trajectory(run, p, sol.t, x, dx[:, eqs.nq:], y, u)
+        return Trajectory(run, p, sol.t, x, dx[:, eqs.nq :], y, u)
 
     def run_parameters(self, run: Run) -> list[float]:
         eqs = self.eqs
@@ -113,8 +128,11 @@ class Checker:
         by_name = {p.name: p for p in eqs.parameters}
         for key, src in run.parameters.items():
             if key not in by_name:
-                raise SpecError(src.location, f"run '{run.name}' sets unknown parameter '{key}'",
-                                "only non-structural parameters can be changed per run")
+                raise SpecError(
+                    src.location,
+                    f"run '{run.name}' sets unknown parameter '{key}'",
+                    "only non-structural parameters can be changed per run",
+                )
             expr = parse_expression(src.text, src.location, self.parameter_scope)
             values[by_name[key]] = _constant(expr, values, src)
         return [values[p] for p in eqs.parameters]
@@ -124,19 +142,26 @@ class Checker:
         x0 = np.zeros(self.eqs.nx)
         for key, src in run.initial.items():
             if key.replace(" ", "") not in names:
-                raise SpecError(src.location, f"'{key}' in initial is not a state",
-                                f"states: {', '.join(names[:8])}{' ...' if len(names) > 8 else ''}")
+                raise SpecError(
+                    src.location,
+                    f"'{key}' in initial is not a state",
+                    f"states: {', '.join(names[:8])}{' ...' if len(names) > 8 else ''}",
+                )
             expr = parse_expression(src.text, src.location, self.parameter_scope)
             x0[names.index(key.replace(" ", ""))] = _constant(expr, values, src)
         return x0
 
-    def channel_function(self, run: Run, values: dict[sympy.Symbol, float]) -> Callable[[Any], np.ndarray]:
+    def channel_function(
+        self, run: Run, values: dict[sympy.Symbol, float]
+    ) -> Callable[[Any], np.ndarray]:
         channels = [c.name for c in self.eqs.channels]
         exprs: list[sympy.Expr] = [sympy.Integer(0)] * len(channels)
         for key, src in run.inputs.items():
             if key not in channels:
                 raise SpecError(src.location, f"'{key}' is not an input channel of this system")
-            exprs[channels.index(key)] = parse_expression(src.text, src.location, self.parameter_scope)
+            exprs[channels.index(key)] = parse_expression(
+                src.text, src.location, self.parameter_scope
+            )
         if not channels:
             return lambda t: np.zeros(0)
         if not any(self.eqs.t in e.free_symbols for e in exprs):
@@ -159,24 +184,47 @@ class Checker:
             if exp.stop is not None:
                 mask &= traj.t <= exp.stop
             error = float(np.max(np.abs(both[mask, 0] - both[mask, 1]))) if mask.any() else np.nan
-            window = "" if exp.start is None and exp.stop is None else f" on [{exp.start}, {exp.stop}]"
+            window = (
+                "" if exp.start is None and exp.stop is None else f" on [{exp.start}, {exp.stop}]"
+            )
             shown = " ".join(exp.value.text.split())
             shown = shown if len(shown) <= 40 else shown[:37] + "..."
-            results.append(Result(self.name(), f"{run.name}: {exp.quantity} = {shown}{window}",
-                                  error, exp.tol))
+            results.append(
+                Result(self.name(), f"{run.name}: {exp.quantity} = {shown}{window}", error, exp.tol)
+            )
         for bound in run.conserved:
-            series = self.values(bound.location, [self.parse(Source(bound.quantity, bound.location))],
-                                 arrays, len(traj.t))[:, 0]
-            results.append(Result(self.name(), f"{run.name}: {bound.quantity} conserved",
-                                  float(np.max(np.abs(series - series[0]))), bound.tol))
+            series = self.values(
+                bound.location,
+                [self.parse(Source(bound.quantity, bound.location))],
+                arrays,
+                len(traj.t),
+            )[:, 0]
+            results.append(
+                Result(
+                    self.name(),
+                    f"{run.name}: {bound.quantity} conserved",
+                    float(np.max(np.abs(series - series[0]))),
+                    bound.tol,
+                )
+            )
         for bound in run.decreasing:
-            series = self.values(bound.location, [self.parse(Source(bound.quantity, bound.location))],
-                                 arrays, len(traj.t))[:, 0]
+            series = self.values(
+                bound.location,
+                [self.parse(Source(bound.quantity, bound.location))],
+                arrays,
+                len(traj.t),
+            )[:, 0]
             rise = float(max(0.0, np.max(np.diff(series))))
             drop = series[0] - series[-1]
-            results.append(Result(self.name(), f"{run.name}: {bound.quantity} never increases",
-                                  rise if drop > 0 else np.inf, bound.tol,
-                                  f"total decrease {drop:.3g}"))
+            results.append(
+                Result(
+                    self.name(),
+                    f"{run.name}: {bound.quantity} never increases",
+                    rise if drop > 0 else np.inf,
+                    bound.tol,
+                    f"total decrease {drop:.3g}",
+                )
+            )
         return results
 
     def parse(self, src: Source) -> sympy.Expr:
@@ -193,13 +241,17 @@ class Checker:
         values.update((self.output_symbols[n], traj.y[:, i]) for i, n in enumerate(eqs.outputs))
         return values
 
-    def values(self, location: Any, exprs: list[sympy.Expr], arrays: dict[sympy.Symbol, Any],
-               samples: int) -> np.ndarray:
+    def values(
+        self, location: Any, exprs: list[sympy.Expr], arrays: dict[sympy.Symbol, Any], samples: int
+    ) -> np.ndarray:
         try:
             return evaluate(exprs, arrays, samples)
         except KeyError as exc:
-            raise SpecError(location, f"check uses {exc.args[0]}, which has no value in a run",
-                            "add an output for it (momenta p_q, for example, are not sampled)") from None
+            raise SpecError(
+                location,
+                f"check uses {exc.args[0]}, which has no value in a run",
+                "add an output for it (momenta p_q, for example, are not sampled)",
+            ) from None
 
     # -- C against NumPy ---------------------------------------------------------------------
 
@@ -221,18 +273,29 @@ class Checker:
         u = rng.uniform(-1.0, 1.0, size=(len(x), len(eqs.channels)))
         results = []
         for function in ("rhs", "outputs", "mass_matrix", "forcing"):
-            reference = np.asarray(getattr(self.module, function)(t, x, p, u if eqs.channels else None))
+            reference = np.asarray(
+                getattr(self.module, function)(t, x, p, u if eqs.channels else None)
+            )
             reference = reference.reshape(len(x), -1)
             native, status = self.native(function, t, x, p, u)
             scale = np.maximum(np.max(np.abs(reference), axis=1), np.finfo(float).tiny)
             error = float(np.max(np.max(np.abs(native - reference), axis=1) / scale))
             note = "" if status == 0 else f"C returned status {status}"
-            results.append(Result(self.name(), f"C = NumPy: {function} at {len(x)} states (relative)",
-                                  error if status == 0 else np.inf, checks.agreement_tol, note))
+            results.append(
+                Result(
+                    self.name(),
+                    f"C = NumPy: {function} at {len(x)} states (relative)",
+                    error if status == 0 else np.inf,
+                    checks.agreement_tol,
+                    note,
+                )
+            )
         results += self.symbolic_agreement(t, x, p, u)
         return results
 
-    def symbolic_agreement(self, t: np.ndarray, x: np.ndarray, p: np.ndarray, u: np.ndarray) -> list[Result]:
+    def symbolic_agreement(
+        self, t: np.ndarray, x: np.ndarray, p: np.ndarray, u: np.ndarray
+    ) -> list[Result]:
         """The emitted NumPy code against the derived expressions, evaluated without printing."""
         eqs = self.eqs
         values: dict[sympy.Symbol, Any] = {eqs.t: t}
@@ -240,12 +303,16 @@ class Checker:
         values.update((s, x[:, i]) for i, s in enumerate(eqs.states))
         values.update((s, u[:, i]) for i, s in enumerate(eqs.channels))
         inputs = u if eqs.channels else None
-        accel = np.asarray(self.module.rhs(t, x, p, inputs))[:, eqs.nq:]
+        accel = np.asarray(self.module.rhs(t, x, p, inputs))[:, eqs.nq :]
         values.update((s, accel[:, i]) for i, s in enumerate(eqs.accelerations))
         cells = sorted(eqs.mass)
         pairs = {
-            "mass_matrix": ([eqs.mass[c] for c in cells],
-                            self.module.mass_matrix(t, x, p, inputs)[:, [c[0] for c in cells], [c[1] for c in cells]]),
+            "mass_matrix": (
+                [eqs.mass[c] for c in cells],
+                self.module.mass_matrix(t, x, p, inputs)[
+                    :, [c[0] for c in cells], [c[1] for c in cells]
+                ],
+            ),
             "forcing": (list(eqs.forcing), self.module.forcing(t, x, p, inputs)),
             "outputs": (list(eqs.outputs.values()), self.module.outputs(t, x, p, inputs)),
         }
@@ -254,8 +321,11 @@ class Checker:
             reference = evaluate(exprs, values, len(x))
             scale = np.maximum(np.max(np.abs(reference), axis=1), np.finfo(float).tiny)
             error = float(np.max(np.max(np.abs(np.asarray(emitted) - reference), axis=1) / scale))
-            results.append(Result(self.name(), f"NumPy = derived expressions: {function} (relative)",
-                                  error, 1e-12))
+            results.append(
+                Result(
+                    self.name(), f"NumPy = derived expressions: {function} (relative)", error, 1e-12
+                )
+            )
         return results
 
     # -- symbolic and modal checks -----------------------------------------------------------
@@ -272,7 +342,9 @@ class Checker:
                 raise SpecError(src.location, f"'{key}' in accelerations is not a coordinate")
             i = eqs.coordinate_names.index(key)
             want = parse_expression(src.text, src.location, model.output_scope())
-            want = want.xreplace(model.explicit_inputs).xreplace(dict(zip(eqs.accelerations, solved)))
+            want = want.xreplace(model.explicit_inputs).xreplace(
+                dict(zip(eqs.accelerations, solved))
+            )
             difference = sympy.simplify(solved[i] - want)
             error = 0.0 if difference == 0 else _sampled_size(difference, eqs)
             note = "symbolically equal" if difference == 0 else f"differs by {difference}"
@@ -287,8 +359,12 @@ class Checker:
         p = np.asarray(eqs.parameter_defaults)
         h = 1e-3
         x = np.vstack([np.eye(eqs.nx) * h, -np.eye(eqs.nx) * h])
-        f = np.asarray(self.module.rhs(0.0, x, p, np.zeros((2 * eqs.nx, len(eqs.channels))) if eqs.channels else None))
-        jacobian = ((f[: eqs.nx] - f[eqs.nx:]) / (2 * h)).T
+        f = np.asarray(
+            self.module.rhs(
+                0.0, x, p, np.zeros((2 * eqs.nx, len(eqs.channels))) if eqs.channels else None
+            )
+        )
+        jacobian = ((f[: eqs.nx] - f[eqs.nx :]) / (2 * h)).T
         eig = np.linalg.eigvals(jacobian)
         found = np.sort(np.abs(eig.imag[eig.imag > 0]))
         index = sympy.Symbol(modes.index)
@@ -298,11 +374,24 @@ class Checker:
         values[index] = np.arange(1, eqs.nq + 1, dtype=float)
         want = np.sort(evaluate([expr], values, eqs.nq)[:, 0])
         if len(found) != len(want):
-            return [Result(self.name(), "modal frequencies", np.inf, modes.tol,
-                           f"found {len(found)} oscillatory modes, expected {len(want)}")]
+            return [
+                Result(
+                    self.name(),
+                    "modal frequencies",
+                    np.inf,
+                    modes.tol,
+                    f"found {len(found)} oscillatory modes, expected {len(want)}",
+                )
+            ]
         error = float(np.max(np.abs(found - want) / want))
-        return [Result(self.name(), f"{eqs.nq} modal frequencies = {modes.frequency.text} (relative)",
-                       error, modes.tol)]
+        return [
+            Result(
+                self.name(),
+                f"{eqs.nq} modal frequencies = {modes.frequency.text} (relative)",
+                error,
+                modes.tol,
+            )
+        ]
 
 
 def _constant(expr: sympy.Expr, values: dict[sympy.Symbol, float], src: Any) -> float:
@@ -315,7 +404,7 @@ def _constant(expr: sympy.Expr, values: dict[sympy.Symbol, float], src: Any) -> 
 def _sampled_size(expr: sympy.Expr, eqs: Equations) -> float:
     rng = np.random.default_rng(1)
     symbols = sorted(expr.free_symbols, key=lambda s: s.name)
-    values = {s: rng.uniform(0.2, 0.9, size=8) for s in symbols}
+    values: dict[sympy.Symbol, Any] = {s: rng.uniform(0.2, 0.9, size=8) for s in symbols}
     values.update(zip(eqs.parameters, eqs.parameter_defaults))
     return float(np.max(np.abs(evaluate([expr], values, 8))))
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from typing import Any
 
-import sympy
 import symengine
+import sympy
 from symengine.lib.symengine_wrapper import sympy2symengine
 
 EngineExpr = Any  # symengine.Basic; SymEngine ships no type information
@@ -32,6 +32,9 @@ def free_symbols(expr: EngineExpr) -> set[Any]:
     return set(expr.free_symbols)
 
 
+GROWTH_LIMIT = 3  # keep an expanded form only if its text is at most this many times longer
+
+
 def zero() -> EngineExpr:
     return symengine.Integer(0)
 
@@ -51,3 +54,23 @@ def gradient(expr: EngineExpr, symbols: list[EngineExpr]) -> list[EngineExpr]:
             if k is not None:
                 buckets[k].append(term)
     return [symengine.Add(*b).diff(s) if b else zero() for b, s in zip(buckets, symbols)]
+
+
+def collect_monomials(expr: EngineExpr, variables: set[EngineExpr]) -> EngineExpr:
+    """Expand `expr` and group its terms by their monomial in `variables`.
+
+    F(q, q̇) of a mechanical system is a polynomial of degree two in the speeds
+    (Coriolis and centripetal terms); written as Σ q̇_i q̇_j c_ij(q) it costs
+    about a third fewer operations after CSE than the raw total derivative.
+    """
+    expanded = symengine.expand(expr)
+    if len(str(expanded)) > GROWTH_LIMIT * len(str(expr)):
+        return expr  # expansion would blow the expression up: keep it factored
+    terms = expanded.args if isinstance(expanded, symengine.Add) else (expanded,)
+    groups: dict[EngineExpr, list[EngineExpr]] = {}
+    for term in terms:
+        factors = term.args if isinstance(term, symengine.Mul) else (term,)
+        monomial = [f for f in factors if free_symbols(f) & variables]
+        rest = [f for f in factors if not free_symbols(f) & variables]
+        groups.setdefault(symengine.Mul(*monomial), []).append(symengine.Mul(*rest))
+    return symengine.Add(*(key * symengine.Add(*parts) for key, parts in groups.items()))

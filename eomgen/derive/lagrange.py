@@ -4,7 +4,9 @@
 
 with M = ∂²L/∂q̇∂q̇ (the Hessian of L in the speeds) and
 F = ∂L/∂q − (∂p/∂q) q̇ − ∂p/∂t + Q, where p = ∂L/∂q̇ (2.91) and the total time
-derivative is written out over plain symbols. The energy function
+derivative is written out over plain symbols. F is then expanded and grouped by
+its monomials in the speeds, which lets the velocity terms of ∂L/∂q and of
+(∂p/∂q) q̇ cancel before CSE. The energy function
 E = q̇·∂L/∂q̇ − L (2.87) is always an output.
 """
 
@@ -12,7 +14,15 @@ from __future__ import annotations
 
 import sympy
 
-from eomgen.derive.engine import EngineExpr, free_symbols, gradient, to_engine, to_sympy, zero
+from eomgen.derive.engine import (
+    EngineExpr,
+    collect_monomials,
+    free_symbols,
+    gradient,
+    to_engine,
+    to_sympy,
+    zero,
+)
 from eomgen.derive.regularity import check_mass_matrix
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
@@ -26,7 +36,9 @@ def euler_lagrange(model: Model) -> Equations:
     us = [to_engine(c.speed) for c in coords]
     t = to_engine(model.t)
     explicit = {to_engine(k): to_engine(v) for k, v in model.explicit_inputs.items()}
-    lagrangian = to_engine(model.lagrangian).xreplace(explicit) if explicit else to_engine(model.lagrangian)
+    lagrangian = (
+        to_engine(model.lagrangian).xreplace(explicit) if explicit else to_engine(model.lagrangian)
+    )
     momenta = gradient(lagrangian, us)
     dl_dq = gradient(lagrangian, qs)
     position = {s: k for k, s in enumerate(us)}
@@ -47,11 +59,12 @@ def euler_lagrange(model: Model) -> Equations:
                     "eomgen needs M(q, t) independent of the speeds; check the powers of the *_dot terms",
                 )
             if entry != 0:
-                mass[(i, j)] = mass[(j, i)] = to_sympy(entry)  # M is symmetric
+                value = to_sympy(collect_monomials(entry, speed_set))
+                mass[(i, j)] = mass[(j, i)] = value  # M is symmetric
         f_i = dl_dq[i] - p_i.diff(t)
         for j, d in zip(config, gradient(p_i, [qs[j] for j in config])):
             f_i = f_i - d * us[j]
-        forcing.append(f_i)
+        forcing.append(collect_monomials(f_i, speed_set))
     f = sympy.Matrix([to_sympy(fi) + q for fi, q in zip(forcing, model.forces)])
     f = f.xreplace(model.explicit_inputs)
     check_mass_matrix(model, mass)
@@ -62,13 +75,16 @@ def euler_lagrange(model: Model) -> Equations:
         form="lagrange",
         source_path=model.spec.path,
         source_hash=model.spec.text_hash,
+        settings=tuple(sorted(model.overrides.items())),
         t=model.t,
         coordinates=tuple(c.q for c in coords),
         speeds=tuple(c.speed for c in coords),
         accelerations=tuple(c.accel for c in coords),
         coordinate_names=tuple(c.name for c in coords),
-        speed_names=tuple(f"{c.name.partition('[')[0]}_dot{c.name[len(c.name.partition('[')[0]):]}"
-                          for c in coords),
+        speed_names=tuple(
+            f"{c.name.partition('[')[0]}_dot{c.name[len(c.name.partition('[')[0]) :]}"
+            for c in coords
+        ),
         state_idents=tuple(c.ident for c in coords) + tuple(f"{c.ident}_dot" for c in coords),
         parameters=tuple(p.symbol for p in model.parameters),
         parameter_defaults=tuple(p.default for p in model.parameters),
@@ -101,4 +117,3 @@ def _input_reaction(model: Model, u: sympy.Symbol) -> sympy.Expr:
     for c in model.coordinates:
         total += sympy.diff(momentum, c.q) * c.speed + sympy.diff(momentum, c.speed) * c.accel
     return sympy.expand(total - sympy.diff(lagrangian, u).xreplace(model.explicit_inputs))
-

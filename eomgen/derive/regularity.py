@@ -30,7 +30,9 @@ def check_mass_matrix(model: Model, mass: dict[tuple[int, int], sympy.Expr]) -> 
         )
     symbols = [c.q for c in model.coordinates] + [c.speed for c in model.coordinates]
     symbols += [model.t, *(p.symbol for p in model.parameters), *model.channels]
-    evaluate = symengine.Lambdify([to_engine(s) for s in symbols], [to_engine(mass[c]) for c in cells])
+    evaluate = symengine.Lambdify(
+        [to_engine(s) for s in symbols], [to_engine(mass[c]) for c in cells]
+    )
     defaults = [p.default for p in model.parameters]
     singular = True
     for seed in SAMPLE_SEEDS:

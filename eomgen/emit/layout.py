@@ -60,8 +60,9 @@ def layout(eqs: Equations) -> Layout:
     )
 
 
-def argument_names(eqs: Equations, state: str, param: str, channel: str,
-                   accel: str) -> dict[sympy.Symbol, str]:
+def argument_names(
+    eqs: Equations, state: str, param: str, channel: str, accel: str
+) -> dict[sympy.Symbol, str]:
     """Map every symbol to its printed name; the format strings take the slot index."""
     names: dict[sympy.Symbol, str] = {eqs.t: "t"}
     for i, s in enumerate(eqs.states):

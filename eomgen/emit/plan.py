@@ -35,12 +35,17 @@ class Plan:
     diagonal: bool
 
     def operations(self) -> dict[str, int]:
-        return {name: getattr(self, name).operations for name in ("rhs", "mass_matrix", "forcing", "outputs")}
+        return {
+            name: getattr(self, name).operations
+            for name in ("rhs", "mass_matrix", "forcing", "outputs")
+        }
 
 
 def _reduce(slots: list[Slot], exprs: list[sympy.Expr]) -> FunctionPlan:
     temps, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_w"), order="canonical")
-    ops = sum(int(sympy.count_ops(v)) for _, v in temps) + sum(int(sympy.count_ops(v)) for v in reduced)
+    ops = sum(int(sympy.count_ops(v)) for _, v in temps) + sum(
+        int(sympy.count_ops(v)) for v in reduced
+    )
     return FunctionPlan(tuple(slots), tuple(temps), tuple(reduced), ops)
 
 

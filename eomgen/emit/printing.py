@@ -42,7 +42,7 @@ class CPrinter(C99CodePrinter):  # type: ignore[misc]
         self.names = dict(names)
 
     def _print_Symbol(self, expr: sympy.Symbol) -> str:
-        return self.names.get(expr) or super()._print_Symbol(expr)
+        return str(self.names.get(expr) or super()._print_Symbol(expr))
 
     def _print_Pow(self, expr: sympy.Pow) -> str:
         return _small_power(self, expr) or super()._print_Pow(expr)
@@ -62,7 +62,7 @@ class PyPrinter(NumPyPrinter):  # type: ignore[misc]
         self.names = dict(names)
 
     def _print_Symbol(self, expr: sympy.Symbol) -> str:
-        return self.names.get(expr) or super()._print_Symbol(expr)
+        return str(self.names.get(expr) or super()._print_Symbol(expr))
 
     def _print_Pow(self, expr: sympy.Pow, rational: bool = False) -> str:
         return _small_power(self, expr) or super()._print_Pow(expr, rational)
@@ -74,7 +74,9 @@ class PyPrinter(NumPyPrinter):  # type: ignore[misc]
         return E
 
 
-def print_function(fp: FunctionPlan, printer: CPrinter | PyPrinter, slot: Callable[[Slot], str]) -> Block:
+def print_function(
+    fp: FunctionPlan, printer: CPrinter | PyPrinter, slot: Callable[[Slot], str]
+) -> Block:
     """Print one planned function; `slot` names the target of each assignment."""
     for sym, _ in fp.temps:
         printer.names[sym] = sym.name

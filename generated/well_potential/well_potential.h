@@ -26,7 +26,7 @@ extern "C" {
 /* Output indices in y. */
 #define WELL_POTENTIAL_Y_ENERGY 0 /* energy */
 
-/* Initialiser with the default parameters: double p[WELL_POTENTIAL_NP] = WELL_POTENTIAL_DEFAULT_PARAMETERS; */
+/* This system has no parameters: pass NULL for p (the initialiser below is a placeholder). */
 #define WELL_POTENTIAL_DEFAULT_PARAMETERS { 0.0 }
 
 /* Copy the default parameters into p (length WELL_POTENTIAL_NP). */

@@ -1,0 +1,15 @@
+"""Shared paths for the test suite."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SYSTEMS = sorted((REPO / "systems").glob("*.yaml"))
+
+
+@pytest.fixture(scope="session")
+def repo() -> Path:
+    return REPO
