@@ -187,8 +187,7 @@ class Checker:
             window = (
                 "" if exp.start is None and exp.stop is None else f" on [{exp.start}, {exp.stop}]"
             )
-            shown = " ".join(exp.value.text.split())
-            shown = shown if len(shown) <= 40 else shown[:37] + "..."
+            shown = _short(exp.value.text)
             results.append(
                 Result(self.name(), f"{run.name}: {exp.quantity} = {shown}{window}", error, exp.tol)
             )
@@ -387,11 +386,17 @@ class Checker:
         return [
             Result(
                 self.name(),
-                f"{eqs.nq} modal frequencies = {modes.frequency.text} (relative)",
+                f"{eqs.nq} modal frequencies = {_short(modes.frequency.text)} (relative)",
                 error,
                 modes.tol,
             )
         ]
+
+
+def _short(text: str, width: int = 40) -> str:
+    """An expression as one short line for the table."""
+    flat = " ".join(text.split())
+    return flat if len(flat) <= width else flat[: width - 3] + "..."
 
 
 def _constant(expr: sympy.Expr, values: dict[sympy.Symbol, float], src: Any) -> float:

@@ -31,6 +31,7 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "channels": lay.channels,
         "outputs": lay.outputs,
         "diagonal": plan.diagonal,
+        "constant_mass": plan.constant_mass,
         "mass": print_function(plan.mass_matrix, CPrinter(names), plain),
         "forcing": print_function(plan.forcing, CPrinter(names), plain),
         "rhs": print_function(plan.rhs, CPrinter(names), rhs),

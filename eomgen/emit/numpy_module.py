@@ -30,6 +30,7 @@ def numpy_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "input_names": [s.name for s in lay.channels],
         "output_names": [s.name for s in lay.outputs],
         "diagonal": plan.diagonal,
+        "constant_mass": plan.constant_mass,
         "mass": print_function(plan.mass_matrix, PyPrinter(names), _slot),
         "forcing": print_function(plan.forcing, PyPrinter(names), _slot),
         "rhs": print_function(plan.rhs, PyPrinter(names), _slot),

@@ -33,6 +33,7 @@ class Plan:
     rhs: FunctionPlan
     outputs: FunctionPlan
     diagonal: bool
+    constant_mass: bool  # dense M of parameters only: the C code factors it once
 
     def operations(self) -> dict[str, int]:
         return {
@@ -57,9 +58,12 @@ def plan(eqs: Equations) -> Plan:
     mass_values = [eqs.mass[c] for c in upper]
     mass = _reduce([("M", c) for c in upper], mass_values)
     forcing = _reduce([("F", (i,)) for i in range(nq)], list(eqs.forcing))
+    constant = not diagonal and eqs.mass_is_constant  # factored once, outside the rhs
     rhs_slots: list[Slot] = [("dxdt", (i,)) for i in range(nq)]
-    rhs_slots += [("Md", (c[0],)) for c in upper] if diagonal else [("M", c) for c in upper]
+    if not constant:
+        rhs_slots += [("Md", (c[0],)) for c in upper] if diagonal else [("M", c) for c in upper]
     rhs_slots += [("F", (i,)) for i in range(nq)]
-    rhs = _reduce(rhs_slots, list(eqs.kinematics) + mass_values + list(eqs.forcing))
+    rhs_mass = [] if constant else mass_values
+    rhs = _reduce(rhs_slots, list(eqs.kinematics) + rhs_mass + list(eqs.forcing))
     outputs = _reduce([("y", (i,)) for i in range(len(eqs.outputs))], list(eqs.outputs.values()))
-    return Plan(mass, forcing, rhs, outputs, diagonal)
+    return Plan(mass, forcing, rhs, outputs, diagonal, constant)

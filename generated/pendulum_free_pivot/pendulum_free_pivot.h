@@ -46,39 +46,48 @@ static inline void pendulum_free_pivot_default_parameters(double *p)
     (void)p;
 }
 
-/* Solve A z = b in place (A row-major PENDULUM_FREE_PIVOT_NQ x PENDULUM_FREE_PIVOT_NQ, overwritten) by LU with
- * partial pivoting; b becomes z. Returns 1 if A is singular, 0 otherwise. */
-static inline int pendulum_free_pivot_lu_solve(double *A, double *b)
+/* LU factorisation with partial pivoting, in place: A (row-major PENDULUM_FREE_PIVOT_NQ x PENDULUM_FREE_PIVOT_NQ)
+ * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+ * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
+static inline int pendulum_free_pivot_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = PENDULUM_FREE_PIVOT_NQ;
     for (k = 0; k < n; ++k) {
-        int piv = k;
+        int best = k;
         double amax = fabs(A[k * n + k]);
         for (i = k + 1; i < n; ++i) {
             double v = fabs(A[i * n + k]);
-            if (v > amax) { amax = v; piv = i; }
+            if (v > amax) { amax = v; best = i; }
         }
-        if (!(amax > 0.0)) return 1;
-        if (piv != k) {
-            double tmp;
-            for (j = 0; j < n; ++j) { tmp = A[k * n + j]; A[k * n + j] = A[piv * n + j]; A[piv * n + j] = tmp; }
-            tmp = b[k]; b[k] = b[piv]; b[piv] = tmp;
+        if (!(amax > 0.0) || amax > 1.0e308) return 1;
+        piv[k] = best;
+        if (best != k) {
+            for (j = 0; j < n; ++j) { double tmp = A[k * n + j]; A[k * n + j] = A[best * n + j]; A[best * n + j] = tmp; }
         }
         for (i = k + 1; i < n; ++i) {
             double f = A[i * n + k] / A[k * n + k];
-            if (f != 0.0) {
-                for (j = k + 1; j < n; ++j) A[i * n + j] -= f * A[k * n + j];
-                b[i] -= f * b[k];
-            }
+            A[i * n + k] = f;
+            if (f != 0.0) for (j = k + 1; j < n; ++j) A[i * n + j] -= f * A[k * n + j];
         }
+    }
+    return 0;
+}
+
+/* Solve (LU) z = b in place with the factors of pendulum_free_pivot_lu_factor; b becomes z. */
+static inline void pendulum_free_pivot_lu_solve(const double *LU, const int *piv, double *b)
+{
+    int i, j;
+    const int n = PENDULUM_FREE_PIVOT_NQ;
+    for (i = 0; i < n; ++i) {
+        if (piv[i] != i) { double tmp = b[i]; b[i] = b[piv[i]]; b[piv[i]] = tmp; }
+        for (j = 0; j < i; ++j) b[i] -= LU[i * n + j] * b[j];
     }
     for (i = n - 1; i >= 0; --i) {
         double s = b[i];
-        for (j = i + 1; j < n; ++j) s -= A[i * n + j] * b[j];
-        b[i] = s / A[i * n + i];
+        for (j = i + 1; j < n; ++j) s -= LU[i * n + j] * b[j];
+        b[i] = s / LU[i * n + i];
     }
-    return 0;
 }
 
 /* Mass matrix M(x, t, p) of M q_ddot = F, row-major PENDULUM_FREE_PIVOT_NQ x PENDULUM_FREE_PIVOT_NQ. Returns 0. */
@@ -112,6 +121,7 @@ static inline int pendulum_free_pivot_forcing(double t, const double *x, const d
 static inline int pendulum_free_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double _M[PENDULUM_FREE_PIVOT_NQ * PENDULUM_FREE_PIVOT_NQ];
+    int piv[PENDULUM_FREE_PIVOT_NQ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < PENDULUM_FREE_PIVOT_NQ * PENDULUM_FREE_PIVOT_NQ; ++i) _M[i] = 0.0;
@@ -126,7 +136,9 @@ static inline int pendulum_free_pivot_rhs(double t, const double *x, const doubl
     dxdt[3] = -_w1*p[3];
     for (i = 0; i < PENDULUM_FREE_PIVOT_NQ; ++i)
         for (j = 0; j < i; ++j) _M[i * PENDULUM_FREE_PIVOT_NQ + j] = _M[j * PENDULUM_FREE_PIVOT_NQ + i];
-    return pendulum_free_pivot_lu_solve(_M, dxdt + PENDULUM_FREE_PIVOT_NQ);
+    if (pendulum_free_pivot_lu_factor(_M, piv) != 0) return 1;
+    pendulum_free_pivot_lu_solve(_M, piv, dxdt + PENDULUM_FREE_PIVOT_NQ);
+    return 0;
 }
 
 /* Outputs y(x, t, p, u), length PENDULUM_FREE_PIVOT_NY (names at the PENDULUM_FREE_PIVOT_Y_ macros).
