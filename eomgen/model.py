@@ -8,6 +8,7 @@ and generalized momentum `p_q`; a family `q[1..n]` has `q_dot[i]`, `q_ddot[i]`, 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -81,8 +82,17 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
     overrides = dict(overrides or {})
     unknown = sorted(set(overrides) - {p.name for p in spec.parameters})
     if unknown:
-        raise SpecError(None, f"cannot set '{unknown[0]}': {spec.path} has no such parameter",
-                        f"parameters: {', '.join(p.name for p in spec.parameters)}")
+        known = ", ".join(p.name for p in spec.parameters)
+        raise SpecError(
+            None,
+            f"cannot set '{unknown[0]}': {spec.path} has no such parameter",
+            f"parameters: {known}" if known else f"{spec.path} declares no parameters",
+        )
+    for name, number in overrides.items():
+        if not math.isfinite(number):
+            raise SpecError(
+                None, f"cannot set '{name}' to {number}: not a finite number", f"e.g. {name}=1.5"
+            )
     for par in spec.parameters:
         _not_reserved(par.name, par.location)
         value = parse_expression(par.value.text, par.value.location, Scope(constants))
@@ -91,15 +101,30 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         if not value.is_number:
             raise SpecError(par.value.location, f"value of '{par.name}' must be a number")
         if par.integer:
+            if not value.is_Integer and par.name in overrides:
+                raise SpecError(
+                    None,
+                    f"cannot set '{par.name}' to {overrides[par.name]:g}: "
+                    f"structural parameter '{par.name}' must be an integer",
+                )
             if not value.is_Integer:
-                raise SpecError(par.value.location, f"structural parameter '{par.name}' must be an integer")
+                raise SpecError(
+                    par.value.location, f"structural parameter '{par.name}' must be an integer"
+                )
             sizes[par.name] = int(value)
             constants[par.name] = sympy.Integer(int(value))
         else:
             symbol = sympy.Symbol(par.name)
-            parameters.append(ParameterInfo(par.name, symbol, float(value), par.units, par.description))
+            parameters.append(
+                ParameterInfo(par.name, symbol, float(value), par.units, par.description)
+            )
             constants[par.name] = value
-    size_scope = Scope({k: sympy.Integer(v) for k, v in sizes.items()})
+    not_sizes = {
+        p.name: f"'{p.name}' is not structural: give it 'integer: true' to size a family"
+        for p in spec.parameters
+        if not p.integer
+    }
+    size_scope = Scope({k: sympy.Integer(v) for k, v in sizes.items()}, hints=not_sizes)
     coordinates = _coordinates(spec, size_scope)
     names: dict[str, sympy.Expr] = {"t": t}
     declared: dict[str, Location] = {}
@@ -113,6 +138,15 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
     for par in spec.parameters:
         value = sympy.Integer(sizes[par.name]) if par.integer else sympy.Symbol(par.name)
         declare(par.name, value, par.location)
+    for decl in spec.coordinates:  # q, q_dot, q_ddot and p_q must not also be parameters
+        for pattern in ("{}", "{}_dot", "{}_ddot", "p_{}"):
+            name = pattern.format(decl.name)
+            if name in declared:
+                raise SpecError(
+                    decl.location,
+                    f"name '{name}' is declared twice",
+                    f"it is also a parameter (line {declared[name].line}); every name must be unique",
+                )
     scope = _extend(Scope(names), coordinates, derived=False, energy=None)
     for name in scope.names:
         if name in declared or name == "t":
@@ -135,13 +169,22 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
             continue
         expr = parse_expression(inp.expression.text, inp.expression.location, input_scope)
         for order, suffix in enumerate(("", "_dot", "_ddot")):
+            if order and inp.name + suffix in base.names:
+                raise SpecError(
+                    inp.location,
+                    f"input '{inp.name}' clashes with another name",
+                    f"its derivative '{inp.name}{suffix}' is already declared",
+                )
             derivative = sympy.Symbol(inp.name + suffix)
             extra[inp.name + suffix] = derivative
             explicit[derivative] = sympy.diff(expr, t, order) if order else expr
         if inp.reaction:
             reactions[inp.reaction] = inp.name
-    hints = {f"{c.name}_dot": f"'{c.name}' is an input channel; its derivative is not known"
-             for c in spec.inputs if c.expression is None}
+    hints = {
+        f"{c.name}_dot": f"'{c.name}' is an input channel; its derivative is not known"
+        for c in spec.inputs
+        if c.expression is None
+    }
     full = Scope({**base.names, **extra}, base.families, hints)
     lagrangian = _lagrangian(spec, full)
     forces = _forces(spec, full, coordinates)
@@ -168,41 +211,63 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         if name in out_scope.names or name in out_scope.families:
             raise SpecError(src.location, f"output '{name}' clashes with a declared name")
         outputs[name] = parse_expression(src.text, src.location, out_scope)
+    where = {inp.reaction: inp.location for inp in spec.inputs if inp.reaction}
     for name in reactions:
         if name in outputs or name in out_scope.names:
-            raise SpecError(spec.location, f"reaction output '{name}' clashes with another name")
+            raise SpecError(where[name], f"reaction output '{name}' clashes with another name")
     return Model(**{**model.__dict__, "outputs": outputs})
 
 
 def _not_reserved(name: str, where: Location) -> None:
     if name in RESERVED:
-        raise SpecError(where, f"'{name}' is reserved", f"reserved names: {', '.join(sorted(RESERVED))}")
+        raise SpecError(
+            where, f"'{name}' is reserved", f"reserved names: {', '.join(sorted(RESERVED))}"
+        )
 
 
 def _coordinates(spec: Spec, sizes: Scope) -> list[Coordinate]:
     result: list[Coordinate] = []
+    seen: set[str] = set()
+    names: set[str] = set()
     for decl in spec.coordinates:
         _not_reserved(decl.name, decl.location)
+        if decl.name in names:  # also two ranges of one family, e.g. q[1..2] and q[5..6]
+            raise SpecError(
+                decl.location,
+                f"coordinate '{decl.name}' is declared twice",
+                "declare a family once, with its whole range",
+            )
+        names.add(decl.name)
         if decl.first is None or decl.last is None:
-            result.append(_coordinate(decl.name, decl.name))
-            continue
-        first = _bound(decl.first, sizes)
-        last = _bound(decl.last, sizes)
-        if last < first:
-            raise SpecError(decl.location, f"family '{decl.name}' is empty ({first}..{last})")
-        result.extend(_coordinate(f"{decl.name}[{i}]", f"{decl.name}_{i}") for i in range(first, last + 1))
-    seen: set[str] = set()
-    for c in result:
-        if c.ident in seen:
-            raise SpecError(spec.location, f"coordinate '{c.name}' is declared twice")
-        seen.add(c.ident)
+            new = [_coordinate(decl.name, decl.name)]
+        else:
+            first = _bound(decl.first, sizes)
+            last = _bound(decl.last, sizes)
+            if last < first:
+                raise SpecError(
+                    decl.location,
+                    f"family '{decl.name}' is empty ({first}..{last})",
+                    "the first index must not exceed the last",
+                )
+            new = [
+                _coordinate(f"{decl.name}[{i}]", f"{decl.name}_{i}") for i in range(first, last + 1)
+            ]
+        for c in new:
+            if c.ident in seen:
+                raise SpecError(decl.location, f"coordinate '{c.name}' is declared twice")
+            seen.add(c.ident)
+        result.extend(new)
     return result
 
 
 def _bound(src: Source, sizes: Scope) -> int:
     value = parse_expression(src.text, src.location, sizes)
     if not value.is_Integer:
-        raise SpecError(src.location, f"family bound '{src.text}' must be an integer", "use a parameter with integer: true")
+        raise SpecError(
+            src.location,
+            f"family bound '{src.text.strip()}' must be an integer",
+            "use a parameter with integer: true",
+        )
     return int(value)
 
 
@@ -216,13 +281,19 @@ def _coordinate(name: str, ident: str) -> Coordinate:
     return Coordinate(name, ident, sym("{}"), sym("{}_dot"), sym("{}_ddot"), sym("p_{}"))
 
 
-def _extend(scope: Scope, coords: tuple[Coordinate, ...] | list[Coordinate], derived: bool,
-            energy: sympy.Symbol | None) -> Scope:
+def _extend(
+    scope: Scope,
+    coords: tuple[Coordinate, ...] | list[Coordinate],
+    derived: bool,
+    energy: sympy.Symbol | None,
+) -> Scope:
     """Add coordinates and speeds (and, if `derived`, q̈, momenta and energy) to a scope."""
     names = dict(scope.names)
     families: dict[str, Family] = dict(scope.families)
     kinds: list[tuple[str, Callable[[Coordinate], sympy.Symbol]]] = [
-        ("{}", lambda c: c.q), ("{}_dot", lambda c: c.speed)]
+        ("{}", lambda c: c.q),
+        ("{}_dot", lambda c: c.speed),
+    ]
     if derived:
         kinds += [("{}_ddot", lambda c: c.accel), ("p_{}", lambda c: c.momentum)]
     groups: dict[str, list[Coordinate]] = {}
@@ -260,7 +331,11 @@ def _lagrangian(spec: Spec, scope: Scope) -> sympy.Expr:
 def _forces(spec: Spec, scope: Scope, coords: list[Coordinate]) -> tuple[sympy.Expr, ...]:
     index = {c.name: i for i, c in enumerate(coords)}
     forces = [sympy.Integer(0)] * len(coords)
+    given: set[str] = set()
     for key, src in spec.forces.items():
+        if key.replace(" ", "") in given:
+            raise SpecError(src.location, f"the force on '{key.replace(' ', '')}' is given twice")
+        given.add(key.replace(" ", ""))
         if key.replace(" ", "") not in index:
             import difflib
 

@@ -56,7 +56,7 @@ def test_constant_mass_matrix_is_factored_once(tmp_path: Path) -> None:
         "    for (i = 0; i < 4; ++i) x[i] = 0.01 * k - 0.3 * i;\n"
         "    two_mass_relative_rhs(0.0, x, p, 0, a);\n"
         "    two_mass_relative_rhs_factored(0.0, x, p, 0, lu, piv, b);\n"
-        "    for (i = 0; i < 4; ++i) if (a[i] - b[i] > worst || b[i] - a[i] > worst) worst = a[i] > b[i] ? a[i] - b[i] : b[i] - a[i];\n"
+        "    for (i = 0; i < 4; ++i) worst = fabs(a[i] - b[i]) > worst ? fabs(a[i] - b[i]) : worst;\n"
         "  }\n"
         '  printf("%g\\n", worst);\n'
         "  return worst == 0.0 ? 0 : 1;\n}\n"

@@ -9,11 +9,11 @@ from pathlib import Path
 
 import jinja2
 
-from eomgen.version import __version__
 from eomgen.emit.c import c_context
 from eomgen.emit.numpy_module import numpy_context
 from eomgen.emit.plan import plan
 from eomgen.equations import Equations
+from eomgen.version import __version__
 
 TARGETS: tuple[str, ...] = ("c", "numpy")
 

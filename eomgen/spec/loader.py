@@ -23,7 +23,7 @@ from eomgen.spec.schema import (
 from eomgen.spec.yamlnodes import Mapping, Node, Scalar, Sequence, read_yaml
 
 IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
-FAMILY = re.compile(r"([A-Za-z][A-Za-z0-9_]*)\[(.+)\.\.(.+)\]\Z")
+FAMILY = re.compile(r"\s*([A-Za-z][A-Za-z0-9_]*)\s*\[(.+)\.\.(.+)\]\s*\Z")
 TOP_KEYS = {
     "name": True,
     "description": False,
@@ -60,21 +60,32 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
     has_l = top.get("lagrangian") is not None
     has_tv = top.get("kinetic") is not None or top.get("potential") is not None
     if has_l == has_tv:
+        where = top.location
+        if has_l:  # both: point at the later of 'lagrangian' and the first of 'kinetic'/'potential'
+            keys = list(top.entries)
+            energy = next(key for key in keys if key in ("kinetic", "potential"))
+            where = top.key_location(max("lagrangian", energy, key=keys.index))
         raise SpecError(
-            top.location,
+            where,
             "give either 'lagrangian' or 'kinetic' (and optionally 'potential')",
             "e.g. kinetic: m/2*q_dot**2 and potential: k/2*q**2",
         )
     if has_tv and top.get("kinetic") is None:
         raise SpecError(top.key_location("potential"), "'potential' needs a 'kinetic' beside it")
+    description = _text(top.get("description"), "description")
+    parameters = tuple(_parameters(top.get("parameters")))
+    coordinates = tuple(_coordinates(top))
+    inputs = tuple(_inputs(top.get("inputs")))
+    _force_keys(top.get("forces"), coordinates)
+    _output_keys(top.get("outputs"), parameters, coordinates, inputs)
     return Spec(
         path=path,
         text_hash=digest,
         name=name.text,
-        description=_text(top.get("description"), "description"),
-        parameters=tuple(_parameters(top.get("parameters"))),
-        coordinates=tuple(_coordinates(top)),
-        inputs=tuple(_inputs(top.get("inputs"))),
+        description=description,
+        parameters=parameters,
+        coordinates=coordinates,
+        inputs=inputs,
         lagrangian=_optional_source(top.get("lagrangian"), "lagrangian"),
         kinetic=_optional_source(top.get("kinetic"), "kinetic"),
         potential=_optional_source(top.get("potential"), "potential"),
@@ -96,7 +107,13 @@ def _mapping(node: Node | None, what: str) -> Mapping:
 
 
 def _scalar(node: Node | None, what: str) -> Scalar:
-    if not isinstance(node, Scalar) or node.tag.endswith(":null"):
+    if isinstance(node, Scalar) and node.tag.endswith(":null"):
+        raise SpecError(
+            node.location,
+            f"'{what}' has no value",
+            f"write a value after '{what.rpartition('.')[2]}:'",
+        )
+    if not isinstance(node, Scalar):
         loc = node.location if node is not None else None
         raise SpecError(loc, f"'{what}' must be a single value, not a list or mapping")
     return node
@@ -116,7 +133,7 @@ def _keys(node: Mapping, allowed: dict[str, bool], what: str) -> None:
 def _identifier(node: Scalar) -> Scalar:
     if not IDENT.match(node.text):
         raise SpecError(
-            node.location,
+            node.text_location,
             f"'{node.text}' is not a valid name",
             "names start with a letter and use letters, digits and '_'",
         )
@@ -143,7 +160,9 @@ def _float(node: Node | None, what: str) -> float:
     try:
         return float(scalar.text)
     except ValueError:
-        raise SpecError(scalar.location, f"'{what}' must be a number, got '{scalar.text}'") from None
+        raise SpecError(
+            scalar.location, f"'{what}' must be a number, got '{scalar.text}'"
+        ) from None
 
 
 def _int(node: Node | None, what: str) -> int:
@@ -187,12 +206,18 @@ def _parameters(node: Node | None) -> list[Parameter]:
         _identifier(key_node)
         where = f"parameters.{key}"
         if isinstance(value, Mapping):
-            _keys(value, {"value": True, "integer": False, "units": False, "description": False}, where)
+            _keys(
+                value,
+                {"value": True, "integer": False, "units": False, "description": False},
+                where,
+            )
             result.append(
                 Parameter(
                     key,
                     _source(value.get("value"), f"{where}.value"),
-                    _bool(value.get("integer"), f"{where}.integer") if value.get("integer") else False,
+                    _bool(value.get("integer"), f"{where}.integer")
+                    if value.get("integer")
+                    else False,
                     _text(value.get("units"), f"{where}.units"),
                     _text(value.get("description"), f"{where}.description"),
                     key_node.location,
@@ -207,19 +232,80 @@ def _coordinates(top: Mapping) -> list[CoordinateDecl]:
     node = top.get("coordinates")
     if not isinstance(node, Sequence) or not node.items:
         loc = node.location if node is not None else top.location
-        raise SpecError(loc, "'coordinates' must be a non-empty list", "e.g. coordinates: [r, theta]")
+        raise SpecError(
+            loc, "'coordinates' must be a non-empty list", "e.g. coordinates: [r, theta]"
+        )
     result = []
     for item in node.items:
         scalar = _scalar(item, "coordinates")
-        family = FAMILY.match(scalar.text.replace(" ", ""))
+        family = FAMILY.match(scalar.text)
+        loc = scalar.text_location
         if family:
             name, first, last = family.groups()
-            loc = scalar.text_location
-            result.append(CoordinateDecl(name, Source(first, loc), Source(last, loc), scalar.location))
+            bounds = (
+                Source(first, loc.shifted(family.start(2))),
+                Source(last, loc.shifted(family.start(3))),
+            )
+            result.append(CoordinateDecl(name, *bounds, loc.shifted(family.start(1))))
         else:
             _identifier(scalar)
-            result.append(CoordinateDecl(scalar.text, None, None, scalar.location))
+            result.append(CoordinateDecl(scalar.text, None, None, loc))
     return result
+
+
+def _force_keys(node: Node | None, coordinates: tuple[CoordinateDecl, ...]) -> None:
+    """Force keys name a declared coordinate (q, or q[i] for a family); ranges are checked later."""
+    if not isinstance(node, Mapping):
+        return
+    decls = {c.name: c for c in coordinates}
+    for key, (key_node, _) in node.entries.items():
+        base, bracket, _ = key.partition("[")
+        base = base.strip()
+        if base not in decls:
+            names = [c.name if c.first is None else f"{c.name}[i]" for c in coordinates]
+            close = difflib.get_close_matches(base, list(decls), n=1)
+            hint = f"did you mean '{close[0]}'?" if close else f"coordinates: {', '.join(names)}"
+            raise SpecError(key_node.text_location, f"'{key}' in forces is not a coordinate", hint)
+        decl = decls[base]
+        if decl.first is not None and not bracket:
+            raise SpecError(
+                key_node.text_location,
+                f"'{key}' in forces is an indexed family",
+                f"give each element its own force: {base}[{decl.first.text.strip()}]: ...",
+            )
+        if decl.first is None and bracket:
+            raise SpecError(
+                key_node.text_location,
+                f"'{key}' in forces: '{base}' is not an indexed family",
+                f"write '{base}:'",
+            )
+
+
+def _output_keys(
+    node: Node | None,
+    parameters: tuple[Parameter, ...],
+    coordinates: tuple[CoordinateDecl, ...],
+    inputs: tuple[Input, ...],
+) -> None:
+    """An output may not reuse a declared name; checked here, where the key's location is known."""
+    if not isinstance(node, Mapping):
+        return
+    taken = {"t": "the time", "energy": "the energy output"}
+    taken |= {p.name: "a parameter" for p in parameters}
+    taken |= {i.name: "an input" for i in inputs}
+    for i in inputs:
+        if i.expression is not None:  # an explicit input also brings u_dot and u_ddot
+            taken |= {i.name + d: f"derived from input '{i.name}'" for d in ("_dot", "_ddot")}
+    for c in coordinates:
+        for pattern in ("{}", "{}_dot", "{}_ddot", "p_{}"):
+            taken.setdefault(pattern.format(c.name), f"derived from coordinate '{c.name}'")
+    for key, (key_node, _) in node.entries.items():
+        if key in taken:
+            raise SpecError(
+                key_node.text_location,
+                f"output '{key}' clashes with a declared name",
+                f"'{key}' is {taken[key]}; pick another output name",
+            )
 
 
 def _inputs(node: Node | None) -> list[Input]:
@@ -231,7 +317,9 @@ def _inputs(node: Node | None) -> list[Input]:
         where = f"inputs.{key}"
         if isinstance(value, Mapping):
             _keys(value, {"expression": False, "channel": False, "reaction": False}, where)
-            channel = value.get("channel") is not None and _bool(value.get("channel"), f"{where}.channel")
+            channel = value.get("channel") is not None and _bool(
+                value.get("channel"), f"{where}.channel"
+            )
             expression = _optional_source(value.get("expression"), f"{where}.expression")
             if channel == (expression is not None):
                 raise SpecError(
@@ -242,7 +330,9 @@ def _inputs(node: Node | None) -> list[Input]:
             reaction = None
             if value.get("reaction") is not None:
                 if channel:
-                    raise SpecError(value.key_location("reaction"), "only explicit inputs have a reaction")
+                    raise SpecError(
+                        value.key_location("reaction"), "only explicit inputs have a reaction"
+                    )
                 reaction = _identifier(_scalar(value.get("reaction"), f"{where}.reaction")).text
             result.append(Input(key, expression, reaction, key_node.location))
         else:
@@ -335,10 +425,14 @@ def _expectations(node: Node | None) -> list[Expectation]:
             start = _float(value.get("from"), "from") if value.get("from") else None
             stop = _float(value.get("to"), "to") if value.get("to") else None
             result.append(
-                Expectation(key, _source(value.get("value"), "value"), tol, start, stop, key_node.location)
+                Expectation(
+                    key, _source(value.get("value"), "value"), tol, start, stop, key_node.location
+                )
             )
         else:
-            result.append(Expectation(key, _source(value, key), 1e-8, None, None, key_node.location))
+            result.append(
+                Expectation(key, _source(value, key), 1e-8, None, None, key_node.location)
+            )
     return result
 
 
