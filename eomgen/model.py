@@ -138,7 +138,17 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
     for par in spec.parameters:
         value = sympy.Integer(sizes[par.name]) if par.integer else sympy.Symbol(par.name)
         declare(par.name, value, par.location)
-    for decl in spec.coordinates:  # q, q_dot, q_ddot and p_q must not also be parameters
+    derived_from: dict[str, str] = {}  # q_dot, q_ddot, p_q -> q
+    for decl in spec.coordinates:
+        for pattern in ("{}_dot", "{}_ddot", "p_{}"):
+            derived_from[pattern.format(decl.name)] = decl.name
+    for decl in spec.coordinates:  # q, q_dot, q_ddot and p_q must not also be other names
+        if decl.name in derived_from:
+            raise SpecError(
+                decl.location,
+                f"coordinate '{decl.name}' clashes with a name eomgen derives from '{derived_from[decl.name]}'",
+                "speeds, accelerations and momenta are named q_dot, q_ddot and p_q: rename the coordinate",
+            )
         for pattern in ("{}", "{}_dot", "{}_ddot", "p_{}"):
             name = pattern.format(decl.name)
             if name in declared:
@@ -147,6 +157,20 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
                     f"name '{name}' is declared twice",
                     f"it is also a parameter (line {declared[name].line}); every name must be unique",
                 )
+    macros: dict[str, str] = {}
+    for name, loc in [
+        *((p.name, p.location) for p in spec.parameters),
+        *((c.name, c.location) for c in spec.coordinates),
+        *((i.name, i.location) for i in spec.inputs),
+    ]:
+        key = name.upper()
+        if key in macros and macros[key] != name:
+            raise SpecError(
+                loc,
+                f"'{name}' and '{macros[key]}' differ only in letter case",
+                "the C header names them by upper-case macros, which would clash",
+            )
+        macros[key] = name
     scope = _extend(Scope(names), coordinates, derived=False, energy=None)
     for name in scope.names:
         if name in declared or name == "t":
@@ -315,16 +339,24 @@ def _extend(
     return Scope(names, families, scope.hints)
 
 
+def _differentiable(src: Source, scope: Scope) -> sympy.Expr:
+    """Parse an expression that will be differentiated: abs() and sign() are refused."""
+    expr = parse_expression(src.text, src.location, scope)
+    if expr.has(sympy.Abs, sympy.sign):
+        raise SpecError(
+            src.location,
+            "abs() and sign() cannot appear here: this expression is differentiated",
+            "write the energy with a smooth expression, e.g. sqrt(x**2) becomes x on x > 0",
+        )
+    return expr
+
+
 def _lagrangian(spec: Spec, scope: Scope) -> sympy.Expr:
     if spec.lagrangian is not None:
-        return parse_expression(spec.lagrangian.text, spec.lagrangian.location, scope)
+        return _differentiable(spec.lagrangian, scope)
     assert spec.kinetic is not None
-    kinetic = parse_expression(spec.kinetic.text, spec.kinetic.location, scope)
-    potential = (
-        parse_expression(spec.potential.text, spec.potential.location, scope)
-        if spec.potential is not None
-        else sympy.Integer(0)
-    )
+    kinetic = _differentiable(spec.kinetic, scope)
+    potential = _differentiable(spec.potential, scope) if spec.potential else sympy.Integer(0)
     return kinetic - potential
 
 

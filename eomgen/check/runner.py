@@ -183,10 +183,14 @@ class Checker:
                 mask &= traj.t >= exp.start
             if exp.stop is not None:
                 mask &= traj.t <= exp.stop
-            error = float(np.max(np.abs(both[mask, 0] - both[mask, 1]))) if mask.any() else np.nan
-            window = (
-                "" if exp.start is None and exp.stop is None else f" on [{exp.start}, {exp.stop}]"
-            )
+            window = _window(exp.start, exp.stop)
+            if not mask.any():
+                raise SpecError(
+                    exp.location,
+                    f"the window{window} holds no samples of run '{run.name}'",
+                    f"samples lie in [0, {run.t_end}]",
+                )
+            error = float(np.max(np.abs(both[mask, 0] - both[mask, 1])))
             shown = _short(exp.value.text)
             results.append(
                 Result(self.name(), f"{run.name}: {exp.quantity} = {shown}{window}", error, exp.tol)
@@ -356,7 +360,7 @@ class Checker:
             return []
         eqs = self.eqs
         p = np.asarray(eqs.parameter_defaults)
-        h = 1e-3
+        h = 1e-5  # central differences: truncation ~h**2 relative, rounding ~1e-16/h
         x = np.vstack([np.eye(eqs.nx) * h, -np.eye(eqs.nx) * h])
         f = np.asarray(
             self.module.rhs(
@@ -391,6 +395,16 @@ class Checker:
                 modes.tol,
             )
         ]
+
+
+def _window(start: float | None, stop: float | None) -> str:
+    if start is None and stop is None:
+        return ""
+    if stop is None:
+        return f" for t >= {start:g}"
+    if start is None:
+        return f" for t <= {stop:g}"
+    return f" on [{start:g}, {stop:g}]"
 
 
 def _short(text: str, width: int = 40) -> str:

@@ -40,6 +40,9 @@ class CPrinter(C99CodePrinter):  # type: ignore[misc]
     def __init__(self, names: Mapping[sympy.Symbol, str]) -> None:
         super().__init__({"strict": False})
         self.names = dict(names)
+        self.math_macros: dict[
+            sympy.Expr, str
+        ] = {}  # M_SQRT2, M_LN10, M_PI_2 ... are POSIX, not C99: print numbers
 
     def _print_Symbol(self, expr: sympy.Symbol) -> str:
         return str(self.names.get(expr) or super()._print_Symbol(expr))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import math
 import re
 from pathlib import Path
 
@@ -41,7 +42,7 @@ TOP_KEYS = {
 
 def load_spec(path: str | Path) -> Spec:
     """Read and validate one system file; raises SpecError with file:line:col on any mistake."""
-    shown = Path(path).as_posix()
+    shown = _display_path(Path(path))
     try:
         raw = Path(path).read_bytes()
     except OSError as exc:
@@ -52,6 +53,15 @@ def load_spec(path: str | Path) -> Spec:
         raise SpecError(Location(shown, 1, 1), "the file is not UTF-8 text") from None
     root = read_yaml(shown, text)
     return _spec(shown, hashlib.sha256(raw).hexdigest(), _mapping(root, "the system file"))
+
+
+def _display_path(path: Path) -> str:
+    """The path as generated files record it: relative to the working folder when inside it,
+    so `systems/x.yaml` and its absolute spelling give the same bytes."""
+    try:
+        return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
+    except (ValueError, OSError):
+        return path.as_posix()
 
 
 def _spec(path: str, digest: str, top: Mapping) -> Spec:
@@ -158,11 +168,14 @@ def _optional_source(node: Node | None, what: str) -> Source | None:
 def _float(node: Node | None, what: str) -> float:
     scalar = _scalar(node, what)
     try:
-        return float(scalar.text)
+        value = float(scalar.text)
     except ValueError:
         raise SpecError(
             scalar.location, f"'{what}' must be a number, got '{scalar.text}'"
         ) from None
+    if not math.isfinite(value):
+        raise SpecError(scalar.location, f"'{what}' must be a finite number, got '{scalar.text}'")
+    return value
 
 
 def _int(node: Node | None, what: str) -> int:
@@ -358,6 +371,8 @@ def _checks(node: Node | None) -> Checks:
         am = _mapping(agreement, "'checks.agreement'")
         _keys(am, {"states": False, "tol": False}, "'checks.agreement'")
         states = _int(am.get("states"), "agreement.states") if am.get("states") else states
+        if states < 1:
+            raise SpecError(am.key_location("states"), "'agreement.states' must be at least 1")
         tol = _float(am.get("tol"), "agreement.tol") if am.get("tol") else tol
     return Checks(
         tuple(runs),

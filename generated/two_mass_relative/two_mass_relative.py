@@ -82,9 +82,11 @@ def rhs(t, x, p=None, u=None):
     dxdt[..., 1] = _x3
     F[..., 0] = -_p2*_x0
     F[..., 1] = -_x1*_p3
-    # M depends on p only: one factorisation serves the whole batch
-    M = mass_matrix(t, x[(0,) * (x.ndim - 1)], p, u[(0,) * (u.ndim - 1)] if u.ndim > 1 else u)
-    dxdt[..., NQ:] = numpy.linalg.solve(M, F.reshape(-1, NQ).T).T.reshape(F.shape)
+    if p.ndim == 1:  # M depends on p only: one factorisation serves the whole batch
+        M = mass_matrix(t, x[(0,) * (x.ndim - 1)], p, u[(0,) * (u.ndim - 1)] if u.ndim > 1 else u)
+        dxdt[..., NQ:] = numpy.linalg.solve(M, F.reshape(-1, NQ).T).T.reshape(F.shape)
+    else:
+        dxdt[..., NQ:] = numpy.linalg.solve(mass_matrix(t, x, p, u), F[..., None])[..., 0]
     return dxdt
 
 
