@@ -3,10 +3,13 @@
 A first-order system with states x = (q, s) of coordinates q and speeds s:
 
     q̇ = K(x, t, p)                      (kinematics; K = s for Euler–Lagrange)
-    M(x, t, p) ṡ = F(x, t, p, u)        (dynamics, solved numerically in emitted code)
+    M(x, t, p) z = F(x, t, p, u)        (dynamics, solved numerically in emitted code)
 
-plus named outputs, which may use the accelerations ṡ (the emitted code then
-solves for them first). M and F are kept apart: M is never inverted symbolically.
+where the unknowns z = (ṡ, λ) are the speed derivatives followed by any
+Lagrange multipliers (2.45)–(2.48). The speeds are q̇ itself (Euler–Lagrange,
+multipliers), the independent speeds (minimal form) or the free
+quasi-velocities (2.67). Named outputs may use z (the emitted code then solves
+for it first). M and F are kept apart: M is never inverted symbolically.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ class Equations:
     t: sympy.Symbol
     coordinates: tuple[sympy.Symbol, ...]
     speeds: tuple[sympy.Symbol, ...]
-    accelerations: tuple[sympy.Symbol, ...]  # the unknowns ṡ of M ṡ = F
+    accelerations: tuple[sympy.Symbol, ...]  # ṡ, the first unknowns of M z = F
     coordinate_names: tuple[str, ...]
     speed_names: tuple[str, ...]
     state_idents: tuple[str, ...]  # C-safe names of the states, in x order
@@ -46,14 +49,29 @@ class Equations:
     mass: dict[tuple[int, int], sympy.Expr]  # the non-zero entries M[i, j]; M is symmetric
     forcing: sympy.Matrix
     outputs: dict[str, sympy.Expr]
+    initial_state: tuple[sympy.Expr, ...]  # x as expressions of the model's q and q̇
+    multipliers: tuple[sympy.Symbol, ...] = ()  # λ, the last unknowns of M z = F
+    multiplier_names: tuple[str, ...] = ()
 
     @property
     def nq(self) -> int:
         return len(self.coordinates)
 
     @property
+    def ns(self) -> int:
+        return len(self.speeds)
+
+    @property
+    def nz(self) -> int:
+        return len(self.speeds) + len(self.multipliers)
+
+    @property
     def nx(self) -> int:
         return len(self.coordinates) + len(self.speeds)
+
+    @property
+    def unknowns(self) -> tuple[sympy.Symbol, ...]:
+        return self.accelerations + self.multipliers
 
     @property
     def states(self) -> tuple[sympy.Symbol, ...]:
@@ -66,7 +84,7 @@ class Equations:
     @property
     def mass_matrix(self) -> sympy.Matrix:
         """M as a dense SymPy matrix (for analysis of small systems)."""
-        m = sympy.zeros(self.nq, self.nq)
+        m = sympy.zeros(self.nz, self.nz)
         for (i, j), entry in self.mass.items():
             m[i, j] = entry
         return m
@@ -88,11 +106,12 @@ class Equations:
         return not any(entry.free_symbols & moving for entry in self.mass.values())
 
     def explicit_accelerations(self) -> sympy.Matrix:
-        """ṡ = M⁻¹F solved symbolically: for analysis and tests of small systems only."""
-        return self.mass_matrix.LUsolve(self.forcing).applyfunc(sympy.simplify)
+        """ṡ of z = M⁻¹F solved symbolically: for analysis and tests of small systems only."""
+        solved = self.mass_matrix.LUsolve(self.forcing).applyfunc(sympy.simplify)
+        return solved[: self.ns, :]
 
     def _repr_latex_(self) -> str:
-        q = sympy.Matrix(self.accelerations)
+        q = sympy.Matrix(self.unknowns)
         body = sympy.latex(self.mass_matrix) + sympy.latex(q) + " = " + sympy.latex(self.forcing)
         return f"$\\displaystyle {body}$"
 

@@ -16,9 +16,9 @@ def _native(name: str) -> NativeModel:
     text = header.read_text()
     dims = {
         k: int(text.split(f"#define {name.upper()}_{k} ")[1].split()[0])
-        for k in ("NX", "NQ", "NY", "NU")
+        for k in ("NX", "NZ", "NY", "NU")
     }
-    return NativeModel(header, name, dims["NX"], dims["NQ"], dims["NY"], dims["NU"])
+    return NativeModel(header, name, dims["NX"], dims["NZ"], dims["NY"], dims["NU"])
 
 
 def test_diagonal_mass_matrix_singular_state_returns_status_1() -> None:

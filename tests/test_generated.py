@@ -81,7 +81,7 @@ def test_headers_compile_cleanly(
 @pytest.mark.parametrize("header", HEADERS, ids=lambda p: p.stem)
 def test_golden_c_matches_golden_numpy(header: Path) -> None:
     module = _import(header.with_suffix(".py"), header.stem + "_golden")
-    native = NativeModel(header, header.stem, module.NX, module.NQ, module.NY, module.NU)
+    native = NativeModel(header, header.stem, module.NX, module.NZ, module.NY, module.NU)
     rng = np.random.default_rng(7)
     x = rng.uniform(0.2, 1.2, size=(25, module.NX))
     t = rng.uniform(0.0, 2.0, size=25)

@@ -21,7 +21,7 @@ EXPORT int eomgen_call(int which, int count, const double *t, const double *x, c
                        const double *u, double *out)
 {{
     int k, status = 0, width;
-    width = which == 0 ? {upper}_NX : which == 1 ? {upper}_NY : which == 2 ? {upper}_NQ * {upper}_NQ : {upper}_NQ;
+    width = which == 0 ? {upper}_NX : which == 1 ? {upper}_NY : which == 2 ? {upper}_NZ * {upper}_NZ : {upper}_NZ;
     for (k = 0; k < count; ++k) {{
         const double *xk = x + k * {upper}_NX;
         const double *uk = u + k * ({upper}_NU > 0 ? {upper}_NU : 1);
@@ -49,8 +49,8 @@ def compiler() -> str:
 class NativeModel:
     """The emitted C functions, called through ctypes on batches of states."""
 
-    def __init__(self, header: Path, name: str, nx: int, nq: int, ny: int, nu: int) -> None:
-        self.nx, self.nq, self.ny, self.nu = nx, nq, ny, nu
+    def __init__(self, header: Path, name: str, nx: int, nz: int, ny: int, nu: int) -> None:
+        self.nx, self.nz, self.ny, self.nu = nx, nz, ny, nu
         source = WRAPPER.format(name=name, upper=name.upper())
         digest = hashlib.sha256(header.read_bytes() + source.encode()).hexdigest()[:16]
         build = Path(tempfile.gettempdir()) / "eomgen-native"
@@ -108,7 +108,7 @@ class NativeModel:
         """Evaluate `function` at each row of x (shape (k, nx)); returns (values, status)."""
         which = FUNCTIONS[function]
         count = x.shape[0]
-        width = [self.nx, self.ny, self.nq * self.nq, self.nq][which]
+        width = [self.nx, self.ny, self.nz * self.nz, self.nz][which]
         out = np.zeros((count, width))
         x = np.ascontiguousarray(x, dtype=float)
         t = np.ascontiguousarray(np.broadcast_to(t, (count,)), dtype=float)

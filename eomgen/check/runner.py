@@ -55,7 +55,7 @@ class Trajectory:
     parameters: np.ndarray
     t: np.ndarray
     x: np.ndarray
-    a: np.ndarray
+    z: np.ndarray  # the unknowns of M z = F: speed derivatives, then multipliers
     y: np.ndarray
     u: np.ndarray
 
@@ -71,7 +71,7 @@ class Checker:
             folder / eqs.name / f"{eqs.name}.h",
             eqs.name,
             eqs.nx,
-            eqs.nq,
+            eqs.nz,
             len(eqs.outputs),
             len(eqs.channels),
         )
@@ -118,9 +118,9 @@ class Checker:
             if eqs.channels
             else np.zeros((len(sol.t), 0))
         )
-        dx = self.module.rhs(sol.t, x, p, u if eqs.channels else None)
+        z = self.module.solve(sol.t, x, p, u if eqs.channels else None)[1]
         y = self.module.outputs(sol.t, x, p, u if eqs.channels else None)
-        return Trajectory(run, p, sol.t, x, dx[:, eqs.nq :], y, u)
+        return Trajectory(run, p, sol.t, x, z, y, u)
 
     def run_parameters(self, run: Run) -> list[float]:
         eqs = self.eqs
@@ -239,7 +239,7 @@ class Checker:
         values: dict[sympy.Symbol, Any] = {eqs.t: traj.t}
         values.update(zip(eqs.parameters, traj.parameters))
         values.update((s, traj.x[:, i]) for i, s in enumerate(eqs.states))
-        values.update((s, traj.a[:, i]) for i, s in enumerate(eqs.accelerations))
+        values.update((s, traj.z[:, i]) for i, s in enumerate(eqs.unknowns))
         values.update((s, traj.u[:, i]) for i, s in enumerate(eqs.channels))
         values.update((self.output_symbols[n], traj.y[:, i]) for i, n in enumerate(eqs.outputs))
         return values
@@ -306,8 +306,8 @@ class Checker:
         values.update((s, x[:, i]) for i, s in enumerate(eqs.states))
         values.update((s, u[:, i]) for i, s in enumerate(eqs.channels))
         inputs = u if eqs.channels else None
-        accel = np.asarray(self.module.rhs(t, x, p, inputs))[:, eqs.nq :]
-        values.update((s, accel[:, i]) for i, s in enumerate(eqs.accelerations))
+        unknowns = np.asarray(self.module.solve(t, x, p, inputs)[1])
+        values.update((s, unknowns[:, i]) for i, s in enumerate(eqs.unknowns))
         cells = sorted(eqs.mass)
         pairs = {
             "mass_matrix": (

@@ -93,6 +93,7 @@ def euler_lagrange(model: Model) -> Equations:
         mass=mass,
         forcing=f,
         outputs=outputs,
+        initial_state=tuple(c.q for c in coords) + tuple(c.speed for c in coords),
     )
 
 

@@ -14,13 +14,19 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
     """Everything the C template needs, as strings and numbers."""
     lay = layout(eqs)
     nq = eqs.nq
-    names = argument_names(eqs, "x[{}]", "p[{}]", "u[{}]", "_a[{}]")
+    names = argument_names(eqs, "x[{}]", "p[{}]", "u[{}]", "_z[{}]")
 
-    rhs, plain = (lambda slot: _slot(slot, nq, True)), (lambda slot: _slot(slot, nq, False))
+    nz = eqs.nz
+    rhs, plain = (lambda slot: _slot(slot, nz, True)), (lambda slot: _slot(slot, nz, False))
     return {
         "lower": eqs.name,
         "upper": eqs.name.upper(),
         "nq": nq,
+        "ns": eqs.ns,
+        "nz": eqs.nz,
+        "nm": len(eqs.multipliers),
+        "form": eqs.form,
+        "multipliers": lay.multipliers,
         "nx": eqs.nx,
         "np": len(eqs.parameters),
         "nu": len(eqs.channels),
@@ -31,6 +37,7 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "channels": lay.channels,
         "outputs": lay.outputs,
         "diagonal": plan.diagonal,
+        "mass_full": len(eqs.mass) == eqs.nz * eqs.nz,  # no structural zeros to clear
         "constant_mass": plan.constant_mass,
         "mass": print_function(plan.mass_matrix, CPrinter(names), plain),
         "forcing": print_function(plan.forcing, CPrinter(names), plain),
@@ -41,13 +48,13 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
     }
 
 
-def _slot(slot: Slot, nq: int, in_rhs: bool) -> str:
-    """C lvalue of a planned slot; inside _rhs, M is the local _M, M_ii is _m[i] and F is dxdt[nq:]."""
+def _slot(slot: Slot, nz: int, in_solve: bool) -> str:
+    """C lvalue of a planned slot; inside _solve, M is the local _M, M_ii is _m[i] and F is z."""
     kind, index = slot
     if kind == "M":
-        return f"{'_M' if in_rhs else 'M'}[{index[0] * nq + index[1]}]"
+        return f"{'_M' if in_solve else 'M'}[{index[0] * nz + index[1]}]"
     if kind == "Md":
         return f"_m[{index[0]}]"
-    if kind == "F" and in_rhs:
-        return f"dxdt[{nq + index[0]}]"
+    if kind == "F" and in_solve:
+        return f"z[{index[0]}]"
     return f"{kind}[{index[0]}]"

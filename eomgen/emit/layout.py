@@ -26,6 +26,7 @@ class Layout:
     parameters: tuple[Slot, ...]
     channels: tuple[Slot, ...]
     outputs: tuple[Slot, ...]
+    multipliers: tuple[Slot, ...]  # indices in z, after the speed derivatives
     uses_accelerations: bool
 
 
@@ -50,12 +51,15 @@ def layout(eqs: Equations) -> Layout:
             seen[slot.macro] = slot.name
         return result
 
-    accel = set(eqs.accelerations)
+    accel = set(eqs.unknowns)
     return Layout(
         states=slots(list(eqs.state_names), "state"),
         parameters=slots([p.name for p in eqs.parameters], "parameter"),
         channels=slots([u.name for u in eqs.channels], "input"),
         outputs=slots(list(eqs.outputs), "output"),
+        multipliers=tuple(
+            Slot(n, macro_name(n), eqs.ns + i) for i, n in enumerate(eqs.multiplier_names)
+        ),
         uses_accelerations=any(e.free_symbols & accel for e in eqs.outputs.values()),
     )
 
@@ -71,6 +75,6 @@ def argument_names(
         names[s] = param.format(i)
     for i, s in enumerate(eqs.channels):
         names[s] = channel.format(i)
-    for i, s in enumerate(eqs.accelerations):
+    for i, s in enumerate(eqs.unknowns):
         names[s] = accel.format(i)
     return names

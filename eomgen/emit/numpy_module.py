@@ -18,11 +18,15 @@ def _slot(slot: Slot) -> str:
 def numpy_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
     """Everything the NumPy template needs, as strings and numbers."""
     lay = layout(eqs)
-    names = argument_names(eqs, "_x{}", "_p{}", "_u{}", "_a{}")
+    names = argument_names(eqs, "_x{}", "_p{}", "_u{}", "_z{}")
     mirror = [f"M[..., {j}, {i}] = M[..., {i}, {j}]" for i, j in eqs.mass_upper if i != j]
     return {
         "name": eqs.name,
         "nq": eqs.nq,
+        "ns": eqs.ns,
+        "nz": eqs.nz,
+        "form": eqs.form,
+        "multiplier_names": list(eqs.multiplier_names),
         "nx": eqs.nx,
         "state_names": list(eqs.state_names),
         "parameter_names": [s.name for s in lay.parameters],

@@ -52,17 +52,17 @@ def _reduce(slots: list[Slot], exprs: list[sympy.Expr]) -> FunctionPlan:
 
 def plan(eqs: Equations) -> Plan:
     """CSE every emitted function of `eqs` once; both emitters print the same plan."""
-    nq = eqs.nq
+    nq, nz = eqs.nq, eqs.nz
     upper = eqs.mass_upper
     diagonal = eqs.mass_structure is MassStructure.DIAGONAL
     mass_values = [eqs.mass[c] for c in upper]
     mass = _reduce([("M", c) for c in upper], mass_values)
-    forcing = _reduce([("F", (i,)) for i in range(nq)], list(eqs.forcing))
+    forcing = _reduce([("F", (i,)) for i in range(nz)], list(eqs.forcing))
     constant = not diagonal and eqs.mass_is_constant  # factored once, outside the rhs
     rhs_slots: list[Slot] = [("dxdt", (i,)) for i in range(nq)]
     if not constant:
         rhs_slots += [("Md", (c[0],)) for c in upper] if diagonal else [("M", c) for c in upper]
-    rhs_slots += [("F", (i,)) for i in range(nq)]
+    rhs_slots += [("F", (i,)) for i in range(nz)]
     rhs_mass = [] if constant else mass_values
     rhs = _reduce(rhs_slots, list(eqs.kinematics) + rhs_mass + list(eqs.forcing))
     outputs = _reduce([("y", (i,)) for i in range(len(eqs.outputs))], list(eqs.outputs.values()))

@@ -74,7 +74,7 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
             + [f"    _p{i} = p[..., {i}]" for i in range(len(eqs.parameters))]
             + [f"    _u{i} = u[..., {i}]" for i in range(len(eqs.channels))]
         )
-        accel = "\n".join(f"    _a{i} = _dx[..., {eqs.nq + i}]" for i in range(eqs.nq))
+        accel = "\n".join(f"    _z{i} = _z[..., {i}]" for i in range(eqs.nz))
         files[f"{eqs.name}.py"] = env.get_template("numpy/module.py.j2").render(
             banner=banner(eqs), unpack=unpack, unpack_accel=accel, **numpy_context(eqs, shared)
         )

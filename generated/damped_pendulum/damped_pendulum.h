@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define DAMPED_PENDULUM_NQ 1
+#define DAMPED_PENDULUM_NS 1
 #define DAMPED_PENDULUM_NX 2
+#define DAMPED_PENDULUM_NZ 1
 #define DAMPED_PENDULUM_NP 4
 #define DAMPED_PENDULUM_NU 0
 #define DAMPED_PENDULUM_NY 2
@@ -44,17 +47,17 @@ static inline void damped_pendulum_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major DAMPED_PENDULUM_NQ x DAMPED_PENDULUM_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major DAMPED_PENDULUM_NZ x DAMPED_PENDULUM_NZ. Returns 0. */
 static inline int damped_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < DAMPED_PENDULUM_NQ * DAMPED_PENDULUM_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < DAMPED_PENDULUM_NZ * DAMPED_PENDULUM_NZ; ++i) M[i] = 0.0;
     M[0] = (p[1]*p[1])*p[0];
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length DAMPED_PENDULUM_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length DAMPED_PENDULUM_NZ. Returns 0. */
 static inline int damped_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -62,25 +65,34 @@ static inline int damped_pendulum_forcing(double t, const double *x, const doubl
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by division (M is diagonal). Returns 0, or 1 if M is singular at x. */
-static inline int damped_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
+ * Returns 0, or 1 if M is singular at x. */
+static inline int damped_pendulum_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _m[DAMPED_PENDULUM_NQ];
+    double _m[DAMPED_PENDULUM_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
     dxdt[0] = x[1];
     _m[0] = (p[1]*p[1])*p[0];
-    dxdt[1] = -p[3]*x[1] - p[2]*p[1]*p[0]*sin(x[0]);
-    for (i = 0; i < DAMPED_PENDULUM_NQ; ++i) {
+    z[0] = -p[3]*x[1] - p[2]*p[1]*p[0]*sin(x[0]);
+    for (i = 0; i < DAMPED_PENDULUM_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
-        dxdt[DAMPED_PENDULUM_NQ + i] /= _m[i];
+        z[i] /= _m[i];
     }
+    if (z != dxdt + DAMPED_PENDULUM_NQ)
+        for (i = 0; i < DAMPED_PENDULUM_NS; ++i) dxdt[DAMPED_PENDULUM_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int damped_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return damped_pendulum_solve(t, x, p, u, dxdt, dxdt + DAMPED_PENDULUM_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length DAMPED_PENDULUM_NY (names at the DAMPED_PENDULUM_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int damped_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;

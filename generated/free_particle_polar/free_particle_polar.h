@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define FREE_PARTICLE_POLAR_NQ 2
+#define FREE_PARTICLE_POLAR_NS 2
 #define FREE_PARTICLE_POLAR_NX 4
+#define FREE_PARTICLE_POLAR_NZ 2
 #define FREE_PARTICLE_POLAR_NP 1
 #define FREE_PARTICLE_POLAR_NU 0
 #define FREE_PARTICLE_POLAR_NY 4
@@ -42,18 +45,18 @@ static inline void free_particle_polar_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major FREE_PARTICLE_POLAR_NQ x FREE_PARTICLE_POLAR_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major FREE_PARTICLE_POLAR_NZ x FREE_PARTICLE_POLAR_NZ. Returns 0. */
 static inline int free_particle_polar_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < FREE_PARTICLE_POLAR_NQ * FREE_PARTICLE_POLAR_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < FREE_PARTICLE_POLAR_NZ * FREE_PARTICLE_POLAR_NZ; ++i) M[i] = 0.0;
     M[0] = p[0];
     M[3] = p[0]*(x[0]*x[0]);
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length FREE_PARTICLE_POLAR_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length FREE_PARTICLE_POLAR_NZ. Returns 0. */
 static inline int free_particle_polar_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -63,11 +66,12 @@ static inline int free_particle_polar_forcing(double t, const double *x, const d
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by division (M is diagonal). Returns 0, or 1 if M is singular at x. */
-static inline int free_particle_polar_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
+ * Returns 0, or 1 if M is singular at x. */
+static inline int free_particle_polar_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _m[FREE_PARTICLE_POLAR_NQ];
+    double _m[FREE_PARTICLE_POLAR_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[0]*x[0];
@@ -75,17 +79,25 @@ static inline int free_particle_polar_rhs(double t, const double *x, const doubl
     dxdt[1] = x[3];
     _m[0] = p[0];
     _m[1] = p[0]*(x[0]*x[0]);
-    dxdt[2] = _w0*(x[3]*x[3]);
-    dxdt[3] = -2*_w0*x[2]*x[3];
-    for (i = 0; i < FREE_PARTICLE_POLAR_NQ; ++i) {
+    z[0] = _w0*(x[3]*x[3]);
+    z[1] = -2*_w0*x[2]*x[3];
+    for (i = 0; i < FREE_PARTICLE_POLAR_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
-        dxdt[FREE_PARTICLE_POLAR_NQ + i] /= _m[i];
+        z[i] /= _m[i];
     }
+    if (z != dxdt + FREE_PARTICLE_POLAR_NQ)
+        for (i = 0; i < FREE_PARTICLE_POLAR_NS; ++i) dxdt[FREE_PARTICLE_POLAR_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int free_particle_polar_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return free_particle_polar_solve(t, x, p, u, dxdt, dxdt + FREE_PARTICLE_POLAR_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length FREE_PARTICLE_POLAR_NY (names at the FREE_PARTICLE_POLAR_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int free_particle_polar_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;

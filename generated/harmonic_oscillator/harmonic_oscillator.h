@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define HARMONIC_OSCILLATOR_NQ 1
+#define HARMONIC_OSCILLATOR_NS 1
 #define HARMONIC_OSCILLATOR_NX 2
+#define HARMONIC_OSCILLATOR_NZ 1
 #define HARMONIC_OSCILLATOR_NP 3
 #define HARMONIC_OSCILLATOR_NU 0
 #define HARMONIC_OSCILLATOR_NY 2
@@ -42,17 +45,17 @@ static inline void harmonic_oscillator_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major HARMONIC_OSCILLATOR_NQ x HARMONIC_OSCILLATOR_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major HARMONIC_OSCILLATOR_NZ x HARMONIC_OSCILLATOR_NZ. Returns 0. */
 static inline int harmonic_oscillator_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < HARMONIC_OSCILLATOR_NQ * HARMONIC_OSCILLATOR_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < HARMONIC_OSCILLATOR_NZ * HARMONIC_OSCILLATOR_NZ; ++i) M[i] = 0.0;
     M[0] = p[0];
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length HARMONIC_OSCILLATOR_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length HARMONIC_OSCILLATOR_NZ. Returns 0. */
 static inline int harmonic_oscillator_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -60,25 +63,34 @@ static inline int harmonic_oscillator_forcing(double t, const double *x, const d
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by division (M is diagonal). Returns 0, or 1 if M is singular at x. */
-static inline int harmonic_oscillator_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
+ * Returns 0, or 1 if M is singular at x. */
+static inline int harmonic_oscillator_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _m[HARMONIC_OSCILLATOR_NQ];
+    double _m[HARMONIC_OSCILLATOR_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
     dxdt[0] = x[1];
     _m[0] = p[0];
-    dxdt[1] = -p[1]*x[0];
-    for (i = 0; i < HARMONIC_OSCILLATOR_NQ; ++i) {
+    z[0] = -p[1]*x[0];
+    for (i = 0; i < HARMONIC_OSCILLATOR_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
-        dxdt[HARMONIC_OSCILLATOR_NQ + i] /= _m[i];
+        z[i] /= _m[i];
     }
+    if (z != dxdt + HARMONIC_OSCILLATOR_NQ)
+        for (i = 0; i < HARMONIC_OSCILLATOR_NS; ++i) dxdt[HARMONIC_OSCILLATOR_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int harmonic_oscillator_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return harmonic_oscillator_solve(t, x, p, u, dxdt, dxdt + HARMONIC_OSCILLATOR_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length HARMONIC_OSCILLATOR_NY (names at the HARMONIC_OSCILLATOR_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int harmonic_oscillator_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;

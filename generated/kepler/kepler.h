@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define KEPLER_NQ 2
+#define KEPLER_NS 2
 #define KEPLER_NX 4
+#define KEPLER_NZ 2
 #define KEPLER_NP 1
 #define KEPLER_NU 0
 #define KEPLER_NY 4
@@ -42,18 +45,18 @@ static inline void kepler_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major KEPLER_NQ x KEPLER_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major KEPLER_NZ x KEPLER_NZ. Returns 0. */
 static inline int kepler_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < KEPLER_NQ * KEPLER_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < KEPLER_NZ * KEPLER_NZ; ++i) M[i] = 0.0;
     M[0] = 1;
     M[3] = (x[0]*x[0]);
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length KEPLER_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length KEPLER_NZ. Returns 0. */
 static inline int kepler_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -62,11 +65,12 @@ static inline int kepler_forcing(double t, const double *x, const double *p, con
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by division (M is diagonal). Returns 0, or 1 if M is singular at x. */
-static inline int kepler_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
+ * Returns 0, or 1 if M is singular at x. */
+static inline int kepler_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _m[KEPLER_NQ];
+    double _m[KEPLER_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (x[0]*x[0]);
@@ -74,17 +78,25 @@ static inline int kepler_rhs(double t, const double *x, const double *p, const d
     dxdt[1] = x[3];
     _m[0] = 1;
     _m[1] = _w0;
-    dxdt[2] = x[0]*(x[3]*x[3]) - p[0]/_w0;
-    dxdt[3] = -2*x[0]*x[2]*x[3];
-    for (i = 0; i < KEPLER_NQ; ++i) {
+    z[0] = x[0]*(x[3]*x[3]) - p[0]/_w0;
+    z[1] = -2*x[0]*x[2]*x[3];
+    for (i = 0; i < KEPLER_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
-        dxdt[KEPLER_NQ + i] /= _m[i];
+        z[i] /= _m[i];
     }
+    if (z != dxdt + KEPLER_NQ)
+        for (i = 0; i < KEPLER_NS; ++i) dxdt[KEPLER_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int kepler_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return kepler_solve(t, x, p, u, dxdt, dxdt + KEPLER_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length KEPLER_NY (names at the KEPLER_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int kepler_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;

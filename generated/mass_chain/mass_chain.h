@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define MASS_CHAIN_NQ 12
+#define MASS_CHAIN_NS 12
 #define MASS_CHAIN_NX 24
+#define MASS_CHAIN_NZ 12
 #define MASS_CHAIN_NP 2
 #define MASS_CHAIN_NU 0
 #define MASS_CHAIN_NY 1
@@ -61,12 +64,12 @@ static inline void mass_chain_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major MASS_CHAIN_NQ x MASS_CHAIN_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major MASS_CHAIN_NZ x MASS_CHAIN_NZ. Returns 0. */
 static inline int mass_chain_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < MASS_CHAIN_NQ * MASS_CHAIN_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < MASS_CHAIN_NZ * MASS_CHAIN_NZ; ++i) M[i] = 0.0;
     M[0] = p[0];
     M[13] = p[0];
     M[26] = p[0];
@@ -82,7 +85,7 @@ static inline int mass_chain_mass_matrix(double t, const double *x, const double
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length MASS_CHAIN_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length MASS_CHAIN_NZ. Returns 0. */
 static inline int mass_chain_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -113,11 +116,12 @@ static inline int mass_chain_forcing(double t, const double *x, const double *p,
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by division (M is diagonal). Returns 0, or 1 if M is singular at x. */
-static inline int mass_chain_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
+ * Returns 0, or 1 if M is singular at x. */
+static inline int mass_chain_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _m[MASS_CHAIN_NQ];
+    double _m[MASS_CHAIN_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[1]*x[0];
@@ -156,27 +160,35 @@ static inline int mass_chain_rhs(double t, const double *x, const double *p, con
     _m[9] = p[0];
     _m[10] = p[0];
     _m[11] = p[0];
-    dxdt[12] = -2*_w0 + p[1]*x[1];
-    dxdt[13] = _w0 + _w1 - 2*_w2;
-    dxdt[14] = -2*_w1 + _w2 + _w3;
-    dxdt[15] = _w1 - 2*_w3 + _w4;
-    dxdt[16] = _w3 - 2*_w4 + _w5;
-    dxdt[17] = _w4 - 2*_w5 + _w6;
-    dxdt[18] = _w5 - 2*_w6 + _w7;
-    dxdt[19] = _w6 - 2*_w7 + _w8;
-    dxdt[20] = _w7 - 2*_w8 + _w9;
-    dxdt[21] = _w10 + _w8 - 2*_w9;
-    dxdt[22] = -2*_w10 + _w11 + _w9;
-    dxdt[23] = _w10 - 2*_w11;
-    for (i = 0; i < MASS_CHAIN_NQ; ++i) {
+    z[0] = -2*_w0 + p[1]*x[1];
+    z[1] = _w0 + _w1 - 2*_w2;
+    z[2] = -2*_w1 + _w2 + _w3;
+    z[3] = _w1 - 2*_w3 + _w4;
+    z[4] = _w3 - 2*_w4 + _w5;
+    z[5] = _w4 - 2*_w5 + _w6;
+    z[6] = _w5 - 2*_w6 + _w7;
+    z[7] = _w6 - 2*_w7 + _w8;
+    z[8] = _w7 - 2*_w8 + _w9;
+    z[9] = _w10 + _w8 - 2*_w9;
+    z[10] = -2*_w10 + _w11 + _w9;
+    z[11] = _w10 - 2*_w11;
+    for (i = 0; i < MASS_CHAIN_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
-        dxdt[MASS_CHAIN_NQ + i] /= _m[i];
+        z[i] /= _m[i];
     }
+    if (z != dxdt + MASS_CHAIN_NQ)
+        for (i = 0; i < MASS_CHAIN_NS; ++i) dxdt[MASS_CHAIN_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int mass_chain_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return mass_chain_solve(t, x, p, u, dxdt, dxdt + MASS_CHAIN_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length MASS_CHAIN_NY (names at the MASS_CHAIN_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int mass_chain_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;

@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define N_LINK_PENDULUM_NQ 3
+#define N_LINK_PENDULUM_NS 3
 #define N_LINK_PENDULUM_NX 6
+#define N_LINK_PENDULUM_NZ 3
 #define N_LINK_PENDULUM_NP 3
 #define N_LINK_PENDULUM_NU 0
 #define N_LINK_PENDULUM_NY 1
@@ -45,13 +48,13 @@ static inline void n_link_pendulum_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major N_LINK_PENDULUM_NQ x N_LINK_PENDULUM_NQ)
+/* LU factorisation with partial pivoting, in place: A (row-major N_LINK_PENDULUM_NZ x N_LINK_PENDULUM_NZ)
  * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int n_link_pendulum_lu_factor(double *A, int *piv)
 {
     int i, j, k;
-    const int n = N_LINK_PENDULUM_NQ;
+    const int n = N_LINK_PENDULUM_NZ;
     for (k = 0; k < n; ++k) {
         int best = k;
         double amax = fabs(A[k * n + k]);
@@ -77,7 +80,7 @@ static inline int n_link_pendulum_lu_factor(double *A, int *piv)
 static inline void n_link_pendulum_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
-    const int n = N_LINK_PENDULUM_NQ;
+    const int n = N_LINK_PENDULUM_NZ;
     for (i = 0; i < n; ++i) {
         if (piv[i] != i) { double tmp = b[i]; b[i] = b[piv[i]]; b[piv[i]] = tmp; }
         for (j = 0; j < i; ++j) b[i] -= LU[i * n + j] * b[j];
@@ -89,12 +92,12 @@ static inline void n_link_pendulum_lu_solve(const double *LU, const int *piv, do
     }
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major N_LINK_PENDULUM_NQ x N_LINK_PENDULUM_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major N_LINK_PENDULUM_NZ x N_LINK_PENDULUM_NZ. Returns 0. */
 static inline int n_link_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < N_LINK_PENDULUM_NQ * N_LINK_PENDULUM_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < N_LINK_PENDULUM_NZ * N_LINK_PENDULUM_NZ; ++i) M[i] = 0.0;
     const double _w0 = sin(x[0]);
     const double _w1 = (p[1]*p[1])*p[0];
     const double _w2 = 3*_w1;
@@ -112,14 +115,14 @@ static inline int n_link_pendulum_mass_matrix(double t, const double *x, const d
     M[4] = (_w4*_w4)*_w5 + _w5*(_w6*_w6);
     M[5] = _w10*_w6 + _w4*_w8;
     M[8] = _w1*(_w7*_w7) + _w1*(_w9*_w9);
-    for (i = 0; i < N_LINK_PENDULUM_NQ; ++i) {
+    for (i = 0; i < N_LINK_PENDULUM_NZ; ++i) {
         int j;
-        for (j = 0; j < i; ++j) M[i * N_LINK_PENDULUM_NQ + j] = M[j * N_LINK_PENDULUM_NQ + i];
+        for (j = 0; j < i; ++j) M[i * N_LINK_PENDULUM_NZ + j] = M[j * N_LINK_PENDULUM_NZ + i];
     }
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length N_LINK_PENDULUM_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length N_LINK_PENDULUM_NZ. Returns 0. */
 static inline int n_link_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -144,15 +147,15 @@ static inline int n_link_pendulum_forcing(double t, const double *x, const doubl
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by LU with partial pivoting. Returns 0, or 1 if M is singular at x. */
-static inline int n_link_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by LU with partial pivoting.
+ * Returns 0, or 1 if M is singular at x. */
+static inline int n_link_pendulum_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _M[N_LINK_PENDULUM_NQ * N_LINK_PENDULUM_NQ];
-    int piv[N_LINK_PENDULUM_NQ];
+    double _M[N_LINK_PENDULUM_NZ * N_LINK_PENDULUM_NZ];
+    int piv[N_LINK_PENDULUM_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < N_LINK_PENDULUM_NQ * N_LINK_PENDULUM_NQ; ++i) _M[i] = 0.0;
     const double _w0 = sin(x[0]);
     const double _w1 = (p[1]*p[1]);
     const double _w2 = _w1*p[0];
@@ -182,18 +185,26 @@ static inline int n_link_pendulum_rhs(double t, const double *x, const double *p
     _M[4] = (_w5*_w5)*_w6 + _w6*(_w7*_w7);
     _M[5] = _w10*_w5 + _w12*_w7;
     _M[8] = (_w11*_w11)*_w2 + _w2*(_w9*_w9);
-    dxdt[3] = -3*_w0*_w13 - _w14*_w15 - _w16*_w17;
-    dxdt[4] = -2*_w13*_w5 - _w14*_w18 + _w17*_w19;
-    dxdt[5] = -_w13*_w9 + _w15*_w19 + _w16*_w18;
-    for (i = 0; i < N_LINK_PENDULUM_NQ; ++i)
-        for (j = 0; j < i; ++j) _M[i * N_LINK_PENDULUM_NQ + j] = _M[j * N_LINK_PENDULUM_NQ + i];
+    z[0] = -3*_w0*_w13 - _w14*_w15 - _w16*_w17;
+    z[1] = -2*_w13*_w5 - _w14*_w18 + _w17*_w19;
+    z[2] = -_w13*_w9 + _w15*_w19 + _w16*_w18;
+    for (i = 0; i < N_LINK_PENDULUM_NZ; ++i)
+        for (j = 0; j < i; ++j) _M[i * N_LINK_PENDULUM_NZ + j] = _M[j * N_LINK_PENDULUM_NZ + i];
     if (n_link_pendulum_lu_factor(_M, piv) != 0) return 1;
-    n_link_pendulum_lu_solve(_M, piv, dxdt + N_LINK_PENDULUM_NQ);
+    n_link_pendulum_lu_solve(_M, piv, z);
+    if (z != dxdt + N_LINK_PENDULUM_NQ)
+        for (i = 0; i < N_LINK_PENDULUM_NS; ++i) dxdt[N_LINK_PENDULUM_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int n_link_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return n_link_pendulum_solve(t, x, p, u, dxdt, dxdt + N_LINK_PENDULUM_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length N_LINK_PENDULUM_NY (names at the N_LINK_PENDULUM_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int n_link_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;

@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define PENDULUM_DRIVEN_PIVOT_NQ 1
+#define PENDULUM_DRIVEN_PIVOT_NS 1
 #define PENDULUM_DRIVEN_PIVOT_NX 2
+#define PENDULUM_DRIVEN_PIVOT_NZ 1
 #define PENDULUM_DRIVEN_PIVOT_NP 5
 #define PENDULUM_DRIVEN_PIVOT_NU 0
 #define PENDULUM_DRIVEN_PIVOT_NY 2
@@ -46,17 +49,17 @@ static inline void pendulum_driven_pivot_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major PENDULUM_DRIVEN_PIVOT_NQ x PENDULUM_DRIVEN_PIVOT_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major PENDULUM_DRIVEN_PIVOT_NZ x PENDULUM_DRIVEN_PIVOT_NZ. Returns 0. */
 static inline int pendulum_driven_pivot_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_NQ * PENDULUM_DRIVEN_PIVOT_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_NZ * PENDULUM_DRIVEN_PIVOT_NZ; ++i) M[i] = 0.0;
     M[0] = (p[1]*p[1])*p[0];
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length PENDULUM_DRIVEN_PIVOT_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length PENDULUM_DRIVEN_PIVOT_NZ. Returns 0. */
 static inline int pendulum_driven_pivot_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -65,31 +68,39 @@ static inline int pendulum_driven_pivot_forcing(double t, const double *x, const
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by division (M is diagonal). Returns 0, or 1 if M is singular at x. */
-static inline int pendulum_driven_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
+ * Returns 0, or 1 if M is singular at x. */
+static inline int pendulum_driven_pivot_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _m[PENDULUM_DRIVEN_PIVOT_NQ];
+    double _m[PENDULUM_DRIVEN_PIVOT_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[1]*p[0];
     dxdt[0] = x[1];
     _m[0] = (p[1]*p[1])*p[0];
-    dxdt[1] = p[3]*_w0*(p[4]*p[4])*sin(t*p[4])*cos(x[0]) - _w0*p[2]*sin(x[0]);
-    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_NQ; ++i) {
+    z[0] = p[3]*_w0*(p[4]*p[4])*sin(t*p[4])*cos(x[0]) - _w0*p[2]*sin(x[0]);
+    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
-        dxdt[PENDULUM_DRIVEN_PIVOT_NQ + i] /= _m[i];
+        z[i] /= _m[i];
     }
+    if (z != dxdt + PENDULUM_DRIVEN_PIVOT_NQ)
+        for (i = 0; i < PENDULUM_DRIVEN_PIVOT_NS; ++i) dxdt[PENDULUM_DRIVEN_PIVOT_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int pendulum_driven_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return pendulum_driven_pivot_solve(t, x, p, u, dxdt, dxdt + PENDULUM_DRIVEN_PIVOT_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length PENDULUM_DRIVEN_PIVOT_NY (names at the PENDULUM_DRIVEN_PIVOT_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int pendulum_driven_pivot_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
-    double _dx[PENDULUM_DRIVEN_PIVOT_NX];
-    const double *_a = _dx + PENDULUM_DRIVEN_PIVOT_NQ;
-    if (pendulum_driven_pivot_rhs(t, x, p, u, _dx) != 0) return 1;
+    double _dx[PENDULUM_DRIVEN_PIVOT_NX], _z[PENDULUM_DRIVEN_PIVOT_NZ];
+    if (pendulum_driven_pivot_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = cos(x[0]);
     const double _w1 = p[1]*p[0];
@@ -101,7 +112,7 @@ static inline int pendulum_driven_pivot_outputs(double t, const double *x, const
     const double _w7 = (x[1]*x[1]);
     const double _w8 = (p[4]*p[4]);
     y[0] = -_w0*_w1*p[2] + (1.0/2.0)*p[0]*x[1]*(_w2*_w3 + 2*_w6) - 1.0/2.0*p[0]*((p[3]*p[3])*(_w5*_w5)*_w8 + _w2*_w7 + _w3*_w6);
-    y[1] = -p[3]*_w8*p[0]*sin(_w4) + _w0*p[1]*p[0]*_a[0] - _w1*_w7*sin(x[0]);
+    y[1] = -p[3]*_w8*p[0]*sin(_w4) + _w0*p[1]*p[0]*_z[0] - _w1*_w7*sin(x[0]);
     return 0;
 }
 

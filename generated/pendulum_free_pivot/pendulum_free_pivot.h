@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define PENDULUM_FREE_PIVOT_NQ 2
+#define PENDULUM_FREE_PIVOT_NS 2
 #define PENDULUM_FREE_PIVOT_NX 4
+#define PENDULUM_FREE_PIVOT_NZ 2
 #define PENDULUM_FREE_PIVOT_NP 4
 #define PENDULUM_FREE_PIVOT_NU 0
 #define PENDULUM_FREE_PIVOT_NY 2
@@ -46,13 +49,13 @@ static inline void pendulum_free_pivot_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major PENDULUM_FREE_PIVOT_NQ x PENDULUM_FREE_PIVOT_NQ)
+/* LU factorisation with partial pivoting, in place: A (row-major PENDULUM_FREE_PIVOT_NZ x PENDULUM_FREE_PIVOT_NZ)
  * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int pendulum_free_pivot_lu_factor(double *A, int *piv)
 {
     int i, j, k;
-    const int n = PENDULUM_FREE_PIVOT_NQ;
+    const int n = PENDULUM_FREE_PIVOT_NZ;
     for (k = 0; k < n; ++k) {
         int best = k;
         double amax = fabs(A[k * n + k]);
@@ -78,7 +81,7 @@ static inline int pendulum_free_pivot_lu_factor(double *A, int *piv)
 static inline void pendulum_free_pivot_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
-    const int n = PENDULUM_FREE_PIVOT_NQ;
+    const int n = PENDULUM_FREE_PIVOT_NZ;
     for (i = 0; i < n; ++i) {
         if (piv[i] != i) { double tmp = b[i]; b[i] = b[piv[i]]; b[piv[i]] = tmp; }
         for (j = 0; j < i; ++j) b[i] -= LU[i * n + j] * b[j];
@@ -90,23 +93,23 @@ static inline void pendulum_free_pivot_lu_solve(const double *LU, const int *piv
     }
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major PENDULUM_FREE_PIVOT_NQ x PENDULUM_FREE_PIVOT_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major PENDULUM_FREE_PIVOT_NZ x PENDULUM_FREE_PIVOT_NZ. Returns 0. */
 static inline int pendulum_free_pivot_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < PENDULUM_FREE_PIVOT_NQ * PENDULUM_FREE_PIVOT_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ; ++i) M[i] = 0.0;
     M[0] = p[0] + p[1];
     M[1] = p[2]*p[0]*cos(x[1]);
     M[3] = (p[2]*p[2])*p[0];
-    for (i = 0; i < PENDULUM_FREE_PIVOT_NQ; ++i) {
+    for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) {
         int j;
-        for (j = 0; j < i; ++j) M[i * PENDULUM_FREE_PIVOT_NQ + j] = M[j * PENDULUM_FREE_PIVOT_NQ + i];
+        for (j = 0; j < i; ++j) M[i * PENDULUM_FREE_PIVOT_NZ + j] = M[j * PENDULUM_FREE_PIVOT_NZ + i];
     }
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length PENDULUM_FREE_PIVOT_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length PENDULUM_FREE_PIVOT_NZ. Returns 0. */
 static inline int pendulum_free_pivot_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -116,15 +119,15 @@ static inline int pendulum_free_pivot_forcing(double t, const double *x, const d
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by LU with partial pivoting. Returns 0, or 1 if M is singular at x. */
-static inline int pendulum_free_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by LU with partial pivoting.
+ * Returns 0, or 1 if M is singular at x. */
+static inline int pendulum_free_pivot_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _M[PENDULUM_FREE_PIVOT_NQ * PENDULUM_FREE_PIVOT_NQ];
-    int piv[PENDULUM_FREE_PIVOT_NQ];
+    double _M[PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ];
+    int piv[PENDULUM_FREE_PIVOT_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < PENDULUM_FREE_PIVOT_NQ * PENDULUM_FREE_PIVOT_NQ; ++i) _M[i] = 0.0;
     const double _w0 = p[2]*p[0];
     const double _w1 = _w0*sin(x[1]);
     dxdt[0] = x[2];
@@ -132,17 +135,25 @@ static inline int pendulum_free_pivot_rhs(double t, const double *x, const doubl
     _M[0] = p[0] + p[1];
     _M[1] = _w0*cos(x[1]);
     _M[3] = (p[2]*p[2])*p[0];
-    dxdt[2] = _w1*(x[3]*x[3]);
-    dxdt[3] = -_w1*p[3];
-    for (i = 0; i < PENDULUM_FREE_PIVOT_NQ; ++i)
-        for (j = 0; j < i; ++j) _M[i * PENDULUM_FREE_PIVOT_NQ + j] = _M[j * PENDULUM_FREE_PIVOT_NQ + i];
+    z[0] = _w1*(x[3]*x[3]);
+    z[1] = -_w1*p[3];
+    for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i)
+        for (j = 0; j < i; ++j) _M[i * PENDULUM_FREE_PIVOT_NZ + j] = _M[j * PENDULUM_FREE_PIVOT_NZ + i];
     if (pendulum_free_pivot_lu_factor(_M, piv) != 0) return 1;
-    pendulum_free_pivot_lu_solve(_M, piv, dxdt + PENDULUM_FREE_PIVOT_NQ);
+    pendulum_free_pivot_lu_solve(_M, piv, z);
+    if (z != dxdt + PENDULUM_FREE_PIVOT_NQ)
+        for (i = 0; i < PENDULUM_FREE_PIVOT_NS; ++i) dxdt[PENDULUM_FREE_PIVOT_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int pendulum_free_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return pendulum_free_pivot_solve(t, x, p, u, dxdt, dxdt + PENDULUM_FREE_PIVOT_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length PENDULUM_FREE_PIVOT_NY (names at the PENDULUM_FREE_PIVOT_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int pendulum_free_pivot_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;

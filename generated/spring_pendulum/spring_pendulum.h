@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define SPRING_PENDULUM_NQ 2
+#define SPRING_PENDULUM_NS 2
 #define SPRING_PENDULUM_NX 4
+#define SPRING_PENDULUM_NZ 2
 #define SPRING_PENDULUM_NP 4
 #define SPRING_PENDULUM_NU 0
 #define SPRING_PENDULUM_NY 3
@@ -47,18 +50,18 @@ static inline void spring_pendulum_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major SPRING_PENDULUM_NQ x SPRING_PENDULUM_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major SPRING_PENDULUM_NZ x SPRING_PENDULUM_NZ. Returns 0. */
 static inline int spring_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < SPRING_PENDULUM_NQ * SPRING_PENDULUM_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < SPRING_PENDULUM_NZ * SPRING_PENDULUM_NZ; ++i) M[i] = 0.0;
     M[0] = p[0];
     M[3] = p[0]*(x[0]*x[0]) + 2*p[0]*x[0]*p[2] + p[0]*(p[2]*p[2]);
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length SPRING_PENDULUM_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length SPRING_PENDULUM_NZ. Returns 0. */
 static inline int spring_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -70,11 +73,12 @@ static inline int spring_pendulum_forcing(double t, const double *x, const doubl
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by division (M is diagonal). Returns 0, or 1 if M is singular at x. */
-static inline int spring_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
+ * Returns 0, or 1 if M is singular at x. */
+static inline int spring_pendulum_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _m[SPRING_PENDULUM_NQ];
+    double _m[SPRING_PENDULUM_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[0]*x[0];
@@ -85,17 +89,25 @@ static inline int spring_pendulum_rhs(double t, const double *x, const double *p
     dxdt[1] = x[3];
     _m[0] = p[0];
     _m[1] = _w1*p[2] + p[0]*(x[0]*x[0]) + p[0]*(p[2]*p[2]);
-    dxdt[2] = p[3]*p[0]*cos(x[1]) - p[1]*x[0] + (x[3]*x[3])*(_w0 + _w2);
-    dxdt[3] = -_w0*_w3 - _w2*_w3 + x[2]*x[3]*(-_w1 - 2*_w2);
-    for (i = 0; i < SPRING_PENDULUM_NQ; ++i) {
+    z[0] = p[3]*p[0]*cos(x[1]) - p[1]*x[0] + (x[3]*x[3])*(_w0 + _w2);
+    z[1] = -_w0*_w3 - _w2*_w3 + x[2]*x[3]*(-_w1 - 2*_w2);
+    for (i = 0; i < SPRING_PENDULUM_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
-        dxdt[SPRING_PENDULUM_NQ + i] /= _m[i];
+        z[i] /= _m[i];
     }
+    if (z != dxdt + SPRING_PENDULUM_NQ)
+        for (i = 0; i < SPRING_PENDULUM_NS; ++i) dxdt[SPRING_PENDULUM_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int spring_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return spring_pendulum_solve(t, x, p, u, dxdt, dxdt + SPRING_PENDULUM_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length SPRING_PENDULUM_NY (names at the SPRING_PENDULUM_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int spring_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;

@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define TWO_MASS_RELATIVE_NQ 2
+#define TWO_MASS_RELATIVE_NS 2
 #define TWO_MASS_RELATIVE_NX 4
+#define TWO_MASS_RELATIVE_NZ 2
 #define TWO_MASS_RELATIVE_NP 4
 #define TWO_MASS_RELATIVE_NU 0
 #define TWO_MASS_RELATIVE_NY 2
@@ -46,13 +49,13 @@ static inline void two_mass_relative_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major TWO_MASS_RELATIVE_NQ x TWO_MASS_RELATIVE_NQ)
+/* LU factorisation with partial pivoting, in place: A (row-major TWO_MASS_RELATIVE_NZ x TWO_MASS_RELATIVE_NZ)
  * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int two_mass_relative_lu_factor(double *A, int *piv)
 {
     int i, j, k;
-    const int n = TWO_MASS_RELATIVE_NQ;
+    const int n = TWO_MASS_RELATIVE_NZ;
     for (k = 0; k < n; ++k) {
         int best = k;
         double amax = fabs(A[k * n + k]);
@@ -78,7 +81,7 @@ static inline int two_mass_relative_lu_factor(double *A, int *piv)
 static inline void two_mass_relative_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
-    const int n = TWO_MASS_RELATIVE_NQ;
+    const int n = TWO_MASS_RELATIVE_NZ;
     for (i = 0; i < n; ++i) {
         if (piv[i] != i) { double tmp = b[i]; b[i] = b[piv[i]]; b[piv[i]] = tmp; }
         for (j = 0; j < i; ++j) b[i] -= LU[i * n + j] * b[j];
@@ -90,23 +93,23 @@ static inline void two_mass_relative_lu_solve(const double *LU, const int *piv, 
     }
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major TWO_MASS_RELATIVE_NQ x TWO_MASS_RELATIVE_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major TWO_MASS_RELATIVE_NZ x TWO_MASS_RELATIVE_NZ. Returns 0. */
 static inline int two_mass_relative_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < TWO_MASS_RELATIVE_NQ * TWO_MASS_RELATIVE_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < TWO_MASS_RELATIVE_NZ * TWO_MASS_RELATIVE_NZ; ++i) M[i] = 0.0;
     M[0] = p[0] + p[1];
     M[1] = p[1];
     M[3] = p[1];
-    for (i = 0; i < TWO_MASS_RELATIVE_NQ; ++i) {
+    for (i = 0; i < TWO_MASS_RELATIVE_NZ; ++i) {
         int j;
-        for (j = 0; j < i; ++j) M[i * TWO_MASS_RELATIVE_NQ + j] = M[j * TWO_MASS_RELATIVE_NQ + i];
+        for (j = 0; j < i; ++j) M[i * TWO_MASS_RELATIVE_NZ + j] = M[j * TWO_MASS_RELATIVE_NZ + i];
     }
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length TWO_MASS_RELATIVE_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length TWO_MASS_RELATIVE_NZ. Returns 0. */
 static inline int two_mass_relative_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -117,38 +120,54 @@ static inline int two_mass_relative_forcing(double t, const double *x, const dou
 
 /* M depends on the parameters only: factor it once per parameter set with
  * two_mass_relative_mass_factor, then call two_mass_relative_rhs_factored at every step.
- * lu has TWO_MASS_RELATIVE_NQ * TWO_MASS_RELATIVE_NQ elements, piv TWO_MASS_RELATIVE_NQ. Returns 1 if M is singular. */
+ * lu has TWO_MASS_RELATIVE_NZ * TWO_MASS_RELATIVE_NZ elements, piv TWO_MASS_RELATIVE_NZ. Returns 1 if M is singular. */
 static inline int two_mass_relative_mass_factor(const double *p, double *lu, int *piv)
 {
     two_mass_relative_mass_matrix(0.0, 0, p, 0, lu);
     return two_mass_relative_lu_factor(lu, piv);
 }
 
+/* dx/dt and the unknowns z with M factored in advance by two_mass_relative_mass_factor. Returns 0. */
+static inline int two_mass_relative_solve_factored(double t, const double *x, const double *p, const double *u,
+                                            const double *lu, const int *piv, double *dxdt, double *z)
+{
+    int i;
+    (void)t; (void)x; (void)p; (void)u;
+    dxdt[0] = x[2];
+    dxdt[1] = x[3];
+    z[0] = -p[2]*x[0];
+    z[1] = -x[1]*p[3];
+    two_mass_relative_lu_solve(lu, piv, z);
+    for (i = 0; i < TWO_MASS_RELATIVE_NS; ++i) dxdt[TWO_MASS_RELATIVE_NQ + i] = z[i];
+    return 0;
+}
+
 /* Right-hand side with M factored in advance by two_mass_relative_mass_factor. Returns 0. */
 static inline int two_mass_relative_rhs_factored(double t, const double *x, const double *p, const double *u,
                                            const double *lu, const int *piv, double *dxdt)
 {
-    (void)t; (void)x; (void)p; (void)u;
-    dxdt[0] = x[2];
-    dxdt[1] = x[3];
-    dxdt[2] = -p[2]*x[0];
-    dxdt[3] = -x[1]*p[3];
-    two_mass_relative_lu_solve(lu, piv, dxdt + TWO_MASS_RELATIVE_NQ);
-    return 0;
+    double z[TWO_MASS_RELATIVE_NZ];
+    return two_mass_relative_solve_factored(t, x, p, u, lu, piv, dxdt, z);
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u); factors the constant M on every call, so an
- * integrator should prefer two_mass_relative_mass_factor + two_mass_relative_rhs_factored. Returns 0, or 1 if M is singular. */
+/* dx/dt and the unknowns z; factors the constant M on every call. Returns 0, or 1 if M is singular. */
+static inline int two_mass_relative_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
+{
+    double lu[TWO_MASS_RELATIVE_NZ * TWO_MASS_RELATIVE_NZ];
+    int piv[TWO_MASS_RELATIVE_NZ];
+    if (two_mass_relative_mass_factor(p, lu, piv) != 0) return 1;
+    return two_mass_relative_solve_factored(t, x, p, u, lu, piv, dxdt, z);
+}
+
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
 static inline int two_mass_relative_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
-    double lu[TWO_MASS_RELATIVE_NQ * TWO_MASS_RELATIVE_NQ];
-    int piv[TWO_MASS_RELATIVE_NQ];
-    if (two_mass_relative_mass_factor(p, lu, piv) != 0) return 1;
-    return two_mass_relative_rhs_factored(t, x, p, u, lu, piv, dxdt);
+    return two_mass_relative_solve(t, x, p, u, dxdt, dxdt + TWO_MASS_RELATIVE_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u), length TWO_MASS_RELATIVE_NY (names at the TWO_MASS_RELATIVE_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int two_mass_relative_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;

@@ -10,9 +10,12 @@
 extern "C" {
 #endif
 
-/* Dimensions: coordinates, states x = (q, q_dot), parameters p, input channels u, outputs y. */
+/* Dimensions: coordinates q, speeds s, states x = (q, s), parameters p, input channels u,
+ * outputs y, and the unknowns z = (s_dot) of M z = F (lagrange form). */
 #define WELL_POTENTIAL_NQ 1
+#define WELL_POTENTIAL_NS 1
 #define WELL_POTENTIAL_NX 2
+#define WELL_POTENTIAL_NZ 1
 #define WELL_POTENTIAL_NP 0
 #define WELL_POTENTIAL_NU 0
 #define WELL_POTENTIAL_NY 1
@@ -35,17 +38,17 @@ static inline void well_potential_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M q_ddot = F, row-major WELL_POTENTIAL_NQ x WELL_POTENTIAL_NQ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F, row-major WELL_POTENTIAL_NZ x WELL_POTENTIAL_NZ. Returns 0. */
 static inline int well_potential_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < WELL_POTENTIAL_NQ * WELL_POTENTIAL_NQ; ++i) M[i] = 0.0;
+    for (i = 0; i < WELL_POTENTIAL_NZ * WELL_POTENTIAL_NZ; ++i) M[i] = 0.0;
     M[0] = 1;
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M q_ddot = F, length WELL_POTENTIAL_NQ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F, length WELL_POTENTIAL_NZ. Returns 0. */
 static inline int well_potential_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -53,25 +56,34 @@ static inline int well_potential_forcing(double t, const double *x, const double
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u): kinematics, then M q_ddot = F solved
- * by division (M is diagonal). Returns 0, or 1 if M is singular at x. */
-static inline int well_potential_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+/* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
+ * Returns 0, or 1 if M is singular at x. */
+static inline int well_potential_solve(double t, const double *x, const double *p, const double *u,
+                                   double *dxdt, double *z)
 {
-    double _m[WELL_POTENTIAL_NQ];
+    double _m[WELL_POTENTIAL_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
     dxdt[0] = x[1];
     _m[0] = 1;
-    dxdt[1] = 3*pow(x[0], 5) - 2*(x[0]*x[0]*x[0]);
-    for (i = 0; i < WELL_POTENTIAL_NQ; ++i) {
+    z[0] = 3*pow(x[0], 5) - 2*(x[0]*x[0]*x[0]);
+    for (i = 0; i < WELL_POTENTIAL_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
-        dxdt[WELL_POTENTIAL_NQ + i] /= _m[i];
+        z[i] /= _m[i];
     }
+    if (z != dxdt + WELL_POTENTIAL_NQ)
+        for (i = 0; i < WELL_POTENTIAL_NS; ++i) dxdt[WELL_POTENTIAL_NQ + i] = z[i];
     return 0;
 }
 
+/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+static inline int well_potential_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+{
+    return well_potential_solve(t, x, p, u, dxdt, dxdt + WELL_POTENTIAL_NQ); /* z is the tail of dxdt */
+}
+
 /* Outputs y(x, t, p, u), length WELL_POTENTIAL_NY (names at the WELL_POTENTIAL_Y_ macros).
- * Returns 0, or 1 if the accelerations they need cannot be solved for. */
+ * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int well_potential_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
