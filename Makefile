@@ -29,10 +29,10 @@ lint: $(STAMP)
 	$(BIN)/mypy
 
 generate: $(STAMP)  ## regenerate every file in generated/
-	$(BIN)/eomgen derive $(SYSTEMS) -o generated
+	$(BIN)/eomgen derive --form all $(SYSTEMS) -o generated
 
 check-generated: $(STAMP)
-	$(BIN)/eomgen derive --check $(SYSTEMS) -o generated
+	$(BIN)/eomgen derive --check --form all $(SYSTEMS) -o generated
 
 bench: $(STAMP)  ## measure derivation, emission and evaluation speed against peers
 	$(BIN)/python -m pip install --quiet -e '.[dev,bench]'

@@ -26,8 +26,9 @@ class System:
     def name(self) -> str:
         return self.spec.name
 
-    def derive(self, form: str = "lagrange") -> Equations:
-        """Derive the equations of motion in one formulation (see eomgen.derive.FORMS)."""
+    def derive(self, form: str | None = None) -> Equations:
+        """Derive the equations of motion in one formulation (see eomgen.derive.FORMS); the
+        default is Euler–Lagrange, or multipliers for a constrained system."""
         return derive(self.model, form)
 
 

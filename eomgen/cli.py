@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from eomgen.api import generated_files, load
-from eomgen.derive import FORMS
+from eomgen.derive import FORMS, applicable_forms
 from eomgen.emit.files import stale_files, write_atomically
 from eomgen.emit.render import TARGETS
 from eomgen.errors import SpecError
@@ -56,9 +56,10 @@ def _parser() -> argparse.ArgumentParser:
     )
     derive.add_argument(
         "--form",
-        default="lagrange",
-        choices=sorted(FORMS),
-        help="formulation of the equations (default: lagrange)",
+        default=None,
+        choices=[*sorted(FORMS), "all"],
+        help="formulation (default: lagrange, or multipliers for a constrained system); "
+        "'all' derives every applicable one, the non-default ones as <name>_<form>",
     )
     derive.add_argument(
         "--check",
@@ -80,6 +81,12 @@ def _parser() -> argparse.ArgumentParser:
         "with DOP853 (rtol 1e-10, atol 1e-12) and print a table of checks.",
     )
     check.add_argument("files", nargs="+", metavar="FILE", help="system YAML files")
+    check.add_argument(
+        "--form",
+        default=None,
+        choices=sorted(FORMS),
+        help="formulation to check (default: lagrange, or multipliers for a constrained system)",
+    )
     check.add_argument(
         "--set",
         action="append",
@@ -121,13 +128,15 @@ def _derive(args: argparse.Namespace) -> int:
     for path in args.files:
         start = time.perf_counter()
         system = load(path, overrides)
-        eqs = system.derive(args.form)
+        forms = applicable_forms(system.model) if args.form == "all" else [args.form]
+        for form in forms:
+            eqs = system.derive(form)
+            files.update(generated_files(eqs, args.output, targets))
         derived = time.perf_counter()
-        files.update(generated_files(eqs, args.output, targets))
         _progress(
             args.quiet,
-            f"{system.name}: derived ({args.form}) in {derived - start:.2f} s, "
-            f"emitted {', '.join(targets)} in {time.perf_counter() - derived:.2f} s",
+            f"{system.name}: derived ({', '.join(f or eqs.form for f in forms)}) and emitted "
+            f"{', '.join(targets)} in {derived - start:.2f} s",
         )
     if args.check:
         stale = stale_files(files)
@@ -151,7 +160,7 @@ def _check(args: argparse.Namespace) -> int:
     results = []
     for system in systems:
         _progress(False, f"checking {system.name} ...")
-        results += check_system(system)
+        results += check_system(system, args.form)
     print(table(results))
     return 0 if all(r.passed for r in results) else 1
 

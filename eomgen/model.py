@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import sympy
 
+from eomgen.constraints import ConstraintSet, build_constraints
 from eomgen.errors import Location, SpecError
 from eomgen.spec.expressions import CONSTANTS, FUNCTIONS, Family, Scope, parse_expression
 from eomgen.spec.schema import Source, Spec
@@ -60,14 +61,23 @@ class Model:
     energy: sympy.Symbol
     overrides: dict[str, float]  # parameter values set on the command line or by the API
     scope: Scope = field(repr=False)
+    constraints: ConstraintSet
+
+    @property
+    def constrained(self) -> bool:
+        return bool(self.constraints.constraints)
 
     @property
     def name(self) -> str:
         return self.spec.name
 
     def output_scope(self) -> Scope:
-        """Names usable in outputs and checks: the model's plus q̈, p and energy."""
-        return _extend(self.scope, self.coordinates, derived=True, energy=self.energy)
+        """Names usable in outputs and checks: the model's plus q̈, p, energy, quasi-velocities
+        and the constraint multipliers lambda_<name>."""
+        scope = _extend(self.scope, self.coordinates, derived=True, energy=self.energy)
+        extra = {v.name: v.symbol for v in self.constraints.quasi}
+        extra.update({c.multiplier.name: c.multiplier for c in self.constraints.constraints})
+        return Scope({**scope.names, **extra}, scope.families, scope.hints)
 
 
 def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Model:
@@ -228,7 +238,23 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         energy=energy,
         overrides=overrides,
         scope=full,
+        constraints=ConstraintSet((), ()),
     )
+    defaults = {p.symbol: p.default for p in parameters}
+    constraint_set = build_constraints(
+        spec, full, [c.q for c in coordinates], [c.speed for c in coordinates], defaults, t
+    )
+    for name in [
+        *(v.name for v in constraint_set.quasi),
+        *(c.multiplier.name for c in constraint_set.constraints),
+    ]:
+        if name in full.names or name in full.families:
+            raise SpecError(
+                spec.location,
+                f"'{name}' clashes with another name",
+                "quasi-velocities and multipliers lambda_<constraint> need names of their own",
+            )
+    model = Model(**{**model.__dict__, "constraints": constraint_set})
     out_scope = model.output_scope()
     outputs: dict[str, sympy.Expr] = {}
     for name, src in spec.outputs.items():

@@ -16,13 +16,23 @@ from conftest import REPO, SYSTEMS
 from eomgen.api import generated_files, load
 from eomgen.check.native import NativeModel
 from eomgen.check.runner import _import
+from eomgen.derive import applicable_forms
 
 WARNINGS = ["-Wall", "-Wextra", "-Wpedantic", "-Werror"]
 HEADERS = sorted((REPO / "generated").glob("*/*.h"))
 
 
+def _golden_names() -> set[str]:
+    """One folder per system and applicable form (non-default forms as <name>_<form>)."""
+    names = set()
+    for system in SYSTEMS:
+        loaded = load(system)
+        names |= {loaded.derive(form).name for form in applicable_forms(loaded.model)}
+    return names
+
+
 def test_every_system_has_golden_files() -> None:
-    names = {p.stem for p in SYSTEMS}
+    names = _golden_names()
     assert names == {p.parent.name for p in HEADERS}
     assert names == {p.stem for p in (REPO / "generated").glob("*/*.py")}
 
@@ -30,9 +40,10 @@ def test_every_system_has_golden_files() -> None:
 @pytest.mark.parametrize("system", SYSTEMS, ids=lambda p: p.stem)
 def test_golden_files_regenerate_identically(system: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(REPO)
-    eqs = load(system.relative_to(REPO)).derive()
-    for path, text in generated_files(eqs, "generated").items():
-        assert path.read_text(encoding="utf-8") == text, f"{path} is stale: run `make generate`"
+    loaded = load(system.relative_to(REPO))
+    for form in applicable_forms(loaded.model):
+        for path, text in generated_files(loaded.derive(form), "generated").items():
+            assert path.read_text(encoding="utf-8") == text, f"{path} is stale: run `make generate`"
 
 
 @pytest.mark.parametrize(

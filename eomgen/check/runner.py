@@ -25,6 +25,7 @@ from scipy.integrate import solve_ivp
 from eomgen.api import System, generated_files
 from eomgen.check.evaluate import constant, evaluate
 from eomgen.check.native import NativeModel
+from eomgen.derive.lagrange import speed_name
 from eomgen.emit.files import write_atomically
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
@@ -85,6 +86,14 @@ class Checker:
             | {"t": eqs.t}
             | {k: sympy.Integer(v) for k, v in system.model.sizes.items()}
         )
+        constant = set(eqs.parameters) | {eqs.t}
+        for name, src in system.spec.checks.let.items():  # named helpers, each may use the earlier
+            if name in names:
+                raise SpecError(src.location, f"'{name}' in checks.let clashes with another name")
+            names[name] = parse_expression(src.text, src.location, self.scope)
+            self.scope = Scope(names, base.families)
+            if names[name].free_symbols <= constant:  # also usable in initial values
+                self.parameter_scope = Scope({**self.parameter_scope.names, name: names[name]})
 
     def name(self) -> str:
         return self.eqs.name
@@ -138,18 +147,69 @@ class Checker:
         return [values[p] for p in eqs.parameters]
 
     def initial_state(self, run: Run, values: dict[sympy.Symbol, float]) -> np.ndarray:
-        names = list(self.eqs.state_names)
-        x0 = np.zeros(self.eqs.nx)
+        """x(0) from the run's coordinates and either its speeds q̇ or its quasi-velocities v
+        (unnamed ones are zero), checked against the constraints, mapped to this form's states."""
+        model = self.system.model
+        coords = model.coordinates
+        q_names = [c.name for c in coords]
+        qd_names = [speed_name(c.name) for c in coords]
+        v_names = [v.name for v in model.constraints.quasi]
+        q0, qd0, v0 = np.zeros(len(coords)), np.zeros(len(coords)), np.zeros(len(v_names))
+        used_v = used_qd = False
         for key, src in run.initial.items():
-            if key.replace(" ", "") not in names:
+            name = key.replace(" ", "")
+            value = _constant(
+                parse_expression(src.text, src.location, self.parameter_scope), values, src
+            )
+            if name in q_names:
+                q0[q_names.index(name)] = value
+            elif name in qd_names:
+                qd0[qd_names.index(name)], used_qd = value, True
+            elif name in v_names:
+                v0[v_names.index(name)], used_v = value, True
+            else:
+                known = [*q_names, *qd_names, *v_names]
                 raise SpecError(
                     src.location,
-                    f"'{key}' in initial is not a state",
-                    f"states: {', '.join(names[:8])}{' ...' if len(names) > 8 else ''}",
+                    f"'{key}' in initial is not a coordinate, speed or quasi-velocity",
+                    f"known: {', '.join(known[:10])}{' ...' if len(known) > 10 else ''}",
                 )
-            expr = parse_expression(src.text, src.location, self.parameter_scope)
-            x0[names.index(key.replace(" ", ""))] = _constant(expr, values, src)
-        return x0
+        if used_v and used_qd:
+            raise SpecError(
+                run.location,
+                f"run '{run.name}' gives both speeds and quasi-velocities",
+                "give the initial motion one way: q_dot values or quasi-velocity values",
+            )
+        point: dict[sympy.Symbol, Any] = {**values, model.t: 0.0}
+        point.update(zip((c.q for c in coords), q0))
+        if used_v:
+            rows = [list(v.row) for v in model.constraints.quasi]
+            alpha_t = evaluate([e for row in rows for e in row], point, 1).reshape(
+                len(rows), len(coords)
+            )
+            qd0 = np.linalg.solve(alpha_t, v0)
+        point.update(zip((c.speed for c in coords), qd0))
+        for con in model.constraints.constraints:
+            residual = float(
+                evaluate([con.velocity_residual([c.speed for c in coords])], point, 1)[0, 0]
+            )
+            if abs(residual) > 1e-9 * max(1.0, float(np.max(np.abs(qd0)))):
+                raise SpecError(
+                    run.location,
+                    f"the initial speeds of run '{run.name}' violate constraint "
+                    f"'{con.name}' (residual {residual:.3g})",
+                    "give speeds that satisfy the constraints, or quasi-velocities",
+                )
+            if con.position is not None:
+                drift = float(evaluate([con.position], point, 1)[0, 0])
+                if abs(drift) > 1e-9:
+                    raise SpecError(
+                        run.location,
+                        f"the initial coordinates of run '{run.name}' violate "
+                        f"constraint '{con.name}' (f = {drift:.3g})",
+                    )
+        state: np.ndarray = evaluate(list(self.eqs.initial_state), point, 1)[0]
+        return state
 
     def channel_function(
         self, run: Run, values: dict[sympy.Symbol, float]
@@ -179,10 +239,11 @@ class Checker:
             value = self.parse(exp.value)
             both = self.values(exp.location, [quantity, value], arrays, len(traj.t))
             mask = np.ones(len(traj.t), dtype=bool)
+            slack = 1e-9 * run.t_end  # sample times are rounded: a window [a, a] still finds t = a
             if exp.start is not None:
-                mask &= traj.t >= exp.start
+                mask &= traj.t >= exp.start - slack
             if exp.stop is not None:
-                mask &= traj.t <= exp.stop
+                mask &= traj.t <= exp.stop + slack
             window = _window(exp.start, exp.stop)
             if not mask.any():
                 raise SpecError(
@@ -194,6 +255,19 @@ class Checker:
             shown = _short(exp.value.text)
             results.append(
                 Result(self.name(), f"{run.name}: {exp.quantity} = {shown}{window}", error, exp.tol)
+            )
+        for exp in run.bounded:
+            quantity = self.parse(Source(exp.quantity, exp.location))
+            both = self.values(exp.location, [quantity, self.parse(exp.value)], arrays, len(traj.t))
+            margin = float(np.max(both[:, 0] - both[:, 1]))
+            results.append(
+                Result(
+                    self.name(),
+                    f"{run.name}: {exp.quantity} <= {_short(exp.value.text)}",
+                    margin,
+                    0.0,
+                    f"closest approach {-margin:.3g}" if margin <= 0 else "",
+                )
             )
         for bound in run.conserved:
             series = self.values(
@@ -436,15 +510,50 @@ def _import(path: Path, name: str) -> ModuleType:
     return module
 
 
-def check_system(system: System) -> list[Result]:
-    """Every check of one system, in a scratch folder that is removed afterwards."""
-    eqs = system.derive()
+def check_system(system: System, form: str | None = None) -> list[Result]:
+    """Every check of one system, in scratch folders that are removed afterwards."""
+    eqs = system.derive(form)
     with tempfile.TemporaryDirectory(prefix="eomgen-check-") as folder:
-        checker = Checker(system, eqs, Path(folder))
+        checker = Checker(system, eqs, Path(folder) / eqs.form)
         trajectories = [checker.integrate(run) for run in system.spec.checks.runs]
         results = checker.agreement(trajectories)
         for traj in trajectories:
             results += checker.run_results(traj)
         results += checker.accelerations()
         results += checker.modes()
+        results += _form_agreement(system, Path(folder))
+    return results
+
+
+def _form_agreement(system: System, folder: Path) -> list[Result]:
+    """agree_forms: every listed formulation gives the same q(t) from the same initial motion."""
+    checks = system.spec.checks
+    if not checks.agree_forms:
+        return []
+    from eomgen.derive import FORMS
+
+    unknown = [f for f in checks.agree_forms if f not in FORMS]
+    if unknown:
+        raise SpecError(
+            checks.location,
+            f"unknown form '{unknown[0]}' in agree_forms",
+            f"forms: {', '.join(FORMS)}",
+        )
+    checkers = [
+        Checker(system, system.derive(f), folder / f"agree-{f}") for f in checks.agree_forms
+    ]
+    results = []
+    for run in checks.runs:
+        runs = [c.integrate(run) for c in checkers]
+        reference = runs[0].x[:, : checkers[0].eqs.nq]
+        for checker, traj in zip(checkers[1:], runs[1:]):
+            error = float(np.max(np.abs(traj.x[:, : checker.eqs.nq] - reference)))
+            results.append(
+                Result(
+                    system.name,
+                    f"{run.name}: q(t) of {checker.eqs.form} = {checkers[0].eqs.form}",
+                    error,
+                    checks.agree_tol,
+                )
+            )
     return results

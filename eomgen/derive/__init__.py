@@ -2,17 +2,47 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
 from eomgen.derive.lagrange import euler_lagrange
+from eomgen.derive.minimal import minimal
+from eomgen.derive.multipliers import multipliers
+from eomgen.derive.quasi import quasi_velocities
 from eomgen.equations import Equations
 from eomgen.model import Model
 
-FORMS: dict[str, Callable[[Model], Equations]] = {"lagrange": euler_lagrange}
+FORMS: dict[str, Callable[[Model], Equations]] = {
+    "lagrange": euler_lagrange,
+    "multipliers": multipliers,
+    "minimal": minimal,
+    "quasi": quasi_velocities,
+}
 
 
-def derive(model: Model, form: str = "lagrange") -> Equations:
-    """Derive `model` in formulation `form`."""
-    if form not in FORMS:
-        raise ValueError(f"unknown form '{form}'; available: {', '.join(FORMS)}")
-    return FORMS[form](model)
+def default_form(model: Model) -> str:
+    """Euler–Lagrange for an unconstrained system, multipliers for a constrained one."""
+    return "multipliers" if model.constrained else "lagrange"
+
+
+def applicable_forms(model: Model) -> list[str]:
+    """The formulations that apply: lagrange alone without constraints; multipliers and
+    minimal with them, and quasi when every constraint is a zero quasi-velocity."""
+    if not model.constrained:
+        return ["lagrange"]
+    forms = ["multipliers", "minimal"]
+    if model.constraints.quasi and all(c.kind == "quasi" for c in model.constraints.constraints):
+        forms.append("quasi")
+    return forms
+
+
+def derive(model: Model, form: str | None = None) -> Equations:
+    """Derive `model` in formulation `form` (default: see default_form). Code for a form other
+    than the default is named <system>_<form>, so several forms can be included together."""
+    chosen = form or default_form(model)
+    if chosen not in FORMS:
+        raise ValueError(f"unknown form '{chosen}'; available: {', '.join(FORMS)}")
+    eqs = FORMS[chosen](model)
+    if chosen != default_form(model):
+        eqs = dataclasses.replace(eqs, name=f"{eqs.name}_{chosen}")
+    return eqs

@@ -12,6 +12,9 @@ E = q̇·∂L/∂q̇ − L (2.87) is always an output.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import sympy
 
 from eomgen.derive.engine import (
@@ -29,8 +32,18 @@ from eomgen.errors import ModelError
 from eomgen.model import Model
 
 
-def euler_lagrange(model: Model) -> Equations:
-    """Derive M q̈ = F for an unconstrained system (2.40) with generalized forces Q (2.50)."""
+@dataclass(frozen=True)
+class LagrangeTerms:
+    """M, F, p and E of d/dt(∂L/∂q̇) − ∂L/∂q = Q, shared by every formulation."""
+
+    mass: dict[tuple[int, int], sympy.Expr]
+    forcing: list[sympy.Expr]
+    momenta: list[sympy.Expr]
+    energy: sympy.Expr
+
+
+def lagrange_terms(model: Model) -> LagrangeTerms:
+    """M q̈ = F of (2.40), (2.50), with explicit inputs substituted; M is checked regular."""
     coords = model.coordinates
     qs = [to_engine(c.q) for c in coords]
     us = [to_engine(c.speed) for c in coords]
@@ -65,47 +78,81 @@ def euler_lagrange(model: Model) -> Equations:
         for j, d in zip(config, gradient(p_i, [qs[j] for j in config])):
             f_i = f_i - d * us[j]
         forcing.append(collect_monomials(f_i, speed_set))
-    f = sympy.Matrix([to_sympy(fi) + q for fi, q in zip(forcing, model.forces)])
-    f = f.xreplace(model.explicit_inputs)
+    f = [(to_sympy(fi) + q).xreplace(model.explicit_inputs) for fi, q in zip(forcing, model.forces)]
     check_mass_matrix(model, mass)
     energy = sum((u * p for u, p in zip(us, momenta)), zero()) - lagrangian
-    outputs = _outputs(model, [to_sympy(p) for p in momenta], to_sympy(energy))
+    return LagrangeTerms(mass, f, [to_sympy(p) for p in momenta], to_sympy(energy))
+
+
+def euler_lagrange(model: Model) -> Equations:
+    """Derive M q̈ = F for an unconstrained system (2.40) with generalized forces Q (2.50)."""
+    if model.constrained:
+        raise ModelError(
+            model.spec.constraints[0].location,
+            f"{model.name} has constraints: the plain Euler–Lagrange form would ignore them",
+            "derive it with --form multipliers, minimal or quasi",
+        )
+    terms = lagrange_terms(model)
+    coords = model.coordinates
+    quasi = {
+        v.symbol: sympy.Add(*(a * c.speed for a, c in zip(v.row, coords)))
+        for v in model.constraints.quasi
+    }
     return Equations(
-        name=model.name,
-        form="lagrange",
-        source_path=model.spec.path,
-        source_hash=model.spec.text_hash,
-        settings=tuple(sorted(model.overrides.items())),
-        t=model.t,
-        coordinates=tuple(c.q for c in coords),
+        **common_fields(model, "lagrange"),
         speeds=tuple(c.speed for c in coords),
         accelerations=tuple(c.accel for c in coords),
-        coordinate_names=tuple(c.name for c in coords),
-        speed_names=tuple(
-            f"{c.name.partition('[')[0]}_dot{c.name[len(c.name.partition('[')[0]) :]}"
-            for c in coords
-        ),
+        speed_names=tuple(speed_name(c.name) for c in coords),
         state_idents=tuple(c.ident for c in coords) + tuple(f"{c.ident}_dot" for c in coords),
-        parameters=tuple(p.symbol for p in model.parameters),
-        parameter_defaults=tuple(p.default for p in model.parameters),
-        channels=model.channels,
         kinematics=tuple(c.speed for c in coords),
-        mass=mass,
-        forcing=f,
-        outputs=outputs,
+        mass=terms.mass,
+        forcing=sympy.Matrix(terms.forcing),
+        outputs=model_outputs(model, terms, quasi),
         initial_state=tuple(c.q for c in coords) + tuple(c.speed for c in coords),
     )
 
 
-def _outputs(model: Model, momenta: list[sympy.Expr], energy: sympy.Expr) -> dict[str, sympy.Expr]:
-    """Energy (2.87), the user's outputs, and the driving force of each explicit input (2.102)."""
-    derived = {c.momentum: p for c, p in zip(model.coordinates, momenta)}
-    derived[model.energy] = energy
-    outputs: dict[str, sympy.Expr] = {"energy": energy.xreplace(model.explicit_inputs)}
+def speed_name(coordinate: str) -> str:
+    """`theta` → `theta_dot`, `q[3]` → `q_dot[3]`."""
+    base, bracket, index = coordinate.partition("[")
+    return f"{base}_dot{bracket}{index}"
+
+
+def common_fields(model: Model, form: str) -> dict[str, Any]:
+    """The Equations fields every formulation fills the same way."""
+    return {
+        "name": model.name,
+        "form": form,
+        "source_path": model.spec.path,
+        "source_hash": model.spec.text_hash,
+        "settings": tuple(sorted(model.overrides.items())),
+        "t": model.t,
+        "coordinates": tuple(c.q for c in model.coordinates),
+        "coordinate_names": tuple(c.name for c in model.coordinates),
+        "parameters": tuple(p.symbol for p in model.parameters),
+        "parameter_defaults": tuple(p.default for p in model.parameters),
+        "channels": model.channels,
+    }
+
+
+def model_outputs(
+    model: Model, terms: LagrangeTerms, substitutions: dict[sympy.Symbol, sympy.Expr]
+) -> dict[str, sympy.Expr]:
+    """Energy (2.87), the user's outputs and the driving force of each explicit input (2.102),
+    after replacing momenta, energy and `substitutions` (e.g. dependent speeds) in them."""
+    derived: dict[sympy.Symbol, sympy.Expr] = {
+        c.momentum: p for c, p in zip(model.coordinates, terms.momenta)
+    }
+    derived[model.energy] = terms.energy
+    derived = {k: v.xreplace(substitutions) for k, v in derived.items()}
+    derived.update(substitutions)
+    outputs: dict[str, sympy.Expr] = {"energy": terms.energy.xreplace(substitutions)}
     for name, expr in model.outputs.items():
-        outputs[name] = expr.xreplace(derived).xreplace(model.explicit_inputs)
+        outputs[name] = (
+            expr.xreplace(derived).xreplace(model.explicit_inputs).xreplace(substitutions)
+        )
     for name, input_name in model.reactions.items():
-        outputs[name] = _input_reaction(model, sympy.Symbol(input_name))
+        outputs[name] = _input_reaction(model, sympy.Symbol(input_name)).xreplace(substitutions)
     return outputs
 
 

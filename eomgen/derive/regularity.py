@@ -13,32 +13,36 @@ from eomgen.model import Model
 SAMPLE_SEEDS = (1, 2)
 
 
-def check_mass_matrix(model: Model, mass: dict[tuple[int, int], sympy.Expr]) -> None:
-    """Evaluate M at two generic states (default parameters); raise if singular at both."""
-    n = len(model.coordinates)
+def check_mass_matrix(
+    model: Model, mass: dict[tuple[int, int], sympy.Expr], size: int | None = None
+) -> None:
+    """Evaluate M (size × size, default: one row per coordinate) at two generic states with the
+    default parameters; raise if it is singular at both."""
+    n = len(model.coordinates) if size is None else size
     cells = sorted(mass)
     rows = {i for i, _ in cells}
     zero_rows = [i for i in range(n) if i not in rows]
     src = model.spec.kinetic or model.spec.lagrangian
     where = src.location if src else None
     if zero_rows:
-        name = model.coordinates[zero_rows[0]].name
+        name = model.coordinates[zero_rows[0]].name if size is None else f"row {zero_rows[0]}"
         raise ModelError(
             where,
             f"the mass matrix is singular: coordinate '{name}' has no kinetic energy",
             f"add a term in {name.partition('[')[0]}_dot to the kinetic energy, or drop '{name}'",
         )
-    symbols = [c.q for c in model.coordinates] + [c.speed for c in model.coordinates]
-    symbols += [model.t, *(p.symbol for p in model.parameters), *model.channels]
+    parameters = [p.symbol for p in model.parameters]
+    moving = sorted({s for c in cells for s in mass[c].free_symbols} - set(parameters), key=str)
+    moving = moving or [model.t]  # Lambdify needs at least one argument
     evaluate = symengine.Lambdify(
-        [to_engine(s) for s in symbols], [to_engine(mass[c]) for c in cells]
+        [to_engine(s) for s in [*moving, *parameters]], [to_engine(mass[c]) for c in cells]
     )
     defaults = [p.default for p in model.parameters]
     singular = True
     for seed in SAMPLE_SEEDS:
         rng = np.random.default_rng(seed)
-        state = rng.uniform(0.2, 0.9, size=2 * n + 1).tolist()
-        values = np.asarray(evaluate(state + defaults + [0.0] * len(model.channels)), dtype=float)
+        state = rng.uniform(0.2, 0.9, size=len(moving)).tolist()
+        values = np.asarray(evaluate(state + defaults), dtype=float)
         dense = np.zeros((n, n))
         for (i, j), v in zip(cells, values.ravel()):
             dense[i, j] = v

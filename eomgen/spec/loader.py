@@ -10,8 +10,10 @@ from pathlib import Path
 
 from eomgen.errors import Location, SpecError
 from eomgen.spec.schema import (
+    Baumgarte,
     Bound,
     Checks,
+    ConstraintDecl,
     CoordinateDecl,
     Expectation,
     Input,
@@ -36,8 +38,13 @@ TOP_KEYS = {
     "potential": False,
     "forces": False,
     "outputs": False,
+    "quasi_velocities": False,
+    "constraints": False,
+    "independent_speeds": False,
+    "baumgarte": False,
     "checks": False,
 }
+CONSTRAINT_KINDS = ("holonomic", "nonholonomic", "quasi")
 
 
 def load_spec(path: str | Path) -> Spec:
@@ -103,7 +110,70 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         outputs=_named_sources(top.get("outputs"), "outputs"),
         checks=_checks(top.get("checks")),
         location=top.location,
+        constraints=tuple(_constraints(top.get("constraints"))),
+        quasi_velocities=_named_sources(top.get("quasi_velocities"), "quasi_velocities"),
+        quasi_location=top.key_location("quasi_velocities")
+        if top.get("quasi_velocities")
+        else None,
+        independent_speeds=_speed_list(top.get("independent_speeds")),
+        baumgarte=_baumgarte(top.get("baumgarte")),
     )
+
+
+def _constraints(node: Node | None) -> list[ConstraintDecl]:
+    if node is None:
+        return []
+    result = []
+    for key, (key_node, value) in _mapping(node, "'constraints'").entries.items():
+        _identifier(key_node)
+        where = f"constraints.{key}"
+        cm = _mapping(value, f"'{where}'")
+        _keys(cm, dict.fromkeys(CONSTRAINT_KINDS, False), where)
+        given = [k for k in CONSTRAINT_KINDS if k in cm.entries]
+        if len(given) != 1:
+            raise SpecError(
+                cm.location,
+                f"constraint '{key}' needs exactly one of {', '.join(CONSTRAINT_KINDS)}",
+                "holonomic: f(q, t) = 0; nonholonomic: an expression linear in the speeds; "
+                "quasi: the name of a quasi-velocity that is zero",
+            )
+        kind = given[0]
+        if kind == "quasi":
+            quasi = _identifier(_scalar(cm.get("quasi"), f"{where}.quasi")).text
+            result.append(ConstraintDecl(key, kind, None, quasi, key_node.location))
+        else:
+            expr = _source(cm.get(kind), f"{where}.{kind}")
+            result.append(ConstraintDecl(key, kind, expr, None, key_node.location))
+    return result
+
+
+def _speed_list(node: Node | None) -> tuple[Source, ...]:
+    if node is None:
+        return ()
+    if not isinstance(node, Sequence) or not node.items:
+        raise SpecError(
+            node.location,
+            "'independent_speeds' must be a non-empty list of speeds",
+            "e.g. independent_speeds: [x_dot, y_dot]",
+        )
+    items = [_scalar(item, "independent_speeds") for item in node.items]
+    return tuple(Source(item.text, item.text_location) for item in items)
+
+
+def _baumgarte(node: Node | None) -> Baumgarte | None:
+    if node is None:
+        return None
+    bm = _mapping(node, "'baumgarte'")
+    _keys(bm, {"alpha": True, "beta": True}, "'baumgarte'")
+    alpha, beta = (
+        _float(bm.get("alpha"), "baumgarte.alpha"),
+        _float(bm.get("beta"), "baumgarte.beta"),
+    )
+    if alpha < 0 or beta < 0:
+        raise SpecError(
+            bm.location, "Baumgarte gains must not be negative", "e.g. alpha: 5, beta: 5"
+        )
+    return Baumgarte(alpha, beta, bm.location)
 
 
 # -- small typed readers -------------------------------------------------------------------
@@ -357,7 +427,15 @@ def _checks(node: Node | None) -> Checks:
     if node is None:
         return Checks()
     top = _mapping(node, "'checks'")
-    allowed = {"runs": False, "accelerations": False, "modes": False, "agreement": False}
+    allowed = {
+        "runs": False,
+        "accelerations": False,
+        "modes": False,
+        "agreement": False,
+        "agree_forms": False,
+        "agree_tol": False,
+        "let": False,
+    }
     _keys(top, allowed, "'checks'")
     runs_node = top.get("runs")
     runs: list[Run] = []
@@ -374,12 +452,27 @@ def _checks(node: Node | None) -> Checks:
         if states < 1:
             raise SpecError(am.key_location("states"), "'agreement.states' must be at least 1")
         tol = _float(am.get("tol"), "agreement.tol") if am.get("tol") else tol
+    forms_node = top.get("agree_forms")
+    forms: tuple[str, ...] = ()
+    if forms_node is not None:
+        if not isinstance(forms_node, Sequence) or len(forms_node.items) < 2:
+            raise SpecError(
+                forms_node.location,
+                "'agree_forms' must list at least two formulations",
+                "e.g. agree_forms: [multipliers, minimal, quasi]",
+            )
+        forms = tuple(_scalar(item, "agree_forms").text for item in forms_node.items)
+    agree_tol = _float(top.get("agree_tol"), "agree_tol") if top.get("agree_tol") else 1e-8
     return Checks(
         tuple(runs),
         _sources(top.get("accelerations"), "checks.accelerations"),
         _modes(top.get("modes")),
         states,
         tol,
+        forms,
+        agree_tol,
+        forms_node.location if forms_node is not None else None,
+        _named_sources(top.get("let"), "let"),
     )
 
 
@@ -403,6 +496,7 @@ RUN_KEYS = {
     "expect": False,
     "conserved": False,
     "decreasing": False,
+    "bounded": False,
 }
 
 
@@ -426,6 +520,7 @@ def _run(node: Node, position: int) -> Run:
         conserved=tuple(_bounds(rm.get("conserved"), "conserved")),
         decreasing=tuple(_bounds(rm.get("decreasing"), "decreasing")),
         location=rm.location,
+        bounded=tuple(_expectations(rm.get("bounded"))),
     )
 
 

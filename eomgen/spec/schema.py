@@ -84,6 +84,7 @@ class Run:
     conserved: tuple[Bound, ...]
     decreasing: tuple[Bound, ...]
     location: Location
+    bounded: tuple[Expectation, ...] = ()  # quantity <= value at every sample
 
 
 @dataclass(frozen=True)
@@ -103,6 +104,30 @@ class Checks:
     modes: Modes | None = None
     agreement_states: int = 16
     agreement_tol: float = 1e-12
+    agree_forms: tuple[str, ...] = ()  # formulations whose trajectories must coincide
+    agree_tol: float = 1e-8
+    location: Location | None = None
+    let: dict[str, Source] = field(default_factory=dict)  # named expressions for the checks
+
+
+@dataclass(frozen=True)
+class ConstraintDecl:
+    """holonomic f(q, t) = 0, nonholonomic A(q) q̇ + b(q, t) = 0 (2.47), or a quasi-velocity = 0."""
+
+    name: str
+    kind: str  # "holonomic", "nonholonomic" or "quasi"
+    expression: Source | None  # f, or A q̇ + b
+    quasi: str | None  # the quasi-velocity that is zero
+    location: Location
+
+
+@dataclass(frozen=True)
+class Baumgarte:
+    """Constraint stabilisation: ḟ̇ + 2 alpha ḟ + beta**2 f = 0 replaces f̈ = 0."""
+
+    alpha: float
+    beta: float
+    location: Location
 
 
 @dataclass(frozen=True)
@@ -121,3 +146,8 @@ class Spec:
     outputs: dict[str, Source]
     checks: Checks
     location: Location
+    constraints: tuple[ConstraintDecl, ...] = ()
+    quasi_velocities: dict[str, Source] = field(default_factory=dict)  # v = αᵀ(q) q̇ (2.67)
+    quasi_location: Location | None = None
+    independent_speeds: tuple[Source, ...] = ()  # for the minimal form; automatic if empty
+    baumgarte: Baumgarte | None = None

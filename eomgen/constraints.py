@@ -1,0 +1,199 @@
+"""Constraints and quasi-velocities of a model, checked and put in the form A(q) q̇ + b(q, t) = 0.
+
+Holonomic f(q, t) = 0 enters as its derivative, A = ∂f/∂q and b = ∂f/∂t (2.17);
+a nonholonomic constraint is any expression linear in the speeds (2.47); a
+quasi-velocity constraint v_k = 0 is row k of the map v = αᵀ(q) q̇ (2.67).
+Each constraint owns a multiplier λ with generalized reaction k = −Aᵀλ (2.46), (2.48).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from eomgen.errors import Location, SpecError
+from eomgen.spec.expressions import Scope, parse_expression
+from eomgen.spec.schema import Spec
+
+SAMPLES = 3  # generic states at which rank conditions are tested
+
+
+@dataclass(frozen=True)
+class QuasiVelocity:
+    name: str
+    symbol: sympy.Symbol
+    row: tuple[sympy.Expr, ...]  # row of αᵀ: v = Σ row_j q̇_j
+    location: Location
+
+
+@dataclass(frozen=True)
+class Constraint:
+    name: str
+    kind: str  # "holonomic", "nonholonomic" or "quasi"
+    row: tuple[sympy.Expr, ...]  # A_j
+    offset: sympy.Expr  # b
+    position: sympy.Expr | None  # f, for holonomic constraints
+    quasi: str | None
+    multiplier: sympy.Symbol
+    location: Location
+
+    def velocity_residual(self, speeds: list[sympy.Symbol]) -> sympy.Expr:
+        """A q̇ + b."""
+        return sympy.Add(*(a * s for a, s in zip(self.row, speeds))) + self.offset
+
+
+@dataclass(frozen=True)
+class ConstraintSet:
+    quasi: tuple[QuasiVelocity, ...]
+    constraints: tuple[Constraint, ...]
+
+
+def _linear_row(
+    expr: sympy.Expr, speeds: list[sympy.Symbol], where: Location, what: str
+) -> tuple[tuple[sympy.Expr, ...], sympy.Expr]:
+    """Split expr = Σ A_j q̇_j + b, refusing anything not linear in the speeds."""
+    row = tuple(sympy.diff(expr, s) for s in speeds)
+    speed_set = set(speeds)
+    for a, s in zip(row, speeds):
+        if a.free_symbols & speed_set:
+            raise SpecError(
+                where,
+                f"{what} is not linear in the speeds (its {s.name} term is not)",
+                "write it as a sum of speeds times functions of the coordinates and time",
+            )
+    offset = sympy.expand(expr - sum((a * s for a, s in zip(row, speeds)), sympy.Integer(0)))
+    return row, offset
+
+
+def _numeric(
+    matrix: sympy.Matrix, symbols: list[sympy.Symbol], values: dict[sympy.Symbol, float], seed: int
+) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    subs = {s: rng.uniform(0.2, 0.9) for s in symbols}
+    subs.update(values)
+    return np.array(matrix.xreplace(subs).evalf(), dtype=float)
+
+
+def build_constraints(
+    spec: Spec,
+    scope: Scope,
+    coordinates: list[sympy.Symbol],
+    speeds: list[sympy.Symbol],
+    defaults: dict[sympy.Symbol, float],
+    t: sympy.Symbol,
+) -> ConstraintSet:
+    """Parse quasi-velocities and constraints; check linearity, α regularity and independence."""
+    quasi = []
+    for name, src in spec.quasi_velocities.items():
+        expr = parse_expression(src.text, src.location, scope)
+        row, offset = _linear_row(expr, speeds, src.location, f"quasi-velocity '{name}'")
+        if offset != 0:
+            raise SpecError(
+                src.location,
+                f"quasi-velocity '{name}' has a term without speeds: {offset}",
+                "a quasi-velocity map v = αᵀ(q) q̇ is homogeneous in the speeds (2.67)",
+            )
+        quasi.append(QuasiVelocity(name, sympy.Symbol(name), row, src.location))
+    sample_symbols = [*coordinates, t]
+    if quasi:
+        where = spec.quasi_location or spec.location
+        if len(quasi) != len(coordinates):
+            raise SpecError(
+                where,
+                f"{len(quasi)} quasi-velocities for {len(coordinates)} coordinates",
+                "the map v = αᵀ(q) q̇ must be square: one quasi-velocity per coordinate",
+            )
+        alpha_t = sympy.Matrix([list(v.row) for v in quasi])
+        if all(
+            np.linalg.matrix_rank(_numeric(alpha_t, sample_symbols, defaults, k)) < len(quasi)
+            for k in range(SAMPLES)
+        ):
+            raise SpecError(
+                where,
+                "the quasi-velocity map αᵀ is singular at generic states",
+                "the quasi-velocities must be independent combinations of the speeds",
+            )
+    by_name = {v.name: v for v in quasi}
+    constraints = []
+    for decl in spec.constraints:
+        multiplier = sympy.Symbol(f"lambda_{decl.name}")
+        if decl.kind == "quasi":
+            if decl.quasi not in by_name:
+                raise SpecError(
+                    decl.location,
+                    f"constraint '{decl.name}': '{decl.quasi}' is not a quasi-velocity",
+                    f"declared: {', '.join(by_name) or 'none (add quasi_velocities)'}",
+                )
+            v = by_name[decl.quasi]
+            constraints.append(
+                Constraint(
+                    decl.name,
+                    "quasi",
+                    v.row,
+                    sympy.Integer(0),
+                    None,
+                    decl.quasi,
+                    multiplier,
+                    decl.location,
+                )
+            )
+            continue
+        assert decl.expression is not None
+        expr = parse_expression(decl.expression.text, decl.expression.location, scope)
+        if decl.kind == "holonomic":
+            if expr.free_symbols & set(speeds):
+                raise SpecError(
+                    decl.expression.location,
+                    f"holonomic constraint '{decl.name}' contains speeds",
+                    "a holonomic constraint is f(q, t) = 0; declare it nonholonomic instead",
+                )
+            row = tuple(sympy.diff(expr, q) for q in coordinates)
+            constraints.append(
+                Constraint(
+                    decl.name,
+                    "holonomic",
+                    row,
+                    sympy.diff(expr, t),
+                    expr,
+                    None,
+                    multiplier,
+                    decl.location,
+                )
+            )
+        else:
+            row, offset = _linear_row(
+                expr, speeds, decl.expression.location, f"nonholonomic constraint '{decl.name}'"
+            )
+            if all(a == 0 for a in row):
+                raise SpecError(
+                    decl.expression.location,
+                    f"constraint '{decl.name}' contains no speed",
+                    "a position-level constraint f(q, t) = 0 is declared as holonomic",
+                )
+            constraints.append(
+                Constraint(
+                    decl.name, "nonholonomic", row, offset, None, None, multiplier, decl.location
+                )
+            )
+        if any(c.name != decl.name and c.multiplier == multiplier for c in constraints):
+            raise SpecError(decl.location, f"constraint '{decl.name}' is declared twice")
+    for k in range(1, len(constraints) + 1):
+        a = sympy.Matrix([list(c.row) for c in constraints[:k]])
+        if all(
+            np.linalg.matrix_rank(_numeric(a, sample_symbols, defaults, s)) < k
+            for s in range(SAMPLES)
+        ):
+            raise SpecError(
+                constraints[k - 1].location,
+                f"constraint '{constraints[k - 1].name}' depends on the constraints before it",
+                "remove it: dependent constraints make the multipliers undetermined",
+            )
+    if len(constraints) >= len(coordinates):
+        raise SpecError(
+            spec.constraints[-1].location,
+            "as many constraints as coordinates leave no motion",
+            "each constraint removes one speed",
+        )
+    return ConstraintSet(tuple(quasi), tuple(constraints))

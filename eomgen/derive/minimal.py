@@ -1,0 +1,218 @@
+"""The minimal (embedded) form: dependent speeds eliminated through the constraints.
+
+Partition q̇ into independent speeds s and dependent speeds q̇_d. The constraints
+A q̇ + b = 0 give q̇_d = −A_d⁻¹(A_i s + b), so q̇ = B(q) s + c(q, t) and
+q̈ = B ṡ + β with β = Σ_j ∂(Bs + c)/∂q_j q̇_j + ∂(Bs + c)/∂t. Projecting
+M q̈ − F = −Aᵀλ onto the null space B of A (Aᵀλ has no component there) gives
+
+    (Bᵀ M B) ṡ = Bᵀ (F − M β)
+
+with no multipliers and no drift of the velocity constraints. The reactions are
+recovered from the dependent rows: λ = −A_d⁻ᵀ (M q̈ − F)_d.
+
+Dependent speeds, unless the file names the independent ones, are chosen by a
+stated rule: the earliest set (in declaration order) of m speeds whose
+constraint columns have a non-zero constant determinant; if there is none, the
+set whose determinant is largest in magnitude at generic states.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+import sympy
+
+from eomgen.derive.engine import collect_monomials, to_engine, to_sympy
+from eomgen.derive.inverse import inverse
+from eomgen.derive.lagrange import common_fields, lagrange_terms, model_outputs, speed_name
+from eomgen.equations import Equations
+from eomgen.errors import ModelError, SpecError
+from eomgen.model import Model
+
+MAX_SUBSETS = 500
+
+
+def minimal(model: Model) -> Equations:
+    cons = model.constraints.constraints
+    if not cons:
+        raise ModelError(
+            model.spec.location,
+            f"{model.name} has no constraints to eliminate",
+            "use the default form (lagrange) for an unconstrained system",
+        )
+    coords = model.coordinates
+    n = len(coords)
+    speeds = [c.speed for c in coords]
+    explicit = model.explicit_inputs
+    a = sympy.Matrix([[entry.xreplace(explicit) for entry in con.row] for con in cons])
+    b = sympy.Matrix([con.offset.xreplace(explicit) for con in cons])
+    quasi_names = {v.name for v in model.constraints.quasi}
+    if model.spec.independent_speeds and all(
+        src.text in quasi_names for src in model.spec.independent_speeds
+    ):
+        s, qdot, speed_names, accels = _quasi_speeds(model)
+        dependent = list(range(n))  # every q̇ is a combination of the independent quasi-velocities
+    else:
+        dependent = _dependent_columns(model, a)
+        independent = [j for j in range(n) if j not in dependent]
+        a_d_inv = inverse(a[:, dependent])
+        s = sympy.Matrix([speeds[j] for j in independent])
+        solved = (-a_d_inv * (a[:, independent] * s + b)).applyfunc(sympy.simplify)
+        qdot = list(speeds)
+        for k, j in enumerate(dependent):
+            qdot[j] = solved[k]
+        speed_names = [speed_name(coords[j].name) for j in independent]
+        accels = [coords[j].accel for j in independent]
+    qdot_m = sympy.Matrix(qdot)
+    basis = qdot_m.jacobian(s)
+    bias = qdot_m.diff(model.t) + sum(
+        (qdot_m.diff(c.q) * qd for c, qd in zip(coords, qdot)), sympy.zeros(n, 1)
+    )
+    terms = lagrange_terms(model)
+    mass = sympy.zeros(n, n)
+    for cell, entry in terms.mass.items():
+        mass[cell] = entry
+    speed_sub = {speeds[j]: qdot[j] for j in dependent if speeds[j] != qdot[j]}
+    forcing = sympy.Matrix(terms.forcing).xreplace(speed_sub)
+    reduced_mass = basis.T * mass * basis
+    reduced_forcing = basis.T * (forcing - mass * bias)
+    free = set(s)
+    mass_cells = {}
+    for i in range(len(s)):
+        for j in range(len(s)):
+            entry = _tidy(reduced_mass[i, j], free)
+            if entry != 0:
+                mass_cells[(i, j)] = entry
+    qddot = basis * sympy.Matrix(accels) + bias
+    residual = mass * qddot - forcing
+    lam = _reactions(a, residual)
+    substitutions: dict[sympy.Symbol, sympy.Expr] = dict(speed_sub)
+    substitutions.update(
+        {coords[j].accel: qddot[j] for j in dependent if coords[j].accel not in accels}
+    )
+    substitutions.update(
+        {
+            v.symbol: sympy.Add(*(r * q for r, q in zip(v.row, qdot)))
+            for v in model.constraints.quasi
+        }
+    )
+    substitutions.update({con.multiplier: lam[i] for i, con in enumerate(cons)})
+    outputs = model_outputs(model, terms, substitutions)
+    for i, con in enumerate(cons):
+        outputs[con.multiplier.name] = lam[i]
+        if con.position is not None:
+            outputs[f"position_{con.name}"] = con.position.xreplace(explicit)
+    return Equations(
+        **common_fields(model, "minimal"),
+        speeds=tuple(s),
+        accelerations=tuple(accels),
+        speed_names=tuple(speed_names),
+        state_idents=tuple(c.ident for c in coords)
+        + tuple(name.replace("[", "_").rstrip("]") for name in speed_names),
+        kinematics=tuple(_tidy(e, free) for e in qdot),
+        mass=mass_cells,
+        forcing=sympy.Matrix([_tidy(e, free) for e in reduced_forcing]),
+        outputs=outputs,
+        initial_state=tuple(c.q for c in coords) + tuple(_speed_values(model, s)),
+    )
+
+
+def _quasi_speeds(
+    model: Model,
+) -> tuple[sympy.Matrix, list[sympy.Expr], list[str], list[sympy.Symbol]]:
+    """Independent speeds that are the free quasi-velocities: q̇ = α⁻ᵀ v with v_constrained = 0."""
+    quasi = model.constraints.quasi
+    constrained = {c.quasi for c in model.constraints.constraints}
+    chosen = [src.text for src in model.spec.independent_speeds]
+    free = [w.name for w in quasi if w.name not in constrained]
+    if sorted(chosen) != sorted(free) or any(
+        c.kind != "quasi" for c in model.constraints.constraints
+    ):
+        raise SpecError(
+            model.spec.independent_speeds[0].location,
+            "independent quasi-velocities must be exactly the unconstrained ones",
+            f"here: {', '.join(free)}, with every constraint a zero quasi-velocity",
+        )
+    alpha_t = sympy.Matrix([[e.xreplace(model.explicit_inputs) for e in w.row] for w in quasi])
+    alpha_t_inv = inverse(alpha_t)
+    order = [next(k for k, w in enumerate(quasi) if w.name == name) for name in chosen]
+    s = sympy.Matrix([quasi[k].symbol for k in order])
+    qdot = list(alpha_t_inv[:, order] * s)
+    return s, qdot, chosen, [sympy.Symbol(f"{name}_dot") for name in chosen]
+
+
+def _speed_values(model: Model, s: sympy.Matrix) -> list[sympy.Expr]:
+    """The independent speeds as expressions of q and q̇ (for initial conditions)."""
+    rows = {
+        w.symbol: sympy.Add(*(r * c.speed for r, c in zip(w.row, model.coordinates)))
+        for w in model.constraints.quasi
+    }
+    return [rows.get(sym, sym) for sym in s]
+
+
+def _reactions(a: sympy.Matrix, residual: sympy.Matrix) -> sympy.Matrix:
+    """λ from M q̈ − F = −Aᵀλ: the least-squares solution λ = −(A Aᵀ)⁻¹ A (M q̈ − F), exact
+    because the residual lies in the range of Aᵀ."""
+    gram = (a * a.T).applyfunc(sympy.simplify)
+    return -(gram.inv() * a * residual)
+
+
+def _tidy(expr: sympy.Expr, speeds: set[sympy.Symbol]) -> sympy.Expr:
+    """Expand and group by speed monomials (see collect_monomials)."""
+    return to_sympy(collect_monomials(to_engine(expr), {to_engine(v) for v in speeds}))
+
+
+def _dependent_columns(model: Model, a: sympy.Matrix) -> list[int]:
+    """Which speeds the constraints determine (the rule in the module docstring)."""
+    coords = model.coordinates
+    names = [speed_name(c.name) for c in coords]
+    m, n = a.shape
+    moving = {c.q for c in coords} | {model.t}
+    if model.spec.independent_speeds:
+        chosen = []
+        for src in model.spec.independent_speeds:
+            if src.text not in names:
+                raise SpecError(
+                    src.location,
+                    f"'{src.text}' is not a speed of this system",
+                    f"speeds: {', '.join(names)}",
+                )
+            chosen.append(names.index(src.text))
+        if len(set(chosen)) != n - m:
+            raise SpecError(
+                model.spec.independent_speeds[0].location,
+                f"give {n - m} independent speeds ({n} speeds less {m} constraints)",
+            )
+        dependent = [j for j in range(n) if j not in chosen]
+        if _smallest_det(model, a[:, dependent]) == 0.0:
+            raise SpecError(
+                model.spec.independent_speeds[0].location,
+                "the constraints cannot be solved for the remaining speeds",
+                "choose independent speeds whose complement the constraints determine",
+            )
+        return dependent
+    subsets = list(combinations(range(n), m))[:MAX_SUBSETS]
+    for subset in subsets:
+        det = sympy.simplify(a[:, list(subset)].det())
+        if det != 0 and not (det.free_symbols & moving):
+            return list(subset)
+    best = max(subsets, key=lambda sub: _smallest_det(model, a[:, list(sub)]))
+    if _smallest_det(model, a[:, list(best)]) == 0.0:
+        raise ModelError(
+            model.spec.constraints[0].location, "no set of dependent speeds can be solved for"
+        )
+    return list(best)
+
+
+def _smallest_det(model: Model, block: sympy.Matrix) -> float:
+    """min |det| over a few generic states (default parameters)."""
+    rng = np.random.default_rng(5)
+    values = {p.symbol: p.default for p in model.parameters}
+    smallest = np.inf
+    for _ in range(3):
+        state = {c.q: rng.uniform(0.2, 0.9) for c in model.coordinates}
+        state[model.t] = rng.uniform(0.2, 0.9)
+        det = complex(block.det().xreplace({**state, **values}).evalf())
+        smallest = min(smallest, abs(det))
+    return float(smallest)

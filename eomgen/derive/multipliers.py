@@ -1,0 +1,83 @@
+"""Lagrange's equations with multipliers (2.42)–(2.48), (2.134), solved as one linear system:
+
+    [ M   Aᵀ ] [ q̈ ]   [ F                                  ]
+    [ A   0  ] [ λ  ] = [ −(Ȧ q̇ + ḃ) − 2α (A q̇ + b) − β² f ]
+
+The second row is the constraint A q̇ + b = 0 differentiated once more in time
+(for a holonomic f, A q̇ + b = ḟ); α, β are the optional Baumgarte gains, which
+pull a drifting constraint back to zero. λ, the generalized reactions
+k = −Aᵀλ (2.46) and the constraint residuals are outputs.
+"""
+
+from __future__ import annotations
+
+import sympy
+
+from eomgen.derive.lagrange import common_fields, lagrange_terms, model_outputs, speed_name
+from eomgen.equations import Equations
+from eomgen.errors import ModelError
+from eomgen.model import Model
+
+
+def multipliers(model: Model) -> Equations:
+    """The multiplier form of a constrained system; states are (q, q̇) as for (2.40)."""
+    cons = model.constraints.constraints
+    if not cons:
+        raise ModelError(
+            model.spec.location,
+            f"{model.name} has no constraints to attach multipliers to",
+            "use the default form (lagrange) for an unconstrained system",
+        )
+    coords = model.coordinates
+    n = len(coords)
+    speeds = [c.speed for c in coords]
+    terms = lagrange_terms(model)
+    mass = dict(terms.mass)
+    forcing = list(terms.forcing)
+    residuals: dict[str, sympy.Expr] = {}
+    gains = model.spec.baumgarte
+    explicit = model.explicit_inputs
+    for i, con in enumerate(cons):
+        row = [a.xreplace(explicit) for a in con.row]
+        for j, a in enumerate(row):
+            if a != 0:
+                mass[(n + i, j)] = mass[(j, n + i)] = a
+        g = con.velocity_residual(speeds).xreplace(explicit)
+        bias = sympy.diff(g, model.t) + sum(
+            (sympy.diff(g, c.q) * c.speed for c in coords), sympy.Integer(0)
+        )
+        rhs = -bias
+        if gains is not None:
+            rhs -= 2 * gains.alpha * g
+            if con.position is not None:
+                rhs -= gains.beta**2 * con.position.xreplace(explicit)
+        forcing.append(sympy.expand(rhs))
+        residuals[f"residual_{con.name}"] = g
+        if con.position is not None:
+            residuals[f"position_{con.name}"] = con.position.xreplace(explicit)
+    quasi = {
+        v.symbol: sympy.Add(*(a * s for a, s in zip(v.row, speeds)))
+        for v in model.constraints.quasi
+    }
+    outputs = model_outputs(model, terms, quasi)
+    for con in cons:
+        outputs[con.multiplier.name] = con.multiplier
+    outputs.update(residuals)
+    for j, c in enumerate(coords):  # generalized reactions k = −Aᵀλ (2.46), (2.48)
+        k = -sum((con.row[j].xreplace(explicit) * con.multiplier for con in cons), sympy.Integer(0))
+        if k != 0:
+            outputs[f"k_{c.ident}"] = k
+    return Equations(
+        **common_fields(model, "multipliers"),
+        speeds=tuple(speeds),
+        accelerations=tuple(c.accel for c in coords),
+        speed_names=tuple(speed_name(c.name) for c in coords),
+        state_idents=tuple(c.ident for c in coords) + tuple(f"{c.ident}_dot" for c in coords),
+        kinematics=tuple(speeds),
+        mass=mass,
+        forcing=sympy.Matrix(forcing),
+        outputs=outputs,
+        initial_state=tuple(c.q for c in coords) + tuple(speeds),
+        multipliers=tuple(con.multiplier for con in cons),
+        multiplier_names=tuple(con.multiplier.name for con in cons),
+    )

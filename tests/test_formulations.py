@@ -1,0 +1,150 @@
+"""The constrained formulations against the seed: the sleigh's (2.203), (2.204), (2.206) from
+every form; (2.75), (2.79) and the quasi-velocity equations (2.76)-(2.78), (2.80)-(2.85)."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import pytest
+import sympy
+from conftest import REPO
+
+from eomgen.api import load
+from eomgen.derive.inverse import inverse
+from eomgen.derive.quasi import quasi_gamma
+
+m, J, l = sympy.symbols("m J l")
+x, y, psi, xd, yd, psid = sympy.symbols("x y psi x_dot y_dot psi_dot")
+u, v, w, ud, wd = sympy.symbols("u v omega u_dot omega_dot")
+SLEIGH_U_DOT = l * w**2  # (2.203)
+SLEIGH_W_DOT = -m * l * u * w / (J + m * l**2)  # (2.206)
+SLEIGH_F_R = m * (u * w + l * SLEIGH_W_DOT)  # (2.204) with (2.206)
+ON_CONSTRAINT = {
+    xd: u * sympy.cos(psi) - l * w * sympy.sin(psi),
+    yd: u * sympy.sin(psi) + l * w * sympy.cos(psi),
+    psid: w,
+}  # (2.207) for G, with the skate's v = 0
+
+
+def _zero(expr: sympy.Expr) -> bool:
+    return sympy.simplify(sympy.expand_trig(expr)) == 0
+
+
+@pytest.mark.parametrize("form", ["quasi", "minimal"])
+def test_sleigh_in_quasi_speeds_is_2_203_and_2_206(form: str) -> None:
+    eqs = load(REPO / "systems" / "sleigh.yaml").derive(form)
+    assert eqs.speed_names == ("u", "omega")
+    u_dot, w_dot = eqs.explicit_accelerations()
+    assert _zero(u_dot - SLEIGH_U_DOT)
+    assert _zero(w_dot - SLEIGH_W_DOT)
+    reaction = eqs.outputs["F_r"].xreplace({ud: u_dot, wd: w_dot})
+    assert _zero(reaction - SLEIGH_F_R)
+
+
+def test_sleigh_multiplier_form_gives_2_203_2_206_and_the_reaction() -> None:
+    eqs = load(REPO / "systems" / "sleigh.yaml").derive("multipliers")
+    solved = eqs.mass_matrix.LUsolve(eqs.forcing)  # (q_ddot, lambda)
+    xdd, ydd, psidd, lam = (e.xreplace(ON_CONSTRAINT) for e in solved)
+    # u = x_dot cos psi + y_dot sin psi, so u_dot = x_ddot cos + y_ddot sin + (y_dot cos - x_dot sin) psi_dot
+    u_dot = xdd * sympy.cos(psi) + ydd * sympy.sin(psi) + l * w * w
+    assert _zero(u_dot - SLEIGH_U_DOT)
+    assert _zero(psidd - SLEIGH_W_DOT)
+    assert _zero(-lam - SLEIGH_F_R)  # F_r = -lambda_skate (v = 0 is -(2.209))
+
+
+def test_sleigh_minimal_form_with_the_automatic_rule(tmp_path: Path) -> None:
+    """Without independent_speeds the rule makes psi_dot dependent (its column, -l, is constant)."""
+    text = (
+        (REPO / "systems" / "sleigh.yaml").read_text().replace("independent_speeds: [u, omega]", "")
+    )
+    path = tmp_path / "sleigh.yaml"
+    path.write_text(text)
+    eqs = load(path).derive("minimal")
+    assert eqs.speed_names == ("x_dot", "y_dot")
+    assert _zero(eqs.kinematics[2] - (yd * sympy.cos(psi) - xd * sympy.sin(psi)) / l)
+
+
+def _planar_body(tmp_path: Path) -> Path:
+    path = tmp_path / "body.yaml"
+    path.write_text(
+        textwrap.dedent("""\
+        name: body
+        parameters: {m: 2.0, J: 0.5}
+        coordinates: [x, y, psi]
+        kinetic: m/2*(x_dot**2 + y_dot**2) + J/2*psi_dot**2
+        quasi_velocities:
+          u: x_dot*cos(psi) + y_dot*sin(psi)
+          v: -x_dot*sin(psi) + y_dot*cos(psi)
+          omega: psi_dot
+        """)
+    )
+    return path
+
+
+def test_example_2_8_gamma_2_75() -> None:
+    """α⁻¹γ of (2.73) for α of (2.74) is the matrix printed as (2.75) (labelled α⁻ᵀγ there)."""
+    alpha_t = sympy.Matrix(
+        [[sympy.cos(psi), sympy.sin(psi), 0], [-sympy.sin(psi), sympy.cos(psi), 0], [0, 0, 1]]
+    )
+    qdot = list(alpha_t.inv() * sympy.Matrix([u, v, w]))
+    gamma = quasi_gamma(alpha_t.T, [x, y, psi], qdot)
+    printed = sympy.Matrix([[0, -w, 0], [w, 0, 0], [-v, u, 0]])
+    assert (alpha_t.T.inv() * gamma).applyfunc(sympy.simplify) == printed
+
+
+def test_example_2_8_equations_2_76_to_2_78(tmp_path: Path) -> None:
+    eqs = load(_planar_body(tmp_path)).derive("quasi")
+    u_dot, v_dot, w_dot = eqs.explicit_accelerations()
+    # T = m/2 (u² + v²) + J/2 ω²: (2.76) m u̇ − ω m v = 0, (2.77) m v̇ + ω m u = 0, (2.78) J ω̇ = 0
+    assert _zero(u_dot - w * v) and _zero(v_dot + w * u) and w_dot == 0
+
+
+def _space_alpha_t() -> tuple[sympy.Matrix, list[sympy.Symbol]]:
+    """αᵀ of Example 2.9 (yaw θ, pitch μ, roll φ), as printed before (2.79)."""
+    th, mu, ph = sympy.symbols("theta mu phi")
+    c, s = sympy.cos, sympy.sin
+    rows = [
+        [c(th) * c(mu), s(th) * c(mu), -s(mu), 0, 0, 0],
+        [
+            -s(th) * c(ph) + c(th) * s(mu) * s(ph),
+            c(th) * c(ph) + s(th) * s(mu) * s(ph),
+            c(mu) * s(ph),
+            0,
+            0,
+            0,
+        ],
+        [
+            s(th) * s(ph) + c(th) * s(mu) * c(ph),
+            -c(th) * s(ph) + s(th) * s(mu) * c(ph),
+            c(mu) * c(ph),
+            0,
+            0,
+            0,
+        ],
+        [0, 0, 0, -s(mu), 0, 1],
+        [0, 0, 0, c(mu) * s(ph), c(ph), 0],
+        [0, 0, 0, c(mu) * c(ph), -s(ph), 0],
+    ]
+    return sympy.Matrix(rows), [*sympy.symbols("x y z"), th, mu, ph]
+
+
+def test_example_2_9_gamma_2_79() -> None:
+    alpha_t, coords = _space_alpha_t()
+    vs = sympy.symbols("u v w omega_x omega_y omega_z")
+    alpha_t_inv = inverse(alpha_t)  # block by block; the rotation block is transposed
+    qdot = list(alpha_t_inv * sympy.Matrix(vs))
+    gamma = quasi_gamma(alpha_t.T, coords, qdot)
+    result = (alpha_t_inv.T * gamma).applyfunc(sympy.simplify)
+    uu, vv, ww, wx, wy, wz = vs
+    printed = sympy.Matrix(
+        [
+            [0, -wz, wy, 0, 0, 0],
+            [wz, 0, -wx, 0, 0, 0],
+            [-wy, wx, 0, 0, 0, 0],
+            [0, -ww, vv, 0, -wz, wy],
+            [ww, 0, -uu, wz, 0, -wx],
+            [-vv, uu, 0, -wy, wx, 0],
+        ]
+    )
+    assert result == printed
