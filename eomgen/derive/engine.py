@@ -74,3 +74,13 @@ def collect_monomials(expr: EngineExpr, variables: set[EngineExpr]) -> EngineExp
         rest = [f for f in factors if not free_symbols(f) & variables]
         groups.setdefault(symengine.Mul(*monomial), []).append(symengine.Mul(*rest))
     return symengine.Add(*(key * symengine.Add(*parts) for key, parts in groups.items()))
+
+
+def pythagoras(expr: EngineExpr) -> EngineExpr:
+    """Replace sin(a)**2 by 1 - cos(a)**2 and expand, when that shortens the expression
+    (it turns the sin**2 + cos**2 of rotating bodies' mass matrices into 1)."""
+    squares = {atom**2: 1 - symengine.cos(atom.args[0]) ** 2 for atom in expr.atoms(symengine.sin)}
+    if not squares:
+        return expr
+    reduced = symengine.expand(expr.subs(squares))
+    return reduced if len(str(reduced)) < len(str(expr)) else expr

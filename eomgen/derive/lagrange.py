@@ -22,6 +22,7 @@ from eomgen.derive.engine import (
     collect_monomials,
     free_symbols,
     gradient,
+    pythagoras,
     to_engine,
     to_sympy,
     zero,
@@ -72,7 +73,7 @@ def lagrange_terms(model: Model) -> LagrangeTerms:
                     "eomgen needs M(q, t) independent of the speeds; check the powers of the *_dot terms",
                 )
             if entry != 0:
-                value = to_sympy(collect_monomials(entry, speed_set))
+                value = to_sympy(pythagoras(collect_monomials(entry, speed_set)))
                 mass[(i, j)] = mass[(j, i)] = value  # M is symmetric
         f_i = dl_dq[i] - p_i.diff(t)
         for j, d in zip(config, gradient(p_i, [qs[j] for j in config])):

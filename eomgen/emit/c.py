@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from eomgen.emit.layout import argument_names, layout
+from eomgen.emit.lu import UNROLL_LIMIT, unrolled_lu_solve
 from eomgen.emit.plan import Plan, Slot
 from eomgen.emit.printing import CPrinter, print_function
 from eomgen.equations import Equations
@@ -38,6 +39,7 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "outputs": lay.outputs,
         "diagonal": plan.diagonal,
         "mass_full": len(eqs.mass) == eqs.nz * eqs.nz,  # no structural zeros to clear
+        "unrolled_lu": unrolled_lu_solve(eqs.nz) if eqs.nz <= UNROLL_LIMIT else [],
         "constant_mass": plan.constant_mass,
         "mass": print_function(plan.mass_matrix, CPrinter(names), plain),
         "forcing": print_function(plan.forcing, CPrinter(names), plain),

@@ -139,8 +139,18 @@ static inline int pendulum_free_pivot_solve(double t, const double *x, const dou
     z[1] = -_w1*p[3];
     for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i)
         for (j = 0; j < i; ++j) _M[i * PENDULUM_FREE_PIVOT_NZ + j] = _M[j * PENDULUM_FREE_PIVOT_NZ + i];
-    if (pendulum_free_pivot_lu_factor(_M, piv) != 0) return 1;
-    pendulum_free_pivot_lu_solve(_M, piv, z);
+    {
+        double _t, _f; /* LU with partial pivoting, written out for PENDULUM_FREE_PIVOT_NZ = 2 */
+        if (fabs(_M[2]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[2]; _M[2] = _t; _t = _M[1]; _M[1] = _M[3]; _M[3] = _t; _t = z[0]; z[0] = z[1]; z[1] = _t; }
+        if (!(fabs(_M[0]) > 0.0) || fabs(_M[0]) > 1.0e308) return 1;
+        _f = _M[2] / _M[0];
+        _M[3] -= _f * _M[1];
+        z[1] -= _f * z[0];
+        if (!(fabs(_M[3]) > 0.0) || fabs(_M[3]) > 1.0e308) return 1;
+        z[1] = (z[1]) / _M[3];
+        z[0] = (z[0] - _M[1] * z[1]) / _M[0];
+        (void)piv; (void)_t;
+    }
     if (z != dxdt + PENDULUM_FREE_PIVOT_NQ)
         for (i = 0; i < PENDULUM_FREE_PIVOT_NS; ++i) dxdt[PENDULUM_FREE_PIVOT_NQ + i] = z[i];
     return 0;

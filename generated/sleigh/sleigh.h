@@ -167,8 +167,50 @@ static inline int sleigh_solve(double t, const double *x, const double *p, const
     z[3] = _w0*x[5]*x[4] + _w1*x[5]*x[3];
     for (i = 0; i < SLEIGH_NZ; ++i)
         for (j = 0; j < i; ++j) _M[i * SLEIGH_NZ + j] = _M[j * SLEIGH_NZ + i];
-    if (sleigh_lu_factor(_M, piv) != 0) return 1;
-    sleigh_lu_solve(_M, piv, z);
+    {
+        double _t, _f; /* LU with partial pivoting, written out for SLEIGH_NZ = 4 */
+        if (fabs(_M[4]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[4]; _M[4] = _t; _t = _M[1]; _M[1] = _M[5]; _M[5] = _t; _t = _M[2]; _M[2] = _M[6]; _M[6] = _t; _t = _M[3]; _M[3] = _M[7]; _M[7] = _t; _t = z[0]; z[0] = z[1]; z[1] = _t; }
+        if (fabs(_M[8]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[8]; _M[8] = _t; _t = _M[1]; _M[1] = _M[9]; _M[9] = _t; _t = _M[2]; _M[2] = _M[10]; _M[10] = _t; _t = _M[3]; _M[3] = _M[11]; _M[11] = _t; _t = z[0]; z[0] = z[2]; z[2] = _t; }
+        if (fabs(_M[12]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[12]; _M[12] = _t; _t = _M[1]; _M[1] = _M[13]; _M[13] = _t; _t = _M[2]; _M[2] = _M[14]; _M[14] = _t; _t = _M[3]; _M[3] = _M[15]; _M[15] = _t; _t = z[0]; z[0] = z[3]; z[3] = _t; }
+        if (!(fabs(_M[0]) > 0.0) || fabs(_M[0]) > 1.0e308) return 1;
+        _f = _M[4] / _M[0];
+        _M[5] -= _f * _M[1];
+        _M[6] -= _f * _M[2];
+        _M[7] -= _f * _M[3];
+        z[1] -= _f * z[0];
+        _f = _M[8] / _M[0];
+        _M[9] -= _f * _M[1];
+        _M[10] -= _f * _M[2];
+        _M[11] -= _f * _M[3];
+        z[2] -= _f * z[0];
+        _f = _M[12] / _M[0];
+        _M[13] -= _f * _M[1];
+        _M[14] -= _f * _M[2];
+        _M[15] -= _f * _M[3];
+        z[3] -= _f * z[0];
+        if (fabs(_M[9]) > fabs(_M[5])) { _t = _M[5]; _M[5] = _M[9]; _M[9] = _t; _t = _M[6]; _M[6] = _M[10]; _M[10] = _t; _t = _M[7]; _M[7] = _M[11]; _M[11] = _t; _t = z[1]; z[1] = z[2]; z[2] = _t; }
+        if (fabs(_M[13]) > fabs(_M[5])) { _t = _M[5]; _M[5] = _M[13]; _M[13] = _t; _t = _M[6]; _M[6] = _M[14]; _M[14] = _t; _t = _M[7]; _M[7] = _M[15]; _M[15] = _t; _t = z[1]; z[1] = z[3]; z[3] = _t; }
+        if (!(fabs(_M[5]) > 0.0) || fabs(_M[5]) > 1.0e308) return 1;
+        _f = _M[9] / _M[5];
+        _M[10] -= _f * _M[6];
+        _M[11] -= _f * _M[7];
+        z[2] -= _f * z[1];
+        _f = _M[13] / _M[5];
+        _M[14] -= _f * _M[6];
+        _M[15] -= _f * _M[7];
+        z[3] -= _f * z[1];
+        if (fabs(_M[14]) > fabs(_M[10])) { _t = _M[10]; _M[10] = _M[14]; _M[14] = _t; _t = _M[11]; _M[11] = _M[15]; _M[15] = _t; _t = z[2]; z[2] = z[3]; z[3] = _t; }
+        if (!(fabs(_M[10]) > 0.0) || fabs(_M[10]) > 1.0e308) return 1;
+        _f = _M[14] / _M[10];
+        _M[15] -= _f * _M[11];
+        z[3] -= _f * z[2];
+        if (!(fabs(_M[15]) > 0.0) || fabs(_M[15]) > 1.0e308) return 1;
+        z[3] = (z[3]) / _M[15];
+        z[2] = (z[2] - _M[11] * z[3]) / _M[10];
+        z[1] = (z[1] - _M[6] * z[2] - _M[7] * z[3]) / _M[5];
+        z[0] = (z[0] - _M[1] * z[1] - _M[2] * z[2] - _M[3] * z[3]) / _M[0];
+        (void)piv; (void)_t;
+    }
     if (z != dxdt + SLEIGH_NQ)
         for (i = 0; i < SLEIGH_NS; ++i) dxdt[SLEIGH_NQ + i] = z[i];
     return 0;
