@@ -14,7 +14,7 @@ for it first). M and F are kept apart: M is never inverted symbolically.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
 
@@ -52,6 +52,9 @@ class Equations:
     initial_state: tuple[sympy.Expr, ...]  # x as expressions of the model's q and q̇
     multipliers: tuple[sympy.Symbol, ...] = ()  # λ, the last unknowns of M z = F
     multiplier_names: tuple[str, ...] = ()
+    # model symbols that are not states or unknowns here (dependent speeds and accelerations,
+    # quasi-velocities, multipliers of embedded forms), as expressions of those that are
+    substitutions: dict[sympy.Symbol, sympy.Expr] = field(default_factory=dict)
 
     @property
     def nq(self) -> int:

@@ -148,3 +148,86 @@ def test_example_2_9_gamma_2_79() -> None:
         ]
     )
     assert result == printed
+
+
+DISC = REPO / "systems" / "rolling_disc.yaml"
+phi, th, phid, thd, g, R = sympy.symbols("phi theta phi_dot theta_dot g R")
+
+
+def _disc_seed_rates() -> list[sympy.Expr]:
+    """(2.273)-(2.275) solved for psi_ddot, phi_ddot, theta_ddot."""
+    psidd = 2 * thd * phid / sympy.sin(phi)
+    phidd = (
+        -(
+            4 * sympy.cos(phi) * g / R
+            + 6 * sympy.sin(phi) * thd * psid
+            + 5 * sympy.sin(phi) * sympy.cos(phi) * psid**2
+        )
+        / 5
+    )
+    thdd = (5 * sympy.sin(phi) * phid * psid - 3 * sympy.cos(phi) * psidd) / 3
+    return [psidd, phidd, thdd]
+
+
+def _at_random_state(expr: sympy.Expr, seed: int) -> float:
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    free = sorted(expr.free_symbols, key=str)
+    values = {s: rng.uniform(0.3, 1.3) for s in free}
+    return float(expr.xreplace(values))
+
+
+def test_disc_minimal_form_is_2_273_to_2_275() -> None:
+    eqs = load(DISC).derive("minimal")
+    assert eqs.speed_names == ("psi_dot", "phi_dot", "theta_dot")  # x, y, z are dependent (det = 1)
+    rates = eqs.mass_matrix.LUsolve(eqs.forcing)
+    for got, want in zip(rates, _disc_seed_rates()):
+        for seed in range(3):
+            assert abs(_at_random_state(got - want, seed)) < 1e-9
+
+
+def test_disc_multiplier_form_is_2_273_to_2_275_with_the_contact_force() -> None:
+    eqs = load(DISC).derive("multipliers")
+    solved = eqs.mass_matrix.LUsolve(
+        eqs.forcing
+    )  # x, y, z, psi, phi, theta accelerations, then lambdas
+    x_ddot, y_ddot, z_ddot = solved[0], solved[1], solved[2]
+    on_manifold = {
+        sympy.Symbol("x_dot"): R
+        * (
+            psid * sympy.cos(psi) * sympy.cos(phi)
+            - phid * sympy.sin(psi) * sympy.sin(phi)
+            + thd * sympy.cos(psi)
+        ),
+        sympy.Symbol("y_dot"): R
+        * (
+            psid * sympy.sin(psi) * sympy.cos(phi)
+            + phid * sympy.cos(psi) * sympy.sin(phi)
+            + thd * sympy.sin(psi)
+        ),
+        sympy.Symbol("z_dot"): -R * sympy.cos(phi) * phid,
+    }
+    for got, want in zip(solved[3:6], _disc_seed_rates()):
+        for seed in range(3):
+            assert abs(_at_random_state((got - want).xreplace(on_manifold), seed)) < 1e-9
+    mm = sympy.Symbol("m")
+    lam_z, lam_x, lam_y = (
+        solved[6],
+        solved[7],
+        solved[8],
+    )  # constraint order: contact, roll_x, roll_y
+    for got, want in ((-lam_x, mm * x_ddot), (-lam_y, mm * y_ddot), (-lam_z, mm * z_ddot - mm * g)):
+        assert (
+            abs(_at_random_state((got - want).xreplace(on_manifold), 4)) < 1e-9
+        )  # (2.290)-(2.292)
+
+
+def test_disc_case_1_of_table_2_1_is_impossible() -> None:
+    """phi0 = 3 pi/4 with r_C = 0: steady motion needs psi_dot**2 < 0, as (2.281) predicts."""
+    eqs = load(DISC).derive("minimal")
+    phidd = eqs.mass_matrix.LUsolve(eqs.forcing)[1]
+    r_c = 0
+    steady = phidd.xreplace({phid: 0, thd: r_c / R * psid, phi: 3 * sympy.pi / 4})
+    (psi_sq,) = sympy.solve(steady.subs(psid**2, sympy.Symbol("s")), sympy.Symbol("s"))
+    assert float(psi_sq.subs({g: 9.81, R: 0.025})) < 0

@@ -270,12 +270,7 @@ class Checker:
                 )
             )
         for bound in run.conserved:
-            series = self.values(
-                bound.location,
-                [self.parse(Source(bound.quantity, bound.location))],
-                arrays,
-                len(traj.t),
-            )[:, 0]
+            series = self.series(bound.quantity, bound.location, arrays, len(traj.t))
             results.append(
                 Result(
                     self.name(),
@@ -285,12 +280,7 @@ class Checker:
                 )
             )
         for bound in run.decreasing:
-            series = self.values(
-                bound.location,
-                [self.parse(Source(bound.quantity, bound.location))],
-                arrays,
-                len(traj.t),
-            )[:, 0]
+            series = self.series(bound.quantity, bound.location, arrays, len(traj.t))
             rise = float(max(0.0, np.max(np.diff(series))))
             drop = series[0] - series[-1]
             results.append(
@@ -304,9 +294,18 @@ class Checker:
             )
         return results
 
+    def series(
+        self, quantity: str, location: Any, arrays: dict[sympy.Symbol, Any], samples: int
+    ) -> np.ndarray:
+        """One quantity (any expression) at every sample of a run."""
+        values: np.ndarray = self.values(
+            location, [self.parse(Source(quantity, location))], arrays, samples
+        )
+        return values[:, 0]
+
     def parse(self, src: Source) -> sympy.Expr:
         expr = parse_expression(src.text, src.location, self.scope)
-        return expr.xreplace(self.system.model.explicit_inputs)
+        return expr.xreplace(self.system.model.explicit_inputs).xreplace(self.eqs.substitutions)
 
     def sample_values(self, traj: Trajectory) -> dict[sympy.Symbol, Any]:
         eqs = self.eqs

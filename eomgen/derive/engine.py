@@ -84,3 +84,8 @@ def pythagoras(expr: EngineExpr) -> EngineExpr:
         return expr
     reduced = symengine.expand(expr.subs(squares))
     return reduced if len(str(reduced)) < len(str(expr)) else expr
+
+
+def tidy(expr: sympy.Expr, speeds: set[sympy.Symbol]) -> sympy.Expr:
+    """A SymPy expression expanded and grouped by its monomials in `speeds` (collect_monomials)."""
+    return to_sympy(collect_monomials(to_engine(expr), {to_engine(v) for v in speeds}))

@@ -23,7 +23,7 @@ from itertools import combinations
 import numpy as np
 import sympy
 
-from eomgen.derive.engine import collect_monomials, to_engine, to_sympy
+from eomgen.derive.engine import tidy
 from eomgen.derive.inverse import inverse
 from eomgen.derive.lagrange import common_fields, lagrange_terms, model_outputs, speed_name
 from eomgen.equations import Equations
@@ -53,6 +53,7 @@ def minimal(model: Model) -> Equations:
     ):
         s, qdot, speed_names, accels = _quasi_speeds(model)
         dependent = list(range(n))  # every q̇ is a combination of the independent quasi-velocities
+        a_d_inv = None
     else:
         dependent = _dependent_columns(model, a)
         independent = [j for j in range(n) if j not in dependent]
@@ -81,12 +82,12 @@ def minimal(model: Model) -> Equations:
     mass_cells = {}
     for i in range(len(s)):
         for j in range(len(s)):
-            entry = _tidy(reduced_mass[i, j], free)
+            entry = tidy(reduced_mass[i, j], free)
             if entry != 0:
                 mass_cells[(i, j)] = entry
     qddot = basis * sympy.Matrix(accels) + bias
     residual = mass * qddot - forcing
-    lam = _reactions(a, residual)
+    lam = _reactions(a, residual, a_d_inv, dependent)
     substitutions: dict[sympy.Symbol, sympy.Expr] = dict(speed_sub)
     substitutions.update(
         {coords[j].accel: qddot[j] for j in dependent if coords[j].accel not in accels}
@@ -110,11 +111,12 @@ def minimal(model: Model) -> Equations:
         speed_names=tuple(speed_names),
         state_idents=tuple(c.ident for c in coords)
         + tuple(name.replace("[", "_").rstrip("]") for name in speed_names),
-        kinematics=tuple(_tidy(e, free) for e in qdot),
+        kinematics=tuple(tidy(e, free) for e in qdot),
         mass=mass_cells,
-        forcing=sympy.Matrix([_tidy(e, free) for e in reduced_forcing]),
+        forcing=sympy.Matrix([tidy(e, free) for e in reduced_forcing]),
         outputs=outputs,
         initial_state=tuple(c.q for c in coords) + tuple(_speed_values(model, s)),
+        substitutions=substitutions,
     )
 
 
@@ -151,16 +153,16 @@ def _speed_values(model: Model, s: sympy.Matrix) -> list[sympy.Expr]:
     return [rows.get(sym, sym) for sym in s]
 
 
-def _reactions(a: sympy.Matrix, residual: sympy.Matrix) -> sympy.Matrix:
-    """λ from M q̈ − F = −Aᵀλ: the least-squares solution λ = −(A Aᵀ)⁻¹ A (M q̈ − F), exact
-    because the residual lies in the range of Aᵀ."""
+def _reactions(
+    a: sympy.Matrix, residual: sympy.Matrix, a_d_inv: sympy.Matrix | None, dependent: list[int]
+) -> sympy.Matrix:
+    """λ from M q̈ − F = −Aᵀλ: from the dependent rows, λ = −A_d⁻ᵀ (M q̈ − F)_d; when every
+    speed is dependent (quasi-velocity speeds), the least-squares λ = −(A Aᵀ)⁻¹ A (M q̈ − F),
+    exact because the residual lies in the range of Aᵀ."""
+    if a_d_inv is not None:
+        return -(a_d_inv.T * sympy.Matrix([residual[j] for j in dependent]))
     gram = (a * a.T).applyfunc(sympy.simplify)
-    return -(gram.inv() * a * residual)
-
-
-def _tidy(expr: sympy.Expr, speeds: set[sympy.Symbol]) -> sympy.Expr:
-    """Expand and group by speed monomials (see collect_monomials)."""
-    return to_sympy(collect_monomials(to_engine(expr), {to_engine(v) for v in speeds}))
+    return -(inverse(gram) * a * residual)
 
 
 def _dependent_columns(model: Model, a: sympy.Matrix) -> list[int]:
@@ -168,7 +170,6 @@ def _dependent_columns(model: Model, a: sympy.Matrix) -> list[int]:
     coords = model.coordinates
     names = [speed_name(c.name) for c in coords]
     m, n = a.shape
-    moving = {c.q for c in coords} | {model.t}
     if model.spec.independent_speeds:
         chosen = []
         for src in model.spec.independent_speeds:
@@ -194,9 +195,9 @@ def _dependent_columns(model: Model, a: sympy.Matrix) -> list[int]:
         return dependent
     subsets = list(combinations(range(n), m))[:MAX_SUBSETS]
     for subset in subsets:
-        det = sympy.simplify(a[:, list(subset)].det())
-        if det != 0 and not (det.free_symbols & moving):
-            return list(subset)
+        samples = _det_samples(model, a[:, list(subset)])
+        if abs(samples[0]) > 1e-12 and np.allclose(samples, samples[0], rtol=1e-12, atol=0.0):
+            return list(subset)  # numerically constant and non-zero at every sample
     best = max(subsets, key=lambda sub: _smallest_det(model, a[:, list(sub)]))
     if _smallest_det(model, a[:, list(best)]) == 0.0:
         raise ModelError(
@@ -205,14 +206,19 @@ def _dependent_columns(model: Model, a: sympy.Matrix) -> list[int]:
     return list(best)
 
 
-def _smallest_det(model: Model, block: sympy.Matrix) -> float:
-    """min |det| over a few generic states (default parameters)."""
+def _det_samples(model: Model, block: sympy.Matrix) -> np.ndarray:
+    """det(block) at four generic states (default parameters)."""
     rng = np.random.default_rng(5)
     values = {p.symbol: p.default for p in model.parameters}
-    smallest = np.inf
-    for _ in range(3):
-        state = {c.q: rng.uniform(0.2, 0.9) for c in model.coordinates}
+    result = []
+    for _ in range(4):
+        state = {c.q: rng.uniform(0.2, 1.4) for c in model.coordinates}
         state[model.t] = rng.uniform(0.2, 0.9)
-        det = complex(block.det().xreplace({**state, **values}).evalf())
-        smallest = min(smallest, abs(det))
-    return float(smallest)
+        numeric = np.array(block.xreplace({**state, **values}).evalf(), dtype=float)
+        result.append(float(np.linalg.det(numeric)))
+    return np.array(result)
+
+
+def _smallest_det(model: Model, block: sympy.Matrix) -> float:
+    """min |det| over a few generic states (default parameters)."""
+    return float(np.min(np.abs(_det_samples(model, block))))

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import sympy
 
+from eomgen.derive.engine import tidy
 from eomgen.derive.inverse import inverse
 from eomgen.derive.lagrange import LagrangeTerms, common_fields, model_outputs
-from eomgen.derive.minimal import _tidy
 from eomgen.derive.regularity import check_mass_matrix
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
@@ -93,7 +93,7 @@ def quasi_velocities(model: Model) -> Equations:
     mass_cells: dict[tuple[int, int], sympy.Expr] = {}
     for a, i in enumerate(free):
         for b, j in enumerate(free):
-            entry = _tidy(mass_full[i, j], free_v)
+            entry = tidy(mass_full[i, j], free_v)
             if entry != 0:
                 mass_cells[(a, b)] = entry
     check_mass_matrix(model, mass_cells, len(free))
@@ -124,10 +124,11 @@ def quasi_velocities(model: Model) -> Equations:
         accelerations=tuple(accels),
         speed_names=tuple(quasi[k].name for k in free),
         state_idents=tuple(c.ident for c in coords) + tuple(quasi[k].name for k in free),
-        kinematics=tuple(_tidy(e, free_v) for e in qdot_free),
+        kinematics=tuple(tidy(e, free_v) for e in qdot_free),
         mass=mass_cells,
-        forcing=sympy.Matrix([_tidy(rhs[k], free_v) for k in free]),
+        forcing=sympy.Matrix([tidy(rhs[k], free_v) for k in free]),
         outputs=outputs,
+        substitutions=substitutions,
         initial_state=tuple(q)
         + tuple(sympy.Add(*(r * s for r, s in zip(quasi[k].row, speeds))) for k in free),
     )
