@@ -114,8 +114,22 @@ class Equations:
         return solved[: self.ns, :]
 
     def _repr_latex_(self) -> str:
-        q = sympy.Matrix(self.unknowns)
-        body = sympy.latex(self.mass_matrix) + sympy.latex(q) + " = " + sympy.latex(self.forcing)
+        """M z = F for notebooks, with q_dot shown as q̇ and q_ddot as q̈."""
+        names: dict[sympy.Symbol, str] = {}
+        for sym in (*self.speeds, *self.accelerations, *self.multipliers):
+            for suffix, accent in (("_ddot", "\\ddot"), ("_dot", "\\dot")):
+                if sym.name.endswith(suffix):
+                    names[sym] = (
+                        f"{accent}{{{sympy.latex(sympy.Symbol(sym.name[: -len(suffix)]))}}}"
+                    )
+                    break
+            if sym.name.startswith("lambda_"):
+                names[sym] = f"\\lambda_{{\\mathrm{{{sym.name[7:]}}}}}"
+
+        def tex(expr: sympy.Basic) -> str:
+            return str(sympy.latex(expr, symbol_names=names))
+
+        body = tex(self.mass_matrix) + tex(sympy.Matrix(self.unknowns)) + " = " + tex(self.forcing)
         return f"$\\displaystyle {body}$"
 
     def emit(self, target: str, out_dir: str | Path) -> list[Path]:

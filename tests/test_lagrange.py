@@ -92,3 +92,10 @@ def test_damping_force_enters_as_generalized_force() -> None:
     eqs = _system("damped_pendulum").derive()
     m, g, l, c, th, thd = _symbols("m", "g", "l", "c", "theta", "theta_dot")
     assert sympy.expand(eqs.forcing[0] - (-m * g * l * sympy.sin(th) - c * thd)) == 0
+
+
+def test_equations_render_as_latex_for_notebooks() -> None:
+    latex = _system("spring_pendulum").derive()._repr_latex_()
+    assert latex.startswith("$\\displaystyle") and latex.endswith("$")
+    assert "\\ddot{r}" in latex and "\\ddot{\\theta}" in latex and "\\dot{\\theta}" in latex
+    assert "\\cos" in latex and "\\sin" in latex

@@ -100,14 +100,6 @@ def parse_expression(text: str, location: Location, scope: Scope) -> sympy.Expr:
         raise SpecError(location, "expression is too deeply nested") from None
 
 
-def parse_integer(text: str, location: Location, scope: Scope) -> int:
-    """Parse an expression that must evaluate to an integer (bounds, structural sizes)."""
-    value = parse_expression(text, location, scope)
-    if not (value.is_Integer):
-        raise SpecError(location, f"'{text.strip()}' must evaluate to an integer, got {value}")
-    return int(value)
-
-
 class _Walker:
     def __init__(self, source: str, location: Location, lead: int, scope: Scope) -> None:
         self.source = source
