@@ -1,0 +1,43 @@
+name: ball_incline
+description: >
+  Ball rolling without slipping on a fixed incline (Section 2.9.1, Figure 2.18
+  with Omega = 0). Axes: i uphill, j across, k into the plane; the ball's
+  orientation is z-x-z Euler angles about (i, j, k), so omega is (2.263) in these
+  axes and |omega|**2 = psi_dot**2 + phi_dot**2 + theta_dot**2 + 2 psi_dot theta_dot cos(phi).
+  Rolling (2.234): r_G_dot + omega x a k = 0. Closed forms: (2.237) for the
+  mass-centre velocity, constant polar spin omega_k, and (2.239)-(2.240) for omega.
+  The Euler angles are singular at phi = 0 or pi; the runs stay near phi = pi/2.
+parameters:
+  m: {value: 1.0, units: kg, description: ball mass}
+  a: {value: 0.1, units: m, description: ball radius}
+  mu: {value: 0.6666666666666666, description: "J = mu m a**2 (2/3: the hollow ball of Example 2.22)"}
+  g: {value: 9.81, units: m/s^2}
+  eps: {value: 0.05, units: rad, description: incline angle}
+coordinates: [x, y, psi, phi, theta]
+kinetic: >
+  m/2*(x_dot**2 + y_dot**2)
+  + mu*m*a**2/2*(psi_dot**2 + phi_dot**2 + theta_dot**2 + 2*psi_dot*theta_dot*cos(phi))
+potential: m*g*sin(eps)*x          # gravity g k_hat with k_hat = cos(eps) k - sin(eps) i
+constraints:                       # (2.234) with omega = (2.263) in (i, j, k)
+  roll_i: {nonholonomic: x_dot + a*(phi_dot*sin(psi) - theta_dot*sin(phi)*cos(psi))}
+  roll_j: {nonholonomic: y_dot - a*(theta_dot*sin(phi)*sin(psi) + phi_dot*cos(psi))}
+outputs:
+  omega_i: theta_dot*sin(phi)*sin(psi) + phi_dot*cos(psi)
+  omega_j: phi_dot*sin(psi) - theta_dot*sin(phi)*cos(psi)
+  omega_k: psi_dot + theta_dot*cos(phi)
+checks:
+  agree_forms: [multipliers, minimal]
+  runs:
+    - name: rolling down and across with polar spin
+      t_end: 1
+      samples: 101
+      # psi = 0, phi = pi/2: omega = (phi_dot, -theta_dot, psi_dot); x_dot = a theta_dot, y_dot = a phi_dot
+      initial: {phi: pi/2, theta_dot: 2, phi_dot: 0.5, psi_dot: 1.5, x_dot: 0.2, y_dot: 0.05}
+      expect:
+        x_dot: -g*sin(eps)*t/(1 + mu) + 0.2                                     # (2.237)
+        y_dot: 0.05
+        x: -g*sin(eps)*t**2/(2*(1 + mu)) + 0.2*t
+        omega_k: 1.5                                                             # constant polar spin
+        omega_i: y_dot/a                                                         # (2.239)
+        omega_j: (g*sin(eps)*t/(1 + mu) - 0.2)/a                                 # (2.240)
+      conserved: {energy: 1e-9}
