@@ -1,11 +1,13 @@
-name: ball_incline
+name: ball_turntable
 description: >
-  Ball rolling without slipping on a fixed incline (Section 2.9.1, Figure 2.18
-  with Omega = 0). Axes: i uphill, j across, k into the plane; the ball's
+  Ball rolling without slipping on an inclined turntable (Section 2.9, Figure 2.18)
+  turning at Omega about its spindle k; Omega = 0 is the fixed incline of 2.9.1.
+  Axes: i uphill, j across, k into the plane; the ball's
   orientation is z-x-z Euler angles about (i, j, k), so omega is (2.263) in these
   axes and |omega|**2 = psi_dot**2 + phi_dot**2 + theta_dot**2 + 2 psi_dot theta_dot cos(phi).
-  Rolling (2.234): r_G_dot + omega x a k = 0. Closed forms: (2.237) for the
-  mass-centre velocity, constant polar spin omega_k, and (2.239)-(2.240) for omega.
+  Rolling (2.241): r_G_dot + a omega x k = Omega k x r_G. Closed forms: (2.237),
+  constant polar spin and (2.239)-(2.240) on the incline; on the level turntable
+  a circle about c0 (2.247) with period 2 pi (1 + mu)/(mu Omega) (2.246).
   The Euler angles are singular at phi = 0 or pi; the runs stay near phi = pi/2.
 parameters:
   m: {value: 1.0, units: kg, description: ball mass}
@@ -13,14 +15,15 @@ parameters:
   mu: {value: 0.6666666666666666, description: "J = mu m a**2 (2/3: the hollow ball of Example 2.22)"}
   g: {value: 9.81, units: m/s^2}
   eps: {value: 0.05, units: rad, description: incline angle}
+  Omega: {value: 0.0, units: rad/s, description: turntable angular velocity about k}
 coordinates: [x, y, psi, phi, theta]
 kinetic: >
   m/2*(x_dot**2 + y_dot**2)
   + mu*m*a**2/2*(psi_dot**2 + phi_dot**2 + theta_dot**2 + 2*psi_dot*theta_dot*cos(phi))
 potential: m*g*sin(eps)*x          # gravity g k_hat with k_hat = cos(eps) k - sin(eps) i
-constraints:                       # (2.234) with omega = (2.263) in (i, j, k)
-  roll_i: {nonholonomic: x_dot + a*(phi_dot*sin(psi) - theta_dot*sin(phi)*cos(psi))}
-  roll_j: {nonholonomic: y_dot - a*(theta_dot*sin(phi)*sin(psi) + phi_dot*cos(psi))}
+constraints:                       # (2.241) with omega = (2.263) in (i, j, k)
+  roll_i: {nonholonomic: x_dot + a*(phi_dot*sin(psi) - theta_dot*sin(phi)*cos(psi)) + Omega*y}
+  roll_j: {nonholonomic: y_dot - a*(theta_dot*sin(phi)*sin(psi) + phi_dot*cos(psi)) - Omega*x}
 outputs:
   omega_i: theta_dot*sin(phi)*sin(psi) + phi_dot*cos(psi)
   omega_j: phi_dot*sin(psi) - theta_dot*sin(phi)*cos(psi)
@@ -28,7 +31,7 @@ outputs:
 checks:
   agree_forms: [multipliers, minimal]
   runs:
-    - name: rolling down and across with polar spin
+    - name: incline, rolling down and across with polar spin
       t_end: 1
       samples: 101
       # psi = 0, phi = pi/2: omega = (phi_dot, -theta_dot, psi_dot); x_dot = a theta_dot, y_dot = a phi_dot
@@ -41,3 +44,14 @@ checks:
         omega_i: y_dot/a                                                         # (2.239)
         omega_j: (g*sin(eps)*t/(1 + mu) - 0.2)/a                                 # (2.240)
       conserved: {energy: 1e-9}
+    - name: level turntable (Example 2.22)
+      t_end: 15.707963267948966          # one period, 5 pi
+      samples: 201
+      parameters: {eps: 0, Omega: 1, a: 0.025}
+      initial: {x: 1, phi: pi/2, y_dot: 1}     # r_G(0) = i, r_G_dot(0) = j, hence phi_dot = theta_dot = 0
+      expect:
+        x: -1.5 + 2.5*cos(mu*Omega/(1 + mu)*t)            # centre c0 = -1.5 i (2.247), radius 2.5
+        y: 2.5*sin(mu*Omega/(1 + mu)*t)
+        sqrt((x + 1.5)**2 + y**2): 2.5
+        omega_k: 0                                          # constant polar spin
+      conserved: {omega_k: 1e-9}
