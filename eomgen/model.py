@@ -181,15 +181,10 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
                 "the C header names them by upper-case macros, which would clash",
             )
         macros[key] = name
-    scope = _extend(Scope(names), coordinates, derived=False, energy=None)
-    for name in scope.names:
-        if name in declared or name == "t":
-            continue
-        declared[name] = spec.location
+    base = _extend(Scope(names), coordinates, derived=False, energy=None)
     channels: list[sympy.Symbol] = []
     explicit: dict[sympy.Symbol, sympy.Expr] = {}
     reactions: dict[str, str] = {}
-    base = Scope(dict(names) | {k: v for k, v in scope.names.items()}, scope.families, scope.hints)
     input_scope = Scope({"t": t, **{p.name: names[p.name] for p in spec.parameters}})
     extra: dict[str, sympy.Expr] = {}
     for inp in spec.inputs:

@@ -25,6 +25,7 @@ from scipy.integrate import solve_ivp
 from eomgen.api import System, generated_files
 from eomgen.check.evaluate import constant, evaluate
 from eomgen.check.native import NativeModel
+from eomgen.derive import FORMS
 from eomgen.derive.lagrange import speed_name
 from eomgen.emit.files import write_atomically
 from eomgen.equations import Equations
@@ -529,8 +530,6 @@ def _form_agreement(system: System, folder: Path) -> list[Result]:
     checks = system.spec.checks
     if not checks.agree_forms:
         return []
-    from eomgen.derive import FORMS
-
     unknown = [f for f in checks.agree_forms if f not in FORMS]
     if unknown:
         raise SpecError(

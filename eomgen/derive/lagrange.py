@@ -108,7 +108,7 @@ def euler_lagrange(model: Model) -> Equations:
         kinematics=tuple(c.speed for c in coords),
         mass=terms.mass,
         forcing=sympy.Matrix(terms.forcing),
-        outputs=model_outputs(model, terms, quasi),
+        outputs=model_outputs(model, terms.momenta, terms.energy, quasi),
         initial_state=tuple(c.q for c in coords) + tuple(c.speed for c in coords),
     )
 
@@ -137,17 +137,20 @@ def common_fields(model: Model, form: str) -> dict[str, Any]:
 
 
 def model_outputs(
-    model: Model, terms: LagrangeTerms, substitutions: dict[sympy.Symbol, sympy.Expr]
+    model: Model,
+    momenta: list[sympy.Expr],
+    energy: sympy.Expr,
+    substitutions: dict[sympy.Symbol, sympy.Expr],
 ) -> dict[str, sympy.Expr]:
     """Energy (2.87), the user's outputs and the driving force of each explicit input (2.102),
     after replacing momenta, energy and `substitutions` (e.g. dependent speeds) in them."""
     derived: dict[sympy.Symbol, sympy.Expr] = {
-        c.momentum: p for c, p in zip(model.coordinates, terms.momenta)
+        c.momentum: p for c, p in zip(model.coordinates, momenta)
     }
-    derived[model.energy] = terms.energy
+    derived[model.energy] = energy
     derived = {k: v.xreplace(substitutions) for k, v in derived.items()}
     derived.update(substitutions)
-    outputs: dict[str, sympy.Expr] = {"energy": terms.energy.xreplace(substitutions)}
+    outputs: dict[str, sympy.Expr] = {"energy": energy.xreplace(substitutions)}
     for name, expr in model.outputs.items():
         outputs[name] = (
             expr.xreplace(derived).xreplace(model.explicit_inputs).xreplace(substitutions)

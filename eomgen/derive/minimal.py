@@ -99,7 +99,7 @@ def minimal(model: Model) -> Equations:
         }
     )
     substitutions.update({con.multiplier: lam[i] for i, con in enumerate(cons)})
-    outputs = model_outputs(model, terms, substitutions)
+    outputs = model_outputs(model, terms.momenta, terms.energy, substitutions)
     for i, con in enumerate(cons):
         outputs[con.multiplier.name] = lam[i]
         if con.position is not None:

@@ -59,7 +59,7 @@ def multipliers(model: Model) -> Equations:
         v.symbol: sympy.Add(*(a * s for a, s in zip(v.row, speeds)))
         for v in model.constraints.quasi
     }
-    outputs = model_outputs(model, terms, quasi)
+    outputs = model_outputs(model, terms.momenta, terms.energy, quasi)
     for con in cons:
         outputs[con.multiplier.name] = con.multiplier
     outputs.update(residuals)

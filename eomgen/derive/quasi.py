@@ -18,7 +18,7 @@ import sympy
 
 from eomgen.derive.engine import tidy
 from eomgen.derive.inverse import inverse
-from eomgen.derive.lagrange import LagrangeTerms, common_fields, model_outputs
+from eomgen.derive.lagrange import common_fields, model_outputs
 from eomgen.derive.regularity import check_mass_matrix
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
@@ -97,25 +97,19 @@ def quasi_velocities(model: Model) -> Equations:
             if entry != 0:
                 mass_cells[(a, b)] = entry
     check_mass_matrix(model, mass_cells, len(free))
-    lam = {
-        model.constraints.constraints[
-            [c.quasi for c in model.constraints.constraints].index(quasi[k].name)
-        ].multiplier: rhs[k]
+    by_quasi = {c.quasi: c.multiplier for c in model.constraints.constraints}
+    lam = {  # λ_c = F̄_c − M̄_cf v̇_f
+        by_quasi[quasi[k].name]: rhs[k]
         - sum((mass_full[k, j] * accels[b] for b, j in enumerate(free)), sympy.Integer(0))
         for k in fixed
     }
     qdot_free = [e.xreplace(zero_v) for e in qdot_v]
     energy = sum((w * p for w, p in zip(v, momenta)), sympy.Integer(0)) - lagrangian
-    terms = LagrangeTerms(
-        {},
-        [],
-        [p.xreplace(zero_v) for p in _generalized_momenta(model, qdot_free)],
-        energy.xreplace(zero_v),
-    )
+    momenta_q = [p.xreplace(zero_v) for p in _generalized_momenta(model, qdot_free)]
     substitutions: dict[sympy.Symbol, sympy.Expr] = dict(zip(speeds, qdot_free))
     substitutions.update(zero_v)
     substitutions.update(lam)
-    outputs = model_outputs(model, terms, substitutions)
+    outputs = model_outputs(model, momenta_q, energy.xreplace(zero_v), substitutions)
     for con in model.constraints.constraints:
         outputs[con.multiplier.name] = lam[con.multiplier]
     return Equations(
