@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import sympy
 
+from eomgen.bodies import Kinematics, build_bodies, gravity_potential
 from eomgen.constraints import ConstraintSet, build_constraints
 from eomgen.errors import Location, SpecError
 from eomgen.spec.expressions import CONSTANTS, FUNCTIONS, Family, Scope, parse_expression
@@ -215,7 +216,23 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         if c.expression is None
     }
     full = Scope({**base.names, **extra}, base.families, hints)
-    lagrangian = _lagrangian(spec, full)
+    defaults = {p.symbol: p.default for p in parameters}
+    rates = {
+        sympy.Symbol(i.name + a): sympy.Symbol(i.name + b)
+        for i in spec.inputs
+        if i.expression is not None
+        for a, b in (("", "_dot"), ("_dot", "_ddot"))
+    }
+    unknown = [*channels, *(sympy.Symbol(i.name + "_ddot") for i in spec.inputs if i.expression)]
+    kin = Kinematics(
+        t,
+        tuple(c.q for c in coordinates),
+        tuple(c.speed for c in coordinates),
+        rates,
+        tuple(unknown),
+        defaults,
+    )
+    lagrangian = _lagrangian(spec, full, kin)
     forces = _forces(spec, full, coordinates)
     energy = sympy.Symbol("energy")
     model = Model(
@@ -235,7 +252,6 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         scope=full,
         constraints=ConstraintSet((), ()),
     )
-    defaults = {p.symbol: p.default for p in parameters}
     constraint_set = build_constraints(
         spec, full, [c.q for c in coordinates], [c.speed for c in coordinates], defaults, t
     )
@@ -372,12 +388,16 @@ def _differentiable(src: Source, scope: Scope) -> sympy.Expr:
     return expr
 
 
-def _lagrangian(spec: Spec, scope: Scope) -> sympy.Expr:
+def _lagrangian(spec: Spec, scope: Scope, kin: Kinematics) -> sympy.Expr:
+    """L as written, or T − V from `kinetic`, `potential` and the bodies' (2.29) and (2.36)."""
     if spec.lagrangian is not None:
         return _differentiable(spec.lagrangian, scope)
-    assert spec.kinetic is not None
-    kinetic = _differentiable(spec.kinetic, scope)
+    kinetic = _differentiable(spec.kinetic, scope) if spec.kinetic else sympy.Integer(0)
     potential = _differentiable(spec.potential, scope) if spec.potential else sympy.Integer(0)
+    if spec.bodies:
+        bodies = build_bodies(spec.bodies, scope, kin)
+        kinetic += sum((b.kinetic_energy(kin.speeds) for b in bodies), sympy.Integer(0))
+        potential += gravity_potential(bodies, spec.gravity, scope, kin)
     return kinetic - potential
 
 

@@ -2,11 +2,12 @@ name: rolling_disc
 description: >
   Thin uniform disc rolling without slipping on a horizontal plane (Section 2.10).
   Coordinates: the mass centre (x, y, z), z pointing down, and the Euler angles
-  psi (yaw), phi (roll), theta (spin) of the z-x-z sequence (2.258). T is (2.285)
-  with the body-axis rates of that sequence, so that omega' J omega / 2 =
-  m R**2/8 (phi_dot**2 + psi_dot**2 sin(phi)**2) + m R**2/4 (theta_dot + psi_dot cos(phi))**2;
-  V = -m g z (2.286). One holonomic (2.265) and two nonholonomic (2.266)-(2.267)
-  constraints. phi0 and rC only set the steady motions of Table 2.1 in the checks.
+  psi (yaw), phi (roll), theta (spin) of the z-x-z sequence (2.258). eomgen forms
+  T (2.29) from the body below, which is (2.285):
+  m/2 |v_G|**2 + m R**2/8 (phi_dot**2 + psi_dot**2 sin(phi)**2) + m R**2/4 (theta_dot + psi_dot cos(phi))**2,
+  and V = -m g z (2.286) from gravity along +z. One holonomic (2.265) and two
+  nonholonomic (2.266)-(2.267) constraints. phi0 and rC only set the steady
+  motions of Table 2.1 in the checks.
 parameters:
   m: {value: 1.0, units: kg, description: disc mass}
   R: {value: 0.025, units: m, description: disc radius (Example 2.25)}
@@ -14,10 +15,13 @@ parameters:
   phi0: {value: 2.356194490192345, units: rad, description: steady roll angle of a check (3 pi/4)}
   rC: {value: 0.5, units: m, description: steady radius of the contact point's circle (checks)}
 coordinates: [x, y, z, psi, phi, theta]
-kinetic: >
-  m/2*(x_dot**2 + y_dot**2 + z_dot**2)
-  + m*R**2/8*(phi_dot**2 + psi_dot**2*sin(phi)**2) + m*R**2/4*(theta_dot + psi_dot*cos(phi))**2
-potential: -m*g*z
+gravity: [0, 0, g]
+bodies:
+  disc:
+    mass: m
+    position: [x, y, z]
+    inertia: [m*R**2/4, m*R**2/4, m*R**2/2]                  # (2.259): spin axis is body z
+    orientation: {sequence: zxz, angles: [psi, phi, theta]}  # (2.258)
 constraints:
   contact: {holonomic: z + R*sin(phi)}                                                            # (2.265)
   roll_x: {nonholonomic: x_dot - R*(psi_dot*cos(psi)*cos(phi) - phi_dot*sin(psi)*sin(phi) + theta_dot*cos(psi))}  # (2.266)

@@ -136,14 +136,14 @@ CASES = [
         "both, potential first",
         "name: a\ncoordinates: [x]\npotential: x**2\nlagrangian: x_dot**2\nkinetic: x_dot**2\n",
         (4, 1),
-        "give either 'lagrangian' or 'kinetic'",
+        "give either 'lagrangian' or 'potential'",
         "",
     ),
     (
         "neither lagrangian nor kinetic",
         "name: a\ncoordinates: [x]\n",
         (1, 1),
-        "give either 'lagrangian' or 'kinetic'",
+        "give 'lagrangian', 'kinetic' (and optionally 'potential') or 'bodies'",
         "",
     ),
     (

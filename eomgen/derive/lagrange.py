@@ -66,9 +66,8 @@ def lagrange_terms(model: Model) -> LagrangeTerms:
         config = sorted(position[s] for s in present if s in position and s not in speed_set)
         for j, entry in zip(speeds, gradient(p_i, [us[j] for j in speeds])):
             if free_symbols(entry) & speed_set:
-                src = model.spec.kinetic or model.spec.lagrangian
                 raise ModelError(
-                    src.location if src else None,
+                    model.spec.energy_location,
                     "the kinetic energy is not quadratic in the speeds: ∂²L/∂q̇² depends on a speed",
                     "eomgen needs M(q, t) independent of the speeds; check the powers of the *_dot terms",
                 )

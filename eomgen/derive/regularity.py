@@ -22,8 +22,7 @@ def check_mass_matrix(
     cells = sorted(mass)
     rows = {i for i, _ in cells}
     zero_rows = [i for i in range(n) if i not in rows]
-    src = model.spec.kinetic or model.spec.lagrangian
-    where = src.location if src else None
+    where = model.spec.energy_location
     if zero_rows:
         name = model.coordinates[zero_rows[0]].name if size is None else f"row {zero_rows[0]}"
         raise ModelError(

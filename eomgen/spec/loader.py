@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import itertools
 import math
 import re
 from pathlib import Path
@@ -11,6 +12,7 @@ from pathlib import Path
 from eomgen.errors import Location, SpecError
 from eomgen.spec.schema import (
     Baumgarte,
+    BodyDecl,
     Bound,
     Checks,
     ConstraintDecl,
@@ -18,6 +20,7 @@ from eomgen.spec.schema import (
     Expectation,
     Input,
     Modes,
+    OrientationDecl,
     Parameter,
     Run,
     Source,
@@ -36,6 +39,8 @@ TOP_KEYS = {
     "lagrangian": False,
     "kinetic": False,
     "potential": False,
+    "bodies": False,
+    "gravity": False,
     "forces": False,
     "outputs": False,
     "quasi_velocities": False,
@@ -74,21 +79,7 @@ def _display_path(path: Path) -> str:
 def _spec(path: str, digest: str, top: Mapping) -> Spec:
     _keys(top, TOP_KEYS, "a system file")
     name = _identifier(_scalar(top.get("name"), "name"))
-    has_l = top.get("lagrangian") is not None
-    has_tv = top.get("kinetic") is not None or top.get("potential") is not None
-    if has_l == has_tv:
-        where = top.location
-        if has_l:  # both: point at the later of 'lagrangian' and the first of 'kinetic'/'potential'
-            keys = list(top.entries)
-            energy = next(key for key in keys if key in ("kinetic", "potential"))
-            where = top.key_location(max("lagrangian", energy, key=keys.index))
-        raise SpecError(
-            where,
-            "give either 'lagrangian' or 'kinetic' (and optionally 'potential')",
-            "e.g. kinetic: m/2*q_dot**2 and potential: k/2*q**2",
-        )
-    if has_tv and top.get("kinetic") is None:
-        raise SpecError(top.key_location("potential"), "'potential' needs a 'kinetic' beside it")
+    _energy_keys(top)
     description = _text(top.get("description"), "description")
     parameters = tuple(_parameters(top.get("parameters")))
     coordinates = tuple(_coordinates(top))
@@ -117,7 +108,158 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         else None,
         independent_speeds=_speed_list(top.get("independent_speeds")),
         baumgarte=_baumgarte(top.get("baumgarte")),
+        bodies=tuple(_bodies(top.get("bodies"))),
+        gravity=_vector(top.get("gravity"), "gravity") if top.get("gravity") is not None else (),
+        bodies_location=top.key_location("bodies") if "bodies" in top.entries else None,
     )
+
+
+def _energy_keys(top: Mapping) -> None:
+    """L is given as `lagrangian`, or as `kinetic` (and `potential`) and/or `bodies`."""
+    has_l = top.get("lagrangian") is not None
+    has_tv = top.get("kinetic") is not None or top.get("potential") is not None
+    has_bodies = top.get("bodies") is not None
+    keys = list(top.entries)
+    if has_l and (has_tv or has_bodies):  # point at the later of the two keys
+        other = next(key for key in keys if key in ("kinetic", "potential", "bodies"))
+        later = max("lagrangian", other, key=keys.index)
+        raise SpecError(
+            top.key_location(later),
+            f"give either 'lagrangian' or '{other}', not both",
+            "with 'bodies', write further energy terms in 'kinetic' and 'potential'"
+            if other == "bodies"
+            else "e.g. kinetic: m/2*q_dot**2 and potential: k/2*q**2",
+        )
+    if not (has_l or has_tv or has_bodies):
+        raise SpecError(
+            top.location,
+            "give 'lagrangian', 'kinetic' (and optionally 'potential') or 'bodies'",
+            "e.g. kinetic: m/2*q_dot**2 and potential: k/2*q**2",
+        )
+    if top.get("potential") is not None and top.get("kinetic") is None and not has_bodies:
+        raise SpecError(top.key_location("potential"), "'potential' needs a 'kinetic' beside it")
+    if top.get("gravity") is not None and not has_bodies:
+        raise SpecError(
+            top.key_location("gravity"),
+            "'gravity' acts on 'bodies', and this file declares none",
+            "declare the bodies, or write the gravitational energy in 'potential'",
+        )
+
+
+def _bodies(node: Node | None) -> list[BodyDecl]:
+    if node is None:
+        return []
+    result = []
+    bodies = _mapping(node, "'bodies'")
+    if not bodies.entries:
+        raise SpecError(bodies.location, "'bodies' is empty", "list at least one body")
+    for key, (key_node, value) in bodies.entries.items():
+        _identifier(key_node)
+        where = f"bodies.{key}"
+        bm = _mapping(value, f"'{where}'")
+        _keys(
+            bm,
+            {"mass": True, "position": True, "inertia": False, "orientation": False},
+            f"body '{key}'",
+        )
+        inertia = _inertia(bm.get("inertia"), f"{where}.inertia")
+        orientation = _orientation(bm.get("orientation"), f"{where}.orientation")
+        if (inertia is None) != (orientation is None):
+            given, missing = ("inertia", "orientation") if inertia else ("orientation", "inertia")
+            raise SpecError(
+                bm.key_location(given),
+                f"body '{key}' has {given} but no {missing}",
+                "a rigid body needs both (J_G in body axes and the rotation to inertial axes); "
+                "a particle needs neither",
+            )
+        result.append(
+            BodyDecl(
+                key,
+                _source(bm.get("mass"), f"{where}.mass"),
+                _vector(bm.get("position"), f"{where}.position"),
+                inertia,
+                orientation,
+                key_node.location,
+            )
+        )
+    return result
+
+
+def _vector(node: Node | None, what: str) -> tuple[Source, ...]:
+    """Three expressions, the components in the inertial axes."""
+    if not isinstance(node, Sequence) or len(node.items) != 3:
+        loc = node.location if node is not None else None
+        raise SpecError(loc, f"'{what}' must be a list of 3 components", "e.g. [x, y, 0]")
+    return tuple(_source(item, what) for item in node.items)
+
+
+def _inertia(node: Node | None, what: str) -> tuple[tuple[Source, ...], ...] | None:
+    """[J1, J2, J3] (principal body axes) or a 3×3 list of rows."""
+    if node is None:
+        return None
+    hint = "principal moments [J1, J2, J3], or three rows [[Jxx, Jxy, Jxz], [Jxy, Jyy, Jyz], ...]"
+    if not isinstance(node, Sequence) or len(node.items) != 3:
+        raise SpecError(node.location, f"'{what}' must be 3 moments or a 3×3 matrix", hint)
+    if all(isinstance(item, Scalar) for item in node.items):
+        zero = Source("0", node.location)
+        diagonal = [_source(item, what) for item in node.items]
+        return tuple(tuple(diagonal[i] if i == j else zero for j in range(3)) for i in range(3))
+    rows = []
+    for item in node.items:
+        if not isinstance(item, Sequence) or len(item.items) != 3:
+            raise SpecError(item.location, f"'{what}' must be 3 moments or a 3×3 matrix", hint)
+        rows.append(tuple(_source(entry, what) for entry in item.items))
+    return tuple(rows)
+
+
+def _orientation(node: Node | None, what: str) -> OrientationDecl | None:
+    """{sequence: zxz, angles: [psi, phi, theta]} or {matrix: [[...], [...], [...]]}."""
+    if node is None:
+        return None
+    om = _mapping(node, f"'{what}'")
+    _keys(om, {"sequence": False, "angles": False, "matrix": False}, f"'{what}'")
+    if om.get("matrix") is not None:
+        if om.get("sequence") is not None or om.get("angles") is not None:
+            raise SpecError(
+                om.location,
+                f"'{what}' has both a matrix and a rotation sequence",
+                "give one: {sequence: zxz, angles: [psi, phi, theta]} or {matrix: [[...], ...]}",
+            )
+        matrix = om.get("matrix")
+        if not isinstance(matrix, Sequence) or len(matrix.items) != 3:
+            raise SpecError(
+                om.key_location("matrix"), f"'{what}.matrix' must be 3 rows of 3 expressions"
+            )
+        rows = []
+        for item in matrix.items:
+            if not isinstance(item, Sequence) or len(item.items) != 3:
+                raise SpecError(item.location, f"'{what}.matrix' must be 3 rows of 3 expressions")
+            rows.append(tuple(_source(entry, f"{what}.matrix") for entry in item.items))
+        return OrientationDecl(None, (), tuple(rows), om.location)
+    if om.get("sequence") is None or om.get("angles") is None:
+        raise SpecError(
+            om.location,
+            f"'{what}' needs 'sequence' and 'angles' (or 'matrix')",
+            "e.g. {sequence: zxz, angles: [psi, phi, theta]} or {sequence: z, angles: [theta]}",
+        )
+    seq = _scalar(om.get("sequence"), f"{what}.sequence")
+    axes = seq.text.strip()
+    if not re.fullmatch(r"[xyz]{1,3}", axes) or any(a == b for a, b in itertools.pairwise(axes)):
+        raise SpecError(
+            seq.text_location,
+            f"'{axes}' is not a rotation sequence",
+            "1 to 3 body axes from x, y, z, no axis twice in a row: e.g. z, zx, zxz, zyx",
+        )
+    angles_node = om.get("angles")
+    if not isinstance(angles_node, Sequence) or len(angles_node.items) != len(axes):
+        loc = angles_node.location if angles_node is not None else om.location
+        raise SpecError(
+            loc,
+            f"'{what}.angles' must list {len(axes)} angle(s), one per axis of '{axes}'",
+            "the angles turn about the axes in order, each about the already turned axes",
+        )
+    angles = tuple(_source(item, f"{what}.angles") for item in angles_node.items)
+    return OrientationDecl(axes, angles, None, om.location)
 
 
 def _constraints(node: Node | None) -> list[ConstraintDecl]:

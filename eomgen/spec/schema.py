@@ -131,6 +131,29 @@ class Baumgarte:
 
 
 @dataclass(frozen=True)
+class OrientationDecl:
+    """R (body axes to inertial axes): intrinsic elementary rotations about `sequence`
+    (R = R1 R2 R3 (2.155)) by `angles`, or a 3×3 `matrix` of expressions."""
+
+    sequence: str | None
+    angles: tuple[Source, ...]
+    matrix: tuple[tuple[Source, ...], ...] | None
+    location: Location
+
+
+@dataclass(frozen=True)
+class BodyDecl:
+    """A rigid body of T = ½ m v_G·v_G + ½ ωᵀ J_G ω (2.29); a particle without inertia."""
+
+    name: str
+    mass: Source
+    position: tuple[Source, ...]  # mass centre G in the inertial axes
+    inertia: tuple[tuple[Source, ...], ...] | None  # J_G in body axes, 3×3 (rows)
+    orientation: OrientationDecl | None
+    location: Location
+
+
+@dataclass(frozen=True)
 class Spec:
     path: str
     text_hash: str
@@ -151,3 +174,12 @@ class Spec:
     quasi_location: Location | None = None
     independent_speeds: tuple[Source, ...] = ()  # for the minimal form; automatic if empty
     baumgarte: Baumgarte | None = None
+    bodies: tuple[BodyDecl, ...] = ()
+    gravity: tuple[Source, ...] = ()  # g in the inertial axes, for V = −Σ m r_G·g (2.36)
+    bodies_location: Location | None = None
+
+    @property
+    def energy_location(self) -> Location | None:
+        """Where the kinetic energy is stated: `kinetic`, `lagrangian` or `bodies`."""
+        src = self.kinetic or self.lagrangian
+        return src.location if src else self.bodies_location

@@ -1,0 +1,238 @@
+"""Rigid bodies and particles of a system file: T (2.29) and the gravitational potential (2.36).
+
+A body has a mass m, its mass centre r_G in the inertial axes as an expression of the
+coordinates (and t), and, if it is rigid rather than a particle, its inertia J_G about G in
+its own axes and the rotation R that takes body axes to inertial axes. Then
+
+    T = ½ m v_G·v_G + ½ ωᵀ J_G ω,    v_G = dr_G/dt,    S(ω) = Rᵀ Ṙ          (2.29), (2.169)
+
+with ω in body axes, and V = −Σ m r_G·g (2.36) for the gravity vector g in inertial axes.
+For an orientation given as intrinsic elementary rotations R = R1(a1) R2(a2) R3(a3) (2.155),
+ω = (R2 R3)ᵀ e1 ȧ1 + R3ᵀ e2 ȧ2 + e3 ȧ3 exactly, with no simplification needed: this follows from
+Rᵀ Ṙ = Σ_k Q_kᵀ (R_kᵀ Ṙ_k) Q_k with Q_k = R_{k+1}⋯R_n, R_kᵀ Ṙ_k = S(e_k) ȧ_k and
+Qᵀ S(e) Q = S(Qᵀ e).
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from eomgen.derive.engine import pythagoras, to_engine, to_sympy
+from eomgen.errors import Location, SpecError
+from eomgen.kinematics import rotation, unskew
+from eomgen.spec.expressions import Scope, parse_expression
+from eomgen.spec.schema import BodyDecl, OrientationDecl, Source
+
+AXES = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
+SAMPLE_STATES = 2
+ROTATION_TOL = 1e-9  # |RᵀR − I| and |det R − 1| at the sample states
+INERTIA_TOL = 1e-9  # relative, for the principal moments' signs and triangle inequality
+
+
+@dataclass(frozen=True)
+class Body:
+    """One body with its kinematics as SymPy expressions of q, q̇ and t."""
+
+    name: str
+    mass: sympy.Expr
+    position: sympy.Matrix  # r_G, inertial axes
+    velocity: sympy.Matrix  # v_G = dr_G/dt
+    inertia: sympy.Matrix | None  # J_G, body axes (None for a particle)
+    rotation: sympy.Matrix | None  # R, body axes → inertial axes
+    angular_velocity: sympy.Matrix | None  # ω in body axes, S(ω) = Rᵀ Ṙ (2.169)
+
+    def kinetic_energy(self, speeds: Sequence[sympy.Symbol]) -> sympy.Expr:
+        """T = ½ m v_G·v_G + ½ ωᵀ J_G ω (2.29), as Σ c(q, t) × (monomial in the speeds)
+        with each c reduced by sin² = 1 − cos² where that shortens it (equal moments of
+        inertia give sin² + cos² = 1, which would otherwise reach the emitted code)."""
+        energy = self.mass / 2 * self.velocity.dot(self.velocity)
+        if self.inertia is not None and self.angular_velocity is not None:
+            omega = self.angular_velocity
+            energy += (omega.T * self.inertia * omega)[0, 0] / 2
+        present = [s for s in speeds if energy.has(s)]
+        if not present:
+            return energy
+        poly = sympy.Poly(sympy.expand(energy), *present)
+        return sympy.Add(
+            *(
+                to_sympy(pythagoras(to_engine(coefficient)))
+                * sympy.Mul(*(s**k for s, k in zip(present, powers)))
+                for powers, coefficient in poly.terms()
+            )
+        )
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """What a body's expressions may depend on, and how to differentiate them in time."""
+
+    t: sympy.Symbol
+    coordinates: tuple[sympy.Symbol, ...]
+    speeds: tuple[sympy.Symbol, ...]
+    input_rates: dict[sympy.Symbol, sympy.Symbol]  # explicit input u -> u_dot, u_dot -> u_ddot
+    unknown_rates: tuple[sympy.Symbol, ...]  # input channels and u_ddot: no derivative known
+    defaults: dict[sympy.Symbol, float]  # parameter values for the numeric checks
+
+    def time_derivative(self, expr: sympy.Expr, src: Source) -> sympy.Expr:
+        """d/dt of a function of q, t and explicit inputs: Σ ∂e/∂q_i q̇_i + ∂e/∂t + Σ ∂e/∂u u̇."""
+        free = expr.free_symbols
+        if free & set(self.speeds):
+            raise SpecError(
+                src.location,
+                f"'{src.text.strip()}' depends on a speed",
+                "positions and angles are functions of the coordinates and t only",
+            )
+        if free & set(self.unknown_rates):
+            name = sorted(free & set(self.unknown_rates), key=str)[0]
+            raise SpecError(
+                src.location,
+                f"'{name}' cannot move a body here: its time derivative is not known",
+                "a body may move with explicit inputs u and u_dot; input channels have no rate",
+            )
+        rate = sympy.diff(expr, self.t)
+        for q, speed in [*zip(self.coordinates, self.speeds), *self.input_rates.items()]:
+            rate += sympy.diff(expr, q) * speed
+        return rate
+
+
+def build_bodies(spec_bodies: Sequence[BodyDecl], scope: Scope, kin: Kinematics) -> list[Body]:
+    """Parse and check every body: constant positive mass, a symmetric physically possible
+    J_G, and a rotation matrix that is orthogonal with determinant +1."""
+    bodies = []
+    for decl in spec_bodies:
+        mass = _constant(decl.mass, scope, kin, "the mass")
+        if float(mass.subs(kin.defaults)) <= 0:
+            raise SpecError(
+                decl.mass.location,
+                f"the mass of body '{decl.name}' is not positive with the default parameters",
+                "give the body a positive mass",
+            )
+        position = sympy.Matrix([_smooth(s, scope) for s in decl.position])
+        velocity = sympy.Matrix(
+            [kin.time_derivative(r, s) for r, s in zip(position, decl.position)]
+        )
+        inertia = rot = omega = None
+        if decl.inertia is not None and decl.orientation is not None:
+            inertia = _inertia(decl, scope, kin)
+            rot, omega = _orientation(decl.orientation, scope, kin)
+        bodies.append(Body(decl.name, mass, position, velocity, inertia, rot, omega))
+    return bodies
+
+
+def gravity_potential(
+    bodies: Sequence[Body], gravity: Sequence[Source], scope: Scope, kin: Kinematics
+) -> sympy.Expr:
+    """V = −Σ m r_G·g (2.36), g a constant vector in the inertial axes."""
+    if not gravity:
+        return sympy.Integer(0)
+    g = sympy.Matrix([_constant(s, scope, kin, "gravity") for s in gravity])
+    return -sum((b.mass * b.position.dot(g) for b in bodies), sympy.Integer(0))
+
+
+def _smooth(src: Source, scope: Scope) -> sympy.Expr:
+    """A position, angle or matrix entry: it is differentiated, so abs() and sign() are refused."""
+    expr = parse_expression(src.text, src.location, scope)
+    if expr.has(sympy.Abs, sympy.sign):
+        raise SpecError(
+            src.location,
+            "abs() and sign() cannot appear in a body's position or orientation",
+            "these are differentiated in time: write a smooth expression",
+        )
+    return expr
+
+
+def _constant(src: Source, scope: Scope, kin: Kinematics, what: str) -> sympy.Expr:
+    expr = parse_expression(src.text, src.location, scope)
+    moving = expr.free_symbols & {
+        kin.t,
+        *kin.coordinates,
+        *kin.speeds,
+        *kin.input_rates,
+        *kin.unknown_rates,
+    }
+    if moving:
+        name = sorted(moving, key=str)[0]
+        raise SpecError(
+            src.location,
+            f"{what} '{src.text.strip()}' depends on '{name}'",
+            "masses, inertias in body axes and gravity are constant: use parameters only",
+        )
+    return expr
+
+
+def _inertia(decl: BodyDecl, scope: Scope, kin: Kinematics) -> sympy.Matrix:
+    assert decl.inertia is not None
+    rows = [[_constant(s, scope, kin, "the inertia") for s in row] for row in decl.inertia]
+    inertia = sympy.Matrix(rows)
+    for i, j in ((1, 0), (2, 0), (2, 1)):
+        if sympy.simplify(inertia[i, j] - inertia[j, i]) != 0:
+            raise SpecError(
+                decl.inertia[i][j].location,
+                f"the inertia matrix of body '{decl.name}' is not symmetric: "
+                f"entry ({i + 1}, {j + 1}) differs from ({j + 1}, {i + 1})",
+                "J_G is symmetric: write each product of inertia twice alike",
+            )
+    where = decl.inertia[0][0].location
+    values = np.array(inertia.subs(kin.defaults).evalf(), dtype=float)
+    moments = np.linalg.eigvalsh(values)
+    scale = max(float(np.max(np.abs(moments))), 1e-300)
+    if moments[0] < -INERTIA_TOL * scale or moments[0] + moments[1] < moments[2] * (
+        1 - INERTIA_TOL
+    ):
+        shown = ", ".join(f"{m:.6g}" for m in moments)
+        raise SpecError(
+            where,
+            f"the inertia of body '{decl.name}' is not that of a real body "
+            f"(principal moments {shown} with the default parameters)",
+            "principal moments are non-negative and each is at most the sum of the other two",
+        )
+    return inertia
+
+
+def _orientation(
+    decl: OrientationDecl, scope: Scope, kin: Kinematics
+) -> tuple[sympy.Matrix, sympy.Matrix]:
+    """R and the body-axis ω: exact for a rotation sequence, S(ω) = Rᵀ Ṙ (2.169) for a matrix."""
+    if decl.sequence is not None:
+        angles = [_smooth(s, scope) for s in decl.angles]
+        rates = [kin.time_derivative(a, s) for a, s in zip(angles, decl.angles)]
+        factors = [rotation(axis, a) for axis, a in zip(decl.sequence, angles)]
+        rot = sympy.eye(3)
+        for factor in factors:
+            rot = rot * factor
+        omega = sympy.zeros(3, 1)
+        after = sympy.eye(3)  # Q_k = R_{k+1} ⋯ R_n
+        for axis, rate, factor in reversed(list(zip(decl.sequence, rates, factors))):
+            omega += after.T * sympy.Matrix(AXES[axis]) * rate
+            after = factor * after
+        return rot, omega
+    assert decl.matrix is not None
+    rot = sympy.Matrix([[_smooth(s, scope) for s in row] for row in decl.matrix])
+    _check_rotation(rot, kin, decl.location)
+    rot_dot = sympy.Matrix(
+        3,
+        3,
+        [kin.time_derivative(rot[i, j], decl.matrix[i][j]) for i in range(3) for j in range(3)],
+    )
+    return rot, unskew(rot.T * rot_dot)
+
+
+def _check_rotation(rot: sympy.Matrix, kin: Kinematics, where: Location) -> None:
+    """RᵀR = I and det R = 1 at sample states (default parameters, seeded random q and t)."""
+    rng = random.Random(1)
+    symbols = [kin.t, *kin.coordinates, *kin.input_rates]
+    for _ in range(SAMPLE_STATES):
+        values = {**kin.defaults, **{s: rng.uniform(-1.3, 1.3) for s in symbols}}
+        sample = np.array(rot.subs(values).evalf(), dtype=float)
+        orthogonal = float(np.max(np.abs(sample.T @ sample - np.eye(3))))
+        if orthogonal > ROTATION_TOL or abs(float(np.linalg.det(sample)) - 1) > ROTATION_TOL:
+            raise SpecError(
+                where,
+                "the orientation matrix is not a rotation: RᵀR ≠ I or det R ≠ 1 at a sample state",
+                "give R as body axes to inertial axes, e.g. with a rotation sequence",
+            )
