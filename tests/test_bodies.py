@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy
+from conftest import SYSTEMS
 
 import eomgen
 from eomgen.errors import SpecError
-from tests.conftest import SYSTEMS
 
 S = sympy.Symbol
 m, R, g, l, J, A, w = (S(n) for n in ("m", "R", "g", "l", "J", "A", "w"))
