@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 SYSTEMS := $(sort $(wildcard systems/*.yaml))
-DEMO := systems/spring_pendulum.yaml
+DEMO := systems/sleigh.yaml
 
 .PHONY: demo test lint generate check-generated bench example clean
 
@@ -17,9 +17,9 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-demo: $(STAMP)  ## derive, emit and check one system end to end
-	$(BIN)/eomgen derive $(DEMO) -o generated
-	$(BIN)/eomgen check $(DEMO)
+demo: $(STAMP)  ## derive Chaplygin's sleigh in every form, emit, check against the closed forms, plot
+	$(BIN)/eomgen derive --form all $(DEMO) -o generated
+	$(BIN)/eomgen check $(DEMO) --plot build/plots
 
 test: $(STAMP)  ## the whole test suite
 	$(BIN)/python -m pytest

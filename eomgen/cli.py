@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from eomgen.api import generated_files, load
-from eomgen.derive import FORMS, applicable_forms
+from eomgen.derive import FORMS, applicable_forms, code_name
 from eomgen.emit.files import stale_files, write_atomically
 from eomgen.emit.render import TARGETS
 from eomgen.errors import SpecError
@@ -94,6 +94,14 @@ def _parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="override a parameter's value, e.g. --set n=100 (repeatable)",
     )
+    check.add_argument(
+        "--plot",
+        metavar="DIR",
+        type=Path,
+        default=None,
+        help="also draw each run into DIR/<system>/<k>-<run>.png: the run's `plot` paths, each "
+        "expected quantity against its closed form, and the errors against their tolerances",
+    )
     return parser
 
 
@@ -160,7 +168,10 @@ def _check(args: argparse.Namespace) -> int:
     results = []
     for system in systems:
         _progress(False, f"checking {system.name} ...")
-        results += check_system(system, args.form)
+        results += check_system(system, args.form, args.plot)
+        if args.plot is not None and system.spec.checks.runs:
+            folder = args.plot / code_name(system.model, args.form)
+            _progress(False, f"plots of {system.name} in {folder}")
     print(table(results))
     return 0 if all(r.passed for r in results) else 1
 

@@ -43,6 +43,7 @@ checks:
       t_end: 3.5
       samples: 351
       initial: {u: u0, omega: w0}
+      plot: [[x, y], [x_C, y_C]]          # mass centre and skate (2.207): eomgen check --plot DIR
       expect:
         speed: {value: U*(u0 + U*tanh(r*t))/(U + u0*tanh(r*t)), tol: 1e-8}        # (2.220)
         yaw_rate: {value: U*w0/(U*cosh(r*t) + u0*sinh(r*t)), tol: 1e-8}           # (2.224)
@@ -63,6 +64,7 @@ checks:
       samples: 351
       parameters: {u0: -1.99}
       initial: {u: u0, omega: w0}
+      plot: [[x, y], [x_C, y_C]]
       expect:
         speed: {value: U*(u0 + U*tanh(r*t))/(U + u0*tanh(r*t)), tol: 1e-8}
         yaw_rate: {value: U*w0/(U*cosh(r*t) + u0*sinh(r*t)), tol: 1e-8}

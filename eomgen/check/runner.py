@@ -510,12 +510,20 @@ def _import(path: Path, name: str) -> ModuleType:
     return module
 
 
-def check_system(system: System, form: str | None = None) -> list[Result]:
-    """Every check of one system, in scratch folders that are removed afterwards."""
+def check_system(
+    system: System, form: str | None = None, plot_dir: Path | None = None
+) -> list[Result]:
+    """Every check of one system, in scratch folders that are removed afterwards; with
+    `plot_dir`, a picture of each run in plot_dir/<name>/ (eomgen.check.plot)."""
     eqs = system.derive(form)
     with tempfile.TemporaryDirectory(prefix="eomgen-check-") as folder:
         checker = Checker(system, eqs, Path(folder) / eqs.form)
         trajectories = [checker.integrate(run) for run in system.spec.checks.runs]
+        if plot_dir is not None:
+            from eomgen.check.plot import plot_run  # matplotlib loads only when asked for
+
+            for traj in trajectories:
+                plot_run(checker, traj, plot_dir)
         results = checker.agreement(trajectories)
         for traj in trajectories:
             results += checker.run_results(traj)

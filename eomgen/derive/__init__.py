@@ -36,6 +36,12 @@ def applicable_forms(model: Model) -> list[str]:
     return forms
 
 
+def code_name(model: Model, form: str | None = None) -> str:
+    """The name of the emitted code: <system>, or <system>_<form> for a non-default form."""
+    chosen = form or default_form(model)
+    return model.name if chosen == default_form(model) else f"{model.name}_{chosen}"
+
+
 def derive(model: Model, form: str | None = None) -> Equations:
     """Derive `model` in formulation `form` (default: see default_form). Code for a form other
     than the default is named <system>_<form>, so several forms can be included together."""
@@ -43,6 +49,4 @@ def derive(model: Model, form: str | None = None) -> Equations:
     if chosen not in FORMS:
         raise ValueError(f"unknown form '{chosen}'; available: {', '.join(FORMS)}")
     eqs = FORMS[chosen](model)
-    if chosen != default_form(model):
-        eqs = dataclasses.replace(eqs, name=f"{eqs.name}_{chosen}")
-    return eqs
+    return dataclasses.replace(eqs, name=code_name(model, chosen))

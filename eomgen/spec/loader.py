@@ -639,6 +639,7 @@ RUN_KEYS = {
     "conserved": False,
     "decreasing": False,
     "bounded": False,
+    "plot": False,
 }
 
 
@@ -663,7 +664,28 @@ def _run(node: Node, position: int) -> Run:
         decreasing=tuple(_bounds(rm.get("decreasing"), "decreasing")),
         location=rm.location,
         bounded=tuple(_expectations(rm.get("bounded"))),
+        plot=_plot_pairs(rm.get("plot")),
     )
+
+
+def _plot_pairs(node: Node | None) -> tuple[tuple[Source, Source], ...]:
+    """`plot: [[x, y], [x_C, y_C]]`: paths drawn by `eomgen check --plot`, one curve per pair."""
+    if node is None:
+        return ()
+    hint = "e.g. plot: [[x, y]] draws y against x"
+    if not isinstance(node, Sequence) or not node.items:
+        raise SpecError(
+            node.location, "'plot' must be a list of [horizontal, vertical] pairs", hint
+        )
+    pairs = []
+    for item in node.items:
+        if not isinstance(item, Sequence) or len(item.items) != 2:
+            raise SpecError(
+                item.location, "each entry of 'plot' is a pair [horizontal, vertical]", hint
+            )
+        first, second = (_source(entry, "plot") for entry in item.items)
+        pairs.append((first, second))
+    return tuple(pairs)
 
 
 def _expectations(node: Node | None) -> list[Expectation]:

@@ -85,6 +85,7 @@ class Run:
     decreasing: tuple[Bound, ...]
     location: Location
     bounded: tuple[Expectation, ...] = ()  # quantity <= value at every sample
+    plot: tuple[tuple[Source, Source], ...] = ()  # (horizontal, vertical) paths for --plot
 
 
 @dataclass(frozen=True)
