@@ -3,6 +3,7 @@
 Run from the repository root::
 
     python benchmarks/run.py --output benchmarks/RESULTS.md [--quick] [--json PATH]
+    python benchmarks/run.py --only disc     # one section; report in build/bench/
 
 One run measures, in one process:
 
@@ -14,13 +15,16 @@ One run measures, in one process:
 * C -- the 500-mass transmission line: derive + emit wall time;
 * D -- the peers (``peers.run_all``: LagrangesMethod, KanesMethod, PyDy), and,
   per N and back to back with eomgen's C, the plain SymPy reference C
-  (``peers.bench_reference_c``) and CasADi's generated C (``peers.bench_casadi``).
+  (``peers.bench_reference_c``) and CasADi's generated C (``peers.bench_casadi``);
+* E -- the rolling disc (``systems/rolling_disc.yaml``) in each applicable eomgen form,
+  against KanesMethod, PyDy and a reference C from Kane's M and F (``disc.py``).
 
 It writes a Markdown report (``--output``) with the machine, the versions, the
 tables and a Targets table judged on this run's numbers, and the raw numbers as
 JSON (``--json``, default ``results.json`` next to the report). Every result is
 verified numerically: the pendulum against ``peers.pendulum_rhs_numpy``, the
-mass chain against its closed form ``q_ddot = -(k/m) (2 q_i - q_{i-1} - q_{i+1})``.
+mass chain against its closed form ``q_ddot = -(k/m) (2 q_i - q_{i-1} - q_{i+1})``,
+the disc against KanesMethod's M and F evaluated by SymPy at the same state.
 The exit status is 1 if a measurement failed or a verification exceeded 1e-10
 (the report is written either way), 0 otherwise; a target that is missed is a
 result, not an error.
@@ -52,11 +56,12 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # `python benchmarks/run.py` puts benchmarks/ first, not the root
     sys.path.insert(0, str(ROOT))
 
-from benchmarks import ctiming, peers  # noqa: E402
+from benchmarks import ctiming, disc, peers  # noqa: E402
 
 PENDULUM = ROOT / "systems" / "n_link_pendulum.yaml"
 MASS_CHAIN = ROOT / "systems" / "mass_chain.yaml"
 TRANSMISSION_LINE = ROOT / "systems" / "transmission_line.yaml"
+DISC = ROOT / "systems" / "rolling_disc.yaml"
 
 CHAIN_NS: tuple[int, ...] = (10, 50, 100, 500)
 QUICK_CHAIN_NS: tuple[int, ...] = (10, 100)
@@ -175,15 +180,18 @@ def failure(exc: BaseException) -> Json:
 # --------------------------------------------------------------------------- eomgen stages
 
 
-def derive_and_emit(path: Path, overrides: dict[str, int], out_dir: Path, repeats: int) -> Json:
-    """Time load + derive and ``generated_files`` (median of ``repeats``), write, count ops."""
+def derive_and_emit(
+    path: Path, overrides: dict[str, int], out_dir: Path, repeats: int, form: str | None = None
+) -> Json:
+    """Time load + derive (in ``form``, default the system's) and ``generated_files``
+    (median of ``repeats``), write, count ops."""
     import eomgen
     from eomgen.api import generated_files
     from eomgen.emit.files import write_atomically
     from eomgen.emit.plan import plan
 
     eqs, derive_s, derive_samples, derive_cpu = repeated(
-        lambda: eomgen.load(path, overrides).derive(), repeats
+        lambda: eomgen.load(path, overrides).derive(form), repeats
     )
     files, emit_s, emit_samples, emit_cpu = repeated(lambda: generated_files(eqs, out_dir), repeats)
     _, write_s = timed(lambda: write_atomically(files))
@@ -427,6 +435,173 @@ def bench_line(out_dir: Path, with_cli: bool) -> Json:
         return failure(exc)
 
 
+# --------------------------------------------------------------------------- E: rolling disc
+
+
+def _disc_reference(kane: disc.KaneDisc, p: list[float], r: float, seed: int) -> Json:
+    """Kane's ``solve(M_full, F_full)`` by evalf at the disc state and at 8 rows of the batch,
+    as the quantities of ``disc.quantities``; raises if a state does not roll."""
+    x = disc.state_vector(disc.KANE_STATE, disc.STATE, r)
+    dx, residual = disc.kane_numeric(kane, x, p)
+    states = disc.batch_states(BATCH, seed)
+    xb = disc.state_vector(disc.KANE_STATE, states, r)
+    rows: dict[int, Json] = {}
+    for i in range(0, BATCH, BATCH // 8):
+        dxi, res_i = disc.kane_numeric(kane, xb[i], p)
+        residual = max(residual, res_i)
+        rows[i] = disc.quantities(disc.KANE_STATE, xb[i], dxi, r)
+    if residual > 1e-12:
+        raise AssertionError(f"the Kane states do not roll: constraint residual {residual:.1e}")
+    state = disc.quantities(disc.KANE_STATE, x, dx, r)
+    return {"x": x, "state": state, "residual": residual, "batch": states, "rows": rows}
+
+
+def _disc_form(
+    rec: Json, module: ModuleType, ref: Json, p_values: dict[str, float], ncalls: int
+) -> Callable[[], Json]:
+    """NumPy timings and errors of one eomgen form into ``rec``; returns its C timing."""
+    check_ops(rec, module)
+    rec["nz"] = int(module.NZ)
+    names = list(module.STATE_NAMES)
+    r = p_values["r"]
+    x = disc.state_vector(names, disc.STATE, r)
+    batch = disc.state_vector(names, ref["batch"], r)
+    timing, single, out = numpy_timings(module, x, batch, ncalls)
+    got = disc.quantities(names, x, single, r)
+    rec["numpy"] = timing
+    rec["compared"] = sorted(set(got) & set(ref["state"]))
+    rec["numpy_max_err"] = disc.disagreement(got, ref["state"])
+    rec["numpy_batch_max_err"] = max(
+        disc.disagreement(disc.quantities(names, batch[i], out[i], r), want)
+        for i, want in ref["rows"].items()
+    )
+    order = header_parameter_order(Path(rec["header"]), rec["name"])
+    if order != [n.lower() for n in module.PARAMETER_NAMES]:
+        raise AssertionError(f"header parameters {order}, module {module.PARAMETER_NAMES}")
+    p = [p_values[k] for k in order]
+
+    def time_c(target_seconds: float) -> Json:
+        try:
+            t = ctiming.time_eomgen_header(
+                rec["header"], rec["name"], x0=list(x), p=p, target_seconds=target_seconds
+            )
+            got = disc.quantities(names, x, np.asarray(t.dxdt0), r)
+            return {
+                "ok": True,
+                "ns_per_call": t.ns_per_call,
+                "max_abs_err": disc.disagreement(got, ref["state"]),
+                "c_timing": t.to_dict(),
+            }
+        except Exception as exc:
+            return failure(exc)
+
+    return time_c
+
+
+def bench_disc(
+    work: Path,
+    repeats: int,
+    ncalls: int,
+    passes: int,
+    c_target: float,
+    log: Callable[[str], None],
+) -> Json:
+    """The rolling disc (Section 2.10) in every applicable eomgen form, against KanesMethod,
+    PyDy and a sympy.cse + ccode reference C from Kane's M and F (``benchmarks/disc.py``).
+
+    Every implementation is compared with Kane's M_full, F_full evaluated by SymPy at the
+    same physical state; the C implementations are timed back to back in ``passes``."""
+    try:
+        import eomgen
+        from eomgen.derive import applicable_forms
+
+        forms = applicable_forms(eomgen.load(DISC).model)
+        doc: Json = {"ok": True, "forms": forms, "state": disc.STATE, "eomgen": {}}
+        keep: Json = {}
+        doc["kane"] = disc.bench_kane_disc(repeats=repeats, keep=keep)
+        if "disc" not in keep:
+            raise RuntimeError(f"KanesMethod failed: {doc['kane'].get('error')}")
+        kane: disc.KaneDisc = keep["disc"]
+        doc["kane_nz"] = int(kane.km.mass_matrix.shape[0])  # what PyDy and the reference solve
+        log(f"  KanesMethod derive {doc['kane']['derive_s']:.3f} s")
+
+        recs = {form: derive_and_emit(DISC, {}, work / form, repeats, form) for form in forms}
+        for form, rec in recs.items():
+            if not rec["ok"]:
+                raise RuntimeError(f"eomgen {form}: {rec['error']}")
+        modules = {
+            form: import_module(Path(rec["module"]), f"bench_{rec['name']}")
+            for form, rec in recs.items()
+        }
+        first = modules[forms[0]]
+        p_values = {
+            n.lower(): float(v) for n, v in zip(first.PARAMETER_NAMES, first.DEFAULT_PARAMETERS)
+        }
+        r = p_values["r"]
+        p_kane = [p_values[k.lower()] for k in disc.KANE_PARAMETERS]
+        ref = _disc_reference(kane, p_kane, r, SEED + 2000)
+        doc["constraint_residual"] = ref["residual"]
+        doc["reference_quantities"] = ref["state"]
+
+        timers: dict[str, Callable[[float], Json]] = {}
+        for form in forms:
+            rec = recs[form]
+            try:
+                timers[form] = _disc_form(rec, modules[form], ref, p_values, ncalls)
+            except Exception as exc:
+                rec = failure(exc)
+            doc["eomgen"][form] = rec
+            if rec.get("ok"):
+                log(
+                    f"  eomgen {form:<11} derive {rec['derive_s']:.4f} s  emit "
+                    f"{rec['emit_s']:.3f} s  ops {rec['rhs_ops']}  numpy "
+                    f"{rec['numpy']['single_call_us']:.1f} us/call (err "
+                    f"{max(rec['numpy_max_err'], rec['numpy_batch_max_err']):.1e})"
+                )
+            else:
+                log(f"  eomgen {form:<11} FAILED {rec['error']}")
+
+        for backend in ("lambdify", "cython"):
+            prec, dx = disc.bench_pydy_disc(
+                kane, backend, ref["x"], p_kane, ncalls=ncalls, repeats=repeats
+            )
+            if dx is not None:
+                got = disc.quantities(disc.KANE_STATE, ref["x"], dx, r)
+                prec["max_abs_err"] = disc.disagreement(got, ref["state"])
+            doc[f"pydy_{backend}"] = prec
+            log(
+                f"  PyDy {backend:<8}   gen {_num(prec.get('gen_s'))} s  call "
+                f"{_num(prec.get('call_us'))} us" + peers._err_suffix(prec)
+            )
+
+        source, info = disc.reference_c_source(kane)
+
+        def time_reference(target_seconds: float) -> Json:
+            t = disc.time_reference_c(source, ref["x"], p_kane, target_seconds)
+            if t.get("ok"):
+                got = disc.quantities(disc.KANE_STATE, ref["x"], np.asarray(t.pop("dxdt0")), r)
+                t["max_abs_err"] = disc.disagreement(got, ref["state"])
+            return t
+
+        timers["reference"] = time_reference
+        runs = disc.back_to_back({k: (lambda f=f: f(c_target)) for k, f in timers.items()}, passes)
+        best = {k: _combine(v) for k, v in runs.items()}
+        for form in forms:
+            if form in best:
+                doc["eomgen"][form]["c"] = best[form]
+        doc["reference_c"] = {**info, "c_lines": source.count("\n"), **best["reference"]}
+        log(
+            f"  C ns/call, best of {passes} pass(es): "
+            + ", ".join(
+                f"{k} {_num(v.get('ns_per_call'))} (err {_num(v.get('max_abs_err'), '.1e')})"
+                for k, v in best.items()
+            )
+        )
+        return doc
+    except Exception as exc:
+        return failure(exc)
+
+
 # --------------------------------------------------------------------------- environment
 
 
@@ -500,7 +675,17 @@ def environment() -> Json:
 # --------------------------------------------------------------------------- driver
 
 
-def run(quick: bool, c_clock: str = C_CLOCK, log: Callable[[str], None] = say) -> Json:
+SECTIONS: tuple[str, ...] = ("pendulum", "chain", "line", "peers", "disc")
+PARTIAL_OUTPUT = "build/bench/RESULTS.md"
+
+
+def run(
+    quick: bool,
+    c_clock: str = C_CLOCK,
+    log: Callable[[str], None] = say,
+    sections: Sequence[str] = SECTIONS,
+) -> Json:
+    """Measure the ``sections`` (all by default; "peers" includes the paired C block)."""
     start = time.perf_counter()
     ns = list(peers.QUICK_NS if quick else peers.FULL_NS)
     chain_ns = list(QUICK_CHAIN_NS if quick else CHAIN_NS)
@@ -527,94 +712,107 @@ def run(quick: bool, c_clock: str = C_CLOCK, log: Callable[[str], None] = say) -
             "c_clock": c_clock,
             "tolerance": TOL,
             "seed": SEED,
+            "sections": list(sections),
         },
         "pendulum": {},
         "chain": {},
         "line": None,
         "peers": None,
         "paired_c": {},
+        "disc": None,
     }
     try:
         import eomgen
 
         eomgen.load(PENDULUM, {"N": 1}).derive()  # imports and parser warm-up, untimed
 
-        log("A. eomgen, N-link pendulum")
-        for n in ns:
-            reps = 1 if quick or n > REPEAT_MAX_N else 3
-            rec = bench_pendulum(n, work / f"pendulum{n}", reps, ncalls)
-            doc["pendulum"][str(n)] = rec
-            if rec["ok"]:
-                npy = rec["numpy"]
+        if "pendulum" in sections:
+            log("A. eomgen, N-link pendulum")
+            for n in ns:
+                reps = 1 if quick or n > REPEAT_MAX_N else 3
+                rec = bench_pendulum(n, work / f"pendulum{n}", reps, ncalls)
+                doc["pendulum"][str(n)] = rec
+                if rec["ok"]:
+                    npy = rec["numpy"]
+                    log(
+                        f"  N={n:<3} derive {rec['derive_s']:.3f} s  emit {rec['emit_s']:.3f} s  "
+                        f"ops {rec['rhs_ops']}  numpy {npy['single_call_us']:.1f} us/call, "
+                        f"{npy['batch_ns_per_state']:.0f} ns/state (err {rec['numpy_max_err']:.1e})"
+                    )
+                else:
+                    log(f"  N={n:<3} FAILED {rec['error']}")
+
+        if "chain" in sections:
+            log("B. eomgen, mass chain")
+            for n in chain_ns:
+                reps = 1 if quick or n > CHAIN_REPEAT_MAX_N else 3
+                rec = bench_chain(n, work / f"chain{n}", reps, ncalls, c_target)
+                doc["chain"][str(n)] = rec
+                if rec["ok"]:
+                    log(
+                        f"  n={n:<4} derive {rec['derive_s']:.3f} s  emit {rec['emit_s']:.3f} s  "
+                        f"ops {rec['rhs_ops']}  C {rec['c']['ns_per_call']:.1f} ns "
+                        f"(err {rec['c']['max_abs_err']:.1e})  numpy "
+                        f"{rec['numpy']['single_call_us']:.1f} us/call, "
+                        f"{rec['numpy']['batch_ns_per_state']:.0f} ns/state"
+                    )
+                else:
+                    log(f"  n={n:<4} FAILED {rec['error']}")
+
+        if "line" in sections:
+            log(f"C. eomgen, transmission line n={LINE_N}")
+            doc["line"] = bench_line(work / "line", with_cli=not quick)
+            line = doc["line"]
+            if line["ok"]:
                 log(
-                    f"  N={n:<3} derive {rec['derive_s']:.3f} s  emit {rec['emit_s']:.3f} s  "
-                    f"ops {rec['rhs_ops']}  numpy {npy['single_call_us']:.1f} us/call, "
-                    f"{npy['batch_ns_per_state']:.0f} ns/state (err {rec['numpy_max_err']:.1e})"
+                    f"  derive {line['derive_s']:.2f} s + emit {line['emit_s']:.2f} s = "
+                    f"{line['derive_emit_s']:.2f} s"
+                    + (f"; CLI {line['cli_s']:.2f} s" if line.get("cli_s") else "")
                 )
             else:
-                log(f"  N={n:<3} FAILED {rec['error']}")
+                log(f"  FAILED {line['error']}")
 
-        log("B. eomgen, mass chain")
-        for n in chain_ns:
-            reps = 1 if quick or n > CHAIN_REPEAT_MAX_N else 3
-            rec = bench_chain(n, work / f"chain{n}", reps, ncalls, c_target)
-            doc["chain"][str(n)] = rec
-            if rec["ok"]:
-                log(
-                    f"  n={n:<4} derive {rec['derive_s']:.3f} s  emit {rec['emit_s']:.3f} s  "
-                    f"ops {rec['rhs_ops']}  C {rec['c']['ns_per_call']:.1f} ns "
-                    f"(err {rec['c']['max_abs_err']:.1e})  numpy "
-                    f"{rec['numpy']['single_call_us']:.1f} us/call, "
-                    f"{rec['numpy']['batch_ns_per_state']:.0f} ns/state"
+        if "peers" in sections:
+            log("D. peers (peers.run_all: LagrangesMethod, KanesMethod, PyDy)")
+            try:
+                doc["peers"] = peers.run_all(
+                    ns,
+                    quick=quick,
+                    peers=("lagrange", "kane", "pydy_lambdify", "pydy_cython"),
+                    log=lambda s: log("  " + s),
                 )
-            else:
-                log(f"  n={n:<4} FAILED {rec['error']}")
+            except Exception as exc:
+                doc["peers"] = failure(exc)
+                log(f"  run_all FAILED {exc}")
 
-        log(f"C. eomgen, transmission line n={LINE_N}")
-        doc["line"] = bench_line(work / "line", with_cli=not quick)
-        line = doc["line"]
-        if line["ok"]:
             log(
-                f"  derive {line['derive_s']:.2f} s + emit {line['emit_s']:.2f} s = "
-                f"{line['derive_emit_s']:.2f} s"
-                + (f"; CLI {line['cli_s']:.2f} s" if line.get("cli_s") else "")
+                f"D. C back to back per N, {c_rounds} pass(es) over all N: eomgen header, "
+                "sympy.cse+ccode+LU reference, CasADi"
             )
-        else:
-            log(f"  FAILED {line['error']}")
-
-        log("D. peers (peers.run_all: LagrangesMethod, KanesMethod, PyDy)")
-        try:
-            doc["peers"] = peers.run_all(
-                ns,
-                quick=quick,
-                peers=("lagrange", "kane", "pydy_lambdify", "pydy_cython"),
-                log=lambda s: log("  " + s),
+            doc["paired_c"] = paired_c(ns, doc["pendulum"], c_rounds, c_target_pair, quick, log)
+            for n in ns:
+                pair = doc["paired_c"][str(n)]
+                rec = doc["pendulum"].get(str(n), {})
+                if rec.get("ok"):
+                    rec["c"] = pair["eomgen"]
+                log(
+                    f"  N={n:<3} best C ns/call: eomgen {_num(pair['eomgen'].get('ns_per_call'))} "
+                    f"(err {_num(pair['eomgen'].get('max_abs_err'), '.1e')})  reference "
+                    f"{_num(pair['reference'].get('ns_per_call'))}  casadi "
+                    f"{_num(pair['casadi'].get('ns_per_call'))}"
+                )
+        if "disc" in sections:
+            log("E. rolling disc: eomgen's forms, KanesMethod, PyDy, Kane's M, F as reference C")
+            doc["disc"] = bench_disc(
+                work / "disc", 1 if quick else 3, ncalls, c_rounds, c_target_pair, log
             )
-        except Exception as exc:
-            doc["peers"] = failure(exc)
-            log(f"  run_all FAILED {exc}")
-
-        log(
-            f"D. C back to back per N, {c_rounds} pass(es) over all N: eomgen header, "
-            "sympy.cse+ccode+LU reference, CasADi"
-        )
-        doc["paired_c"] = paired_c(ns, doc["pendulum"], c_rounds, c_target_pair, quick, log)
-        for n in ns:
-            pair = doc["paired_c"][str(n)]
-            rec = doc["pendulum"].get(str(n), {})
-            if rec.get("ok"):
-                rec["c"] = pair["eomgen"]
-            log(
-                f"  N={n:<3} best C ns/call: eomgen {_num(pair['eomgen'].get('ns_per_call'))} "
-                f"(err {_num(pair['eomgen'].get('max_abs_err'), '.1e')})  reference "
-                f"{_num(pair['reference'].get('ns_per_call'))}  casadi "
-                f"{_num(pair['casadi'].get('ns_per_call'))}"
-            )
+            if not doc["disc"]["ok"]:
+                log(f"  FAILED {doc['disc']['error']}")
     finally:
         shutil.rmtree(work, ignore_errors=True)
     doc["meta"]["loadavg_end"] = os.getloadavg()
     doc["meta"]["wall_s"] = time.perf_counter() - start
-    doc["targets"] = targets(doc)
+    doc["targets"] = targets(doc) if {"pendulum", "line", "peers"} <= set(sections) else []
     doc["problems"] = problems(doc)
     doc["notes"] = notes(doc)
     safe: Json = peers._json_safe(doc)
@@ -785,6 +983,7 @@ def problems(doc: Json) -> list[str]:
             if v is None or not v <= TOL:
                 out.append(f"{label}: {key} = {v} > {TOL}")
 
+    ran = doc["meta"]["sections"]
     for n, rec in doc["pendulum"].items():
         check(f"A pendulum N={n}", rec, ("numpy_max_err", "numpy_batch_max_err"))
         if rec.get("ok"):
@@ -793,19 +992,29 @@ def problems(doc: Json) -> list[str]:
         check(f"B mass chain n={n}", rec, ("numpy_max_err", "numpy_batch_max_err"))
         if rec.get("ok"):
             check(f"B mass chain n={n} C", rec.get("c"), ("max_abs_err",))
-    check("C transmission line", doc["line"])
+    if "line" in ran:
+        check("C transmission line", doc["line"])
     if isinstance(doc["line"], dict) and doc["line"].get("cli_rc"):
         out.append(f"C transmission line CLI: exit status {doc['line']['cli_rc']}")
-    peers_doc = doc.get("peers")
-    if not isinstance(peers_doc, dict) or "results" not in peers_doc:
-        check("D peers.run_all", peers_doc)
-    else:
-        for name, per_n in peers_doc["results"].items():
-            for n, rec in per_n.items():
-                check(f"D {name} N={n}", rec, ("max_abs_err",))
+    peers_doc = doc.get("peers") or {}
+    if "peers" in ran and "results" not in peers_doc:
+        check("D peers.run_all", doc.get("peers"))
+    for name, per_n in peers_doc.get("results", {}).items():
+        for n, rec in per_n.items():
+            check(f"D {name} N={n}", rec, ("max_abs_err",))
     for n, pair in doc["paired_c"].items():
         check(f"D reference C N={n}", pair.get("reference"), ("max_abs_err",))
         check(f"D CasADi N={n}", pair.get("casadi"), ("max_abs_err",))
+    if "disc" in ran:
+        check("E rolling disc", doc["disc"])
+    if _get(doc, "disc", "ok"):
+        for form, rec in doc["disc"]["eomgen"].items():
+            check(f"E disc eomgen {form}", rec, ("numpy_max_err", "numpy_batch_max_err"))
+            if rec.get("ok"):
+                check(f"E disc eomgen {form} C", rec.get("c"), ("max_abs_err",))
+        check("E disc KanesMethod", doc["disc"]["kane"])
+        for name in ("pydy_lambdify", "pydy_cython", "reference_c"):
+            check(f"E disc {name}", doc["disc"][name], ("max_abs_err",))
     return out
 
 
@@ -859,6 +1068,108 @@ EVAL_HEAD = (
 )
 
 
+DISC_HEAD = (
+    "implementation",
+    "M z = F",
+    "derive s",
+    "emit / code gen s",
+    "rhs ops",
+    "C ns/call",
+    "C max err",
+    "Python µs/call",
+    "NumPy batched ns/state",
+    "Python max err",
+)
+
+
+def disc_report(rec: Json | None, meta: Json) -> str:
+    """Section E: the rolling disc's table and how its numbers were compared."""
+    head = "## E. Rolling disc (Section 2.10), eomgen against KanesMethod\n"
+    if not rec or not rec.get("ok"):
+        return head + f"FAILED: {(rec or {}).get('error')}\n"
+    rows: list[list[str]] = []
+    for form, e in rec["eomgen"].items():
+        label = f"eomgen `{form}` ({e.get('nx', '?')} states)"
+        if not e.get("ok"):
+            rows.append([label, "failed", *["–"] * (len(DISC_HEAD) - 2)])
+            continue
+        c = e.get("c") or {}
+        rows.append(
+            [
+                label,
+                f"{e['nz']} x {e['nz']}",
+                _num(e["derive_s"], ".4f"),
+                _num(e["emit_s"], ".3f"),
+                str(e["rhs_ops"]),
+                _num(c.get("ns_per_call"), ".1f"),
+                _num(c.get("max_abs_err"), ".1e"),
+                _num(e["numpy"]["single_call_us"], ".1f"),
+                _num(e["numpy"]["batch_ns_per_state"], ".0f"),
+                _num(max(e["numpy_max_err"], e["numpy_batch_max_err"]), ".1e"),
+            ]
+        )
+    ref = rec.get("reference_c") or {}
+    rows.append(
+        [
+            "KanesMethod; reference C from its M, F (cse + ccode + LU)",
+            f"{rec['kane_nz']} x {rec['kane_nz']}",
+            _num(_get(rec, "kane", "derive_s"), ".3f"),
+            _num(ref.get("gen_s"), ".3f"),
+            _num(ref.get("ops"), "d"),
+            _num(ref.get("ns_per_call"), ".1f"),
+            _num(ref.get("max_abs_err"), ".1e"),
+            "–",
+            "–",
+            "–",
+        ]
+    )
+    for backend in ("lambdify", "cython"):
+        p = rec.get(f"pydy_{backend}") or {}
+        rows.append(
+            [
+                f"PyDy `generate_ode_function`, {backend}",
+                f"{rec['kane_nz']} x {rec['kane_nz']}",
+                "–",
+                _num(p.get("gen_s"), ".3f" if backend == "lambdify" else ".2f"),
+                "–",
+                "–",
+                "–",
+                _num(p.get("call_us"), ".1f"),
+                "–",
+                _num(p.get("max_abs_err"), ".1e"),
+            ]
+        )
+    s = rec["state"]
+    compared = sorted(
+        {q for e in rec["eomgen"].values() for q in e.get("compared", ())}
+        | set(rec.get("reference_quantities", {}))
+    )
+    text = (
+        "`systems/rolling_disc.yaml` in each form `eomgen.derive.applicable_forms` gives, "
+        "and the classic KanesMethod disc written in `benchmarks/disc.py` (yaw, lean, spin "
+        "and the contact point as coordinates, the body rates of the disc as independent "
+        "speeds, the contact point's velocity as dependent speeds through the rolling "
+        "constraint), from which PyDy generates its rhs and the reference C is printed "
+        "(Kane's 5 x 5 M and F with the kinematics, one `sympy.cse`). Columns are measured "
+        "as in sections A and D; KanesMethod is the median of up to 3 cold-cache runs; the "
+        f"C implementations are timed back to back in {meta['c_rounds']} pass(es), best "
+        "pass reported. The state is the non-steady rolling motion "
+        f"psi = {s['psi']}, phi = {s['phi']}, theta = {s['theta']}, "
+        f"psi_dot = {s['psi_dot']}, phi_dot = {s['phi_dot']}, theta_dot = {s['theta_dot']} "
+        f"rad(/s), contact point ({s['x_c']}, {s['y_c']}) m, with the file's m, R, g; the "
+        "mass centre's z and speeds follow from the constraints (2.265)-(2.267) "
+        f"(Kane's rolling-constraint residual there: {_num(rec['constraint_residual'], '.1e')}). "
+        "*M z = F* is the linear system each rhs call solves (dense LU in every C "
+        "implementation). *max err* is the largest absolute difference from Kane's M_full, F_full evaluated and "
+        f"solved by SymPy in {disc.REFERENCE_DIGITS} digits at the same state, over the "
+        "quantities both sides have: "
+        f"{', '.join(compared)} (the minimal form has no contact-point accelerations); "
+        "*Python max err* adds 8 rows of the NumPy batch (seeded noise on every entry of "
+        "the state, each row again a rolling state).\n"
+    )
+    return head + "\n" + text + "\n" + _table(DISC_HEAD, rows, left=(0,)) + "\n"
+
+
 def report(doc: Json) -> str:
     meta = doc["meta"]
     v = meta["versions"]
@@ -866,7 +1177,9 @@ def report(doc: Json) -> str:
     out: list[str] = []
     out.append("# eomgen benchmark results\n")
     out.append(
-        f"Generated by `python benchmarks/run.py{' --quick' if meta['quick'] else ''}` "
+        f"Generated by `python benchmarks/run.py{' --quick' if meta['quick'] else ''}"
+        + ("" if tuple(meta["sections"]) == SECTIONS else f" --only {','.join(meta['sections'])}")
+        + "` "
         f"(`make bench`) in {meta['wall_s']:.0f} s. Raw numbers: `results.json`.\n"
     )
     mem = meta["memory_gib"]
@@ -942,142 +1255,151 @@ def report(doc: Json) -> str:
         "`peers.bench_casadi` in the back-to-back C block.\n"
     )
 
-    out.append("## A. eomgen, planar N-link pendulum\n")
-    out.append(
-        _table(
-            ("N", *EVAL_HEAD[1:]),
-            [_eval_row(n, rec) for n, rec in doc["pendulum"].items()],
+    ran = meta["sections"]
+    if "pendulum" in ran:
+        out.append("## A. eomgen, planar N-link pendulum\n")
+        out.append(
+            _table(
+                ("N", *EVAL_HEAD[1:]),
+                [_eval_row(n, rec) for n, rec in doc["pendulum"].items()],
+            )
+            + "\n"
         )
-        + "\n"
-    )
 
-    out.append("## B. eomgen, mass chain\n")
-    out.append(
-        _table(("n", *EVAL_HEAD[1:]), [_eval_row(n, rec) for n, rec in doc["chain"].items()]) + "\n"
-    )
+    if "chain" in ran:
+        out.append("## B. eomgen, mass chain\n")
+        out.append(
+            _table(("n", *EVAL_HEAD[1:]), [_eval_row(n, rec) for n, rec in doc["chain"].items()])
+            + "\n"
+        )
 
-    out.append(f"## C. Transmission line, n = {LINE_N}\n")
-    line = doc["line"] or {}
-    if line.get("ok"):
-        rows = [
-            ["load + derive", _num(line["derive_s"], ".2f")],
-            ["emit (generated_files)", _num(line["emit_s"], ".2f")],
-            ["**derive + emit**", f"**{_num(line['derive_emit_s'], '.2f')}**"],
-            ["write_atomically", _num(line["write_s"], ".3f")],
-        ]
-        if "cli_rc" in line:
+    if "line" in ran:
+        out.append(f"## C. Transmission line, n = {LINE_N}\n")
+        line = doc["line"] or {}
+        if line.get("ok"):
+            rows = [
+                ["load + derive", _num(line["derive_s"], ".2f")],
+                ["emit (generated_files)", _num(line["emit_s"], ".2f")],
+                ["**derive + emit**", f"**{_num(line['derive_emit_s'], '.2f')}**"],
+                ["write_atomically", _num(line["write_s"], ".3f")],
+            ]
+            if "cli_rc" in line:
+                rows.append(
+                    [
+                        "`eomgen derive` CLI end to end (new process, imports included)",
+                        _num(line.get("cli_s"), ".2f")
+                        if line["cli_rc"] == 0
+                        else f"failed (exit {line['cli_rc']})",
+                    ]
+                )
+            out.append(
+                f"{line['nq']} coordinates, {line['bytes'] / 1e6:.1f} MB of C + NumPy.\n\n"
+                + _table(("stage", "seconds"), rows, left=(0,))
+                + "\n"
+            )
+        else:
+            out.append(f"FAILED: {line.get('error')}\n")
+
+    if "peers" in ran:
+        out.append("## D. Peers, planar N-link pendulum\n")
+        pdoc = doc.get("peers") or {}
+        if "results" not in pdoc:
+            out.append(f"peers.run_all FAILED: {pdoc.get('error')}\n")
+        out.append("### Derivation and code generation (seconds)\n")
+        rows = []
+        for n in ns:
+            pair = doc["paired_c"].get(str(n), {})
             rows.append(
                 [
-                    "`eomgen derive` CLI end to end (new process, imports included)",
-                    _num(line.get("cli_s"), ".2f")
-                    if line["cli_rc"] == 0
-                    else f"failed (exit {line['cli_rc']})",
+                    str(n),
+                    _num(_get(doc, "pendulum", str(n), "derive_s"), ".4f"),
+                    _num(peer(doc, "lagrange", n, "derive_s"), ".3f"),
+                    _num(peer(doc, "kane", n, "derive_s"), ".3f"),
+                    _num(_get(pair, "casadi", "derive_s"), ".4f"),
+                    _num(_get(doc, "pendulum", str(n), "emit_s"), ".3f"),
+                    _num(_get(pair, "reference", "gen_s"), ".3f"),
+                    _num(_get(pair, "casadi", "codegen_s"), ".4f"),
+                    _num(peer(doc, "pydy_lambdify", n, "gen_s"), ".3f"),
+                    _num(peer(doc, "pydy_cython", n, "gen_s"), ".2f"),
                 ]
             )
         out.append(
-            f"{line['nq']} coordinates, {line['bytes'] / 1e6:.1f} MB of C + NumPy.\n\n"
-            + _table(("stage", "seconds"), rows, left=(0,))
+            _table(
+                (
+                    "N",
+                    "eomgen derive",
+                    "LagrangesMethod",
+                    "KanesMethod",
+                    "CasADi SX build",
+                    "eomgen emit",
+                    "reference M,F + cse + ccode",
+                    "CasADi C codegen",
+                    "PyDy lambdify gen",
+                    "PyDy cython gen",
+                ),
+                rows,
+            )
+            + '\n\n("–": skipped by peers.py, e.g. LagrangesMethod above N = '
+            f"{peers.LAGRANGE_MAX_N}, or failed; see results.json.)\n"
+        )
+        out.append("### Evaluation\n")
+        rows = []
+        for n in ns:
+            c = c_row(doc, n)
+            rows.append(
+                [
+                    str(n),
+                    _num(c["eomgen"], ".1f"),
+                    _num(c["reference"], ".1f"),
+                    _num(c["eomgen_over_reference"], ".2f"),
+                    _num(c["casadi"], ".1f"),
+                    _num(c["casadi_over_eomgen"], ".2f"),
+                    _num(_get(doc, "pendulum", str(n), "numpy", "single_call_us"), ".1f"),
+                    _num(_get(doc, "pendulum", str(n), "numpy", "batch_ns_per_state"), ".0f"),
+                    _num(peer(doc, "pydy_lambdify", n, "call_us"), ".1f"),
+                    _num(peer(doc, "pydy_cython", n, "call_us"), ".1f"),
+                ]
+            )
+        out.append(
+            _table(
+                (
+                    "N",
+                    "eomgen C ns",
+                    "reference C ns",
+                    "eomgen / ref",
+                    "CasADi C ns",
+                    "CasADi / eomgen",
+                    "eomgen NumPy µs/call",
+                    "eomgen NumPy batched ns/state",
+                    "PyDy lambdify µs/call",
+                    "PyDy cython µs/call",
+                ),
+                rows,
+            )
             + "\n"
         )
-    else:
-        out.append(f"FAILED: {line.get('error')}\n")
 
-    out.append("## D. Peers, planar N-link pendulum\n")
-    pdoc = doc.get("peers") or {}
-    if "results" not in pdoc:
-        out.append(f"peers.run_all FAILED: {pdoc.get('error')}\n")
-    out.append("### Derivation and code generation (seconds)\n")
-    rows = []
-    for n in ns:
-        pair = doc["paired_c"].get(str(n), {})
-        rows.append(
-            [
-                str(n),
-                _num(_get(doc, "pendulum", str(n), "derive_s"), ".4f"),
-                _num(peer(doc, "lagrange", n, "derive_s"), ".3f"),
-                _num(peer(doc, "kane", n, "derive_s"), ".3f"),
-                _num(_get(pair, "casadi", "derive_s"), ".4f"),
-                _num(_get(doc, "pendulum", str(n), "emit_s"), ".3f"),
-                _num(_get(pair, "reference", "gen_s"), ".3f"),
-                _num(_get(pair, "casadi", "codegen_s"), ".4f"),
-                _num(peer(doc, "pydy_lambdify", n, "gen_s"), ".3f"),
-                _num(peer(doc, "pydy_cython", n, "gen_s"), ".2f"),
-            ]
-        )
-    out.append(
-        _table(
-            (
-                "N",
-                "eomgen derive",
-                "LagrangesMethod",
-                "KanesMethod",
-                "CasADi SX build",
-                "eomgen emit",
-                "reference M,F + cse + ccode",
-                "CasADi C codegen",
-                "PyDy lambdify gen",
-                "PyDy cython gen",
-            ),
-            rows,
-        )
-        + '\n\n("–": skipped by peers.py, e.g. LagrangesMethod above N = '
-        f"{peers.LAGRANGE_MAX_N}, or failed; see results.json.)\n"
-    )
-    out.append("### Evaluation\n")
-    rows = []
-    for n in ns:
-        c = c_row(doc, n)
-        rows.append(
-            [
-                str(n),
-                _num(c["eomgen"], ".1f"),
-                _num(c["reference"], ".1f"),
-                _num(c["eomgen_over_reference"], ".2f"),
-                _num(c["casadi"], ".1f"),
-                _num(c["casadi_over_eomgen"], ".2f"),
-                _num(_get(doc, "pendulum", str(n), "numpy", "single_call_us"), ".1f"),
-                _num(_get(doc, "pendulum", str(n), "numpy", "batch_ns_per_state"), ".0f"),
-                _num(peer(doc, "pydy_lambdify", n, "call_us"), ".1f"),
-                _num(peer(doc, "pydy_cython", n, "call_us"), ".1f"),
-            ]
-        )
-    out.append(
-        _table(
-            (
-                "N",
-                "eomgen C ns",
-                "reference C ns",
-                "eomgen / ref",
-                "CasADi C ns",
-                "CasADi / eomgen",
-                "eomgen NumPy µs/call",
-                "eomgen NumPy batched ns/state",
-                "PyDy lambdify µs/call",
-                "PyDy cython µs/call",
-            ),
-            rows,
-        )
-        + "\n"
-    )
-
-    out.append("## Targets\n")
-    out.append(
-        _table(
-            ("#", "target", "measured ratio / value", "numbers", "result"),
-            [
+    if "disc" in ran:
+        out.append(disc_report(doc["disc"], meta))
+    if doc["targets"]:
+        out.append("## Targets\n")
+        out.append(
+            _table(
+                ("#", "target", "measured ratio / value", "numbers", "result"),
                 [
-                    str(t["id"]),
-                    t["target"],
-                    _num(t["measured"], ".4g"),
-                    t["detail"],
-                    t["result"] + (" (marginal)" if t.get("marginal") else ""),
-                ]
-                for t in doc["targets"]
-            ],
-            left=(1, 3),
+                    [
+                        str(t["id"]),
+                        t["target"],
+                        _num(t["measured"], ".4g"),
+                        t["detail"],
+                        t["result"] + (" (marginal)" if t.get("marginal") else ""),
+                    ]
+                    for t in doc["targets"]
+                ],
+                left=(1, 3),
+            )
+            + "\n"
         )
-        + "\n"
-    )
     if doc["notes"]:
         out.append("Notes:\n")
         out.append("\n".join(f"- {n}" for n in doc["notes"]) + "\n")
@@ -1089,7 +1411,11 @@ def report(doc: Json) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--output", default="benchmarks/RESULTS.md", help="Markdown report path")
+    ap.add_argument(
+        "--output",
+        help="Markdown report path (default benchmarks/RESULTS.md; with --only "
+        f"{PARTIAL_OUTPUT}, so that a partial run leaves the full report alone)",
+    )
     ap.add_argument("--json", help="raw results path (default: results.json next to --output)")
     ap.add_argument(
         "--quick",
@@ -1103,10 +1429,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         default=C_CLOCK,
         help=f"clock of the C timing harness (default {C_CLOCK}; CLOCK_MONOTONIC is wall time)",
     )
+    ap.add_argument(
+        "--only",
+        help=f"comma-separated sections to run, of {','.join(SECTIONS)} (default all); "
+        "`--only disc` measures the rolling disc alone",
+    )
     args = ap.parse_args(argv)
-    output = Path(args.output)
+    sections = SECTIONS
+    if args.only:
+        sections = tuple(v.strip() for v in args.only.split(",") if v.strip())
+        unknown = sorted(set(sections) - set(SECTIONS))
+        if unknown or not sections:
+            ap.error(f"--only: unknown section(s) {', '.join(unknown)}; choose from {SECTIONS}")
+    default_output = "benchmarks/RESULTS.md" if sections == SECTIONS else PARTIAL_OUTPUT
+    output = Path(args.output or default_output)
     json_path = Path(args.json) if args.json else output.with_name("results.json")
-    doc = run(args.quick, args.c_clock)
+    doc = run(args.quick, args.c_clock, sections=sections)
     output.parent.mkdir(parents=True, exist_ok=True)
     output.write_text(report(doc), encoding="utf-8")
     json_path.parent.mkdir(parents=True, exist_ok=True)
