@@ -46,6 +46,7 @@ import tempfile
 import time
 import traceback
 from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -439,8 +440,8 @@ def bench_line(out_dir: Path, with_cli: bool) -> Json:
 
 
 def _disc_reference(kane: disc.KaneDisc, p: list[float], r: float, seed: int) -> Json:
-    """Kane's ``solve(M_full, F_full)`` by evalf at the disc state and at 8 rows of the batch,
-    as the quantities of ``disc.quantities``; raises if a state does not roll."""
+    """Kane's ``M_full^-1 F_full`` (``disc.kane_numeric``) at the disc state and at 8 rows of
+    the batch, as the quantities of ``disc.quantities``; raises if a state does not roll."""
     x = disc.state_vector(disc.KANE_STATE, disc.STATE, r)
     dx, residual = disc.kane_numeric(kane, x, p)
     states = disc.batch_states(BATCH, seed)
@@ -458,8 +459,9 @@ def _disc_reference(kane: disc.KaneDisc, p: list[float], r: float, seed: int) ->
 
 def _disc_form(
     rec: Json, module: ModuleType, ref: Json, p_values: dict[str, float], ncalls: int
-) -> Callable[[], Json]:
-    """NumPy timings and errors of one eomgen form into ``rec``; returns its C timing."""
+) -> Callable[[float], Json]:
+    """NumPy timings and errors of one eomgen form into ``rec``; returns its C timing
+    (a function of the harness seconds per execution)."""
     check_ops(rec, module)
     rec["nz"] = int(module.NZ)
     names = list(module.STATE_NAMES)
@@ -584,7 +586,7 @@ def bench_disc(
             return t
 
         timers["reference"] = time_reference
-        runs = disc.back_to_back({k: (lambda f=f: f(c_target)) for k, f in timers.items()}, passes)
+        runs = disc.back_to_back({k: partial(f, c_target) for k, f in timers.items()}, passes)
         best = {k: _combine(v) for k, v in runs.items()}
         for form in forms:
             if form in best:
