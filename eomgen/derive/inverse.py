@@ -1,10 +1,14 @@
 """Symbolic inverses of the small kinematic matrices (αᵀ of a quasi-velocity map, A_d of the
 dependent speeds) — never of a mass matrix. Block-diagonal structure is used, and an
-orthogonal block (a rotation) is inverted by transposing it."""
+orthogonal block (a rotation) is inverted by transposing it; the orthogonality test and
+the determinant use the exact sin² + cos² = 1 reduction of eomgen.derive.trig."""
 
 from __future__ import annotations
 
 import sympy
+from sympy.matrices.exceptions import NonInvertibleMatrixError
+
+from eomgen.derive.trig import trig_reduce
 
 
 def blocks(matrix: sympy.Matrix) -> list[list[int]]:
@@ -34,12 +38,13 @@ def inverse(matrix: sympy.Matrix) -> sympy.Matrix:
     result = sympy.zeros(n, n)
     for group in blocks(matrix):
         block = matrix.extract(group, group)
-        if (block.T * block - sympy.eye(len(group))).applyfunc(sympy.trigsimp) == sympy.zeros(
-            len(group)
-        ):
+        if (block.T * block - sympy.eye(len(group))).applyfunc(trig_reduce).is_zero_matrix:
             inv = block.T
         else:
-            inv = block.inv().applyfunc(sympy.simplify)
+            det = trig_reduce(block.det())
+            if det == 0:
+                raise NonInvertibleMatrixError("the matrix is singular")
+            inv = (block.adjugate() / det).applyfunc(sympy.simplify)
         for a, i in enumerate(group):
             for b, j in enumerate(group):
                 result[i, j] = inv[a, b]
