@@ -10,6 +10,11 @@ With v = αᵀ(q) q̇ (2.67) and L̄(q, v) = L(q, α⁻ᵀ v):
 are dropped from the states, the remaining rows give M̄_ff v̇_f = F̄_f, and each
 constrained row gives its multiplier (with k = −Aᵀλ, A the row of αᵀ):
 λ_c = F̄_c − M̄_cf v̇_f. The kinematics q̇ = α⁻ᵀ v close the system.
+
+L̄, α⁻¹γ and the right-hand sides are reduced with sin² + cos² = 1 (eomgen.derive.trig)
+as they are formed: for a rigid body in yaw-pitch-roll (Example 2.9) L̄ becomes
+m/2 |(u, v, w)|² + ½ ωᵀJω − V, α⁻¹γ becomes the constant-coefficient (2.79), and the
+equations come out as short as (2.80)-(2.85) instead of thousands of operations.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from eomgen.derive.engine import tidy
 from eomgen.derive.inverse import inverse
 from eomgen.derive.lagrange import common_fields, model_outputs
 from eomgen.derive.regularity import check_mass_matrix
+from eomgen.derive.trig import reduce_in, trig_reduce
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
 from eomgen.model import Model
@@ -69,13 +75,14 @@ def quasi_velocities(model: Model) -> Equations:
     alpha_t_inv = inverse(alpha_t)
     alpha_inv = alpha_t_inv.T
     qdot_v = list(alpha_t_inv * sympy.Matrix(v))
-    lagrangian = model.lagrangian.xreplace(explicit).xreplace(dict(zip(speeds, qdot_v)))
+    to_v = dict(zip(speeds, qdot_v))
+    lagrangian = reduce_in(model.lagrangian.xreplace(explicit).xreplace(to_v), v)
     momenta = [sympy.diff(lagrangian, w) for w in v]
     constrained = {c.quasi for c in model.constraints.constraints}
     free = [k for k, w in enumerate(quasi) if w.name not in constrained]
     fixed = [k for k, w in enumerate(quasi) if w.name in constrained]
-    gamma = quasi_gamma(alpha_t.T, q, qdot_v)
-    forces = sympy.Matrix([f.xreplace(dict(zip(speeds, qdot_v))) for f in model.forces])
+    transfer = (alpha_inv * quasi_gamma(alpha_t.T, q, qdot_v)).applyfunc(trig_reduce)  # α⁻¹γ
+    forces = sympy.Matrix([f.xreplace(to_v) for f in model.forces])
     dl_dq = sympy.Matrix([sympy.diff(lagrangian, qi) for qi in q])
     transport = sympy.Matrix(
         [
@@ -84,7 +91,8 @@ def quasi_velocities(model: Model) -> Equations:
             for p in momenta
         ]
     )
-    rhs = -transport - alpha_inv * gamma * sympy.Matrix(momenta) + alpha_inv * (dl_dq + forces)
+    rhs = -transport - transfer * sympy.Matrix(momenta) + alpha_inv * (dl_dq + forces)
+    rhs = rhs.applyfunc(lambda e: reduce_in(e, v))
     zero_v = {v[k]: sympy.Integer(0) for k in fixed}
     free_v = {v[k] for k in free}
     mass_full = sympy.Matrix([[sympy.diff(p, w) for w in v] for p in momenta]).xreplace(zero_v)
@@ -104,8 +112,8 @@ def quasi_velocities(model: Model) -> Equations:
         for k in fixed
     }
     qdot_free = [e.xreplace(zero_v) for e in qdot_v]
-    energy = sum((w * p for w, p in zip(v, momenta)), sympy.Integer(0)) - lagrangian
-    momenta_q = [p.xreplace(zero_v) for p in _generalized_momenta(model, qdot_free)]
+    energy = reduce_in(sum((w * p for w, p in zip(v, momenta)), sympy.Integer(0)) - lagrangian, v)
+    momenta_q = [p.xreplace(zero_v) for p in _generalized_momenta(model, qdot_free, free_v)]
     substitutions: dict[sympy.Symbol, sympy.Expr] = dict(zip(speeds, qdot_free))
     substitutions.update(zero_v)
     substitutions.update(lam)
@@ -128,8 +136,13 @@ def quasi_velocities(model: Model) -> Equations:
     )
 
 
-def _generalized_momenta(model: Model, qdot: list[sympy.Expr]) -> list[sympy.Expr]:
+def _generalized_momenta(
+    model: Model, qdot: list[sympy.Expr], velocities: set[sympy.Symbol]
+) -> list[sympy.Expr]:
     """p = ∂L/∂q̇ (2.91), expressed in the quasi-velocities."""
     speeds = [c.speed for c in model.coordinates]
     lagrangian = model.lagrangian.xreplace(model.explicit_inputs)
-    return [sympy.diff(lagrangian, s).xreplace(dict(zip(speeds, qdot))) for s in speeds]
+    return [
+        reduce_in(sympy.diff(lagrangian, s).xreplace(dict(zip(speeds, qdot))), velocities)
+        for s in speeds
+    ]
