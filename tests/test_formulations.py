@@ -11,8 +11,10 @@ import sympy
 from conftest import REPO
 
 from eomgen.api import load
+from eomgen.check.runner import check_system
 from eomgen.derive.inverse import inverse
 from eomgen.derive.quasi import quasi_gamma
+from eomgen.derive.trig import trig_reduce
 
 m, J, l = sympy.symbols("m J l")
 x, y, psi, xd, yd, psid = sympy.symbols("x y psi x_dot y_dot psi_dot")
@@ -29,6 +31,17 @@ ON_CONSTRAINT = {
 
 def _zero(expr: sympy.Expr) -> bool:
     return sympy.simplify(sympy.expand_trig(expr)) == 0
+
+
+def _vanishes(expr: sympy.Expr) -> bool:
+    """expr == 0 identically: with sin a = 2τ/(1 + τ²), cos a = (1 − τ²)/(1 + τ²) for each angle
+    (τ = tan(a/2)) it becomes a rational function, which cancel() decides exactly."""
+    rational = {}
+    for atom in expr.atoms(sympy.sin, sympy.cos, sympy.tan):
+        tau = sympy.Symbol(f"tau_{atom.args[0]}")
+        sin, cos = 2 * tau / (1 + tau**2), (1 - tau**2) / (1 + tau**2)
+        rational[atom] = {sympy.sin: sin, sympy.cos: cos, sympy.tan: sin / cos}[type(atom)]
+    return sympy.cancel(expr.xreplace(rational)) == 0
 
 
 @pytest.mark.parametrize("form", ["quasi", "minimal"])
@@ -130,12 +143,14 @@ def _space_alpha_t() -> tuple[sympy.Matrix, list[sympy.Symbol]]:
 
 
 def test_example_2_9_gamma_2_79() -> None:
+    """α⁻¹γ for the αᵀ of Example 2.9 is (2.79): exactly after the sin² + cos² = 1 reduction
+    the quasi form applies, and numerically at random states without it."""
     alpha_t, coords = _space_alpha_t()
     vs = sympy.symbols("u v w omega_x omega_y omega_z")
     alpha_t_inv = inverse(alpha_t)  # block by block; the rotation block is transposed
     qdot = list(alpha_t_inv * sympy.Matrix(vs))
     gamma = quasi_gamma(alpha_t.T, coords, qdot)
-    result = (alpha_t_inv.T * gamma).applyfunc(sympy.simplify)
+    product = alpha_t_inv.T * gamma
     uu, vv, ww, wx, wy, wz = vs
     printed = sympy.Matrix(
         [
@@ -147,7 +162,51 @@ def test_example_2_9_gamma_2_79() -> None:
             [-vv, uu, 0, -wy, wx, 0],
         ]
     )
-    assert result == printed
+    assert product.applyfunc(trig_reduce) == printed
+    for seed in range(3):
+        assert all(abs(_at_random_state(e, seed)) < 1e-12 for e in product - printed)
+
+
+RIGID_BODY = REPO / "systems" / "rigid_body.yaml"
+
+
+def test_example_2_9_equations_2_80_to_2_85() -> None:
+    """The quasi form of the free rigid body (general symmetric J, V = m g z) is, row by row,
+    (2.80)-(2.85) with ∂L/∂v and ∂L/∂z of L = m/2 |(u, v, w)|² + ½ ωᵀJω − m g z."""
+    eqs = load(RIGID_BODY).derive("quasi")
+    uu, vv, ww, wx, wy, wz = vs = sympy.symbols("u v w omega_x omega_y omega_z")
+    assert eqs.speeds == vs
+    mass, grav, zz, mu, ph = sympy.symbols("m g z mu phi")
+    names = ["xx", "xy", "xz", "xy", "yy", "yz", "xz", "yz", "zz"]
+    inertia = sympy.Matrix(3, 3, [sympy.Symbol(f"J{n}") for n in names])
+    omega = sympy.Matrix([wx, wy, wz])
+    lag = mass / 2 * (uu**2 + vv**2 + ww**2) + (omega.T * inertia * omega)[0] / 2 - mass * grav * zz
+    d = {s: sympy.diff(lag, s) for s in (*vs, zz)}  # ∂L/∂v and ∂L/∂z
+    vdots = sympy.symbols("u_dot v_dot w_dot omega_x_dot omega_y_dot omega_z_dot")
+    rate = {s: sum(sympy.diff(d[s], r) * a for r, a in zip(vs, vdots)) for s in vs}  # d/dt ∂L/∂v
+    seed = [
+        rate[uu] - wz * d[vv] + wy * d[ww] + sympy.sin(mu) * d[zz],  # (2.80)
+        rate[vv] + wz * d[uu] - wx * d[ww] - sympy.cos(mu) * sympy.sin(ph) * d[zz],  # (2.81)
+        rate[ww] - wy * d[uu] + wx * d[vv] - sympy.cos(mu) * sympy.cos(ph) * d[zz],  # (2.82)
+        rate[wx] - ww * d[vv] + vv * d[ww] - wz * d[wy] + wy * d[wz],  # (2.83)
+        rate[wy] + ww * d[uu] - uu * d[ww] + wz * d[wx] - wx * d[wz],  # (2.84)
+        rate[wz] - vv * d[uu] + uu * d[vv] - wy * d[wx] + wx * d[wy],  # (2.85)
+    ]  # k = 0: gravity is in L
+    assert tuple(eqs.accelerations) == tuple(sympy.Symbol(str(a)) for a in vdots)
+    lhs = eqs.mass_matrix * sympy.Matrix(eqs.accelerations) - eqs.forcing
+    for row, (got, want) in enumerate(zip(lhs, seed)):
+        assert _vanishes(got - want), f"row {row}: {sympy.expand(got - want)}"
+    alpha_t, coords = _space_alpha_t()
+    assert eqs.coordinates == tuple(coords)
+    assert all(_vanishes(e) for e in alpha_t * sympy.Matrix(eqs.kinematics) - sympy.Matrix(vs))
+
+
+def test_rigid_body_quasi_form_passes_its_checks() -> None:
+    """The emitted quasi form integrates the fall: parabola, energy and |Jω| (the default form,
+    lagrange, is checked in test_systems, with agree_forms comparing the two)."""
+    results = check_system(load(RIGID_BODY), "quasi")
+    assert [r.check for r in results if not r.passed] == []
+    assert any("h_squared" in r.check for r in results)
 
 
 DISC = REPO / "systems" / "rolling_disc.yaml"

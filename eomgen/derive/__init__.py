@@ -26,11 +26,10 @@ def default_form(model: Model) -> str:
 
 
 def applicable_forms(model: Model) -> list[str]:
-    """The formulations that apply: lagrange alone without constraints; multipliers and
-    minimal with them, and quasi when every constraint is a zero quasi-velocity."""
-    if not model.constrained:
-        return ["lagrange"]
-    forms = ["multipliers", "minimal"]
+    """The formulations that apply: lagrange alone without constraints, multipliers and minimal
+    with them; and quasi when the file names quasi-velocities and every constraint (if any)
+    is a zero quasi-velocity."""
+    forms = ["multipliers", "minimal"] if model.constrained else ["lagrange"]
     if model.constraints.quasi and all(c.kind == "quasi" for c in model.constraints.constraints):
         forms.append("quasi")
     return forms
