@@ -63,6 +63,7 @@ class Model:
     overrides: dict[str, float]  # parameter values set on the command line or by the API
     scope: Scope = field(repr=False)
     constraints: ConstraintSet
+    baumgarte: tuple[sympy.Expr, sympy.Expr] | None = None  # gains alpha, beta (parameters)
 
     @property
     def constrained(self) -> bool:
@@ -265,7 +266,13 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
                 f"'{name}' clashes with another name",
                 "quasi-velocities and multipliers lambda_<constraint> need names of their own",
             )
-    model = Model(**{**model.__dict__, "constraints": constraint_set})
+    model = Model(
+        **{
+            **model.__dict__,
+            "constraints": constraint_set,
+            "baumgarte": _baumgarte(spec, Scope(dict(names)), defaults),
+        }
+    )
     out_scope = model.output_scope()
     outputs: dict[str, sympy.Expr] = {}
     for name, src in spec.outputs.items():
@@ -277,6 +284,26 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         if name in outputs or name in out_scope.names:
             raise SpecError(where[name], f"reaction output '{name}' clashes with another name")
     return Model(**{**model.__dict__, "outputs": outputs})
+
+
+def _baumgarte(
+    spec: Spec, parameters: Scope, defaults: dict[sympy.Symbol, float]
+) -> tuple[sympy.Expr, sympy.Expr] | None:
+    """The Baumgarte gains: expressions of the parameters, not negative with their defaults."""
+    if spec.baumgarte is None:
+        return None
+    gains = []
+    for src in (spec.baumgarte.alpha, spec.baumgarte.beta):
+        gain = parse_expression(src.text, src.location, parameters)
+        value = gain.subs(defaults)
+        if not value.is_number or float(value) < 0:
+            raise SpecError(
+                src.location,
+                f"Baumgarte gain '{src.text.strip()}' must be a non-negative number or parameter",
+                "e.g. baumgarte: {alpha: 5, beta: 5}, or a parameter to tune it at run time",
+            )
+        gains.append(gain)
+    return gains[0], gains[1]
 
 
 def _not_reserved(name: str, where: Location) -> None:

@@ -14,6 +14,7 @@ parameters:
   g: {value: 9.81, units: m/s^2, description: gravitational acceleration}
   phi0: {value: 2.356194490192345, units: rad, description: steady roll angle of a check (3 pi/4)}
   rC: {value: 0.5, units: m, description: steady radius of the contact point's circle (checks)}
+  kb: {value: 0.0, units: 1/s, description: "Baumgarte gains alpha = beta of the multiplier form (0: none)"}
 coordinates: [x, y, z, psi, phi, theta]
 gravity: [0, 0, g]
 bodies:
@@ -26,6 +27,7 @@ constraints:
   contact: {holonomic: z + R*sin(phi)}                                                            # (2.265)
   roll_x: {nonholonomic: x_dot - R*(psi_dot*cos(psi)*cos(phi) - phi_dot*sin(psi)*sin(phi) + theta_dot*cos(psi))}  # (2.266)
   roll_y: {nonholonomic: y_dot - R*(psi_dot*sin(psi)*cos(phi) + phi_dot*cos(psi)*sin(phi) + theta_dot*sin(psi))}  # (2.267)
+baumgarte: {alpha: kb, beta: kb}   # a parameter: the emitted code is tuned through p[], not re-derived
 outputs:                    # the contact force (2.290)-(2.292); the seed's multipliers have the
   F_x: -lambda_roll_x       # opposite sign of eomgen's k = -A' lambda for constraints written as here
   F_y: -lambda_roll_y
@@ -74,3 +76,28 @@ checks:
         theta_dot: {value: 299.85, tol: 5e-3}
         phi: {value: phi0, tol: 1e-8}
       conserved: {energy: 1e-8}
+    - name: kicked wobble, no stabilisation
+      t_end: 5
+      samples: 501
+      initial: &kicked                              # case 2 with the roll rate kicked to 3 rad/s
+        z: -R*sin(phi0)
+        phi: phi0
+        psi_dot: psi0
+        theta_dot: theta0
+        x_dot: R*(psi0*cos(phi0) + theta0)
+        phi_dot: 3
+        y_dot: 3*R*sin(phi0)
+        z_dot: -3*R*cos(phi0)
+      bounded:                                      # f = z + R sin(phi) integrates the velocity error
+        abs(position_contact): 1e-10                # measured 5.6e-12 at rtol 1e-10
+        abs(residual_roll_x): 1e-10
+      conserved: {energy: 1e-9}
+    - name: kicked wobble, Baumgarte kb = 20
+      t_end: 5
+      samples: 501
+      parameters: {kb: 20}
+      initial: *kicked
+      bounded:                                      # the gains pull f back: measured 5.8e-14
+        abs(position_contact): 1e-12
+        abs(residual_roll_x): 1e-10
+      conserved: {energy: 1e-9}

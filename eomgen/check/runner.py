@@ -34,6 +34,8 @@ from eomgen.spec.expressions import Scope, parse_expression
 from eomgen.spec.schema import Run, Source
 
 RTOL, ATOL = 1e-10, 1e-12
+SOLVE_SLACK = 10.0  # allowed C-vs-NumPy difference after a solve, in units of cond(M) eps
+EPS = float(np.finfo(float).eps)
 
 
 @dataclass(frozen=True)
@@ -349,21 +351,30 @@ class Checker:
             p = np.asarray(eqs.parameter_defaults)
         u = rng.uniform(-1.0, 1.0, size=(len(x), len(eqs.channels)))
         results = []
+        channels = u if eqs.channels else None
+        mass = np.asarray(self.module.mass_matrix(t, x, p, channels)).reshape(len(x), eqs.nz, -1)
+        # rhs and outputs pass through the solve of M z = F: two backward-stable solvers may
+        # differ by about cond(M) eps, so each state is allowed SOLVE_SLACK cond(M) eps too
+        solved = np.maximum(checks.agreement_tol, SOLVE_SLACK * np.linalg.cond(mass) * EPS)
         for function in ("rhs", "outputs", "mass_matrix", "forcing"):
-            reference = np.asarray(
-                getattr(self.module, function)(t, x, p, u if eqs.channels else None)
-            )
+            reference = np.asarray(getattr(self.module, function)(t, x, p, channels))
             reference = reference.reshape(len(x), -1)
             native, status = self.native(function, t, x, p, u)
             scale = np.maximum(np.max(np.abs(reference), axis=1), np.finfo(float).tiny)
-            error = float(np.max(np.max(np.abs(native - reference), axis=1) / scale))
+            errors = np.max(np.abs(native - reference), axis=1) / scale
+            allowed = (
+                solved if function in ("rhs", "outputs") else np.full(len(x), checks.agreement_tol)
+            )
+            worst = int(np.argmax(errors / allowed))
             note = "" if status == 0 else f"C returned status {status}"
+            if status == 0 and allowed[worst] > checks.agreement_tol:
+                note = f"cond(M) = {allowed[worst] / (SOLVE_SLACK * EPS):.2g} at the worst state"
             results.append(
                 Result(
                     self.name(),
                     f"C = NumPy: {function} at {len(x)} states (relative)",
-                    error if status == 0 else np.inf,
-                    checks.agreement_tol,
+                    float(errors[worst]) if status == 0 else np.inf,
+                    float(allowed[worst]),
                     note,
                 )
             )

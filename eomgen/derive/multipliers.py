@@ -35,7 +35,7 @@ def multipliers(model: Model) -> Equations:
     mass = dict(terms.mass)
     forcing = list(terms.forcing)
     residuals: dict[str, sympy.Expr] = {}
-    gains = model.spec.baumgarte
+    gains = model.baumgarte
     explicit = model.explicit_inputs
     for i, con in enumerate(cons):
         row = [a.xreplace(explicit) for a in con.row]
@@ -48,9 +48,10 @@ def multipliers(model: Model) -> Equations:
         )
         rhs = -bias
         if gains is not None:
-            rhs -= 2 * gains.alpha * g
+            alpha, beta = gains
+            rhs -= 2 * alpha * g
             if con.position is not None:
-                rhs -= gains.beta**2 * con.position.xreplace(explicit)
+                rhs -= beta**2 * con.position.xreplace(explicit)
         forcing.append(sympy.expand(rhs))
         residuals[f"residual_{con.name}"] = g
         if con.position is not None:

@@ -307,14 +307,7 @@ def _baumgarte(node: Node | None) -> Baumgarte | None:
         return None
     bm = _mapping(node, "'baumgarte'")
     _keys(bm, {"alpha": True, "beta": True}, "'baumgarte'")
-    alpha, beta = (
-        _float(bm.get("alpha"), "baumgarte.alpha"),
-        _float(bm.get("beta"), "baumgarte.beta"),
-    )
-    if alpha < 0 or beta < 0:
-        raise SpecError(
-            bm.location, "Baumgarte gains must not be negative", "e.g. alpha: 5, beta: 5"
-        )
+    alpha, beta = (_source(bm.get(k), f"baumgarte.{k}") for k in ("alpha", "beta"))
     return Baumgarte(alpha, beta, bm.location)
 
 

@@ -124,10 +124,11 @@ class ConstraintDecl:
 
 @dataclass(frozen=True)
 class Baumgarte:
-    """Constraint stabilisation: ḟ̇ + 2 alpha ḟ + beta**2 f = 0 replaces f̈ = 0."""
+    """Constraint stabilisation: ḟ̇ + 2 alpha ḟ + beta**2 f = 0 replaces f̈ = 0; the gains are
+    expressions of the parameters, so the emitted code can be tuned without re-deriving."""
 
-    alpha: float
-    beta: float
+    alpha: Source
+    beta: Source
     location: Location
 
 
