@@ -266,11 +266,14 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
                 f"'{name}' clashes with another name",
                 "quasi-velocities and multipliers lambda_<constraint> need names of their own",
             )
+    constant_only = dict.fromkeys(
+        set(full.names) - set(names), "Baumgarte gains are constants: numbers and parameters"
+    )
     model = Model(
         **{
             **model.__dict__,
             "constraints": constraint_set,
-            "baumgarte": _baumgarte(spec, Scope(dict(names)), defaults),
+            "baumgarte": _baumgarte(spec, Scope(dict(names), hints=constant_only), defaults),
         }
     )
     out_scope = model.output_scope()

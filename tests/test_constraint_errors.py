@@ -6,6 +6,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
+import sympy
 
 from eomgen.api import load
 from eomgen.errors import SpecError
@@ -195,3 +196,40 @@ def test_independent_speeds_must_be_speeds_of_the_system(tmp_path: Path) -> None
     with pytest.raises(SpecError, match="'z_dot' is not a speed") as err:
         system.derive("minimal")
     assert err.value.location is not None and err.value.location.line == 7
+
+
+@pytest.mark.parametrize(
+    ("gains", "column", "message"),
+    [
+        ("{alpha: -1, beta: 2}", 20, "must be a non-negative number or parameter"),
+        ("{alpha: 1, beta: m*t}", 29, "must be a non-negative number or parameter"),
+        ("{alpha: 1, beta: x}", 29, "unknown symbol 'x'"),
+    ],
+    ids=["negative", "time", "coordinate"],
+)
+def test_baumgarte_gains_are_non_negative_parameter_expressions(
+    tmp_path: Path, gains: str, column: int, message: str
+) -> None:
+    extra = (
+        "constraints:\n  skate: {nonholonomic: l*psi_dot + x_dot*sin(psi) - y_dot*cos(psi)}\n"
+        f"baumgarte: {gains}\n"
+    )
+    err = _raises(tmp_path, extra, message, 7, column)
+    assert "Baumgarte" in err.message + err.hint
+
+
+def test_baumgarte_gain_parameter_reaches_the_emitted_code(tmp_path: Path) -> None:
+    system = _load(
+        tmp_path,
+        """\
+        constraints:
+          skate: {nonholonomic: l*psi_dot + x_dot*sin(psi) - y_dot*cos(psi)}
+        baumgarte: {alpha: 2*m, beta: 0}
+        """,
+    )
+    eqs = system.derive()
+    residual = eqs.outputs["residual_skate"]
+    m = next(p for p in eqs.parameters if p.name == "m")
+    # the constraint row of F is −(Ȧq̇ + ḃ) − 2 alpha (A q̇ + b), alpha = 2 m
+    bias = sympy.expand(eqs.forcing[3] + 4 * m * residual)
+    assert not bias.has(m)
