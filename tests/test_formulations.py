@@ -248,9 +248,8 @@ def test_disc_minimal_form_is_2_273_to_2_275() -> None:
 
 def test_disc_multiplier_form_is_2_273_to_2_275_with_the_contact_force() -> None:
     eqs = load(DISC).derive("multipliers")
-    solved = eqs.mass_matrix.LUsolve(
-        eqs.forcing
-    )  # x, y, z, psi, phi, theta accelerations, then lambdas
+    plain = eqs.forcing.xreplace({sympy.Symbol("kb"): 0})  # the seed has no Baumgarte terms
+    solved = eqs.mass_matrix.LUsolve(plain)  # x, y, z, psi, phi, theta accelerations, then λ
     x_ddot, y_ddot, z_ddot = solved[0], solved[1], solved[2]
     on_manifold = {
         sympy.Symbol("x_dot"): R

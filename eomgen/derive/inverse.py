@@ -44,7 +44,7 @@ def inverse(matrix: sympy.Matrix) -> sympy.Matrix:
             det = trig_reduce(block.det())
             if det == 0:
                 raise NonInvertibleMatrixError("the matrix is singular")
-            inv = (block.adjugate() / det).applyfunc(sympy.simplify)
+            inv = (block.adjugate() / det).applyfunc(trig_reduce)
         for a, i in enumerate(group):
             for b, j in enumerate(group):
                 result[i, j] = inv[a, b]

@@ -26,6 +26,7 @@ import sympy
 from eomgen.derive.engine import tidy
 from eomgen.derive.inverse import inverse
 from eomgen.derive.lagrange import common_fields, lagrange_terms, model_outputs, speed_name
+from eomgen.derive.trig import reduce_in, trig_reduce
 from eomgen.equations import Equations
 from eomgen.errors import ModelError, SpecError
 from eomgen.model import Model
@@ -59,7 +60,7 @@ def minimal(model: Model) -> Equations:
         independent = [j for j in range(n) if j not in dependent]
         a_d_inv = inverse(a[:, dependent])
         s = sympy.Matrix([speeds[j] for j in independent])
-        solved = (-a_d_inv * (a[:, independent] * s + b)).applyfunc(sympy.simplify)
+        solved = (-a_d_inv * (a[:, independent] * s + b)).applyfunc(lambda e: reduce_in(e, s))
         qdot = list(speeds)
         for k, j in enumerate(dependent):
             qdot[j] = solved[k]
@@ -161,7 +162,7 @@ def _reactions(
     exact because the residual lies in the range of Aᵀ."""
     if a_d_inv is not None:
         return -(a_d_inv.T * sympy.Matrix([residual[j] for j in dependent]))
-    gram = (a * a.T).applyfunc(sympy.simplify)
+    gram = (a * a.T).applyfunc(trig_reduce)
     return -(inverse(gram) * a * residual)
 
 
