@@ -24,8 +24,11 @@ header and a NumPy module for them.
   eomgen derive systems/spring_pendulum.yaml      # -> generated/spring_pendulum/
   eomgen derive --check systems/*.yaml            # exit 1 if generated/ is stale
   eomgen check systems/spring_pendulum.yaml       # integrate and compare with the checks
+  eomgen linearize systems/sleigh.yaml --at u=2   # A, B, C, D, eigenvalues, stability
+  eomgen sweep systems/rolling_disc.yaml --at phi=pi/2 --at z=-R --at theta_dot=theta0_dot \
+      --param theta0_dot --from 5 --to 20 --steps 31 --plot disc.png
 
-The file format is described in docs/spec.md.
+The file format is described in docs/spec.md; linearisation in docs/linearisation.md.
 """
 
 
@@ -102,7 +105,146 @@ def _parser() -> argparse.ArgumentParser:
         help="also draw each run into DIR/<system>/<k>-<run>.png: the run's `plot` paths, each "
         "expected quantity against its closed form, and the errors against their tolerances",
     )
+    _linear_parsers(sub)
     return parser
+
+
+AT_HELP = (
+    "operating point value, e.g. --at phi=pi/2 (repeatable): a coordinate, speed q_dot, "
+    "quasi-velocity or state of the linearised form, as a number or an expression of the "
+    "parameters; unnamed states are 0, dependent speeds follow from the constraints"
+)
+
+
+def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    linear = sub.add_parser(
+        "linearize",
+        help="equilibria, linearisation A, B, C, D, eigenvalues and stability",
+        description="Linearise a system (constrained ones on their minimal form) about an "
+        "operating point, first checked to be an equilibrium or steady motion, and print a "
+        "Markdown report: the point, the equilibria of Theorem 2.1 with Theorem 2.2's verdict, "
+        "the eigenvalues with damping ratio and frequency, and a stability verdict. Without "
+        "--at the default point is chosen by the rule of docs/linearisation.md.",
+    )
+    linear.add_argument("file", metavar="FILE", help="system YAML file")
+    linear.add_argument("--at", action="append", default=[], metavar="NAME=VALUE", help=AT_HELP)
+    linear.add_argument(
+        "--param",
+        "--set",
+        dest="set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value, e.g. --param g=9.81 (repeatable)",
+    )
+    linear.add_argument(
+        "--matrices", action="store_true", help="also print A, B, C and D as NumPy arrays"
+    )
+    linear.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        metavar="FILE.md",
+        help="write the report to FILE.md instead of printing it",
+    )
+    sweep = sub.add_parser(
+        "sweep",
+        help="eigenvalues against one parameter, with the stability boundary",
+        description="Linearise at --steps values of --param between --from and --to, print "
+        "the largest real part and the eigenvalues at each, and locate by bisection where "
+        "stability is lost. --param names a parameter, or a new symbol used in --at "
+        "expressions (the straight-running disc: --at theta_dot=theta0_dot --param theta0_dot).",
+    )
+    sweep.add_argument("file", metavar="FILE", help="system YAML file")
+    sweep.add_argument("--param", required=True, metavar="NAME", help="the swept quantity")
+    sweep.add_argument("--from", dest="start", type=float, required=True, metavar="A")
+    sweep.add_argument("--to", dest="stop", type=float, required=True, metavar="B")
+    sweep.add_argument("--steps", type=int, default=41, metavar="N", help="(default: 41)")
+    sweep.add_argument("--at", action="append", default=[], metavar="NAME=VALUE", help=AT_HELP)
+    sweep.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override another parameter's value (repeatable)",
+    )
+    sweep.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="FILE.png",
+        help="also draw Re λ and Im λ against the parameter into FILE.png",
+    )
+
+
+def _points(items: list[str]) -> dict[str, str]:
+    """--at NAME=EXPR pairs (the expression is parsed by eomgen's own parser later)."""
+    result = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise SpecError(None, f"--at expects NAME=VALUE, got '{item}'", "e.g. --at phi=pi/2")
+        result[name.strip()] = value.strip()
+    return result
+
+
+def _linearize(args: argparse.Namespace) -> int:
+    from eomgen.linear import (
+        base_form,
+        default_point,
+        linear_report_of,
+        linearize,
+        operating_point,
+        parameter_values,
+    )
+
+    system = load(args.file)
+    overrides = _overrides(args.set)
+    at = _points(args.at)
+    text = linear_report_of(system, at, overrides)
+    if args.matrices:
+        import numpy as np
+
+        eqs = system.derive(base_form(system))
+        values = parameter_values(system, overrides)
+        point = (
+            operating_point(system, eqs, at, values)
+            if at
+            else default_point(system, eqs, overrides)
+        )
+        lin = linearize(eqs, point.state, point.parameters, t=point.t)
+        with np.printoptions(precision=6, linewidth=100, suppress=True):
+            for name in ("a", "b", "c", "d"):
+                text += (
+                    f"\n{name.upper()} = {np.array2string(getattr(lin, name), separator=', ')}\n"
+                )
+    if args.output is None:
+        print(text, end="" if text.endswith("\n") else "\n")
+    else:
+        write_atomically({args.output: text})
+        _progress(False, f"wrote {args.output}")
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from eomgen.linear import base_form
+    from eomgen.linear.report import sweep_table
+    from eomgen.linear.sweep import Sweeper
+
+    if args.steps < 2:
+        raise SpecError(None, f"--steps must be at least 2, got {args.steps}")
+    system = load(args.file)
+    eqs = system.derive(base_form(system))
+    sweeper = Sweeper(system, eqs, args.param, _points(args.at), _overrides(args.set))
+    result = sweeper.run(args.start, args.stop, args.steps)
+    print(sweep_table(result))
+    if args.plot is not None:
+        from eomgen.linear.plot import plot_sweep
+
+        plot_sweep(result, args.plot, f"{eqs.name}: eigenvalues against {args.param}")
+        _progress(False, f"wrote {args.plot}")
+    return 0
 
 
 def _overrides(settings: list[str]) -> dict[str, float]:
@@ -180,7 +322,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `eomgen` console script."""
     args = _parser().parse_args(argv)
     try:
-        return _derive(args) if args.command == "derive" else _check(args)
+        commands = {"derive": _derive, "check": _check, "linearize": _linearize, "sweep": _sweep}
+        return commands[args.command](args)
     except SpecError as exc:
         print(exc, file=sys.stderr)
         return 2

@@ -1,0 +1,85 @@
+"""Equilibria, steady motions, stability and linearisation (Section 2.6, Theorems 2.1-2.3).
+
+from eomgen.linear import linear_report_of
+print(linear_report_of(eomgen.load("systems/rolling_disc.yaml")))
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from eomgen.api import System
+from eomgen.linear.equilibria import (
+    OperatingPoint,
+    base_form,
+    default_point,
+    operating_point,
+    parameter_values,
+    potential,
+    potential_equilibria,
+    require_steady,
+    steadiness,
+    steady_motion,
+    trim_states,
+)
+from eomgen.linear.linearize import (
+    FirstOrder,
+    Linearization,
+    eigenvalues,
+    hamiltonian_defect,
+    hamiltonian_matrix,
+    linearize,
+    quadratic_approximation,
+    second_order_matrix,
+    state_matrix,
+    verdict,
+)
+from eomgen.linear.report import linear_report
+
+
+def linear_report_of(
+    system: System,
+    at: Mapping[str, str] | None = None,
+    overrides: Mapping[str, float] | None = None,
+) -> str:
+    """The `eomgen linearize` report: about the --at point (checked first; refused if it is not
+    an equilibrium or steady motion) or, without `at`, the default point of default_point."""
+    eqs = system.derive(base_form(system))
+    settings = dict(overrides or {})
+    values = parameter_values(system, settings)
+    if at:
+        point = operating_point(system, eqs, at, values)
+        require_steady(eqs, point)
+    else:
+        point = default_point(system, eqs, settings)
+    lin = linearize(eqs, point.state, point.parameters, t=point.t)
+    at_values = dict(zip(eqs.parameters, point.parameters))
+    return linear_report(
+        eqs, point, lin, potential_equilibria(system, at_values), potential(system) is not None
+    )
+
+
+__all__ = [
+    "FirstOrder",
+    "Linearization",
+    "OperatingPoint",
+    "base_form",
+    "default_point",
+    "eigenvalues",
+    "hamiltonian_defect",
+    "hamiltonian_matrix",
+    "linear_report_of",
+    "linearize",
+    "operating_point",
+    "parameter_values",
+    "potential",
+    "potential_equilibria",
+    "quadratic_approximation",
+    "require_steady",
+    "second_order_matrix",
+    "state_matrix",
+    "steadiness",
+    "steady_motion",
+    "trim_states",
+    "verdict",
+]

@@ -1,0 +1,280 @@
+"""Linearisation ẋ ≈ A δx + B δu, y ≈ C δx + D δu about an operating point (Section 2.6).
+
+For the Equations IR  q̇ = K(x, t),  M(x, t) ṡ = F(x, t, u)  (lagrange or minimal form, never
+with multipliers), differentiating M ṡ = F gives
+
+    A = [ ∂K/∂x ; M⁻¹ (∂F/∂x − Σ_k ∂M_{:,k}/∂x ṡ_k) ],   B = [ ∂K/∂u ; M⁻¹ ∂F/∂u ],
+
+with M solved numerically (no symbolic inverse). Outputs y(x, ṡ, u) give
+C = ∂y/∂x + ∂y/∂ṡ A_s and D = ∂y/∂u + ∂y/∂ṡ B_s. A first-order system written directly as
+ẋ = f(x) (like (2.181)) is a `FirstOrder`, with A = ∂f/∂x.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import symengine
+import sympy
+
+from eomgen.derive.engine import free_symbols, gradient, to_engine
+from eomgen.equations import Equations
+
+
+@dataclass(frozen=True)
+class FirstOrder:
+    """ẋ = f(x, p): a small internal representation for systems given as first-order equations."""
+
+    states: tuple[sympy.Symbol, ...]
+    rates: tuple[sympy.Expr, ...]
+
+    def jacobian(self) -> sympy.Matrix:
+        return sympy.Matrix(self.rates).jacobian(sympy.Matrix(self.states))
+
+
+@dataclass(frozen=True)
+class Linearization:
+    """The numbers of one linearisation; rows and columns follow the names."""
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        return eigenvalues(self.a)
+
+
+class _Compiled:
+    """Sparse Jacobians of one Equations, differentiated and compiled once with SymEngine."""
+
+    def __init__(self, eqs: Equations) -> None:
+        self.eqs = eqs
+        args = [eqs.t, *eqs.states, *eqs.parameters, *eqs.channels, *eqs.accelerations]
+        nq, ns, nx, nu = eqs.nq, eqs.ns, eqs.nx, len(eqs.channels)
+        outputs = list(eqs.outputs.values())
+        # every entry is (array, row, column, expression); zero entries are never formed
+        self.entries: list[tuple[str, int, int, Any]] = []
+        self._sparse("Kx", list(eqs.kinematics), eqs.states)
+        self._sparse("Ku", list(eqs.kinematics), eqs.channels)
+        self._sparse("Fx", list(eqs.forcing), eqs.states)
+        self._sparse("Fu", list(eqs.forcing), eqs.channels)
+        self._sparse("Yx", outputs, eqs.states)
+        self._sparse("Yu", outputs, eqs.channels)
+        self._sparse("Ys", outputs, eqs.accelerations)
+        for (i, k), entry in eqs.mass.items():
+            self.entries.append(("M", i, k, to_engine(entry)))
+            self._sparse(f"Mx{k}", [sympy.Integer(0)] * i + [entry], eqs.states)
+        self.entries += [("F", i, 0, to_engine(e)) for i, e in enumerate(eqs.forcing)]
+        self.entries += [("K", i, 0, to_engine(e)) for i, e in enumerate(eqs.kinematics)]
+        ny = len(outputs)
+        self.shapes = {"Kx": (nq, nx), "Ku": (nq, nu), "M": (ns, ns), "F": (ns, 1), "K": (nq, 1)}
+        self.shapes.update({"Fx": (ns, nx), "Fu": (ns, nu), "Yx": (ny, nx), "Yu": (ny, nu)})
+        self.shapes.update({"Ys": (ny, ns), **{f"Mx{k}": (ns, nx) for k in range(ns)}})
+        self.function = symengine.Lambdify(
+            [to_engine(s) for s in args], [e for *_, e in self.entries], real=True
+        )
+
+    def _sparse(self, name: str, rows: Sequence[sympy.Expr], wrt: Sequence[sympy.Symbol]) -> None:
+        position = {to_engine(s): j for j, s in enumerate(wrt)}
+        for i, expr in enumerate(rows):
+            engine = to_engine(expr)
+            present = sorted(
+                (s for s in free_symbols(engine) if s in position), key=lambda s: position[s]
+            )
+            for s, d in zip(present, gradient(engine, present)):
+                self.entries.append((name, i, position[s], d))
+
+    def arrays(
+        self, t: float, x: np.ndarray, p: np.ndarray, u: np.ndarray, sdot: np.ndarray
+    ) -> dict[str, np.ndarray]:
+        row = np.concatenate([[t], x, p, u, sdot])
+        values = np.asarray(self.function(row), dtype=float).ravel()
+        result = {name: np.zeros(shape) for name, shape in self.shapes.items()}
+        for (name, i, j, _), v in zip(self.entries, values):
+            result[name][i, j] = v
+        return result
+
+
+_CACHE: dict[int, _Compiled] = {}
+
+
+def _compiled(eqs: Equations) -> _Compiled:
+    key = id(eqs)
+    if key not in _CACHE or _CACHE[key].eqs is not eqs:
+        _CACHE[key] = _Compiled(eqs)
+    return _CACHE[key]
+
+
+def speed_derivatives(
+    eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
+) -> np.ndarray:
+    """ṡ = M⁻¹F at one state, solved numerically."""
+    comp = _compiled(eqs)
+    u = np.zeros(len(eqs.channels)) if u is None else u
+    got = comp.arrays(t, x, p, u, np.zeros(eqs.ns))
+    return np.asarray(np.linalg.solve(got["M"], got["F"][:, 0]))
+
+
+def kinematics(
+    eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
+) -> np.ndarray:
+    """q̇ = K(x, t) at one state."""
+    u = np.zeros(len(eqs.channels)) if u is None else u
+    return _compiled(eqs).arrays(t, x, p, u, np.zeros(eqs.ns))["K"][:, 0]
+
+
+def linearize(
+    eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
+) -> Linearization:
+    """A, B, C, D of `eqs` at state x, parameters p and inputs u (module docstring)."""
+    if eqs.multipliers:
+        raise ValueError("linearise the lagrange or minimal form, not one with multipliers")
+    comp = _compiled(eqs)
+    u = np.zeros(len(eqs.channels)) if u is None else np.asarray(u, dtype=float)
+    sdot = speed_derivatives(eqs, x, p, u, t)
+    got = comp.arrays(t, x, p, u, sdot)
+    g = got["Fx"] - sum((got[f"Mx{k}"] * sdot[k] for k in range(eqs.ns)), np.zeros_like(got["Fx"]))
+    a_s = np.linalg.solve(got["M"], g)
+    b_s = np.linalg.solve(got["M"], got["Fu"]) if eqs.channels else np.zeros((eqs.ns, 0))
+    a = np.vstack([got["Kx"], a_s])
+    b = np.vstack([got["Ku"], b_s])
+    c = got["Yx"] + got["Ys"] @ a_s
+    d = got["Yu"] + got["Ys"] @ b_s
+    return Linearization(
+        a, b, c, d, eqs.state_names, tuple(s.name for s in eqs.channels), tuple(eqs.outputs)
+    )
+
+
+def state_matrix(eqs: Equations, point: Mapping[sympy.Symbol, sympy.Expr]) -> sympy.Matrix:
+    """A as an exact SymPy matrix at a symbolic `point` (states, and parameters if wanted), for
+    analysis of small systems; ṡ at the point is solved symbolically (LU of M(point))."""
+    x = sympy.Matrix(eqs.states)
+    at = dict(point)
+    mass = eqs.mass_matrix.xreplace(at)
+    forcing = eqs.forcing.xreplace(at)
+    sdot = mass.LUsolve(forcing).applyfunc(sympy.simplify)
+    g = eqs.forcing.jacobian(x)
+    for k in range(eqs.ns):
+        if sdot[k] != 0:
+            g -= eqs.mass_matrix[:, k].jacobian(x) * sdot[k]
+    lower = mass.LUsolve(g.xreplace(at))
+    upper = sympy.Matrix(eqs.kinematics).jacobian(x).xreplace(at)
+    return sympy.Matrix.vstack(upper, lower).applyfunc(sympy.simplify)
+
+
+def eigenvalues(a: np.ndarray) -> np.ndarray:
+    """Eigenvalues of A, with the exact zeros of states nothing depends on (cyclic coordinates:
+    a zero column) split off first, so that their multiplicity does not blur the others."""
+    keep = list(range(a.shape[0]))
+    zeros = 0
+    changed = True
+    while changed and keep:
+        changed = False
+        for j in list(keep):
+            if not np.any(a[np.ix_(keep, [j])]):
+                keep.remove(j)
+                zeros += 1
+                changed = True
+    rest = np.linalg.eigvals(a[np.ix_(keep, keep)]) if keep else np.zeros(0, dtype=complex)
+    values = np.concatenate([np.zeros(zeros, dtype=complex), rest.astype(complex)])
+    return values[np.lexsort((values.imag, values.real))]
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One eigenvalue λ: natural frequency |λ| (rad/s), damping ratio −Re λ/|λ| and damped
+    frequency |Im λ|/(2π) (Hz)."""
+
+    value: complex
+    natural: float
+    damping: float | None
+    frequency_hz: float
+
+
+def modes(values: np.ndarray) -> list[Mode]:
+    result = []
+    for lam in values:
+        natural = abs(lam)
+        damping = -lam.real / natural if natural > 0 else None
+        result.append(Mode(complex(lam), natural, damping, abs(lam.imag) / (2 * np.pi)))
+    return result
+
+
+def tolerance(values: np.ndarray) -> float:
+    """Real parts below this count as zero: 1e-7 of the largest |λ| (at least 1e-9)."""
+    return max(1e-9, 1e-7 * float(np.max(np.abs(values), initial=0.0)))
+
+
+def verdict(values: np.ndarray) -> str:
+    """Lyapunov's indirect method: any Re λ > 0 is unstable; all Re λ < 0 asymptotically stable;
+    otherwise the linearisation alone does not decide."""
+    tol = tolerance(values)
+    if np.any(values.real > tol):
+        return "unstable (an eigenvalue has a positive real part)"
+    if np.all(values.real < -tol):
+        return "asymptotically stable (every eigenvalue has a negative real part)"
+    on_axis = int(np.sum(np.abs(values.real) <= tol))
+    return (
+        f"marginal: no eigenvalue in the right half-plane, {on_axis} on the imaginary axis; "
+        "the linear model does not decide stability"
+    )
+
+
+def quadratic_approximation(
+    lagrangian: sympy.Expr,
+    coordinates: Sequence[sympy.Symbol],
+    speeds: Sequence[sympy.Symbol],
+    at: Mapping[sympy.Symbol, sympy.Expr],
+) -> tuple[sympy.Matrix, sympy.Matrix]:
+    """Theorem 2.3: T₂ = ½ q̇ᵀ M(q₀) q̇ and V₂ = ½ δqᵀ (∂²V/∂q∂q)(q₀) δq, returned as
+    (M(q₀), Hessian of V at q₀), with V = −L(q, 0)."""
+    rest = {s: sympy.Integer(0) for s in speeds}
+    potential = -lagrangian.xreplace(rest)
+    mass = sympy.hessian(lagrangian, list(speeds)).xreplace(rest).xreplace(dict(at))
+    stiffness = sympy.hessian(potential, list(coordinates)).xreplace(dict(at))
+    return mass, stiffness
+
+
+def second_order_matrix(mass: sympy.Matrix, stiffness: sympy.Matrix) -> sympy.Matrix:
+    """A of M δq̈ + K δq = 0 in x = (δq, δq̇): [[0, I], [−M⁻¹K, 0]]."""
+    n = mass.shape[0]
+    return sympy.Matrix.vstack(
+        sympy.Matrix.hstack(sympy.zeros(n), sympy.eye(n)),
+        sympy.Matrix.hstack(-mass.LUsolve(stiffness), sympy.zeros(n)),
+    )
+
+
+def hamiltonian_matrix(mass: sympy.Matrix, stiffness: sympy.Matrix) -> sympy.Matrix:
+    """The canonical linear system in (q, p), p = M q̇: q̇ = M⁻¹p, ṗ = −Kq, i.e.
+    H = [[0, M⁻¹], [−K, 0]] (Example 2.6 with the momenta of (2.127))."""
+    n = mass.shape[0]
+    return sympy.Matrix.vstack(
+        sympy.Matrix.hstack(sympy.zeros(n), mass.inv()),
+        sympy.Matrix.hstack(-stiffness, sympy.zeros(n)),
+    )
+
+
+def symplectic_unit(n: int) -> sympy.Matrix:
+    """J = [[0, I_n], [−I_n, 0]] of Example 2.6."""
+    return sympy.Matrix.vstack(
+        sympy.Matrix.hstack(sympy.zeros(n), sympy.eye(n)),
+        sympy.Matrix.hstack(-sympy.eye(n), sympy.zeros(n)),
+    )
+
+
+def hamiltonian_defect(h: sympy.Matrix | np.ndarray) -> sympy.Matrix | np.ndarray:
+    """JH − (JH)ᵀ: zero exactly when H is a Hamiltonian matrix (Example 2.6)."""
+    n = h.shape[0] // 2
+    if isinstance(h, np.ndarray):
+        j = np.array(symplectic_unit(n), dtype=float)
+        return j @ h - (j @ h).T
+    jh = symplectic_unit(n) * h
+    return (jh - jh.T).applyfunc(sympy.simplify)

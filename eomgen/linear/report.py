@@ -1,0 +1,127 @@
+"""Text of `eomgen linearize` (Markdown) and `eomgen sweep` (a plain table).
+
+Numbers are printed to 6 significant digits, and real or imaginary parts below the stability
+tolerance as 0, so that a report regenerates identically.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from eomgen.equations import Equations
+from eomgen.linear.equilibria import Equilibrium, OperatingPoint
+from eomgen.linear.linearize import Linearization, modes, tolerance, verdict
+from eomgen.linear.sweep import Sweep
+
+MAX_ROWS = 24  # eigenvalues listed; the others are counted
+
+
+def number(value: float, tol: float = 0.0) -> str:
+    return "0" if abs(value) <= tol else f"{value:.6g}"
+
+
+def complex_text(value: complex, tol: float) -> str:
+    re, im = number(value.real, tol), number(abs(value.imag), tol)
+    if im == "0":
+        return re
+    sign = "-" if value.imag < 0 else "+"
+    return f"{sign}{im}i" if re == "0" else f"{re} {sign} {im}i"
+
+
+def _ordered(values: np.ndarray, tol: float) -> list[complex]:
+    """By |λ|, then real and imaginary part, after rounding away the noise below `tol`."""
+    clean = [
+        complex(0.0 if abs(v.real) <= tol else v.real, 0.0 if abs(v.imag) <= tol else v.imag)
+        for v in values
+    ]
+    return sorted(clean, key=lambda v: (round(abs(v), 9), round(v.real, 9), round(v.imag, 9)))
+
+
+def linear_report(
+    eqs: Equations,
+    point: OperatingPoint,
+    lin: Linearization,
+    equilibria: Sequence[Equilibrium],
+    applies: bool,
+) -> str:
+    """The Markdown report of one linearisation (docs/linearisation.md explains the parts)."""
+    values = lin.eigenvalues
+    tol = tolerance(values)
+    lines = [f"# Linearisation of {eqs.name} ({eqs.form} form)", ""]
+    lines += [f"Operating point: {point.origin}.", ""]
+    lines += ["| state | value |", "|---|---|"]
+    lines += [f"| {n} | {number(v, 1e-15)} |" for n, v in zip(eqs.state_names, point.state)]
+    if eqs.parameters:
+        params = ", ".join(
+            f"{s.name} = {number(v)}" for s, v in zip(eqs.parameters, point.parameters)
+        )
+        lines += ["", f"Parameters: {params}."]
+    lines += [""]
+    if point.steady:
+        lines += [
+            "The point is an equilibrium or a steady motion: every speed derivative vanishes."
+        ]
+    else:
+        lines += [
+            "No candidate of the default rule is an equilibrium or a steady motion, so A below is "
+            "the Jacobian at a point of a trajectory: its eigenvalues are no stability verdict."
+        ]
+    lines += ["", "## Equilibria (Theorems 2.1 and 2.2)", ""]
+    if not applies:
+        lines += [
+            "Theorem 2.1 does not apply: the system has constraints, inputs, forces, explicit "
+            "time or gyroscopic terms."
+        ]
+    elif not equilibria:
+        lines += ["V has no stationary point that eomgen found: no equilibrium."]
+    else:
+        lines += ["| q₀ | eigenvalues of ∂²V/∂q² | V there | Theorem 2.2 |", "|---|---|---|---|"]
+        for eq in equilibria:
+            q0 = ", ".join(
+                f"{n} = {number(v, 1e-15)}" for n, v in zip(eqs.coordinate_names, eq.coordinates)
+            )
+            hess = ", ".join(number(v, 1e-12) for v in eq.hessian_eigenvalues[:6])
+            if len(eq.hessian_eigenvalues) > 6:
+                hess += f", … ({len(eq.hessian_eigenvalues)})"
+            stable = {True: "Lyapunov stable", False: "unstable", None: "undecided"}[eq.stable]
+            lines.append(f"| {q0[:120]} | {hess} | {eq.kind} | {stable} |")
+    lines += ["", f"## Eigenvalues of A ({eqs.nx} states)", ""]
+    lines += ["| λ | natural frequency (rad/s) | damping ratio | damped frequency (Hz) |"]
+    lines += ["|---|---|---|---|"]
+    ordered = _ordered(values, tol)
+    for mode in modes(np.array(ordered[:MAX_ROWS])):
+        damping = "–" if mode.damping is None else number(mode.damping, 1e-9)
+        lines.append(
+            f"| {complex_text(mode.value, tol)} | {number(mode.natural, tol)} | {damping} "
+            f"| {number(mode.frequency_hz, tol / (2 * np.pi))} |"
+        )
+    if len(ordered) > MAX_ROWS:
+        lines += [
+            "",
+            f"… and {len(ordered) - MAX_ROWS} more, up to |λ| = {number(abs(ordered[-1]))}.",
+        ]
+    lines += [
+        "",
+        f"Verdict: {verdict(values) if point.steady else 'none (not an operating point)'}.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def sweep_table(sweep: Sweep) -> str:
+    """One line per step: the value, max Re λ, the non-zero eigenvalues; then the boundaries."""
+    lines = [f"{sweep.name:>14}  {'max Re λ':>12}  Re λ > 0  eigenvalues (non-zero)"]
+    for value, row, unstable in zip(sweep.values, sweep.eigenvalues, sweep.unstable):
+        tol = tolerance(row)
+        shown = [complex_text(v, tol) for v in _ordered(row, tol) if abs(v) > tol]
+        lines.append(
+            f"{value:14.6g}  {number(float(np.max(row.real)), tol):>12}  "
+            f"{'yes' if unstable else 'no '}       {', '.join(shown[:6])}"
+        )
+    for b in sweep.boundaries:
+        lines.append(f"stability boundary: {sweep.name} = {b:.10g}")
+    if not sweep.boundaries:
+        lines.append("no stability boundary in this range")
+    return "\n".join(lines)

@@ -1,0 +1,110 @@
+"""Eigenvalues of the linearisation against one parameter, and where stability is lost.
+
+The swept name is a parameter of the system, or a new symbol used in the --at expressions of
+the operating point (e.g. theta0_dot in `--at theta_dot=theta0_dot`). Every point is checked to
+be an equilibrium or steady motion. The stability boundary is where some Re λ becomes
+positive; it is located between two steps by bisection.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from eomgen.api import System
+from eomgen.equations import Equations
+from eomgen.errors import SpecError
+from eomgen.linear.equilibria import (
+    OperatingPoint,
+    default_point,
+    operating_point,
+    parameter_values,
+    require_steady,
+)
+from eomgen.linear.linearize import eigenvalues, linearize, tolerance
+
+BISECTIONS = 60
+
+
+@dataclass(frozen=True)
+class Sweep:
+    name: str
+    values: np.ndarray  # the swept values
+    eigenvalues: np.ndarray  # shape (steps, nx), each row sorted
+    unstable: np.ndarray  # bool per step: some Re λ > tolerance
+    boundaries: tuple[float, ...]  # where `unstable` changes, refined by bisection
+
+
+class Sweeper:
+    """The eigenvalues of one system's linearisation as a function of the swept value."""
+
+    def __init__(
+        self,
+        system: System,
+        eqs: Equations,
+        name: str,
+        at: Mapping[str, str],
+        overrides: Mapping[str, float],
+    ) -> None:
+        self.system, self.eqs, self.name, self.at = system, eqs, name, dict(at)
+        self.overrides = dict(overrides)
+        self.is_parameter = name in {p.name for p in system.model.parameters}
+        if not self.is_parameter and not at:
+            raise SpecError(
+                None,
+                f"'{name}' is not a parameter of {system.name}",
+                f"sweep a parameter, or use '{name}' in --at expressions, e.g. --at theta_dot={name}",
+            )
+
+    def point(self, value: float) -> OperatingPoint:
+        settings = dict(self.overrides)
+        extra: dict[str, sympy.Symbol] = {}
+        if self.is_parameter:
+            settings[self.name] = value
+        values = parameter_values(self.system, settings)
+        if not self.is_parameter:
+            symbol = sympy.Symbol(self.name)
+            extra[self.name] = symbol
+            values = {**values, symbol: value}
+        if self.at:
+            point = operating_point(self.system, self.eqs, self.at, values, extra)
+        else:
+            point = default_point(self.system, self.eqs, settings)
+            if not point.steady:
+                raise SpecError(None, f"{self.system.name}: {point.origin}", "give --at values")
+        p = np.array([values[s] for s in self.eqs.parameters], dtype=float)
+        point = OperatingPoint(point.state, p, point.t, point.origin)
+        require_steady(self.eqs, point)
+        return point
+
+    def eigenvalues(self, value: float) -> np.ndarray:
+        point = self.point(value)
+        return eigenvalues(linearize(self.eqs, point.state, point.parameters, t=point.t).a)
+
+    def unstable(self, value: float) -> bool:
+        values = self.eigenvalues(value)
+        return bool(np.any(values.real > tolerance(values)))
+
+    def run(self, start: float, stop: float, steps: int) -> Sweep:
+        grid = np.linspace(start, stop, steps)
+        eig = np.array([self.eigenvalues(v) for v in grid])
+        unstable = np.array([bool(np.any(row.real > tolerance(row))) for row in eig])
+        boundaries = []
+        for k in range(steps - 1):
+            if unstable[k] != unstable[k + 1]:
+                boundaries.append(self.boundary(grid[k], grid[k + 1], bool(unstable[k])))
+        return Sweep(self.name, grid, eig, unstable, tuple(boundaries))
+
+    def boundary(self, low: float, high: float, low_unstable: bool) -> float:
+        for _ in range(BISECTIONS):
+            middle = 0.5 * (low + high)
+            if middle in (low, high):
+                break
+            if self.unstable(middle) == low_unstable:
+                low = middle
+            else:
+                high = middle
+        return 0.5 * (low + high)
