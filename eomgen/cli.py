@@ -153,7 +153,8 @@ def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[ty
         help="eigenvalues against one parameter, with the stability boundary",
         description="Linearise at --steps values of --param between --from and --to, print "
         "the largest real part and the eigenvalues at each, and locate by bisection where "
-        "stability is lost. --param names a parameter, or a new symbol used in --at "
+        "stability is lost. Every point is first checked to be an equilibrium or steady motion. "
+        "--param names a parameter, or a new symbol used in --at "
         "expressions (the straight-running disc: --at theta_dot=theta0_dot --param theta0_dot).",
     )
     sweep.add_argument("file", metavar="FILE", help="system YAML file")

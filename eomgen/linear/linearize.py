@@ -208,15 +208,15 @@ def modes(values: np.ndarray) -> list[Mode]:
     return result
 
 
-def tolerance(values: np.ndarray) -> float:
-    """Real parts below this count as zero: 1e-7 of the largest |λ| (at least 1e-9)."""
-    return max(1e-9, 1e-7 * float(np.max(np.abs(values), initial=0.0)))
+def tolerance(a: np.ndarray) -> float:
+    """Real parts below 1e-7 ‖A‖∞ (at least 1e-9) count as zero: repeated zero eigenvalues
+    (conserved quantities, cyclic coordinates) are perturbed by rounding far above 1e-16."""
+    return max(1e-9, 1e-7 * float(np.max(np.sum(np.abs(a), axis=1), initial=0.0)))
 
 
-def verdict(values: np.ndarray) -> str:
-    """Lyapunov's indirect method: any Re λ > 0 is unstable; all Re λ < 0 asymptotically stable;
-    otherwise the linearisation alone does not decide."""
-    tol = tolerance(values)
+def verdict(values: np.ndarray, tol: float) -> str:
+    """Lyapunov's indirect method: any Re λ > tol is unstable; all Re λ < −tol asymptotically
+    stable; otherwise the linearisation alone does not decide."""
     if np.any(values.real > tol):
         return "unstable (an eigenvalue has a positive real part)"
     if np.all(values.real < -tol):

@@ -48,7 +48,7 @@ def linear_report(
 ) -> str:
     """The Markdown report of one linearisation (docs/linearisation.md explains the parts)."""
     values = lin.eigenvalues
-    tol = tolerance(values)
+    tol = tolerance(lin.a)
     lines = [f"# Linearisation of {eqs.name} ({eqs.form} form)", ""]
     lines += [f"Operating point: {point.origin}.", ""]
     lines += ["| state | value |", "|---|---|"]
@@ -102,19 +102,22 @@ def linear_report(
             "",
             f"… and {len(ordered) - MAX_ROWS} more, up to |λ| = {number(abs(ordered[-1]))}.",
         ]
-    lines += [
-        "",
-        f"Verdict: {verdict(values) if point.steady else 'none (not an operating point)'}.",
-        "",
-    ]
+    judged = verdict(values, tol) if point.steady else "none (not an operating point)"
+    lines += ["", f"Verdict: {judged}."]
+    at_rest = not np.any(point.state[eqs.nq :])
+    for eq in equilibria:
+        if at_rest and eq.stable and np.allclose(eq.coordinates, point.state[: eqs.nq], atol=1e-12):
+            lines += ["", "Theorem 2.2: the point is a strict minimum of V: Lyapunov stable."]
+    lines += [""]
     return "\n".join(lines)
 
 
 def sweep_table(sweep: Sweep) -> str:
     """One line per step: the value, max Re λ, the non-zero eigenvalues; then the boundaries."""
     lines = [f"{sweep.name:>14}  {'max Re λ':>12}  Re λ > 0  eigenvalues (non-zero)"]
-    for value, row, unstable in zip(sweep.values, sweep.eigenvalues, sweep.unstable):
-        tol = tolerance(row)
+    for value, row, tol, unstable in zip(
+        sweep.values, sweep.eigenvalues, sweep.tolerances, sweep.unstable
+    ):
         shown = [complex_text(v, tol) for v in _ordered(row, tol) if abs(v) > tol]
         lines.append(
             f"{value:14.6g}  {number(float(np.max(row.real)), tol):>12}  "

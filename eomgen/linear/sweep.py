@@ -34,6 +34,7 @@ class Sweep:
     name: str
     values: np.ndarray  # the swept values
     eigenvalues: np.ndarray  # shape (steps, nx), each row sorted
+    tolerances: np.ndarray  # per step: real parts below count as zero
     unstable: np.ndarray  # bool per step: some Re λ > tolerance
     boundaries: tuple[float, ...]  # where `unstable` changes, refined by bisection
 
@@ -80,23 +81,27 @@ class Sweeper:
         require_steady(self.eqs, point)
         return point
 
-    def eigenvalues(self, value: float) -> np.ndarray:
+    def eigenvalues(self, value: float) -> tuple[np.ndarray, float]:
+        """λ at `value` and the tolerance below which a real part counts as zero."""
         point = self.point(value)
-        return eigenvalues(linearize(self.eqs, point.state, point.parameters, t=point.t).a)
+        a = linearize(self.eqs, point.state, point.parameters, t=point.t).a
+        return eigenvalues(a), tolerance(a)
 
     def unstable(self, value: float) -> bool:
-        values = self.eigenvalues(value)
-        return bool(np.any(values.real > tolerance(values)))
+        values, tol = self.eigenvalues(value)
+        return bool(np.any(values.real > tol))
 
     def run(self, start: float, stop: float, steps: int) -> Sweep:
         grid = np.linspace(start, stop, steps)
-        eig = np.array([self.eigenvalues(v) for v in grid])
-        unstable = np.array([bool(np.any(row.real > tolerance(row))) for row in eig])
+        found = [self.eigenvalues(v) for v in grid]
+        eig = np.array([values for values, _ in found])
+        tols = np.array([tol for _, tol in found])
+        unstable = np.array([bool(np.any(row.real > tol)) for row, tol in zip(eig, tols)])
         boundaries = []
         for k in range(steps - 1):
             if unstable[k] != unstable[k + 1]:
                 boundaries.append(self.boundary(grid[k], grid[k + 1], bool(unstable[k])))
-        return Sweep(self.name, grid, eig, unstable, tuple(boundaries))
+        return Sweep(self.name, grid, eig, tols, unstable, tuple(boundaries))
 
     def boundary(self, low: float, high: float, low_unstable: bool) -> float:
         for _ in range(BISECTIONS):
