@@ -60,9 +60,11 @@ def _parser() -> argparse.ArgumentParser:
     derive.add_argument(
         "--form",
         default=None,
-        choices=[*sorted(FORMS), "all"],
+        choices=[*sorted(FORMS), "linear", "all"],
         help="formulation (default: lagrange, or multipliers for a constrained system); "
-        "'all' derives every applicable one, the non-default ones as <name>_<form>",
+        "'all' derives every applicable one, the non-default ones as <name>_<form>; 'linear' "
+        "emits A, B, C, D as functions of the operating point into <name>_linear/ "
+        "(built on the lagrange or minimal form; not part of 'all')",
     )
     derive.add_argument(
         "--check",
@@ -281,6 +283,15 @@ def _derive(args: argparse.Namespace) -> int:
         system = load(path, overrides)
         forms = applicable_forms(system.model) if args.form == "all" else [args.form]
         for form in forms:
+            if form == "linear":
+                from eomgen.linear import base_form
+                from eomgen.linear.emit import linear_files
+
+                eqs = system.derive(base_form(system))
+                chosen = linear_files(eqs, args.output)
+                wanted = {{"c": ".h", "numpy": ".py"}[t] for t in targets}
+                files.update({p: t for p, t in chosen.items() if p.suffix in wanted})
+                continue
             eqs = system.derive(form)
             files.update(generated_files(eqs, args.output, targets))
         derived = time.perf_counter()

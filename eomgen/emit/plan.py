@@ -42,7 +42,8 @@ class Plan:
         }
 
 
-def _reduce(slots: list[Slot], exprs: list[sympy.Expr]) -> FunctionPlan:
+def reduce_function(slots: list[Slot], exprs: list[sympy.Expr]) -> FunctionPlan:
+    """One function: a single `sympy.cse` over its expressions, with its operation count."""
     temps, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_w"), order="canonical")
     ops = sum(int(sympy.count_ops(v)) for _, v in temps) + sum(
         int(sympy.count_ops(v)) for v in reduced
@@ -56,14 +57,16 @@ def plan(eqs: Equations) -> Plan:
     upper = eqs.mass_upper
     diagonal = eqs.mass_structure is MassStructure.DIAGONAL
     mass_values = [eqs.mass[c] for c in upper]
-    mass = _reduce([("M", c) for c in upper], mass_values)
-    forcing = _reduce([("F", (i,)) for i in range(nz)], list(eqs.forcing))
+    mass = reduce_function([("M", c) for c in upper], mass_values)
+    forcing = reduce_function([("F", (i,)) for i in range(nz)], list(eqs.forcing))
     constant = not diagonal and eqs.mass_is_constant  # factored once, outside the rhs
     rhs_slots: list[Slot] = [("dxdt", (i,)) for i in range(nq)]
     if not constant:
         rhs_slots += [("Md", (c[0],)) for c in upper] if diagonal else [("M", c) for c in upper]
     rhs_slots += [("F", (i,)) for i in range(nz)]
     rhs_mass = [] if constant else mass_values
-    rhs = _reduce(rhs_slots, list(eqs.kinematics) + rhs_mass + list(eqs.forcing))
-    outputs = _reduce([("y", (i,)) for i in range(len(eqs.outputs))], list(eqs.outputs.values()))
+    rhs = reduce_function(rhs_slots, list(eqs.kinematics) + rhs_mass + list(eqs.forcing))
+    outputs = reduce_function(
+        [("y", (i,)) for i in range(len(eqs.outputs))], list(eqs.outputs.values())
+    )
     return Plan(mass, forcing, rhs, outputs, diagonal, constant)

@@ -27,12 +27,15 @@ def _template_root() -> Traversable:
 
 
 @cache
-def _environment() -> jinja2.Environment:
+def environment() -> jinja2.Environment:
+    """The strict Jinja2 environment over every template in templates/."""
     root = _template_root()
     loader = jinja2.DictLoader(
         {
             "c/header.h.j2": (root / "c" / "header.h.j2").read_text(encoding="utf-8"),
             "numpy/module.py.j2": (root / "numpy" / "module.py.j2").read_text(encoding="utf-8"),
+            "c/linear.h.j2": (root / "c" / "linear.h.j2").read_text(encoding="utf-8"),
+            "numpy/linear.py.j2": (root / "numpy" / "linear.py.j2").read_text(encoding="utf-8"),
         }
     )
     return jinja2.Environment(
@@ -58,7 +61,7 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
     unknown = [t for t in targets if t not in TARGETS]
     if unknown:
         raise ValueError(f"unknown target '{unknown[0]}'")
-    env = _environment()
+    env = environment()
     shared = plan(eqs)
     files: dict[str, str] = {}
     if "c" in targets:
