@@ -12,11 +12,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.optimize
+import symengine
 import sympy
 
 from eomgen.api import System
@@ -443,12 +444,13 @@ def trim_states(
         if points:
             return points
         start = [0.0] * len(system.states)
-    function = sympy.lambdify([system.states], list(system.rates), "numpy")
-    jacobian = sympy.lambdify([system.states], system.jacobian(), "numpy")
+    function = _compile(system.states, list(system.rates))
+    jacobian = _compile(system.states, list(system.jacobian()))
+    n = len(system.states)
     sol = scipy.optimize.root(
         lambda x: np.asarray(function(x), dtype=float),
         np.asarray(start, dtype=float),
-        jac=lambda x: np.asarray(jacobian(x), dtype=float),
+        jac=lambda x: np.asarray(jacobian(x), dtype=float).reshape(n, n),
         tol=1e-14,
     )
     if not sol.success or np.max(np.abs(function(sol.x))) > 1e-10:
@@ -466,13 +468,14 @@ def steady_motion(
     the states named in `unknowns`, the others fixed at `point` (e.g. the cyclic velocities),
     starting from `point`; the result is checked with `steadiness`."""
     index = [eqs.state_names.index(n) for n in unknowns]
-    constraint = sympy.lambdify([eqs.states, eqs.parameters], list(holonomic), "numpy")
+    constraint = _compile((*eqs.states, *eqs.parameters), list(holonomic))
 
     def residual(free: np.ndarray) -> np.ndarray:
         x = point.state.copy()
         x[index] = free
         sdot = speed_derivatives(eqs, x, point.parameters, t=point.t)
-        return np.concatenate([sdot, np.asarray(constraint(x, point.parameters), dtype=float)])
+        held = np.asarray(constraint(np.concatenate([x, point.parameters])), dtype=float)
+        return np.concatenate([sdot, held.ravel()])
 
     sol = scipy.optimize.least_squares(
         residual, point.state[index], xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm"
@@ -482,3 +485,13 @@ def steady_motion(
     return OperatingPoint(
         x, point.parameters, point.t, f"steady motion solved for {', '.join(unknowns)}"
     )
+
+
+def _compile(
+    args: Sequence[sympy.Symbol], exprs: list[sympy.Expr]
+) -> Callable[[np.ndarray], np.ndarray]:
+    """A numeric function of one vector of `args` (SymEngine's Lambdify: no Python eval)."""
+    if not exprs:
+        return lambda values: np.zeros(0)
+    function = symengine.Lambdify([to_engine(a) for a in args], [to_engine(e) for e in exprs])
+    return lambda values: np.asarray(function(np.asarray(values, dtype=float)), dtype=float).ravel()
