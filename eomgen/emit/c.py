@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from eomgen.emit.layout import argument_names, layout
-from eomgen.emit.lu import UNROLL_LIMIT, unrolled_lu_solve
+from eomgen.emit.ldl import ldl_solve_lines
 from eomgen.emit.plan import Plan, Slot
 from eomgen.emit.printing import CPrinter, print_function
 from eomgen.equations import Equations
@@ -39,7 +39,7 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "outputs": lay.outputs,
         "diagonal": plan.diagonal,
         "mass_full": len(eqs.mass) == eqs.nz * eqs.nz,  # no structural zeros to clear
-        "unrolled_lu": unrolled_lu_solve(eqs.nz) if eqs.nz <= UNROLL_LIMIT else [],
+        "ldl": None if plan.diagonal else ldl_solve_lines(eqs.nz, eqs.ns, eqs.mass),
         "constant_mass": plan.constant_mass,
         "mass": print_function(plan.mass_matrix, CPrinter(names), plain),
         "forcing": print_function(plan.forcing, CPrinter(names), plain),

@@ -140,7 +140,7 @@ static inline int sleigh_forcing(double t, const double *x, const double *p, con
     return 0;
 }
 
-/* dx/dt and the unknowns z of M z = F, solved by LU with partial pivoting.
+/* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Returns 0, or 1 if M is singular at x. */
 static inline int sleigh_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
@@ -168,48 +168,46 @@ static inline int sleigh_solve(double t, const double *x, const double *p, const
     for (i = 0; i < SLEIGH_NZ; ++i)
         for (j = 0; j < i; ++j) _M[i * SLEIGH_NZ + j] = _M[j * SLEIGH_NZ + i];
     {
-        double _t, _f; /* LU with partial pivoting, written out for SLEIGH_NZ = 4 */
-        if (fabs(_M[4]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[4]; _M[4] = _t; _t = _M[1]; _M[1] = _M[5]; _M[5] = _t; _t = _M[2]; _M[2] = _M[6]; _M[6] = _t; _t = _M[3]; _M[3] = _M[7]; _M[7] = _t; _t = z[0]; z[0] = z[1]; z[1] = _t; }
-        if (fabs(_M[8]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[8]; _M[8] = _t; _t = _M[1]; _M[1] = _M[9]; _M[9] = _t; _t = _M[2]; _M[2] = _M[10]; _M[10] = _t; _t = _M[3]; _M[3] = _M[11]; _M[11] = _t; _t = z[0]; z[0] = z[2]; z[2] = _t; }
-        if (fabs(_M[12]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[12]; _M[12] = _t; _t = _M[1]; _M[1] = _M[13]; _M[13] = _t; _t = _M[2]; _M[2] = _M[14]; _M[14] = _t; _t = _M[3]; _M[3] = _M[15]; _M[15] = _t; _t = z[0]; z[0] = z[3]; z[3] = _t; }
-        if (!(fabs(_M[0]) > 0.0) || fabs(_M[0]) > 1.0e308) return 1;
-        _f = _M[4] / _M[0];
-        _M[5] -= _f * _M[1];
-        _M[6] -= _f * _M[2];
-        _M[7] -= _f * _M[3];
-        z[1] -= _f * z[0];
-        _f = _M[8] / _M[0];
-        _M[9] -= _f * _M[1];
-        _M[10] -= _f * _M[2];
-        _M[11] -= _f * _M[3];
-        z[2] -= _f * z[0];
-        _f = _M[12] / _M[0];
-        _M[13] -= _f * _M[1];
-        _M[14] -= _f * _M[2];
-        _M[15] -= _f * _M[3];
-        z[3] -= _f * z[0];
-        if (fabs(_M[9]) > fabs(_M[5])) { _t = _M[5]; _M[5] = _M[9]; _M[9] = _t; _t = _M[6]; _M[6] = _M[10]; _M[10] = _t; _t = _M[7]; _M[7] = _M[11]; _M[11] = _t; _t = z[1]; z[1] = z[2]; z[2] = _t; }
-        if (fabs(_M[13]) > fabs(_M[5])) { _t = _M[5]; _M[5] = _M[13]; _M[13] = _t; _t = _M[6]; _M[6] = _M[14]; _M[14] = _t; _t = _M[7]; _M[7] = _M[15]; _M[15] = _t; _t = z[1]; z[1] = z[3]; z[3] = _t; }
-        if (!(fabs(_M[5]) > 0.0) || fabs(_M[5]) > 1.0e308) return 1;
-        _f = _M[9] / _M[5];
-        _M[10] -= _f * _M[6];
-        _M[11] -= _f * _M[7];
-        z[2] -= _f * z[1];
-        _f = _M[13] / _M[5];
-        _M[14] -= _f * _M[6];
-        _M[15] -= _f * _M[7];
-        z[3] -= _f * z[1];
-        if (fabs(_M[14]) > fabs(_M[10])) { _t = _M[10]; _M[10] = _M[14]; _M[14] = _t; _t = _M[11]; _M[11] = _M[15]; _M[15] = _t; _t = z[2]; z[2] = z[3]; z[3] = _t; }
-        if (!(fabs(_M[10]) > 0.0) || fabs(_M[10]) > 1.0e308) return 1;
-        _f = _M[14] / _M[10];
-        _M[15] -= _f * _M[11];
-        z[3] -= _f * z[2];
-        if (!(fabs(_M[15]) > 0.0) || fabs(_M[15]) > 1.0e308) return 1;
-        z[3] = (z[3]) / _M[15];
-        z[2] = (z[2] - _M[11] * z[3]) / _M[10];
-        z[1] = (z[1] - _M[6] * z[2] - _M[7] * z[3]) / _M[5];
-        z[0] = (z[0] - _M[1] * z[1] - _M[2] * z[2] - _M[3] * z[3]) / _M[0];
-        (void)piv; (void)_t;
+        /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
+         * d_k > 0 for the speeds, d_k < 0 for the multipliers (range-space method). */
+        double _d[SLEIGH_NZ], _w[SLEIGH_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _M[0];
+            _d[1] = _M[5];
+            _d[2] = _M[10];
+            _d[3] = _M[15];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[0];
+            _w[3] = _M[12]; _M[12] *= _r;
+            _d[3] -= _M[12] * _w[3];
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[1];
+            _w[3] = _M[13]; _M[13] *= _r;
+            _d[3] -= _M[13] * _w[3];
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[2];
+            _w[3] = _M[14]; _M[14] *= _r;
+            _d[3] -= _M[14] * _w[3];
+            if (!(_d[3] < 0.0 && _d[3] > -1.0e308)) { _ok = 0; break; }
+            z[3] -= _M[12] * z[0];
+            z[3] -= _M[13] * z[1];
+            z[3] -= _M[14] * z[2];
+            z[0] /= _d[0];
+            z[1] /= _d[1];
+            z[2] /= _d[2];
+            z[3] /= _d[3];
+            z[2] = z[2] - _M[14] * z[3];
+            z[1] = z[1] - _M[13] * z[3];
+            z[0] = z[0] - _M[12] * z[3];
+        } while (0);
+        (void)_w; (void)_r;
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
+            for (i = 0; i < SLEIGH_NZ; ++i)
+                for (j = 0; j < i; ++j) _M[i * SLEIGH_NZ + j] = _M[j * SLEIGH_NZ + i];
+            if (sleigh_lu_factor(_M, piv) != 0) return 1;
+            sleigh_lu_solve(_M, piv, z);
+        }
     }
     if (z != dxdt + SLEIGH_NQ)
         for (i = 0; i < SLEIGH_NS; ++i) dxdt[SLEIGH_NQ + i] = z[i];

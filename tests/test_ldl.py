@@ -1,0 +1,131 @@
+"""The emitted sparse LDLᵀ (eomgen.emit.ldl), run statement by statement in Python on
+random sparse symmetric systems, against numpy.linalg.solve; and in C, the fallback to LU
+with pivoting when T is indefinite."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from eomgen.api import load
+from eomgen.check.runner import Checker
+from eomgen.emit.ldl import LDL_LIMIT, ldl_solve_lines
+
+
+class Refused(Exception):
+    """The elimination met a pivot of the wrong sign."""
+
+
+def run_lines(lines: list[str], a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Interpret the emitted C statements on flat copies of a and b. They use five forms only:
+    `X = E;`, `X -= P * Q;`, `X *= Y;`, `X /= Y;` with E a sum `Y - P * Q - ...` or `1.0 / Y`,
+    and the pivot guard `if (!(...)) { _ok = 0; break; }`."""
+    arrays = {"_M": a.ravel().copy(), "z": b.copy(), "_d": np.zeros(len(b)), "_w": np.zeros(len(b))}
+    scalars = {"_r": 0.0}
+
+    def value(token: str) -> float:
+        token = token.strip()
+        ref = re.fullmatch(r"(\w+)\[(\d+)\]", token)
+        if ref:
+            return float(arrays[ref.group(1)][int(ref.group(2))])
+        return scalars[token] if token in scalars else float(token)
+
+    def assign(target: str, number: float) -> None:
+        ref = re.fullmatch(r"(\w+)\[(\d+)\]", target.strip())
+        if ref:
+            arrays[ref.group(1)][int(ref.group(2))] = number
+        else:
+            scalars[target.strip()] = number
+
+    def expression(text: str) -> float:
+        if text.startswith("1.0 / "):
+            return 1.0 / value(text[6:])
+        first, *products = text.split(" - ")
+        total = value(first)
+        for product in products:
+            left, right = product.split(" * ")
+            total -= value(left) * value(right)
+        return total
+
+    for line in lines:
+        guard = re.fullmatch(r"if \(!\((.*)\)\) \{ _ok = 0; break; \}", line)
+        if guard:
+            d, low, high = re.fullmatch(
+                r"(\S+) ([<>]) 0\.0 && \S+ [<>] (-?1\.0e308)", guard.group(1)
+            ).groups()
+            pivot = value(d)
+            if not (pivot > 0.0 if low == ">" else pivot < 0.0) or abs(pivot) >= abs(float(high)):
+                raise Refused
+            continue
+        for statement in filter(None, (part.strip() for part in line.split(";"))):
+            target, op, rest = re.fullmatch(r"(\S+) ([-*/]?=) (.*)", statement).groups()
+            if op == "=":
+                assign(target, expression(rest))
+            elif op == "-=":
+                left, right = rest.split(" * ")
+                assign(target, value(target) - value(left) * value(right))
+            elif op == "*=":
+                assign(target, value(target) * value(rest))
+            else:
+                assign(target, value(target) / value(rest))
+    return arrays["z"]
+
+
+def saddle(rng: np.random.Generator, n: int, m: int, density: float) -> np.ndarray:
+    """[[M, Aᵀ], [A, 0]] with M sparse SPD and A sparse of full row rank."""
+    pattern = rng.random((n, n)) < density
+    low = np.tril(rng.standard_normal((n, n)) * pattern, -1)
+    mass = low @ low.T + np.diag(rng.uniform(0.5, 2.0, n))
+    a = rng.standard_normal((m, n)) * (rng.random((m, n)) < 0.5)
+    a[np.arange(m), rng.choice(n, m, replace=False)] += 2.0  # full row rank
+    return np.block([[mass, a.T], [a, np.zeros((m, m))]])
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_sparse_ldl_solves_spd_and_saddle_systems(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n, m = int(rng.integers(1, 8)), int(rng.integers(0, 4))
+    matrix = saddle(rng, n, m, density=float(rng.uniform(0.0, 0.6)))
+    cells = [(i, j) for i in range(n + m) for j in range(n + m) if matrix[i, j] != 0]
+    lines = ldl_solve_lines(n + m, n, cells)
+    assert lines is not None
+    b = rng.standard_normal(n + m)
+    z = run_lines(lines, matrix, b)
+    np.testing.assert_allclose(z, np.linalg.solve(matrix, b), rtol=1e-10, atol=1e-12)
+
+
+def test_wrong_sign_pivot_is_refused_and_limit_respected() -> None:
+    indefinite = np.array([[0.2, 1.0], [1.0, 0.0]])  # T = 0.1 x'^2 + x' y': d_1 = -5 < 0
+    lines = ldl_solve_lines(2, 2, [(0, 0), (0, 1), (1, 0)])
+    assert lines is not None
+    with pytest.raises(Refused):
+        run_lines(lines, indefinite, np.ones(2))
+    dense = [(i, j) for i in range(40) for j in range(40)]
+    assert ldl_solve_lines(40, 40, dense) is None  # 40³/6 updates exceed LDL_LIMIT
+    assert LDL_LIMIT < 40**3 // 6
+
+
+def test_indefinite_kinetic_energy_falls_back_to_pivoting_lu(tmp_path: Path) -> None:
+    """A regular but indefinite T (M = [[0.2, cos x], [cos x, 0]], d_1 = −5 cos² x < 0):
+    the emitted C still solves M z = F, through the fallback."""
+    path = tmp_path / "indefinite.yaml"
+    path.write_text(
+        "name: indefinite\ncoordinates: [x, y]\n"
+        "kinetic: x_dot**2/10 + cos(x)*x_dot*y_dot\npotential: x**2/2 + y**2 + x*y/4\n",
+        encoding="utf-8",
+    )
+    system = load(path)
+    eqs = system.derive()
+    checker = Checker(system, eqs, tmp_path / "code")
+    x = np.random.default_rng(3).uniform(-1, 1, size=(8, 4))
+    t, p, u = np.zeros(8), np.zeros(0), np.zeros((8, 0))
+    rhs, status = checker.native("rhs", t, x, p, u)
+    assert status == 0
+    mass, _ = checker.native("mass_matrix", t, x, p, u)
+    forcing, _ = checker.native("forcing", t, x, p, u)
+    for k in range(8):
+        expected = np.linalg.solve(mass[k].reshape(2, 2), forcing[k])
+        np.testing.assert_allclose(rhs[k, 2:], expected, rtol=1e-13)
