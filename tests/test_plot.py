@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
 import pytest
@@ -85,3 +87,17 @@ def test_bad_plot_key_is_located(
     assert message in info.value.message
     assert info.value.location is not None
     assert (info.value.location.line, info.value.location.column) == where
+
+
+def test_written_files_get_the_usual_mode(tmp_path: Path) -> None:
+    """Atomic writes go through mkstemp (mode 0600); the result must be 0666 less the umask."""
+    old = os.umask(0o022)
+    try:
+        source = write(tmp_path, OSCILLATOR)
+        assert main(["derive", str(source), "-o", str(tmp_path / "gen"), "-q"]) == 0
+        assert main(["check", str(source), "--plot", str(tmp_path / "pics")]) == 0
+    finally:
+        os.umask(old)
+    written = [*(tmp_path / "gen").rglob("*.*"), *(tmp_path / "pics").rglob("*.png")]
+    assert len(written) == 4
+    assert {stat.S_IMODE(f.stat().st_mode) for f in written} == {0o644}

@@ -9,9 +9,8 @@ A run with neither shows its coordinates over time.
 
 from __future__ import annotations
 
-import os
+import io
 import re
-import tempfile
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
@@ -21,6 +20,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from eomgen.check.runner import Checker, Trajectory
+from eomgen.emit.files import write_atomically
 from eomgen.spec.schema import Expectation, Source
 
 PANEL = (4.6, 3.4)  # inches per panel
@@ -54,18 +54,9 @@ def plot_run(checker: Checker, traj: Trajectory, folder: Path) -> tuple[Path, li
         draw(ax)
     position = checker.system.spec.checks.runs.index(run) + 1  # run names need not be unique
     target = folder / checker.name() / f"{position}-{_slug(run.name)}.png"
-    target.parent.mkdir(parents=True, exist_ok=True)
-    handle, scratch = tempfile.mkstemp(dir=target.parent, suffix=".png.tmp")
-    os.close(handle)
-    try:
-        fig.savefig(scratch, format="png", dpi=100)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(scratch, 0o666 & ~umask)  # mkstemp makes the file private
-        os.replace(scratch, target)
-    finally:
-        if os.path.exists(scratch):
-            os.unlink(scratch)
+    image = io.BytesIO()
+    fig.savefig(image, format="png", dpi=100)
+    write_atomically({target: image.getvalue()})
     return target, [title for title, _ in panels]
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 
 
@@ -20,14 +21,20 @@ def stale_files(files: dict[Path, str]) -> list[Path]:
     return stale
 
 
-def write_atomically(files: dict[Path, str]) -> None:
-    """Write every file via a temporary file and rename, so no reader sees half a file."""
-    for path, text in files.items():
+def write_atomically(files: Mapping[Path, str | bytes]) -> None:
+    """Write every file (text as UTF-8 with \\n line ends, or bytes) via a temporary file and
+    rename, so no reader sees half a file; the file gets the usual mode (0666 less the umask),
+    not the private mode of a temporary file."""
+    umask = os.umask(0)
+    os.umask(umask)
+    for path, content in files.items():
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        data = content.encode("utf-8") if isinstance(content, str) else content
         try:
-            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
-                handle.write(text)
+            with os.fdopen(fd, "wb") as handle:
+                handle.write(data)
+            os.chmod(tmp, 0o666 & ~umask)
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
