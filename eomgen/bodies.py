@@ -25,7 +25,7 @@ import sympy
 from eomgen.derive.engine import pythagoras, to_engine, to_sympy
 from eomgen.errors import Location, SpecError
 from eomgen.kinematics import rotation, unskew
-from eomgen.spec.expressions import Scope, parse_expression
+from eomgen.spec.expressions import Scope, parse_expression, parse_smooth
 from eomgen.spec.schema import BodyDecl, OrientationDecl, Source
 
 AXES = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
@@ -135,15 +135,10 @@ def gravity_potential(
 
 
 def _smooth(src: Source, scope: Scope) -> sympy.Expr:
-    """A position, angle or matrix entry: it is differentiated, so abs() and sign() are refused."""
-    expr = parse_expression(src.text, src.location, scope)
-    if expr.has(sympy.Abs, sympy.sign):
-        raise SpecError(
-            src.location,
-            "abs() and sign() cannot appear in a body's position or orientation",
-            "these are differentiated in time: write a smooth expression",
-        )
-    return expr
+    """A position, angle or matrix entry, which is differentiated in time."""
+    return parse_smooth(
+        src.text, src.location, scope, "a body's position and orientation are smooth"
+    )
 
 
 def _constant(src: Source, scope: Scope, kin: Kinematics, what: str) -> sympy.Expr:

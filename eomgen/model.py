@@ -17,7 +17,14 @@ import sympy
 from eomgen.bodies import Kinematics, build_bodies, gravity_potential
 from eomgen.constraints import ConstraintSet, build_constraints
 from eomgen.errors import Location, SpecError
-from eomgen.spec.expressions import CONSTANTS, FUNCTIONS, Family, Scope, parse_expression
+from eomgen.spec.expressions import (
+    CONSTANTS,
+    FUNCTIONS,
+    Family,
+    Scope,
+    parse_expression,
+    parse_smooth,
+)
 from eomgen.spec.schema import Source, Spec
 
 RESERVED = {"t", "energy", "sum", *FUNCTIONS, *CONSTANTS}
@@ -407,15 +414,9 @@ def _extend(
 
 
 def _differentiable(src: Source, scope: Scope) -> sympy.Expr:
-    """Parse an expression that will be differentiated: abs() and sign() are refused."""
-    expr = parse_expression(src.text, src.location, scope)
-    if expr.has(sympy.Abs, sympy.sign):
-        raise SpecError(
-            src.location,
-            "abs() and sign() cannot appear here: this expression is differentiated",
-            "write the energy with a smooth expression, e.g. sqrt(x**2) becomes x on x > 0",
-        )
-    return expr
+    """Parse an energy expression, which is differentiated."""
+    hint = "write the energy with a smooth expression, e.g. sqrt(x**2) becomes x on x > 0"
+    return parse_smooth(src.text, src.location, scope, hint)
 
 
 def _lagrangian(spec: Spec, scope: Scope, kin: Kinematics) -> sympy.Expr:

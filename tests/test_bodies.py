@@ -274,7 +274,7 @@ BAD = [
         "abs in a position",
         "name: a\ncoordinates: [x]\nbodies:\n  b: {mass: 1, position: [abs(x), 0, 0]}\n",
         (4, 27),
-        "abs() and sign() cannot appear",
+        "abs() and sign() cannot appear here",
     ),
 ]
 

@@ -100,6 +100,17 @@ def parse_expression(text: str, location: Location, scope: Scope) -> sympy.Expr:
         raise SpecError(location, "expression is too deeply nested") from None
 
 
+def parse_smooth(text: str, location: Location, scope: Scope, hint: str) -> sympy.Expr:
+    """parse_expression for an expression that will be differentiated: abs() and sign() are
+    refused at `location`, with `hint` saying what to write instead."""
+    expr = parse_expression(text, location, scope)
+    if expr.has(sympy.Abs, sympy.sign):
+        raise SpecError(
+            location, "abs() and sign() cannot appear here: this expression is differentiated", hint
+        )
+    return expr
+
+
 class _Walker:
     def __init__(self, source: str, location: Location, lead: int, scope: Scope) -> None:
         self.source = source
