@@ -517,6 +517,14 @@ CASES = [
         "unknown symbol 'x'",
         "",
     ),
+    (
+        "unknown integration method",
+        "name: a\ncoordinates: [x]\nkinetic: x_dot**2/2\nchecks:\n  runs:\n"
+        "    - {name: r, t_end: 1, method: RK4}\n",
+        (6, 35),
+        "unknown integration method 'RK4'",
+        "DOP853, LSODA, Radau, BDF",
+    ),
 ]
 
 

@@ -3,9 +3,9 @@
 For one system: derive, emit C and NumPy into a scratch folder, import the
 NumPy module, compile the C header, then for each check produce a Result
 (max error against tolerance). Runs integrate the C right-hand side (through
-ctypes) with SciPy's DOP853 at rtol 1e-10, atol 1e-12; outputs and
-accelerations along the run come from the NumPy module, and C and NumPy are
-compared at states drawn from the runs.
+ctypes) with SciPy's DOP853, or the run's `method`, at rtol 1e-10, atol 1e-12;
+outputs and accelerations along the run come from the NumPy module, and C and
+NumPy are compared at states drawn from the runs.
 """
 
 from __future__ import annotations
@@ -116,7 +116,7 @@ class Checker:
         t_eval = np.linspace(0.0, run.t_end, run.samples)
         try:
             sol = solve_ivp(
-                f, (0.0, run.t_end), x0, method="DOP853", rtol=RTOL, atol=ATOL, t_eval=t_eval
+                f, (0.0, run.t_end), x0, method=run.method, rtol=RTOL, atol=ATOL, t_eval=t_eval
             )
         except FloatingPointError as exc:
             raise SpecError(run.location, f"run '{run.name}': {exc}") from None
@@ -551,7 +551,7 @@ def _form_agreement(system: System, folder: Path) -> list[Result]:
                     system.name,
                     f"{run.name}: q(t) of {checker.eqs.form} = {checkers[0].eqs.form}",
                     error,
-                    checks.agree_tol,
+                    checks.agree_tol if run.agree_tol is None else run.agree_tol,
                 )
             )
     return results

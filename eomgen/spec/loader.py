@@ -497,7 +497,10 @@ RUN_KEYS = {
     "conserved": False,
     "decreasing": False,
     "bounded": False,
+    "method": False,
+    "agree_tol": False,
 }
+METHODS = ("DOP853", "LSODA", "Radau", "BDF")  # solve_ivp methods a run may choose
 
 
 def _run(node: Node, position: int) -> Run:
@@ -509,6 +512,17 @@ def _run(node: Node, position: int) -> Run:
     t_end = _float(rm.get("t_end"), "t_end")
     if t_end <= 0:
         raise SpecError(rm.key_location("t_end"), "'t_end' must be positive")
+    method = "DOP853"
+    if rm.get("method") is not None:
+        node = _scalar(rm.get("method"), "method")
+        method = node.text
+        if method not in METHODS:
+            raise SpecError(
+                node.text_location,
+                f"unknown integration method '{method}'",
+                f"methods: {', '.join(METHODS)}",
+            )
+    agree_tol = _float(rm.get("agree_tol"), "agree_tol") if rm.get("agree_tol") else None
     return Run(
         name=_scalar(rm.get("name"), "name").text,
         t_end=t_end,
@@ -521,6 +535,8 @@ def _run(node: Node, position: int) -> Run:
         decreasing=tuple(_bounds(rm.get("decreasing"), "decreasing")),
         location=rm.location,
         bounded=tuple(_expectations(rm.get("bounded"))),
+        method=method,
+        agree_tol=agree_tol,
     )
 
 

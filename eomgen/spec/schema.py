@@ -85,6 +85,8 @@ class Run:
     decreasing: tuple[Bound, ...]
     location: Location
     bounded: tuple[Expectation, ...] = ()  # quantity <= value at every sample
+    method: str = "DOP853"  # SciPy solve_ivp method; an implicit one for stiff runs
+    agree_tol: float | None = None  # this run's agree_forms tolerance (None: checks.agree_tol)
 
 
 @dataclass(frozen=True)
