@@ -16,7 +16,8 @@ description: >
   h = m/2 |r_G_dot - Omega x r_G|**2 + J/2 |omega - Omega k|**2 - m/2 Omega**2 |r_G|**2
   changes at the rate F_r . (v_P - Omega x r_G) = -Cs |v_P - Omega x r_G|**2/D <= 0.
   For any contact force at P, r_G_dot - mu a omega x k + g sin(eps) t i is
-  constant (the angular momentum about the contact point), and so is omega_k.
+  constant (r_G_dot - mu a omega x k = -H x k/(m a), H the angular momentum
+  about the contact point), and so is omega_k.
 parameters:
   m: {value: 0.05, units: kg, description: ball mass}
   a: {value: 0.025, units: m, description: ball radius}
