@@ -86,6 +86,8 @@ class Run:
     location: Location
     bounded: tuple[Expectation, ...] = ()  # quantity <= value at every sample
     plot: tuple[tuple[Source, Source], ...] = ()  # (horizontal, vertical) paths for --plot
+    method: str = "DOP853"  # SciPy solve_ivp method; an implicit one for stiff runs
+    agree_tol: float | None = None  # this run's agree_forms tolerance (None: checks.agree_tol)
 
 
 @dataclass(frozen=True)
