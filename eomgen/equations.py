@@ -10,6 +10,11 @@ Lagrange multipliers (2.45)–(2.48). The speeds are q̇ itself (Euler–Lagrang
 multipliers), the independent speeds (minimal form) or the free
 quasi-velocities (2.67). Named outputs may use z (the emitted code then solves
 for it first). M and F are kept apart: M is never inverted symbolically.
+
+A form may instead give `rates`: ẋ as expressions of x, t and the solved z,
+evaluated after the solve (the kinematics are then empty). The Hamiltonian form
+(2.127)–(2.133) uses this: x = (q, p), M q̇ = p − b gives z = q̇, and
+ẋ = (q̇, ∂L/∂q + Q) at that q̇.
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ class Equations:
     t: sympy.Symbol
     coordinates: tuple[sympy.Symbol, ...]
     speeds: tuple[sympy.Symbol, ...]
-    accelerations: tuple[sympy.Symbol, ...]  # ṡ, the first unknowns of M z = F
+    accelerations: tuple[sympy.Symbol, ...]  # ṡ (q̇ with rates), the first unknowns of M z = F
     coordinate_names: tuple[str, ...]
     speed_names: tuple[str, ...]
     state_idents: tuple[str, ...]  # C-safe names of the states, in x order
@@ -55,6 +60,8 @@ class Equations:
     # model symbols that are not states or unknowns here (dependent speeds and accelerations,
     # quasi-velocities, multipliers of embedded forms), as expressions of those that are
     substitutions: dict[sympy.Symbol, sympy.Expr] = field(default_factory=dict)
+    # ẋ in terms of x, t and z, after the solve; empty: ẋ = (kinematics, first ns unknowns)
+    rates: tuple[sympy.Expr, ...] = ()
 
     @property
     def nq(self) -> int:

@@ -420,7 +420,7 @@ class Checker:
 
     def accelerations(self) -> list[Result]:
         expected = self.system.spec.checks.accelerations
-        if not expected:
+        if not expected or self.eqs.rates:  # with rates (hamilton), z is q̇ and q̈ is not solved
             return []
         eqs, model = self.eqs, self.system.model
         solved = eqs.explicit_accelerations()

@@ -16,6 +16,7 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
     lay = layout(eqs)
     nq = eqs.nq
     names = argument_names(eqs, "x[{}]", "p[{}]", "u[{}]", "_z[{}]")
+    solved = argument_names(eqs, "x[{}]", "p[{}]", "u[{}]", "z[{}]")  # inside _solve
 
     nz = eqs.nz
     rhs, plain = (lambda slot: _slot(slot, nz, True)), (lambda slot: _slot(slot, nz, False))
@@ -44,6 +45,7 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "mass": print_function(plan.mass_matrix, CPrinter(names), plain),
         "forcing": print_function(plan.forcing, CPrinter(names), plain),
         "rhs": print_function(plan.rhs, CPrinter(names), rhs),
+        "rates": print_function(plan.rates, CPrinter(solved), rhs) if eqs.rates else None,
         "outputs_block": print_function(plan.outputs, CPrinter(names), plain),
         "outputs_need_rhs": lay.uses_accelerations,
         "operations": plan.operations(),

@@ -38,6 +38,7 @@ def numpy_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "mass": print_function(plan.mass_matrix, PyPrinter(names), _slot),
         "forcing": print_function(plan.forcing, PyPrinter(names), _slot),
         "rhs": print_function(plan.rhs, PyPrinter(names), _slot),
+        "rates": print_function(plan.rates, PyPrinter(names), _slot) if eqs.rates else None,
         "outputs": print_function(plan.outputs, PyPrinter(names), _slot),
         "mirror": mirror,
         "outputs_need_rhs": lay.uses_accelerations,

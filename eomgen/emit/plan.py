@@ -31,19 +31,22 @@ class Plan:
     mass_matrix: FunctionPlan
     forcing: FunctionPlan
     rhs: FunctionPlan
+    rates: FunctionPlan  # ẋ after the solve, for forms with Equations.rates (else empty)
     outputs: FunctionPlan
     diagonal: bool
     constant_mass: bool  # dense M of parameters only: the C code factors it once
 
     def operations(self) -> dict[str, int]:
-        return {
+        counts = {
             name: getattr(self, name).operations
             for name in ("rhs", "mass_matrix", "forcing", "outputs")
         }
+        counts["rhs"] += self.rates.operations  # the rates are the end of the rhs
+        return counts
 
 
-def _reduce(slots: list[Slot], exprs: list[sympy.Expr]) -> FunctionPlan:
-    temps, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_w"), order="canonical")
+def _reduce(slots: list[Slot], exprs: list[sympy.Expr], prefix: str = "_w") -> FunctionPlan:
+    temps, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols(prefix), order="canonical")
     ops = sum(int(sympy.count_ops(v)) for _, v in temps) + sum(
         int(sympy.count_ops(v)) for v in reduced
     )
@@ -52,18 +55,19 @@ def _reduce(slots: list[Slot], exprs: list[sympy.Expr]) -> FunctionPlan:
 
 def plan(eqs: Equations) -> Plan:
     """CSE every emitted function of `eqs` once; both emitters print the same plan."""
-    nq, nz = eqs.nq, eqs.nz
+    nz = eqs.nz
     upper = eqs.mass_upper
     diagonal = eqs.mass_structure is MassStructure.DIAGONAL
     mass_values = [eqs.mass[c] for c in upper]
     mass = _reduce([("M", c) for c in upper], mass_values)
     forcing = _reduce([("F", (i,)) for i in range(nz)], list(eqs.forcing))
     constant = not diagonal and eqs.mass_is_constant  # factored once, outside the rhs
-    rhs_slots: list[Slot] = [("dxdt", (i,)) for i in range(nq)]
+    rhs_slots: list[Slot] = [("dxdt", (i,)) for i in range(len(eqs.kinematics))]
     if not constant:
         rhs_slots += [("Md", (c[0],)) for c in upper] if diagonal else [("M", c) for c in upper]
     rhs_slots += [("F", (i,)) for i in range(nz)]
     rhs_mass = [] if constant else mass_values
     rhs = _reduce(rhs_slots, list(eqs.kinematics) + rhs_mass + list(eqs.forcing))
+    rates = _reduce([("dxdt", (i,)) for i in range(len(eqs.rates))], list(eqs.rates), "_r")
     outputs = _reduce([("y", (i,)) for i in range(len(eqs.outputs))], list(eqs.outputs.values()))
-    return Plan(mass, forcing, rhs, outputs, diagonal, constant)
+    return Plan(mass, forcing, rhs, rates, outputs, diagonal, constant)

@@ -63,7 +63,10 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
     files: dict[str, str] = {}
     if "c" in targets:
         description = (
-            f"{eqs.name}: M q_ddot = F with x = (q, q_dot); functions return 0 on success."
+            f"{eqs.name}: M q_dot = p_q - b with x = (q, p_q), then dx/dt = (q_dot, p_q_dot); "
+            "functions return 0 on success."
+            if eqs.rates
+            else f"{eqs.name}: M q_ddot = F with x = (q, q_dot); functions return 0 on success."
         )
         files[f"{eqs.name}.h"] = env.get_template("c/header.h.j2").render(
             banner=banner(eqs), description=description, **c_context(eqs, shared)

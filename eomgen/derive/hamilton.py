@@ -1,0 +1,142 @@
+"""Hamilton's canonical equations (2.127)–(2.133) with polygenic forces, without inverting M.
+
+The states are x = (q, p) with the generalized momenta p = ∂L/∂q̇ (2.127). For a
+Lagrangian quadratic in the speeds, p = M(q, t) q̇ + b(q, t), where M = ∂²L/∂q̇²
+is regular by (2.117) and b = p at q̇ = 0. The emitted code solves
+
+    M q̇ = p − b                         (the Legendre map (2.127) inverted numerically)
+
+and then returns ẋ = (q̇, ṗ) with ṗ = ∂L/∂q + Q evaluated at that q̇: by (2.130)
+∂L/∂q = −∂H/∂q, so this is (2.132) with the generalized forces Q added as in (2.50).
+H = pᵀq̇ − L (2.128) is the output `hamiltonian`, beside the energy function (2.87)
+in q and q̇. The explicit H(q, p) of (2.129) is built by `hamiltonian` for small
+systems only (at most SYMBOLIC_LIMIT coordinates).
+
+Constrained systems are refused: the multiplier term −Aᵀλ of (2.136) needs λ
+from the constraints at the acceleration level, i.e. a second solve per step.
+"""
+
+from __future__ import annotations
+
+import sympy
+
+from eomgen.derive.engine import collect_monomials, gradient, to_engine, to_sympy
+from eomgen.derive.lagrange import LagrangeTerms, common_fields, lagrange_terms, model_outputs
+from eomgen.derive.trig import trig_reduce
+from eomgen.equations import Equations
+from eomgen.errors import Location, ModelError
+from eomgen.model import Model
+
+SYMBOLIC_LIMIT = 3  # largest number of coordinates for which H(q, p) is built symbolically
+OUTPUT = "hamiltonian"
+
+
+def hamilton(model: Model) -> Equations:
+    """The canonical form of an unconstrained system: states (q, p), unknowns z = q̇."""
+    terms = _regular_terms(model)
+    needs = accelerations_needed(model)
+    if needs is not None:
+        name, where = needs
+        raise ModelError(
+            where,
+            f"output '{name}' needs the accelerations q̈, which the hamilton form does not solve for",
+            "derive this system with --form lagrange",
+        )
+    coords = model.coordinates
+    speeds = [c.speed for c in coords]
+    momenta = [c.momentum for c in coords]
+    at_rest = dict.fromkeys(speeds, sympy.Integer(0))
+    forcing = [p - sympy.expand(pl.xreplace(at_rest)) for p, pl in zip(momenta, terms.momenta)]
+    quasi = {
+        v.symbol: sympy.Add(*(a * s for a, s in zip(v.row, speeds)))
+        for v in model.constraints.quasi
+    }
+    outputs = model_outputs(model, momenta, terms.energy, quasi)
+    outputs[OUTPUT] = sympy.Add(*(p * s for p, s in zip(momenta, speeds))) - _lagrangian(model)
+    return Equations(
+        **common_fields(model, "hamilton"),
+        speeds=tuple(momenta),
+        accelerations=tuple(speeds),
+        speed_names=tuple(f"p_{c.name}" for c in coords),
+        state_idents=tuple(c.ident for c in coords) + tuple(f"p_{c.ident}" for c in coords),
+        kinematics=(),
+        mass=terms.mass,
+        forcing=sympy.Matrix(forcing),
+        outputs=outputs,
+        initial_state=tuple(c.q for c in coords) + tuple(terms.momenta),
+        rates=tuple(speeds) + tuple(_momentum_rates(model)),
+    )
+
+
+def hamiltonian(model: Model) -> sympy.Expr:
+    """H(q, p, t) of (2.129): q̇ = M⁻¹(p − b) solved symbolically and put into pᵀq̇ − L (2.128).
+    Polygenic forces Q are not part of H; with them ṗ = −∂H/∂q + Q."""
+    n = len(model.coordinates)
+    if n > SYMBOLIC_LIMIT:
+        raise ModelError(
+            model.spec.location,
+            f"H(q, p) is built symbolically for at most {SYMBOLIC_LIMIT} coordinates; "
+            f"{model.name} has {n}",
+            "use the emitted hamilton form, which solves M q̇ = p − b numerically",
+        )
+    terms = _regular_terms(model)
+    speeds = [c.speed for c in model.coordinates]
+    momenta = sympy.Matrix([c.momentum for c in model.coordinates])
+    mass = sympy.zeros(n, n)
+    for (i, j), entry in terms.mass.items():
+        mass[i, j] = entry
+    at_rest = dict.fromkeys(speeds, sympy.Integer(0))
+    offset = sympy.Matrix([p.xreplace(at_rest) for p in terms.momenta])
+    solved = mass.LUsolve(momenta - offset).applyfunc(trig_reduce)
+    velocity = dict(zip(speeds, solved))
+    h = (momenta.T * solved)[0, 0] - _lagrangian(model).xreplace(velocity)
+    return sympy.simplify(trig_reduce(sympy.expand(h)))
+
+
+def accelerations_needed(model: Model) -> tuple[str, Location | None] | None:
+    """The first output (with its location) that uses q̈: a reaction of an explicit input
+    (2.102) or a user output naming q_ddot; None if there is none."""
+    for inp in model.spec.inputs:
+        if inp.reaction:
+            return inp.reaction, inp.location
+    accels = {c.accel for c in model.coordinates}
+    for name, expr in model.outputs.items():
+        if expr.free_symbols & accels:
+            return name, model.spec.outputs[name].location
+    return None
+
+
+def _regular_terms(model: Model) -> LagrangeTerms:
+    """M, p and E, refusing constraints and a Lagrangian that violates (2.117)."""
+    if model.constrained:
+        raise ModelError(
+            model.spec.constraints[0].location,
+            f"{model.name} has constraints: the hamilton form covers unconstrained systems only",
+            "the multiplier term of (2.136) is not implemented; use --form multipliers or minimal",
+        )
+    try:
+        return lagrange_terms(model)
+    except ModelError as exc:
+        raise ModelError(
+            exc.location,
+            f"{exc.message}: the Lagrangian is degenerate, det ∂²L/∂q̇² = 0 violates the "
+            "regularity condition (2.117), so p = ∂L/∂q̇ cannot be solved for q̇",
+            exc.hint,
+        ) from None
+
+
+def _lagrangian(model: Model) -> sympy.Expr:
+    """L with the explicit inputs written out as functions of t."""
+    return model.lagrangian.xreplace(model.explicit_inputs)
+
+
+def _momentum_rates(model: Model) -> list[sympy.Expr]:
+    """ṗ = ∂L/∂q + Q (2.130), (2.132), (2.50), grouped by monomials in the speeds."""
+    coords = model.coordinates
+    lagrangian = to_engine(_lagrangian(model))
+    speed_set = {to_engine(c.speed) for c in coords}
+    dl_dq = gradient(lagrangian, [to_engine(c.q) for c in coords])
+    return [
+        to_sympy(collect_monomials(d, speed_set)) + q.xreplace(model.explicit_inputs)
+        for d, q in zip(dl_dq, model.forces)
+    ]
