@@ -1,0 +1,136 @@
+"""The Hamiltonian form (2.127)–(2.133): same motion as Euler–Lagrange, H conserved, the
+symbolic H(q, p) of the seed's examples, and the refusals (2.117), (2.136)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy
+from conftest import REPO, SYSTEMS
+
+from eomgen.api import load
+from eomgen.check.runner import Checker, _import, check_system
+from eomgen.derive import applicable_forms
+from eomgen.derive.hamilton import SYMBOLIC_LIMIT, hamiltonian
+from eomgen.errors import ModelError
+
+UNCONSTRAINED = [s for s in SYSTEMS if not load(s).model.constrained]
+KEPLER = REPO / "systems" / "kepler.yaml"
+SPRING = REPO / "systems" / "spring_pendulum.yaml"
+
+
+def test_hamilton_applies_to_every_unconstrained_system_without_a_reaction() -> None:
+    with_form = {s.stem for s in SYSTEMS if "hamilton" in applicable_forms(load(s).model)}
+    assert with_form == {s.stem for s in UNCONSTRAINED} - {"pendulum_driven_pivot"}
+
+
+@pytest.mark.parametrize(
+    "system",
+    [s for s in UNCONSTRAINED if s.stem != "pendulum_driven_pivot"],
+    ids=lambda p: p.stem,
+)
+def test_hamilton_q_of_t_equals_lagrange(system: Path, tmp_path: Path) -> None:
+    """Every run of the file, integrated from the same q(0), q̇(0) in both forms (C code, DOP853
+    at rtol 1e-10: two integrations of one motion differ by about 1e-9 relative)."""
+    loaded = load(system)
+    runs = loaded.spec.checks.runs
+    assert runs, "every system file has at least one run"
+    lagrange = Checker(loaded, loaded.derive("lagrange"), tmp_path / "lagrange")
+    canonical = Checker(loaded, loaded.derive("hamilton"), tmp_path / "hamilton")
+    nq = lagrange.eqs.nq
+    for run in runs:
+        reference = lagrange.integrate(run)
+        traj = canonical.integrate(run)
+        q = reference.x[:, :nq]
+        error = np.max(np.abs(traj.x[:, :nq] - q)) / max(1.0, float(np.max(np.abs(q))))
+        assert error < 1e-8, (run.name, error)  # relative to the largest |q| of the run
+        # the unknowns of the hamilton form are the speeds q̇ of the Lagrange states
+        speeds = np.max(np.abs(traj.z - reference.x[:, nq:]))
+        assert speeds < 1e-7 * max(1.0, float(np.max(np.abs(reference.x[:, nq:])))), run.name
+
+
+@pytest.mark.parametrize("system", [KEPLER, SPRING], ids=lambda p: p.stem)
+def test_hamiltonian_is_conserved_and_equals_the_energy(system: Path, tmp_path: Path) -> None:
+    """H = pᵀq̇ − L (2.128) from the states p, along the file's first run; E (2.87) from q̇."""
+    loaded = load(system)
+    checker = Checker(loaded, loaded.derive("hamilton"), tmp_path)
+    traj = checker.integrate(loaded.spec.checks.runs[0])
+    names = list(checker.eqs.outputs)
+    h, energy = traj.y[:, names.index("hamiltonian")], traj.y[:, names.index("energy")]
+    assert np.max(np.abs(h - h[0])) < 1e-9 * max(1.0, abs(h[0]))
+    assert np.max(np.abs(h - energy)) < 1e-13 * max(1.0, float(np.max(np.abs(h))))
+
+
+@pytest.mark.parametrize("system", [KEPLER, SPRING], ids=lambda p: p.stem)
+def test_hamilton_form_passes_the_file_checks(system: Path) -> None:
+    results = check_system(load(system), "hamilton")
+    assert [r.check for r in results if not r.passed] == []
+    assert any("C = NumPy: rhs" in r.check for r in results)
+
+
+def _textbook(name: str) -> tuple[sympy.Expr, list[sympy.Symbol], list[sympy.Symbol]]:
+    """H(q, p) written by hand: Example 2.15 (unit mass) and Example 2.7's spring pendulum."""
+    r, th, pr, pth = sympy.symbols("r theta p_r p_theta")
+    if name == "kepler":
+        kappa = sympy.Symbol("kappa")
+        return (pr**2 + pth**2 / r**2) / 2 - kappa / r, [r, th], [pr, pth]
+    m, k, r0, g = sympy.symbols("m k r0 g")
+    h = (pr**2 + pth**2 / (r0 + r) ** 2) / (2 * m) + k * r**2 / 2 - m * g * (r0 + r) * sympy.cos(th)
+    return h, [r, th], [pr, pth]
+
+
+@pytest.mark.parametrize("system", [KEPLER, SPRING], ids=lambda p: p.stem)
+def test_symbolic_hamiltonian_is_the_textbook_one(system: Path) -> None:
+    want, _, _ = _textbook(system.stem)
+    assert sympy.simplify(hamiltonian(load(system).model) - want) == 0
+
+
+@pytest.mark.parametrize("system", [KEPLER, SPRING], ids=lambda p: p.stem)
+def test_canonical_equations_of_h_equal_the_emitted_rhs(system: Path) -> None:
+    """q̇ = ∂H/∂p, ṗ = −∂H/∂q (2.133) from the symbolic H against the committed NumPy module."""
+    loaded = load(system)
+    h = hamiltonian(loaded.model)
+    _, qs, ps = _textbook(system.stem)
+    flow = [sympy.diff(h, p) for p in ps] + [-sympy.diff(h, q) for q in qs]
+    params = [p.symbol for p in loaded.model.parameters]
+    evaluate = sympy.lambdify([*qs, *ps, *params], flow, "numpy")
+    name = f"{system.stem}_hamilton"
+    module = _import(REPO / "generated" / name / f"{name}.py", name)
+    assert module.STATE_NAMES == ("r", "theta", "p_r", "p_theta")
+    rng = np.random.default_rng(4)
+    x = rng.uniform(0.2, 0.9, size=(20, 4))
+    columns = evaluate(*x.T, *module.DEFAULT_PARAMETERS)  # ṗ_θ of Kepler is the scalar 0
+    want = np.stack(np.broadcast_arrays(*columns), axis=-1)
+    got = module.rhs(0.0, x)
+    assert np.max(np.abs(got - want) / np.maximum(1.0, np.abs(want))) < 1e-13
+
+
+def test_symbolic_hamiltonian_has_a_size_limit() -> None:
+    model = load(REPO / "systems" / "n_link_pendulum.yaml", {"N": SYMBOLIC_LIMIT + 1}).model
+    with pytest.raises(ModelError, match=f"at most {SYMBOLIC_LIMIT} coordinates"):
+        hamiltonian(model)
+
+
+def test_degenerate_lagrangian_violates_2_117(tmp_path: Path) -> None:
+    """L = (ẋ + ẏ)²/2: ∂²L/∂q̇² has rank one, so p = ∂L/∂q̇ cannot be solved for q̇."""
+    path = tmp_path / "degenerate.yaml"
+    path.write_text(
+        "name: degenerate\ncoordinates: [x, y]\nkinetic: (x_dot + y_dot)**2/2\n"
+        "potential: x**2/2 + y**2/2\n",
+        encoding="utf-8",
+    )
+    with pytest.raises(ModelError, match=r"regularity condition \(2\.117\)") as caught:
+        load(path).derive("hamilton")
+    assert caught.value.location is not None and caught.value.location.line == 3
+
+
+def test_constrained_systems_are_refused() -> None:
+    with pytest.raises(ModelError, match=r"\(2\.136\)"):
+        load(REPO / "systems" / "sleigh.yaml").derive("hamilton")
+
+
+def test_outputs_that_need_accelerations_are_refused() -> None:
+    with pytest.raises(ModelError, match="output 'k_xP' needs the accelerations"):
+        load(REPO / "systems" / "pendulum_driven_pivot.yaml").derive("hamilton")
