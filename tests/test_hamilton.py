@@ -134,3 +134,67 @@ def test_constrained_systems_are_refused() -> None:
 def test_outputs_that_need_accelerations_are_refused() -> None:
     with pytest.raises(ModelError, match="output 'k_xP' needs the accelerations"):
         load(REPO / "systems" / "pendulum_driven_pivot.yaml").derive("hamilton")
+
+
+ROTATING = """name: rotating_frame
+description: a particle on springs seen from a frame turning at rate W; p = M q̇ + b, b = m W (-y, x)
+parameters:
+  m: {value: 1.3}
+  k: {value: 4.0}
+  W: {value: 0.7}
+coordinates: [x, y]
+kinetic: m/2*((x_dot - W*y)**2 + (y_dot + W*x)**2)
+potential: k/2*(x**2 + 2*y**2)
+checks:
+  runs:
+    - name: orbit
+      t_end: 15
+      initial: {x: 0.4, y: -0.2, x_dot: 0.1, y_dot: 0.5}
+"""
+
+DRIVEN = """name: driven
+description: the pendulum with driven pivot, without its reaction; b = m l u_dot(t) cos(theta)
+parameters:
+  m: {value: 1.0}
+  l: {value: 0.8}
+  g: {value: 9.81}
+  A: {value: 0.1}
+  w: {value: 5.0}
+coordinates: [theta]
+inputs:
+  xP: {expression: A*sin(w*t)}
+lagrangian: m/2*(xP_dot**2 + 2*l*xP_dot*theta_dot*cos(theta) + l**2*theta_dot**2) + m*g*l*cos(theta)
+checks:
+  runs:
+    - name: driven swing
+      t_end: 20
+      initial: {theta: 0.5, theta_dot: 0.2}
+"""
+
+
+@pytest.mark.parametrize("text", [ROTATING, DRIVEN], ids=["rotating_frame", "driven"])
+def test_momentum_offset_b(text: str, tmp_path: Path) -> None:
+    """Systems whose p = ∂L/∂q̇ has a part b(q, t) without speeds: F = p − b, and q(t) and
+    q̇(t) match Euler–Lagrange (the systems/ files that admit hamilton all have b = 0)."""
+    path = tmp_path / "system.yaml"
+    path.write_text(text, encoding="utf-8")
+    loaded = load(path)
+    eqs = loaded.derive("hamilton")
+    assert any(f.free_symbols - set(eqs.speeds) for f in eqs.forcing)  # b is not zero
+    run = loaded.spec.checks.runs[0]
+    reference = Checker(loaded, loaded.derive("lagrange"), tmp_path / "l").integrate(run)
+    traj = Checker(loaded, eqs, tmp_path / "h").integrate(run)
+    nq = eqs.nq
+    scale = max(1.0, float(np.max(np.abs(reference.x))))
+    assert np.max(np.abs(traj.x[:, :nq] - reference.x[:, :nq])) < 1e-8 * scale
+    assert np.max(np.abs(traj.z - reference.x[:, nq:])) < 1e-8 * scale
+
+
+def test_rotating_frame_hamiltonian(tmp_path: Path) -> None:
+    """In a frame turning at rate W, H = |p|²/(2m) − W (x p_y − y p_x) + V: the inertial H
+    minus W times the angular momentum, with p = m(ẋ − W y, ẏ + W x)."""
+    path = tmp_path / "system.yaml"
+    path.write_text(ROTATING, encoding="utf-8")
+    x, y, px, py, m, k, w = sympy.symbols("x y p_x p_y m k W")
+    want = (px**2 + py**2) / (2 * m) - w * (x * py - y * px) + k / 2 * (x**2 + 2 * y**2)
+    assert sympy.simplify(hamiltonian(load(path).model) - want) == 0
