@@ -6,7 +6,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+import sympy
+
 from eomgen.derive import FORMS, derive
+from eomgen.derive.hamilton import hamiltonian
 from eomgen.emit.files import write_atomically
 from eomgen.emit.render import TARGETS, render
 from eomgen.equations import Equations
@@ -30,6 +33,11 @@ class System:
         """Derive the equations of motion in one formulation (see eomgen.derive.FORMS); the
         default is Euler–Lagrange, or multipliers for a constrained system."""
         return derive(self.model, form)
+
+    def hamiltonian(self) -> sympy.Expr:
+        """H(q, p, t) of (2.129) in the momenta p_q, for unconstrained systems of at most
+        eomgen.derive.hamilton.SYMBOLIC_LIMIT coordinates (ModelError otherwise)."""
+        return hamiltonian(self.model)
 
 
 def load(path: str | Path, overrides: Mapping[str, float] | None = None) -> System:
@@ -59,4 +67,4 @@ def emit(eqs: Equations, target: str, out_dir: str | Path) -> list[Path]:
     return sorted(files)
 
 
-__all__ = ["FORMS", "System", "emit", "generated_files", "load"]
+__all__ = ["FORMS", "System", "emit", "generated_files", "hamiltonian", "load"]

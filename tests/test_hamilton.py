@@ -84,7 +84,7 @@ def _textbook(name: str) -> tuple[sympy.Expr, list[sympy.Symbol], list[sympy.Sym
 @pytest.mark.parametrize("system", [KEPLER, SPRING], ids=lambda p: p.stem)
 def test_symbolic_hamiltonian_is_the_textbook_one(system: Path) -> None:
     want, _, _ = _textbook(system.stem)
-    assert sympy.simplify(hamiltonian(load(system).model) - want) == 0
+    assert sympy.simplify(load(system).hamiltonian() - want) == 0
 
 
 @pytest.mark.parametrize("system", [KEPLER, SPRING], ids=lambda p: p.stem)
