@@ -240,7 +240,7 @@ def test_help(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_usage_errors_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
-    for argv in ([], ["derive"], ["derive", "x.yaml", "--form", "hamilton"]):
+    for argv in ([], ["derive"], ["derive", "x.yaml", "--form", "newton"]):
         with pytest.raises(SystemExit) as info:
             main(argv)
         assert info.value.code == 2
