@@ -117,6 +117,8 @@ class Equations:
 
     def explicit_accelerations(self) -> sympy.Matrix:
         """ṡ of z = M⁻¹F solved symbolically: for analysis and tests of small systems only."""
+        if self.rates:
+            raise ValueError(f"the unknowns of the {self.form} form are speeds, not accelerations")
         solved = self.mass_matrix.LUsolve(self.forcing).applyfunc(sympy.simplify)
         return solved[: self.ns, :]
 

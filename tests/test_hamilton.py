@@ -198,3 +198,11 @@ def test_rotating_frame_hamiltonian(tmp_path: Path) -> None:
     x, y, px, py, m, k, w = sympy.symbols("x y p_x p_y m k W")
     want = (px**2 + py**2) / (2 * m) - w * (x * py - y * px) + k / 2 * (x**2 + 2 * y**2)
     assert sympy.simplify(hamiltonian(load(path).model) - want) == 0
+
+
+def test_hamilton_unknowns_are_speeds_not_accelerations() -> None:
+    eqs = load(SPRING).derive("hamilton")
+    assert eqs.unknowns == tuple(sympy.symbols("r_dot theta_dot"))
+    assert eqs.states == tuple(sympy.symbols("r theta p_r p_theta"))
+    with pytest.raises(ValueError, match="speeds, not accelerations"):
+        eqs.explicit_accelerations()

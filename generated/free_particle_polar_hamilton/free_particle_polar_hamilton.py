@@ -12,7 +12,7 @@ NAME = "free_particle_polar_hamilton"
 NQ = 2
 NS = 2
 NX = 4
-NZ = 2  # unknowns of M z = F: the speed derivatives, then the multipliers
+NZ = 2  # unknowns of M z = F: the speeds q_dot (dx/dt is formed from them)
 FORM = "hamilton"
 STATE_NAMES = ("r", "theta", "p_r", "p_theta", )
 PARAMETER_NAMES = ("m", )

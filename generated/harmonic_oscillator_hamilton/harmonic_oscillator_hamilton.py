@@ -12,7 +12,7 @@ NAME = "harmonic_oscillator_hamilton"
 NQ = 1
 NS = 1
 NX = 2
-NZ = 1  # unknowns of M z = F: the speed derivatives, then the multipliers
+NZ = 1  # unknowns of M z = F: the speeds q_dot (dx/dt is formed from them)
 FORM = "hamilton"
 STATE_NAMES = ("q", "p_q", )
 PARAMETER_NAMES = ("m", "k", "A", )

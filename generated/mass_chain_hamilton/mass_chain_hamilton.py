@@ -12,7 +12,7 @@ NAME = "mass_chain_hamilton"
 NQ = 12
 NS = 12
 NX = 24
-NZ = 12  # unknowns of M z = F: the speed derivatives, then the multipliers
+NZ = 12  # unknowns of M z = F: the speeds q_dot (dx/dt is formed from them)
 FORM = "hamilton"
 STATE_NAMES = ("q[1]", "q[2]", "q[3]", "q[4]", "q[5]", "q[6]", "q[7]", "q[8]", "q[9]", "q[10]", "q[11]", "q[12]", "p_q[1]", "p_q[2]", "p_q[3]", "p_q[4]", "p_q[5]", "p_q[6]", "p_q[7]", "p_q[8]", "p_q[9]", "p_q[10]", "p_q[11]", "p_q[12]", )
 PARAMETER_NAMES = ("m", "k", )

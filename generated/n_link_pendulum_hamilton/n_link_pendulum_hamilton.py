@@ -12,7 +12,7 @@ NAME = "n_link_pendulum_hamilton"
 NQ = 3
 NS = 3
 NX = 6
-NZ = 3  # unknowns of M z = F: the speed derivatives, then the multipliers
+NZ = 3  # unknowns of M z = F: the speeds q_dot (dx/dt is formed from them)
 FORM = "hamilton"
 STATE_NAMES = ("theta[1]", "theta[2]", "theta[3]", "p_theta[1]", "p_theta[2]", "p_theta[3]", )
 PARAMETER_NAMES = ("m", "l", "g", )

@@ -12,7 +12,7 @@ NAME = "rigid_body_hamilton"
 NQ = 6
 NS = 6
 NX = 12
-NZ = 6  # unknowns of M z = F: the speed derivatives, then the multipliers
+NZ = 6  # unknowns of M z = F: the speeds q_dot (dx/dt is formed from them)
 FORM = "hamilton"
 STATE_NAMES = ("x", "y", "z", "theta", "mu", "phi", "p_x", "p_y", "p_z", "p_theta", "p_mu", "p_phi", )
 PARAMETER_NAMES = ("m", "g", "Jxx", "Jyy", "Jzz", "Jxy", "Jyz", "Jxz", "u0", "v0", "w0", "p0", "q0", "r0", )

@@ -12,7 +12,7 @@ NAME = "two_mass_relative_hamilton"
 NQ = 2
 NS = 2
 NX = 4
-NZ = 2  # unknowns of M z = F: the speed derivatives, then the multipliers
+NZ = 2  # unknowns of M z = F: the speeds q_dot (dx/dt is formed from them)
 FORM = "hamilton"
 STATE_NAMES = ("x1", "d", "p_x1", "p_d", )
 PARAMETER_NAMES = ("m1", "m2", "k1", "k2", )

@@ -12,7 +12,7 @@ NAME = "well_potential_hamilton"
 NQ = 1
 NS = 1
 NX = 2
-NZ = 1  # unknowns of M z = F: the speed derivatives, then the multipliers
+NZ = 1  # unknowns of M z = F: the speeds q_dot (dx/dt is formed from them)
 FORM = "hamilton"
 STATE_NAMES = ("x", "p_x", )
 PARAMETER_NAMES = ()
