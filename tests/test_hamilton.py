@@ -206,3 +206,16 @@ def test_hamilton_unknowns_are_speeds_not_accelerations() -> None:
     assert eqs.states == tuple(sympy.symbols("r theta p_r p_theta"))
     with pytest.raises(ValueError, match="speeds, not accelerations"):
         eqs.explicit_accelerations()
+
+
+def test_an_output_named_hamiltonian_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "clash.yaml"
+    path.write_text(
+        "name: clash\ncoordinates: [x]\nkinetic: x_dot**2/2\npotential: x**2/2\n"
+        "outputs:\n  hamiltonian: x\n",
+        encoding="utf-8",
+    )
+    assert load(path).derive("lagrange").outputs["hamiltonian"] == sympy.Symbol("x")
+    with pytest.raises(ModelError, match="clashes with the Hamiltonian") as caught:
+        load(path).derive("hamilton")
+    assert caught.value.location is not None and caught.value.location.line == 6

@@ -42,6 +42,12 @@ def hamilton(model: Model) -> Equations:
             f"output '{name}' needs the accelerations q̈, which the hamilton form does not solve for",
             "derive this system with --form lagrange",
         )
+    if OUTPUT in model.outputs:
+        raise ModelError(
+            model.spec.outputs[OUTPUT].location,
+            f"output '{OUTPUT}' clashes with the Hamiltonian the hamilton form adds",
+            "rename the output",
+        )
     coords = model.coordinates
     speeds = [c.speed for c in coords]
     momenta = [c.momentum for c in coords]
