@@ -130,7 +130,7 @@ static inline int n_link_pendulum_hamilton_forcing(double t, const double *x, co
     return 0;
 }
 
-/* dx/dt and the unknowns z of M z = F, solved by LU with partial pivoting.
+/* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Returns 0, or 1 if M is singular at x. */
 static inline int n_link_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
@@ -159,28 +159,42 @@ static inline int n_link_pendulum_hamilton_solve(double t, const double *x, cons
     for (i = 0; i < N_LINK_PENDULUM_HAMILTON_NZ; ++i)
         for (j = 0; j < i; ++j) _M[i * N_LINK_PENDULUM_HAMILTON_NZ + j] = _M[j * N_LINK_PENDULUM_HAMILTON_NZ + i];
     {
-        double _t, _f; /* LU with partial pivoting, written out for N_LINK_PENDULUM_HAMILTON_NZ = 3 */
-        if (fabs(_M[3]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[3]; _M[3] = _t; _t = _M[1]; _M[1] = _M[4]; _M[4] = _t; _t = _M[2]; _M[2] = _M[5]; _M[5] = _t; _t = z[0]; z[0] = z[1]; z[1] = _t; }
-        if (fabs(_M[6]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[6]; _M[6] = _t; _t = _M[1]; _M[1] = _M[7]; _M[7] = _t; _t = _M[2]; _M[2] = _M[8]; _M[8] = _t; _t = z[0]; z[0] = z[2]; z[2] = _t; }
-        if (!(fabs(_M[0]) > 0.0) || fabs(_M[0]) > 1.0e308) return 1;
-        _f = _M[3] / _M[0];
-        _M[4] -= _f * _M[1];
-        _M[5] -= _f * _M[2];
-        z[1] -= _f * z[0];
-        _f = _M[6] / _M[0];
-        _M[7] -= _f * _M[1];
-        _M[8] -= _f * _M[2];
-        z[2] -= _f * z[0];
-        if (fabs(_M[7]) > fabs(_M[4])) { _t = _M[4]; _M[4] = _M[7]; _M[7] = _t; _t = _M[5]; _M[5] = _M[8]; _M[8] = _t; _t = z[1]; z[1] = z[2]; z[2] = _t; }
-        if (!(fabs(_M[4]) > 0.0) || fabs(_M[4]) > 1.0e308) return 1;
-        _f = _M[7] / _M[4];
-        _M[8] -= _f * _M[5];
-        z[2] -= _f * z[1];
-        if (!(fabs(_M[8]) > 0.0) || fabs(_M[8]) > 1.0e308) return 1;
-        z[2] = (z[2]) / _M[8];
-        z[1] = (z[1] - _M[5] * z[2]) / _M[4];
-        z[0] = (z[0] - _M[1] * z[1] - _M[2] * z[2]) / _M[0];
-        (void)piv; (void)_t;
+        /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
+         * d_k > 0 for the speeds. */
+        double _d[N_LINK_PENDULUM_HAMILTON_NZ], _w[N_LINK_PENDULUM_HAMILTON_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _M[0];
+            _d[1] = _M[4];
+            _d[2] = _M[8];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[0];
+            _w[1] = _M[3]; _M[3] *= _r;
+            _w[2] = _M[6]; _M[6] *= _r;
+            _d[1] -= _M[3] * _w[1];
+            _M[7] -= _M[6] * _w[1];
+            _d[2] -= _M[6] * _w[2];
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[1];
+            _w[2] = _M[7]; _M[7] *= _r;
+            _d[2] -= _M[7] * _w[2];
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            z[1] -= _M[3] * z[0];
+            z[2] -= _M[6] * z[0];
+            z[2] -= _M[7] * z[1];
+            z[0] /= _d[0];
+            z[1] /= _d[1];
+            z[2] /= _d[2];
+            z[1] = z[1] - _M[7] * z[2];
+            z[0] = z[0] - _M[3] * z[1] - _M[6] * z[2];
+        } while (0);
+        (void)_w; (void)_r;
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
+            for (i = 0; i < N_LINK_PENDULUM_HAMILTON_NZ; ++i)
+                for (j = 0; j < i; ++j) _M[i * N_LINK_PENDULUM_HAMILTON_NZ + j] = _M[j * N_LINK_PENDULUM_HAMILTON_NZ + i];
+            if (n_link_pendulum_hamilton_lu_factor(_M, piv) != 0) return 1;
+            n_link_pendulum_hamilton_lu_solve(_M, piv, z);
+        }
     }
     /* dx/dt from the solved z */
     const double _r0 = sin(x[0]);

@@ -119,7 +119,7 @@ static inline int pendulum_free_pivot_hamilton_forcing(double t, const double *x
     return 0;
 }
 
-/* dx/dt and the unknowns z of M z = F, solved by LU with partial pivoting.
+/* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Returns 0, or 1 if M is singular at x. */
 static inline int pendulum_free_pivot_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
@@ -136,16 +136,30 @@ static inline int pendulum_free_pivot_hamilton_solve(double t, const double *x, 
     for (i = 0; i < PENDULUM_FREE_PIVOT_HAMILTON_NZ; ++i)
         for (j = 0; j < i; ++j) _M[i * PENDULUM_FREE_PIVOT_HAMILTON_NZ + j] = _M[j * PENDULUM_FREE_PIVOT_HAMILTON_NZ + i];
     {
-        double _t, _f; /* LU with partial pivoting, written out for PENDULUM_FREE_PIVOT_HAMILTON_NZ = 2 */
-        if (fabs(_M[2]) > fabs(_M[0])) { _t = _M[0]; _M[0] = _M[2]; _M[2] = _t; _t = _M[1]; _M[1] = _M[3]; _M[3] = _t; _t = z[0]; z[0] = z[1]; z[1] = _t; }
-        if (!(fabs(_M[0]) > 0.0) || fabs(_M[0]) > 1.0e308) return 1;
-        _f = _M[2] / _M[0];
-        _M[3] -= _f * _M[1];
-        z[1] -= _f * z[0];
-        if (!(fabs(_M[3]) > 0.0) || fabs(_M[3]) > 1.0e308) return 1;
-        z[1] = (z[1]) / _M[3];
-        z[0] = (z[0] - _M[1] * z[1]) / _M[0];
-        (void)piv; (void)_t;
+        /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
+         * d_k > 0 for the speeds. */
+        double _d[PENDULUM_FREE_PIVOT_HAMILTON_NZ], _w[PENDULUM_FREE_PIVOT_HAMILTON_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _M[0];
+            _d[1] = _M[3];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[0];
+            _w[1] = _M[2]; _M[2] *= _r;
+            _d[1] -= _M[2] * _w[1];
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            z[1] -= _M[2] * z[0];
+            z[0] /= _d[0];
+            z[1] /= _d[1];
+            z[0] = z[0] - _M[2] * z[1];
+        } while (0);
+        (void)_w; (void)_r;
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
+            for (i = 0; i < PENDULUM_FREE_PIVOT_HAMILTON_NZ; ++i)
+                for (j = 0; j < i; ++j) _M[i * PENDULUM_FREE_PIVOT_HAMILTON_NZ + j] = _M[j * PENDULUM_FREE_PIVOT_HAMILTON_NZ + i];
+            if (pendulum_free_pivot_hamilton_lu_factor(_M, piv) != 0) return 1;
+            pendulum_free_pivot_hamilton_lu_solve(_M, piv, z);
+        }
     }
     /* dx/dt from the solved z */
     const double _r0 = p[2]*p[0]*sin(x[1]);

@@ -171,7 +171,7 @@ static inline int rigid_body_hamilton_forcing(double t, const double *x, const d
     return 0;
 }
 
-/* dx/dt and the unknowns z of M z = F, solved by LU with partial pivoting.
+/* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Returns 0, or 1 if M is singular at x. */
 static inline int rigid_body_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
@@ -211,8 +211,53 @@ static inline int rigid_body_hamilton_solve(double t, const double *x, const dou
     z[5] = x[11];
     for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i)
         for (j = 0; j < i; ++j) _M[i * RIGID_BODY_HAMILTON_NZ + j] = _M[j * RIGID_BODY_HAMILTON_NZ + i];
-    if (rigid_body_hamilton_lu_factor(_M, piv) != 0) return 1;
-    rigid_body_hamilton_lu_solve(_M, piv, z);
+    {
+        /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
+         * d_k > 0 for the speeds. */
+        double _d[RIGID_BODY_HAMILTON_NZ], _w[RIGID_BODY_HAMILTON_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _M[0];
+            _d[1] = _M[7];
+            _d[2] = _M[14];
+            _d[3] = _M[21];
+            _d[4] = _M[28];
+            _d[5] = _M[35];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[3];
+            _w[4] = _M[27]; _M[27] *= _r;
+            _w[5] = _M[33]; _M[33] *= _r;
+            _d[4] -= _M[27] * _w[4];
+            _M[34] -= _M[33] * _w[4];
+            _d[5] -= _M[33] * _w[5];
+            if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[4];
+            _w[5] = _M[34]; _M[34] *= _r;
+            _d[5] -= _M[34] * _w[5];
+            if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
+            z[4] -= _M[27] * z[3];
+            z[5] -= _M[33] * z[3];
+            z[5] -= _M[34] * z[4];
+            z[0] /= _d[0];
+            z[1] /= _d[1];
+            z[2] /= _d[2];
+            z[3] /= _d[3];
+            z[4] /= _d[4];
+            z[5] /= _d[5];
+            z[4] = z[4] - _M[34] * z[5];
+            z[3] = z[3] - _M[27] * z[4] - _M[33] * z[5];
+        } while (0);
+        (void)_w; (void)_r;
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
+            for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i)
+                for (j = 0; j < i; ++j) _M[i * RIGID_BODY_HAMILTON_NZ + j] = _M[j * RIGID_BODY_HAMILTON_NZ + i];
+            if (rigid_body_hamilton_lu_factor(_M, piv) != 0) return 1;
+            rigid_body_hamilton_lu_solve(_M, piv, z);
+        }
+    }
     /* dx/dt from the solved z */
     const double _r0 = cos(x[4]);
     const double _r1 = sin(x[4]);
