@@ -74,6 +74,7 @@ checks:
   # 3e-8 there against 3e-10 with Cs = 200.
   runs:
     - name: level turntable, Cs = 200 (Figure 2.21a)
+      plot: [[x, y]]                         # the mass centre's path (Figures 2.19-2.22)
       t_end: 78.53981633974483        # 25 pi: five orbits of the rolling ball
       samples: 1001
       method: LSODA                   # relaxes in ~ m |v|/Cs: DOP853 needs ~55 s, LSODA ~5 s
@@ -86,6 +87,7 @@ checks:
       conserved: {omega_k: 5e-6}                # measured 1.5e-6; |omega| reaches 120 rad/s
       decreasing: {turntable_energy: 1e-12}     # measured: no rise at all
     - name: level turntable, Cs = 10 (Figure 2.21b)
+      plot: [[x, y]]                         # the mass centre's path (Figures 2.19-2.22)
       t_end: 78.53981633974483
       samples: 1001
       parameters: {Cs: 10}
@@ -98,6 +100,7 @@ checks:
       conserved: {omega_k: 1e-7}                # measured 3.3e-8
       decreasing: {turntable_energy: 1e-12}
     - name: inclined turntable, Cs = 10 (Figure 2.22)
+      plot: [[x, y]]                         # the mass centre's path (Figures 2.19-2.22)
       t_end: 157.07963267948966       # 50 pi
       samples: 1001
       parameters: {Cs: 10, eps: 0.005}

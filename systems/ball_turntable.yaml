@@ -59,6 +59,7 @@ checks:
         omega_j: (g*sin(eps)*t/(1 + mu) - 0.2)/a                                 # (2.240)
       conserved: {energy: 1e-9}
     - name: level turntable (Example 2.22)
+      plot: [[x, y]]                         # the mass centre's path (Figures 2.19-2.22)
       t_end: 15.707963267948966          # one period, 5 pi
       samples: 201
       parameters: {eps: 0, Omega: 1, a: 0.025}
@@ -70,6 +71,7 @@ checks:
         omega_k: 0                                          # constant polar spin
       conserved: {omega_k: 1e-9, turntable_energy: 1e-9}
     - name: inclined turntable (Example 2.23)
+      plot: [[x, y]]                         # the mass centre's path (Figures 2.19-2.22)
       t_end: 157.07963267948966          # 50 pi
       samples: 1001
       parameters: {eps: 0.005, Omega: 1, a: 0.025}

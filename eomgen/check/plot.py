@@ -114,7 +114,7 @@ class _Drawing:
             (line,) = ax.semilogy(self.traj.t[mask], error, style, label=exp.quantity)
             ax.axhline(exp.tol, linestyle=":", color=line.get_color())
         ax.set_xlabel("t")
-        ax.legend(fontsize="small")
+        ax.legend(fontsize="small" if len(self.traj.run.expect) <= 4 else "x-small", ncols=2)
 
     def coordinate(self, index: int, ax: Axes) -> None:
         ax.plot(self.traj.t, self.traj.x[:, index])
