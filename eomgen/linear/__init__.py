@@ -9,19 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from eomgen.api import System
-from eomgen.linear.equilibria import (
-    OperatingPoint,
-    base_form,
-    default_point,
-    operating_point,
-    parameter_values,
-    potential,
-    potential_equilibria,
-    require_steady,
-    steadiness,
-    steady_motion,
-    trim_states,
-)
+from eomgen.linear.equilibria import potential, potential_equilibria, trim_states
 from eomgen.linear.linearize import (
     FirstOrder,
     Linearization,
@@ -33,6 +21,16 @@ from eomgen.linear.linearize import (
     second_order_matrix,
     state_matrix,
     verdict,
+)
+from eomgen.linear.point import (
+    OperatingPoint,
+    base_form,
+    default_point,
+    operating_point,
+    parameter_values,
+    require_steady,
+    steadiness,
+    steady_motion,
 )
 from eomgen.linear.report import linear_report
 

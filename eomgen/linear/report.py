@@ -11,8 +11,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from eomgen.equations import Equations
-from eomgen.linear.equilibria import Equilibrium, OperatingPoint
+from eomgen.linear.equilibria import Equilibrium
 from eomgen.linear.linearize import Linearization, modes, tolerance, verdict
+from eomgen.linear.point import OperatingPoint
 from eomgen.linear.sweep import Sweep
 
 MAX_ROWS = 24  # eigenvalues listed; the others are counted

@@ -17,14 +17,14 @@ import sympy
 from eomgen.api import System
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
-from eomgen.linear.equilibria import (
+from eomgen.linear.linearize import eigenvalues, linearize, tolerance
+from eomgen.linear.point import (
     OperatingPoint,
     default_point,
     operating_point,
     parameter_values,
     require_steady,
 )
-from eomgen.linear.linearize import eigenvalues, linearize, tolerance
 
 BISECTIONS = 60
 
