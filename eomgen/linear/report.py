@@ -78,7 +78,7 @@ def linear_report(
     elif not equilibria:
         lines += ["V has no stationary point that eomgen found: no equilibrium."]
     else:
-        lines += ["| q₀ | eigenvalues of ∂²V/∂q² | V there | Theorem 2.2 |", "|---|---|---|---|"]
+        lines += ["| q₀ | eigenvalues of ∂²V/∂q² | V has | Theorem 2.2 |", "|---|---|---|---|"]
         for eq in equilibria:
             q0 = ", ".join(
                 f"{n} = {number(v, 1e-15)}" for n, v in zip(eqs.coordinate_names, eq.coordinates)
