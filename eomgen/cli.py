@@ -202,8 +202,8 @@ def _linearize(args: argparse.Namespace) -> int:
         parameter_values,
     )
 
-    system = load(args.file)
-    overrides = _overrides(args.set)
+    system = load(args.file, _overrides(args.set))  # overrides become the defaults (also N)
+    overrides: dict[str, float] = {}
     at = _points(args.at)
     text = linear_report_of(system, at, overrides)
     if args.matrices:
@@ -237,9 +237,9 @@ def _sweep(args: argparse.Namespace) -> int:
 
     if args.steps < 2:
         raise SpecError(None, f"--steps must be at least 2, got {args.steps}")
-    system = load(args.file)
+    system = load(args.file, _overrides(args.set))  # overrides become the defaults
     eqs = system.derive(base_form(system))
-    sweeper = Sweeper(system, eqs, args.param, _points(args.at), _overrides(args.set))
+    sweeper = Sweeper(system, eqs, args.param, _points(args.at), {})
     result = sweeper.run(args.start, args.stop, args.steps)
     print(sweep_table(result))
     if args.plot is not None:

@@ -43,7 +43,7 @@ def test_linearize_refuses_a_point_that_is_not_steady(capsys: pytest.CaptureFixt
     [
         (["linearize", "systems/sleigh.yaml", "--at", "u"], "--at expects NAME=VALUE"),
         (["linearize", "systems/sleigh.yaml", "--at", "w=1"], "'w' is not a coordinate"),
-        (["linearize", "systems/sleigh.yaml", "--param", "q=1"], "'q' is not a parameter"),
+        (["linearize", "systems/sleigh.yaml", "--param", "q=1"], "cannot set 'q'"),
         (
             [
                 "sweep",
@@ -102,6 +102,14 @@ def test_sweep_prints_the_boundary_and_plots(
     boundary = float(out.split("stability boundary: theta0_dot = ")[1].split()[0])
     assert boundary == pytest.approx((9.81 / (3 * 0.025)) ** 0.5, rel=1e-9)
     assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_param_reaches_structural_sizes(capsys: pytest.CaptureFixture[str]) -> None:
+    """--param N=2 rebuilds the double pendulum: ω² = (g/l)(2 ± √2) at the hanging rest."""
+    assert main(["linearize", str(REPO / "systems/n_link_pendulum.yaml"), "--param", "N=2"]) == 0
+    out = capsys.readouterr().out
+    for omega in ((9.81 * (2 - 2**0.5)) ** 0.5, (9.81 * (2 + 2**0.5)) ** 0.5):
+        assert f"| +{omega:.6g}i |" in out
 
 
 def test_help_explains_the_linear_commands(capsys: pytest.CaptureFixture[str]) -> None:
