@@ -41,14 +41,17 @@ def test_hamilton_q_of_t_equals_lagrange(system: Path, tmp_path: Path) -> None:
     canonical = Checker(loaded, loaded.derive("hamilton"), tmp_path / "hamilton")
     nq = lagrange.eqs.nq
     for run in runs:
+        # a stiff run's LSODA reaches only ~1e-6 m globally and ~1e-4 relative in the fast
+        # spin rates (ball_slipping, docs/systems.md): there the integrator, not the form, decides
+        tol, speed_tol = (1e-8, 1e-7) if run.method == "DOP853" else (1e-5, 1e-3)
         reference = lagrange.integrate(run)
         traj = canonical.integrate(run)
         q = reference.x[:, :nq]
         error = np.max(np.abs(traj.x[:, :nq] - q)) / max(1.0, float(np.max(np.abs(q))))
-        assert error < 1e-8, (run.name, error)  # relative to the largest |q| of the run
+        assert error < tol, (run.name, error)  # relative to the largest |q| of the run
         # the unknowns of the hamilton form are the speeds q̇ of the Lagrange states
         speeds = np.max(np.abs(traj.z - reference.x[:, nq:]))
-        assert speeds < 1e-7 * max(1.0, float(np.max(np.abs(reference.x[:, nq:])))), run.name
+        assert speeds < speed_tol * max(1.0, float(np.max(np.abs(reference.x[:, nq:])))), run.name
 
 
 @pytest.mark.parametrize("system", [KEPLER, SPRING], ids=lambda p: p.stem)
