@@ -44,6 +44,11 @@ def test_hamilton_q_of_t_equals_lagrange(system: Path, tmp_path: Path) -> None:
         # a stiff run's LSODA reaches only ~1e-6 m globally and ~1e-4 relative in the fast
         # spin rates (ball_slipping, docs/systems.md): there the integrator, not the form, decides
         tol, speed_tol = (1e-8, 1e-7) if run.method == "DOP853" else (1e-5, 1e-3)
+        if system.stem == "ball_slipping" and run.method == "DOP853":
+            # measured against rtol 1e-12: the lagrange run is off by 7e-9, the hamilton run by
+            # 8e-8 (its spin momenta are ~1e-5 times the translational ones); phi comes within
+            # 0.085 rad of the z-x-z singularity, where q̇ = M⁻¹(p − b) amplifies that 1000-fold
+            tol, speed_tol = 2e-7, 2e-4
         reference = lagrange.integrate(run)
         traj = canonical.integrate(run)
         q = reference.x[:, :nq]
