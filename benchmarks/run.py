@@ -57,7 +57,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # `python benchmarks/run.py` puts benchmarks/ first, not the root
     sys.path.insert(0, str(ROOT))
 
-from benchmarks import ctiming, disc, peers  # noqa: E402
+from benchmarks import ctiming, disc, hamilton, peers  # noqa: E402
 
 PENDULUM = ROOT / "systems" / "n_link_pendulum.yaml"
 MASS_CHAIN = ROOT / "systems" / "mass_chain.yaml"
@@ -69,6 +69,9 @@ QUICK_CHAIN_NS: tuple[int, ...] = (10, 100)
 LINE_N = 500
 BATCH = 10_000
 TOL = 1e-10
+HAMILTON_TOL = (
+    1e-9  # relative: the reference ṗ uses a central difference of M (benchmarks/hamilton.py)
+)
 REPEAT_MAX_N = 10  # median of 3 derivations/emissions up to this size, 1 run above
 CHAIN_REPEAT_MAX_N = 100
 MARGIN = 0.03  # a target result this close to its threshold is flagged as marginal
@@ -677,7 +680,7 @@ def environment() -> Json:
 # --------------------------------------------------------------------------- driver
 
 
-SECTIONS: tuple[str, ...] = ("pendulum", "chain", "line", "peers", "disc")
+SECTIONS: tuple[str, ...] = ("pendulum", "chain", "line", "peers", "disc", "hamilton")
 PARTIAL_OUTPUT = "build/bench/RESULTS.md"
 
 
@@ -722,6 +725,7 @@ def run(
         "peers": None,
         "paired_c": {},
         "disc": None,
+        "hamilton": {},
     }
     try:
         import eomgen
@@ -810,6 +814,18 @@ def run(
             )
             if not doc["disc"]["ok"]:
                 log(f"  FAILED {doc['disc']['error']}")
+        if "hamilton" in sections:
+            log("F. N-link pendulum: Hamiltonian form against Euler-Lagrange, C back to back")
+            doc["hamilton"] = hamilton.bench_hamilton(
+                derive_and_emit,
+                PENDULUM,
+                work / "hamilton",
+                hamilton.QUICK_NS if quick else hamilton.NS,
+                1 if quick else 3,
+                c_rounds,
+                c_target_pair,
+                log,
+            )
     finally:
         shutil.rmtree(work, ignore_errors=True)
     doc["meta"]["loadavg_end"] = os.getloadavg()
@@ -1017,6 +1033,11 @@ def problems(doc: Json) -> list[str]:
         check("E disc KanesMethod", doc["disc"]["kane"])
         for name in ("pydy_lambdify", "pydy_cython", "reference_c"):
             check(f"E disc {name}", doc["disc"][name], ("max_abs_err",))
+    for n, row in (doc.get("hamilton") or {}).items():
+        check(f"F hamilton N={n}", row)
+        for key in ("hamilton_c_rel_err", "lagrange_c_rel_err", "hamilton_numpy_rel_err"):
+            if row.get("ok") and not row[key] <= HAMILTON_TOL:
+                out.append(f"F hamilton N={n}: {key} = {row[key]} > {HAMILTON_TOL}")
     return out
 
 
@@ -1170,6 +1191,22 @@ def disc_report(rec: Json | None, meta: Json) -> str:
         "the state, each row again a rolling state).\n"
     )
     return head + "\n" + text + "\n" + _table(DISC_HEAD, rows, left=(0,)) + "\n"
+
+
+def hamilton_report(rows: Json) -> str:
+    """Section F: the Hamiltonian form of the pendulum beside its Euler-Lagrange form."""
+    return (
+        "## F. N-link pendulum, Hamiltonian form (2.127)-(2.132) against Euler-Lagrange\n\n"
+        "Both forms of `systems/n_link_pendulum.yaml`, derived and emitted as in section A, "
+        "their C timed back to back (best of the passes) at one physical state: (q, q̇) for "
+        "Euler-Lagrange, (q, p = M q̇) for Hamilton. The Hamiltonian rhs is checked against q̇ "
+        "and ṗ = Ṁ q̇ + M q̈, with q̈ from the independent closed form and Ṁ q̇ by a central "
+        "difference (relative errors; the difference limits them to about 1e-10). The "
+        "Hamiltonian code solves M q̇ = p - b and then evaluates ṗ = ∂L/∂q at that q̇: it has "
+        "no symbolic inverse of M either.\n\n"
+        + _table(hamilton.HEAD, hamilton.report_rows(rows, _num))
+        + "\n"
+    )
 
 
 def report(doc: Json) -> str:
@@ -1383,6 +1420,8 @@ def report(doc: Json) -> str:
 
     if "disc" in ran:
         out.append(disc_report(doc["disc"], meta))
+    if doc.get("hamilton"):
+        out.append(hamilton_report(doc["hamilton"]))
     if doc["targets"]:
         out.append("## Targets\n")
         out.append(
