@@ -66,6 +66,8 @@ checks:
         y: {value: v0*t, tol: 1e-8}
         z: {value: w0*t - g*t**2/2, tol: 1e-8}
         z_dot: {value: w0 - g*t, tol: 1e-8}
+        z_ddot: {value: -g, tol: 1e-8}     # the quasi form writes q_ddot from v and v_dot
+        x_ddot: {value: 0, tol: 1e-8}
         energy: {value: E0, tol: 1e-8}     # quasi form: z integrates through the rotating axes
         h_squared: {value: h0, tol: 1e-9}
       bounded:

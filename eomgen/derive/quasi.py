@@ -115,6 +115,7 @@ def quasi_velocities(model: Model) -> Equations:
     energy = reduce_in(sum((w * p for w, p in zip(v, momenta)), sympy.Integer(0)) - lagrangian, v)
     momenta_q = [p.xreplace(zero_v) for p in _generalized_momenta(model, qdot_free, free_v)]
     substitutions: dict[sympy.Symbol, sympy.Expr] = dict(zip(speeds, qdot_free))
+    substitutions.update(_accelerations(model, qdot_free, [v[k] for k in free], accels))
     substitutions.update(zero_v)
     substitutions.update(lam)
     outputs = model_outputs(model, momenta_q, energy.xreplace(zero_v), substitutions)
@@ -134,6 +135,22 @@ def quasi_velocities(model: Model) -> Equations:
         initial_state=tuple(q)
         + tuple(sympy.Add(*(r * s for r, s in zip(quasi[k].row, speeds))) for k in free),
     )
+
+
+def _accelerations(
+    model: Model, qdot: list[sympy.Expr], v: list[sympy.Symbol], v_dot: list[sympy.Symbol]
+) -> dict[sympy.Symbol, sympy.Expr]:
+    """q̈ = d/dt q̇(q, v, t) = Σ_j ∂q̇/∂q_j q̇_j + ∂q̇/∂t + Σ_b ∂q̇/∂v_b v̇_b, for outputs and
+    checks that name accelerations."""
+    result = {}
+    for c, rate in zip(model.coordinates, qdot):
+        total = sympy.diff(rate, model.t)
+        for other, other_rate in zip(model.coordinates, qdot):
+            total += sympy.diff(rate, other.q) * other_rate
+        for w, w_dot in zip(v, v_dot):
+            total += sympy.diff(rate, w) * w_dot
+        result[c.accel] = tidy(total, set(v) | set(v_dot))
+    return result
 
 
 def _generalized_momenta(
