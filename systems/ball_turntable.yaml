@@ -78,10 +78,11 @@ checks:
       initial: {x: 1, phi: pi/2, y_dot: 1}     # as Example 2.22: c0 = -1.5 i, omega(0) = 0
       # r_G(0) - c0 = 2.5 i = i/w, so the radius is (1 + vd)/w = 2.68 and the circle's
       # centre starts at 1 - (1 + vd)/w = -1.68 (not c0: the offset vd/w = 0.18 m downhill)
-      expect:
-        x: 1 - (1 + vd)/w + (1 + vd)/w*cos(w*t)
-        y: -vd*t + (1 + vd)/w*sin(w*t)
-        sqrt((x - 1 + (1 + vd)/w)**2 + (y + vd*t)**2): (1 + vd)/w
+      expect:       # position tolerances 5e-8 over 50 pi s and 14 m: the minimal form, which
+                    # integrates x, y from the wound-up Euler angles, reaches 1.3e-8 (multipliers 2e-13)
+        x: {value: 1 - (1 + vd)/w + (1 + vd)/w*cos(w*t), tol: 5e-8}
+        y: {value: -vd*t + (1 + vd)/w*sin(w*t), tol: 5e-8}
+        sqrt((x - 1 + (1 + vd)/w)**2 + (y + vd*t)**2): {value: (1 + vd)/w, tol: 5e-8}
         x_dot: -w*(y + vd*t)                   # (2.248) about the drifting centre c0 - vd t j
         y_dot: w*(x + 1.5)
         omega_k: 0                             # constant polar spin (2.250)

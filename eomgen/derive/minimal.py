@@ -103,6 +103,9 @@ def minimal(model: Model) -> Equations:
     outputs = model_outputs(model, terms.momenta, terms.energy, substitutions)
     for i, con in enumerate(cons):
         outputs[con.multiplier.name] = lam[i]
+        # A q̇ + b with q̇ = B s + c: zero by construction, kept so every form has the outputs
+        residual = sum((a[i, j] * qdot[j] for j in range(n)), b[i, 0])
+        outputs[f"residual_{con.name}"] = reduce_in(residual, s)
         if con.position is not None:
             outputs[f"position_{con.name}"] = con.position.xreplace(explicit)
     return Equations(

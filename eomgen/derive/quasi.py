@@ -121,6 +121,7 @@ def quasi_velocities(model: Model) -> Equations:
     outputs = model_outputs(model, momenta_q, energy.xreplace(zero_v), substitutions)
     for con in model.constraints.constraints:
         outputs[con.multiplier.name] = lam[con.multiplier]
+        outputs[f"residual_{con.name}"] = sympy.Integer(0)  # the quasi-velocity is not a state
     return Equations(
         **common_fields(model, "quasi"),
         speeds=tuple(v[k] for k in free),

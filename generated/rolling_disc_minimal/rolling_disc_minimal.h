@@ -18,7 +18,7 @@ extern "C" {
 #define ROLLING_DISC_MINIMAL_NZ 3
 #define ROLLING_DISC_MINIMAL_NP 6
 #define ROLLING_DISC_MINIMAL_NU 0
-#define ROLLING_DISC_MINIMAL_NY 8
+#define ROLLING_DISC_MINIMAL_NY 11
 
 /* State indices in x. */
 #define ROLLING_DISC_MINIMAL_X_X 0 /* x */
@@ -45,9 +45,12 @@ extern "C" {
 #define ROLLING_DISC_MINIMAL_Y_F_Y 2 /* F_y */
 #define ROLLING_DISC_MINIMAL_Y_F_Z 3 /* F_z */
 #define ROLLING_DISC_MINIMAL_Y_LAMBDA_CONTACT 4 /* lambda_contact */
-#define ROLLING_DISC_MINIMAL_Y_POSITION_CONTACT 5 /* position_contact */
-#define ROLLING_DISC_MINIMAL_Y_LAMBDA_ROLL_X 6 /* lambda_roll_x */
-#define ROLLING_DISC_MINIMAL_Y_LAMBDA_ROLL_Y 7 /* lambda_roll_y */
+#define ROLLING_DISC_MINIMAL_Y_RESIDUAL_CONTACT 5 /* residual_contact */
+#define ROLLING_DISC_MINIMAL_Y_POSITION_CONTACT 6 /* position_contact */
+#define ROLLING_DISC_MINIMAL_Y_LAMBDA_ROLL_X 7 /* lambda_roll_x */
+#define ROLLING_DISC_MINIMAL_Y_RESIDUAL_ROLL_X 8 /* residual_roll_x */
+#define ROLLING_DISC_MINIMAL_Y_LAMBDA_ROLL_Y 9 /* lambda_roll_y */
+#define ROLLING_DISC_MINIMAL_Y_RESIDUAL_ROLL_Y 10 /* residual_roll_y */
 
 /* Initialiser with the default parameters: double p[ROLLING_DISC_MINIMAL_NP] = ROLLING_DISC_MINIMAL_DEFAULT_PARAMETERS; */
 #define ROLLING_DISC_MINIMAL_DEFAULT_PARAMETERS { 1.0, 0.025, 9.81, 2.356194490192345, 0.5, 0.0 }
@@ -298,9 +301,12 @@ static inline int rolling_disc_minimal_outputs(double t, const double *x, const 
     y[2] = _w27;
     y[3] = -_w28;
     y[4] = _w28;
-    y[5] = _w14 + x[2];
-    y[6] = -_w26;
-    y[7] = -_w27;
+    y[5] = 0;
+    y[6] = _w14 + x[2];
+    y[7] = -_w26;
+    y[8] = 0;
+    y[9] = -_w27;
+    y[10] = 0;
     return 0;
 }
 

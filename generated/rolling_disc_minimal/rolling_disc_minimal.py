@@ -19,7 +19,7 @@ PARAMETER_NAMES = ("m", "R", "g", "phi0", "rC", "kb", )
 DEFAULT_PARAMETERS = numpy.array([1.0, 0.025, 9.81, 2.356194490192345, 0.5, 0.0], dtype=float)
 INPUT_NAMES = ()
 MULTIPLIER_NAMES = ()
-OUTPUT_NAMES = ("energy", "F_x", "F_y", "F_z", "lambda_contact", "position_contact", "lambda_roll_x", "lambda_roll_y", )
+OUTPUT_NAMES = ("energy", "F_x", "F_y", "F_z", "lambda_contact", "residual_contact", "position_contact", "lambda_roll_x", "residual_roll_x", "lambda_roll_y", "residual_roll_y", )
 OPERATIONS = {"forcing": 53, "mass_matrix": 33, "outputs": 104, "rhs": 93}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
@@ -245,7 +245,10 @@ def outputs(t, x, p=None, u=None):
     y[..., 2] = _w27
     y[..., 3] = -_w28
     y[..., 4] = _w28
-    y[..., 5] = _w14 + _x2
-    y[..., 6] = -_w26
-    y[..., 7] = -_w27
+    y[..., 5] = 0
+    y[..., 6] = _w14 + _x2
+    y[..., 7] = -_w26
+    y[..., 8] = 0
+    y[..., 9] = -_w27
+    y[..., 10] = 0
     return y

@@ -18,7 +18,7 @@ extern "C" {
 #define SLEIGH_MINIMAL_NZ 2
 #define SLEIGH_MINIMAL_NP 5
 #define SLEIGH_MINIMAL_NU 0
-#define SLEIGH_MINIMAL_NY 8
+#define SLEIGH_MINIMAL_NY 9
 
 /* State indices in x. */
 #define SLEIGH_MINIMAL_X_X 0 /* x */
@@ -43,6 +43,7 @@ extern "C" {
 #define SLEIGH_MINIMAL_Y_X_C 5 /* x_C */
 #define SLEIGH_MINIMAL_Y_Y_C 6 /* y_C */
 #define SLEIGH_MINIMAL_Y_LAMBDA_SKATE 7 /* lambda_skate */
+#define SLEIGH_MINIMAL_Y_RESIDUAL_SKATE 8 /* residual_skate */
 
 /* Initialiser with the default parameters: double p[SLEIGH_MINIMAL_NP] = SLEIGH_MINIMAL_DEFAULT_PARAMETERS; */
 #define SLEIGH_MINIMAL_DEFAULT_PARAMETERS { 1.0, 0.1, 0.1, 2.0, 1.99 }
@@ -157,6 +158,7 @@ static inline int sleigh_minimal_outputs(double t, const double *x, const double
     y[5] = -_w3 + x[0];
     y[6] = -_w7 + x[1];
     y[7] = _w17 - _w2*_w20*(_w18 + _w9*x[4]) + _w21*(_w19 - _w5*x[4]);
+    y[8] = 0;
     return 0;
 }
 

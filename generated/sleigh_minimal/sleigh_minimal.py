@@ -19,7 +19,7 @@ PARAMETER_NAMES = ("m", "J", "l", "E", "u0", )
 DEFAULT_PARAMETERS = numpy.array([1.0, 0.1, 0.1, 2.0, 1.99], dtype=float)
 INPUT_NAMES = ()
 MULTIPLIER_NAMES = ()
-OUTPUT_NAMES = ("energy", "speed", "yaw_rate", "F_r", "ellipse", "x_C", "y_C", "lambda_skate", )
+OUTPUT_NAMES = ("energy", "speed", "yaw_rate", "F_r", "ellipse", "x_C", "y_C", "lambda_skate", "residual_skate", )
 OPERATIONS = {"forcing": 13, "mass_matrix": 12, "outputs": 73, "rhs": 27}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
@@ -166,4 +166,5 @@ def outputs(t, x, p=None, u=None):
     y[..., 5] = -_w3 + _x0
     y[..., 6] = -_w7 + _x1
     y[..., 7] = _w17 - _w2*_w20*(_w18 + _w9*_x4) + _w21*(_w19 - _w5*_x4)
+    y[..., 8] = 0
     return y

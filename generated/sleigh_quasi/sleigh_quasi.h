@@ -18,7 +18,7 @@ extern "C" {
 #define SLEIGH_QUASI_NZ 2
 #define SLEIGH_QUASI_NP 5
 #define SLEIGH_QUASI_NU 0
-#define SLEIGH_QUASI_NY 8
+#define SLEIGH_QUASI_NY 9
 
 /* State indices in x. */
 #define SLEIGH_QUASI_X_X 0 /* x */
@@ -43,6 +43,7 @@ extern "C" {
 #define SLEIGH_QUASI_Y_X_C 5 /* x_C */
 #define SLEIGH_QUASI_Y_Y_C 6 /* y_C */
 #define SLEIGH_QUASI_Y_LAMBDA_SKATE 7 /* lambda_skate */
+#define SLEIGH_QUASI_Y_RESIDUAL_SKATE 8 /* residual_skate */
 
 /* Initialiser with the default parameters: double p[SLEIGH_QUASI_NP] = SLEIGH_QUASI_DEFAULT_PARAMETERS; */
 #define SLEIGH_QUASI_DEFAULT_PARAMETERS { 1.0, 0.1, 0.1, 2.0, 1.99 }
@@ -132,6 +133,7 @@ static inline int sleigh_quasi_outputs(double t, const double *x, const double *
     y[5] = -p[2]*cos(x[2]) + x[0];
     y[6] = -p[2]*sin(x[2]) + x[1];
     y[7] = -_w4;
+    y[8] = 0;
     return 0;
 }
 

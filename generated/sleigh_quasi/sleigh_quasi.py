@@ -19,7 +19,7 @@ PARAMETER_NAMES = ("m", "J", "l", "E", "u0", )
 DEFAULT_PARAMETERS = numpy.array([1.0, 0.1, 0.1, 2.0, 1.99], dtype=float)
 INPUT_NAMES = ()
 MULTIPLIER_NAMES = ()
-OUTPUT_NAMES = ("energy", "speed", "yaw_rate", "F_r", "ellipse", "x_C", "y_C", "lambda_skate", )
+OUTPUT_NAMES = ("energy", "speed", "yaw_rate", "F_r", "ellipse", "x_C", "y_C", "lambda_skate", "residual_skate", )
 OPERATIONS = {"forcing": 6, "mass_matrix": 3, "outputs": 26, "rhs": 18}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
@@ -141,4 +141,5 @@ def outputs(t, x, p=None, u=None):
     y[..., 5] = -_p2*numpy.cos(_x2) + _x0
     y[..., 6] = -_p2*numpy.sin(_x2) + _x1
     y[..., 7] = -_w4
+    y[..., 8] = 0
     return y
