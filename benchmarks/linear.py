@@ -1,0 +1,100 @@
+"""Linearisation timings: eomgen against sympy.physics.mechanics' Linearizer, N-link pendulum.
+
+    .venv/bin/python -m benchmarks.linear            # N = 1, 2, 4, 8
+    .venv/bin/python -m benchmarks.linear 2 4 16     # other sizes
+
+For each N, the hanging rest state is linearised both ways and timed from the derived
+equations on (eomgen: `eomgen.linear.linearize` of the Euler–Lagrange form, which compiles
+the sparse Jacobians with SymEngine; SymPy: `KanesMethod.linearize(A_and_B=True)` at the
+operating point, then substitution of the constants). The eigenvalues must agree to 1e-9
+relative: both must be ±i ω with the same ω. Derivation is timed separately. Not yet a section
+of `make bench`.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import eomgen
+from benchmarks import peers
+from eomgen.linear import linearize
+
+REPO = Path(__file__).resolve().parents[1]
+PENDULUM = REPO / "systems" / "n_link_pendulum.yaml"
+PARAMS = {"m": 1.0, "l": 1.0, "g": 9.81}
+
+
+def eomgen_pendulum(n: int) -> tuple[np.ndarray, dict[str, float]]:
+    t0 = time.perf_counter()
+    system = eomgen.load(PENDULUM, {"N": n})
+    eqs = system.derive("lagrange")
+    t1 = time.perf_counter()
+    p = np.array([PARAMS[s.name] for s in eqs.parameters])
+    lin = linearize(eqs, np.zeros(eqs.nx), p)  # the first call differentiates and compiles
+    t2 = time.perf_counter()
+    start = time.perf_counter()
+    again = linearize(eqs, np.full(eqs.nx, 0.0), p)
+    t3 = time.perf_counter() - start
+    assert np.array_equal(again.a, lin.a)
+    return lin.eigenvalues, {"derive_s": t1 - t0, "linearize_s": t2 - t1, "again_s": t3}
+
+
+def sympy_pendulum(n: int) -> tuple[np.ndarray, dict[str, float]]:
+    import sympy as sm
+
+    t0 = time.perf_counter()
+    sysm, km, _ = peers.derive_kane(n)
+    t1 = time.perf_counter()
+    op = {**dict.fromkeys(sysm.q, 0), **dict.fromkeys(sysm.u, 0)}
+    a, _b, _r = km.linearize(A_and_B=True, op_point=op, linear_solver="LU")
+    values = dict(zip(sysm.constants, (PARAMS["m"], PARAMS["l"], PARAMS["g"])))
+    numeric = np.array(sm.Matrix(a).xreplace(values).evalf(), dtype=float)
+    t2 = time.perf_counter()
+    return np.linalg.eigvals(numeric), {"derive_s": t1 - t0, "linearize_s": t2 - t1}
+
+
+def frequencies(values: np.ndarray) -> np.ndarray:
+    return np.sort(values.imag[values.imag > 0])
+
+
+def run(ns: Sequence[int]) -> list[dict[str, Any]]:
+    rows = []
+    for n in ns:
+        ours, ours_t = eomgen_pendulum(n)
+        theirs, theirs_t = sympy_pendulum(n)
+        error = float(np.max(np.abs(frequencies(ours) - frequencies(theirs)) / frequencies(theirs)))
+        assert error < 1e-9, (n, error)
+        rows.append({"n": n, "eomgen": ours_t, "sympy": theirs_t, "error": error})
+    return rows
+
+
+def table(rows: Sequence[dict[str, Any]]) -> str:
+    lines = [
+        "| N | eomgen derive | eomgen linearize (first / again) | Kane derive | Linearizer + subs "
+        "| max rel. error of ω |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        e, s = r["eomgen"], r["sympy"]
+        lines.append(
+            f"| {r['n']} | {e['derive_s']:.3f} s | {e['linearize_s']:.3f} s / "
+            f"{e['again_s'] * 1e3:.2f} ms | {s['derive_s']:.3f} s | {s['linearize_s']:.3f} s "
+            f"| {r['error']:.1e} |"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ns = [int(a) for a in (sys.argv[1:] if argv is None else argv)] or [1, 2, 4, 8]
+    print(table(run(ns)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
