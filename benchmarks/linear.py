@@ -7,8 +7,8 @@ For each N, the hanging rest state is linearised both ways and timed from the de
 equations on (eomgen: `eomgen.linear.linearize` of the Euler–Lagrange form, which compiles
 the sparse Jacobians with SymEngine; SymPy: `KanesMethod.linearize(A_and_B=True)` at the
 operating point, then substitution of the constants). The eigenvalues must agree to 1e-9
-relative: both must be ±i ω with the same ω. Derivation is timed separately. Not yet a section
-of `make bench`.
+relative: both must be ±i ω with the same ω. Derivation is timed separately. Section G of
+`make bench` (benchmarks/run.py) runs it for NS.
 """
 
 from __future__ import annotations
@@ -28,6 +28,8 @@ from eomgen.linear import linearize
 REPO = Path(__file__).resolve().parents[1]
 PENDULUM = REPO / "systems" / "n_link_pendulum.yaml"
 PARAMS = {"m": 1.0, "l": 1.0, "g": 9.81}
+NS: tuple[int, ...] = (1, 2, 4, 8)
+QUICK_NS: tuple[int, ...] = (1, 4)
 
 
 def eomgen_pendulum(n: int) -> tuple[np.ndarray, dict[str, float]]:

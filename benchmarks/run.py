@@ -57,7 +57,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # `python benchmarks/run.py` puts benchmarks/ first, not the root
     sys.path.insert(0, str(ROOT))
 
-from benchmarks import ctiming, disc, hamilton, peers  # noqa: E402
+from benchmarks import ctiming, disc, hamilton, linear, peers  # noqa: E402
 
 PENDULUM = ROOT / "systems" / "n_link_pendulum.yaml"
 MASS_CHAIN = ROOT / "systems" / "mass_chain.yaml"
@@ -680,7 +680,15 @@ def environment() -> Json:
 # --------------------------------------------------------------------------- driver
 
 
-SECTIONS: tuple[str, ...] = ("pendulum", "chain", "line", "peers", "disc", "hamilton")
+SECTIONS: tuple[str, ...] = (
+    "pendulum",
+    "chain",
+    "line",
+    "peers",
+    "disc",
+    "hamilton",
+    "linear",
+)
 PARTIAL_OUTPUT = "build/bench/RESULTS.md"
 
 
@@ -726,6 +734,7 @@ def run(
         "paired_c": {},
         "disc": None,
         "hamilton": {},
+        "linear": None,
     }
     try:
         import eomgen
@@ -826,6 +835,17 @@ def run(
                 c_target_pair,
                 log,
             )
+        if "linear" in sections:
+            log("G. N-link pendulum linearised at rest: eomgen against KanesMethod.linearize")
+            try:
+                doc["linear"] = {
+                    "ok": True,
+                    "rows": linear.run(linear.QUICK_NS if quick else linear.NS),
+                }
+                log(linear.table(doc["linear"]["rows"]))
+            except Exception as exc:
+                doc["linear"] = failure(exc)
+                log(f"  FAILED {exc}")
     finally:
         shutil.rmtree(work, ignore_errors=True)
     doc["meta"]["loadavg_end"] = os.getloadavg()
@@ -1033,6 +1053,8 @@ def problems(doc: Json) -> list[str]:
         check("E disc KanesMethod", doc["disc"]["kane"])
         for name in ("pydy_lambdify", "pydy_cython", "reference_c"):
             check(f"E disc {name}", doc["disc"][name], ("max_abs_err",))
+    if "linear" in ran:
+        check("G linearisation", doc.get("linear"))
     for n, row in (doc.get("hamilton") or {}).items():
         check(f"F hamilton N={n}", row)
         for key in ("hamilton_c_rel_err", "lagrange_c_rel_err", "hamilton_numpy_rel_err"):
@@ -1206,6 +1228,22 @@ def hamilton_report(rows: Json) -> str:
         "no symbolic inverse of M either.\n\n"
         + _table(hamilton.HEAD, hamilton.report_rows(rows, _num))
         + "\n"
+    )
+
+
+def linear_report(rec: Json) -> str:
+    """Section G: linearisation of the pendulum at rest against sympy.physics.mechanics."""
+    head = "## G. N-link pendulum linearised at rest, eomgen against KanesMethod.linearize\n\n"
+    if not rec.get("ok"):
+        return head + f"FAILED: {rec.get('error')}\n"
+    return (
+        head
+        + "`benchmarks/linear.py`: eomgen's `eomgen.linear.linearize` of the Euler-Lagrange form "
+        "(the first call differentiates and compiles the sparse Jacobians; *again* is a second "
+        "operating point) against `KanesMethod.linearize(A_and_B=True)` at the operating point "
+        "plus substitution of the constants, wall time. The modal frequencies of both must agree "
+        "to 1e-9 relative. (The rolling disc is not compared: KanesMethod's disc angles do not "
+        "map one to one onto the file's.)\n\n" + linear.table(rec["rows"]) + "\n"
     )
 
 
@@ -1422,6 +1460,8 @@ def report(doc: Json) -> str:
         out.append(disc_report(doc["disc"], meta))
     if doc.get("hamilton"):
         out.append(hamilton_report(doc["hamilton"]))
+    if doc.get("linear"):
+        out.append(linear_report(doc["linear"]))
     if doc["targets"]:
         out.append("## Targets\n")
         out.append(
