@@ -25,10 +25,11 @@ header and a NumPy module for them.
   eomgen derive --check systems/*.yaml            # exit 1 if generated/ is stale
   eomgen check systems/spring_pendulum.yaml       # integrate and compare with the checks
   eomgen linearize systems/sleigh.yaml --at u=2   # A, B, C, D, eigenvalues, stability
-  eomgen sweep systems/rolling_disc.yaml --at phi=pi/2 --at z=-R --at theta_dot=theta0_dot \
+  eomgen sweep systems/rolling_disc.yaml --at phi=pi/2 --at z=-R --at theta_dot=theta0_dot \\
       --param theta0_dot --from 5 --to 20 --steps 31 --plot disc.png
 
-The file format is described in docs/spec.md; linearisation in docs/linearisation.md.
+The file format is described in docs/spec.md, bodies in docs/bodies.md, the forms in
+docs/formulations.md and docs/hamilton.md, linearisation in docs/linearisation.md.
 """
 
 
