@@ -1,4 +1,5 @@
-"""Command line: `eomgen derive` and `eomgen check`, a thin layer over eomgen.api."""
+"""Command line: `eomgen derive`, `eomgen check` and `eomgen analyse`, a thin layer over
+eomgen.api."""
 
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ header and a NumPy module for them.
   eomgen derive systems/spring_pendulum.yaml      # -> generated/spring_pendulum/
   eomgen derive --check systems/*.yaml            # exit 1 if generated/ is stale
   eomgen check systems/spring_pendulum.yaml       # integrate and compare with the checks
+  eomgen analyse systems/sleigh.yaml              # conservation, integrability, reversal
 
 The file format is described in docs/spec.md.
 """
@@ -102,7 +104,49 @@ def _parser() -> argparse.ArgumentParser:
         help="also draw each run into DIR/<system>/<k>-<run>.png: the run's `plot` paths, each "
         "expected quantity against its closed form, and the errors against their tolerances",
     )
+    analyse = sub.add_parser(
+        "analyse",
+        help="report conserved quantities, constraint integrability and time reversal",
+        description="For each system: the energy function (2.87) and whether it is conserved, "
+        "cyclic coordinates and their momenta (2.90)-(2.92), the file's proposed integrals "
+        "tested by Poisson brackets (2.139), the Frobenius test of each Pfaffian constraint "
+        "(2.16)-(2.19), and time-reversal symmetry (2.178)-(2.180) under (q, q_dot, t) -> "
+        "(q, -q_dot, -t) and the file's analysis.involution. See docs/analysis.md.",
+    )
+    analyse.add_argument("files", nargs="+", metavar="FILE", help="system YAML files")
+    analyse.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        type=Path,
+        default=None,
+        help="write the markdown report to FILE (default: standard output); with several "
+        "systems the reports follow one another",
+    )
+    analyse.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value, e.g. --set n=4 (repeatable)",
+    )
     return parser
+
+
+def _analyse(args: argparse.Namespace) -> int:
+    from eomgen.analysis.report import analyse, markdown
+
+    overrides = _overrides(args.set)
+    reports = [markdown(analyse(load(path, overrides).model)) for path in args.files]
+    text = "\n".join(reports)
+    if args.output is None:
+        sys.stdout.write(text)
+    else:
+        try:
+            write_atomically({args.output: text})
+        except OSError as exc:
+            raise SpecError(None, f"cannot write '{args.output}': {exc.strerror}") from None
+    return 0
 
 
 def _overrides(settings: list[str]) -> dict[str, float]:
@@ -180,7 +224,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `eomgen` console script."""
     args = _parser().parse_args(argv)
     try:
-        return _derive(args) if args.command == "derive" else _check(args)
+        commands = {"derive": _derive, "check": _check, "analyse": _analyse}
+        return commands[args.command](args)
     except SpecError as exc:
         print(exc, file=sys.stderr)
         return 2

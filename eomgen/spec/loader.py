@@ -11,6 +11,7 @@ from pathlib import Path
 
 from eomgen.errors import Location, SpecError
 from eomgen.spec.schema import (
+    AnalysisDecl,
     Baumgarte,
     BodyDecl,
     Bound,
@@ -48,6 +49,7 @@ TOP_KEYS = {
     "independent_speeds": False,
     "baumgarte": False,
     "checks": False,
+    "analysis": False,
 }
 CONSTRAINT_KINDS = ("holonomic", "nonholonomic", "quasi")
 
@@ -111,6 +113,7 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         bodies=tuple(_bodies(top.get("bodies"))),
         gravity=_vector(top.get("gravity"), "gravity") if top.get("gravity") is not None else (),
         bodies_location=top.key_location("bodies") if "bodies" in top.entries else None,
+        analysis=_analysis(top.get("analysis")),
     )
 
 
@@ -309,6 +312,20 @@ def _baumgarte(node: Node | None) -> Baumgarte | None:
     _keys(bm, {"alpha": True, "beta": True}, "'baumgarte'")
     alpha, beta = (_source(bm.get(k), f"baumgarte.{k}") for k in ("alpha", "beta"))
     return Baumgarte(alpha, beta, bm.location)
+
+
+def _analysis(node: Node | None) -> AnalysisDecl:
+    """`analysis: {integrals: {name: F}, involution: {coordinate: phi}}`; names are checked
+    against the coordinates when the analysis builds them (eomgen.analysis)."""
+    if node is None:
+        return AnalysisDecl()
+    am = _mapping(node, "'analysis'")
+    _keys(am, {"integrals": False, "involution": False}, "'analysis'")
+    return AnalysisDecl(
+        _named_sources(am.get("integrals"), "analysis.integrals"),
+        _sources(am.get("involution"), "analysis.involution"),
+        am.location,
+    )
 
 
 # -- small typed readers -------------------------------------------------------------------

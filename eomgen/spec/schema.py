@@ -156,6 +156,16 @@ class BodyDecl:
 
 
 @dataclass(frozen=True)
+class AnalysisDecl:
+    """Inputs of `eomgen analyse`: proposed integrals of the motion F(q, q̇, p, t), tested by
+    {F, H} + ∂F/∂t = 0 (2.139), and an involution q → φ(q) for the time-reversal test."""
+
+    integrals: dict[str, Source] = field(default_factory=dict)
+    involution: dict[str, Source] = field(default_factory=dict)  # coordinate name -> φ
+    location: Location | None = None
+
+
+@dataclass(frozen=True)
 class Spec:
     path: str
     text_hash: str
@@ -179,6 +189,7 @@ class Spec:
     bodies: tuple[BodyDecl, ...] = ()
     gravity: tuple[Source, ...] = ()  # g in the inertial axes, for V = −Σ m r_G·g (2.36)
     bodies_location: Location | None = None
+    analysis: AnalysisDecl = field(default_factory=AnalysisDecl)
 
     @property
     def energy_location(self) -> Location | None:

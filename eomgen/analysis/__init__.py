@@ -1,0 +1,1 @@
+"""Questions the seed asks of a system: brackets, conservation, integrability, time reversal."""

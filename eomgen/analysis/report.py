@@ -1,0 +1,137 @@
+"""One system's analysis (conservation, constraint integrability, time reversal) and its
+markdown report, as `eomgen analyse` prints it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy
+
+from eomgen.analysis.brackets import MAX_COORDINATES
+from eomgen.analysis.conservation import Conservation, conservation
+from eomgen.analysis.integrability import Integrability, integrability
+from eomgen.analysis.reversibility import SAMPLES, Reversibility, reversibility
+from eomgen.model import Model
+
+LONGEST = 240  # characters of an expression printed in full
+
+
+@dataclass(frozen=True)
+class Analysis:
+    name: str
+    source: str
+    conservation: Conservation
+    integrability: tuple[Integrability, ...]
+    reversal: Reversibility  # under the standard involution
+    involution: Reversibility | None  # under the file's analysis.involution
+
+
+def analyse(model: Model) -> Analysis:
+    """Every analysis of `model`."""
+    user = reversibility(model, standard=False) if model.spec.analysis.involution else None
+    return Analysis(
+        model.name,
+        model.spec.path,
+        conservation(model),
+        integrability(model),
+        reversibility(model),
+        user,
+    )
+
+
+def _expr(expr: sympy.Expr | None) -> str:
+    if expr is None:
+        return "—"
+    text = sympy.sstr(expr)
+    if len(text) > LONGEST:
+        return f"({sympy.count_ops(expr)} operations, not shown)"
+    return f"`{text}`"
+
+
+def markdown(a: Analysis) -> str:
+    """The report: text that regenerates byte for byte from the same system file."""
+    c = a.conservation
+    lines = [
+        f"# Analysis of `{a.name}`",
+        "",
+        f"Source: `{a.source}`. Written by `eomgen analyse`.",
+        "",
+        "## Conservation (2.3)",
+        "",
+    ]
+    e = c.energy
+    lines += [
+        f"- Energy function (2.87): E = {_expr(e.function)}",
+        f"- Along the motion dE/dt = −∂L/∂t + Q·q̇ + λᵀb = {_expr(e.rate)}",
+        f"- Energy is **{'conserved' if e.conserved else 'not conserved'}**"
+        + (f": {'; '.join(e.reasons)}" if e.reasons else "")
+        + ".",
+    ]
+    if c.canonical is not None:
+        lines.append(f"- Hamiltonian (2.128): H(q, p) = {_expr(c.canonical.hamiltonian)}")
+    else:
+        lines.append(
+            f"- H(q, p) is not formed (more than {MAX_COORDINATES} coordinates, "
+            "or L is not regular quadratic in the speeds)."
+        )
+    lines += ["", "### Cyclic coordinates (2.90)–(2.92)", ""]
+    if c.cyclic:
+        lines += ["| coordinate | momentum p (2.91) | ṗ | verdict |", "|---|---|---|---|"]
+        for cy in c.cyclic:
+            lines.append(
+                f"| {cy.coordinate} | {_expr(cy.momentum)} | {_expr(cy.rate)} | "
+                f"{cy.verdict}: {cy.reason} |"
+            )
+    else:
+        lines.append("None.")
+    if c.integrals:
+        lines += [
+            "",
+            "### Proposed integrals (2.139)",
+            "",
+            "| name | F(q, p, t) | dF/dt = {F, H} + ∂F/∂t + ∂F/∂p·Q | verdict |",
+            "|---|---|---|---|",
+        ]
+        for i in c.integrals:
+            lines.append(
+                f"| {i.name} | {_expr(i.expression)} | {_expr(i.rate)} | {i.verdict}: {i.reason} |"
+            )
+    lines += ["", "## Constraint integrability (2.16)–(2.19)", ""]
+    if not a.integrability:
+        lines.append("No constraints.")
+    for r in a.integrability:
+        joined = ", ".join(r.names)
+        if r.declared_holonomic:
+            lines.append(f"- {joined}: holonomic as declared, f = {_expr(r.holonomic)} = 0.")
+            continue
+        test = "ω ∧ dω" if len(r.names) == 1 else "dω_k ∧ ω_1 ∧ … ∧ ω_m (involutivity)"
+        line = f"- {joined}: **{r.verdict}** ({test}"
+        line += " = 0)" if not r.condition else f" has {len(r.condition)} non-zero components)"
+        if r.verdict == "integrable":
+            line += (
+                f"; holonomic equivalent h = {_expr(r.holonomic)} = const"
+                if r.holonomic is not None
+                else "; SymPy finds no closed-form h"
+            )
+        lines.append(line + ".")
+        for s in r.surfaces:
+            where = ", ".join(f"{s.variable} = {sympy.sstr(v)}" for v in s.solutions)
+            lines.append(f"  - the condition vanishes on {_expr(s.factor)} = 0 ({where})")
+            if s.satisfies_constraint:
+                lines.append("    and this surface satisfies the constraint: it is its integral.")
+            for v, h in zip(s.solutions, s.holonomic, strict=True):
+                if h is not None and not s.satisfies_constraint:
+                    lines.append(f"    - at {s.variable} = {sympy.sstr(v)}: {_expr(h)} = const")
+    lines += ["", "## Time reversal (2.178)–(2.180)", ""]
+    for rev in [a.reversal, *([a.involution] if a.involution else [])]:
+        lines.append(
+            f"- Under {rev.involution}: **{'reversible' if rev.reversible else 'not reversible'}**"
+            f" (largest relative mismatch {rev.mismatch:.1e} at {SAMPLES} random states)."
+        )
+        even = [n for n, p in rev.outputs.items() if p == "even"]
+        odd = [n for n, p in rev.outputs.items() if p == "odd"]
+        neither = [n for n, p in rev.outputs.items() if p == "neither"]
+        for word, listed in (("invariant (even)", even), ("odd", odd), ("neither", neither)):
+            if listed:
+                lines.append(f"  - outputs {word}: {', '.join(listed)}")
+    return "\n".join(lines) + "\n"

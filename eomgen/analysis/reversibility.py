@@ -1,0 +1,181 @@
+"""Time-reversal symmetry (2.178)–(2.180) of a first-order system ẋ = f(x, t).
+
+An involution R of the states (R∘R = id) with t → −t maps solutions to solutions when
+
+    f(R(x), −t) = −DR(x) f(x, t)          for every x and t,
+
+since y(t) = R(x(−t)) has ẏ = −DR f(x(−t), −t). For a mechanical system the states are
+x = (q, q̇) and R is induced by a map of the positions, q → φ(q), q̇ → −Dφ(q) q̇; φ = id is
+the standard reversal (q, q̇, t) → (q, −q̇, −t) under which (2.180) asks the forces to be
+even. An output y is invariant (even) when y(R(x), −t) = y(x, t), as the sleigh's skate
+reaction (2.228).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import symengine
+import sympy
+
+from eomgen.check.evaluate import evaluate
+from eomgen.derive import default_form, derive
+from eomgen.derive.engine import to_engine
+from eomgen.equations import Equations
+from eomgen.errors import SpecError
+from eomgen.model import Model
+from eomgen.spec.expressions import parse_expression
+
+SAMPLES = 8  # random states at which a derived system is tested
+TOL = 1e-9  # relative mismatch accepted as round-off of the numeric solve of M z = F
+
+
+@dataclass(frozen=True)
+class Reversibility:
+    involution: str  # how R acts, for the report
+    reversible: bool
+    mismatch: float  # max |f(Rx, −t) + DR f(x, t)| / scale over the samples (0: exact)
+    exact: bool  # decided symbolically (first-order systems) or at SAMPLES random states
+    outputs: dict[str, str]  # output name -> "even", "odd" or "neither" under R
+
+
+def first_order(
+    states: Sequence[sympy.Symbol],
+    rhs: Sequence[sympy.Expr],
+    t: sympy.Symbol,
+    involution: Mapping[sympy.Symbol, sympy.Expr],
+) -> Reversibility:
+    """Exact test of ẋ = f(x, t) (e.g. (2.181)) under x → R(x) given on every state."""
+    image = [involution.get(s, s) for s in states]
+    jac = sympy.Matrix(image).jacobian(list(states))
+    swap = {**dict(zip(states, image, strict=True)), t: -t}
+    f = sympy.Matrix(list(rhs))
+    residual = (f.xreplace(swap) + jac * f).applyfunc(sympy.simplify)
+    words = ", ".join(f"{s} → {e}" for s, e in zip(states, image, strict=True))
+    return Reversibility(
+        f"({words}), t → −t", residual == sympy.zeros(*residual.shape), 0.0, True, {}
+    )
+
+
+def _positions(model: Model) -> dict[sympy.Symbol, sympy.Expr]:
+    """The file's `analysis.involution` q → φ(q); absent coordinates stay as they are."""
+    by_name = {c.name: c.q for c in model.coordinates}
+    scope = model.scope
+    speeds = {c.speed for c in model.coordinates}
+    phi: dict[sympy.Symbol, sympy.Expr] = {}
+    for name, src in model.spec.analysis.involution.items():
+        key = name.replace(" ", "")
+        if key not in by_name:
+            raise SpecError(
+                src.location,
+                f"'{key}' in analysis.involution is not a coordinate",
+                f"coordinates: {', '.join(by_name)}",
+            )
+        expr = parse_expression(src.text, src.location, scope)
+        if expr.free_symbols & (speeds | {model.t}):
+            raise SpecError(
+                src.location,
+                f"the involution of '{key}' must depend on the coordinates only",
+                "the speeds follow as q_dot → −Dφ q_dot and time as t → −t",
+            )
+        phi[by_name[key]] = expr
+    image = {q: phi.get(q, q) for q in by_name.values()}
+    twice = {q: sympy.simplify(e.xreplace(image) - q) for q, e in image.items()}
+    if any(v != 0 for v in twice.values()):
+        where = model.spec.analysis.location
+        raise SpecError(
+            where, "analysis.involution is not an involution: φ(φ(q)) ≠ q", "e.g. {x: -x, y: -y}"
+        )
+    return phi
+
+
+def _state_map(eqs: Equations, phi: Mapping[sympy.Symbol, sympy.Expr]) -> sympy.Matrix:
+    """R(q, s) = (φ(q), −Dφ(q) s) for speeds s = q̇."""
+    q = list(eqs.coordinates)
+    image = sympy.Matrix([phi.get(c, c) for c in q])
+    speeds = -image.jacobian(q) * sympy.Matrix(list(eqs.speeds))
+    return sympy.Matrix([*image, *speeds])
+
+
+class _Field:
+    """f(x, t) and the outputs of derived equations, compiled once and evaluated numerically."""
+
+    def __init__(self, eqs: Equations, fixed: dict[sympy.Symbol, float]) -> None:
+        self.eqs = eqs
+        self.cells = sorted(eqs.mass)
+        args = [*eqs.states, eqs.t, *fixed]
+        self.fixed = list(fixed.values())
+        first = [*(eqs.mass[c] for c in self.cells), *eqs.forcing, *eqs.kinematics]
+        outputs = [
+            e.xreplace(eqs.substitutions).xreplace(eqs.substitutions) for e in eqs.outputs.values()
+        ]
+        self.dynamics = symengine.Lambdify(
+            [to_engine(a) for a in args], [to_engine(e) for e in first], real=True
+        )
+        self.outputs = (
+            symengine.Lambdify(
+                [to_engine(a) for a in [*args, *eqs.unknowns]],
+                [to_engine(e) for e in outputs],
+                real=True,
+            )
+            if outputs
+            else None
+        )
+
+    def __call__(self, x: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+        eqs = self.eqs
+        args = [*x, t, *self.fixed]
+        values = np.asarray(self.dynamics(args), dtype=float).reshape(-1)
+        mass = np.zeros((eqs.nz, eqs.nz))
+        for k, (i, j) in enumerate(self.cells):
+            mass[i, j] = values[k]
+        n = len(self.cells)
+        z = np.linalg.solve(mass, values[n : n + eqs.nz])
+        kin = values[n + eqs.nz :]
+        y = np.zeros(0)
+        if self.outputs is not None:
+            y = np.asarray(self.outputs([*args, *z]), dtype=float).reshape(-1)
+        return np.concatenate([kin, z[: eqs.ns]]), y
+
+
+def reversibility(model: Model, standard: bool = True, seed: int = 5) -> Reversibility:
+    """Test the default form of `model` (speeds q̇) under the standard reversal, or, with
+    standard=False, under the file's `analysis.involution`, at SAMPLES random states."""
+    phi = {} if standard else _positions(model)
+    eqs = derive(model, default_form(model))
+    state_map = _state_map(eqs, phi)
+    # the standard reversal is linear: DR = diag(1, −1); otherwise DR is differentiated
+    jac = state_map.jacobian(list(eqs.states)) if phi else None
+    constant = np.diag([1.0] * eqs.nq + [-1.0] * eqs.ns)
+    rng = np.random.default_rng(seed)
+    fixed: dict[sympy.Symbol, float] = dict(
+        zip(eqs.parameters, eqs.parameter_defaults, strict=True)
+    )
+    fixed.update({u: float(rng.uniform(-1, 1)) for u in eqs.channels})  # constant inputs
+    field = _Field(eqs, fixed)
+    worst = 0.0
+    parity = {name: {"even", "odd"} for name in eqs.outputs}
+    for _ in range(SAMPLES):
+        x = rng.uniform(-1.2, 1.2, eqs.nx)
+        t = float(rng.uniform(0.1, 2.0))
+        at = {**dict(zip(eqs.states, x, strict=True)), **fixed}
+        rx = constant @ x if jac is None else evaluate(list(state_map), at, 1).reshape(-1)
+        dr = constant if jac is None else evaluate(list(jac), at, 1).reshape(eqs.nx, eqs.nx)
+        f, y = field(x, t)
+        fr, yr = field(rx, -t)
+        scale = 1.0 + float(np.max(np.abs(f)))
+        worst = max(worst, float(np.max(np.abs(fr + dr @ f))) / scale)
+        for k, name in enumerate(eqs.outputs):
+            size = 1.0 + abs(y[k])
+            if abs(yr[k] - y[k]) > TOL * size:
+                parity[name].discard("even")
+            if abs(yr[k] + y[k]) > TOL * size:
+                parity[name].discard("odd")
+    outputs = {n: (sorted(p)[0] if p else "neither") for n, p in parity.items()}
+    if standard:
+        words = "standard: (q, q̇, t) → (q, −q̇, −t)"
+    else:
+        words = ", ".join(f"{q} → {e}" for q, e in phi.items()) + ", q̇ → −Dφ q̇, t → −t"
+    return Reversibility(words, worst <= TOL, worst, False, outputs)
