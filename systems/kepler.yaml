@@ -13,6 +13,11 @@ outputs:
   H: p_theta                                              # r**2 theta_dot
   K_x: (p_theta*r*theta_dot - kappa)*cos(theta) + p_theta*r_dot*sin(theta)
   K_y: (p_theta*r*theta_dot - kappa)*sin(theta) - p_theta*r_dot*cos(theta)
+analysis:                 # eomgen analyse tests each by {F, H} = 0 (2.139)
+  integrals:
+    p_theta: r**2*theta_dot
+    K_x: (p_theta*r*theta_dot - kappa)*cos(theta) + p_theta*r_dot*sin(theta)
+    K_y: (p_theta*r*theta_dot - kappa)*sin(theta) - p_theta*r_dot*cos(theta)
 checks:
   runs:
     - name: three turns of an ellipse (eccentricity 0.44)

@@ -15,6 +15,7 @@ import sympy
 from eomgen.model import Model
 
 MAX_COORDINATES = 3  # the symbolic inverse of M grows quickly beyond this
+MAX_MASS_OPS = 40  # and so it does for a coupled M of trigonometric entries (3-link pendulum)
 
 
 @dataclass(frozen=True)
@@ -55,7 +56,8 @@ def lagrangian_of_time(model: Model) -> sympy.Expr:
 
 def canonical(model: Model) -> Canonical | None:
     """H(q, p) = pᵀq̇ − L with q̇ = M⁻¹(p − b) from p = M q̇ + b (2.127)–(2.128); None when
-    the system has more than MAX_COORDINATES coordinates or M is singular."""
+    the system has more than MAX_COORDINATES coordinates, M has more than MAX_MASS_OPS
+    operations or is singular."""
     if len(model.coordinates) > MAX_COORDINATES:
         return None
     lag = lagrangian_of_time(model)
@@ -66,7 +68,7 @@ def canonical(model: Model) -> Canonical | None:
         return None  # L is not quadratic in the speeds
     zero = dict.fromkeys(speeds, sympy.Integer(0))
     offset = sympy.Matrix([sympy.diff(lag, s).xreplace(zero) for s in speeds])
-    if sympy.simplify(mass.det()) == 0:
+    if sympy.count_ops(mass) > MAX_MASS_OPS or sympy.simplify(mass.det()) == 0:
         return None
     solved = (mass.inv() * (sympy.Matrix(momenta) - offset)).applyfunc(sympy.simplify)
     velocities = dict(zip(speeds, solved, strict=True))

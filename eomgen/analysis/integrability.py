@@ -107,7 +107,8 @@ def frobenius(
 def potential(row: Sequence[sympy.Expr], variables: Sequence[sympy.Symbol]) -> sympy.Expr | None:
     """h with βω = dh for β = 1 or 1/A_j (2.18), integrated variable by variable; None if no
     such β makes ω closed (2.19) or SymPy cannot integrate it."""
-    candidates = [sympy.Integer(1), *(1 / a for a in row if a != 0)]
+    nonzero = [a for a in row if a != 0]
+    candidates = [sympy.Integer(1), 1 / reduce(sympy.gcd, nonzero), *(1 / a for a in nonzero)]
     for beta in candidates:
         scaled = [sympy.simplify(beta * a) for a in row]
         closed = all(

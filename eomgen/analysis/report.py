@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from eomgen.analysis.brackets import MAX_COORDINATES
+from eomgen.analysis.brackets import MAX_COORDINATES, MAX_MASS_OPS
 from eomgen.analysis.conservation import Conservation, conservation
 from eomgen.analysis.integrability import Integrability, integrability
 from eomgen.analysis.reversibility import SAMPLES, Reversibility, reversibility
@@ -71,8 +71,9 @@ def markdown(a: Analysis) -> str:
         lines.append(f"- Hamiltonian (2.128): H(q, p) = {_expr(c.canonical.hamiltonian)}")
     else:
         lines.append(
-            f"- H(q, p) is not formed (more than {MAX_COORDINATES} coordinates, "
-            "or L is not regular quadratic in the speeds)."
+            f"- H(q, p) is not formed: more than {MAX_COORDINATES} coordinates, a mass "
+            f"matrix of more than {MAX_MASS_OPS} operations, or L not regular quadratic in "
+            "the speeds."
         )
     lines += ["", "### Cyclic coordinates (2.90)–(2.92)", ""]
     if c.cyclic:
