@@ -28,8 +28,9 @@ lint: $(STAMP)
 	$(BIN)/ruff check eomgen tests benchmarks
 	$(BIN)/mypy
 
-generate: $(STAMP)  ## regenerate every file in generated/
+generate: $(STAMP)  ## regenerate every file in generated/, the analysis reports too
 	$(BIN)/eomgen derive --form all $(SYSTEMS) -o generated
+	for f in $(SYSTEMS); do $(BIN)/eomgen analyse $$f -o generated/analysis/$$(basename $$f .yaml).md; done
 
 check-generated: $(STAMP)
 	$(BIN)/eomgen derive --check --form all $(SYSTEMS) -o generated
