@@ -245,6 +245,14 @@ def test_example_2_16_pendulum_reversible_damped_not() -> None:
     assert result.reversible and result.mismatch == 0.0
 
 
+def test_turning_turntable_breaks_reversal() -> None:
+    """The rolling constraint r_G_dot + a ω × k = Ω k × r_G (2.241) is not invariant under
+    q̇ → −q̇ unless Ω = 0 (the file's default)."""
+    path = REPO / "systems" / "ball_turntable.yaml"
+    assert reversibility(load(path).model).reversible
+    assert reversibility(load(path, {"Omega": 2.0}).model).mismatch > 0.1
+
+
 def test_example_2_18_reversible_with_an_attractor() -> None:
     """(2.181) via the Python API: reversible under (x, y) → (−x, −y), t → −t, not under
     the identity; the fixed point (−π/2, −π/2) has eigenvalues (−1, −3): an attractor."""

@@ -127,7 +127,8 @@ def markdown(a: Analysis) -> str:
     for rev in [a.reversal, *([a.involution] if a.involution else [])]:
         lines.append(
             f"- Under {rev.involution}: **{'reversible' if rev.reversible else 'not reversible'}**"
-            f" (largest relative mismatch {rev.mismatch:.1e} at {SAMPLES} random states)."
+            f" (largest relative mismatch {rev.mismatch:.1e} at {SAMPLES} random states, "
+            "parameters at their defaults)."
         )
         even = [n for n, p in rev.outputs.items() if p == "even"]
         odd = [n for n, p in rev.outputs.items() if p == "odd"]
