@@ -147,6 +147,29 @@ def test_cyclic_momenta_holonomic_and_nonholonomic() -> None:
     assert [c.rate for c in sleigh] == [lam * sympy.sin(psi), -lam * sympy.cos(psi), ll * lam]
 
 
+def test_time_dependent_integral_and_constrained_limits(tmp_path: Path) -> None:
+    """x − p t/m of a free particle: {F, H} = p/m and ∂F/∂t = −p/m cancel (2.139). On the
+    sleigh, u = ẋ cos ψ + ẏ sin ψ is not reached by the skate reaction and is not
+    conserved (u̇ = l ω² on the constraint); T is reached by it: undetermined."""
+    free = "name: s\nparameters: {m: {value: 2}}\ncoordinates: [x]\nkinetic: m*x_dot**2/2\n"
+    free += "analysis:\n  integrals:\n    F: x - p_x*t/m\n    G: x\n"
+    f, g = conservation(_system(tmp_path, free)).integrals
+    assert (f.verdict, f.rate) == ("conserved", 0)
+    assert g.verdict == "not conserved" and g.rate == sympy.Symbol("p_x") / sympy.Symbol("m")
+    sleigh = (
+        (REPO / "systems" / "sleigh.yaml")
+        .read_text()
+        .replace(
+            "checks:\n",
+            "analysis:\n  integrals: {u_int: u, T_int: m/2*(x_dot**2 + y_dot**2)}\nchecks:\n",
+            1,
+        )
+    )
+    u_int, t_int = conservation(_system(tmp_path, sleigh)).integrals
+    assert u_int.verdict == "not conserved"
+    assert t_int.verdict == "undetermined" and "skate" in t_int.reason
+
+
 def test_integral_key_errors_are_located(tmp_path: Path) -> None:
     text = (
         "name: s\ncoordinates: [x]\nkinetic: x_dot**2/2\nanalysis:\n  integrals:\n    F: x_ddot\n"
