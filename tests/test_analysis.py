@@ -248,6 +248,19 @@ def test_integrable_constraint_gets_holonomic_equivalent() -> None:
     )
 
 
+def test_surface_on_a_transcendental_condition() -> None:
+    """dx + (x − cos y − y) dz: ω ∧ dω = sin y − 1, zero on y = π/2, where the restricted
+    form integrates with β = 1/(x − π/2)."""
+    x, y, z = sympy.symbols("x y z")
+    result = classify(["w"], [[1, 0, x - sympy.cos(y) - y]], [x, y, z])
+    (s,) = result.surfaces
+    assert s.factor == sympy.sin(y) - 1 and s.solutions == (sympy.pi / 2,)
+    (h,) = s.holonomic
+    assert h is not None
+    grad = [sympy.diff(h, v) for v in (x, z)]
+    assert sympy.simplify(grad[1] / grad[0] - (x - sympy.pi / 2)) == 0
+
+
 @pytest.mark.parametrize("name", ["sleigh", "rolling_disc", "ball_turntable"])
 def test_nonholonomic_files_are_not_integrable(name: str) -> None:
     results = integrability(load(REPO / "systems" / f"{name}.yaml").model)

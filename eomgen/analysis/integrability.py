@@ -142,9 +142,13 @@ def _surfaces(
 ) -> list[Surface]:
     """The coordinate-dependent common factors of the condition and, for one constraint,
     the restriction of ω to each surface."""
-    common = reduce(sympy.gcd, condition)
     moving = set(variables)
-    factors = [f for f, _ in sympy.factor_list(common)[1] if f.free_symbols & moving]
+    try:  # the zero set is that of the numerator; a factor SymPy cannot take apart is kept whole
+        common = sympy.numer(sympy.together(reduce(sympy.gcd, condition)))
+        parts = [f for f, _ in sympy.factor_list(common)[1]]
+    except sympy.PolynomialError:
+        return []
+    factors = [f for f in parts if f.free_symbols & moving]
     surfaces = []
     for factor in factors:
         variable: sympy.Symbol | None = None
@@ -152,7 +156,10 @@ def _surfaces(
         for x in sorted(
             factor.free_symbols & moving, key=lambda s: (-_degree_rank(factor, s), s.name)
         ):
-            found = sympy.solve(factor, x)
+            try:
+                found = sympy.solve(factor, x)
+            except NotImplementedError:  # a transcendental factor SymPy cannot solve
+                continue
             if found:
                 variable, solutions = x, tuple(found)
                 break
