@@ -4,6 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 SYSTEMS := $(sort $(wildcard systems/*.yaml))
+FIRST_ORDER := $(sort $(wildcard systems/first_order/*.yaml))  # analysed only
 DEMO := systems/sleigh.yaml
 
 .PHONY: demo test lint generate check-generated bench example clean
@@ -30,7 +31,7 @@ lint: $(STAMP)
 
 generate: $(STAMP)  ## regenerate every file in generated/, the analysis reports too
 	$(BIN)/eomgen derive --form all $(SYSTEMS) -o generated
-	for f in $(SYSTEMS); do $(BIN)/eomgen analyse $$f -o generated/analysis/$$(basename $$f .yaml).md; done
+	for f in $(SYSTEMS) $(FIRST_ORDER); do $(BIN)/eomgen analyse $$f -o generated/analysis/$$(basename $$f .yaml).md; done
 
 check-generated: $(STAMP)
 	$(BIN)/eomgen derive --check --form all $(SYSTEMS) -o generated

@@ -64,6 +64,7 @@ class Model:
     scope: Scope = field(repr=False)
     constraints: ConstraintSet
     baumgarte: tuple[sympy.Expr, sympy.Expr] | None = None  # gains alpha, beta (parameters)
+    first_order: dict[sympy.Symbol, sympy.Expr] = field(default_factory=dict)  # q -> q̇ = f
 
     @property
     def constrained(self) -> bool:
@@ -286,7 +287,40 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
     for name in reactions:
         if name in outputs or name in out_scope.names:
             raise SpecError(where[name], f"reaction output '{name}' clashes with another name")
-    return Model(**{**model.__dict__, "outputs": outputs})
+    return Model(**{**model.__dict__, "outputs": outputs, "first_order": _first_order(spec, model)})
+
+
+def _first_order(spec: Spec, model: Model) -> dict[sympy.Symbol, sympy.Expr]:
+    """ẋ = f(x, t) of a first-order system (2.181): one rate per coordinate, no speeds."""
+    if spec.first_order_location is None:
+        return {}
+    by_name = {c.name: c for c in model.coordinates}
+    speeds = {c.speed for c in model.coordinates}
+    rates: dict[sympy.Symbol, sympy.Expr] = {}
+    for name, src in spec.first_order.items():
+        key = name.replace(" ", "")
+        if key not in by_name:
+            raise SpecError(
+                src.location,
+                f"'{key}' in first_order is not a coordinate",
+                f"coordinates: {', '.join(by_name)}",
+            )
+        rate = parse_expression(src.text, src.location, model.scope)
+        if rate.free_symbols & speeds:
+            raise SpecError(
+                src.location,
+                f"the rate of '{key}' uses a speed",
+                "a first-order system's rates are functions of the coordinates and t",
+            )
+        rates[by_name[key].q] = rate
+    missing = [c.name for c in model.coordinates if c.q not in rates]
+    if missing:
+        raise SpecError(
+            spec.first_order_location,
+            f"first_order gives no rate for '{missing[0]}'",
+            "give one rate per coordinate",
+        )
+    return rates
 
 
 def _baumgarte(

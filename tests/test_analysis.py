@@ -300,6 +300,46 @@ def test_example_2_18_reversible_with_an_attractor() -> None:
     assert sorted(jac.eigenvals()) == [-3, -1]
 
 
+def test_example_2_18_from_its_file() -> None:
+    """systems/first_order/example_2_18.yaml: (2.181) written as ẋ = f(x) in the spec."""
+    from eomgen.analysis.report import analyse
+
+    a = analyse(load(REPO / "systems" / "first_order" / "example_2_18.yaml").model)
+    assert a.involution is not None and a.involution.reversible and a.involution.exact
+    assert not a.reversal.reversible and a.conservation is None
+    half, s3 = sympy.pi / 2, sympy.sqrt(3)
+    kinds = {fp.point: (fp.eigenvalues, fp.kind) for fp in a.fixed_points}
+    assert kinds == {
+        (half, half): ((1, 3), "repeller"),
+        (half, 3 * half): ((-s3, s3), "saddle"),
+        (3 * half, half): ((-s3, s3), "saddle"),
+        (3 * half, 3 * half): ((-3, -1), "attractor"),  # (−π/2, −π/2) modulo 2π
+    }
+
+
+FIRST = "name: s\ncoordinates: [x, y]\nfirst_order:\n  x: -y\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "message", "line"),
+    [
+        (FIRST + "  y: x\nkinetic: x_dot**2/2\n", "'kinetic' cannot be given beside", 6),
+        (FIRST, "first_order gives no rate for 'y'", 3),
+        (FIRST + "  y: x_dot\n", "the rate of 'y' uses a speed", 5),
+    ],
+)
+def test_first_order_errors_are_located(tmp_path: Path, text: str, message: str, line: int) -> None:
+    with pytest.raises(SpecError, match=message) as info:
+        _system(tmp_path, text)
+    assert info.value.location is not None and info.value.location.line == line
+
+
+def test_first_order_files_are_not_derived(tmp_path: Path) -> None:
+    with pytest.raises(SpecError, match="no equations of motion to derive") as info:
+        derive(_system(tmp_path, FIRST + "  y: x\n"))
+    assert info.value.location is not None and info.value.location.line == 3
+
+
 def test_sleigh_reversible_with_invariant_reaction_2_228() -> None:
     model = load(REPO / "systems" / "sleigh.yaml").model
     result = reversibility(model)

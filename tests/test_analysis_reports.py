@@ -11,13 +11,15 @@ from eomgen.analysis.report import analyse, markdown
 from eomgen.api import load
 from eomgen.cli import main
 
+ANALYSED = [*SYSTEMS, *sorted((REPO / "systems" / "first_order").glob("*.yaml"))]
+
 
 def test_every_system_has_a_report() -> None:
     reports = {p.stem for p in (REPO / "generated" / "analysis").glob("*.md")}
-    assert reports == {p.stem for p in SYSTEMS}
+    assert reports == {p.stem for p in ANALYSED}
 
 
-@pytest.mark.parametrize("system", SYSTEMS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("system", ANALYSED, ids=lambda p: p.stem)
 def test_report_regenerates_identically(system: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(REPO)
     text = markdown(analyse(load(system.relative_to(REPO)).model))

@@ -10,7 +10,13 @@ import sympy
 from eomgen.analysis.brackets import MAX_COORDINATES, MAX_MASS_OPS
 from eomgen.analysis.conservation import Conservation, conservation
 from eomgen.analysis.integrability import Integrability, integrability
-from eomgen.analysis.reversibility import SAMPLES, Reversibility, reversibility
+from eomgen.analysis.reversibility import (
+    SAMPLES,
+    FixedPoint,
+    Reversibility,
+    fixed_points,
+    reversibility,
+)
 from eomgen.model import Model
 
 LONGEST = 240  # characters of an expression printed in full
@@ -20,22 +26,25 @@ LONGEST = 240  # characters of an expression printed in full
 class Analysis:
     name: str
     source: str
-    conservation: Conservation
+    conservation: Conservation | None  # None for a first-order file
     integrability: tuple[Integrability, ...]
     reversal: Reversibility  # under the standard involution
     involution: Reversibility | None  # under the file's analysis.involution
+    fixed_points: tuple[FixedPoint, ...] = ()  # of a first-order file
 
 
 def analyse(model: Model) -> Analysis:
     """Every analysis of `model`."""
     user = reversibility(model, standard=False) if model.spec.analysis.involution else None
+    first = model.first_order
     return Analysis(
         model.name,
         model.spec.path,
-        conservation(model),
+        None if first else conservation(model),
         integrability(model),
         reversibility(model),
         user,
+        fixed_points(list(first), list(first.values())) if first else (),
     )
 
 
@@ -50,15 +59,22 @@ def _expr(expr: sympy.Expr | None) -> str:
 
 def markdown(a: Analysis) -> str:
     """The report: text that regenerates byte for byte from the same system file."""
-    c = a.conservation
     lines = [
         f"# Analysis of `{a.name}`",
         "",
         f"Source: `{a.source}`. Written by `eomgen analyse`.",
         "",
-        "## Conservation (2.3)",
-        "",
     ]
+    if a.conservation is None:
+        lines += ["A first-order system ẋ = f(x, t): no Lagrangian, energy or momenta.", ""]
+    else:
+        lines += _conservation(a.conservation)
+    lines += _integrability(a.integrability) + _reversal(a)
+    return "\n".join(lines) + "\n"
+
+
+def _conservation(c: Conservation) -> list[str]:
+    lines = ["## Conservation (2.3)", ""]
     e = c.energy
     lines += [
         f"- Energy function (2.87): E = {_expr(e.function)}",
@@ -97,10 +113,14 @@ def markdown(a: Analysis) -> str:
             lines.append(
                 f"| {i.name} | {_expr(i.expression)} | {_expr(i.rate)} | {i.verdict}: {i.reason} |"
             )
-    lines += ["", "## Constraint integrability (2.16)–(2.19)", ""]
-    if not a.integrability:
+    return [*lines, ""]
+
+
+def _integrability(results: tuple[Integrability, ...]) -> list[str]:
+    lines = ["## Constraint integrability (2.16)–(2.19)", ""]
+    if not results:
         lines.append("No constraints.")
-    for r in a.integrability:
+    for r in results:
         joined = ", ".join(r.names)
         if r.declared_holonomic:
             lines.append(f"- {joined}: holonomic as declared, f = {_expr(r.holonomic)} = 0.")
@@ -123,17 +143,51 @@ def markdown(a: Analysis) -> str:
             for v, h in zip(s.solutions, s.holonomic, strict=True):
                 if h is not None and not s.satisfies_constraint:
                     lines.append(f"    - at {s.variable} = {sympy.sstr(v)}: {_expr(h)} = const")
-    lines += ["", "## Time reversal (2.178)–(2.180)", ""]
+    return [*lines, ""]
+
+
+def _reversal(a: Analysis) -> list[str]:
+    lines = ["## Time reversal (2.178)–(2.180)", ""]
     for rev in [a.reversal, *([a.involution] if a.involution else [])]:
-        lines.append(
-            f"- Under {rev.involution}: **{'reversible' if rev.reversible else 'not reversible'}**"
-            f" (largest relative mismatch {rev.mismatch:.1e} at {SAMPLES} random states, "
-            "parameters at their defaults)."
+        how = (
+            "decided symbolically"
+            if rev.exact
+            else f"largest relative mismatch {rev.mismatch:.1e} at {SAMPLES} random states, "
+            "parameters at their defaults"
         )
+        verdict = "reversible" if rev.reversible else "not reversible"
+        lines.append(f"- Under {rev.involution}: **{verdict}** ({how}).")
         even = [n for n, p in rev.outputs.items() if p == "even"]
         odd = [n for n, p in rev.outputs.items() if p == "odd"]
         neither = [n for n, p in rev.outputs.items() if p == "neither"]
         for word, listed in (("invariant (even)", even), ("odd", odd), ("neither", neither)):
             if listed:
                 lines.append(f"  - outputs {word}: {', '.join(listed)}")
-    return "\n".join(lines) + "\n"
+    if a.fixed_points:
+        lines += [
+            "",
+            "### Fixed points f(x) = 0",
+            "",
+            "| point | eigenvalues of ∂f/∂x | kind |",
+            "|---|---|---|",
+        ]
+        for fp in a.fixed_points:
+            point = ", ".join(sympy.sstr(v) for v in fp.point)
+            values = ", ".join(sympy.sstr(v) for v in fp.eigenvalues)
+            lines.append(f"| ({point}) | {values} | {fp.kind} |")
+        if any(fp.kind == "attractor" for fp in a.fixed_points) and a.reversal.reversible:
+            lines += [
+                "",
+                "Time-reversible and yet with an attractor: not conservative (Example 2.18).",
+            ]
+        elif (
+            a.involution
+            and a.involution.reversible
+            and any(fp.kind == "attractor" for fp in a.fixed_points)
+        ):
+            lines += [
+                "",
+                "Time-reversible under the involution and yet with an attractor: "
+                "not conservative (Example 2.18).",
+            ]
+    return lines

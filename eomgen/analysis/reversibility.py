@@ -59,6 +59,45 @@ def first_order(
     )
 
 
+@dataclass(frozen=True)
+class FixedPoint:
+    point: tuple[sympy.Expr, ...]
+    eigenvalues: tuple[sympy.Expr, ...]  # of ∂f/∂x there, with multiplicity
+    kind: str  # "attractor", "repeller", "saddle" or "other"
+
+
+def fixed_points(
+    states: Sequence[sympy.Symbol], rhs: Sequence[sympy.Expr]
+) -> tuple[FixedPoint, ...]:
+    """The solutions of f(x) = 0 SymPy finds and their linearisation: all eigenvalues with
+    negative real part make an attractor (Example 2.18's point B), all positive a repeller."""
+    try:
+        solutions = sympy.solve(list(rhs), list(states), dict=True)
+    except NotImplementedError:
+        return ()
+    jac = sympy.Matrix(list(rhs)).jacobian(list(states))
+    found = []
+    for sol in solutions:
+        if set(sol) != set(states):
+            continue  # a family of fixed points: not classified here
+        at = jac.xreplace(sol)
+        values = tuple(
+            sorted(
+                (v for v, k in at.eigenvals().items() for _ in range(k)), key=sympy.default_sort_key
+            )
+        )
+        real = [sympy.re(v) for v in values]
+        kind = "other"
+        if all(r.is_negative for r in real):
+            kind = "attractor"
+        elif all(r.is_positive for r in real):
+            kind = "repeller"
+        elif any(r.is_negative for r in real) and any(r.is_positive for r in real):
+            kind = "saddle"
+        found.append(FixedPoint(tuple(sol[s] for s in states), values, kind))
+    return tuple(found)
+
+
 def _positions(model: Model) -> dict[sympy.Symbol, sympy.Expr]:
     """The file's `analysis.involution` q → φ(q); absent coordinates stay as they are."""
     by_name = {c.name: c.q for c in model.coordinates}
@@ -142,8 +181,13 @@ class _Field:
 
 def reversibility(model: Model, standard: bool = True, seed: int = 5) -> Reversibility:
     """Test the default form of `model` (speeds q̇) under the standard reversal, or, with
-    standard=False, under the file's `analysis.involution`, at SAMPLES random states."""
+    standard=False, under the file's `analysis.involution`, at SAMPLES random states; a
+    first-order file (`first_order`) is decided exactly, x → x being its standard map."""
     phi = {} if standard else _positions(model)
+    if model.first_order:
+        states = list(model.first_order)
+        rates = [f.xreplace(model.explicit_inputs) for f in model.first_order.values()]
+        return first_order(states, rates, model.t, phi)
     eqs = derive(model, default_form(model))
     state_map = _state_map(eqs, phi)
     # the standard reversal is linear: DR = diag(1, −1); otherwise DR is differentiated

@@ -10,6 +10,7 @@ from eomgen.derive.minimal import minimal
 from eomgen.derive.multipliers import multipliers
 from eomgen.derive.quasi import quasi_velocities
 from eomgen.equations import Equations
+from eomgen.errors import ModelError
 from eomgen.model import Model
 
 FORMS: dict[str, Callable[[Model], Equations]] = {
@@ -44,6 +45,12 @@ def code_name(model: Model, form: str | None = None) -> str:
 def derive(model: Model, form: str | None = None) -> Equations:
     """Derive `model` in formulation `form` (default: see default_form). Code for a form other
     than the default is named <system>_<form>, so several forms can be included together."""
+    if model.first_order:
+        raise ModelError(
+            model.spec.first_order_location,
+            "a first-order system (first_order) has no equations of motion to derive",
+            "it is for `eomgen analyse`; derive and check need a Lagrangian",
+        )
     chosen = form or default_form(model)
     if chosen not in FORMS:
         raise ValueError(f"unknown form '{chosen}'; available: {', '.join(FORMS)}")

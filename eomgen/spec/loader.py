@@ -50,6 +50,7 @@ TOP_KEYS = {
     "baumgarte": False,
     "checks": False,
     "analysis": False,
+    "first_order": False,
 }
 CONSTRAINT_KINDS = ("holonomic", "nonholonomic", "quasi")
 
@@ -114,11 +115,37 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         gravity=_vector(top.get("gravity"), "gravity") if top.get("gravity") is not None else (),
         bodies_location=top.key_location("bodies") if "bodies" in top.entries else None,
         analysis=_analysis(top.get("analysis")),
+        first_order=_sources(top.get("first_order"), "first_order"),
+        first_order_location=top.key_location("first_order")
+        if "first_order" in top.entries
+        else None,
     )
 
 
 def _energy_keys(top: Mapping) -> None:
-    """L is given as `lagrangian`, or as `kinetic` (and `potential`) and/or `bodies`."""
+    """L is given as `lagrangian`, or as `kinetic` (and `potential`) and/or `bodies`; or the
+    file is a first-order system ẋ = f(x, t) (`first_order`), which has none of these."""
+    if "first_order" in top.entries:
+        mechanical = (
+            "lagrangian",
+            "kinetic",
+            "potential",
+            "bodies",
+            "gravity",
+            "forces",
+            "constraints",
+            "quasi_velocities",
+            "independent_speeds",
+            "baumgarte",
+        )
+        clash = [key for key in top.entries if key in mechanical]
+        if clash:
+            raise SpecError(
+                top.key_location(clash[0]),
+                f"'{clash[0]}' cannot be given beside 'first_order'",
+                "a first-order system gives the rates of its coordinates directly",
+            )
+        return
     has_l = top.get("lagrangian") is not None
     has_tv = top.get("kinetic") is not None or top.get("potential") is not None
     has_bodies = top.get("bodies") is not None

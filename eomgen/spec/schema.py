@@ -190,6 +190,8 @@ class Spec:
     gravity: tuple[Source, ...] = ()  # g in the inertial axes, for V = −Σ m r_G·g (2.36)
     bodies_location: Location | None = None
     analysis: AnalysisDecl = field(default_factory=AnalysisDecl)
+    first_order: dict[str, Source] = field(default_factory=dict)  # ẋ = f(x, t), analysis only
+    first_order_location: Location | None = None
 
     @property
     def energy_location(self) -> Location | None:
