@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from eomgen.derive import FORMS, derive
 from eomgen.emit.files import write_atomically
@@ -13,6 +14,9 @@ from eomgen.equations import Equations
 from eomgen.model import Model, build_model
 from eomgen.spec.loader import load_spec
 from eomgen.spec.schema import Spec
+
+if TYPE_CHECKING:
+    from eomgen.analysis.report import Analysis
 
 
 @dataclass(frozen=True)
@@ -30,6 +34,13 @@ class System:
         """Derive the equations of motion in one formulation (see eomgen.derive.FORMS); the
         default is Euler–Lagrange, or multipliers for a constrained system."""
         return derive(self.model, form)
+
+    def analyse(self) -> Analysis:
+        """Conservation, constraint integrability and time reversal (docs/analysis.md);
+        `eomgen.analysis.report.markdown` prints the result as `eomgen analyse` does."""
+        from eomgen.analysis.report import analyse  # it imports the derivations, as this does
+
+        return analyse(self.model)
 
 
 def load(path: str | Path, overrides: Mapping[str, float] | None = None) -> System:

@@ -302,9 +302,7 @@ def test_example_2_18_reversible_with_an_attractor() -> None:
 
 def test_example_2_18_from_its_file() -> None:
     """systems/first_order/example_2_18.yaml: (2.181) written as ẋ = f(x) in the spec."""
-    from eomgen.analysis.report import analyse
-
-    a = analyse(load(REPO / "systems" / "first_order" / "example_2_18.yaml").model)
+    a = load(REPO / "systems" / "first_order" / "example_2_18.yaml").analyse()
     assert a.involution is not None and a.involution.reversible and a.involution.exact
     assert not a.reversal.reversible and a.conservation is None
     half, s3 = sympy.pi / 2, sympy.sqrt(3)

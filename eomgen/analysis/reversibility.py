@@ -95,7 +95,7 @@ def fixed_points(
         elif any(r.is_negative for r in real) and any(r.is_positive for r in real):
             kind = "saddle"
         found.append(FixedPoint(tuple(sol[s] for s in states), values, kind))
-    return tuple(found)
+    return tuple(sorted(found, key=lambda fp: [sympy.default_sort_key(v) for v in fp.point]))
 
 
 def _positions(model: Model) -> dict[sympy.Symbol, sympy.Expr]:
