@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import sympy
 
@@ -16,6 +17,9 @@ from eomgen.equations import Equations
 from eomgen.model import Model, build_model
 from eomgen.spec.loader import load_spec
 from eomgen.spec.schema import Spec
+
+if TYPE_CHECKING:
+    from eomgen.analysis.report import Analysis
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,13 @@ class System:
         """H(q, p, t) of (2.129) in the momenta p_q, for unconstrained systems of at most
         eomgen.derive.hamilton.SYMBOLIC_LIMIT coordinates (ModelError otherwise)."""
         return hamiltonian(self.model)
+
+    def analyse(self) -> Analysis:
+        """Conservation, constraint integrability and time reversal (docs/analysis.md);
+        `eomgen.analysis.report.markdown` prints the result as `eomgen analyse` does."""
+        from eomgen.analysis.report import analyse  # it imports the derivations, as this does
+
+        return analyse(self.model)
 
 
 def load(path: str | Path, overrides: Mapping[str, float] | None = None) -> System:
