@@ -61,6 +61,89 @@ def sympy_pendulum(n: int) -> tuple[np.ndarray, dict[str, float]]:
     return np.linalg.eigvals(numeric), {"derive_s": t1 - t0, "linearize_s": t2 - t1}
 
 
+DISC = REPO / "systems" / "rolling_disc.yaml"
+DISC_SPEEDS: tuple[float, ...] = (5.0, 20.0)  # theta_dot: below and above sqrt(g/(3R)) = 11.44
+
+
+def eomgen_disc(spin: float) -> tuple[np.ndarray, dict[str, float]]:
+    """The straight-running disc (upright, rolling at theta_dot = spin) on its minimal form."""
+    from eomgen.linear import base_form, operating_point, parameter_values
+
+    t0 = time.perf_counter()
+    system = eomgen.load(DISC)
+    eqs = system.derive(base_form(system))
+    t1 = time.perf_counter()
+    at = {"phi": "pi/2", "z": "-R", "theta_dot": repr(spin)}
+    point = operating_point(system, eqs, at, parameter_values(system, {}))
+    lin = linearize(eqs, point.state, point.parameters, t=point.t)
+    t2 = time.perf_counter()
+    return lin.eigenvalues, {"derive_s": t1 - t0, "linearize_s": t2 - t1}
+
+
+def sympy_disc(spin: float) -> tuple[np.ndarray, dict[str, float]]:
+    """benchmarks.disc's KanesMethod disc linearised by its Linearizer at the same motion:
+    phi = pi/2, u3 = theta_dot = spin, the contact speeds from the rolling constraints, and
+    every time derivative zero (a steady motion)."""
+    import sympy as sm
+
+    from benchmarks import disc
+
+    t0 = time.perf_counter()
+    kane, _ = disc.derive_kane_disc()
+    t1 = time.perf_counter()
+    q, u = kane.q, kane.u
+    m, r, g = kane.constants
+    values = {m: 1.0, r: 0.025, g: 9.81}
+    op: dict[Any, Any] = {**dict.fromkeys(q, 0), **dict.fromkeys(u[:2], 0), q[1]: sm.pi / 2}
+    op[u[2]] = spin
+    rolling = [c.xreplace(op).xreplace(values) for c in kane.velocity_constraints]
+    op.update(sm.solve(rolling, u[3:], dict=True)[0])
+    op.update({v.diff(): 0 for v in (*q, *u)})
+    a, _b, _r = kane.km.linearize(A_and_B=True, op_point=op, linear_solver="LU")
+    numeric = np.array(sm.Matrix(a).xreplace(values).evalf(), dtype=float)
+    t2 = time.perf_counter()
+    return np.linalg.eigvals(numeric), {"derive_s": t1 - t0, "linearize_s": t2 - t1}
+
+
+def leading(values: np.ndarray) -> np.ndarray:
+    """The eigenvalues away from zero, sorted (the disc's cyclic states give only zeros)."""
+    scale = max(1.0, float(np.max(np.abs(values))))
+    return np.sort_complex(values[np.abs(values) > 1e-8 * scale])
+
+
+def run_disc(speeds: Sequence[float]) -> list[dict[str, Any]]:
+    rows = []
+    for spin in speeds:
+        ours, ours_t = eomgen_disc(spin)
+        theirs, theirs_t = sympy_disc(spin)
+        a, b = leading(ours), leading(theirs)
+        assert len(a) == len(b) == 2, (spin, a, b)
+        error = float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+        assert error < 1e-9, (spin, error)
+        pair = [[float(v.real), float(v.imag)] for v in a]
+        rows.append(
+            {"spin": spin, "eomgen": ours_t, "sympy": theirs_t, "pair": pair, "error": error}
+        )
+    return rows
+
+
+def disc_table(rows: Sequence[dict[str, Any]]) -> str:
+    lines = [
+        "| theta_dot (rad/s) | eomgen derive (minimal) | eomgen linearize | Kane derive "
+        "| Linearizer + subs | non-zero eigenvalues | max rel. difference |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        e, s = r["eomgen"], r["sympy"]
+        re, im = max(r["pair"], key=lambda v: v[1])  # the pair is ±λ (real) or ±iλ
+        pair = f"±{abs(re):.6g}" if abs(im) < 1e-9 * abs(re) else f"±{abs(im):.6g}i"
+        lines.append(
+            f"| {r['spin']:g} | {e['derive_s']:.3f} s | {e['linearize_s']:.3f} s "
+            f"| {s['derive_s']:.3f} s | {s['linearize_s']:.3f} s | {pair} | {r['error']:.1e} |"
+        )
+    return "\n".join(lines)
+
+
 def frequencies(values: np.ndarray) -> np.ndarray:
     return np.sort(values.imag[values.imag > 0])
 
@@ -95,6 +178,7 @@ def table(rows: Sequence[dict[str, Any]]) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     ns = [int(a) for a in (sys.argv[1:] if argv is None else argv)] or [1, 2, 4, 8]
     print(table(run(ns)))
+    print(disc_table(run_disc(DISC_SPEEDS)))
     return 0
 
 

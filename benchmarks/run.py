@@ -841,8 +841,10 @@ def run(
                 doc["linear"] = {
                     "ok": True,
                     "rows": linear.run(linear.QUICK_NS if quick else linear.NS),
+                    "disc": linear.run_disc(linear.DISC_SPEEDS),
                 }
                 log(linear.table(doc["linear"]["rows"]))
+                log(linear.disc_table(doc["linear"]["disc"]))
             except Exception as exc:
                 doc["linear"] = failure(exc)
                 log(f"  FAILED {exc}")
@@ -1233,7 +1235,7 @@ def hamilton_report(rows: Json) -> str:
 
 def linear_report(rec: Json) -> str:
     """Section G: linearisation of the pendulum at rest against sympy.physics.mechanics."""
-    head = "## G. N-link pendulum linearised at rest, eomgen against KanesMethod.linearize\n\n"
+    head = "## G. Linearisation, eomgen against KanesMethod.linearize\n\n"
     if not rec.get("ok"):
         return head + f"FAILED: {rec.get('error')}\n"
     return (
@@ -1242,8 +1244,15 @@ def linear_report(rec: Json) -> str:
         "(the first call differentiates and compiles the sparse Jacobians; *again* is a second "
         "operating point) against `KanesMethod.linearize(A_and_B=True)` at the operating point "
         "plus substitution of the constants, wall time. The modal frequencies of both must agree "
-        "to 1e-9 relative. (The rolling disc is not compared: KanesMethod's disc angles do not "
-        "map one to one onto the file's.)\n\n" + linear.table(rec["rows"]) + "\n"
+        "to 1e-9 relative.\n\n"
+        + linear.table(rec["rows"])
+        + "\n\nThe rolling disc running straight and upright (Section 2.10.6): eomgen's minimal "
+        "form against section E's KanesMethod disc and its Linearizer at the same steady motion "
+        "(every time derivative zero). The coordinates differ (the file has the mass centre, "
+        "Kane the contact point), so the non-zero eigenvalues are compared: ±λ real below "
+        "sqrt(g/(3R)) = 11.44 rad/s, ±iλ above it (2.300).\n\n"
+        + linear.disc_table(rec["disc"])
+        + "\n"
     )
 
 
