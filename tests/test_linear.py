@@ -29,6 +29,7 @@ from eomgen.linear import (
     steady_motion,
     trim_states,
 )
+from eomgen.linear.equilibria import fixed_points
 from eomgen.linear.sweep import Sweeper
 
 SYSTEMS = REPO / "systems"
@@ -76,6 +77,25 @@ def test_example_2_18_numerical_trim_from_a_start_point() -> None:
     )
     (found,) = trim_states(system, start=(-1.3, -1.8))
     assert np.allclose([float(v) for v in found], [-np.pi / 2, -np.pi / 2], atol=1e-12)
+
+
+def test_example_2_18_from_its_system_file() -> None:
+    """systems/first_order/example_2_18.yaml: `eomgen linearize` finds the same four fixed points
+    with the eigenvalues of the seed, exactly."""
+    model = eomgen.load(REPO / "systems" / "first_order" / "example_2_18.yaml").model
+    points = fixed_points(FirstOrder(tuple(model.first_order), tuple(model.first_order.values())))
+    half = sympy.pi / 2
+    got = {p.exact: sorted(p.exact_eigenvalues, key=float) for p in points}
+    r3 = sympy.sqrt(3)
+    assert got == {
+        (-half, -half): [-3, -1],  # the attractor
+        (-half, half): [-r3, r3],
+        (half, -half): [-r3, r3],
+        (half, half): [1, 3],
+    }
+    assert all(
+        np.allclose(sorted(p.eigenvalues.real), [float(v) for v in got[p.exact]]) for p in points
+    )
 
 
 # -- Theorems 2.1 and 2.2 --------------------------------------------------------------------

@@ -13,16 +13,18 @@ from eomgen.cli import main
 from eomgen.linear import linear_report_of
 
 SLOW = {"caldeira_leggett", "transmission_line"}
+FIRST_ORDER = sorted((REPO / "systems" / "first_order").glob("*.yaml"))  # fixed-point reports
 
 
 def test_every_system_has_a_report() -> None:
     reports = {p.stem for p in (REPO / "generated" / "linear").glob("*.md")}
-    assert reports == {p.stem for p in SYSTEMS}
+    assert reports == {p.stem for p in [*SYSTEMS, *FIRST_ORDER]}
 
 
 @pytest.mark.parametrize(
     "system",
-    [pytest.param(p, marks=pytest.mark.slow) if p.stem in SLOW else p for p in SYSTEMS],
+    [pytest.param(p, marks=pytest.mark.slow) if p.stem in SLOW else p for p in SYSTEMS]
+    + FIRST_ORDER,
     ids=lambda p: p.stem,
 )
 def test_report_regenerates_identically(system: Path) -> None:

@@ -43,6 +43,11 @@ def test_wheel_contains_templates_and_derives_elsewhere(tmp_path: Path) -> None:
     names = zipfile.ZipFile(wheel).namelist()
     assert "eomgen/templates/c/header.h.j2" in names
     assert "eomgen/templates/numpy/module.py.j2" in names
+    # every subpackage and template of the source tree is shipped (pyproject lists them)
+    for init in (REPO / "eomgen").rglob("__init__.py"):
+        assert init.relative_to(REPO).as_posix() in names, init
+    for template in (REPO / "templates").rglob("*.j2"):
+        assert f"eomgen/{template.relative_to(REPO).as_posix()}" in names, template
     target = tmp_path / "site"
     subprocess.run(
         [

@@ -8,8 +8,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import sympy
+
 from eomgen.api import System
-from eomgen.linear.equilibria import potential, potential_equilibria, trim_states
+from eomgen.errors import SpecError
+from eomgen.linear.equilibria import fixed_points, potential, potential_equilibria, trim_states
 from eomgen.linear.linearize import (
     FirstOrder,
     Linearization,
@@ -32,7 +35,7 @@ from eomgen.linear.point import (
     steadiness,
     steady_motion,
 )
-from eomgen.linear.report import linear_report
+from eomgen.linear.report import first_order_report, linear_report
 
 
 def linear_report_of(
@@ -41,7 +44,10 @@ def linear_report_of(
     overrides: Mapping[str, float] | None = None,
 ) -> str:
     """The `eomgen linearize` report: about the --at point (checked first; refused if it is not
-    an equilibrium or steady motion) or, without `at`, the default point of default_point."""
+    an equilibrium or steady motion) or, without `at`, the default point of default_point. A
+    first-order file (ẋ = f(x)) reports its fixed points instead."""
+    if system.model.first_order:
+        return _first_order_report(system, at or {})
     eqs = system.derive(base_form(system))
     settings = dict(overrides or {})
     values = parameter_values(system, settings)
@@ -55,6 +61,23 @@ def linear_report_of(
     return linear_report(
         eqs, point, lin, potential_equilibria(system, at_values), potential(system) is not None
     )
+
+
+def _first_order_report(system: System, at: Mapping[str, str]) -> str:
+    model = system.model
+    if at:
+        raise SpecError(
+            None,
+            f"{model.name} is a first-order system: --at does not apply",
+            "eomgen linearize lists its fixed points and their eigenvalues by itself",
+        )
+    defaults = {p.symbol: sympy.nsimplify(p.default) for p in model.parameters}
+    states = tuple(model.first_order)
+    rates = tuple(
+        f.xreplace(model.explicit_inputs).xreplace(defaults) for f in model.first_order.values()
+    )
+    names = [c.name for c in model.coordinates]
+    return first_order_report(model.name, names, fixed_points(FirstOrder(states, rates)))
 
 
 __all__ = [

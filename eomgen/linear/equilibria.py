@@ -111,6 +111,46 @@ def _classify(
     return Equilibrium(q0, tuple(eig), "degenerate", None)
 
 
+@dataclass(frozen=True)
+class FixedPoint:
+    """One x₀ with f(x₀) = 0 of a first-order system, with the spectrum of ∂f/∂x there."""
+
+    exact: tuple[sympy.Expr, ...]
+    exact_eigenvalues: tuple[sympy.Expr, ...]  # empty where SymPy finds no closed form
+    eigenvalues: np.ndarray
+
+    @property
+    def eigenvalue_text(self) -> tuple[str, ...]:
+        if self.exact_eigenvalues:
+            return tuple(str(e) for e in self.exact_eigenvalues)
+        return tuple(f"{complex(v):.6g}" for v in np.sort_complex(self.eigenvalues))
+
+
+def fixed_points(system: FirstOrder, limit: int = 16) -> list[FixedPoint]:
+    """The fixed points of trim_states, with exact eigenvalues of the Jacobian where SymPy finds
+    them; a state in which f is 2π-periodic (an angle) is shown in [−π, π)."""
+    jacobian = system.jacobian()
+    periodic = [
+        all(sympy.simplify(f.subs(x, x + 2 * sympy.pi) - f) == 0 for f in system.rates)
+        for x in system.states
+    ]
+    result = []
+    for point in trim_states(system)[:limit]:
+        shown = tuple(
+            sympy.Mod(v + sympy.pi, 2 * sympy.pi) - sympy.pi if angle else v
+            for v, angle in zip(point, periodic)
+        )
+        jac = jacobian.xreplace(dict(zip(system.states, point)))
+        try:
+            exact = [e for e, k in jac.eigenvals().items() for _ in range(k)]
+            ordered = tuple(sorted(exact, key=sympy.default_sort_key))
+        except (NotImplementedError, sympy.polys.polyerrors.PolynomialError):
+            ordered = ()
+        values = np.linalg.eigvals(np.array(jac.evalf(), dtype=float))
+        result.append(FixedPoint(shown, ordered, values))
+    return sorted(result, key=lambda f: [float(v) for v in f.exact])
+
+
 def trim_states(
     system: FirstOrder, start: Sequence[float] | None = None
 ) -> list[tuple[sympy.Expr, ...]]:

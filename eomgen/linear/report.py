@@ -11,7 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from eomgen.equations import Equations
-from eomgen.linear.equilibria import Equilibrium
+from eomgen.linear.equilibria import Equilibrium, FixedPoint
 from eomgen.linear.linearize import Linearization, modes, tolerance, verdict
 from eomgen.linear.point import OperatingPoint
 from eomgen.linear.sweep import Sweep
@@ -109,6 +109,24 @@ def linear_report(
     for eq in equilibria:
         if at_rest and eq.stable and np.allclose(eq.coordinates, point.state[: eqs.nq], atol=1e-12):
             lines += ["", "Theorem 2.2: the point is a strict minimum of V: Lyapunov stable."]
+    lines += [""]
+    return "\n".join(lines)
+
+
+def first_order_report(name: str, states: Sequence[str], points: Sequence[FixedPoint]) -> str:
+    """The report of a first-order file: its fixed points f(x₀) = 0 with the eigenvalues of
+    ∂f/∂x there (exact where SymPy finds them) and Lyapunov's indirect verdict."""
+    lines = [f"# Fixed points of {name} (first-order system ẋ = f(x))", ""]
+    if not points:
+        return "\n".join([*lines, "eomgen found no fixed point f(x₀) = 0.", ""])
+    lines += [f"| {' | '.join(states)} | eigenvalues of ∂f/∂x | verdict |"]
+    lines += ["|" + "---|" * (len(states) + 2)]
+    for point in points:
+        coords = " | ".join(str(v) for v in point.exact)
+        eigen = ", ".join(point.eigenvalue_text)
+        tol = 1e-9 * max(1.0, float(np.max(np.abs(point.eigenvalues))))
+        judged = verdict(point.eigenvalues, tol).split(" (")[0].split(":")[0]
+        lines.append(f"| {coords} | {eigen} | {judged} |")
     lines += [""]
     return "\n".join(lines)
 
