@@ -10,7 +10,7 @@ import pytest
 
 from eomgen.api import load
 from eomgen.check.plot import plot_run
-from eomgen.check.runner import Checker
+from eomgen.check.runner import Checker, check_system
 from eomgen.cli import main
 from eomgen.errors import SpecError
 
@@ -101,3 +101,12 @@ def test_written_files_get_the_usual_mode(tmp_path: Path) -> None:
     written = [*(tmp_path / "gen").rglob("*.*"), *(tmp_path / "pics").rglob("*.png")]
     assert len(written) == 4
     assert {stat.S_IMODE(f.stat().st_mode) for f in written} == {0o644}
+
+
+def test_unknown_plot_quantity_is_an_error_without_plot_too(tmp_path: Path) -> None:
+    path = write(tmp_path, OSCILLATOR.replace("plot: [[x, x_dot]]", "plot: [[x, zz]]"))
+    with pytest.raises(SpecError) as info:
+        check_system(load(path))
+    assert "unknown symbol 'zz'" in info.value.message
+    assert info.value.location is not None
+    assert (info.value.location.line, info.value.location.column) == (11, 18)

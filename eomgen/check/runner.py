@@ -529,6 +529,9 @@ def check_system(
     eqs = system.derive(form)
     with tempfile.TemporaryDirectory(prefix="eomgen-check-") as folder:
         checker = Checker(system, eqs, Path(folder) / eqs.form)
+        for run in system.spec.checks.runs:  # a bad `plot` entry fails with or without --plot
+            for src in (s for pair in run.plot for s in pair):
+                checker.parse(src)
         trajectories = [checker.integrate(run) for run in system.spec.checks.runs]
         if plot_dir is not None:
             from eomgen.check.plot import plot_run  # matplotlib loads only when asked for
