@@ -57,7 +57,12 @@ def load(path: str | Path, overrides: Mapping[str, float] | None = None) -> Syst
     `overrides` replaces parameter values, e.g. load("systems/n_link_pendulum.yaml", {"N": 8}).
     """
     spec = load_spec(path)
-    return System(spec, build_model(spec, overrides))
+    model = build_model(spec, overrides)
+    if spec.analysis.integrals:  # checked on load, so `derive` reports a bad one too
+        from eomgen.analysis.conservation import parse_integrals
+
+        parse_integrals(model, None)
+    return System(spec, model)
 
 
 def generated_files(

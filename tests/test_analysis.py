@@ -375,3 +375,17 @@ def test_user_involution_from_the_file(tmp_path: Path) -> None:
     ).reversible
     with pytest.raises(SpecError, match="not an involution"):
         reversibility(_system(tmp_path, text.replace("-x}", "2*x}").replace("POT", "x**2")), False)
+
+
+def test_a_bad_integral_is_reported_on_load(tmp_path: Path) -> None:
+    """`eomgen derive` (through load) catches a bad proposed integral, not only `analyse`."""
+    path = tmp_path / "bad.yaml"
+    path.write_text(
+        "name: bad\ncoordinates: [x]\nkinetic: x_dot**2/2\nanalysis:\n  integrals: {E2: x_ddot*2}\n",
+        encoding="utf-8",
+    )
+    with pytest.raises(SpecError) as info:
+        load(path)
+    assert "uses accelerations" in info.value.message
+    assert info.value.location is not None
+    assert (info.value.location.line, info.value.location.column) == (5, 19)

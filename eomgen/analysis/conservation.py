@@ -127,7 +127,7 @@ def cyclic_coordinates(model: Model) -> tuple[Cyclic, ...]:
     return tuple(found)
 
 
-def _parse_integrals(model: Model, can: Canonical | None) -> list[tuple[str, sympy.Expr]]:
+def parse_integrals(model: Model, can: Canonical | None) -> list[tuple[str, sympy.Expr]]:
     """The file's `analysis.integrals`, over q, q̇, p, t, parameters and quasi-velocities."""
     scope = model.output_scope()
     refused = {c.accel: "accelerations" for c in model.coordinates}
@@ -184,7 +184,7 @@ def conservation(model: Model) -> Conservation:
     """Energy, cyclic coordinates and the file's proposed integrals of `model`."""
     can = canonical(model)
     integrals = []
-    for name, expr in _parse_integrals(model, can):
+    for name, expr in parse_integrals(model, can):
         if can is None:
             integrals.append(
                 Integral(name, expr, None, "undetermined", "no H(q, p): see canonical()")
