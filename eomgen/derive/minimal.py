@@ -83,7 +83,7 @@ def minimal(model: Model) -> Equations:
     mass_cells = {}
     for i in range(len(s)):
         for j in range(len(s)):
-            entry = tidy(reduced_mass[i, j], free)
+            entry = reduce_in(tidy(reduced_mass[i, j], free), free)
             if entry != 0:
                 mass_cells[(i, j)] = entry
     qddot = basis * sympy.Matrix(accels) + bias
@@ -117,7 +117,7 @@ def minimal(model: Model) -> Equations:
         + tuple(name.replace("[", "_").rstrip("]") for name in speed_names),
         kinematics=tuple(tidy(e, free) for e in qdot),
         mass=mass_cells,
-        forcing=sympy.Matrix([tidy(e, free) for e in reduced_forcing]),
+        forcing=sympy.Matrix([reduce_in(tidy(e, free), free) for e in reduced_forcing]),
         outputs=outputs,
         initial_state=tuple(c.q for c in coords) + tuple(_speed_values(model, s)),
         substitutions=substitutions,
