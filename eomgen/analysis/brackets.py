@@ -1,8 +1,7 @@
 """The Poisson bracket (2.137) on canonical (q, p), and H(q, p) for small systems.
 
-`canonical` forms H = pᵀq̇ − L (2.128) with q̇ solved from p = ∂L/∂q̇ (2.127); it is the
-analysis' own small Legendre transform, limited to MAX_COORDINATES coordinates because it
-inverts the mass matrix symbolically.
+`canonical` takes H = pᵀq̇ − L (2.128) and q̇(q, p) from the Hamiltonian form's Legendre
+transform, which solves M symbolically and so is limited to small systems.
 """
 
 from __future__ import annotations
@@ -12,10 +11,12 @@ from dataclasses import dataclass
 
 import sympy
 
+from eomgen.derive.hamilton import SYMBOLIC_LIMIT, legendre
+from eomgen.derive.lagrange import lagrange_terms
+from eomgen.errors import ModelError
 from eomgen.model import Model
 
-MAX_COORDINATES = 3  # the symbolic inverse of M grows quickly beyond this
-MAX_MASS_OPS = 40  # and so it does for a coupled M of trigonometric entries (3-link pendulum)
+MAX_MASS_OPS = 40  # the symbolic inverse of a coupled trigonometric M grows quickly (3-link)
 
 
 @dataclass(frozen=True)
@@ -49,35 +50,23 @@ def poisson_bracket(
     )
 
 
-def lagrangian_of_time(model: Model) -> sympy.Expr:
-    """L with the explicit inputs u(t), u̇(t) written out as functions of t."""
-    return model.lagrangian.xreplace(model.explicit_inputs)
-
-
 def canonical(model: Model) -> Canonical | None:
-    """H(q, p) = pᵀq̇ − L with q̇ = M⁻¹(p − b) from p = M q̇ + b (2.127)–(2.128); None when
-    the system has more than MAX_COORDINATES coordinates, M has more than MAX_MASS_OPS
-    operations or is singular."""
-    if len(model.coordinates) > MAX_COORDINATES:
+    """H(q, p) and q̇(q, p) from eomgen.derive.hamilton.legendre (2.127)–(2.128); None when
+    the system has more than SYMBOLIC_LIMIT coordinates, M has more than MAX_MASS_OPS
+    operations, or L is not regular and quadratic in the speeds."""
+    if len(model.coordinates) > SYMBOLIC_LIMIT:
         return None
-    lag = lagrangian_of_time(model)
-    speeds = [c.speed for c in model.coordinates]
-    momenta = [c.momentum for c in model.coordinates]
-    mass = sympy.hessian(lag, speeds)
-    if mass.free_symbols & set(speeds):
-        return None  # L is not quadratic in the speeds
-    zero = dict.fromkeys(speeds, sympy.Integer(0))
-    offset = sympy.Matrix([sympy.diff(lag, s).xreplace(zero) for s in speeds])
-    if sympy.count_ops(mass) > MAX_MASS_OPS or sympy.simplify(mass.det()) == 0:
+    try:
+        terms = lagrange_terms(model)
+    except ModelError:
         return None
-    solved = (mass.inv() * (sympy.Matrix(momenta) - offset)).applyfunc(sympy.simplify)
-    velocities = dict(zip(speeds, solved, strict=True))
-    momentum_terms = sympy.Add(*(p * v for p, v in zip(momenta, solved, strict=True)))
-    hamiltonian = sympy.simplify(momentum_terms - lag.xreplace(velocities))
+    if sum(sympy.count_ops(e) for e in terms.mass.values()) > MAX_MASS_OPS:
+        return None
+    hamiltonian, velocities = legendre(model, terms)
     return Canonical(
         model.t,
         tuple(c.q for c in model.coordinates),
-        tuple(momenta),
+        tuple(c.momentum for c in model.coordinates),
         hamiltonian,
         velocities,
     )

@@ -14,8 +14,9 @@ from dataclasses import dataclass
 
 import sympy
 
-from eomgen.analysis.brackets import Canonical, canonical, lagrangian_of_time
+from eomgen.analysis.brackets import Canonical, canonical
 from eomgen.derive.engine import to_engine, to_sympy
+from eomgen.derive.hamilton import lagrangian_of_time
 from eomgen.errors import SpecError
 from eomgen.model import Model
 from eomgen.spec.expressions import parse_expression

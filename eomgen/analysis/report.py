@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from eomgen.analysis.brackets import MAX_COORDINATES, MAX_MASS_OPS
+from eomgen.analysis.brackets import MAX_MASS_OPS
 from eomgen.analysis.conservation import Conservation, conservation
 from eomgen.analysis.integrability import Integrability, integrability
 from eomgen.analysis.reversibility import (
@@ -17,6 +17,7 @@ from eomgen.analysis.reversibility import (
     fixed_points,
     reversibility,
 )
+from eomgen.derive.hamilton import SYMBOLIC_LIMIT
 from eomgen.model import Model
 
 LONGEST = 240  # characters of an expression printed in full
@@ -87,7 +88,7 @@ def _conservation(c: Conservation) -> list[str]:
         lines.append(f"- Hamiltonian (2.128): H(q, p) = {_expr(c.canonical.hamiltonian)}")
     else:
         lines.append(
-            f"- H(q, p) is not formed: more than {MAX_COORDINATES} coordinates, a mass "
+            f"- H(q, p) is not formed: more than {SYMBOLIC_LIMIT} coordinates, a mass "
             f"matrix of more than {MAX_MASS_OPS} operations, or L not regular quadratic in "
             "the speeds."
         )

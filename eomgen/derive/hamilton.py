@@ -58,7 +58,9 @@ def hamilton(model: Model) -> Equations:
         for v in model.constraints.quasi
     }
     outputs = model_outputs(model, momenta, terms.energy, quasi)
-    outputs[OUTPUT] = sympy.Add(*(p * s for p, s in zip(momenta, speeds))) - _lagrangian(model)
+    outputs[OUTPUT] = sympy.Add(*(p * s for p, s in zip(momenta, speeds))) - lagrangian_of_time(
+        model
+    )
     return Equations(
         **common_fields(model, "hamilton"),
         speeds=tuple(momenta),
@@ -75,8 +77,17 @@ def hamilton(model: Model) -> Equations:
 
 
 def hamiltonian(model: Model) -> sympy.Expr:
-    """H(q, p, t) of (2.129): q̇ = M⁻¹(p − b) solved symbolically and put into pᵀq̇ − L (2.128).
-    Polygenic forces Q are not part of H; with them ṗ = −∂H/∂q + Q."""
+    """H(q, p, t) of (2.129) for an unconstrained system (see legendre). Polygenic forces Q
+    are not part of H; with them ṗ = −∂H/∂q + Q."""
+    return legendre(model, _regular_terms(model))[0]
+
+
+def legendre(
+    model: Model, terms: LagrangeTerms
+) -> tuple[sympy.Expr, dict[sympy.Symbol, sympy.Expr]]:
+    """H = pᵀq̇ − L (2.128) and the map q̇(q, p, t) = M⁻¹(p − b) of (2.127), solved
+    symbolically from the M and p of `terms`, for at most SYMBOLIC_LIMIT coordinates.
+    Constraints are not applied: this is the Legendre transform of L itself."""
     n = len(model.coordinates)
     if n > SYMBOLIC_LIMIT:
         raise ModelError(
@@ -85,18 +96,17 @@ def hamiltonian(model: Model) -> sympy.Expr:
             f"{model.name} has {n}",
             "use the emitted hamilton form, which solves M q̇ = p − b numerically",
         )
-    terms = _regular_terms(model)
     speeds = [c.speed for c in model.coordinates]
     momenta = sympy.Matrix([c.momentum for c in model.coordinates])
     mass = sympy.zeros(n, n)
-    for (i, j), entry in terms.mass.items():
-        mass[i, j] = entry
+    for (i, j), entry in terms.mass.items():  # factored: M comes expanded from the engine
+        mass[i, j] = sympy.factor(entry)
     at_rest = dict.fromkeys(speeds, sympy.Integer(0))
-    offset = sympy.Matrix([p.xreplace(at_rest) for p in terms.momenta])
-    solved = mass.LUsolve(momenta - offset).applyfunc(trig_reduce)
+    offset = sympy.Matrix([sympy.factor(p.xreplace(at_rest)) for p in terms.momenta])
+    solved = mass.LUsolve(momenta - offset).applyfunc(lambda e: sympy.factor(trig_reduce(e)))
     velocity = dict(zip(speeds, solved))
-    h = (momenta.T * solved)[0, 0] - _lagrangian(model).xreplace(velocity)
-    return sympy.simplify(trig_reduce(sympy.expand(h)))
+    h = (momenta.T * solved)[0, 0] - lagrangian_of_time(model).xreplace(velocity)
+    return sympy.simplify(h), velocity
 
 
 def accelerations_needed(model: Model) -> tuple[str, Location | None] | None:
@@ -131,15 +141,15 @@ def _regular_terms(model: Model) -> LagrangeTerms:
         ) from None
 
 
-def _lagrangian(model: Model) -> sympy.Expr:
-    """L with the explicit inputs written out as functions of t."""
+def lagrangian_of_time(model: Model) -> sympy.Expr:
+    """L with the explicit inputs u(t), u̇(t) written out as functions of t."""
     return model.lagrangian.xreplace(model.explicit_inputs)
 
 
 def _momentum_rates(model: Model) -> list[sympy.Expr]:
     """ṗ = ∂L/∂q + Q (2.130), (2.132), (2.50), grouped by monomials in the speeds."""
     coords = model.coordinates
-    lagrangian = to_engine(_lagrangian(model))
+    lagrangian = to_engine(lagrangian_of_time(model))
     speed_set = {to_engine(c.speed) for c in coords}
     dl_dq = gradient(lagrangian, [to_engine(c.q) for c in coords])
     return [
