@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from eomgen.check.runner import Checker, Trajectory
+from eomgen.check.runner import Checker, Trajectory, window_mask
 from eomgen.emit.files import write_atomically
 from eomgen.spec.schema import Expectation, Source
 
@@ -83,18 +83,8 @@ class _Drawing:
         ax.set_aspect("equal", adjustable="datalim")
         ax.legend(fontsize="small")
 
-    def window(self, exp: Expectation) -> np.ndarray:
-        """The samples an expectation is checked on (its `from`/`to`, as the checker reads it)."""
-        t, slack = self.traj.t, 1e-9 * self.traj.run.t_end
-        mask = np.ones(len(t), dtype=bool)
-        if exp.start is not None:
-            mask &= t >= exp.start - slack
-        if exp.stop is not None:
-            mask &= t <= exp.stop + slack
-        return mask
-
     def follows(self, exp: Expectation, ax: Axes) -> None:
-        both, mask, t = self.pair(exp), self.window(exp), self.traj.t
+        both, mask, t = self.pair(exp), window_mask(exp, self.traj), self.traj.t
         ax.plot(t, both[:, 0], label="computed")
         if not mask.any():  # the checker reports the empty window as an error
             return
@@ -106,7 +96,7 @@ class _Drawing:
 
     def errors(self, ax: Axes) -> None:
         for exp in self.traj.run.expect:
-            both, mask = self.pair(exp), self.window(exp)
+            both, mask = self.pair(exp), window_mask(exp, self.traj)
             if not mask.any():
                 continue
             error = np.maximum(np.abs(both[mask, 0] - both[mask, 1]), FLOOR)

@@ -31,7 +31,7 @@ from eomgen.emit.files import write_atomically
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.spec.expressions import Scope, parse_expression
-from eomgen.spec.schema import Run, Source
+from eomgen.spec.schema import Expectation, Run, Source
 
 RTOL, ATOL = 1e-10, 1e-12
 SOLVE_SLACK = 10.0  # allowed C-vs-NumPy difference after a solve, in units of cond(M) eps
@@ -241,12 +241,7 @@ class Checker:
             quantity = self.parse(Source(exp.quantity, exp.location))
             value = self.parse(exp.value)
             both = self.values(exp.location, [quantity, value], arrays, len(traj.t))
-            mask = np.ones(len(traj.t), dtype=bool)
-            slack = 1e-9 * run.t_end  # sample times are rounded: a window [a, a] still finds t = a
-            if exp.start is not None:
-                mask &= traj.t >= exp.start - slack
-            if exp.stop is not None:
-                mask &= traj.t <= exp.stop + slack
+            mask = window_mask(exp, traj)
             window = _window(exp.start, exp.stop)
             if not mask.any():
                 raise SpecError(
@@ -480,6 +475,17 @@ class Checker:
                 modes.tol,
             )
         ]
+
+
+def window_mask(exp: Expectation, traj: Trajectory) -> np.ndarray:
+    """The samples an expectation is checked on: from ≤ t ≤ to, inclusive."""
+    slack = 1e-9 * traj.run.t_end  # sample times are rounded: a window [a, a] still finds t = a
+    mask = np.ones(len(traj.t), dtype=bool)
+    if exp.start is not None:
+        mask &= traj.t >= exp.start - slack
+    if exp.stop is not None:
+        mask &= traj.t <= exp.stop + slack
+    return mask
 
 
 def _window(start: float | None, stop: float | None) -> str:
