@@ -3,12 +3,12 @@ the stability boundary marked (matplotlib's Figure, no pyplot)."""
 
 from __future__ import annotations
 
-import os
-import tempfile
+import io
 from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from eomgen.emit.files import write_atomically
 from eomgen.linear.sweep import Sweep
 
 
@@ -27,13 +27,7 @@ def plot_sweep(sweep: Sweep, target: Path, title: str) -> Path:
         ax.set_ylabel(label)
         if sweep.boundaries and k == 0:
             ax.legend(fontsize="small")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    handle, scratch = tempfile.mkstemp(dir=target.parent, suffix=".png.tmp")
-    os.close(handle)
-    try:
-        fig.savefig(scratch, format="png", dpi=110)
-        os.replace(scratch, target)
-    finally:
-        if os.path.exists(scratch):
-            os.remove(scratch)
+    image = io.BytesIO()
+    fig.savefig(image, format="png", dpi=110)
+    write_atomically({target: image.getvalue()})
     return target
