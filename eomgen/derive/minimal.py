@@ -66,11 +66,7 @@ def minimal(model: Model) -> Equations:
             qdot[j] = solved[k]
         speed_names = [speed_name(coords[j].name) for j in independent]
         accels = [coords[j].accel for j in independent]
-    qdot_m = sympy.Matrix(qdot)
-    basis = qdot_m.jacobian(s)
-    bias = qdot_m.diff(model.t) + sum(
-        (qdot_m.diff(c.q) * qd for c, qd in zip(coords, qdot)), sympy.zeros(n, 1)
-    )
+    basis, bias = embedded_rates(model, qdot, list(s))
     terms = lagrange_terms(model)
     mass = sympy.zeros(n, n)
     for cell, entry in terms.mass.items():
@@ -122,6 +118,18 @@ def minimal(model: Model) -> Equations:
         initial_state=tuple(c.q for c in coords) + tuple(_speed_values(model, s)),
         substitutions=substitutions,
     )
+
+
+def embedded_rates(
+    model: Model, qdot: list[sympy.Expr], s: list[sympy.Symbol]
+) -> tuple[sympy.Matrix, sympy.Matrix]:
+    """B and β of q̈ = B ṡ + β for q̇ = q̇(q, s, t): B = ∂q̇/∂s and β = ∂q̇/∂t + (∂q̇/∂q) q̇."""
+    qdot_m = sympy.Matrix(qdot)
+    bias = qdot_m.diff(model.t) + sum(
+        (qdot_m.diff(c.q) * qd for c, qd in zip(model.coordinates, qdot)),
+        sympy.zeros(len(qdot), 1),
+    )
+    return qdot_m.jacobian(s), bias
 
 
 def _quasi_speeds(

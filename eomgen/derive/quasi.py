@@ -24,6 +24,7 @@ import sympy
 from eomgen.derive.engine import tidy
 from eomgen.derive.inverse import inverse
 from eomgen.derive.lagrange import common_fields, model_outputs
+from eomgen.derive.minimal import embedded_rates
 from eomgen.derive.regularity import check_mass_matrix
 from eomgen.derive.trig import reduce_in, trig_reduce
 from eomgen.equations import Equations
@@ -141,17 +142,11 @@ def quasi_velocities(model: Model) -> Equations:
 def _accelerations(
     model: Model, qdot: list[sympy.Expr], v: list[sympy.Symbol], v_dot: list[sympy.Symbol]
 ) -> dict[sympy.Symbol, sympy.Expr]:
-    """q̈ = d/dt q̇(q, v, t) = Σ_j ∂q̇/∂q_j q̇_j + ∂q̇/∂t + Σ_b ∂q̇/∂v_b v̇_b, for outputs and
-    checks that name accelerations."""
-    result = {}
-    for c, rate in zip(model.coordinates, qdot):
-        total = sympy.diff(rate, model.t)
-        for other, other_rate in zip(model.coordinates, qdot):
-            total += sympy.diff(rate, other.q) * other_rate
-        for w, w_dot in zip(v, v_dot):
-            total += sympy.diff(rate, w) * w_dot
-        result[c.accel] = tidy(total, set(v) | set(v_dot))
-    return result
+    """q̈ = B v̇ + β of q̇ = q̇(q, v, t) (minimal.embedded_rates), for outputs and checks that
+    name accelerations."""
+    basis, bias = embedded_rates(model, qdot, v)
+    qddot = basis * sympy.Matrix(v_dot) + bias
+    return {c.accel: tidy(e, set(v) | set(v_dot)) for c, e in zip(model.coordinates, qddot)}
 
 
 def _generalized_momenta(
