@@ -15,6 +15,12 @@ A form may instead give `rates`: ẋ as expressions of x, t and the solved z,
 evaluated after the solve (the kinematics are then empty). The Hamiltonian form
 (2.127)–(2.133) uses this: x = (q, p), M q̇ = p − b gives z = q̇, and
 ẋ = (q̇, ∂L/∂q + Q) at that q̇.
+
+A form may also solve in two stages (`first_block` > 0): M is then block diagonal,
+z[:first_block] is solved first from the leading block (whose forcing uses x only),
+and the rest of F may use those unknowns. The Hamiltonian form of a constrained
+system (2.136) solves M q̇ = p − b, then the multiplier system (2.134) at that q̇
+for (q̈, λ): z = (q̇, q̈, λ) and ṗ = ∂L/∂q + Q − Aᵀλ.
 """
 
 from __future__ import annotations
@@ -43,7 +49,7 @@ class Equations:
     t: sympy.Symbol
     coordinates: tuple[sympy.Symbol, ...]
     speeds: tuple[sympy.Symbol, ...]
-    accelerations: tuple[sympy.Symbol, ...]  # ṡ (q̇ with rates), the first unknowns of M z = F
+    accelerations: tuple[sympy.Symbol, ...]  # ṡ (q̇, or q̇ then q̈, with rates): first in z
     coordinate_names: tuple[str, ...]
     speed_names: tuple[str, ...]
     state_idents: tuple[str, ...]  # C-safe names of the states, in x order
@@ -62,6 +68,8 @@ class Equations:
     substitutions: dict[sympy.Symbol, sympy.Expr] = field(default_factory=dict)
     # ẋ in terms of x, t and z, after the solve; empty: ẋ = (kinematics, first ns unknowns)
     rates: tuple[sympy.Expr, ...] = ()
+    # unknowns z[:first_block] solved first from M's leading block; 0: one solve of M z = F
+    first_block: int = 0
 
     @property
     def nq(self) -> int:
@@ -73,7 +81,7 @@ class Equations:
 
     @property
     def nz(self) -> int:
-        return len(self.speeds) + len(self.multipliers)
+        return len(self.accelerations) + len(self.multipliers)
 
     @property
     def nx(self) -> int:

@@ -12,7 +12,12 @@ import pytest
 
 from eomgen.api import load
 from eomgen.check.runner import Checker
-from eomgen.emit.ldl import LDL_LIMIT, ldl_solve_lines
+from eomgen.emit.ldl import (
+    LDL_LIMIT,
+    ldl_factor_lines,
+    ldl_solve_lines,
+    ldl_substitution_lines,
+)
 
 
 class Refused(Exception):
@@ -129,3 +134,50 @@ def test_indefinite_kinetic_energy_falls_back_to_pivoting_lu(tmp_path: Path) -> 
     for k in range(8):
         expected = np.linalg.solve(mass[k].reshape(2, 2), forcing[k])
         np.testing.assert_allclose(rhs[k, 2:], expected, rtol=1e-13)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_block_substitutions_solve_each_block_of_a_block_diagonal_matrix(seed: int) -> None:
+    """The two-stage forms: one factorisation of diag(M, [[M, Aᵀ], [A, 0]]), then the first
+    block alone and the second block alone, as the hamilton form of a constrained system."""
+    rng = np.random.default_rng(100 + seed)
+    n, m = int(rng.integers(1, 6)), int(rng.integers(0, 3))
+    inner = saddle(rng, n, m, density=0.4)
+    size = 2 * n + m
+    matrix = np.zeros((size, size))
+    matrix[:n, :n] = inner[:n, :n]
+    matrix[n:, n:] = inner
+    cells = [(i, j) for i in range(size) for j in range(size) if matrix[i, j] != 0]
+    factor = ldl_factor_lines(size, 2 * n, cells)
+    assert factor is not None
+    b = rng.standard_normal(size)
+    first = run_lines(factor + ldl_substitution_lines(size, cells, 0, n), matrix, b)
+    np.testing.assert_allclose(first[:n], np.linalg.solve(matrix[:n, :n], b[:n]), rtol=1e-10)
+    np.testing.assert_array_equal(first[n:], b[n:])  # the second block is not touched
+    second = run_lines(factor + ldl_substitution_lines(size, cells, n, size), matrix, b)
+    np.testing.assert_allclose(second[n:], np.linalg.solve(inner, b[n:]), rtol=1e-10, atol=1e-12)
+    with pytest.raises(ValueError, match="coupled"):
+        ldl_substitution_lines(n + m, [(0, n)] if m else [(0, 0), (0, 1)], 0, 1)
+
+
+def test_two_stage_fallback_to_pivoting_lu(tmp_path: Path) -> None:
+    """The indefinite T above with an output that needs q̈: its hamilton form solves in two
+    stages, and the LU fallback of each stage gives the NumPy module's z."""
+    path = tmp_path / "indefinite.yaml"
+    path.write_text(
+        "name: indefinite\ncoordinates: [x, y]\n"
+        "kinetic: x_dot**2/10 + cos(x)*x_dot*y_dot\npotential: x**2/2 + y**2 + x*y/4\n"
+        "outputs:\n  acc: x_ddot\n",
+        encoding="utf-8",
+    )
+    system = load(path)
+    eqs = system.derive("hamilton")
+    assert eqs.first_block == 2
+    checker = Checker(system, eqs, tmp_path / "code")
+    x = np.random.default_rng(5).uniform(-1, 1, size=(8, 4))
+    t, p, u = np.zeros(8), np.zeros(0), np.zeros((8, 0))
+    for function in ("rhs", "outputs", "forcing"):
+        native, status = checker.native(function, t, x, p, u)
+        assert status == 0
+        want = np.asarray(getattr(checker.module, function)(t, x)).reshape(8, -1)
+        np.testing.assert_allclose(native, want, rtol=1e-12, atol=1e-12)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from eomgen.emit.layout import argument_names, layout
-from eomgen.emit.ldl import ldl_solve_lines
+from eomgen.emit.ldl import ldl_factor_lines, ldl_solve_lines, ldl_substitution_lines
 from eomgen.emit.plan import Plan, Slot
 from eomgen.emit.printing import CPrinter, print_function
 from eomgen.equations import Equations
@@ -19,6 +19,8 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
     solved = argument_names(eqs, "x[{}]", "p[{}]", "u[{}]", "z[{}]")  # inside _solve
 
     nz = eqs.nz
+    positive = nz - len(eqs.multipliers)  # pivots of M are > 0, those of −A M⁻¹ Aᵀ < 0
+    cells = list(eqs.mass)
     rhs, plain = (lambda slot: _slot(slot, nz, True)), (lambda slot: _slot(slot, nz, False))
     return {
         "lower": eqs.name,
@@ -40,7 +42,8 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "outputs": lay.outputs,
         "diagonal": plan.diagonal,
         "mass_full": len(eqs.mass) == eqs.nz * eqs.nz,  # no structural zeros to clear
-        "ldl": None if plan.diagonal else ldl_solve_lines(eqs.nz, eqs.ns, eqs.mass),
+        "ldl": None if plan.diagonal or eqs.first_block else ldl_solve_lines(nz, positive, cells),
+        "staged": _staged(eqs) if eqs.first_block else None,
         "constant_mass": plan.constant_mass,
         "mass": print_function(plan.mass_matrix, CPrinter(names), plain),
         "forcing": print_function(plan.forcing, CPrinter(names), plain),
@@ -48,7 +51,21 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "rates": print_function(plan.rates, CPrinter(solved), rhs) if eqs.rates else None,
         "outputs_block": print_function(plan.outputs, CPrinter(names), plain),
         "outputs_need_rhs": lay.uses_accelerations,
+        "forcing_needs_solve": lay.forcing_uses_unknowns,
+        "second": print_function(plan.second, CPrinter(solved), rhs),
         "operations": plan.operations(),
+    }
+
+
+def _staged(eqs: Equations) -> dict[str, Any]:
+    """The two-stage solve: one sparse LDLᵀ of the block-diagonal M (None above its size
+    limit), then a substitution on each block in turn."""
+    nz, first, cells = eqs.nz, eqs.first_block, list(eqs.mass)
+    return {
+        "first": first,
+        "factor": ldl_factor_lines(nz, nz - len(eqs.multipliers), cells),
+        "solve_first": ldl_substitution_lines(nz, cells, 0, first),
+        "solve_second": ldl_substitution_lines(nz, cells, first, nz),
     }
 
 

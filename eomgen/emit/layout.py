@@ -27,7 +27,8 @@ class Layout:
     channels: tuple[Slot, ...]
     outputs: tuple[Slot, ...]
     multipliers: tuple[Slot, ...]  # indices in z, after the speed derivatives
-    uses_accelerations: bool
+    uses_accelerations: bool  # the outputs use z
+    forcing_uses_unknowns: bool  # F's second block uses z[:first_block] (two-stage forms)
 
 
 def macro_name(text: str) -> str:
@@ -58,9 +59,11 @@ def layout(eqs: Equations) -> Layout:
         channels=slots([u.name for u in eqs.channels], "input"),
         outputs=slots(list(eqs.outputs), "output"),
         multipliers=tuple(
-            Slot(n, macro_name(n), eqs.ns + i) for i, n in enumerate(eqs.multiplier_names)
+            Slot(n, macro_name(n), len(eqs.accelerations) + i)
+            for i, n in enumerate(eqs.multiplier_names)
         ),
         uses_accelerations=any(e.free_symbols & accel for e in eqs.outputs.values()),
+        forcing_uses_unknowns=any(e.free_symbols & accel for e in eqs.forcing),
     )
 
 

@@ -28,15 +28,17 @@ def ldl_solve_lines(
     `do { ... } while (0)` with doubles _d[n], _w[n] and _r declared, and `break` with
     `_ok = 0` on a pivot of the wrong sign, before b is touched.
     Returns None when the elimination needs more than LDL_LIMIT updates."""
-    below = [set[int]() for _ in range(n)]  # below[k]: rows i > k with L[i][k] != 0
-    for i, j in cells:
-        if i != j:
-            below[min(i, j)].add(max(i, j))
-    for k in range(n):  # symbolic elimination: the fill-in of step k
-        rows = sorted(below[k])
-        for x, i in enumerate(rows):
-            for j in rows[:x]:
-                below[j].add(i)
+    cells = list(cells)
+    factor = ldl_factor_lines(n, positive, cells, a)
+    return None if factor is None else factor + ldl_substitution_lines(n, cells, 0, n, a, b)
+
+
+def ldl_factor_lines(
+    n: int, positive: int, cells: Iterable[tuple[int, int]], a: str = "_M"
+) -> list[str] | None:
+    """The factorisation half of ldl_solve_lines: L overwrites the strict lower triangle of
+    `a` and D goes into _d. None above LDL_LIMIT updates."""
+    below = _elimination(n, cells)
     if sum(len(r) * (len(r) + 1) // 2 for r in below) > LDL_LIMIT:
         return None
 
@@ -48,7 +50,7 @@ def ldl_solve_lines(
         bounds = "> 0.0 && {d} < 1.0e308" if k < positive else "< 0.0 && {d} > -1.0e308"
         d = f"_d[{k}]"
         lines.append(f"if (!({d} {bounds.format(d=d)})) {{ _ok = 0; break; }}")
-        rows = sorted(below[k])
+        rows = below[k]
         if not rows:
             continue
         lines.append(f"_r = 1.0 / {d};")
@@ -57,11 +59,43 @@ def ldl_solve_lines(
         for x, i in enumerate(rows):
             lines.extend(f"{cell(i, j)} -= {cell(i, k)} * _w[{j}];" for j in rows[:x])
             lines.append(f"_d[{i}] -= {cell(i, k)} * _w[{i}];")
-    for k in range(n):  # L y = b
-        lines.extend(f"{b}[{i}] -= {cell(i, k)} * {b}[{k}];" for i in sorted(below[k]))
-    lines.extend(f"{b}[{k}] /= _d[{k}];" for k in range(n))
-    for k in reversed(range(n)):  # Lᵀ z = D⁻¹ y
-        terms = "".join(f" - {cell(i, k)} * {b}[{i}]" for i in sorted(below[k]))
+    return lines
+
+
+def ldl_substitution_lines(
+    n: int, cells: Iterable[tuple[int, int]], lo: int, hi: int, a: str = "_M", b: str = "z"
+) -> list[str]:
+    """L y = b, D w = y, Lᵀ z = w in place on b[lo:hi], with the factors of ldl_factor_lines.
+    A sub-range solves one diagonal block alone when no cell couples it to the others (a
+    block-diagonal M, as in the two-stage forms of eomgen.equations)."""
+    below = _elimination(n, cells)
+    block = range(lo, hi)
+    if any(i not in block for k in block for i in below[k]):
+        raise ValueError(f"rows {lo}..{hi - 1} are coupled to the rest of the matrix")
+
+    def cell(i: int, j: int) -> str:
+        return f"{a}[{i * n + j}]"
+
+    lines: list[str] = []
+    for k in block:  # L y = b
+        lines.extend(f"{b}[{i}] -= {cell(i, k)} * {b}[{k}];" for i in below[k])
+    lines.extend(f"{b}[{k}] /= _d[{k}];" for k in block)
+    for k in reversed(block):  # Lᵀ z = D⁻¹ y
+        terms = "".join(f" - {cell(i, k)} * {b}[{i}]" for i in below[k])
         if terms:
             lines.append(f"{b}[{k}] = {b}[{k}]{terms};")
     return lines
+
+
+def _elimination(n: int, cells: Iterable[tuple[int, int]]) -> list[list[int]]:
+    """below[k]: the rows i > k with L[i][k] != 0, fill-in included, in increasing order."""
+    below = [set[int]() for _ in range(n)]
+    for i, j in cells:
+        if i != j:
+            below[min(i, j)].add(max(i, j))
+    for k in range(n):  # symbolic elimination: the fill-in of step k
+        rows = sorted(below[k])
+        for x, i in enumerate(rows):
+            for j in rows[:x]:
+                below[j].add(i)
+    return [sorted(r) for r in below]

@@ -42,5 +42,8 @@ def numpy_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "outputs": print_function(plan.outputs, PyPrinter(names), _slot),
         "mirror": mirror,
         "outputs_need_rhs": lay.uses_accelerations,
+        "forcing_needs_solve": lay.forcing_uses_unknowns,
+        "first": eqs.first_block,
+        "second": print_function(plan.second, PyPrinter(names), _slot),
         "operations": plan.operations(),
     }

@@ -31,6 +31,7 @@ class Plan:
     mass_matrix: FunctionPlan
     forcing: FunctionPlan
     rhs: FunctionPlan
+    second: FunctionPlan  # F[first_block:] after the first solve, for two-stage forms (else empty)
     rates: FunctionPlan  # ẋ after the solve, for forms with Equations.rates (else empty)
     outputs: FunctionPlan
     diagonal: bool
@@ -41,7 +42,7 @@ class Plan:
             name: getattr(self, name).operations
             for name in ("rhs", "mass_matrix", "forcing", "outputs")
         }
-        counts["rhs"] += self.rates.operations  # the rates are the end of the rhs
+        counts["rhs"] += self.second.operations + self.rates.operations  # the end of the rhs
         return counts
 
 
@@ -58,19 +59,25 @@ def plan(eqs: Equations) -> Plan:
     """CSE every emitted function of `eqs` once; both emitters print the same plan."""
     nz = eqs.nz
     upper = eqs.mass_upper
-    diagonal = eqs.mass_structure is MassStructure.DIAGONAL
+    # a two-stage form is solved block by block (by LDLᵀ) even when M is diagonal
+    diagonal = eqs.mass_structure is MassStructure.DIAGONAL and not eqs.first_block
     mass_values = [eqs.mass[c] for c in upper]
     mass = reduce_function([("M", c) for c in upper], mass_values)
     forcing = reduce_function([("F", (i,)) for i in range(nz)], list(eqs.forcing))
-    constant = not diagonal and eqs.mass_is_constant  # factored once, outside the rhs
+    first = eqs.first_block or nz  # F[:first] is known before any solve
+    # a constant M is factored once, outside the rhs (not done for two-stage forms)
+    constant = not diagonal and eqs.mass_is_constant and not eqs.first_block
     rhs_slots: list[Slot] = [("dxdt", (i,)) for i in range(len(eqs.kinematics))]
     if not constant:
         rhs_slots += [("Md", (c[0],)) for c in upper] if diagonal else [("M", c) for c in upper]
-    rhs_slots += [("F", (i,)) for i in range(nz)]
+    rhs_slots += [("F", (i,)) for i in range(first)]
     rhs_mass = [] if constant else mass_values
-    rhs = reduce_function(rhs_slots, list(eqs.kinematics) + rhs_mass + list(eqs.forcing))
+    rhs = reduce_function(rhs_slots, list(eqs.kinematics) + rhs_mass + list(eqs.forcing[:first]))
+    second = reduce_function(
+        [("F", (i,)) for i in range(first, nz)], list(eqs.forcing[first:]), "_s"
+    )
     rates = reduce_function([("dxdt", (i,)) for i in range(len(eqs.rates))], list(eqs.rates), "_r")
     outputs = reduce_function(
         [("y", (i,)) for i in range(len(eqs.outputs))], list(eqs.outputs.values())
     )
-    return Plan(mass, forcing, rhs, rates, outputs, diagonal, constant)
+    return Plan(mass, forcing, rhs, second, rates, outputs, diagonal, constant)

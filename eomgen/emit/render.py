@@ -65,14 +65,8 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
     shared = plan(eqs)
     files: dict[str, str] = {}
     if "c" in targets:
-        description = (
-            f"{eqs.name}: M q_dot = p_q - b with x = (q, p_q), then dx/dt = (q_dot, p_q_dot); "
-            "functions return 0 on success."
-            if eqs.rates
-            else f"{eqs.name}: M q_ddot = F with x = (q, q_dot); functions return 0 on success."
-        )
         files[f"{eqs.name}.h"] = env.get_template("c/header.h.j2").render(
-            banner=banner(eqs), description=description, **c_context(eqs, shared)
+            banner=banner(eqs), description=_description(eqs), **c_context(eqs, shared)
         )
     if "numpy" in targets:
         unpack = "\n".join(
@@ -85,3 +79,19 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
             banner=banner(eqs), unpack=unpack, unpack_accel=accel, **numpy_context(eqs, shared)
         )
     return files
+
+
+def _description(eqs: Equations) -> str:
+    """The one-line summary of what the header solves."""
+    done = "functions return 0 on success."
+    if eqs.first_block:
+        return (
+            f"{eqs.name}: M q_dot = p_q - b with x = (q, p_q), then the constrained accelerations "
+            f"and multipliers at that q_dot (2.134), and dx/dt = (q_dot, p_q_dot) (2.136); {done}"
+        )
+    if eqs.rates:
+        return (
+            f"{eqs.name}: M q_dot = p_q - b with x = (q, p_q), then dx/dt = (q_dot, p_q_dot); "
+            + done
+        )
+    return f"{eqs.name}: M q_ddot = F with x = (q, q_dot); {done}"
