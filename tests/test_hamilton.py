@@ -1,5 +1,6 @@
-"""The Hamiltonian form (2.127)–(2.133): same motion as Euler–Lagrange, H conserved, the
-symbolic H(q, p) of the seed's examples, and the refusals (2.117), (2.136)."""
+"""The Hamiltonian form (2.127)–(2.136): same motion as Euler–Lagrange or the multiplier
+form, H conserved, the symbolic H(q, p) of the seed's examples, the multiplier term of
+(2.136) against d/dt ∂L/∂q̇ along the multiplier form, and the refusal (2.117)."""
 
 from __future__ import annotations
 
@@ -11,52 +12,106 @@ import sympy
 from conftest import REPO, SYSTEMS
 
 from eomgen.api import load
+from eomgen.check.evaluate import evaluate
 from eomgen.check.runner import Checker, _import, check_system
-from eomgen.derive import applicable_forms
+from eomgen.derive import applicable_forms, default_form
 from eomgen.derive.hamilton import SYMBOLIC_LIMIT, hamiltonian
 from eomgen.errors import ModelError
 
-UNCONSTRAINED = [s for s in SYSTEMS if not load(s).model.constrained]
 KEPLER = REPO / "systems" / "kepler.yaml"
 SPRING = REPO / "systems" / "spring_pendulum.yaml"
+CONSTRAINED = [s for s in SYSTEMS if load(s).model.constrained]
 
 
-def test_hamilton_applies_to_every_unconstrained_system_without_a_reaction() -> None:
-    with_form = {s.stem for s in SYSTEMS if "hamilton" in applicable_forms(load(s).model)}
-    assert with_form == {s.stem for s in UNCONSTRAINED} - {"pendulum_driven_pivot"}
+def test_hamilton_applies_to_every_system() -> None:
+    assert all("hamilton" in applicable_forms(load(s).model) for s in SYSTEMS)
 
 
-@pytest.mark.parametrize(
-    "system",
-    [s for s in UNCONSTRAINED if s.stem != "pendulum_driven_pivot"],
-    ids=lambda p: p.stem,
-)
-def test_hamilton_q_of_t_equals_lagrange(system: Path, tmp_path: Path) -> None:
-    """Every run of the file, integrated from the same q(0), q̇(0) in both forms (C code, DOP853
-    at rtol 1e-10: two integrations of one motion differ by about 1e-9 relative)."""
+@pytest.mark.parametrize("system", SYSTEMS, ids=lambda p: p.stem)
+def test_hamilton_q_of_t_equals_the_default_form(system: Path, tmp_path: Path) -> None:
+    """Every run of the file, integrated from the same q(0), q̇(0) in the hamilton form and in
+    Euler–Lagrange or the multiplier form (C code, DOP853 at rtol 1e-10: two integrations
+    of one motion differ by about 1e-9 relative)."""
     loaded = load(system)
     runs = loaded.spec.checks.runs
     assert runs, "every system file has at least one run"
-    lagrange = Checker(loaded, loaded.derive("lagrange"), tmp_path / "lagrange")
+    default = default_form(loaded.model)
+    reference_form = Checker(loaded, loaded.derive(default), tmp_path / default)
     canonical = Checker(loaded, loaded.derive("hamilton"), tmp_path / "hamilton")
-    nq = lagrange.eqs.nq
+    nq = reference_form.eqs.nq
     for run in runs:
         # a stiff run's LSODA reaches only ~1e-6 m globally and ~1e-4 relative in the fast
         # spin rates (ball_slipping, docs/systems.md): there the integrator, not the form, decides
         tol, speed_tol = (1e-8, 1e-7) if run.method == "DOP853" else (1e-5, 1e-3)
         if system.stem == "ball_slipping" and run.method == "DOP853":
             # measured against rtol 1e-12: the lagrange run is off by 7e-9, the hamilton run by
-            # 8e-8 (its spin momenta are ~1e-5 times the translational ones); phi comes within
-            # 0.085 rad of the z-x-z singularity, where q̇ = M⁻¹(p − b) amplifies that 1000-fold
-            tol, speed_tol = 2e-7, 2e-4
-        reference = lagrange.integrate(run)
+            # 2.8e-8 (its spin momenta are ~1e-5 times the translational ones); phi comes within
+            # 0.085 rad of the z-x-z singularity, where q̇ = M⁻¹(p − b) amplifies the error
+            tol, speed_tol = 5e-8, 2e-4
+        if system.stem == "ball_turntable":
+            # the ball's z-x-z rates psi_dot and phi_dot reach ±460 rad/s while their sum stays
+            # small (theta near 0): against rtol 1e-12 the multiplier run's rates are off by
+            # 2.5e-4, the hamilton run's by 9.5e-5 (measured); x and y agree to 4e-13
+            speed_tol = 1e-6
+        reference = reference_form.integrate(run)
         traj = canonical.integrate(run)
         q = reference.x[:, :nq]
         error = np.max(np.abs(traj.x[:, :nq] - q)) / max(1.0, float(np.max(np.abs(q))))
         assert error < tol, (run.name, error)  # relative to the largest |q| of the run
-        # the unknowns of the hamilton form are the speeds q̇ of the Lagrange states
-        speeds = np.max(np.abs(traj.z - reference.x[:, nq:]))
+        # the first unknowns of the hamilton form are the speeds q̇ of the other form's states
+        speeds = np.max(np.abs(traj.z[:, :nq] - reference.x[:, nq:]))
         assert speeds < speed_tol * max(1.0, float(np.max(np.abs(reference.x[:, nq:])))), run.name
+        if loaded.model.constrained:  # λ of (2.136) is the multiplier form's λ
+            lam, want = traj.z[:, 2 * nq :], reference.z[:, nq:]
+            assert np.max(np.abs(lam - want)) < speed_tol * max(1.0, float(np.max(np.abs(want))))
+
+
+@pytest.mark.parametrize("system", CONSTRAINED, ids=lambda p: p.stem)
+def test_momentum_rates_are_d_dt_of_the_momenta_along_the_multiplier_form(
+    system: Path, tmp_path: Path
+) -> None:
+    """ṗ = ∂L/∂q + Q − Aᵀλ (2.136) from the emitted hamilton rhs, against the total time
+    derivative of p = ∂L/∂q̇ along the multiplier form, ∂p/∂q q̇ + ∂p/∂q̇ q̈ + ∂p/∂t, with its
+    q̈ from M q̈ = F − Aᵀλ (2.134): two routes that share only L and the constraints."""
+    loaded = load(system)
+    model = loaded.model
+    run = loaded.spec.checks.runs[0]
+    mult = Checker(loaded, loaded.derive("multipliers"), tmp_path / "m")
+    canonical = Checker(loaded, loaded.derive("hamilton"), tmp_path / "h")
+    traj = mult.integrate(run)  # states on the constraint manifold
+    pick = np.linspace(0, len(traj.t) - 1, 12).astype(int)
+    t, x, z = traj.t[pick], traj.x[pick], traj.z[pick]
+    n = len(model.coordinates)
+    qs = [c.q for c in model.coordinates]
+    qds = [c.speed for c in model.coordinates]
+    qdds = [c.accel for c in model.coordinates]
+    momenta = list(canonical.eqs.initial_state[n:])  # p(q, q̇, t) = ∂L/∂q̇
+    rates = [
+        sympy.diff(m, model.t)
+        + sum(sympy.diff(m, q) * qd + sympy.diff(m, qd) * qdd for q, qd, qdd in zip(qs, qds, qdds))
+        for m in momenta
+    ]
+    values = {model.t: t, **dict(zip(mult.eqs.parameters, traj.parameters))}
+    values.update(zip(qs + qds, x.T))
+    values.update(zip(qdds, z[:, :n].T))
+    u = traj.u[pick] if mult.eqs.channels else None
+    p_now, want = np.split(evaluate(momenta + rates, values, len(t)), 2, axis=1)
+    got = canonical.module.rhs(t, np.concatenate([x[:, :n], p_now], axis=1), traj.parameters, u)
+    scale = max(1.0, float(np.max(np.abs(want))))
+    assert np.max(np.abs(got[:, n:] - want)) < 1e-10 * scale
+    assert np.max(np.abs(got[:, :n] - x[:, n:])) < 1e-10 * max(1.0, float(np.max(np.abs(x))))
+
+
+def test_an_input_reaction_is_solved_in_two_stages() -> None:
+    """The driven pivot's reaction k_xP (2.102) needs q̈: z = (q̇, q̈), and the file's check of
+    k_xP against its closed form passes in the hamilton form."""
+    loaded = load(REPO / "systems" / "pendulum_driven_pivot.yaml")
+    eqs = loaded.derive("hamilton")
+    assert eqs.first_block == 1
+    assert eqs.unknowns == tuple(sympy.symbols("theta_dot theta_ddot"))
+    results = check_system(loaded, "hamilton")
+    assert [r.check for r in results if not r.passed] == []
+    assert any("k_xP" in r.check for r in results)
 
 
 @pytest.mark.parametrize("system", [KEPLER, SPRING], ids=lambda p: p.stem)
@@ -134,16 +189,6 @@ def test_degenerate_lagrangian_violates_2_117(tmp_path: Path) -> None:
     assert caught.value.location is not None and caught.value.location.line == 3
 
 
-def test_constrained_systems_are_refused() -> None:
-    with pytest.raises(ModelError, match=r"\(2\.136\)"):
-        load(REPO / "systems" / "sleigh.yaml").derive("hamilton")
-
-
-def test_outputs_that_need_accelerations_are_refused() -> None:
-    with pytest.raises(ModelError, match="output 'k_xP' needs the accelerations"):
-        load(REPO / "systems" / "pendulum_driven_pivot.yaml").derive("hamilton")
-
-
 ROTATING = """name: rotating_frame
 description: a particle on springs seen from a frame turning at rate W; p = M q̇ + b, b = m W (-y, x)
 parameters:
@@ -196,6 +241,7 @@ def test_momentum_offset_b(text: str, tmp_path: Path) -> None:
     scale = max(1.0, float(np.max(np.abs(reference.x))))
     assert np.max(np.abs(traj.x[:, :nq] - reference.x[:, :nq])) < 1e-8 * scale
     assert np.max(np.abs(traj.z - reference.x[:, nq:])) < 1e-8 * scale
+    assert eqs.first_block == 0  # one solve: z = q̇
 
 
 def test_rotating_frame_hamiltonian(tmp_path: Path) -> None:

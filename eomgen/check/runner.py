@@ -118,7 +118,13 @@ class Checker:
         t_eval = np.linspace(0.0, run.t_end, run.samples)
         try:
             sol = solve_ivp(
-                f, (0.0, run.t_end), x0, method=run.method, rtol=RTOL, atol=ATOL, t_eval=t_eval
+                f,
+                (0.0, run.t_end),
+                x0,
+                method=run.method,
+                rtol=RTOL,
+                atol=self.absolute_tolerance(x0, p),
+                t_eval=t_eval,
             )
         except FloatingPointError as exc:
             raise SpecError(run.location, f"run '{run.name}': {exc}") from None
@@ -133,6 +139,18 @@ class Checker:
         z = self.module.solve(sol.t, x, p, u if eqs.channels else None)[1]
         y = self.module.outputs(sol.t, x, p, u if eqs.channels else None)
         return Trajectory(run, p, sol.t, x, z, y, u)
+
+    def absolute_tolerance(self, x0: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """ATOL per state. A momentum p_i = M_ij q̇_j gets ATOL M_ii (M at x0): the error in
+        q̇ = M⁻¹(p − b) is then about ATOL, as in the Lagrange form, instead of ATOL/M_ii
+        (a thin disc's inertia 1.5e-4 kg m² turns ATOL on p into 7e-9 rad/s on its spin)."""
+        atol = np.full(self.eqs.nx, ATOL)
+        if self.eqs.rates:  # the speeds of the hamilton form are momenta
+            channels = np.zeros(len(self.eqs.channels)) if self.eqs.channels else None
+            mass = np.asarray(self.module.mass_matrix(0.0, x0, p, channels))
+            scale = np.abs(np.diag(mass)[: self.eqs.ns])
+            atol[self.eqs.nq :] *= np.where(scale > 0.0, scale, 1.0)  # an indefinite M may have 0
+        return atol
 
     def run_parameters(self, run: Run) -> list[float]:
         eqs = self.eqs

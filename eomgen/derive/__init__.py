@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 
-from eomgen.derive.hamilton import accelerations_needed, hamilton
+from eomgen.derive.hamilton import hamilton
 from eomgen.derive.lagrange import euler_lagrange
 from eomgen.derive.minimal import minimal
 from eomgen.derive.multipliers import multipliers
@@ -29,12 +29,11 @@ def default_form(model: Model) -> str:
 
 
 def applicable_forms(model: Model) -> list[str]:
-    """The formulations that apply: lagrange without constraints, and hamilton too unless an
-    output needs q̈; multipliers and minimal with constraints; and quasi when the file names
-    quasi-velocities and every constraint (if any) is a zero quasi-velocity."""
+    """The formulations that apply: lagrange without constraints, multipliers and minimal with
+    them, hamilton always; and quasi when the file names quasi-velocities and every
+    constraint (if any) is a zero quasi-velocity."""
     forms = ["multipliers", "minimal"] if model.constrained else ["lagrange"]
-    if not model.constrained and accelerations_needed(model) is None:
-        forms.append("hamilton")
+    forms.append("hamilton")
     if model.constraints.quasi and all(c.kind == "quasi" for c in model.constraints.constraints):
         forms.append("quasi")
     return forms

@@ -12,8 +12,15 @@ H = pᵀq̇ − L (2.128) is the output `hamiltonian`, beside the energy functio
 in q and q̇. The explicit H(q, p) of (2.129) is built by `hamiltonian` for small
 systems only (at most SYMBOLIC_LIMIT coordinates).
 
-Constrained systems are refused: the multiplier term −Aᵀλ of (2.136) needs λ
-from the constraints at the acceleration level, i.e. a second solve per step.
+A constrained system, or one whose outputs need q̈ (an input's reaction (2.102)),
+is solved in two stages (Equations.first_block): after M q̇ = p − b, the multiplier
+system (2.134) at that q̇,
+
+    [ M   Aᵀ ] [ q̈ ]   [ F(q, q̇)                ]
+    [ A   0  ] [ λ  ] = [ −(Ȧ q̇ + ḃ) (+ Baumgarte) ]
+
+gives λ, and ṗ = ∂L/∂q + Q − Aᵀλ is (2.136). With M kept beside this matrix as one
+block-diagonal M of z = (q̇, q̈, λ), the emitted code factors it once (eomgen.emit.ldl).
 """
 
 from __future__ import annotations
@@ -21,7 +28,14 @@ from __future__ import annotations
 import sympy
 
 from eomgen.derive.engine import collect_monomials, gradient, to_engine, to_sympy
-from eomgen.derive.lagrange import LagrangeTerms, common_fields, lagrange_terms, model_outputs
+from eomgen.derive.lagrange import (
+    LagrangeTerms,
+    common_fields,
+    euler_lagrange,
+    lagrange_terms,
+    model_outputs,
+)
+from eomgen.derive.multipliers import multipliers
 from eomgen.derive.trig import trig_reduce
 from eomgen.equations import Equations
 from eomgen.errors import Location, ModelError
@@ -32,16 +46,9 @@ OUTPUT = "hamiltonian"
 
 
 def hamilton(model: Model) -> Equations:
-    """The canonical form of an unconstrained system: states (q, p), unknowns z = q̇."""
+    """The canonical form: states (q, p); unknowns z = q̇, or z = (q̇, q̈, λ) in two stages
+    for a constrained system (2.136) or outputs that use q̈."""
     terms = _regular_terms(model)
-    needs = accelerations_needed(model)
-    if needs is not None:
-        name, where = needs
-        raise ModelError(
-            where,
-            f"output '{name}' needs the accelerations q̈, which the hamilton form does not solve for",
-            "derive this system with --form lagrange",
-        )
     if OUTPUT in model.outputs:
         raise ModelError(
             model.spec.outputs[OUTPUT].location,
@@ -58,27 +65,52 @@ def hamilton(model: Model) -> Equations:
         for v in model.constraints.quasi
     }
     outputs = model_outputs(model, momenta, terms.energy, quasi)
-    outputs[OUTPUT] = sympy.Add(*(p * s for p, s in zip(momenta, speeds))) - lagrangian_of_time(
-        model
-    )
-    return Equations(
+    h = sympy.Add(*(p * s for p, s in zip(momenta, speeds))) - lagrangian_of_time(model)
+    momentum_rates = _momentum_rates(model)
+    fields = {
         **common_fields(model, "hamilton"),
-        speeds=tuple(momenta),
-        accelerations=tuple(speeds),
-        speed_names=tuple(f"p_{c.name}" for c in coords),
-        state_idents=tuple(c.ident for c in coords) + tuple(f"p_{c.ident}" for c in coords),
-        kinematics=(),
-        mass=terms.mass,
-        forcing=sympy.Matrix(forcing),
-        outputs=outputs,
-        initial_state=tuple(c.q for c in coords) + tuple(terms.momenta),
-        rates=tuple(speeds) + tuple(_momentum_rates(model)),
+        "speeds": tuple(momenta),
+        "speed_names": tuple(f"p_{c.name}" for c in coords),
+        "state_idents": tuple(c.ident for c in coords) + tuple(f"p_{c.ident}" for c in coords),
+        "kinematics": (),
+        "initial_state": tuple(c.q for c in coords) + tuple(terms.momenta),
+    }
+    if not model.constrained and accelerations_needed(model) is None:
+        return Equations(
+            **fields,
+            accelerations=tuple(speeds),
+            mass=terms.mass,
+            forcing=sympy.Matrix(forcing),
+            outputs={**outputs, OUTPUT: h},
+            rates=tuple(speeds) + tuple(momentum_rates),
+        )
+    # two stages: the Lagrange (or multiplier) system at the q̇ of the first solve
+    second = multipliers(model, terms) if model.constrained else euler_lagrange(model, terms)
+    n = len(coords)
+    mass = dict(terms.mass)
+    mass.update({(n + i, n + j): entry for (i, j), entry in second.mass.items()})
+    explicit = model.explicit_inputs
+    for con in model.constraints.constraints:  # −Aᵀλ of (2.136)
+        for j, a in enumerate(con.row):
+            momentum_rates[j] -= a.xreplace(explicit) * con.multiplier
+    return Equations(
+        **fields,
+        accelerations=tuple(speeds) + second.accelerations,
+        multipliers=second.multipliers,
+        multiplier_names=second.multiplier_names,
+        mass=mass,
+        forcing=sympy.Matrix(forcing + list(second.forcing)),
+        # the multiplier form's outputs (λ, k = −Aᵀλ, residuals), with p kept as the states
+        outputs={**{k: outputs.get(k, v) for k, v in second.outputs.items()}, OUTPUT: h},
+        substitutions=second.substitutions,
+        rates=tuple(speeds) + tuple(momentum_rates),
+        first_block=n,
     )
 
 
 def hamiltonian(model: Model) -> sympy.Expr:
-    """H(q, p, t) of (2.129) for an unconstrained system (see legendre). Polygenic forces Q
-    are not part of H; with them ṗ = −∂H/∂q + Q."""
+    """H(q, p, t) of (2.129) (see legendre). Polygenic forces Q and constraints are not part
+    of H; with them ṗ = −∂H/∂q + Q − Aᵀλ (2.136)."""
     return legendre(model, _regular_terms(model))[0]
 
 
@@ -123,13 +155,7 @@ def accelerations_needed(model: Model) -> tuple[str, Location | None] | None:
 
 
 def _regular_terms(model: Model) -> LagrangeTerms:
-    """M, p and E, refusing constraints and a Lagrangian that violates (2.117)."""
-    if model.constrained:
-        raise ModelError(
-            model.spec.constraints[0].location,
-            f"{model.name} has constraints: the hamilton form covers unconstrained systems only",
-            "the multiplier term of (2.136) is not implemented; use --form multipliers or minimal",
-        )
+    """M, p and E, refusing a Lagrangian that violates (2.117)."""
     try:
         return lagrange_terms(model)
     except ModelError as exc:

@@ -84,15 +84,16 @@ def lagrange_terms(model: Model) -> LagrangeTerms:
     return LagrangeTerms(mass, f, [to_sympy(p) for p in momenta], to_sympy(energy))
 
 
-def euler_lagrange(model: Model) -> Equations:
-    """Derive M q̈ = F for an unconstrained system (2.40) with generalized forces Q (2.50)."""
+def euler_lagrange(model: Model, terms: LagrangeTerms | None = None) -> Equations:
+    """Derive M q̈ = F for an unconstrained system (2.40) with generalized forces Q (2.50);
+    `terms` are lagrange_terms(model) when the caller has them already."""
     if model.constrained:
         raise ModelError(
             model.spec.constraints[0].location,
             f"{model.name} has constraints: the plain Euler–Lagrange form would ignore them",
             "derive it with --form multipliers, minimal or quasi",
         )
-    terms = lagrange_terms(model)
+    terms = terms or lagrange_terms(model)
     coords = model.coordinates
     quasi = {
         v.symbol: sympy.Add(*(a * c.speed for a, c in zip(v.row, coords)))

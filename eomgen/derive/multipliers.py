@@ -13,14 +13,21 @@ from __future__ import annotations
 
 import sympy
 
-from eomgen.derive.lagrange import common_fields, lagrange_terms, model_outputs, speed_name
+from eomgen.derive.lagrange import (
+    LagrangeTerms,
+    common_fields,
+    lagrange_terms,
+    model_outputs,
+    speed_name,
+)
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
 from eomgen.model import Model
 
 
-def multipliers(model: Model) -> Equations:
-    """The multiplier form of a constrained system; states are (q, q̇) as for (2.40)."""
+def multipliers(model: Model, terms: LagrangeTerms | None = None) -> Equations:
+    """The multiplier form of a constrained system; states are (q, q̇) as for (2.40).
+    `terms` are lagrange_terms(model) when the caller has them already."""
     cons = model.constraints.constraints
     if not cons:
         raise ModelError(
@@ -31,7 +38,7 @@ def multipliers(model: Model) -> Equations:
     coords = model.coordinates
     n = len(coords)
     speeds = [c.speed for c in coords]
-    terms = lagrange_terms(model)
+    terms = terms or lagrange_terms(model)
     mass = dict(terms.mass)
     forcing = list(terms.forcing)
     residuals: dict[str, sympy.Expr] = {}
