@@ -16,8 +16,9 @@ One run measures, in one process:
 * D -- the peers (``peers.run_all``: LagrangesMethod, KanesMethod, PyDy), and,
   per N and back to back with eomgen's C, the plain SymPy reference C
   (``peers.bench_reference_c``) and CasADi's generated C (``peers.bench_casadi``);
-* E -- the rolling disc (``systems/rolling_disc.yaml``) in each applicable eomgen form,
-  against KanesMethod, PyDy and a reference C from Kane's M and F (``disc.py``).
+* E -- the rolling disc (``systems/rolling_disc.yaml``) in each applicable eomgen form
+  (the hamilton form compared through its solved q̇, q̈), against KanesMethod, PyDy and a
+  reference C from Kane's M and F (``disc.py``).
 
 It writes a Markdown report (``--output``) with the machine, the versions, the
 tables and a Targets table judged on this run's numbers, and the raw numbers as
@@ -469,15 +470,29 @@ def _disc_form(
     rec["nz"] = int(module.NZ)
     names = list(module.STATE_NAMES)
     r = p_values["r"]
+    canonical = module.FORM == "hamilton"
+    if canonical:  # compared through z = (q̇, q̈, λ), as the multiplier form's (q̇, q̈)
+        nq = int(module.NQ)
+        names = names[:nq] + [f"{n}_dot" for n in names[:nq]]
     x = disc.state_vector(names, disc.STATE, r)
     batch = disc.state_vector(names, ref["batch"], r)
+    if canonical:
+        x, batch = _momentum_state(module, x), _momentum_state(module, batch)
     timing, single, out = numpy_timings(module, x, batch, ncalls)
-    got = disc.quantities(names, x, single, r)
+
+    def as_lagrange(xs: np.ndarray, dxdt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q̇) and (q̇, q̈) of a hamilton state, from its NumPy solve."""
+        if not canonical:
+            return xs, dxdt
+        z = np.asarray(module.solve(0.0, xs)[1])
+        return np.concatenate([xs[..., :nq], z[..., :nq]], axis=-1), z[..., : 2 * nq]
+
+    got = disc.quantities(names, *as_lagrange(x, single), r)
     rec["numpy"] = timing
     rec["compared"] = sorted(set(got) & set(ref["state"]))
     rec["numpy_max_err"] = disc.disagreement(got, ref["state"])
     rec["numpy_batch_max_err"] = max(
-        disc.disagreement(disc.quantities(names, batch[i], out[i], r), want)
+        disc.disagreement(disc.quantities(names, *as_lagrange(batch[i], out[i]), r), want)
         for i, want in ref["rows"].items()
     )
     order = header_parameter_order(Path(rec["header"]), rec["name"])
@@ -490,17 +505,35 @@ def _disc_form(
             t = ctiming.time_eomgen_header(
                 rec["header"], rec["name"], x0=list(x), p=p, target_seconds=target_seconds
             )
-            got = disc.quantities(names, x, np.asarray(t.dxdt0), r)
+            dxdt0 = np.asarray(t.dxdt0)
+            err = 0.0
+            if canonical:  # q̇ of the C rhs against Kane; its ṗ against the checked NumPy rhs
+                err = float(np.max(np.abs(dxdt0 - single)))
+                xl, dl = as_lagrange(x, single)
+                got = disc.quantities(names, xl, np.concatenate([dxdt0[:nq], dl[nq:]]), r)
+            else:
+                got = disc.quantities(names, x, dxdt0, r)
             return {
                 "ok": True,
                 "ns_per_call": t.ns_per_call,
-                "max_abs_err": disc.disagreement(got, ref["state"]),
+                "max_abs_err": max(err, disc.disagreement(got, ref["state"])),
                 "c_timing": t.to_dict(),
             }
         except Exception as exc:
             return failure(exc)
 
     return time_c
+
+
+def _momentum_state(module: ModuleType, x: np.ndarray) -> np.ndarray:
+    """(q, p) from (q, q̇) for a hamilton module: p = M q̇ + b (2.127), with M the first block
+    of its mass matrix and b = −F₁ at p = 0 (its first forcing block is p − b)."""
+    nq = int(module.NQ)
+    at_rest = np.concatenate([x[..., :nq], np.zeros_like(x[..., nq:])], axis=-1)
+    mass = np.asarray(module.mass_matrix(0.0, at_rest))[..., :nq, :nq]
+    offset = -np.asarray(module.forcing(0.0, at_rest))[..., :nq]
+    momenta = np.einsum("...ij,...j->...i", mass, x[..., nq:]) + offset
+    return np.concatenate([x[..., :nq], momenta], axis=-1)
 
 
 def bench_disc(
@@ -1228,7 +1261,8 @@ def hamilton_report(rows: Json) -> str:
         "and ṗ = Ṁ q̇ + M q̈, with q̈ from the independent closed form and Ṁ q̇ by a central "
         "difference (relative errors; the difference limits them to about 1e-10). The "
         "Hamiltonian code solves M q̇ = p - b and then evaluates ṗ = ∂L/∂q at that q̇: it has "
-        "no symbolic inverse of M either.\n\n"
+        "no symbolic inverse of M either. The constrained Hamiltonian form (2.136) of the "
+        "rolling disc is timed in section E, beside the disc's other forms.\n\n"
         + _table(hamilton.HEAD, hamilton.report_rows(rows, _num))
         + "\n"
     )
