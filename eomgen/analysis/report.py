@@ -147,6 +147,24 @@ def _integrability(results: tuple[Integrability, ...]) -> list[str]:
     return [*lines, ""]
 
 
+INPUT_WORDS = {
+    "even": "{u}(−t) = {u}(t)",
+    "odd": "{u}(−t) = −{u}(t)",
+    "even or odd": "{u}(−t) = ±{u}(t)",
+    "zero": "{u} ≡ 0",
+}
+
+
+def _inputs(rev: Reversibility) -> str:
+    """The input condition of the verdict: for inputs with u(−t) = u(t), …"""
+    if not rev.reversible:
+        return f" whatever the parity of {', '.join(rev.channels)}" if rev.channels else ""
+    if not rev.inputs:
+        return ""
+    words = [INPUT_WORDS[c].format(u=u) for u, c in rev.inputs.items()]
+    return " for inputs with " + " and ".join(words)
+
+
 def _reversal(a: Analysis) -> list[str]:
     lines = ["## Time reversal (2.178)–(2.180)", ""]
     for rev in [a.reversal, *([a.involution] if a.involution else [])]:
@@ -157,7 +175,12 @@ def _reversal(a: Analysis) -> list[str]:
             "parameters at their defaults"
         )
         verdict = "reversible" if rev.reversible else "not reversible"
-        lines.append(f"- Under {rev.involution}: **{verdict}** ({how}).")
+        lines.append(f"- Under {rev.involution}: **{verdict}**{_inputs(rev)} ({how}).")
+        if rev.explicit_time:
+            lines.append(
+                "  - f depends on t explicitly: tested as f(R(x), −t) = −DR f(x, t), "
+                "a reversal about t = 0"
+            )
         even = [n for n, p in rev.outputs.items() if p == "even"]
         odd = [n for n, p in rev.outputs.items() if p == "odd"]
         neither = [n for n, p in rev.outputs.items() if p == "neither"]

@@ -9,12 +9,24 @@ x = (q, q̇) and R is induced by a map of the positions, q → φ(q), q̇ → �
 the standard reversal (q, q̇, t) → (q, −q̇, −t) under which (2.180) asks the forces to be
 even. An output y is invariant (even) when y(R(x), −t) = y(x, t), as the sleigh's skate
 reaction (2.228).
+
+Explicit time dependence (explicit inputs, rheonomic terms) is tested as it stands, t → −t
+in f: a reversal about t = 0. A free input channel u(t) is not a constant: y(t) = R(x(−t))
+is driven by u(−t). With u → σu in f(R(x), −t, ·), σ = ±1, the condition
+
+    f(R(x), −t, σu) = −DR(x) f(x, t, u)      for every x, t and u
+
+makes the system reversible for inputs with u(−t) = σu(t): even inputs when u enters f
+evenly under R (a force), odd inputs when it multiplies an odd term (a gain on q̇); when
+neither sign does, the test with u = 0 on both sides says whether it is for u ≡ 0.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import itertools
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 import symengine
@@ -30,15 +42,49 @@ from eomgen.spec.expressions import parse_expression
 
 SAMPLES = 8  # random states at which a derived system is tested
 TOL = 1e-9  # relative mismatch accepted as round-off of the numeric solve of M z = F
+MAX_CHANNELS = 5  # beyond, the 3^k sign patterns of the inputs are not all searched
+
+Pattern = tuple[int, ...]  # per channel: 1 for u → u, −1 for u → −u, 0 for u ≡ 0
+CONDITIONS = {1: "even", -1: "odd", 0: "zero"}
 
 
 @dataclass(frozen=True)
 class Reversibility:
     involution: str  # how R acts, for the report
-    reversible: bool
-    mismatch: float  # max |f(Rx, −t) + DR f(x, t)| / scale over the samples (0: exact)
+    reversible: bool  # under the conditions in `inputs`
+    mismatch: float  # max |f(Rx, −t, σu) + DR f(x, t, u)| / scale over the samples (0: exact)
     exact: bool  # decided symbolically (first-order systems) or at SAMPLES random states
     outputs: dict[str, str]  # output name -> "even", "odd" or "neither" under R
+    channels: tuple[str, ...]  # the input channels f depends on
+    # each of them -> "even" (u(−t) = u(t)), "odd" (u(−t) = −u(t)), "even or odd" or "zero"
+    # (u ≡ 0): the inputs for which it is reversible; empty when it is not
+    inputs: dict[str, str]
+    explicit_time: bool  # f depends on t explicitly: tested as f(R(x), −t) = −DR f(x, t)
+
+
+def _patterns(count: int) -> list[Pattern]:
+    """Sign patterns σ for `count` channels, weakest condition first (fewest u ≡ 0, then
+    fewest odd inputs); past MAX_CHANNELS only the patterns with one sign for all."""
+    if count > MAX_CHANNELS:
+        return [(1,) * count, (-1,) * count, (0,) * count]
+    found = itertools.product((1, -1, 0), repeat=count)
+    return sorted(found, key=lambda s: (s.count(0), s.count(-1)))
+
+
+def input_conditions(
+    channels: Sequence[sympy.Symbol], passes: Callable[[Pattern], bool]
+) -> tuple[Pattern | None, dict[str, str]]:
+    """The first sign pattern σ under which `passes`, and each channel's condition in it:
+    "even" (u(−t) = u(t)), "odd", "zero" (u ≡ 0), or "even or odd" when flipping that sign
+    alone passes too (f is then even in u, whatever the other inputs)."""
+    chosen = next((s for s in _patterns(len(channels)) if passes(s)), None)
+    if chosen is None:
+        return None, {}
+    conditions = {}
+    for i, (u, sign) in enumerate(zip(channels, chosen, strict=True)):
+        flipped = passes((*chosen[:i], -sign, *chosen[i + 1 :])) if sign else False
+        conditions[u.name] = "even or odd" if flipped else CONDITIONS[sign]
+    return chosen, conditions
 
 
 def first_order(
@@ -46,16 +92,35 @@ def first_order(
     rhs: Sequence[sympy.Expr],
     t: sympy.Symbol,
     involution: Mapping[sympy.Symbol, sympy.Expr],
+    channels: Sequence[sympy.Symbol] = (),
 ) -> Reversibility:
-    """Exact test of ẋ = f(x, t) (e.g. (2.181)) under x → R(x) given on every state."""
+    """Exact test of ẋ = f(x, t, u) (e.g. (2.181)) under x → R(x) given on every state,
+    with inputs u(−t) = σu(t) for the weakest σ that passes."""
     image = [involution.get(s, s) for s in states]
     jac = sympy.Matrix(image).jacobian(list(states))
     swap = {**dict(zip(states, image, strict=True)), t: -t}
     f = sympy.Matrix(list(rhs))
-    residual = (f.xreplace(swap) + jac * f).applyfunc(sympy.simplify)
+    entering = [u for u in channels if f.has(u)]
+
+    @cache
+    def passes(signs: Pattern) -> bool:
+        inputs = {u: s * u for u, s in zip(entering, signs, strict=True)}
+        zero = {u: 0 for u, s in zip(entering, signs, strict=True) if s == 0}
+        at = f.xreplace(zero)
+        residual = (at.xreplace({**swap, **inputs}) + jac * at).applyfunc(sympy.simplify)
+        return bool(residual == sympy.zeros(*residual.shape))
+
+    chosen, inputs = input_conditions(entering, passes)
     words = ", ".join(f"{s} → {e}" for s, e in zip(states, image, strict=True))
     return Reversibility(
-        f"({words}), t → −t", residual == sympy.zeros(*residual.shape), 0.0, True, {}
+        f"({words}), t → −t",
+        chosen is not None,
+        0.0,
+        True,
+        {},
+        tuple(u.name for u in entering),
+        inputs,
+        f.has(t),
     )
 
 
@@ -139,17 +204,19 @@ def _state_map(eqs: Equations, phi: Mapping[sympy.Symbol, sympy.Expr]) -> sympy.
 
 
 class _Field:
-    """f(x, t) and the outputs of derived equations, compiled once and evaluated numerically."""
+    """f(x, t, u) and the outputs of derived equations, compiled once and evaluated
+    numerically, with the parameters fixed and the channels u given at each call."""
 
     def __init__(self, eqs: Equations, fixed: dict[sympy.Symbol, float]) -> None:
         self.eqs = eqs
         self.cells = sorted(eqs.mass)
-        args = [*eqs.states, eqs.t, *fixed]
+        args = [*eqs.states, eqs.t, *eqs.channels, *fixed]
         self.fixed = list(fixed.values())
         first = [*(eqs.mass[c] for c in self.cells), *eqs.forcing, *eqs.kinematics]
         outputs = [
             e.xreplace(eqs.substitutions).xreplace(eqs.substitutions) for e in eqs.outputs.values()
         ]
+        self.rhs = first
         self.dynamics = symengine.Lambdify(
             [to_engine(a) for a in args], [to_engine(e) for e in first], real=True
         )
@@ -163,9 +230,13 @@ class _Field:
             else None
         )
 
-    def __call__(self, x: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    def has(self, symbol: sympy.Symbol) -> bool:
+        """Whether f (M, F or the kinematics) depends on `symbol`."""
+        return any(e.has(symbol) for e in self.rhs)
+
+    def __call__(self, x: np.ndarray, t: float, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         eqs = self.eqs
-        args = [*x, t, *self.fixed]
+        args = [*x, t, *u, *self.fixed]
         values = np.asarray(self.dynamics(args), dtype=float).reshape(-1)
         mass = np.zeros((eqs.nz, eqs.nz))
         for k, (i, j) in enumerate(self.cells):
@@ -179,15 +250,40 @@ class _Field:
         return np.concatenate([kin, z[: eqs.ns]]), y
 
 
+@dataclass(frozen=True)
+class _Sample:
+    x: np.ndarray
+    t: float
+    u: np.ndarray  # channel values
+    rx: np.ndarray  # R(x)
+    dr: np.ndarray  # DR(x)
+
+
+def _parity(
+    outputs: Sequence[str], pairs: Sequence[tuple[np.ndarray, np.ndarray]]
+) -> dict[str, str]:
+    """Each output even (y(Rx, −t) = y(x, t)), odd or neither over the (y, y_R) pairs."""
+    parity = {name: {"even", "odd"} for name in outputs}
+    for y, yr in pairs:
+        for k, name in enumerate(outputs):
+            size = 1.0 + abs(y[k])
+            if abs(yr[k] - y[k]) > TOL * size:
+                parity[name].discard("even")
+            if abs(yr[k] + y[k]) > TOL * size:
+                parity[name].discard("odd")
+    return {n: (sorted(p)[0] if p else "neither") for n, p in parity.items()}
+
+
 def reversibility(model: Model, standard: bool = True, seed: int = 5) -> Reversibility:
     """Test the default form of `model` (speeds q̇) under the standard reversal, or, with
-    standard=False, under the file's `analysis.involution`, at SAMPLES random states; a
-    first-order file (`first_order`) is decided exactly, x → x being its standard map."""
+    standard=False, under the file's `analysis.involution`, at SAMPLES random states and
+    input values; a first-order file (`first_order`) is decided exactly, x → x being its
+    standard map. The input condition is the weakest that passes (`input_conditions`)."""
     phi = {} if standard else _positions(model)
     if model.first_order:
         states = list(model.first_order)
         rates = [f.xreplace(model.explicit_inputs) for f in model.first_order.values()]
-        return first_order(states, rates, model.t, phi)
+        return first_order(states, rates, model.t, phi, model.channels)
     eqs = derive(model, default_form(model))
     state_map = _state_map(eqs, phi)
     # the standard reversal is linear: DR = diag(1, −1); otherwise DR is differentiated
@@ -197,29 +293,47 @@ def reversibility(model: Model, standard: bool = True, seed: int = 5) -> Reversi
     fixed: dict[sympy.Symbol, float] = dict(
         zip(eqs.parameters, eqs.parameter_defaults, strict=True)
     )
-    fixed.update({u: float(rng.uniform(-1, 1)) for u in eqs.channels})  # constant inputs
     field = _Field(eqs, fixed)
-    worst = 0.0
-    parity = {name: {"even", "odd"} for name in eqs.outputs}
+    samples = []
     for _ in range(SAMPLES):
         x = rng.uniform(-1.2, 1.2, eqs.nx)
         t = float(rng.uniform(0.1, 2.0))
+        u = rng.uniform(-1, 1, len(eqs.channels))
         at = {**dict(zip(eqs.states, x, strict=True)), **fixed}
         rx = constant @ x if jac is None else evaluate(list(state_map), at, 1).reshape(-1)
         dr = constant if jac is None else evaluate(list(jac), at, 1).reshape(eqs.nx, eqs.nx)
-        f, y = field(x, t)
-        fr, yr = field(rx, -t)
-        scale = 1.0 + float(np.max(np.abs(f)))
-        worst = max(worst, float(np.max(np.abs(fr + dr @ f))) / scale)
-        for k, name in enumerate(eqs.outputs):
-            size = 1.0 + abs(y[k])
-            if abs(yr[k] - y[k]) > TOL * size:
-                parity[name].discard("even")
-            if abs(yr[k] + y[k]) > TOL * size:
-                parity[name].discard("odd")
-    outputs = {n: (sorted(p)[0] if p else "neither") for n, p in parity.items()}
+        samples.append(_Sample(x, t, u, rx, dr))
+    entering = [k for k, u in enumerate(eqs.channels) if field.has(u)]
+
+    @cache
+    def compare(signs: Pattern) -> tuple[float, tuple[tuple[np.ndarray, np.ndarray], ...]]:
+        """The largest mismatch and the (y, y_R) pairs with u → σu on the channels in f."""
+        sigma = np.ones(len(eqs.channels))
+        sigma[entering] = signs
+        worst, pairs = 0.0, []
+        for s in samples:
+            u = np.where(sigma == 0, 0.0, s.u)
+            f, y = field(s.x, s.t, u)
+            fr, yr = field(s.rx, -s.t, sigma * u)
+            scale = 1.0 + float(np.max(np.abs(f)))
+            worst = max(worst, float(np.max(np.abs(fr + s.dr @ f))) / scale)
+            pairs.append((y, yr))
+        return worst, tuple(pairs)
+
+    channels = [eqs.channels[k] for k in entering]
+    chosen, inputs = input_conditions(channels, lambda signs: compare(signs)[0] <= TOL)
+    worst, pairs = compare(chosen if chosen is not None else (1,) * len(entering))
     if standard:
         words = "standard: (q, q̇, t) → (q, −q̇, −t)"
     else:
         words = ", ".join(f"{q} → {e}" for q, e in phi.items()) + ", q̇ → −Dφ q̇, t → −t"
-    return Reversibility(words, worst <= TOL, worst, False, outputs)
+    return Reversibility(
+        words,
+        chosen is not None,
+        worst,
+        False,
+        _parity(list(eqs.outputs), pairs),
+        tuple(u.name for u in channels),
+        inputs,
+        field.has(eqs.t),
+    )

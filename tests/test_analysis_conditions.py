@@ -1,0 +1,148 @@
+"""The conditions the analyses state instead of assuming: the input parity under which a
+system is time-reversible (2.178)–(2.180)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy
+from scipy.integrate import solve_ivp
+
+from eomgen.analysis import reversibility as rev
+from eomgen.analysis.report import analyse
+from eomgen.api import load
+from eomgen.model import Model
+
+OSCILLATOR = """\
+name: s
+parameters: {w: {value: 2.0}, F0: {value: 0.5}}
+coordinates: [x]
+kinetic: x_dot**2/2
+potential: x**2/2
+"""
+
+
+def _system(tmp_path: Path, text: str) -> Model:
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    return load(path).model
+
+
+# -- time reversal with inputs ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("inputs", "force", "conditions"),
+    [
+        ("u: {channel: true}", "u", {"u": "even"}),  # a force: even under q̇ → −q̇
+        ("u: {channel: true}", "-u*x_dot", {"u": "odd"}),  # a gain on the odd q̇
+        ("u: {channel: true}", "u**2", {"u": "even or odd"}),
+        ("u: {channel: true}", "u - u*x_dot", {"u": "zero"}),  # neither sign: only u ≡ 0
+        ("u: {channel: true}\n  v: {channel: true}", "u - v*x_dot", {"u": "even", "v": "odd"}),
+    ],
+)
+def test_free_input_channel_reversible_under_a_parity(
+    tmp_path: Path, inputs: str, force: str, conditions: dict[str, str]
+) -> None:
+    model = _system(tmp_path, OSCILLATOR + f"inputs:\n  {inputs}\nforces:\n  x: {force}\n")
+    result = rev.reversibility(model)
+    assert result.reversible and result.mismatch == 0.0
+    assert result.inputs == conditions and result.channels == tuple(conditions)
+    assert not result.explicit_time
+
+
+def test_input_that_only_reaches_an_output_is_free(tmp_path: Path) -> None:
+    model = _system(tmp_path, OSCILLATOR + "inputs:\n  u: {channel: true}\noutputs:\n  p: u*x\n")
+    result = rev.reversibility(model)
+    assert result.reversible and result.inputs == {} and result.channels == ()
+    assert result.outputs["p"] == "even"
+
+
+def test_no_input_parity_makes_a_rheonomic_channel_reversible(tmp_path: Path) -> None:
+    """In u cos(w t) + u x_dot the first term asks u → u and the second u → −u: reversible
+    only for u ≡ 0 (the oscillator). With u − F0 x_dot no input makes it reversible."""
+    inputs = "inputs:\n  u: {channel: true}\n"
+    mixed = _system(tmp_path, OSCILLATOR + inputs + "forces:\n  x: u*cos(w*t) + u*x_dot\n")
+    assert rev.reversibility(mixed).inputs == {"u": "zero"}
+    damped = _system(tmp_path, OSCILLATOR + inputs + "forces:\n  x: u - F0*x_dot\n")
+    result = rev.reversibility(damped)
+    assert not result.reversible and result.inputs == {} and result.channels == ("u",)
+    assert result.mismatch > 0.1
+
+
+def _reversed_motion_mismatch(rhs: Callable[[float, np.ndarray], np.ndarray]) -> float:
+    """|x(t) − R x(−t)| at t = 3 for x(0) = (0.4, 0.3), with R(x, v) = (x, −v): the second
+    motion integrated forward from R x(0), the first backward from x(0)."""
+    opts = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
+    back = solve_ivp(rhs, (0, -3), [0.4, 0.3], **opts).y[:, -1]
+    ahead = solve_ivp(rhs, (0, 3), [0.4, -0.3], **opts).y[:, -1]
+    return float(np.max(np.abs(ahead - back * np.array([1.0, -1.0]))))
+
+
+@pytest.mark.parametrize(
+    ("gain", "want"), [(np.sin, True), (np.cos, False)], ids=["odd u", "even u"]
+)
+def test_odd_gain_condition_holds_on_the_motion(gain: Callable[[float], float], want: bool) -> None:
+    """The definition behind 'odd': ẍ = −x − u(t) ẋ (the gain case above) integrated with
+    u = sin t has R x(−t) as a solution; with u = cos t it has not."""
+
+    def rhs(t: float, s: np.ndarray) -> np.ndarray:
+        return np.array([s[1], -s[0] - gain(t) * s[1]])
+
+    mismatch = _reversed_motion_mismatch(rhs)
+    assert (mismatch < 1e-8) == want, mismatch
+
+
+@pytest.mark.parametrize(("drive", "reversible"), [("cos", True), ("sin", False)])
+def test_explicit_time_function_is_tested_at_minus_t(
+    tmp_path: Path, drive: str, reversible: bool
+) -> None:
+    """ẍ = −x + F0 drive(w t) as an explicit input: f(x, −q̇, −t) = −DR f(x, q̇, t) holds
+    for the even cos drive (reversal about t = 0) and not for sin."""
+    text = OSCILLATOR + f"inputs:\n  d: {{expression: F0*{drive}(w*t)}}\nforces:\n  x: d\n"
+    result = rev.reversibility(_system(tmp_path, text))
+    assert result.explicit_time and result.channels == () and result.inputs == {}
+    assert result.reversible == reversible
+    assert (result.mismatch == 0.0) if reversible else (result.mismatch > 0.1)
+    f0, w = 0.5, 2.0
+    mismatch = _reversed_motion_mismatch(
+        lambda t, s: np.array([s[1], -s[0] + f0 * getattr(np, drive)(w * t)])
+    )
+    assert (mismatch < 1e-8) == reversible, mismatch
+
+
+def test_first_order_inputs_and_time_are_exact() -> None:
+    """ẋ = u is reversible under x → x, t → −t for odd inputs; ẋ = sin t is (x = −cos t is
+    even), ẋ = cos t is not."""
+    x, t, u = sympy.symbols("x t u")
+    driven = rev.first_order([x], [u], t, {}, [u])
+    assert driven.exact and driven.reversible and driven.inputs == {"u": "odd"}
+    assert not driven.explicit_time
+    assert rev.first_order([x], [sympy.sin(t)], t, {}).reversible
+    timed = rev.first_order([x], [sympy.cos(t)], t, {})
+    assert timed.explicit_time and not timed.reversible
+
+
+def test_first_order_file_with_a_channel(tmp_path: Path) -> None:
+    text = "name: s\ncoordinates: [x, y]\ninputs:\n  u: {channel: true}\n"
+    text += "first_order:\n  x: y\n  y: -x + u*y\nanalysis:\n  involution: {y: -y}\n"
+    a = analyse(_system(tmp_path, text))
+    assert a.involution is not None
+    assert a.involution.reversible and a.involution.inputs == {"u": "odd"}
+    assert not a.reversal.reversible and a.reversal.channels == ("u",)
+
+
+def test_many_channels_search_one_sign_for_all(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Past MAX_CHANNELS only one sign for every channel is tried: u even and v odd is not
+    among them, u and v both even is."""
+    monkeypatch.setattr(rev, "MAX_CHANNELS", 1)
+    inputs = "inputs:\n  u: {channel: true}\n  v: {channel: true}\n"
+    both = _system(tmp_path, OSCILLATOR + inputs + "forces:\n  x: u + v\n")
+    assert rev.reversibility(both).inputs == {"u": "even", "v": "even"}
+    mixed = _system(tmp_path, OSCILLATOR + inputs + "forces:\n  x: u - v*x_dot\n")
+    assert rev.reversibility(mixed).inputs == {"u": "zero", "v": "zero"}
