@@ -1,5 +1,6 @@
 """The conditions the analyses state instead of assuming: the input parity under which a
-system is time-reversible (2.178)–(2.180)."""
+system is time-reversible (2.178)–(2.180) and the parameter values where a constraint is
+integrable (2.16)–(2.19)."""
 
 from __future__ import annotations
 
@@ -9,9 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy
+from conftest import REPO
 from scipy.integrate import solve_ivp
 
 from eomgen.analysis import reversibility as rev
+from eomgen.analysis.integrability import classify, integrability
 from eomgen.analysis.report import analyse
 from eomgen.api import load
 from eomgen.model import Model
@@ -146,3 +149,46 @@ def test_many_channels_search_one_sign_for_all(
     assert rev.reversibility(both).inputs == {"u": "even", "v": "even"}
     mixed = _system(tmp_path, OSCILLATOR + inputs + "forces:\n  x: u - v*x_dot\n")
     assert rev.reversibility(mixed).inputs == {"u": "zero", "v": "zero"}
+
+
+# -- integrability where parameters vanish ---------------------------------------------------
+
+TWISTED = """\
+name: twisted
+parameters: {c: {value: 0.5}}
+coordinates: [q1, q2, q3]
+kinetic: (q1_dot**2 + q2_dot**2 + q3_dot**2)/2
+constraints:
+  twist: {nonholonomic: q3_dot - c*q1*q2_dot}
+"""
+
+
+def test_constraint_integrable_only_when_a_parameter_vanishes(tmp_path: Path) -> None:
+    """dq3 − c q1 dq2: ω ∧ dω = −c dq1 ∧ dq2 ∧ dq3, not integrable for c ≠ 0 and
+    integrable (dq3 = 0) when c = 0."""
+    (result,) = integrability(_system(tmp_path, TWISTED))
+    c = sympy.Symbol("c")
+    assert result.verdict == "not integrable" and result.surfaces == ()
+    assert result.condition == (-c,) and result.integrable_when == (c,)
+    q = sympy.symbols("q1 q2 q3")
+    lossless = classify(["twist"], [[0, 0, 1]], q)  # the same form with c = 0
+    assert lossless.verdict == "integrable" and lossless.holonomic == q[2]
+
+
+def test_parameter_factors_of_a_product() -> None:
+    """c (a − b) q1 dq2 + dq3: integrable when c = 0 or a = b; the coordinate factor q1 is
+    not shared, the constant −1 is not a condition."""
+    q1, q2, q3, a, b, c = sympy.symbols("q1 q2 q3 a b c")
+    result = classify(["w"], [[0, c * (a - b) * q1, 1]], [q1, q2, q3])
+    assert result.verdict == "not integrable"
+    assert set(result.integrable_when) == {c, a - b}
+
+
+def test_sleigh_has_no_parameter_condition_and_disc_has_its_radius() -> None:
+    """The skate's ω ∧ dω = −1 vanishes for no parameters; the vertical disc's −R sin ψ does
+    when R = 0, besides its surfaces ψ = kπ."""
+    sleigh = integrability(load(REPO / "systems" / "sleigh.yaml").model)
+    assert [r.integrable_when for r in sleigh] == [()]
+    disc = integrability(load(REPO / "systems" / "rolling_disc.yaml").model)
+    radius = sympy.Symbol("R")
+    assert all(r.integrable_when == (radius,) for r in disc if not r.declared_holonomic)

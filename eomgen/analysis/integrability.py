@@ -4,7 +4,9 @@ Frobenius: one form ω is integrable (has an integrating factor β with βω = d
 ω ∧ dω = 0; m forms are integrable together iff dω_k ∧ ω_1 ∧ … ∧ ω_m = 0 for every k.
 Where the condition is a non-zero function, its coordinate-dependent common factors are
 the surfaces on which it vanishes (Example 2.2's (2.21), Example 2.3's ψ = kπ); on such a
-surface the restricted form is integrated when SymPy can.
+surface the restricted form is integrated when SymPy can. Its common factors of the
+parameters alone are not assumed non-zero: where one vanishes the constraint is integrable
+everywhere (dq3 − c q1 dq2 has ω ∧ dω = −c dq1 ∧ dq2 ∧ dq3: integrable when c = 0).
 """
 
 from __future__ import annotations
@@ -36,9 +38,13 @@ class Surface:
 @dataclass(frozen=True)
 class Integrability:
     names: tuple[str, ...]  # the constraint(s) tested together
-    verdict: str  # "integrable", "not integrable" or "integrable only on a surface"
+    # for general parameter values: "integrable", "not integrable" or "integrable only on a
+    # surface"
+    verdict: str
     condition: tuple[sympy.Expr, ...]  # the non-zero components of the Frobenius condition
     surfaces: tuple[Surface, ...]
+    # the condition's common factors g of the parameters alone: integrable where any g = 0
+    integrable_when: tuple[sympy.Expr, ...]
     holonomic: sympy.Expr | None  # h with βω = dh, when integrable and SymPy finds it
     declared_holonomic: bool = False
 
@@ -135,20 +141,24 @@ def potential(row: Sequence[sympy.Expr], variables: Sequence[sympy.Symbol]) -> s
     return None
 
 
+def common_factors(condition: tuple[sympy.Expr, ...]) -> list[sympy.Expr]:
+    """The irreducible non-numeric factors of the components' common numerator; none when
+    SymPy cannot take it apart."""
+    try:  # the zero set is that of the numerator
+        common = sympy.numer(sympy.together(reduce(sympy.gcd, condition)))
+        return [f for f, _ in sympy.factor_list(common)[1]]
+    except sympy.PolynomialError:
+        return []
+
+
 def _surfaces(
-    condition: tuple[sympy.Expr, ...],
+    factors: Sequence[sympy.Expr],
     row: Sequence[sympy.Expr] | None,
     variables: Sequence[sympy.Symbol],
 ) -> list[Surface]:
-    """The coordinate-dependent common factors of the condition and, for one constraint,
-    the restriction of ω to each surface."""
+    """The surfaces where coordinate-dependent common factors of the condition vanish and,
+    for one constraint, the restriction of ω to each surface."""
     moving = set(variables)
-    try:  # the zero set is that of the numerator; a factor SymPy cannot take apart is kept whole
-        common = sympy.numer(sympy.together(reduce(sympy.gcd, condition)))
-        parts = [f for f, _ in sympy.factor_list(common)[1]]
-    except sympy.PolynomialError:
-        return []
-    factors = [f for f in parts if f.free_symbols & moving]
     surfaces = []
     for factor in factors:
         variable: sympy.Symbol | None = None
@@ -195,14 +205,18 @@ def classify(
     rows: Sequence[Sequence[sympy.Expr]],
     variables: Sequence[sympy.Symbol],
 ) -> Integrability:
-    """Frobenius test of the Pfaffian forms `rows` over `variables`."""
+    """Frobenius test of the Pfaffian forms `rows` over `variables`; every other symbol is a
+    parameter."""
     condition = frobenius(rows, variables)
     if not condition:
         holonomic = potential(rows[0], variables) if len(rows) == 1 else None
-        return Integrability(tuple(names), "integrable", (), (), holonomic)
-    surfaces = _surfaces(condition, rows[0] if len(rows) == 1 else None, variables)
+        return Integrability(tuple(names), "integrable", (), (), (), holonomic)
+    factors = common_factors(condition)
+    moving = [f for f in factors if f.free_symbols & set(variables)]
+    fixed = tuple(f for f in factors if not f.free_symbols & set(variables))
+    surfaces = _surfaces(moving, rows[0] if len(rows) == 1 else None, variables)
     verdict = "integrable only on a surface" if surfaces else "not integrable"
-    return Integrability(tuple(names), verdict, condition, tuple(surfaces), None)
+    return Integrability(tuple(names), verdict, condition, tuple(surfaces), fixed, None)
 
 
 def integrability(model: Model) -> tuple[Integrability, ...]:
@@ -221,7 +235,9 @@ def integrability(model: Model) -> tuple[Integrability, ...]:
     for c, row in zip(constraints, rows, strict=True):
         if c.kind == "holonomic":
             results.append(
-                Integrability((c.name,), "integrable", (), (), c.position, declared_holonomic=True)
+                Integrability(
+                    (c.name,), "integrable", (), (), (), c.position, declared_holonomic=True
+                )
             )
         else:
             results.append(classify([c.name], [row], variables))

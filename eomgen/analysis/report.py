@@ -117,6 +117,11 @@ def _conservation(c: Conservation) -> list[str]:
     return [*lines, ""]
 
 
+def _alternatives(factors: tuple[sympy.Expr, ...]) -> str:
+    """`c = 0`, or `a = 0 or b = 0`: any one of the factors vanishing suffices."""
+    return " or ".join(f"{_expr(g)} = 0" for g in factors)
+
+
 def _integrability(results: tuple[Integrability, ...]) -> list[str]:
     lines = ["## Constraint integrability (2.16)–(2.19)", ""]
     if not results:
@@ -135,6 +140,8 @@ def _integrability(results: tuple[Integrability, ...]) -> list[str]:
                 if r.holonomic is not None
                 else "; SymPy finds no closed-form h"
             )
+        if r.integrable_when:
+            line += "; integrable everywhere when " + _alternatives(r.integrable_when)
         lines.append(line + ".")
         for s in r.surfaces:
             where = ", ".join(f"{s.variable} = {sympy.sstr(v)}" for v in s.solutions)
