@@ -1,6 +1,6 @@
 """The conditions the analyses state instead of assuming: the input parity under which a
-system is time-reversible (2.178)–(2.180) and the parameter values where a constraint is
-integrable (2.16)–(2.19)."""
+system is time-reversible (2.178)–(2.180), the parameter values where a constraint is
+integrable (2.16)–(2.19) and where the energy (2.87) is conserved."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from conftest import REPO
 from scipy.integrate import solve_ivp
 
 from eomgen.analysis import reversibility as rev
+from eomgen.analysis.conservation import conservation
 from eomgen.analysis.integrability import classify, integrability
 from eomgen.analysis.report import analyse
 from eomgen.api import load
@@ -192,3 +193,28 @@ def test_sleigh_has_no_parameter_condition_and_disc_has_its_radius() -> None:
     disc = integrability(load(REPO / "systems" / "rolling_disc.yaml").model)
     radius = sympy.Symbol("R")
     assert all(r.integrable_when == (radius,) for r in disc if not r.declared_holonomic)
+
+
+# -- energy conserved where parameters vanish ------------------------------------------------
+
+
+def test_damped_pendulum_energy_conserved_when_c_vanishes() -> None:
+    energy = conservation(load(REPO / "systems" / "damped_pendulum.yaml").model).energy
+    c, w = sympy.symbols("c theta_dot")
+    assert not energy.conserved and sympy.expand(energy.rate + c * w**2) == 0
+    assert energy.conserved_when == (c,)
+
+
+@pytest.mark.parametrize(
+    ("name", "when"),
+    [
+        ("pendulum_driven_pivot", ("A", "w")),  # x_P = A sin(w t) at rest; m scales E too
+        ("ball_turntable", ("Omega",)),  # the turntable at rest: b = 0
+        ("ball_slipping", ("Cs",)),  # the slip force −Cs N/D does work
+        ("transmission_line", ()),  # F q_dot[0]: the input channel F is not a parameter
+        ("kepler", ()),  # conserved
+    ],
+)
+def test_energy_parameter_conditions(name: str, when: tuple[str, ...]) -> None:
+    energy = conservation(load(REPO / "systems" / f"{name}.yaml").model).energy
+    assert energy.conserved_when == tuple(sympy.Symbol(s) for s in when)

@@ -6,6 +6,10 @@ Along the motion d/dt(∂L/∂q̇) − ∂L/∂q = Q − Aᵀλ with A q̇ + b =
     dE/dt = −∂L/∂t + Q·q̇ + λᵀb             (power balance behind (2.87))
     ṗ_j  = Q_j − Σ_k A_kj λ_k               for a cyclic q_j (2.90), (2.92)
     dF/dt = {F, H} + ∂F/∂t + ∂F/∂p·(Q − Aᵀλ) in canonical (q, p)   (2.139)
+
+A non-zero dE/dt is for general parameter values: its common factors of the parameters
+alone (c in the damped pendulum's −c θ̇²) are reported, E being conserved where one vanishes,
+except the factors of E itself (an overall scale m), with which E vanishes identically.
 """
 
 from __future__ import annotations
@@ -26,8 +30,10 @@ from eomgen.spec.expressions import parse_expression
 class Energy:
     function: sympy.Expr  # E = ∂L/∂q̇·q̇ − L (2.87)
     rate: sympy.Expr  # dE/dt along the motion, with λ and input rates as symbols
-    conserved: bool
+    conserved: bool  # for general parameter values
     reasons: tuple[str, ...]  # why not, when it is not
+    # the common factors g of the rate in the parameters alone: conserved where any g = 0
+    conserved_when: tuple[sympy.Expr, ...]
 
 
 @dataclass(frozen=True)
@@ -67,6 +73,17 @@ def _reduce(expr: sympy.Expr) -> sympy.Expr:
     return sympy.simplify(expanded)
 
 
+def parameter_factors(expr: sympy.Expr, parameters: set[sympy.Symbol]) -> tuple[sympy.Expr, ...]:
+    """The common factors of the terms of `expr` that are functions of `parameters` alone
+    (sympy.factor_terms, so cheap on long sums); zero where any of them vanishes."""
+    found = []
+    for factor in sympy.Mul.make_args(sympy.factor_terms(expr)):
+        base, exponent = factor.as_base_exp()
+        if exponent.is_positive and not base.is_number and base.free_symbols <= parameters:
+            found.append(base)
+    return tuple(sorted(found, key=sympy.default_sort_key))
+
+
 def _input_rates(model: Model, lag: sympy.Expr) -> sympy.Expr:
     """dL/dt through free input channels u(t): Σ ∂L/∂u u̇, with u̇ a symbol u_dot."""
     return sympy.Add(*(sympy.diff(lag, u) * sympy.Symbol(u.name + "_dot") for u in model.channels))
@@ -97,7 +114,13 @@ def energy(model: Model) -> Energy:
     rheonomic = [c.name for c in model.constraints.constraints if _reduce(c.offset) != 0]
     if rheonomic:
         reasons.append(f"constraints with b ≠ 0 do work: {', '.join(rheonomic)}")
-    return Energy(_reduce(function), rate, rate == 0, tuple(reasons))
+    function = _reduce(function)
+    when: tuple[sympy.Expr, ...] = ()
+    if rate != 0:  # a factor of E too (an overall scale m) makes E ≡ 0: no condition
+        parameters = {p.symbol for p in model.parameters}
+        scale = set(parameter_factors(function, parameters))
+        when = tuple(g for g in parameter_factors(rate, parameters) if g not in scale)
+    return Energy(function, rate, rate == 0, tuple(reasons), when)
 
 
 def cyclic_coordinates(model: Model) -> tuple[Cyclic, ...]:

@@ -82,6 +82,7 @@ def _conservation(c: Conservation) -> list[str]:
         f"- Along the motion dE/dt = −∂L/∂t + Q·q̇ + λᵀb = {_expr(e.rate)}",
         f"- Energy is **{'conserved' if e.conserved else 'not conserved'}**"
         + (f": {'; '.join(e.reasons)}" if e.reasons else "")
+        + (f"; it is conserved when {_alternatives(e.conserved_when)}" if e.conserved_when else "")
         + ".",
     ]
     if c.canonical is not None:
