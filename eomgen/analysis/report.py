@@ -82,6 +82,7 @@ def _conservation(c: Conservation) -> list[str]:
         f"- Along the motion dE/dt = −∂L/∂t + Q·q̇ + λᵀb = {_expr(e.rate)}",
         f"- Energy is **{'conserved' if e.conserved else 'not conserved'}**"
         + (f": {'; '.join(e.reasons)}" if e.reasons else "")
+        + (f"; it is conserved when {_alternatives(e.conserved_when)}" if e.conserved_when else "")
         + ".",
     ]
     if c.canonical is not None:
@@ -117,6 +118,11 @@ def _conservation(c: Conservation) -> list[str]:
     return [*lines, ""]
 
 
+def _alternatives(factors: tuple[sympy.Expr, ...]) -> str:
+    """`c = 0`, or `a = 0 or b = 0`: any one of the factors vanishing suffices."""
+    return " or ".join(f"{_expr(g)} = 0" for g in factors)
+
+
 def _integrability(results: tuple[Integrability, ...]) -> list[str]:
     lines = ["## Constraint integrability (2.16)–(2.19)", ""]
     if not results:
@@ -135,6 +141,8 @@ def _integrability(results: tuple[Integrability, ...]) -> list[str]:
                 if r.holonomic is not None
                 else "; SymPy finds no closed-form h"
             )
+        if r.integrable_when:
+            line += "; integrable everywhere when " + _alternatives(r.integrable_when)
         lines.append(line + ".")
         for s in r.surfaces:
             where = ", ".join(f"{s.variable} = {sympy.sstr(v)}" for v in s.solutions)
@@ -147,6 +155,24 @@ def _integrability(results: tuple[Integrability, ...]) -> list[str]:
     return [*lines, ""]
 
 
+INPUT_WORDS = {
+    "even": "{u}(−t) = {u}(t)",
+    "odd": "{u}(−t) = −{u}(t)",
+    "even or odd": "{u}(−t) = ±{u}(t)",
+    "zero": "{u} ≡ 0",
+}
+
+
+def _inputs(rev: Reversibility) -> str:
+    """The input condition of the verdict: for inputs with u(−t) = u(t), …"""
+    if not rev.reversible:
+        return f" whatever the parity of {', '.join(rev.channels)}" if rev.channels else ""
+    if not rev.inputs:
+        return ""
+    words = [INPUT_WORDS[c].format(u=u) for u, c in rev.inputs.items()]
+    return " for inputs with " + " and ".join(words)
+
+
 def _reversal(a: Analysis) -> list[str]:
     lines = ["## Time reversal (2.178)–(2.180)", ""]
     for rev in [a.reversal, *([a.involution] if a.involution else [])]:
@@ -157,7 +183,12 @@ def _reversal(a: Analysis) -> list[str]:
             "parameters at their defaults"
         )
         verdict = "reversible" if rev.reversible else "not reversible"
-        lines.append(f"- Under {rev.involution}: **{verdict}** ({how}).")
+        lines.append(f"- Under {rev.involution}: **{verdict}**{_inputs(rev)} ({how}).")
+        if rev.explicit_time:
+            lines.append(
+                "  - f depends on t explicitly: tested as f(R(x), −t) = −DR f(x, t), "
+                "a reversal about t = 0"
+            )
         even = [n for n, p in rev.outputs.items() if p == "even"]
         odd = [n for n, p in rev.outputs.items() if p == "odd"]
         neither = [n for n, p in rev.outputs.items() if p == "neither"]
