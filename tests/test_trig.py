@@ -55,3 +55,16 @@ def test_reduce_in_groups_by_the_speed_monomials() -> None:
 def test_speeds_in_a_denominator_are_left_alone() -> None:
     expr = u * sin(a) ** 2 / (1 + v)
     assert reduce_in(expr, [u, v]) == expr
+
+
+def test_minimal_outputs_lose_the_pythagorean_factors() -> None:
+    """The sleigh's energy in the minimal form, after v = 0 and ẋ, ẏ from u, ω are put in,
+    is (2.215) exactly, m u²/2 + (J + m l²) ω²/2, without sin θ or cos θ."""
+    from conftest import REPO
+
+    from eomgen.api import load
+
+    eqs = load(REPO / "systems" / "sleigh.yaml").derive("minimal")
+    J, w = sympy.symbols("J omega")
+    assert sympy.expand(eqs.outputs["energy"] - (m * u**2 / 2 + (J + m * l**2) * w**2 / 2)) == 0
+    assert not eqs.outputs["energy"].atoms(sin, cos)

@@ -104,6 +104,7 @@ def minimal(model: Model) -> Equations:
         outputs[f"residual_{con.name}"] = reduce_in(residual, s)
         if con.position is not None:
             outputs[f"position_{con.name}"] = con.position.xreplace(explicit)
+    outputs = shorter_outputs(outputs, free | set(accels))
     return Equations(
         **common_fields(model, "minimal"),
         speeds=tuple(s),
@@ -118,6 +119,23 @@ def minimal(model: Model) -> Equations:
         initial_state=tuple(c.q for c in coords) + tuple(_speed_values(model, s)),
         substitutions=substitutions,
     )
+
+
+def shorter_outputs(
+    outputs: dict[str, sympy.Expr], variables: set[sympy.Symbol]
+) -> dict[str, sympy.Expr]:
+    """The outputs with sin² + cos² = 1 applied per monomial in `variables` (reduce_in), if
+    that makes them cheaper to evaluate after one CSE. The dependent speeds substituted
+    into an output leave sin²θ + cos²θ factors (the sleigh's energy becomes
+    m u²/2 + (J + m l²) ω²/2, as in (2.215)); but the reduction can also break up
+    subexpressions that CSE would share (the ball on the turntable), so both are counted."""
+    reduced = {name: reduce_in(expr, variables) for name, expr in outputs.items()}
+
+    def cost(exprs: dict[str, sympy.Expr]) -> int:
+        temps, values = sympy.cse(list(exprs.values()), order="canonical")
+        return int(sum(sympy.count_ops(v) for _, v in temps) + sympy.count_ops(values))
+
+    return reduced if cost(reduced) < cost(outputs) else outputs
 
 
 def embedded_rates(
