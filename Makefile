@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 SYSTEMS := $(sort $(wildcard systems/*.yaml))
-FIRST_ORDER := $(sort $(wildcard systems/first_order/*.yaml))  # analysed only
+FIRST_ORDER := $(sort $(wildcard systems/first_order/*.yaml))  # x_dot = f(x) given directly
 DEMO := systems/sleigh.yaml
 
 .PHONY: demo test lint generate check-generated bench example clean
@@ -30,11 +30,11 @@ lint: $(STAMP)
 	$(BIN)/mypy
 
 generate: $(STAMP)  ## regenerate every file in generated/, the analysis reports too
-	$(BIN)/eomgen derive --form all $(SYSTEMS) -o generated
+	$(BIN)/eomgen derive --form all $(SYSTEMS) $(FIRST_ORDER) -o generated
 	for f in $(SYSTEMS) $(FIRST_ORDER); do $(BIN)/eomgen analyse $$f -o generated/analysis/$$(basename $$f .yaml).md; done
 
 check-generated: $(STAMP)
-	$(BIN)/eomgen derive --check --form all $(SYSTEMS) -o generated
+	$(BIN)/eomgen derive --check --form all $(SYSTEMS) $(FIRST_ORDER) -o generated
 
 bench: $(STAMP)  ## measure derivation, emission and evaluation speed against peers
 	$(BIN)/python -m pip install --quiet -e '.[dev,bench]'

@@ -332,9 +332,11 @@ def test_first_order_errors_are_located(tmp_path: Path, text: str, message: str,
     assert info.value.location is not None and info.value.location.line == line
 
 
-def test_first_order_files_are_not_derived(tmp_path: Path) -> None:
-    with pytest.raises(SpecError, match="no equations of motion to derive") as info:
-        derive(_system(tmp_path, FIRST + "  y: x\n"))
+def test_first_order_files_have_only_the_first_order_form(tmp_path: Path) -> None:
+    model = _system(tmp_path, FIRST + "  y: x\n")
+    assert derive(model).form == "first_order"
+    with pytest.raises(SpecError, match="has no lagrange form") as info:
+        derive(model, "lagrange")
     assert info.value.location is not None and info.value.location.line == 3
 
 

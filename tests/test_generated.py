@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import REPO, SYSTEMS
+from conftest import FIRST_ORDER, REPO, SYSTEMS
 
 from eomgen.api import generated_files, load
 from eomgen.check.native import NativeModel
@@ -25,7 +25,7 @@ HEADERS = sorted((REPO / "generated").glob("*/*.h"))
 def _golden_names() -> set[str]:
     """One folder per system and applicable form (non-default forms as <name>_<form>)."""
     names = set()
-    for system in SYSTEMS:
+    for system in SYSTEMS + FIRST_ORDER:
         loaded = load(system)
         names |= {loaded.derive(form).name for form in applicable_forms(loaded.model)}
     return names
@@ -37,7 +37,7 @@ def test_every_system_has_golden_files() -> None:
     assert names == {p.stem for p in (REPO / "generated").glob("*/*.py")}
 
 
-@pytest.mark.parametrize("system", SYSTEMS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("system", SYSTEMS + FIRST_ORDER, ids=lambda p: p.stem)
 def test_golden_files_regenerate_identically(system: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(REPO)
     loaded = load(system.relative_to(REPO))
@@ -65,8 +65,9 @@ def test_headers_compile_cleanly(
         up = name.upper()
         lines.append(f'#include "{header}"')
         calls.append(
-            f"  {{ double x[{up}_NX] = {{0}}, p[{up}_NP + 1] = {up}_DEFAULT_PARAMETERS, dx[{up}_NX], y[{up}_NY];\n"
-            f"    double u[{up}_NU + 1] = {{0}}; double M[{up}_NQ * {up}_NQ], F[{up}_NQ]; int i;\n"
+            f"  {{ double x[{up}_NX] = {{0}}, p[{up}_NP + 1] = {up}_DEFAULT_PARAMETERS, dx[{up}_NX];\n"
+            f"    double y[{up}_NY + 1], u[{up}_NU + 1] = {{0}};\n"
+            f"    double M[{up}_NZ * {up}_NZ + 1], F[{up}_NZ + 1]; int i;\n"
             f"    for (i = 0; i < {up}_NX; ++i) x[i] = 0.3 + 0.01 * i;\n"
             f"    {name}_default_parameters(p);\n"
             f"    status |= {name}_rhs(0.1, x, p, u, dx) | {name}_outputs(0.1, x, p, u, y)\n"
@@ -104,6 +105,9 @@ def test_golden_c_matches_golden_numpy(header: Path) -> None:
         )
         got, status = native(function, t, x, p, u)
         assert status == 0
+        if want.size == 0:  # a first-order system has no M, F; one without outputs no y
+            assert got.size == 0
+            continue
         scale = np.max(np.abs(want), axis=1, keepdims=True)
         assert np.all(np.abs(got - want) <= 1e-12 * scale), function
 

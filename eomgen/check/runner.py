@@ -82,7 +82,8 @@ class Checker:
         self.output_symbols = {name: sympy.Symbol(name) for name in eqs.outputs}
         base = system.model.output_scope()
         names = {**base.names, **self.output_symbols}
-        names["energy"] = self.output_symbols["energy"]
+        if "energy" in self.output_symbols:  # every form but first_order has E (2.87)
+            names["energy"] = self.output_symbols["energy"]
         self.scope = Scope(names, base.families)
         self.parameter_scope = Scope(
             {p.name: p for p in eqs.parameters}
@@ -184,6 +185,12 @@ class Checker:
             )
             if name in q_names:
                 q0[q_names.index(name)] = value
+            elif name in qd_names and model.first_order:
+                raise SpecError(
+                    src.location,
+                    f"'{key}': a first-order system's initial state is its coordinates",
+                    f"give {', '.join(q_names)}",
+                )
             elif name in qd_names:
                 qd0[qd_names.index(name)], used_qd = value, True
             elif name in v_names:
@@ -365,11 +372,15 @@ class Checker:
         u = rng.uniform(-1.0, 1.0, size=(len(x), len(eqs.channels)))
         results = []
         channels = u if eqs.channels else None
-        mass = np.asarray(self.module.mass_matrix(t, x, p, channels)).reshape(len(x), eqs.nz, -1)
-        # rhs and outputs pass through the solve of M z = F: two backward-stable solvers may
-        # differ by about cond(M) eps, so each state is allowed SOLVE_SLACK cond(M) eps too
-        solved = np.maximum(checks.agreement_tol, SOLVE_SLACK * np.linalg.cond(mass) * EPS)
-        for function in ("rhs", "outputs", "mass_matrix", "forcing"):
+        solved = np.full(len(x), checks.agreement_tol)
+        functions = ["rhs", "outputs"] if eqs.outputs else ["rhs"]
+        if eqs.nz:  # a first-order system has no M z = F
+            functions += ["mass_matrix", "forcing"]
+            mass = np.asarray(self.module.mass_matrix(t, x, p, channels)).reshape(len(x), eqs.nz, -1)
+            # rhs and outputs pass through the solve of M z = F: two backward-stable solvers may
+            # differ by about cond(M) eps, so each state is allowed SOLVE_SLACK cond(M) eps too
+            solved = np.maximum(solved, SOLVE_SLACK * np.linalg.cond(mass) * EPS)
+        for function in functions:
             reference = np.asarray(getattr(self.module, function)(t, x, p, channels))
             reference = reference.reshape(len(x), -1)
             native, status = self.native(function, t, x, p, u)
@@ -407,7 +418,7 @@ class Checker:
         unknowns = np.asarray(self.module.solve(t, x, p, inputs)[1])
         values.update((s, unknowns[:, i]) for i, s in enumerate(eqs.unknowns))
         cells = sorted(eqs.mass)
-        pairs = {
+        pairs = {} if not eqs.nz else {
             "mass_matrix": (
                 [eqs.mass[c] for c in cells],
                 self.module.mass_matrix(t, x, p, inputs)[
@@ -415,8 +426,11 @@ class Checker:
                 ],
             ),
             "forcing": (list(eqs.forcing), self.module.forcing(t, x, p, inputs)),
-            "outputs": (list(eqs.outputs.values()), self.module.outputs(t, x, p, inputs)),
         }
+        if not eqs.nz:  # a first-order rhs is the kinematics themselves
+            pairs["rhs"] = (list(eqs.kinematics), self.module.rhs(t, x, p, inputs))
+        if eqs.outputs:
+            pairs["outputs"] = (list(eqs.outputs.values()), self.module.outputs(t, x, p, inputs))
         results = []
         for function, (exprs, emitted) in pairs.items():
             reference = evaluate(exprs, values, len(x))

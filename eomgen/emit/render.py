@@ -84,6 +84,8 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
 def _description(eqs: Equations) -> str:
     """The one-line summary of what the header solves."""
     done = "functions return 0 on success."
+    if eqs.nz == 0:
+        return f"{eqs.name}: dx/dt = f(t, x, p, u) given directly (first_order); {done}"
     if eqs.first_block:
         return (
             f"{eqs.name}: M q_dot = p_q - b with x = (q, p_q), then the constrained accelerations "
