@@ -38,7 +38,7 @@ def ldl_factor_lines(
 ) -> list[str] | None:
     """The factorisation half of ldl_solve_lines: L overwrites the strict lower triangle of
     `a` and D goes into _d. None above LDL_LIMIT updates."""
-    below = _elimination(n, cells)
+    below = elimination(n, cells)
     if sum(len(r) * (len(r) + 1) // 2 for r in below) > LDL_LIMIT:
         return None
 
@@ -68,7 +68,7 @@ def ldl_substitution_lines(
     """L y = b, D w = y, Lᵀ z = w in place on b[lo:hi], with the factors of ldl_factor_lines.
     A sub-range solves one diagonal block alone when no cell couples it to the others (a
     block-diagonal M, as in the two-stage forms of eomgen.equations)."""
-    below = _elimination(n, cells)
+    below = elimination(n, cells)
     block = range(lo, hi)
     if any(i not in block for k in block for i in below[k]):
         raise ValueError(f"rows {lo}..{hi - 1} are coupled to the rest of the matrix")
@@ -87,7 +87,7 @@ def ldl_substitution_lines(
     return lines
 
 
-def _elimination(n: int, cells: Iterable[tuple[int, int]]) -> list[list[int]]:
+def elimination(n: int, cells: Iterable[tuple[int, int]]) -> list[list[int]]:
     """below[k]: the rows i > k with L[i][k] != 0, fill-in included, in increasing order."""
     below = [set[int]() for _ in range(n)]
     for i, j in cells:
@@ -99,3 +99,67 @@ def _elimination(n: int, cells: Iterable[tuple[int, int]]) -> list[list[int]]:
             for j in rows[:x]:
                 below[j].add(i)
     return [sorted(r) for r in below]
+
+
+class _Names:
+    """The name holding each cell's current value while the NumPy statements are written.
+    A value still held by its first name (a temporary of the emitted function, maybe shared
+    with other expressions) is never changed in place: its first update makes a new array,
+    under the elimination's own name, which later updates may change in place."""
+
+    def __init__(self, first: dict[tuple[int, ...], str], own: str) -> None:
+        self.current = dict(first)
+        self.own = own  # format string of the elimination's names, e.g. "_a{}_{}"
+        self.owned: set[tuple[int, ...]] = set()
+
+    def __getitem__(self, key: tuple[int, ...]) -> str:
+        return self.current.get(key, "0.0")  # a zero pivot: the LU fallback reports it
+
+    def update(self, key: tuple[int, ...], op: str, operand: str) -> str:
+        """The statement `cell = cell op operand` (op "-" or "/"); an absent cell is 0."""
+        if key in self.owned:
+            return f"{self.current[key]} {op}= {operand}"
+        name = self.own.format(*key)
+        old = self.current.get(key)
+        self.current[key], self.owned = name, self.owned | {key}
+        if old is None:  # fill-in of a structural zero (op is "-" there)
+            return f"{name} = -({operand})"
+        return f"{name} = {old} {op} {operand}"
+
+
+def ldl_numpy_lines(
+    n: int, positive: int, cells: Iterable[tuple[int, int]], blocks: Iterable[tuple[int, int]]
+) -> tuple[list[str], list[list[str]]] | None:
+    """The elimination of ldl_solve_lines as NumPy statements on one array per cell, each
+    holding that cell for a whole batch of states. M's cell (i, j), i <= j, is read from
+    `_M{i}_{j}` and b from `_F{i}`, left unchanged (the LU fallback reads them again);
+    z ends in `_z{i}`, a new array for each i. Returns the factorisation, which calls `_inverse_pivot(d, positive)`
+    once per pivot (it raises on a wrong sign), and the substitution for each (lo, hi) of
+    `blocks` (see ldl_substitution_lines); None above LDL_LIMIT updates."""
+    cells = list(cells)
+    below = elimination(n, cells)
+    if sum(len(r) * (len(r) + 1) // 2 for r in below) > LDL_LIMIT:
+        return None
+    a = _Names({(max(c), min(c)): f"_M{min(c)}_{max(c)}" for c in cells}, "_a{}_{}")
+    pivots: list[str] = []
+    factor: list[str] = []
+    for k in range(n):
+        pivots.append(a[k, k])
+        check = f"_inverse_pivot({a[k, k]}, {k < positive})"
+        factor.append(f"_r = {check}" if below[k] else f"{check}  # the sign test only")
+        factor.extend(f"_l{i}_{k} = {a[i, k]} * _r" for i in below[k])
+        for x, i in enumerate(below[k]):  # a[j, k] is still d_k l_jk: the C code's _w[j]
+            factor.extend(a.update((i, j), "-", f"_l{i}_{k} * {a[j, k]}") for j in below[k][:x])
+            factor.append(a.update((i, i), "-", f"_l{i}_{k} * {a[i, k]}"))
+    substitutions = []
+    for lo, hi in blocks:
+        block = range(lo, hi)
+        if any(i not in block for k in block for i in below[k]):
+            raise ValueError(f"rows {lo}..{hi - 1} are coupled to the rest of the matrix")
+        b = _Names({(i,): f"_F{i}" for i in block}, "_z{}")  # the division makes every _z
+        lines = [b.update((i,), "-", f"_l{i}_{k} * {b[k,]}") for k in block for i in below[k]]
+        lines.extend(b.update((k,), "/", pivots[k]) for k in block)
+        for k in reversed(block):
+            lines.extend(b.update((k,), "-", f"_l{i}_{k} * {b[i,]}") for i in below[k])
+        substitutions.append(lines)
+    return factor, substitutions

@@ -74,9 +74,18 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
             + [f"    _p{i} = p[..., {i}]" for i in range(len(eqs.parameters))]
             + [f"    _u{i} = u[..., {i}]" for i in range(len(eqs.channels))]
         )
+        columns = "\n".join(
+            [f"    _x{i} = x[{i}]" for i in range(eqs.nx)]
+            + [f"    _p{i} = p[{i}]" for i in range(len(eqs.parameters))]
+            + [f"    _u{i} = u[{i}]" for i in range(len(eqs.channels))]
+        )
         accel = "\n".join(f"    _z{i} = _z[..., {i}]" for i in range(eqs.nz))
         files[f"{eqs.name}.py"] = env.get_template("numpy/module.py.j2").render(
-            banner=banner(eqs), unpack=unpack, unpack_accel=accel, **numpy_context(eqs, shared)
+            banner=banner(eqs),
+            unpack=unpack,
+            unpack_columns=columns,
+            unpack_accel=accel,
+            **numpy_context(eqs, shared)
         )
     return files
 

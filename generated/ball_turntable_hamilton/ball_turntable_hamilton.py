@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 45, "mass_matrix": 15, "outputs": 105, "rhs": 87}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -150,68 +151,153 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _x2 = x[..., 2]
-    _x3 = x[..., 3]
-    _x4 = x[..., 4]
-    _x5 = x[..., 5]
-    _x6 = x[..., 6]
-    _x7 = x[..., 7]
-    _x8 = x[..., 8]
-    _x9 = x[..., 9]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
-    _p2 = p[..., 2]
-    _p3 = p[..., 3]
-    _p4 = p[..., 4]
-    _p5 = p[..., 5]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _x2 = x[2]
+    _x3 = x[3]
+    _x4 = x[4]
+    _x5 = x[5]
+    _x6 = x[6]
+    _x7 = x[7]
+    _x8 = x[8]
+    _x9 = x[9]
+    _p0 = p[0]
+    _p1 = p[1]
+    _p2 = p[2]
+    _p3 = p[3]
+    _p4 = p[4]
+    _p5 = p[5]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
     _w0 = (_p1*_p1)*_p0*_p2
     _w1 = _w0*numpy.cos(_x3)
     _w2 = _p1*numpy.sin(_x2)
     _w3 = _p1*numpy.cos(_x2)
     _w4 = numpy.sin(_x3)
-    M[..., 0, 0] = _p0
-    M[..., 1, 1] = _p0
-    M[..., 2, 2] = _w0
-    M[..., 2, 4] = _w1
-    M[..., 3, 3] = _w0
-    M[..., 4, 4] = _w0
-    M[..., 5, 5] = _p0
-    M[..., 5, 10] = 1
-    M[..., 6, 6] = _p0
-    M[..., 6, 11] = 1
-    M[..., 7, 7] = _w0
-    M[..., 7, 9] = _w1
-    M[..., 8, 8] = _w0
-    M[..., 8, 10] = _w2
-    M[..., 8, 11] = -_w3
-    M[..., 9, 9] = _w0
-    M[..., 9, 10] = -_w3*_w4
-    M[..., 9, 11] = -_w2*_w4
-    F[..., 0] = _x5
-    F[..., 1] = _x6
-    F[..., 2] = _x7
-    F[..., 3] = _x8
-    F[..., 4] = _x9
-    M[..., 4, 2] = M[..., 2, 4]
-    M[..., 10, 5] = M[..., 5, 10]
-    M[..., 11, 6] = M[..., 6, 11]
-    M[..., 9, 7] = M[..., 7, 9]
-    M[..., 10, 8] = M[..., 8, 10]
-    M[..., 11, 8] = M[..., 8, 11]
-    M[..., 10, 9] = M[..., 9, 10]
-    M[..., 11, 9] = M[..., 9, 11]
-    z = numpy.empty(F.shape)  # two stages: the first block, then the second at its z
-    z[..., :5] = numpy.linalg.solve(M[..., :5, :5], F[..., :5, None])[..., 0]
-    _z0 = z[..., 0]
-    _z1 = z[..., 1]
-    _z2 = z[..., 2]
-    _z3 = z[..., 3]
-    _z4 = z[..., 4]
+    _M0_0 = _p0
+    _M1_1 = _p0
+    _M2_2 = _w0
+    _M2_4 = _w1
+    _M3_3 = _w0
+    _M4_4 = _w0
+    _M5_5 = _p0
+    _M5_10 = 1
+    _M6_6 = _p0
+    _M6_11 = 1
+    _M7_7 = _w0
+    _M7_9 = _w1
+    del _w1
+    _M8_8 = _w0
+    _M8_10 = _w2
+    _M8_11 = -_w3
+    _M9_9 = _w0
+    del _w0
+    _M9_10 = -_w3*_w4
+    del _w3
+    _M9_11 = -_w2*_w4
+    del _w2, _w4
+    _F0 = _x5
+    _F1 = _x6
+    _F2 = _x7
+    _F3 = _x8
+    _F4 = _x9
+    try:  # one sparse LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix, < 0 for the multipliers
+        _inverse_pivot(_M0_0, True)  # the sign test only
+        _inverse_pivot(_M1_1, True)  # the sign test only
+        _r = _inverse_pivot(_M2_2, True)
+        _l4_2 = _M2_4 * _r
+        _a4_4 = _M4_4 - _l4_2 * _M2_4
+        del _M2_4, _M4_4
+        _inverse_pivot(_M3_3, True)  # the sign test only
+        _inverse_pivot(_a4_4, True)  # the sign test only
+        _r = _inverse_pivot(_M5_5, True)
+        _l10_5 = _M5_10 * _r
+        _a10_10 = -(_l10_5 * _M5_10)
+        del _M5_10
+        _r = _inverse_pivot(_M6_6, True)
+        _l11_6 = _M6_11 * _r
+        _a11_11 = -(_l11_6 * _M6_11)
+        del _M6_11
+        _r = _inverse_pivot(_M7_7, True)
+        _l9_7 = _M7_9 * _r
+        _a9_9 = _M9_9 - _l9_7 * _M7_9
+        del _M7_9, _M9_9
+        _r = _inverse_pivot(_M8_8, True)
+        _l10_8 = _M8_10 * _r
+        _l11_8 = _M8_11 * _r
+        _a10_10 -= _l10_8 * _M8_10
+        _a11_10 = -(_l11_8 * _M8_10)
+        del _M8_10
+        _a11_11 -= _l11_8 * _M8_11
+        del _M8_11
+        _r = _inverse_pivot(_a9_9, True)
+        _l10_9 = _M9_10 * _r
+        _l11_9 = _M9_11 * _r
+        _a10_10 -= _l10_9 * _M9_10
+        _a11_10 -= _l11_9 * _M9_10
+        del _M9_10
+        _a11_11 -= _l11_9 * _M9_11
+        del _M9_11
+        _r = _inverse_pivot(_a10_10, False)
+        _l11_10 = _a11_10 * _r
+        _a11_11 -= _l11_10 * _a11_10
+        del _a11_10
+        _inverse_pivot(_a11_11, False)  # the sign test only
+        M = None
+    except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
+        M = mass_matrix(t, x.T, p.T, u.T)
+    if M is None:  # z[:5] from the first block
+        _z4 = _F4 - _l4_2 * _F2
+        _z0 = _F0 / _M0_0
+        del _M0_0
+        _z1 = _F1 / _M1_1
+        del _M1_1
+        _z2 = _F2 / _M2_2
+        del _M2_2
+        _z3 = _F3 / _M3_3
+        del _M3_3
+        _z4 /= _a4_4
+        del _a4_4
+        _z2 -= _l4_2 * _z4
+        del _l4_2
+        z[0] = _z0
+        z[1] = _z1
+        z[2] = _z2
+        z[3] = _z3
+        z[4] = _z4
+    else:
+        z[:5] = _lu(M[..., :5, :5], [_F0, _F1, _F2, _F3, _F4])
+    _z0 = z[0]
+    _z1 = z[1]
+    _z2 = z[2]
+    _z3 = z[3]
+    _z4 = z[4]
+    # the second block's forcing, at that z[:5]
     _s0 = numpy.sin(_x3)
     _s1 = (_p1*_p1)
     _s2 = _s0*_s1*_p0*_p2*_z4
@@ -221,36 +307,107 @@ def solve(t, x, p=None, u=None):
     _s6 = numpy.sin(_x2)
     _s7 = _s6*_z4
     _s8 = _s0*_s4
+    del _s4
     _s9 = numpy.cos(_x3)
-    F[..., 5] = -_p3*_p0*numpy.sin(_p4)
-    F[..., 6] = 0
-    F[..., 7] = _s2*_z3
-    F[..., 8] = -_s2*_z2
-    F[..., 9] = _s0*_s1*_p0*_p2*_z3*_z2
-    F[..., 10] = -_p5*_z1 - _s3*_s5 + _s3*_s9*_p1*_z3*_z4 - _s7*_s8
-    F[..., 11] = _p5*_z0 + _s3*_s8*_z4 - _s5*_s6 + _s7*_s9*_p1*_z3
-    z[..., 5:] = numpy.linalg.solve(M[..., 5:, 5:], F[..., 5:, None])[..., 0]
-    _z5 = z[..., 5]
-    _z6 = z[..., 6]
-    _z7 = z[..., 7]
-    _z8 = z[..., 8]
-    _z9 = z[..., 9]
-    _z10 = z[..., 10]
-    _z11 = z[..., 11]
+    _F5 = -_p3*_p0*numpy.sin(_p4)
+    _F6 = 0
+    _F7 = _s2*_z3
+    _F8 = -_s2*_z2
+    del _s2
+    _F9 = _s0*_s1*_p0*_p2*_z3*_z2
+    del _s0, _s1
+    _F10 = -_p5*_z1 - _s3*_s5 + _s3*_s9*_p1*_z3*_z4 - _s7*_s8
+    _F11 = _p5*_z0 + _s3*_s8*_z4 - _s5*_s6 + _s7*_s9*_p1*_z3
+    del _s3, _s5, _s6, _s7, _s8, _s9
+    if M is None:
+        _z10 = _F10 - _l10_5 * _F5
+        _z11 = _F11 - _l11_6 * _F6
+        _z9 = _F9 - _l9_7 * _F7
+        _z10 -= _l10_8 * _F8
+        _z11 -= _l11_8 * _F8
+        _z10 -= _l10_9 * _z9
+        _z11 -= _l11_9 * _z9
+        _z11 -= _l11_10 * _z10
+        _z5 = _F5 / _M5_5
+        del _M5_5
+        _z6 = _F6 / _M6_6
+        del _M6_6
+        _z7 = _F7 / _M7_7
+        del _M7_7
+        _z8 = _F8 / _M8_8
+        del _M8_8
+        _z9 /= _a9_9
+        del _a9_9
+        _z10 /= _a10_10
+        del _a10_10
+        _z11 /= _a11_11
+        del _a11_11
+        _z10 -= _l11_10 * _z11
+        del _l11_10
+        _z9 -= _l10_9 * _z10
+        del _l10_9
+        _z9 -= _l11_9 * _z11
+        del _l11_9
+        _z8 -= _l10_8 * _z10
+        del _l10_8
+        _z8 -= _l11_8 * _z11
+        del _l11_8
+        _z7 -= _l9_7 * _z9
+        del _l9_7
+        _z6 -= _l11_6 * _z11
+        del _l11_6
+        _z5 -= _l10_5 * _z10
+        del _l10_5
+        z[5] = _z5
+        z[6] = _z6
+        z[7] = _z7
+        z[8] = _z8
+        z[9] = _z9
+        z[10] = _z10
+        z[11] = _z11
+    else:
+        z[5:] = _lu(M[..., 5:, 5:], [_F5, _F6, _F7, _F8, _F9, _F10, _F11])
+    _z5 = z[5]
+    _z6 = z[6]
+    _z7 = z[7]
+    _z8 = z[8]
+    _z9 = z[9]
+    _z10 = z[10]
+    _z11 = z[11]
     _r0 = _p1*numpy.sin(_x2)
     _r1 = numpy.cos(_x2)
     _r2 = numpy.sin(_x3)
-    dxdt[..., 0] = _z0
-    dxdt[..., 1] = _z1
-    dxdt[..., 2] = _z2
-    dxdt[..., 3] = _z3
-    dxdt[..., 4] = _z4
-    dxdt[..., 5] = -_p3*_p0*numpy.sin(_p4) - _z10
-    dxdt[..., 6] = -_z11
-    dxdt[..., 7] = 0
-    dxdt[..., 8] = -_r0*_z10 + _r1*_p1*_z11 - _r2*(_p1*_p1)*_p0*_p2*_z2*_z4
-    dxdt[..., 9] = _r0*_r2*_z11 + _r1*_r2*_p1*_z10
+    dxdt[0] = _z0
+    dxdt[1] = _z1
+    dxdt[2] = _z2
+    dxdt[3] = _z3
+    dxdt[4] = _z4
+    dxdt[5] = -_p3*_p0*numpy.sin(_p4) - _z10
+    dxdt[6] = -_z11
+    dxdt[7] = 0
+    dxdt[8] = -_r0*_z10 + _r1*_p1*_z11 - _r2*(_p1*_p1)*_p0*_p2*_z2*_z4
+    dxdt[9] = _r0*_r2*_z11 + _r1*_r2*_p1*_z10
+    del _r0, _r1, _r2
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):

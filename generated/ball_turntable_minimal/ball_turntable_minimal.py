@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 48, "mass_matrix": 10, "outputs": 109, "rhs": 67}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -103,23 +104,47 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _x2 = x[..., 2]
-    _x3 = x[..., 3]
-    _x4 = x[..., 4]
-    _x5 = x[..., 5]
-    _x6 = x[..., 6]
-    _x7 = x[..., 7]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
-    _p2 = p[..., 2]
-    _p3 = p[..., 3]
-    _p4 = p[..., 4]
-    _p5 = p[..., 5]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _x2 = x[2]
+    _x3 = x[3]
+    _x4 = x[4]
+    _x5 = x[5]
+    _x6 = x[6]
+    _x7 = x[7]
+    _p0 = p[0]
+    _p1 = p[1]
+    _p2 = p[2]
+    _p3 = p[3]
+    _p4 = p[4]
+    _p5 = p[5]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
     _w0 = numpy.sin(_x2)
     _w1 = _p1*_x6
     _w2 = numpy.sin(_x3)
@@ -137,24 +162,70 @@ def solve(t, x, p=None, u=None):
     _w14 = _w2*_w6
     _w15 = _p5*_w14
     _w16 = _w11*_x0
+    del _w11
     _w17 = _w14 + _w2*_w7
     _w18 = _w13*_w2
-    dxdt[..., 0] = -_p5*_x1 - _w0*_w1 + _w2*_w3*_p1*_x7
-    dxdt[..., 1] = _p5*_x0 + _w1*_w3 + _w4*_w5
-    dxdt[..., 2] = _x5
-    dxdt[..., 3] = _x6
-    dxdt[..., 4] = _x7
-    M[..., 0, 0] = _w7
-    M[..., 0, 2] = _w7*_w8
-    M[..., 1, 1] = _w6 + _w7
-    M[..., 2, 2] = (_w2*_w2)*_w6 + _w7
-    F[..., 0] = _w4*_w7*_x6
-    F[..., 1] = _w10*_w9 + _w12*_w13 - _w15*_x7 - _w16*_w9 - _w17*_x5*_x7
-    F[..., 2] = -_w10*_w18 + _w12*_w2*_w9 - _w14*_w8*_x6*_x7 + _w15*_x6 + _w16*_w18 + _w17*_x6*_x5
-    M[..., 2, 0] = M[..., 0, 2]
-    z = numpy.linalg.solve(M, F[..., None])[..., 0]
-    dxdt[..., NQ:] = z[..., :NS]
+    dxdt[0] = -_p5*_x1 - _w0*_w1 + _w2*_w3*_p1*_x7
+    del _w0
+    dxdt[1] = _p5*_x0 + _w1*_w3 + _w4*_w5
+    del _w1, _w3, _w5
+    dxdt[2] = _x5
+    dxdt[3] = _x6
+    dxdt[4] = _x7
+    _M0_0 = _w7
+    _M0_2 = _w7*_w8
+    _M1_1 = _w6 + _w7
+    _M2_2 = (_w2*_w2)*_w6 + _w7
+    del _w6
+    _F0 = _w4*_w7*_x6
+    del _w4, _w7
+    _F1 = _w10*_w9 + _w12*_w13 - _w15*_x7 - _w16*_w9 - _w17*_x5*_x7
+    del _w13
+    _F2 = -_w10*_w18 + _w12*_w2*_w9 - _w14*_w8*_x6*_x7 + _w15*_x6 + _w16*_w18 + _w17*_x6*_x5
+    del _w2, _w8, _w9, _w10, _w12, _w14, _w15, _w16, _w17, _w18
+    try:  # sparse LDLᵀ, pivots > 0 for the mass matrix
+        _r = _inverse_pivot(_M0_0, True)
+        _l2_0 = _M0_2 * _r
+        _a2_2 = _M2_2 - _l2_0 * _M0_2
+        del _M0_2, _M2_2
+        _inverse_pivot(_M1_1, True)  # the sign test only
+        _inverse_pivot(_a2_2, True)  # the sign test only
+        _z2 = _F2 - _l2_0 * _F0
+        _z0 = _F0 / _M0_0
+        del _M0_0
+        _z1 = _F1 / _M1_1
+        del _M1_1
+        _z2 /= _a2_2
+        del _a2_2
+        _z0 -= _l2_0 * _z2
+        del _l2_0
+    except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
+        z[...] = _lu(mass_matrix(t, x.T, p.T, u.T), [_F0, _F1, _F2])
+    else:
+        z[0] = _z0
+        z[1] = _z1
+        z[2] = _z2
+    dxdt[NQ:] = z[:NS]
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):

@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 47, "mass_matrix": 0, "outputs": 89, "rhs": 47}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -139,35 +140,61 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _x2 = x[..., 2]
-    _x3 = x[..., 3]
-    _x4 = x[..., 4]
-    _x5 = x[..., 5]
-    _x6 = x[..., 6]
-    _x7 = x[..., 7]
-    _x8 = x[..., 8]
-    _x9 = x[..., 9]
-    _x10 = x[..., 10]
-    _x11 = x[..., 11]
-    _x12 = x[..., 12]
-    _x13 = x[..., 13]
-    _x14 = x[..., 14]
-    _x15 = x[..., 15]
-    _x16 = x[..., 16]
-    _x17 = x[..., 17]
-    _x18 = x[..., 18]
-    _x19 = x[..., 19]
-    _x20 = x[..., 20]
-    _x21 = x[..., 21]
-    _x22 = x[..., 22]
-    _x23 = x[..., 23]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    Md = numpy.empty(x.shape[:-1] + (NZ,))
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _x2 = x[2]
+    _x3 = x[3]
+    _x4 = x[4]
+    _x5 = x[5]
+    _x6 = x[6]
+    _x7 = x[7]
+    _x8 = x[8]
+    _x9 = x[9]
+    _x10 = x[10]
+    _x11 = x[11]
+    _x12 = x[12]
+    _x13 = x[13]
+    _x14 = x[14]
+    _x15 = x[15]
+    _x16 = x[16]
+    _x17 = x[17]
+    _x18 = x[18]
+    _x19 = x[19]
+    _x20 = x[20]
+    _x21 = x[21]
+    _x22 = x[22]
+    _x23 = x[23]
+    _p0 = p[0]
+    _p1 = p[1]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
+    Md = numpy.empty(z.shape)
+    F = numpy.empty(z.shape)
     _w0 = _p1*_x0
     _w1 = _p1*_x2
     _w2 = _p1*_x1
@@ -180,47 +207,77 @@ def solve(t, x, p=None, u=None):
     _w9 = _p1*_x9
     _w10 = _p1*_x10
     _w11 = _p1*_x11
-    dxdt[..., 0] = _x12
-    dxdt[..., 1] = _x13
-    dxdt[..., 2] = _x14
-    dxdt[..., 3] = _x15
-    dxdt[..., 4] = _x16
-    dxdt[..., 5] = _x17
-    dxdt[..., 6] = _x18
-    dxdt[..., 7] = _x19
-    dxdt[..., 8] = _x20
-    dxdt[..., 9] = _x21
-    dxdt[..., 10] = _x22
-    dxdt[..., 11] = _x23
-    Md[..., 0] = _p0
-    Md[..., 1] = _p0
-    Md[..., 2] = _p0
-    Md[..., 3] = _p0
-    Md[..., 4] = _p0
-    Md[..., 5] = _p0
-    Md[..., 6] = _p0
-    Md[..., 7] = _p0
-    Md[..., 8] = _p0
-    Md[..., 9] = _p0
-    Md[..., 10] = _p0
-    Md[..., 11] = _p0
-    F[..., 0] = -2*_w0 + _p1*_x1
-    F[..., 1] = _w0 + _w1 - 2*_w2
-    F[..., 2] = -2*_w1 + _w2 + _w3
-    F[..., 3] = _w1 - 2*_w3 + _w4
-    F[..., 4] = _w3 - 2*_w4 + _w5
-    F[..., 5] = _w4 - 2*_w5 + _w6
-    F[..., 6] = _w5 - 2*_w6 + _w7
-    F[..., 7] = _w6 - 2*_w7 + _w8
-    F[..., 8] = _w7 - 2*_w8 + _w9
-    F[..., 9] = _w10 + _w8 - 2*_w9
-    F[..., 10] = -2*_w10 + _w11 + _w9
-    F[..., 11] = _w10 - 2*_w11
+    dxdt[0] = _x12
+    dxdt[1] = _x13
+    dxdt[2] = _x14
+    dxdt[3] = _x15
+    dxdt[4] = _x16
+    dxdt[5] = _x17
+    dxdt[6] = _x18
+    dxdt[7] = _x19
+    dxdt[8] = _x20
+    dxdt[9] = _x21
+    dxdt[10] = _x22
+    dxdt[11] = _x23
+    Md[0] = _p0
+    Md[1] = _p0
+    Md[2] = _p0
+    Md[3] = _p0
+    Md[4] = _p0
+    Md[5] = _p0
+    Md[6] = _p0
+    Md[7] = _p0
+    Md[8] = _p0
+    Md[9] = _p0
+    Md[10] = _p0
+    Md[11] = _p0
+    F[0] = -2*_w0 + _p1*_x1
+    F[1] = _w0 + _w1 - 2*_w2
+    del _w0
+    F[2] = -2*_w1 + _w2 + _w3
+    del _w2
+    F[3] = _w1 - 2*_w3 + _w4
+    del _w1
+    F[4] = _w3 - 2*_w4 + _w5
+    del _w3
+    F[5] = _w4 - 2*_w5 + _w6
+    del _w4
+    F[6] = _w5 - 2*_w6 + _w7
+    del _w5
+    F[7] = _w6 - 2*_w7 + _w8
+    del _w6
+    F[8] = _w7 - 2*_w8 + _w9
+    del _w7
+    F[9] = _w10 + _w8 - 2*_w9
+    del _w8
+    F[10] = -2*_w10 + _w11 + _w9
+    del _w9
+    F[11] = _w10 - 2*_w11
+    del _w10, _w11
     if not numpy.all(Md != 0.0):
         raise numpy.linalg.LinAlgError("singular mass matrix")
-    z = F / Md
-    dxdt[..., NQ:] = z[..., :NS]
+    z[...] = F / Md
+    dxdt[NQ:] = z[:NS]
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):

@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 0, "mass_matrix": 0, "outputs": 125, "rhs": 47}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -127,74 +128,100 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _x2 = x[..., 2]
-    _x3 = x[..., 3]
-    _x4 = x[..., 4]
-    _x5 = x[..., 5]
-    _x6 = x[..., 6]
-    _x7 = x[..., 7]
-    _x8 = x[..., 8]
-    _x9 = x[..., 9]
-    _x10 = x[..., 10]
-    _x11 = x[..., 11]
-    _x12 = x[..., 12]
-    _x13 = x[..., 13]
-    _x14 = x[..., 14]
-    _x15 = x[..., 15]
-    _x16 = x[..., 16]
-    _x17 = x[..., 17]
-    _x18 = x[..., 18]
-    _x19 = x[..., 19]
-    _x20 = x[..., 20]
-    _x21 = x[..., 21]
-    _x22 = x[..., 22]
-    _x23 = x[..., 23]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    Md = numpy.empty(x.shape[:-1] + (NZ,))
-    Md[..., 0] = _p0
-    Md[..., 1] = _p0
-    Md[..., 2] = _p0
-    Md[..., 3] = _p0
-    Md[..., 4] = _p0
-    Md[..., 5] = _p0
-    Md[..., 6] = _p0
-    Md[..., 7] = _p0
-    Md[..., 8] = _p0
-    Md[..., 9] = _p0
-    Md[..., 10] = _p0
-    Md[..., 11] = _p0
-    F[..., 0] = _x12
-    F[..., 1] = _x13
-    F[..., 2] = _x14
-    F[..., 3] = _x15
-    F[..., 4] = _x16
-    F[..., 5] = _x17
-    F[..., 6] = _x18
-    F[..., 7] = _x19
-    F[..., 8] = _x20
-    F[..., 9] = _x21
-    F[..., 10] = _x22
-    F[..., 11] = _x23
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _x2 = x[2]
+    _x3 = x[3]
+    _x4 = x[4]
+    _x5 = x[5]
+    _x6 = x[6]
+    _x7 = x[7]
+    _x8 = x[8]
+    _x9 = x[9]
+    _x10 = x[10]
+    _x11 = x[11]
+    _x12 = x[12]
+    _x13 = x[13]
+    _x14 = x[14]
+    _x15 = x[15]
+    _x16 = x[16]
+    _x17 = x[17]
+    _x18 = x[18]
+    _x19 = x[19]
+    _x20 = x[20]
+    _x21 = x[21]
+    _x22 = x[22]
+    _x23 = x[23]
+    _p0 = p[0]
+    _p1 = p[1]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
+    Md = numpy.empty(z.shape)
+    F = numpy.empty(z.shape)
+    Md[0] = _p0
+    Md[1] = _p0
+    Md[2] = _p0
+    Md[3] = _p0
+    Md[4] = _p0
+    Md[5] = _p0
+    Md[6] = _p0
+    Md[7] = _p0
+    Md[8] = _p0
+    Md[9] = _p0
+    Md[10] = _p0
+    Md[11] = _p0
+    F[0] = _x12
+    F[1] = _x13
+    F[2] = _x14
+    F[3] = _x15
+    F[4] = _x16
+    F[5] = _x17
+    F[6] = _x18
+    F[7] = _x19
+    F[8] = _x20
+    F[9] = _x21
+    F[10] = _x22
+    F[11] = _x23
     if not numpy.all(Md != 0.0):
         raise numpy.linalg.LinAlgError("singular mass matrix")
-    z = F / Md
-    _z0 = z[..., 0]
-    _z1 = z[..., 1]
-    _z2 = z[..., 2]
-    _z3 = z[..., 3]
-    _z4 = z[..., 4]
-    _z5 = z[..., 5]
-    _z6 = z[..., 6]
-    _z7 = z[..., 7]
-    _z8 = z[..., 8]
-    _z9 = z[..., 9]
-    _z10 = z[..., 10]
-    _z11 = z[..., 11]
+    z[...] = F / Md
+    _z0 = z[0]
+    _z1 = z[1]
+    _z2 = z[2]
+    _z3 = z[3]
+    _z4 = z[4]
+    _z5 = z[5]
+    _z6 = z[6]
+    _z7 = z[7]
+    _z8 = z[8]
+    _z9 = z[9]
+    _z10 = z[10]
+    _z11 = z[11]
     _r0 = _p1*_x0
     _r1 = _p1*_x2
     _r2 = _p1*_x1
@@ -207,31 +234,61 @@ def solve(t, x, p=None, u=None):
     _r9 = _p1*_x9
     _r10 = _p1*_x10
     _r11 = _p1*_x11
-    dxdt[..., 0] = _z0
-    dxdt[..., 1] = _z1
-    dxdt[..., 2] = _z2
-    dxdt[..., 3] = _z3
-    dxdt[..., 4] = _z4
-    dxdt[..., 5] = _z5
-    dxdt[..., 6] = _z6
-    dxdt[..., 7] = _z7
-    dxdt[..., 8] = _z8
-    dxdt[..., 9] = _z9
-    dxdt[..., 10] = _z10
-    dxdt[..., 11] = _z11
-    dxdt[..., 12] = -2*_r0 + _p1*_x1
-    dxdt[..., 13] = _r0 + _r1 - 2*_r2
-    dxdt[..., 14] = -2*_r1 + _r2 + _r3
-    dxdt[..., 15] = _r1 - 2*_r3 + _r4
-    dxdt[..., 16] = _r3 - 2*_r4 + _r5
-    dxdt[..., 17] = _r4 - 2*_r5 + _r6
-    dxdt[..., 18] = _r5 - 2*_r6 + _r7
-    dxdt[..., 19] = _r6 - 2*_r7 + _r8
-    dxdt[..., 20] = _r7 - 2*_r8 + _r9
-    dxdt[..., 21] = _r10 + _r8 - 2*_r9
-    dxdt[..., 22] = -2*_r10 + _r11 + _r9
-    dxdt[..., 23] = _r10 - 2*_r11
+    dxdt[0] = _z0
+    dxdt[1] = _z1
+    dxdt[2] = _z2
+    dxdt[3] = _z3
+    dxdt[4] = _z4
+    dxdt[5] = _z5
+    dxdt[6] = _z6
+    dxdt[7] = _z7
+    dxdt[8] = _z8
+    dxdt[9] = _z9
+    dxdt[10] = _z10
+    dxdt[11] = _z11
+    dxdt[12] = -2*_r0 + _p1*_x1
+    dxdt[13] = _r0 + _r1 - 2*_r2
+    del _r0
+    dxdt[14] = -2*_r1 + _r2 + _r3
+    del _r2
+    dxdt[15] = _r1 - 2*_r3 + _r4
+    del _r1
+    dxdt[16] = _r3 - 2*_r4 + _r5
+    del _r3
+    dxdt[17] = _r4 - 2*_r5 + _r6
+    del _r4
+    dxdt[18] = _r5 - 2*_r6 + _r7
+    del _r5
+    dxdt[19] = _r6 - 2*_r7 + _r8
+    del _r6
+    dxdt[20] = _r7 - 2*_r8 + _r9
+    del _r7
+    dxdt[21] = _r10 + _r8 - 2*_r9
+    del _r8
+    dxdt[22] = -2*_r10 + _r11 + _r9
+    del _r9
+    dxdt[23] = _r10 - 2*_r11
+    del _r10, _r11
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):

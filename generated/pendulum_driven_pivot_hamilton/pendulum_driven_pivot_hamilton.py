@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 17, "mass_matrix": 2, "outputs": 46, "rhs": 36}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -73,31 +74,93 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
-    _p2 = p[..., 2]
-    _p3 = p[..., 3]
-    _p4 = p[..., 4]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _p0 = p[0]
+    _p1 = p[1]
+    _p2 = p[2]
+    _p3 = p[3]
+    _p4 = p[4]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
     _w0 = (_p1*_p1)*_p0
-    M[..., 0, 0] = _w0
-    M[..., 1, 1] = _w0
-    F[..., 0] = -_p3*_p1*_p0*_p4*numpy.cos(_x0)*numpy.cos(t*_p4) + _x1
-    z = numpy.empty(F.shape)  # two stages: the first block, then the second at its z
-    z[..., :1] = numpy.linalg.solve(M[..., :1, :1], F[..., :1, None])[..., 0]
-    _z0 = z[..., 0]
+    _M0_0 = _w0
+    _M1_1 = _w0
+    del _w0
+    _F0 = -_p3*_p1*_p0*_p4*numpy.cos(_x0)*numpy.cos(t*_p4) + _x1
+    try:  # one sparse LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix
+        _inverse_pivot(_M0_0, True)  # the sign test only
+        _inverse_pivot(_M1_1, True)  # the sign test only
+        M = None
+    except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
+        M = mass_matrix(t, x.T, p.T, u.T)
+    if M is None:  # z[:1] from the first block
+        _z0 = _F0 / _M0_0
+        del _M0_0
+        z[0] = _z0
+    else:
+        z[:1] = _lu(M[..., :1, :1], [_F0])
+    _z0 = z[0]
+    # the second block's forcing, at that z[:1]
     _s0 = _p1*_p0
-    F[..., 1] = _p3*_s0*(_p4*_p4)*numpy.sin(t*_p4)*numpy.cos(_x0) - _s0*_p2*numpy.sin(_x0)
-    z[..., 1:] = numpy.linalg.solve(M[..., 1:, 1:], F[..., 1:, None])[..., 0]
-    _z1 = z[..., 1]
+    _F1 = _p3*_s0*(_p4*_p4)*numpy.sin(t*_p4)*numpy.cos(_x0) - _s0*_p2*numpy.sin(_x0)
+    del _s0
+    if M is None:
+        _z1 = _F1 / _M1_1
+        del _M1_1
+        z[1] = _z1
+    else:
+        z[1:] = _lu(M[..., 1:, 1:], [_F1])
+    _z1 = z[1]
     _r0 = _p1*_p0*numpy.sin(_x0)
-    dxdt[..., 0] = _z0
-    dxdt[..., 1] = -_p3*_r0*_z0*_p4*numpy.cos(t*_p4) - _r0*_p2
+    dxdt[0] = _z0
+    dxdt[1] = -_p3*_r0*_z0*_p4*numpy.cos(t*_p4) - _r0*_p2
+    del _r0
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):

@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 0, "mass_matrix": 56, "outputs": 116, "rhs": 171}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -134,35 +135,59 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _x2 = x[..., 2]
-    _x3 = x[..., 3]
-    _x4 = x[..., 4]
-    _x5 = x[..., 5]
-    _x6 = x[..., 6]
-    _x7 = x[..., 7]
-    _x8 = x[..., 8]
-    _x9 = x[..., 9]
-    _x10 = x[..., 10]
-    _x11 = x[..., 11]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
-    _p2 = p[..., 2]
-    _p3 = p[..., 3]
-    _p4 = p[..., 4]
-    _p5 = p[..., 5]
-    _p6 = p[..., 6]
-    _p7 = p[..., 7]
-    _p8 = p[..., 8]
-    _p9 = p[..., 9]
-    _p10 = p[..., 10]
-    _p11 = p[..., 11]
-    _p12 = p[..., 12]
-    _p13 = p[..., 13]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _x2 = x[2]
+    _x3 = x[3]
+    _x4 = x[4]
+    _x5 = x[5]
+    _x6 = x[6]
+    _x7 = x[7]
+    _x8 = x[8]
+    _x9 = x[9]
+    _x10 = x[10]
+    _x11 = x[11]
+    _p0 = p[0]
+    _p1 = p[1]
+    _p2 = p[2]
+    _p3 = p[3]
+    _p4 = p[4]
+    _p5 = p[5]
+    _p6 = p[6]
+    _p7 = p[7]
+    _p8 = p[8]
+    _p9 = p[9]
+    _p10 = p[10]
+    _p11 = p[11]
+    _p12 = p[12]
+    _p13 = p[13]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
     _w0 = numpy.sin(_x4)
     _w1 = numpy.cos(_x4)
     _w2 = numpy.sin(_x5)
@@ -176,31 +201,80 @@ def solve(t, x, p=None, u=None):
     _w10 = (_w6*_w6)
     _w11 = 2*_p6*_w2*_w6
     _w12 = _p5*_w6
-    M[..., 0, 0] = _p0
-    M[..., 1, 1] = _p0
-    M[..., 2, 2] = _p0
-    M[..., 3, 3] = _p2*(_w0*_w0) + _p3*_w8*_w9 + _p4*_w10*_w9 + _w11*_w9 - _w4*_w5 - _w5*_w7
-    M[..., 3, 4] = _p7*_w0*_w2 + _p3*_w1*_w2*_w6 + 2*_p6*_w1*_w10 - _p6*_w1 - _p4*_w3*_w6 - _w0*_w12
-    M[..., 3, 5] = -_p2*_w0 + _w4 + _w7
-    M[..., 4, 4] = _p3*_w10 + _p4*_w8 - _w11
-    M[..., 4, 5] = -_p7*_w2 + _w12
-    M[..., 5, 5] = _p2
-    F[..., 0] = _x6
-    F[..., 1] = _x7
-    F[..., 2] = _x8
-    F[..., 3] = _x9
-    F[..., 4] = _x10
-    F[..., 5] = _x11
-    M[..., 4, 3] = M[..., 3, 4]
-    M[..., 5, 3] = M[..., 3, 5]
-    M[..., 5, 4] = M[..., 4, 5]
-    z = numpy.linalg.solve(M, F[..., None])[..., 0]
-    _z0 = z[..., 0]
-    _z1 = z[..., 1]
-    _z2 = z[..., 2]
-    _z3 = z[..., 3]
-    _z4 = z[..., 4]
-    _z5 = z[..., 5]
+    _M0_0 = _p0
+    _M1_1 = _p0
+    _M2_2 = _p0
+    _M3_3 = _p2*(_w0*_w0) + _p3*_w8*_w9 + _p4*_w10*_w9 + _w11*_w9 - _w4*_w5 - _w5*_w7
+    del _w5, _w9
+    _M3_4 = _p7*_w0*_w2 + _p3*_w1*_w2*_w6 + 2*_p6*_w1*_w10 - _p6*_w1 - _p4*_w3*_w6 - _w0*_w12
+    del _w1, _w3, _w6
+    _M3_5 = -_p2*_w0 + _w4 + _w7
+    del _w0, _w4, _w7
+    _M4_4 = _p3*_w10 + _p4*_w8 - _w11
+    del _w8, _w10, _w11
+    _M4_5 = -_p7*_w2 + _w12
+    del _w2, _w12
+    _M5_5 = _p2
+    _F0 = _x6
+    _F1 = _x7
+    _F2 = _x8
+    _F3 = _x9
+    _F4 = _x10
+    _F5 = _x11
+    try:  # sparse LDLᵀ, pivots > 0 for the mass matrix
+        _inverse_pivot(_M0_0, True)  # the sign test only
+        _inverse_pivot(_M1_1, True)  # the sign test only
+        _inverse_pivot(_M2_2, True)  # the sign test only
+        _r = _inverse_pivot(_M3_3, True)
+        _l4_3 = _M3_4 * _r
+        _l5_3 = _M3_5 * _r
+        _a4_4 = _M4_4 - _l4_3 * _M3_4
+        del _M4_4
+        _a5_4 = _M4_5 - _l5_3 * _M3_4
+        del _M3_4, _M4_5
+        _a5_5 = _M5_5 - _l5_3 * _M3_5
+        del _M3_5, _M5_5
+        _r = _inverse_pivot(_a4_4, True)
+        _l5_4 = _a5_4 * _r
+        _a5_5 -= _l5_4 * _a5_4
+        del _a5_4
+        _inverse_pivot(_a5_5, True)  # the sign test only
+        _z4 = _F4 - _l4_3 * _F3
+        _z5 = _F5 - _l5_3 * _F3
+        _z5 -= _l5_4 * _z4
+        _z0 = _F0 / _M0_0
+        del _M0_0
+        _z1 = _F1 / _M1_1
+        del _M1_1
+        _z2 = _F2 / _M2_2
+        del _M2_2
+        _z3 = _F3 / _M3_3
+        del _M3_3
+        _z4 /= _a4_4
+        del _a4_4
+        _z5 /= _a5_5
+        del _a5_5
+        _z4 -= _l5_4 * _z5
+        del _l5_4
+        _z3 -= _l4_3 * _z4
+        del _l4_3
+        _z3 -= _l5_3 * _z5
+        del _l5_3
+    except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
+        z[...] = _lu(mass_matrix(t, x.T, p.T, u.T), [_F0, _F1, _F2, _F3, _F4, _F5])
+    else:
+        z[0] = _z0
+        z[1] = _z1
+        z[2] = _z2
+        z[3] = _z3
+        z[4] = _z4
+        z[5] = _z5
+    _z0 = z[0]
+    _z1 = z[1]
+    _z2 = z[2]
+    _z3 = z[3]
+    _z4 = z[4]
+    _z5 = z[5]
     _r0 = numpy.cos(_x4)
     _r1 = numpy.sin(_x4)
     _r2 = numpy.sin(_x5)
@@ -226,19 +300,41 @@ def solve(t, x, p=None, u=None):
     _r22 = _p4*_r0
     _r23 = _r22*_r8
     _r24 = _p6*_r14*_r4
-    dxdt[..., 0] = _z0
-    dxdt[..., 1] = _z1
-    dxdt[..., 2] = _z2
-    dxdt[..., 3] = _z3
-    dxdt[..., 4] = _z4
-    dxdt[..., 5] = _z5
-    dxdt[..., 6] = 0
-    dxdt[..., 7] = 0
-    dxdt[..., 8] = -_p1*_p0
-    dxdt[..., 9] = 0
-    dxdt[..., 10] = _r16*(_p6*_r1*_r10 + _p4*_r1*_r2*_r4 - _r1*_r12 - _r1*_r9 - _r15) + _r17*(_p2*_r0*_r1 + _p5*_r19*_r2 + _p7*_r19*_r4 - _r1*_r21 - _r1*_r23 - 2*_r1*_r24 - _r18*_r3 - _r18*_r5) + _r7*(-_p2*_r0 - _r6)
-    dxdt[..., 11] = _r15*_r7 + _r16*(_r10*_r22 + _r20*_r8 - _r21 - _r23 - 4*_r24 + _r6) + _r17*(_p7*_r0*_r1*_r2 + _p3*_r18*_r2*_r4 - _p6*_r10*_r18 + _p6*_r18*_r8 - _p4*_r11*_r18 - _r1*_r13) + (_z4*_z4)*(_p6*_r10 + _p4*_r2*_r4 - _r12 - _r9) + _z4*_z5*(-_r3 - _r5)
+    del _r14
+    dxdt[0] = _z0
+    dxdt[1] = _z1
+    dxdt[2] = _z2
+    dxdt[3] = _z3
+    dxdt[4] = _z4
+    dxdt[5] = _z5
+    dxdt[6] = 0
+    dxdt[7] = 0
+    dxdt[8] = -_p1*_p0
+    dxdt[9] = 0
+    dxdt[10] = _r16*(_p6*_r1*_r10 + _p4*_r1*_r2*_r4 - _r1*_r12 - _r1*_r9 - _r15) + _r17*(_p2*_r0*_r1 + _p5*_r19*_r2 + _p7*_r19*_r4 - _r1*_r21 - _r1*_r23 - 2*_r1*_r24 - _r18*_r3 - _r18*_r5) + _r7*(-_p2*_r0 - _r6)
+    del _r19
+    dxdt[11] = _r15*_r7 + _r16*(_r10*_r22 + _r20*_r8 - _r21 - _r23 - 4*_r24 + _r6) + _r17*(_p7*_r0*_r1*_r2 + _p3*_r18*_r2*_r4 - _p6*_r10*_r18 + _p6*_r18*_r8 - _p4*_r11*_r18 - _r1*_r13) + (_z4*_z4)*(_p6*_r10 + _p4*_r2*_r4 - _r12 - _r9) + _z4*_z5*(-_r3 - _r5)
+    del _r0, _r1, _r2, _r3, _r4, _r5, _r6, _r7, _r8, _r9, _r10, _r11, _r12, _r13, _r15, _r16, _r17, _r18, _r20, _r21, _r22, _r23, _r24
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):

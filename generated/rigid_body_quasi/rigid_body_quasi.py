@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 64, "mass_matrix": 0, "outputs": 50, "rhs": 108}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -131,34 +132,64 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _x2 = x[..., 2]
-    _x3 = x[..., 3]
-    _x4 = x[..., 4]
-    _x5 = x[..., 5]
-    _x6 = x[..., 6]
-    _x7 = x[..., 7]
-    _x8 = x[..., 8]
-    _x9 = x[..., 9]
-    _x10 = x[..., 10]
-    _x11 = x[..., 11]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
-    _p2 = p[..., 2]
-    _p3 = p[..., 3]
-    _p4 = p[..., 4]
-    _p5 = p[..., 5]
-    _p6 = p[..., 6]
-    _p7 = p[..., 7]
-    _p8 = p[..., 8]
-    _p9 = p[..., 9]
-    _p10 = p[..., 10]
-    _p11 = p[..., 11]
-    _p12 = p[..., 12]
-    _p13 = p[..., 13]
+    M = None  # M depends on p (and u) only: with one p and u, one M serves the whole batch
+    if p.ndim == 1 and u.ndim == 1:
+        M = mass_matrix(0.0, numpy.zeros(NX), p, u)
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u, M)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+            M,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u, M):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _x2 = x[2]
+    _x3 = x[3]
+    _x4 = x[4]
+    _x5 = x[5]
+    _x6 = x[6]
+    _x7 = x[7]
+    _x8 = x[8]
+    _x9 = x[9]
+    _x10 = x[10]
+    _x11 = x[11]
+    _p0 = p[0]
+    _p1 = p[1]
+    _p2 = p[2]
+    _p3 = p[3]
+    _p4 = p[4]
+    _p5 = p[5]
+    _p6 = p[6]
+    _p7 = p[7]
+    _p8 = p[8]
+    _p9 = p[9]
+    _p10 = p[10]
+    _p11 = p[11]
+    _p12 = p[12]
+    _p13 = p[13]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
+    F = numpy.empty(z.shape)
     _w0 = numpy.cos(_x3)
     _w1 = numpy.cos(_x4)
     _w2 = _w1*_x6
@@ -173,8 +204,10 @@ def solve(t, x, p=None, u=None):
     _w11 = _w1*_w3
     _w12 = _w1*_w7
     _w13 = _w1**(-1.0)
+    del _w1
     _w14 = _w13*_w3*_x10
     _w15 = _w13*_w7*_x11
+    del _w13
     _w16 = _p0*_x11
     _w17 = _p1*_p0
     _w18 = _x9*_x11
@@ -184,25 +217,52 @@ def solve(t, x, p=None, u=None):
     _w22 = -_p4
     _w23 = _x10*_x11
     _w24 = (_x9*_x9)
-    dxdt[..., 0] = _w0*_w2 + _x7*(_w10*_w6 - _w9) + _x8*(_w5 + _w6*_w8)
-    dxdt[..., 1] = _w2*_w4 + _x7*(_w5*_w6 + _w8) + _x8*(-_w10 + _w6*_w9)
-    dxdt[..., 2] = _w11*_x7 + _w12*_x8 - _w6*_x6
-    dxdt[..., 3] = _w14 + _w15
-    dxdt[..., 4] = -_w3*_x11 + _w7*_x10
-    dxdt[..., 5] = _w14*_w6 + _w15*_w6 + _x9
-    F[..., 0] = _w16*_x7 + _w17*_w6 - _p0*_x10*_x8
-    F[..., 1] = -_w11*_w17 - _w16*_x6 + _p0*_x9*_x8
-    F[..., 2] = -_w12*_w17 - _p0*_x9*_x7 + _p0*_x10*_x6
-    F[..., 3] = _p5*_w18 - _p7*_w20 + _p6*_w19 - _p6*_w21 + _w23*(_p3 + _w22)
-    F[..., 4] = -_p5*_w23 - _p7*_w19 + _p7*_w24 + _p6*_w20 + _w18*(-_p2 - _w22)
-    F[..., 5] = _p5*_w21 - _p5*_w24 + _p7*_w23 - _p6*_w18 + _w20*(_p2 - _p3)
-    if p.ndim == 1:  # M depends on p only: one factorisation serves the whole batch
-        M = mass_matrix(t, x[(0,) * (x.ndim - 1)], p, u[(0,) * (u.ndim - 1)] if u.ndim > 1 else u)
-        z = numpy.linalg.solve(M, F.reshape(-1, NZ).T).T.reshape(F.shape)
+    dxdt[0] = _w0*_w2 + _x7*(_w10*_w6 - _w9) + _x8*(_w5 + _w6*_w8)
+    del _w0
+    dxdt[1] = _w2*_w4 + _x7*(_w5*_w6 + _w8) + _x8*(-_w10 + _w6*_w9)
+    del _w2, _w4, _w5, _w8, _w9, _w10
+    dxdt[2] = _w11*_x7 + _w12*_x8 - _w6*_x6
+    dxdt[3] = _w14 + _w15
+    dxdt[4] = -_w3*_x11 + _w7*_x10
+    del _w3, _w7
+    dxdt[5] = _w14*_w6 + _w15*_w6 + _x9
+    del _w14, _w15
+    F[0] = _w16*_x7 + _w17*_w6 - _p0*_x10*_x8
+    del _w6
+    F[1] = -_w11*_w17 - _w16*_x6 + _p0*_x9*_x8
+    del _w11, _w16
+    F[2] = -_w12*_w17 - _p0*_x9*_x7 + _p0*_x10*_x6
+    del _w12, _w17
+    F[3] = _p5*_w18 - _p7*_w20 + _p6*_w19 - _p6*_w21 + _w23*(_p3 + _w22)
+    F[4] = -_p5*_w23 - _p7*_w19 + _p7*_w24 + _p6*_w20 + _w18*(-_p2 - _w22)
+    del _w19, _w22
+    F[5] = _p5*_w21 - _p5*_w24 + _p7*_w23 - _p6*_w18 + _w20*(_p2 - _p3)
+    del _w18, _w20, _w21, _w23, _w24
+    if M is None:  # one M per state
+        z[...] = numpy.linalg.solve(mass_matrix(t, x.T, p.T, u.T), F.T[..., None])[..., 0].T
     else:
-        z = numpy.linalg.solve(mass_matrix(t, x, p, u), F[..., None])[..., 0]
-    dxdt[..., NQ:] = z[..., :NS]
+        z[...] = numpy.linalg.solve(M, F)
+    dxdt[NQ:] = z[:NS]
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):

@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 85, "mass_matrix": 24, "outputs": 86, "rhs": 96}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -156,31 +157,56 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _x2 = x[..., 2]
-    _x3 = x[..., 3]
-    _x4 = x[..., 4]
-    _x5 = x[..., 5]
-    _x6 = x[..., 6]
-    _x7 = x[..., 7]
-    _x8 = x[..., 8]
-    _x9 = x[..., 9]
-    _x10 = x[..., 10]
-    _x11 = x[..., 11]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
-    _p2 = p[..., 2]
-    _p3 = p[..., 3]
-    _p4 = p[..., 4]
-    _p5 = p[..., 5]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _x2 = x[2]
+    _x3 = x[3]
+    _x4 = x[4]
+    _x5 = x[5]
+    _x6 = x[6]
+    _x7 = x[7]
+    _x8 = x[8]
+    _x9 = x[9]
+    _x10 = x[10]
+    _x11 = x[11]
+    _p0 = p[0]
+    _p1 = p[1]
+    _p2 = p[2]
+    _p3 = p[3]
+    _p4 = p[4]
+    _p5 = p[5]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
     _w0 = (_p1*_p1)*_p0
     _w1 = (1/4)*_w0
     _w2 = numpy.cos(_x4)
     _w3 = (1/2)*_w0
+    del _w0
     _w4 = _w2*_w3
     _w5 = numpy.cos(_x3)
     _w6 = _p1*_w2
@@ -189,6 +215,7 @@ def solve(t, x, p=None, u=None):
     _w9 = _w6*_w8
     _w10 = numpy.sin(_x4)
     _w11 = _p1*_w8
+    del _w8
     _w12 = _w10*_w11
     _w13 = _p1*_w5
     _w14 = _w10*_w13
@@ -202,52 +229,200 @@ def solve(t, x, p=None, u=None):
     _w22 = _w20*_x10
     _w23 = (_x10*_x10)
     _w24 = 2*_w17
-    dxdt[..., 0] = _x6
-    dxdt[..., 1] = _x7
-    dxdt[..., 2] = _x8
-    dxdt[..., 3] = _x9
-    dxdt[..., 4] = _x10
-    dxdt[..., 5] = _x11
-    M[..., 0, 0] = _p0
-    M[..., 0, 7] = 1
-    M[..., 1, 1] = _p0
-    M[..., 1, 8] = 1
-    M[..., 2, 2] = _p0
-    M[..., 2, 6] = 1
-    M[..., 3, 3] = _w1*(_w2*_w2) + _w1
-    M[..., 3, 5] = _w4
-    M[..., 3, 7] = -_w7
-    M[..., 3, 8] = -_w9
-    M[..., 4, 4] = _w1
-    M[..., 4, 6] = _w6
-    M[..., 4, 7] = _w12
-    M[..., 4, 8] = -_w14
-    M[..., 5, 5] = _w3
-    M[..., 5, 7] = -_w13
-    M[..., 5, 8] = -_w11
-    F[..., 0] = 0
-    F[..., 1] = 0
-    F[..., 2] = _p2*_p0
-    F[..., 3] = _w10*_w17*_w4 + _w16*_x11
-    F[..., 4] = -_w1*_w10*_w19*_w2 - _w15*_w18
-    F[..., 5] = _w16*_x9
-    F[..., 6] = -_p1*_w10*_w21 + _p1*_w10*_w23 - _w20*_x8 - _w21*_x2 - _w22*_w6
-    F[..., 7] = 2*_p1*_w2*_w5*_p5*_x9 + 2*_p1*_w5*_p5*_x11 - _w11*_w18 - _w12*_w22 - _w14*_w24 - _w19*_w9 - _w20*_x6 - _w23*_w9
-    F[..., 8] = _w11*_w20*_x11 - _w12*_w24 + _w13*_w18 + _w14*_w22 + _w19*_w7 + _w20*_w9*_x9 - _w20*_x7 + _w23*_w7
-    M[..., 7, 0] = M[..., 0, 7]
-    M[..., 8, 1] = M[..., 1, 8]
-    M[..., 6, 2] = M[..., 2, 6]
-    M[..., 5, 3] = M[..., 3, 5]
-    M[..., 7, 3] = M[..., 3, 7]
-    M[..., 8, 3] = M[..., 3, 8]
-    M[..., 6, 4] = M[..., 4, 6]
-    M[..., 7, 4] = M[..., 4, 7]
-    M[..., 8, 4] = M[..., 4, 8]
-    M[..., 7, 5] = M[..., 5, 7]
-    M[..., 8, 5] = M[..., 5, 8]
-    z = numpy.linalg.solve(M, F[..., None])[..., 0]
-    dxdt[..., NQ:] = z[..., :NS]
+    dxdt[0] = _x6
+    dxdt[1] = _x7
+    dxdt[2] = _x8
+    dxdt[3] = _x9
+    dxdt[4] = _x10
+    dxdt[5] = _x11
+    _M0_0 = _p0
+    _M0_7 = 1
+    _M1_1 = _p0
+    _M1_8 = 1
+    _M2_2 = _p0
+    _M2_6 = 1
+    _M3_3 = _w1*(_w2*_w2) + _w1
+    _M3_5 = _w4
+    _M3_7 = -_w7
+    _M3_8 = -_w9
+    _M4_4 = _w1
+    _M4_6 = _w6
+    _M4_7 = _w12
+    _M4_8 = -_w14
+    _M5_5 = _w3
+    del _w3
+    _M5_7 = -_w13
+    _M5_8 = -_w11
+    _F0 = 0
+    _F1 = 0
+    _F2 = _p2*_p0
+    _F3 = _w10*_w17*_w4 + _w16*_x11
+    del _w4, _w17
+    _F4 = -_w1*_w10*_w19*_w2 - _w15*_w18
+    del _w1, _w15
+    _F5 = _w16*_x9
+    del _w16
+    _F6 = -_p1*_w10*_w21 + _p1*_w10*_w23 - _w20*_x8 - _w21*_x2 - _w22*_w6
+    del _w6, _w10, _w21
+    _F7 = 2*_p1*_w2*_w5*_p5*_x9 + 2*_p1*_w5*_p5*_x11 - _w11*_w18 - _w12*_w22 - _w14*_w24 - _w19*_w9 - _w20*_x6 - _w23*_w9
+    del _w2, _w5
+    _F8 = _w11*_w20*_x11 - _w12*_w24 + _w13*_w18 + _w14*_w22 + _w19*_w7 + _w20*_w9*_x9 - _w20*_x7 + _w23*_w7
+    del _w7, _w9, _w11, _w12, _w13, _w14, _w18, _w19, _w20, _w22, _w23, _w24
+    try:  # sparse LDLᵀ, pivots > 0 for the mass matrix, < 0 for the multipliers
+        _r = _inverse_pivot(_M0_0, True)
+        _l7_0 = _M0_7 * _r
+        _a7_7 = -(_l7_0 * _M0_7)
+        del _M0_7
+        _r = _inverse_pivot(_M1_1, True)
+        _l8_1 = _M1_8 * _r
+        _a8_8 = -(_l8_1 * _M1_8)
+        del _M1_8
+        _r = _inverse_pivot(_M2_2, True)
+        _l6_2 = _M2_6 * _r
+        _a6_6 = -(_l6_2 * _M2_6)
+        del _M2_6
+        _r = _inverse_pivot(_M3_3, True)
+        _l5_3 = _M3_5 * _r
+        _l7_3 = _M3_7 * _r
+        _l8_3 = _M3_8 * _r
+        _a5_5 = _M5_5 - _l5_3 * _M3_5
+        del _M5_5
+        _a7_5 = _M5_7 - _l7_3 * _M3_5
+        del _M5_7
+        _a7_7 -= _l7_3 * _M3_7
+        _a8_5 = _M5_8 - _l8_3 * _M3_5
+        del _M3_5, _M5_8
+        _a8_7 = -(_l8_3 * _M3_7)
+        del _M3_7
+        _a8_8 -= _l8_3 * _M3_8
+        del _M3_8
+        _r = _inverse_pivot(_M4_4, True)
+        _l6_4 = _M4_6 * _r
+        _l7_4 = _M4_7 * _r
+        _l8_4 = _M4_8 * _r
+        _a6_6 -= _l6_4 * _M4_6
+        _a7_6 = -(_l7_4 * _M4_6)
+        _a7_7 -= _l7_4 * _M4_7
+        _a8_6 = -(_l8_4 * _M4_6)
+        del _M4_6
+        _a8_7 -= _l8_4 * _M4_7
+        del _M4_7
+        _a8_8 -= _l8_4 * _M4_8
+        del _M4_8
+        _r = _inverse_pivot(_a5_5, True)
+        _l7_5 = _a7_5 * _r
+        _l8_5 = _a8_5 * _r
+        _a7_7 -= _l7_5 * _a7_5
+        _a8_7 -= _l8_5 * _a7_5
+        del _a7_5
+        _a8_8 -= _l8_5 * _a8_5
+        del _a8_5
+        _r = _inverse_pivot(_a6_6, False)
+        _l7_6 = _a7_6 * _r
+        _l8_6 = _a8_6 * _r
+        _a7_7 -= _l7_6 * _a7_6
+        _a8_7 -= _l8_6 * _a7_6
+        del _a7_6
+        _a8_8 -= _l8_6 * _a8_6
+        del _a8_6
+        _r = _inverse_pivot(_a7_7, False)
+        _l8_7 = _a8_7 * _r
+        _a8_8 -= _l8_7 * _a8_7
+        del _a8_7
+        _inverse_pivot(_a8_8, False)  # the sign test only
+        _z7 = _F7 - _l7_0 * _F0
+        _z8 = _F8 - _l8_1 * _F1
+        _z6 = _F6 - _l6_2 * _F2
+        _z5 = _F5 - _l5_3 * _F3
+        _z7 -= _l7_3 * _F3
+        _z8 -= _l8_3 * _F3
+        _z6 -= _l6_4 * _F4
+        _z7 -= _l7_4 * _F4
+        _z8 -= _l8_4 * _F4
+        _z7 -= _l7_5 * _z5
+        _z8 -= _l8_5 * _z5
+        _z7 -= _l7_6 * _z6
+        _z8 -= _l8_6 * _z6
+        _z8 -= _l8_7 * _z7
+        _z0 = _F0 / _M0_0
+        del _M0_0
+        _z1 = _F1 / _M1_1
+        del _M1_1
+        _z2 = _F2 / _M2_2
+        del _M2_2
+        _z3 = _F3 / _M3_3
+        del _M3_3
+        _z4 = _F4 / _M4_4
+        del _M4_4
+        _z5 /= _a5_5
+        del _a5_5
+        _z6 /= _a6_6
+        del _a6_6
+        _z7 /= _a7_7
+        del _a7_7
+        _z8 /= _a8_8
+        del _a8_8
+        _z7 -= _l8_7 * _z8
+        del _l8_7
+        _z6 -= _l7_6 * _z7
+        del _l7_6
+        _z6 -= _l8_6 * _z8
+        del _l8_6
+        _z5 -= _l7_5 * _z7
+        del _l7_5
+        _z5 -= _l8_5 * _z8
+        del _l8_5
+        _z4 -= _l6_4 * _z6
+        del _l6_4
+        _z4 -= _l7_4 * _z7
+        del _l7_4
+        _z4 -= _l8_4 * _z8
+        del _l8_4
+        _z3 -= _l5_3 * _z5
+        del _l5_3
+        _z3 -= _l7_3 * _z7
+        del _l7_3
+        _z3 -= _l8_3 * _z8
+        del _l8_3
+        _z2 -= _l6_2 * _z6
+        del _l6_2
+        _z1 -= _l8_1 * _z8
+        del _l8_1
+        _z0 -= _l7_0 * _z7
+        del _l7_0
+    except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
+        z[...] = _lu(mass_matrix(t, x.T, p.T, u.T), [_F0, _F1, _F2, _F3, _F4, _F5, _F6, _F7, _F8])
+    else:
+        z[0] = _z0
+        z[1] = _z1
+        z[2] = _z2
+        z[3] = _z3
+        z[4] = _z4
+        z[5] = _z5
+        z[6] = _z6
+        z[7] = _z7
+        z[8] = _z8
+    dxdt[NQ:] = z[:NS]
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):

@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 85, "mass_matrix": 24, "outputs": 102, "rhs": 147}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -189,89 +190,210 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _x2 = x[..., 2]
-    _x3 = x[..., 3]
-    _x4 = x[..., 4]
-    _x5 = x[..., 5]
-    _x6 = x[..., 6]
-    _x7 = x[..., 7]
-    _x8 = x[..., 8]
-    _x9 = x[..., 9]
-    _x10 = x[..., 10]
-    _x11 = x[..., 11]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
-    _p2 = p[..., 2]
-    _p3 = p[..., 3]
-    _p4 = p[..., 4]
-    _p5 = p[..., 5]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _x2 = x[2]
+    _x3 = x[3]
+    _x4 = x[4]
+    _x5 = x[5]
+    _x6 = x[6]
+    _x7 = x[7]
+    _x8 = x[8]
+    _x9 = x[9]
+    _x10 = x[10]
+    _x11 = x[11]
+    _p0 = p[0]
+    _p1 = p[1]
+    _p2 = p[2]
+    _p3 = p[3]
+    _p4 = p[4]
+    _p5 = p[5]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
     _w0 = (_p1*_p1)*_p0
     _w1 = (1/4)*_w0
     _w2 = numpy.cos(_x4)
     _w3 = _w1*(_w2*_w2) + _w1
     _w4 = (1/2)*_w0
+    del _w0
     _w5 = _w2*_w4
     _w6 = numpy.cos(_x3)
     _w7 = _p1*_w2
+    del _w2
     _w8 = numpy.sin(_x3)
     _w9 = numpy.sin(_x4)
     _w10 = _p1*_w8
     _w11 = _p1*_w6
-    M[..., 0, 0] = _p0
-    M[..., 1, 1] = _p0
-    M[..., 2, 2] = _p0
-    M[..., 3, 3] = _w3
-    M[..., 3, 5] = _w5
-    M[..., 4, 4] = _w1
-    M[..., 5, 5] = _w4
-    M[..., 6, 6] = _p0
-    M[..., 6, 13] = 1
-    M[..., 7, 7] = _p0
-    M[..., 7, 14] = 1
-    M[..., 8, 8] = _p0
-    M[..., 8, 12] = 1
-    M[..., 9, 9] = _w3
-    M[..., 9, 11] = _w5
-    M[..., 9, 13] = -_w6*_w7
-    M[..., 9, 14] = -_w7*_w8
-    M[..., 10, 10] = _w1
-    M[..., 10, 12] = _w7
-    M[..., 10, 13] = _w10*_w9
-    M[..., 10, 14] = -_w11*_w9
-    M[..., 11, 11] = _w4
-    M[..., 11, 13] = -_w11
-    M[..., 11, 14] = -_w10
-    F[..., 0] = _x6
-    F[..., 1] = _x7
-    F[..., 2] = _x8
-    F[..., 3] = _x9
-    F[..., 4] = _x10
-    F[..., 5] = _x11
-    M[..., 5, 3] = M[..., 3, 5]
-    M[..., 13, 6] = M[..., 6, 13]
-    M[..., 14, 7] = M[..., 7, 14]
-    M[..., 12, 8] = M[..., 8, 12]
-    M[..., 11, 9] = M[..., 9, 11]
-    M[..., 13, 9] = M[..., 9, 13]
-    M[..., 14, 9] = M[..., 9, 14]
-    M[..., 12, 10] = M[..., 10, 12]
-    M[..., 13, 10] = M[..., 10, 13]
-    M[..., 14, 10] = M[..., 10, 14]
-    M[..., 13, 11] = M[..., 11, 13]
-    M[..., 14, 11] = M[..., 11, 14]
-    z = numpy.empty(F.shape)  # two stages: the first block, then the second at its z
-    z[..., :6] = numpy.linalg.solve(M[..., :6, :6], F[..., :6, None])[..., 0]
-    _z0 = z[..., 0]
-    _z1 = z[..., 1]
-    _z2 = z[..., 2]
-    _z3 = z[..., 3]
-    _z4 = z[..., 4]
-    _z5 = z[..., 5]
+    _M0_0 = _p0
+    _M1_1 = _p0
+    _M2_2 = _p0
+    _M3_3 = _w3
+    _M3_5 = _w5
+    _M4_4 = _w1
+    _M5_5 = _w4
+    _M6_6 = _p0
+    _M6_13 = 1
+    _M7_7 = _p0
+    _M7_14 = 1
+    _M8_8 = _p0
+    _M8_12 = 1
+    _M9_9 = _w3
+    del _w3
+    _M9_11 = _w5
+    del _w5
+    _M9_13 = -_w6*_w7
+    del _w6
+    _M9_14 = -_w7*_w8
+    del _w8
+    _M10_10 = _w1
+    del _w1
+    _M10_12 = _w7
+    del _w7
+    _M10_13 = _w10*_w9
+    _M10_14 = -_w11*_w9
+    del _w9
+    _M11_11 = _w4
+    del _w4
+    _M11_13 = -_w11
+    del _w11
+    _M11_14 = -_w10
+    del _w10
+    _F0 = _x6
+    _F1 = _x7
+    _F2 = _x8
+    _F3 = _x9
+    _F4 = _x10
+    _F5 = _x11
+    try:  # one sparse LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix, < 0 for the multipliers
+        _inverse_pivot(_M0_0, True)  # the sign test only
+        _inverse_pivot(_M1_1, True)  # the sign test only
+        _inverse_pivot(_M2_2, True)  # the sign test only
+        _r = _inverse_pivot(_M3_3, True)
+        _l5_3 = _M3_5 * _r
+        _a5_5 = _M5_5 - _l5_3 * _M3_5
+        del _M3_5, _M5_5
+        _inverse_pivot(_M4_4, True)  # the sign test only
+        _inverse_pivot(_a5_5, True)  # the sign test only
+        _r = _inverse_pivot(_M6_6, True)
+        _l13_6 = _M6_13 * _r
+        _a13_13 = -(_l13_6 * _M6_13)
+        del _M6_13
+        _r = _inverse_pivot(_M7_7, True)
+        _l14_7 = _M7_14 * _r
+        _a14_14 = -(_l14_7 * _M7_14)
+        del _M7_14
+        _r = _inverse_pivot(_M8_8, True)
+        _l12_8 = _M8_12 * _r
+        _a12_12 = -(_l12_8 * _M8_12)
+        del _M8_12
+        _r = _inverse_pivot(_M9_9, True)
+        _l11_9 = _M9_11 * _r
+        _l13_9 = _M9_13 * _r
+        _l14_9 = _M9_14 * _r
+        _a11_11 = _M11_11 - _l11_9 * _M9_11
+        del _M11_11
+        _a13_11 = _M11_13 - _l13_9 * _M9_11
+        del _M11_13
+        _a13_13 -= _l13_9 * _M9_13
+        _a14_11 = _M11_14 - _l14_9 * _M9_11
+        del _M9_11, _M11_14
+        _a14_13 = -(_l14_9 * _M9_13)
+        del _M9_13
+        _a14_14 -= _l14_9 * _M9_14
+        del _M9_14
+        _r = _inverse_pivot(_M10_10, True)
+        _l12_10 = _M10_12 * _r
+        _l13_10 = _M10_13 * _r
+        _l14_10 = _M10_14 * _r
+        _a12_12 -= _l12_10 * _M10_12
+        _a13_12 = -(_l13_10 * _M10_12)
+        _a13_13 -= _l13_10 * _M10_13
+        _a14_12 = -(_l14_10 * _M10_12)
+        del _M10_12
+        _a14_13 -= _l14_10 * _M10_13
+        del _M10_13
+        _a14_14 -= _l14_10 * _M10_14
+        del _M10_14
+        _r = _inverse_pivot(_a11_11, True)
+        _l13_11 = _a13_11 * _r
+        _l14_11 = _a14_11 * _r
+        _a13_13 -= _l13_11 * _a13_11
+        _a14_13 -= _l14_11 * _a13_11
+        del _a13_11
+        _a14_14 -= _l14_11 * _a14_11
+        del _a14_11
+        _r = _inverse_pivot(_a12_12, False)
+        _l13_12 = _a13_12 * _r
+        _l14_12 = _a14_12 * _r
+        _a13_13 -= _l13_12 * _a13_12
+        _a14_13 -= _l14_12 * _a13_12
+        del _a13_12
+        _a14_14 -= _l14_12 * _a14_12
+        del _a14_12
+        _r = _inverse_pivot(_a13_13, False)
+        _l14_13 = _a14_13 * _r
+        _a14_14 -= _l14_13 * _a14_13
+        del _a14_13
+        _inverse_pivot(_a14_14, False)  # the sign test only
+        M = None
+    except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
+        M = mass_matrix(t, x.T, p.T, u.T)
+    if M is None:  # z[:6] from the first block
+        _z5 = _F5 - _l5_3 * _F3
+        _z0 = _F0 / _M0_0
+        del _M0_0
+        _z1 = _F1 / _M1_1
+        del _M1_1
+        _z2 = _F2 / _M2_2
+        del _M2_2
+        _z3 = _F3 / _M3_3
+        del _M3_3
+        _z4 = _F4 / _M4_4
+        del _M4_4
+        _z5 /= _a5_5
+        del _a5_5
+        _z3 -= _l5_3 * _z5
+        del _l5_3
+        z[0] = _z0
+        z[1] = _z1
+        z[2] = _z2
+        z[3] = _z3
+        z[4] = _z4
+        z[5] = _z5
+    else:
+        z[:6] = _lu(M[..., :6, :6], [_F0, _F1, _F2, _F3, _F4, _F5])
+    _z0 = z[0]
+    _z1 = z[1]
+    _z2 = z[2]
+    _z3 = z[3]
+    _z4 = z[4]
+    _z5 = z[5]
+    # the second block's forcing, at that z[:6]
     _s0 = numpy.sin(_x4)
     _s1 = (_p1*_p1)*_s0*_p0
     _s2 = (1/2)*_s1
@@ -290,29 +412,107 @@ def solve(t, x, p=None, u=None):
     _s15 = numpy.cos(_x3)
     _s16 = _s14*_s4
     _s17 = _s10*_s13
+    del _s13
     _s18 = _s10*_s15
     _s19 = 2*_z4*_z3
     _s20 = _p1*_s15
     _s21 = _s20*_s4
-    F[..., 6] = 0
-    F[..., 7] = 0
-    F[..., 8] = _p2*_p0
-    F[..., 9] = _s3*_z5 + _s4*_s5
-    F[..., 10] = -1/4*_s1*_s4*_s7 - _s2*_s6
-    F[..., 11] = _s5
-    F[..., 12] = _p1*_s0*_s12 - _p1*_s11*_s4 - _s10*_s9 - _s8*_z2 - _s9*_x2
-    F[..., 13] = 2*_p1*_s15*_s4*_p5*_z3 + 2*_p1*_s15*_p5*_z5 - _s11*_s17 - _s12*_s16 - _s14*_s6 - _s16*_s7 - _s18*_s19 - _s8*_z0
-    F[..., 14] = _s11*_s18 + _s12*_s21 + _s14*_s8*_z5 + _s16*_s8*_z3 - _s17*_s19 + _s20*_s6 + _s21*_s7 - _s8*_z1
-    z[..., 6:] = numpy.linalg.solve(M[..., 6:, 6:], F[..., 6:, None])[..., 0]
-    _z6 = z[..., 6]
-    _z7 = z[..., 7]
-    _z8 = z[..., 8]
-    _z9 = z[..., 9]
-    _z10 = z[..., 10]
-    _z11 = z[..., 11]
-    _z12 = z[..., 12]
-    _z13 = z[..., 13]
-    _z14 = z[..., 14]
+    _F6 = 0
+    _F7 = 0
+    _F8 = _p2*_p0
+    _F9 = _s3*_z5 + _s4*_s5
+    del _s3
+    _F10 = -1/4*_s1*_s4*_s7 - _s2*_s6
+    del _s1, _s2
+    _F11 = _s5
+    del _s5
+    _F12 = _p1*_s0*_s12 - _p1*_s11*_s4 - _s10*_s9 - _s8*_z2 - _s9*_x2
+    del _s0, _s9, _s10
+    _F13 = 2*_p1*_s15*_s4*_p5*_z3 + 2*_p1*_s15*_p5*_z5 - _s11*_s17 - _s12*_s16 - _s14*_s6 - _s16*_s7 - _s18*_s19 - _s8*_z0
+    del _s4, _s15
+    _F14 = _s11*_s18 + _s12*_s21 + _s14*_s8*_z5 + _s16*_s8*_z3 - _s17*_s19 + _s20*_s6 + _s21*_s7 - _s8*_z1
+    del _s6, _s7, _s8, _s11, _s12, _s14, _s16, _s17, _s18, _s19, _s20, _s21
+    if M is None:
+        _z13 = _F13 - _l13_6 * _F6
+        _z14 = _F14 - _l14_7 * _F7
+        _z12 = _F12 - _l12_8 * _F8
+        _z11 = _F11 - _l11_9 * _F9
+        _z13 -= _l13_9 * _F9
+        _z14 -= _l14_9 * _F9
+        _z12 -= _l12_10 * _F10
+        _z13 -= _l13_10 * _F10
+        _z14 -= _l14_10 * _F10
+        _z13 -= _l13_11 * _z11
+        _z14 -= _l14_11 * _z11
+        _z13 -= _l13_12 * _z12
+        _z14 -= _l14_12 * _z12
+        _z14 -= _l14_13 * _z13
+        _z6 = _F6 / _M6_6
+        del _M6_6
+        _z7 = _F7 / _M7_7
+        del _M7_7
+        _z8 = _F8 / _M8_8
+        del _M8_8
+        _z9 = _F9 / _M9_9
+        del _M9_9
+        _z10 = _F10 / _M10_10
+        del _M10_10
+        _z11 /= _a11_11
+        del _a11_11
+        _z12 /= _a12_12
+        del _a12_12
+        _z13 /= _a13_13
+        del _a13_13
+        _z14 /= _a14_14
+        del _a14_14
+        _z13 -= _l14_13 * _z14
+        del _l14_13
+        _z12 -= _l13_12 * _z13
+        del _l13_12
+        _z12 -= _l14_12 * _z14
+        del _l14_12
+        _z11 -= _l13_11 * _z13
+        del _l13_11
+        _z11 -= _l14_11 * _z14
+        del _l14_11
+        _z10 -= _l12_10 * _z12
+        del _l12_10
+        _z10 -= _l13_10 * _z13
+        del _l13_10
+        _z10 -= _l14_10 * _z14
+        del _l14_10
+        _z9 -= _l11_9 * _z11
+        del _l11_9
+        _z9 -= _l13_9 * _z13
+        del _l13_9
+        _z9 -= _l14_9 * _z14
+        del _l14_9
+        _z8 -= _l12_8 * _z12
+        del _l12_8
+        _z7 -= _l14_7 * _z14
+        del _l14_7
+        _z6 -= _l13_6 * _z13
+        del _l13_6
+        z[6] = _z6
+        z[7] = _z7
+        z[8] = _z8
+        z[9] = _z9
+        z[10] = _z10
+        z[11] = _z11
+        z[12] = _z12
+        z[13] = _z13
+        z[14] = _z14
+    else:
+        z[6:] = _lu(M[..., 6:, 6:], [_F6, _F7, _F8, _F9, _F10, _F11, _F12, _F13, _F14])
+    _z6 = z[6]
+    _z7 = z[7]
+    _z8 = z[8]
+    _z9 = z[9]
+    _z10 = z[10]
+    _z11 = z[11]
+    _z12 = z[12]
+    _z13 = z[13]
+    _z14 = z[14]
     _r0 = numpy.cos(_x4)
     _r1 = _p1*_r0
     _r2 = numpy.cos(_x3)
@@ -321,19 +521,40 @@ def solve(t, x, p=None, u=None):
     _r5 = _r4*_z14
     _r6 = numpy.sin(_x4)
     _r7 = (_p1*_p1)*_r6*_p0
-    dxdt[..., 0] = _z0
-    dxdt[..., 1] = _z1
-    dxdt[..., 2] = _z2
-    dxdt[..., 3] = _z3
-    dxdt[..., 4] = _z4
-    dxdt[..., 5] = _z5
-    dxdt[..., 6] = -_z13
-    dxdt[..., 7] = -_z14
-    dxdt[..., 8] = _p2*_p0 - _z12
-    dxdt[..., 9] = _r1*_r3 + _r1*_r5
-    dxdt[..., 10] = _p1*_r2*_r6*_z14 - _p1*_r4*_r6*_z13 - 1/4*_r0*_r7*(_z3*_z3) - _r1*_z12 - 1/2*_r7*_z3*_z5
-    dxdt[..., 11] = _p1*_r3 + _p1*_r5
+    dxdt[0] = _z0
+    dxdt[1] = _z1
+    dxdt[2] = _z2
+    dxdt[3] = _z3
+    dxdt[4] = _z4
+    dxdt[5] = _z5
+    dxdt[6] = -_z13
+    dxdt[7] = -_z14
+    dxdt[8] = _p2*_p0 - _z12
+    dxdt[9] = _r1*_r3 + _r1*_r5
+    dxdt[10] = _p1*_r2*_r6*_z14 - _p1*_r4*_r6*_z13 - 1/4*_r0*_r7*(_z3*_z3) - _r1*_z12 - 1/2*_r7*_z3*_z5
+    del _r0, _r1, _r2, _r4, _r6, _r7
+    dxdt[11] = _p1*_r3 + _p1*_r5
+    del _r3, _r5
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):

@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 7, "mass_matrix": 4, "outputs": 46, "rhs": 17}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -101,56 +102,150 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
-    _x2 = x[..., 2]
-    _x3 = x[..., 3]
-    _x4 = x[..., 4]
-    _x5 = x[..., 5]
-    _p0 = p[..., 0]
-    _p1 = p[..., 1]
-    _p2 = p[..., 2]
-    _p3 = p[..., 3]
-    _p4 = p[..., 4]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
-    M[..., 0, 0] = _p0
-    M[..., 1, 1] = _p0
-    M[..., 2, 2] = _p1
-    M[..., 3, 3] = _p0
-    M[..., 3, 6] = -numpy.sin(_x2)
-    M[..., 4, 4] = _p0
-    M[..., 4, 6] = numpy.cos(_x2)
-    M[..., 5, 5] = _p1
-    M[..., 5, 6] = -_p2
-    F[..., 0] = _x3
-    F[..., 1] = _x4
-    F[..., 2] = _x5
-    M[..., 6, 3] = M[..., 3, 6]
-    M[..., 6, 4] = M[..., 4, 6]
-    M[..., 6, 5] = M[..., 5, 6]
-    z = numpy.empty(F.shape)  # two stages: the first block, then the second at its z
-    z[..., :3] = numpy.linalg.solve(M[..., :3, :3], F[..., :3, None])[..., 0]
-    _z0 = z[..., 0]
-    _z1 = z[..., 1]
-    _z2 = z[..., 2]
-    F[..., 3] = 0
-    F[..., 4] = 0
-    F[..., 5] = 0
-    F[..., 6] = _z2*_z0*numpy.cos(_x2) + _z2*_z1*numpy.sin(_x2)
-    z[..., 3:] = numpy.linalg.solve(M[..., 3:, 3:], F[..., 3:, None])[..., 0]
-    _z3 = z[..., 3]
-    _z4 = z[..., 4]
-    _z5 = z[..., 5]
-    _z6 = z[..., 6]
-    dxdt[..., 0] = _z0
-    dxdt[..., 1] = _z1
-    dxdt[..., 2] = _z2
-    dxdt[..., 3] = _z6*numpy.sin(_x2)
-    dxdt[..., 4] = -_z6*numpy.cos(_x2)
-    dxdt[..., 5] = _p2*_z6
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt[c], z[c] = (a.T for a in _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        ))
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    _x2 = x[2]
+    _x3 = x[3]
+    _x4 = x[4]
+    _x5 = x[5]
+    _p0 = p[0]
+    _p1 = p[1]
+    _p2 = p[2]
+    _p3 = p[3]
+    _p4 = p[4]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
+    _M0_0 = _p0
+    _M1_1 = _p0
+    _M2_2 = _p1
+    _M3_3 = _p0
+    _M3_6 = -numpy.sin(_x2)
+    _M4_4 = _p0
+    _M4_6 = numpy.cos(_x2)
+    _M5_5 = _p1
+    _M5_6 = -_p2
+    _F0 = _x3
+    _F1 = _x4
+    _F2 = _x5
+    try:  # one sparse LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix, < 0 for the multipliers
+        _inverse_pivot(_M0_0, True)  # the sign test only
+        _inverse_pivot(_M1_1, True)  # the sign test only
+        _inverse_pivot(_M2_2, True)  # the sign test only
+        _r = _inverse_pivot(_M3_3, True)
+        _l6_3 = _M3_6 * _r
+        _a6_6 = -(_l6_3 * _M3_6)
+        del _M3_6
+        _r = _inverse_pivot(_M4_4, True)
+        _l6_4 = _M4_6 * _r
+        _a6_6 -= _l6_4 * _M4_6
+        del _M4_6
+        _r = _inverse_pivot(_M5_5, True)
+        _l6_5 = _M5_6 * _r
+        _a6_6 -= _l6_5 * _M5_6
+        del _M5_6
+        _inverse_pivot(_a6_6, False)  # the sign test only
+        M = None
+    except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
+        M = mass_matrix(t, x.T, p.T, u.T)
+    if M is None:  # z[:3] from the first block
+        _z0 = _F0 / _M0_0
+        del _M0_0
+        _z1 = _F1 / _M1_1
+        del _M1_1
+        _z2 = _F2 / _M2_2
+        del _M2_2
+        z[0] = _z0
+        z[1] = _z1
+        z[2] = _z2
+    else:
+        z[:3] = _lu(M[..., :3, :3], [_F0, _F1, _F2])
+    _z0 = z[0]
+    _z1 = z[1]
+    _z2 = z[2]
+    # the second block's forcing, at that z[:3]
+    _F3 = 0
+    _F4 = 0
+    _F5 = 0
+    _F6 = _z2*_z0*numpy.cos(_x2) + _z2*_z1*numpy.sin(_x2)
+    if M is None:
+        _z6 = _F6 - _l6_3 * _F3
+        _z6 -= _l6_4 * _F4
+        _z6 -= _l6_5 * _F5
+        _z3 = _F3 / _M3_3
+        del _M3_3
+        _z4 = _F4 / _M4_4
+        del _M4_4
+        _z5 = _F5 / _M5_5
+        del _M5_5
+        _z6 /= _a6_6
+        del _a6_6
+        _z5 -= _l6_5 * _z6
+        del _l6_5
+        _z4 -= _l6_4 * _z6
+        del _l6_4
+        _z3 -= _l6_3 * _z6
+        del _l6_3
+        z[3] = _z3
+        z[4] = _z4
+        z[5] = _z5
+        z[6] = _z6
+    else:
+        z[3:] = _lu(M[..., 3:, 3:], [_F3, _F4, _F5, _F6])
+    _z3 = z[3]
+    _z4 = z[4]
+    _z5 = z[5]
+    _z6 = z[6]
+    dxdt[0] = _z0
+    dxdt[1] = _z1
+    dxdt[2] = _z2
+    dxdt[3] = _z6*numpy.sin(_x2)
+    dxdt[4] = -_z6*numpy.cos(_x2)
+    dxdt[5] = _p2*_z6
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):
