@@ -85,7 +85,7 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
             unpack=unpack,
             unpack_columns=columns,
             unpack_accel=accel,
-            **numpy_context(eqs, shared)
+            **numpy_context(eqs, shared),
         )
     return files
 

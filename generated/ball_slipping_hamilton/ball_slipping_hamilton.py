@@ -113,12 +113,14 @@ def solve(t, x, p=None, u=None):
     z = numpy.empty((len(x), NZ))
     for start in range(0, len(x), CHUNK):
         c = slice(start, start + CHUNK)
-        dxdt[c], z[c] = (a.T for a in _columns(
+        dxdt_c, z_c = _columns(
             t[c] if numpy.ndim(t) else t,
             numpy.ascontiguousarray(x[c].T),
             p[c].T if p.ndim > 1 else p,
             u[c].T if u.ndim > 1 else u,
-        ))
+        )
+        dxdt[c] = dxdt_c.T
+        z[c] = z_c.T
     return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
 
 

@@ -202,12 +202,14 @@ def solve(t, x, p=None, u=None):
     z = numpy.empty((len(x), NZ))
     for start in range(0, len(x), CHUNK):
         c = slice(start, start + CHUNK)
-        dxdt[c], z[c] = (a.T for a in _columns(
+        dxdt_c, z_c = _columns(
             t[c] if numpy.ndim(t) else t,
             numpy.ascontiguousarray(x[c].T),
             p[c].T if p.ndim > 1 else p,
             u[c].T if u.ndim > 1 else u,
-        ))
+        )
+        dxdt[c] = dxdt_c.T
+        z[c] = z_c.T
     return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
 
 
@@ -289,7 +291,8 @@ def _columns(t, x, p, u):
     _F3 = _x9
     _F4 = _x10
     _F5 = _x11
-    try:  # one sparse LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix, < 0 for the multipliers
+    M = None  # stays None if the sparse LDLᵀ succeeds; else M for LU, block by block
+    try:  # one LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix, < 0 for the multipliers
         _inverse_pivot(_M0_0, True)  # the sign test only
         _inverse_pivot(_M1_1, True)  # the sign test only
         _inverse_pivot(_M2_2, True)  # the sign test only
@@ -360,7 +363,6 @@ def _columns(t, x, p, u):
         _a14_14 -= _l14_13 * _a14_13
         del _a14_13
         _inverse_pivot(_a14_14, False)  # the sign test only
-        M = None
     except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
         M = mass_matrix(t, x.T, p.T, u.T)
     if M is None:  # z[:6] from the first block

@@ -114,12 +114,14 @@ def solve(t, x, p=None, u=None):
     z = numpy.empty((len(x), NZ))
     for start in range(0, len(x), CHUNK):
         c = slice(start, start + CHUNK)
-        dxdt[c], z[c] = (a.T for a in _columns(
+        dxdt_c, z_c = _columns(
             t[c] if numpy.ndim(t) else t,
             numpy.ascontiguousarray(x[c].T),
             p[c].T if p.ndim > 1 else p,
             u[c].T if u.ndim > 1 else u,
-        ))
+        )
+        dxdt[c] = dxdt_c.T
+        z[c] = z_c.T
     return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
 
 
@@ -152,7 +154,8 @@ def _columns(t, x, p, u):
     _F0 = _x3
     _F1 = _x4
     _F2 = _x5
-    try:  # one sparse LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix, < 0 for the multipliers
+    M = None  # stays None if the sparse LDLᵀ succeeds; else M for LU, block by block
+    try:  # one LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix, < 0 for the multipliers
         _inverse_pivot(_M0_0, True)  # the sign test only
         _inverse_pivot(_M1_1, True)  # the sign test only
         _inverse_pivot(_M2_2, True)  # the sign test only
@@ -169,7 +172,6 @@ def _columns(t, x, p, u):
         _a6_6 -= _l6_5 * _M5_6
         del _M5_6
         _inverse_pivot(_a6_6, False)  # the sign test only
-        M = None
     except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
         M = mass_matrix(t, x.T, p.T, u.T)
     if M is None:  # z[:3] from the first block
