@@ -24,6 +24,7 @@ OPERATIONS = {"forcing": 0, "mass_matrix": 0, "outputs": 0, "rhs": 8}
 NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
+CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
 def _arguments(x, p, u):
@@ -55,20 +56,68 @@ def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
     x, p, u = _arguments(x, p, u)
-    _x0 = x[..., 0]
-    _x1 = x[..., 1]
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+        return _columns(t, x, p, u)
+    # a batch: one state per row, taken CHUNK rows at a time with the states in columns
+    shape = x.shape[:-1]
+    x = x.reshape(-1, NX)
+    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
+    u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
-    F = numpy.empty(x.shape[:-1] + (NZ,))
-    Md = numpy.empty(x.shape[:-1] + (NZ,))
+    z = numpy.empty((len(x), NZ))
+    for start in range(0, len(x), CHUNK):
+        c = slice(start, start + CHUNK)
+        dxdt_c, z_c = _columns(
+            t[c] if numpy.ndim(t) else t,
+            numpy.ascontiguousarray(x[c].T),
+            p[c].T if p.ndim > 1 else p,
+            u[c].T if u.ndim > 1 else u,
+        )
+        dxdt[c] = dxdt_c.T
+        z[c] = z_c.T
+    return dxdt.reshape(shape + (NX,)), z.reshape(shape + (NZ,))
+
+
+def _columns(t, x, p, u):
+    """solve() for states in columns: x of shape (NX, n), p of shape (NP,) or (NP, n), u of
+    shape (NU,) or (NU, n) and t a number or of shape (n,); or x of shape (NX,), one state.
+    Returns dx/dt, shape (NX, ...), and z, shape (NZ, ...)."""
+    _x0 = x[0]
+    _x1 = x[1]
+    dxdt = numpy.empty(x.shape)
+    z = numpy.empty((NZ,) + x.shape[1:])
+    Md = numpy.empty(z.shape)
+    F = numpy.empty(z.shape)
     _w0 = numpy.cos(_x1)
     _w1 = numpy.cos(_x0)
-    dxdt[..., 0] = -_w0 - 2*_w1
-    dxdt[..., 1] = -2*_w0 - _w1
+    dxdt[0] = -_w0 - 2*_w1
+    dxdt[1] = -2*_w0 - _w1
+    del _w0, _w1
     if not numpy.all(Md != 0.0):
         raise numpy.linalg.LinAlgError("singular mass matrix")
-    z = F / Md
-    dxdt[..., NQ:] = z[..., :NS]
+    z[...] = F / Md
+    dxdt[NQ:] = z[:NS]
     return dxdt, z
+
+
+class _WrongSign(Exception):
+    """An LDLᵀ pivot of the wrong sign at some state of the block."""
+
+
+def _inverse_pivot(d, positive):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
+    or all < 0 (a NaN fails either test)."""
+    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
+    if not (worst > 0.0 if positive else worst < 0.0):
+        raise _WrongSign
+    return 1.0 / d
+
+
+def _lu(M, F):
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
+    return numpy.linalg.solve(M, F[..., None])[..., 0].T
 
 
 def rhs(t, x, p=None, u=None):
