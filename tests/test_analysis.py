@@ -275,7 +275,8 @@ def test_nonholonomic_files_are_not_integrable(name: str) -> None:
 
 def test_example_2_16_pendulum_reversible_damped_not() -> None:
     damped = load(REPO / "systems" / "damped_pendulum.yaml")
-    assert not reversibility(damped.model).reversible
+    result = reversibility(damped.model)
+    assert not result.reversible and result.reversible_when == (sympy.Symbol("c"),)
     lossless = load(REPO / "systems" / "damped_pendulum.yaml", {"c": 0})
     result = reversibility(lossless.model)
     assert result.reversible and result.mismatch == 0.0
@@ -283,10 +284,14 @@ def test_example_2_16_pendulum_reversible_damped_not() -> None:
 
 def test_turning_turntable_breaks_reversal() -> None:
     """The rolling constraint r_G_dot + a ω × k = Ω k × r_G (2.241) is not invariant under
-    q̇ → −q̇ unless Ω = 0 (the file's default)."""
+    q̇ → −q̇ unless Ω = 0: not reversible for general Ω although the file's default is 0;
+    held at Ω = 0 it is."""
     path = REPO / "systems" / "ball_turntable.yaml"
-    assert reversibility(load(path).model).reversible
-    assert reversibility(load(path, {"Omega": 2.0}).model).mismatch > 0.1
+    result = reversibility(load(path).model)
+    assert not result.reversible and result.mismatch > 0.1
+    assert result.reversible_when == (sympy.Symbol("Omega"),)
+    still = reversibility(load(path, {"Omega": 0.0}).model)
+    assert still.reversible and still.mismatch == 0.0 and still.held == ("Omega",)
 
 
 def test_example_2_18_reversible_with_an_attractor() -> None:

@@ -152,6 +152,68 @@ def test_many_channels_search_one_sign_for_all(
     assert rev.reversibility(mixed).inputs == {"u": "zero", "v": "zero"}
 
 
+# -- time reversal for general parameter values ---------------------------------------------
+
+
+def test_turntable_constraint_is_not_invariant_unless_omega_vanishes() -> None:
+    """From the file's rolling constraints A q̇ + b = 0 (2.241): at a state on them the
+    reversed speeds give A(−q̇) + b = 2b with b = Ω(y, −x), so the reversed state leaves the
+    constraints unless Ω = 0; the analysis finds Ω and only Ω."""
+    model = load(REPO / "systems" / "ball_turntable.yaml").model
+    omega, x, y = sympy.symbols("Omega x y")
+    offsets = [c.offset for c in model.constraints.constraints]
+    assert [sympy.expand(b - e) for b, e in zip(offsets, [omega * y, -omega * x])] == [0, 0]
+    assert all(not b.has(*(c.speed for c in model.coordinates)) for b in offsets)
+    result = rev.reversibility(model)
+    assert not result.reversible and result.reversible_when == (omega,)
+
+
+MAGNETIC = """name: s
+parameters: {m: {value: 1.0}, k: {value: 3.0}, B: {value: 0.0}}
+coordinates: [x, y]
+kinetic: m/2*(x_dot**2 + y_dot**2) + B/2*(x*y_dot - y*x_dot)
+potential: k/2*(x**2 + y**2)
+"""
+
+
+def test_magnetic_force_breaks_reversal_whatever_its_default(tmp_path: Path) -> None:
+    """A charge in a field B: the Lorentz force B(ẏ, −ẋ) is odd in q̇, so the standard
+    reversal fails for B ≠ 0 although the file's default is B = 0; k and m do not restore
+    it."""
+    model = _system(tmp_path, MAGNETIC)
+    result = rev.reversibility(model)
+    assert not result.reversible and result.mismatch > 0.1
+    assert result.reversible_when == (sympy.Symbol("B"),) and result.held == ()
+    assert load(tmp_path / "s.yaml", {"B": 0.0}).analyse().reversal.reversible
+
+
+def test_no_single_parameter_restores_two_dampers(tmp_path: Path) -> None:
+    """−c1 ẋ − c2 ẋ³ needs c1 = c2 = 0: zeroing one at a time finds no condition."""
+    text = OSCILLATOR.replace("w: {value: 2.0}", "c1: {value: 0.3}, c2: {value: 0.1}")
+    result = rev.reversibility(_system(tmp_path, text + "forces:\n  x: -c1*x_dot - c2*x_dot**3\n"))
+    assert not result.reversible and result.reversible_when == ()
+
+
+def test_first_order_condition_is_the_parameter_factor() -> None:
+    """ẋ = y, ẏ = −x − c d y under y → −y: the residual (0, 2 c d y) vanishes where c = 0 or
+    d = 0; with ẏ = −x − (c + d) y only c + d = 0 does."""
+    x, y, t, c, d = sympy.symbols("x y t c d")
+    product = rev.first_order([x, y], [y, -x - c * d * y], t, {y: -y})
+    assert not product.reversible and product.exact and product.reversible_when == (c, d)
+    summed = rev.first_order([x, y], [y, -x - (c + d) * y], t, {y: -y})
+    assert summed.reversible_when == (c + d,)
+    assert rev.first_order([x, y], [y, -c * x], t, {y: -y}).reversible
+
+
+def test_parameter_samples_are_away_from_zero_and_the_defaults() -> None:
+    rng = np.random.default_rng(0)
+    values = rev.parameter_samples([0.0, 2.0, -0.5, 7.0], [False, False, False, True], rng, 200)
+    ratio = values[:, :3] / np.array([1.0, 2.0, -0.5])
+    assert np.all(((ratio >= 0.5) & (ratio <= 0.8)) | ((ratio >= 1.25) & (ratio <= 2.0)))
+    assert np.all(values[:, 3] == 7.0)
+    assert (ratio < 1).any(axis=0).all() and (ratio > 1).any(axis=0).all()
+
+
 # -- integrability where parameters vanish ---------------------------------------------------
 
 TWISTED = """\

@@ -179,11 +179,18 @@ def _reversal(a: Analysis) -> list[str]:
         how = (
             "decided symbolically"
             if rev.exact
-            else f"largest relative mismatch {rev.mismatch:.1e} at {SAMPLES} random states, "
-            "parameters at their defaults"
+            else f"largest relative mismatch {rev.mismatch:.1e} at {SAMPLES} random states "
+            "and parameter values"
         )
+        if rev.held:
+            how += f"; {', '.join(rev.held)} held at the value set"
         verdict = "reversible" if rev.reversible else "not reversible"
-        lines.append(f"- Under {rev.involution}: **{verdict}**{_inputs(rev)} ({how}).")
+        when = (
+            f"; it is reversible when {_alternatives(rev.reversible_when)}"
+            if rev.reversible_when
+            else ""
+        )
+        lines.append(f"- Under {rev.involution}: **{verdict}**{_inputs(rev)}{when} ({how}).")
         if rev.explicit_time:
             lines.append(
                 "  - f depends on t explicitly: tested as f(R(x), −t) = −DR f(x, t), "

@@ -19,20 +19,30 @@ is driven by u(−t). With u → σu in f(R(x), −t, ·), σ = ±1, the conditi
 makes the system reversible for inputs with u(−t) = σu(t): even inputs when u enters f
 evenly under R (a force), odd inputs when it multiplies an odd term (a gain on q̇); when
 neither sign does, the test with u = 0 on both sides says whether it is for u ≡ 0.
+
+The verdict is for general parameter values. A first-order system is decided symbolically
+with its parameters as symbols; where the residual does not vanish, its common factors of
+the parameters alone are the values where it does (ẏ = −x − c y: reversible under
+y → −y when c = 0). A mechanical system is tested at sampled states and parameter values
+(`parameter_samples`); when it fails, each parameter set to zero alone, the others still
+sampled, says whether that value makes it reversible (the damping c; the turntable's rate
+Ω, whose term Ω k × r_G in the rolling constraint (2.241) is even in q̇). Parameters given
+explicitly (`--set`, the API's overrides) are held at their values.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 
 import numpy as np
 import symengine
 import sympy
 
-from eomgen.check.evaluate import evaluate
+from eomgen.analysis.conservation import parameter_factors
 from eomgen.derive import default_form, derive
 from eomgen.derive.engine import to_engine
 from eomgen.equations import Equations
@@ -43,8 +53,11 @@ from eomgen.spec.expressions import parse_expression
 SAMPLES = 8  # random states at which a derived system is tested
 TOL = 1e-9  # relative mismatch accepted as round-off of the numeric solve of M z = F
 MAX_CHANNELS = 5  # beyond, the 3^k sign patterns of the inputs are not all searched
+SPREAD = (1.25, 2.0)  # a sampled parameter is its default times a factor in 1/2..4/5, 5/4..2
+SINGULAR = 1e12  # condition number of M beyond which its parameter values decide nothing
 
 Pattern = tuple[int, ...]  # per channel: 1 for u → u, −1 for u → −u, 0 for u ≡ 0
+_Compared = tuple[float, tuple[tuple[np.ndarray, np.ndarray], ...]]  # mismatch, (y, y_R)s
 CONDITIONS = {1: "even", -1: "odd", 0: "zero"}
 
 
@@ -60,6 +73,10 @@ class Reversibility:
     # (u ≡ 0): the inputs for which it is reversible; empty when it is not
     inputs: dict[str, str]
     explicit_time: bool  # f depends on t explicitly: tested as f(R(x), −t) = −DR f(x, t)
+    # when it is not reversible: parameters p (or, symbolically, their factors) with which it
+    # is, under some input condition, where any one vanishes
+    reversible_when: tuple[sympy.Expr, ...]
+    held: tuple[str, ...] = ()  # parameters held at the values set explicitly, not sampled
 
 
 def _patterns(count: int) -> list[Pattern]:
@@ -95,7 +112,9 @@ def first_order(
     channels: Sequence[sympy.Symbol] = (),
 ) -> Reversibility:
     """Exact test of ẋ = f(x, t, u) (e.g. (2.181)) under x → R(x) given on every state,
-    with inputs u(−t) = σu(t) for the weakest σ that passes."""
+    with inputs u(−t) = σu(t) for the weakest σ that passes; every other symbol is a
+    parameter, and when no σ passes the parameter factors common to the residual's
+    components, for any σ, are where it does."""
     image = [involution.get(s, s) for s in states]
     jac = sympy.Matrix(image).jacobian(list(states))
     swap = {**dict(zip(states, image, strict=True)), t: -t}
@@ -103,14 +122,23 @@ def first_order(
     entering = [u for u in channels if f.has(u)]
 
     @cache
-    def passes(signs: Pattern) -> bool:
+    def residual(signs: Pattern) -> sympy.Matrix:
+        """f(R(x), −t, σu) + DR f(x, t, u), with u = 0 where σ = 0."""
         inputs = {u: s * u for u, s in zip(entering, signs, strict=True)}
         zero = {u: 0 for u, s in zip(entering, signs, strict=True) if s == 0}
         at = f.xreplace(zero)
-        residual = (at.xreplace({**swap, **inputs}) + jac * at).applyfunc(sympy.simplify)
-        return bool(residual == sympy.zeros(*residual.shape))
+        return (at.xreplace({**swap, **inputs}) + jac * at).applyfunc(sympy.simplify)
+
+    def passes(signs: Pattern) -> bool:
+        return all(r == 0 for r in residual(signs))
 
     chosen, inputs = input_conditions(entering, passes)
+    when: set[sympy.Expr] = set()
+    if chosen is None:
+        parameters = f.free_symbols - {*states, t, *channels}
+        for signs in _patterns(len(entering)):
+            shared = [set(parameter_factors(r, parameters)) for r in residual(signs) if r != 0]
+            when |= set.intersection(*shared)
     words = ", ".join(f"{s} → {e}" for s, e in zip(states, image, strict=True))
     return Reversibility(
         f"({words}), t → −t",
@@ -121,6 +149,7 @@ def first_order(
         tuple(u.name for u in entering),
         inputs,
         f.has(t),
+        tuple(sorted(when, key=sympy.default_sort_key)),
     )
 
 
@@ -205,13 +234,12 @@ def _state_map(eqs: Equations, phi: Mapping[sympy.Symbol, sympy.Expr]) -> sympy.
 
 class _Field:
     """f(x, t, u) and the outputs of derived equations, compiled once and evaluated
-    numerically, with the parameters fixed and the channels u given at each call."""
+    numerically with the channels u and the parameters p given at each call."""
 
-    def __init__(self, eqs: Equations, fixed: dict[sympy.Symbol, float]) -> None:
+    def __init__(self, eqs: Equations) -> None:
         self.eqs = eqs
         self.cells = sorted(eqs.mass)
-        args = [*eqs.states, eqs.t, *eqs.channels, *fixed]
-        self.fixed = list(fixed.values())
+        args = [*eqs.states, eqs.t, *eqs.channels, *eqs.parameters]
         first = [*(eqs.mass[c] for c in self.cells), *eqs.forcing, *eqs.kinematics]
         outputs = [
             e.xreplace(eqs.substitutions).xreplace(eqs.substitutions) for e in eqs.outputs.values()
@@ -234,13 +262,18 @@ class _Field:
         """Whether f (M, F or the kinematics) depends on `symbol`."""
         return any(e.has(symbol) for e in self.rhs)
 
-    def __call__(self, x: np.ndarray, t: float, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(
+        self, x: np.ndarray, t: float, u: np.ndarray, p: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """(f, y), or None where M is singular or f not finite (a mass set to zero)."""
         eqs = self.eqs
-        args = [*x, t, *u, *self.fixed]
+        args = [*x, t, *u, *p]
         values = np.asarray(self.dynamics(args), dtype=float).reshape(-1)
         mass = np.zeros((eqs.nz, eqs.nz))
         for k, (i, j) in enumerate(self.cells):
             mass[i, j] = values[k]
+        if not np.all(np.isfinite(values)) or np.linalg.cond(mass) > SINGULAR:
+            return None
         n = len(self.cells)
         z = np.linalg.solve(mass, values[n : n + eqs.nz])
         kin = values[n + eqs.nz :]
@@ -255,6 +288,7 @@ class _Sample:
     x: np.ndarray
     t: float
     u: np.ndarray  # channel values
+    p: np.ndarray  # parameter values
     rx: np.ndarray  # R(x)
     dr: np.ndarray  # DR(x)
 
@@ -274,55 +308,106 @@ def _parity(
     return {n: (sorted(p)[0] if p else "neither") for n, p in parity.items()}
 
 
+def parameter_samples(
+    defaults: Sequence[float], held: Sequence[bool], rng: np.random.Generator, count: int
+) -> np.ndarray:
+    """`count` rows of generic parameter values: each default (1 where it is 0) times a
+    random factor in [1/2, 4/5] or [5/4, 2], away from zero and from the default and of the
+    default's sign (masses and lengths stay positive); `held` ones keep their default."""
+    base = np.array([d if d != 0 else 1.0 for d in defaults])
+    size = np.exp(rng.uniform(np.log(SPREAD[0]), np.log(SPREAD[1]), (count, len(base))))
+    factor = np.where(rng.random((count, len(base))) < 0.5, size, 1 / size)
+    return np.where(np.asarray(held, dtype=bool), np.asarray(defaults, dtype=float), base * factor)
+
+
 def reversibility(model: Model, standard: bool = True, seed: int = 5) -> Reversibility:
     """Test the default form of `model` (speeds q̇) under the standard reversal, or, with
-    standard=False, under the file's `analysis.involution`, at SAMPLES random states and
-    input values; a first-order file (`first_order`) is decided exactly, x → x being its
-    standard map. The input condition is the weakest that passes (`input_conditions`)."""
+    standard=False, under the file's `analysis.involution`, at SAMPLES random states, input
+    and parameter values (`parameter_samples`); a first-order file (`first_order`) is
+    decided exactly, x → x being its standard map. The input condition is the weakest that
+    passes (`input_conditions`); when none does, the parameters that restore it set to zero
+    one at a time are `reversible_when`. Baumgarte stabilisation is left out."""
     phi = {} if standard else _positions(model)
+    held = {p.symbol: p.default for p in model.parameters if p.name in model.overrides}
     if model.first_order:
         states = list(model.first_order)
-        rates = [f.xreplace(model.explicit_inputs) for f in model.first_order.values()]
-        return first_order(states, rates, model.t, phi, model.channels)
-    eqs = derive(model, default_form(model))
+        values = {p: sympy.nsimplify(v, rational=True) for p, v in held.items()}
+        rates = [
+            f.xreplace(model.explicit_inputs).xreplace(values) for f in model.first_order.values()
+        ]
+        result = first_order(states, rates, model.t, phi, model.channels)
+        return replace(result, held=tuple(p.name for p in held))
+    # Baumgarte's −2α(A q̇ + b) is odd in q̇ but vanishes on the constraints, where the
+    # motion is: the test is of the multiplier form without it
+    eqs = derive(replace(model, baumgarte=None), default_form(model))
+    params = list(eqs.parameters)
     state_map = _state_map(eqs, phi)
-    # the standard reversal is linear: DR = diag(1, −1); otherwise DR is differentiated
-    jac = state_map.jacobian(list(eqs.states)) if phi else None
+    # the standard reversal is linear: DR = diag(1, −1); otherwise R and DR are compiled
+    mapping = (
+        symengine.Lambdify(
+            [to_engine(a) for a in [*eqs.states, *params]],
+            [to_engine(e) for e in [*state_map, *state_map.jacobian(list(eqs.states))]],
+            real=True,
+        )
+        if phi
+        else None
+    )
     constant = np.diag([1.0] * eqs.nq + [-1.0] * eqs.ns)
     rng = np.random.default_rng(seed)
-    fixed: dict[sympy.Symbol, float] = dict(
-        zip(eqs.parameters, eqs.parameter_defaults, strict=True)
-    )
-    field = _Field(eqs, fixed)
-    samples = []
-    for _ in range(SAMPLES):
-        x = rng.uniform(-1.2, 1.2, eqs.nx)
-        t = float(rng.uniform(0.1, 2.0))
-        u = rng.uniform(-1, 1, len(eqs.channels))
-        at = {**dict(zip(eqs.states, x, strict=True)), **fixed}
-        rx = constant @ x if jac is None else evaluate(list(state_map), at, 1).reshape(-1)
-        dr = constant if jac is None else evaluate(list(jac), at, 1).reshape(eqs.nx, eqs.nx)
-        samples.append(_Sample(x, t, u, rx, dr))
+    field = _Field(eqs)
+    xs = rng.uniform(-1.2, 1.2, (SAMPLES, eqs.nx))
+    ts = rng.uniform(0.1, 2.0, SAMPLES)
+    us = rng.uniform(-1, 1, (SAMPLES, len(eqs.channels)))
+    generic = parameter_samples(eqs.parameter_defaults, [p in held for p in params], rng, SAMPLES)
+
+    def sample(k: int, p: np.ndarray) -> _Sample:
+        x = xs[k]
+        if mapping is None:
+            return _Sample(x, float(ts[k]), us[k], p, constant @ x, constant)
+        image = np.asarray(mapping([*x, *p]), dtype=float).reshape(-1)
+        return _Sample(
+            x, float(ts[k]), us[k], p, image[: eqs.nx], image[eqs.nx :].reshape(eqs.nx, eqs.nx)
+        )
+
     entering = [k for k, u in enumerate(eqs.channels) if field.has(u)]
-
-    @cache
-    def compare(signs: Pattern) -> tuple[float, tuple[tuple[np.ndarray, np.ndarray], ...]]:
-        """The largest mismatch and the (y, y_R) pairs with u → σu on the channels in f."""
-        sigma = np.ones(len(eqs.channels))
-        sigma[entering] = signs
-        worst, pairs = 0.0, []
-        for s in samples:
-            u = np.where(sigma == 0, 0.0, s.u)
-            f, y = field(s.x, s.t, u)
-            fr, yr = field(s.rx, -s.t, sigma * u)
-            scale = 1.0 + float(np.max(np.abs(f)))
-            worst = max(worst, float(np.max(np.abs(fr + s.dr @ f))) / scale)
-            pairs.append((y, yr))
-        return worst, tuple(pairs)
-
     channels = [eqs.channels[k] for k in entering]
-    chosen, inputs = input_conditions(channels, lambda signs: compare(signs)[0] <= TOL)
+
+    def test(
+        values: np.ndarray,
+    ) -> tuple[Pattern | None, dict[str, str], Callable[[Pattern], _Compared]]:
+        samples = [sample(k, values[k]) for k in range(SAMPLES)]
+
+        @cache
+        def compare(signs: Pattern) -> _Compared:
+            """The largest mismatch and the (y, y_R) pairs with u → σu on the channels in f;
+            infinite where M is singular."""
+            sigma = np.ones(len(eqs.channels))
+            sigma[entering] = signs
+            worst, pairs = 0.0, []
+            for s in samples:
+                u = np.where(sigma == 0, 0.0, s.u)
+                ahead, back = field(s.x, s.t, u, s.p), field(s.rx, -s.t, sigma * u, s.p)
+                if ahead is None or back is None:
+                    return math.inf, ()
+                (f, y), (fr, yr) = ahead, back
+                scale = 1.0 + float(np.max(np.abs(f)))
+                worst = max(worst, float(np.max(np.abs(fr + s.dr @ f))) / scale)
+                pairs.append((y, yr))
+            return worst, tuple(pairs)
+
+        chosen, inputs = input_conditions(channels, lambda signs: compare(signs)[0] <= TOL)
+        return chosen, inputs, compare
+
+    chosen, inputs, compare = test(generic)
     worst, pairs = compare(chosen if chosen is not None else (1,) * len(entering))
+    when = []
+    if chosen is None:
+        for k, p in enumerate(params):
+            if p not in held and field.has(p):
+                zeroed = generic.copy()
+                zeroed[:, k] = 0.0
+                if test(zeroed)[0] is not None:
+                    when.append(p)
     if standard:
         words = "standard: (q, q̇, t) → (q, −q̇, −t)"
     else:
@@ -336,4 +421,6 @@ def reversibility(model: Model, standard: bool = True, seed: int = 5) -> Reversi
         tuple(u.name for u in channels),
         inputs,
         field.has(eqs.t),
+        tuple(sorted(when, key=sympy.default_sort_key)),
+        tuple(p.name for p in held),
     )
