@@ -341,17 +341,15 @@ def reversibility(model: Model, standard: bool = True, seed: int = 5) -> Reversi
     # motion is: the test is of the multiplier form without it
     eqs = derive(replace(model, baumgarte=None), default_form(model))
     params = list(eqs.parameters)
-    state_map = _state_map(eqs, phi)
     # the standard reversal is linear: DR = diag(1, −1); otherwise R and DR are compiled
-    mapping = (
-        symengine.Lambdify(
+    mapping = None
+    if phi:
+        state_map = _state_map(eqs, phi)
+        mapping = symengine.Lambdify(
             [to_engine(a) for a in [*eqs.states, *params]],
             [to_engine(e) for e in [*state_map, *state_map.jacobian(list(eqs.states))]],
             real=True,
         )
-        if phi
-        else None
-    )
     constant = np.diag([1.0] * eqs.nq + [-1.0] * eqs.ns)
     rng = np.random.default_rng(seed)
     field = _Field(eqs)
