@@ -137,25 +137,6 @@ def _columns(t, x, p, u):
     return dxdt, z
 
 
-class _WrongSign(Exception):
-    """An LDLᵀ pivot of the wrong sign at some state of the block."""
-
-
-def _inverse_pivot(d, positive):
-    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
-    or all < 0 (a NaN fails either test)."""
-    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
-    if not (worst > 0.0 if positive else worst < 0.0):
-        raise _WrongSign
-    return 1.0 / d
-
-
-def _lu(M, F):
-    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
-    F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
-    return numpy.linalg.solve(M, F[..., None])[..., 0].T
-
-
 def rhs(t, x, p=None, u=None):
     """dx/dt, shape (..., NX); raises numpy.linalg.LinAlgError if M is singular."""
     return solve(t, x, p, u)[0]
