@@ -36,7 +36,7 @@ checks:
   let:
     psi0: sqrt(-4*g*cos(phi0)/(sin(phi0)*(6*rC + 5*R*cos(phi0))))       # (2.280)
     theta0: rC/R*psi0                                                    # (2.279)
-  agree_forms: [multipliers, minimal]
+  agree_forms: [multipliers, minimal, hamilton]
   runs:
     - name: Table 2.1 case 2 (rolling in a circle)
       t_end: 2

@@ -36,7 +36,7 @@ checks:
     k2: 1 + J/(m*l**2)
     F_max: E*(k2 - 1)/(l*k2**(3/2))      # (2.227) prints E(1 - k**2): the sign is a typo
     rho: u0/U
-  agree_forms: [multipliers, minimal, quasi]
+  agree_forms: [multipliers, minimal, quasi, hamilton]
   agree_tol: 1e-8
   runs:
     - name: u0 = +1.99
