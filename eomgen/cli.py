@@ -65,7 +65,8 @@ def _parser() -> argparse.ArgumentParser:
         "--form",
         default=None,
         choices=[*sorted(FORMS), "linear", "all"],
-        help="formulation (default: lagrange, or multipliers for a constrained system); "
+        help="formulation (default: lagrange, or multipliers for a constrained system, "
+        "first_order for a first_order file); hamilton applies to every mechanical file; "
         "'all' derives every applicable one, the non-default ones as <name>_<form>; 'linear' "
         "emits A, B, C, D as functions of the operating point into <name>_linear/ "
         "(built on the lagrange or minimal form; not part of 'all')",
@@ -94,7 +95,8 @@ def _parser() -> argparse.ArgumentParser:
         "--form",
         default=None,
         choices=sorted(FORMS),
-        help="formulation to check (default: lagrange, or multipliers for a constrained system)",
+        help="formulation to check (default: lagrange, or multipliers for a constrained system, "
+        "first_order for a first_order file)",
     )
     check.add_argument(
         "--set",
