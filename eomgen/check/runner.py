@@ -376,7 +376,9 @@ class Checker:
         functions = ["rhs", "outputs"] if eqs.outputs else ["rhs"]
         if eqs.nz:  # a first-order system has no M z = F
             functions += ["mass_matrix", "forcing"]
-            mass = np.asarray(self.module.mass_matrix(t, x, p, channels)).reshape(len(x), eqs.nz, -1)
+            mass = np.asarray(self.module.mass_matrix(t, x, p, channels)).reshape(
+                len(x), eqs.nz, -1
+            )
             # rhs and outputs pass through the solve of M z = F: two backward-stable solvers may
             # differ by about cond(M) eps, so each state is allowed SOLVE_SLACK cond(M) eps too
             solved = np.maximum(solved, SOLVE_SLACK * np.linalg.cond(mass) * EPS)
@@ -418,16 +420,16 @@ class Checker:
         unknowns = np.asarray(self.module.solve(t, x, p, inputs)[1])
         values.update((s, unknowns[:, i]) for i, s in enumerate(eqs.unknowns))
         cells = sorted(eqs.mass)
-        pairs = {} if not eqs.nz else {
-            "mass_matrix": (
+        pairs: dict[str, tuple[list[sympy.Expr], Any]] = {}
+        if eqs.nz:
+            pairs["mass_matrix"] = (
                 [eqs.mass[c] for c in cells],
                 self.module.mass_matrix(t, x, p, inputs)[
                     :, [c[0] for c in cells], [c[1] for c in cells]
                 ],
-            ),
-            "forcing": (list(eqs.forcing), self.module.forcing(t, x, p, inputs)),
-        }
-        if not eqs.nz:  # a first-order rhs is the kinematics themselves
+            )
+            pairs["forcing"] = (list(eqs.forcing), self.module.forcing(t, x, p, inputs))
+        else:  # a first-order rhs is the kinematics themselves
             pairs["rhs"] = (list(eqs.kinematics), self.module.rhs(t, x, p, inputs))
         if eqs.outputs:
             pairs["outputs"] = (list(eqs.outputs.values()), self.module.outputs(t, x, p, inputs))

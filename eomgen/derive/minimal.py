@@ -27,6 +27,7 @@ from eomgen.derive.engine import tidy
 from eomgen.derive.inverse import inverse
 from eomgen.derive.lagrange import common_fields, lagrange_terms, model_outputs, speed_name
 from eomgen.derive.trig import reduce_in, trig_reduce
+from eomgen.emit.plan import reduce_function
 from eomgen.equations import Equations
 from eomgen.errors import ModelError, SpecError
 from eomgen.model import Model
@@ -131,9 +132,10 @@ def shorter_outputs(
     subexpressions that CSE would share (the ball on the turntable), so both are counted."""
     reduced = {name: reduce_in(expr, variables) for name, expr in outputs.items()}
 
-    def cost(exprs: dict[str, sympy.Expr]) -> int:
-        temps, values = sympy.cse(list(exprs.values()), order="canonical")
-        return int(sum(sympy.count_ops(v) for _, v in temps) + sympy.count_ops(values))
+    def cost(exprs: dict[str, sympy.Expr]) -> int:  # the emitters' own count, after CSE
+        return reduce_function(
+            [("y", (i,)) for i in range(len(exprs))], list(exprs.values())
+        ).operations
 
     return reduced if cost(reduced) < cost(outputs) else outputs
 

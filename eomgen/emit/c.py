@@ -43,7 +43,7 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "diagonal": plan.diagonal,
         "mass_full": len(eqs.mass) == eqs.nz * eqs.nz,  # no structural zeros to clear
         "ldl": None if plan.diagonal or eqs.first_block else ldl_solve_lines(nz, positive, cells),
-        "staged": _staged(eqs) if eqs.first_block else None,
+        "staged": _staged(eqs, positive, cells) if eqs.first_block else None,
         "constant_mass": plan.constant_mass,
         "mass": print_function(plan.mass_matrix, CPrinter(names), plain),
         "forcing": print_function(plan.forcing, CPrinter(names), plain),
@@ -57,13 +57,13 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
     }
 
 
-def _staged(eqs: Equations) -> dict[str, Any]:
+def _staged(eqs: Equations, positive: int, cells: list[tuple[int, int]]) -> dict[str, Any]:
     """The two-stage solve: one sparse LDLᵀ of the block-diagonal M (None above its size
     limit), then a substitution on each block in turn."""
-    nz, first, cells = eqs.nz, eqs.first_block, list(eqs.mass)
+    nz, first = eqs.nz, eqs.first_block
     return {
         "first": first,
-        "factor": ldl_factor_lines(nz, nz - len(eqs.multipliers), cells),
+        "factor": ldl_factor_lines(nz, positive, cells),
         "solve_first": ldl_substitution_lines(nz, cells, 0, first),
         "solve_second": ldl_substitution_lines(nz, cells, first, nz),
     }

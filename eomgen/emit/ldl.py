@@ -39,7 +39,7 @@ def ldl_factor_lines(
     """The factorisation half of ldl_solve_lines: L overwrites the strict lower triangle of
     `a` and D goes into _d. None above LDL_LIMIT updates."""
     below = elimination(n, cells)
-    if sum(len(r) * (len(r) + 1) // 2 for r in below) > LDL_LIMIT:
+    if _too_large(below):
         return None
 
     def cell(i: int, j: int) -> str:
@@ -69,9 +69,7 @@ def ldl_substitution_lines(
     A sub-range solves one diagonal block alone when no cell couples it to the others (a
     block-diagonal M, as in the two-stage forms of eomgen.equations)."""
     below = elimination(n, cells)
-    block = range(lo, hi)
-    if any(i not in block for k in block for i in below[k]):
-        raise ValueError(f"rows {lo}..{hi - 1} are coupled to the rest of the matrix")
+    block = _block(below, lo, hi)
 
     def cell(i: int, j: int) -> str:
         return f"{a}[{i * n + j}]"
@@ -85,6 +83,19 @@ def ldl_substitution_lines(
         if terms:
             lines.append(f"{b}[{k}] = {b}[{k}]{terms};")
     return lines
+
+
+def _too_large(below: list[list[int]]) -> bool:
+    """More than LDL_LIMIT update statements for the elimination pattern `below`."""
+    return sum(len(r) * (len(r) + 1) // 2 for r in below) > LDL_LIMIT
+
+
+def _block(below: list[list[int]], lo: int, hi: int) -> range:
+    """range(lo, hi), refused unless no row of it couples to a row outside it."""
+    block = range(lo, hi)
+    if any(i not in block for k in block for i in below[k]):
+        raise ValueError(f"rows {lo}..{hi - 1} are coupled to the rest of the matrix")
+    return block
 
 
 def elimination(n: int, cells: Iterable[tuple[int, int]]) -> list[list[int]]:
@@ -133,12 +144,13 @@ def ldl_numpy_lines(
     """The elimination of ldl_solve_lines as NumPy statements on one array per cell, each
     holding that cell for a whole batch of states. M's cell (i, j), i <= j, is read from
     `_M{i}_{j}` and b from `_F{i}`, left unchanged (the LU fallback reads them again);
-    z ends in `_z{i}`, a new array for each i. Returns the factorisation, which calls `_inverse_pivot(d, positive)`
-    once per pivot (it raises on a wrong sign), and the substitution for each (lo, hi) of
+    z ends in `_z{i}`, a new array for each i. Returns the factorisation, which calls
+    `_inverse_pivot(d, positive)` once per pivot (it raises on a wrong sign), and the
+    substitution for each (lo, hi) of
     `blocks` (see ldl_substitution_lines); None above LDL_LIMIT updates."""
     cells = list(cells)
     below = elimination(n, cells)
-    if sum(len(r) * (len(r) + 1) // 2 for r in below) > LDL_LIMIT:
+    if _too_large(below):
         return None
     a = _Names({(max(c), min(c)): f"_M{min(c)}_{max(c)}" for c in cells}, "_a{}_{}")
     pivots: list[str] = []
@@ -153,9 +165,7 @@ def ldl_numpy_lines(
             factor.append(a.update((i, i), "-", f"_l{i}_{k} * {a[i, k]}"))
     substitutions = []
     for lo, hi in blocks:
-        block = range(lo, hi)
-        if any(i not in block for k in block for i in below[k]):
-            raise ValueError(f"rows {lo}..{hi - 1} are coupled to the rest of the matrix")
+        block = _block(below, lo, hi)
         b = _Names({(i,): f"_F{i}" for i in block}, "_z{}")  # the division makes every _z
         lines = [b.update((i,), "-", f"_l{i}_{k} * {b[k,]}") for k in block for i in below[k]]
         lines.extend(b.update((k,), "/", pivots[k]) for k in block)
