@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import atexit
+import contextlib
 import ctypes
+import functools
 import hashlib
 import os
 import shutil
+import stat
 import subprocess
 import tempfile
 from collections.abc import Callable
@@ -46,6 +50,74 @@ def compiler() -> str:
     raise SpecError(None, "no C compiler found", "install gcc or set CC")
 
 
+def _owned_privately(path: Path) -> bool:
+    """True if `path` is a real folder (not a link) of this user that no one else may enter."""
+    try:
+        info = path.lstat()
+    except OSError:
+        return False
+    return (
+        stat.S_ISDIR(info.st_mode)
+        and info.st_uid == os.geteuid()
+        and not info.st_mode & (stat.S_IRWXG | stat.S_IRWXO)
+    )
+
+
+def _safe_ancestors(path: Path) -> bool:
+    """True if no one but this user and root can rename or replace anything on the way to
+    `path`: each folder above it is theirs, or is not writable by others, or is sticky (/tmp)."""
+    for folder in path.resolve().parents:
+        try:
+            info = folder.lstat()
+        except OSError:
+            return False
+        if info.st_uid not in (0, os.geteuid()):
+            return False
+        shared = info.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
+        if shared and not info.st_mode & stat.S_ISVTX:
+            return False
+    return True
+
+
+@functools.cache
+def build_folder() -> Path:
+    """Where compiled libraries are kept: a folder only this user can write.
+
+    $EOMGEN_CACHE_DIR, else $XDG_CACHE_HOME/eomgen/native, else ~/.cache/eomgen/native,
+    created with mode 0700. A library found there is loaded (and its constructors run),
+    so the folder is used only if it is this user's, closed to everyone else, and reached
+    through folders no one else can swap; otherwise a fresh private folder from
+    `tempfile.mkdtemp` serves this process and is removed at exit. A shared folder with a
+    predictable name, such as $TMPDIR/eomgen-native, is never used.
+    """
+    configured = os.environ.get("EOMGEN_CACHE_DIR")
+    if configured:
+        folder = Path(configured)
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+        folder = Path(base) / "eomgen" / "native"
+    with contextlib.suppress(OSError):  # an unusable place is caught just below
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+    if _owned_privately(folder) and _safe_ancestors(folder):
+        return folder
+    scratch = Path(tempfile.mkdtemp(prefix="eomgen-native-"))  # mode 0700, a new name
+    atexit.register(shutil.rmtree, scratch, True)
+    return scratch
+
+
+def _trusted_library(path: Path) -> bool:
+    """A regular file of this user that only this user may write."""
+    try:
+        info = path.lstat()
+    except OSError:
+        return False
+    return (
+        stat.S_ISREG(info.st_mode)
+        and info.st_uid == os.geteuid()
+        and not info.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
+    )
+
+
 class NativeModel:
     """The emitted C functions, called through ctypes on batches of states."""
 
@@ -53,10 +125,10 @@ class NativeModel:
         self.nx, self.nz, self.ny, self.nu = nx, nz, ny, nu
         source = WRAPPER.format(name=name, upper=name.upper())
         digest = hashlib.sha256(header.read_bytes() + source.encode()).hexdigest()[:16]
-        build = Path(tempfile.gettempdir()) / "eomgen-native"
-        build.mkdir(exist_ok=True)
+        build = build_folder()
         library = build / f"{name}-{digest}.so"
-        if not library.exists():
+        self.library = library
+        if not _trusted_library(library):
             wrapper = build / f"{name}-{digest}.c"
             wrapper.write_text(source, encoding="utf-8")
             partial = build / f"{name}-{digest}.{os.getpid()}.so"
@@ -67,7 +139,7 @@ class NativeModel:
                 "-ffp-contract=off",
                 "-fPIC",
                 "-shared",
-                f"-I{header.parent}",
+                f"-iquote{header.parent}",  # only for "name.h": never a <math.h> planted there
                 str(wrapper),
                 "-o",
                 str(partial),
