@@ -7,7 +7,7 @@ from typing import Any
 from eomgen.emit.layout import argument_names, layout
 from eomgen.emit.ldl import ldl_factor_lines, ldl_solve_lines, ldl_substitution_lines
 from eomgen.emit.plan import Plan, Slot
-from eomgen.emit.printing import CPrinter, print_function
+from eomgen.emit.printing import CPrinter, double_literal, print_function
 from eomgen.equations import Equations
 
 
@@ -37,7 +37,7 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "ny": len(eqs.outputs),
         "states": lay.states,
         "parameters": lay.parameters,
-        "parameter_defaults": [repr(float(v)) for v in eqs.parameter_defaults],
+        "parameter_defaults": [double_literal(v) for v in eqs.parameter_defaults],
         "channels": lay.channels,
         "outputs": lay.outputs,
         "diagonal": plan.diagonal,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -11,6 +12,7 @@ from sympy.printing.c import C99CodePrinter
 from sympy.printing.numpy import NumPyPrinter
 
 from eomgen.emit.plan import FunctionPlan, Slot
+from eomgen.errors import ModelError
 
 SMALL_POWER = 4  # x**k for |k| <= 4 is printed as products: exact and faster than pow()
 PI = "3.14159265358979323846"
@@ -24,6 +26,64 @@ class Block:
     temps: tuple[tuple[str, str], ...]
     assignments: tuple[tuple[str, str], ...]
     operations: int
+
+
+EXACT_INTEGERS = 2**53  # every integer up to this size is a double: printed as written
+
+
+def double_literal(value: float | int | sympy.Rational) -> str:
+    """`value` as the shortest literal that reads back as the correctly rounded double, the same
+    text in C and Python (`0.5`, `0.3333333333333333`, `1e+20`, `1e-320`).
+
+    Exact numbers are rounded once, by Python's correctly rounded integer division, so a
+    30-digit integer or p/q with 400-digit p and q print right where `p.0/q.0` would
+    overflow or round twice. A value beyond the range of a double is refused.
+    """
+    try:
+        number = value.p / value.q if isinstance(value, sympy.Rational) else float(value)
+    except OverflowError:
+        number = math.inf
+    if not math.isfinite(number):
+        raise ModelError(
+            None,
+            f"the derived equations contain the constant {_short(value)}, which is not a "
+            "finite double",
+            "rescale the parameters or units so that every constant stays below 1.8e308",
+        )
+    return repr(number)
+
+
+def _short(value: object) -> str:
+    text = str(value)
+    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} digits)"
+
+
+def _refuse(printer: Any, expr: sympy.Expr) -> str:
+    """Infinite, undefined and complex constants have no place in real-valued code."""
+    raise ModelError(
+        None,
+        f"the derived equations contain '{expr}', which is not a finite real number",
+        "a function is taken outside its real domain (e.g. a negative number to a "
+        "fractional power) or at a pole",
+    )
+
+
+def _print_integer(printer: Any, expr: sympy.Integer) -> str:
+    """Integers that are doubles exactly as themselves; larger ones as rounded doubles."""
+    if abs(int(expr)) <= EXACT_INTEGERS:
+        return str(int(expr))
+    return double_literal(expr)
+
+
+def _print_rational(printer: Any, expr: sympy.Rational) -> str:
+    return double_literal(expr)
+
+
+def _parenthesize(printer: Any, item: sympy.Basic, level: int, strict: bool = False) -> str:
+    """A non-negative number prints as one literal token: no parentheses around it."""
+    if isinstance(item, sympy.Rational) and item >= 0:
+        return str(printer._print(item))
+    return str(super(type(printer), printer).parenthesize(item, level, strict))
 
 
 def _small_power(printer: Any, expr: sympy.Pow) -> str | None:
@@ -56,6 +116,12 @@ class CPrinter(C99CodePrinter):  # type: ignore[misc]
     def _print_Exp1(self, expr: sympy.Expr) -> str:
         return E
 
+    _print_Integer = _print_integer
+    _print_Rational = _print_rational
+    parenthesize = _parenthesize
+    _print_Infinity = _print_NegativeInfinity = _print_ComplexInfinity = _refuse
+    _print_NaN = _print_ImaginaryUnit = _refuse
+
 
 class PyPrinter(NumPyPrinter):  # type: ignore[misc]
     """NumPy printer that maps symbols to local names."""
@@ -75,6 +141,12 @@ class PyPrinter(NumPyPrinter):  # type: ignore[misc]
 
     def _print_Exp1(self, expr: sympy.Expr) -> str:
         return E
+
+    _print_Integer = _print_integer
+    _print_Rational = _print_rational
+    parenthesize = _parenthesize
+    _print_Infinity = _print_NegativeInfinity = _print_ComplexInfinity = _refuse
+    _print_NaN = _print_ImaginaryUnit = _refuse
 
 
 def print_function(
