@@ -13,13 +13,30 @@ import symengine
 import sympy
 from symengine.lib.symengine_wrapper import sympy2symengine
 
+from eomgen.errors import ModelError
+
 EngineExpr = Any  # symengine.Basic; SymEngine ships no type information
 
 
+UNDEFINED_DERIVATIVES = (sympy.Derivative, sympy.Subs, sympy.re, sympy.im)
+
+
 def to_engine(expr: sympy.Expr) -> EngineExpr:
-    """Convert a SymPy expression tree to SymEngine."""
+    """Convert a SymPy expression tree to SymEngine.
+
+    SymPy differentiates abs() and sign() of a symbol it does not know to be real into
+    re(), im() and unevaluated Derivative terms; SymEngine's converter crashes the process
+    on those, so they are refused here with an error instead.
+    """
     if not isinstance(expr, sympy.Basic):
         raise TypeError(f"expected a SymPy expression, got {type(expr).__name__}")
+    if expr.has(*UNDEFINED_DERIVATIVES):
+        raise ModelError(
+            None,
+            "a non-smooth function (abs or sign) is differentiated in deriving these equations",
+            "abs() and sign() may appear only where eomgen does not differentiate: see "
+            "'Expressions' in docs/spec.md",
+        )
     return sympy2symengine(expr, True)
 
 
