@@ -23,11 +23,11 @@ from itertools import combinations
 import numpy as np
 import sympy
 
+from eomgen.derive.cost import operations_after_cse
 from eomgen.derive.engine import tidy
 from eomgen.derive.inverse import inverse
 from eomgen.derive.lagrange import common_fields, lagrange_terms, model_outputs, speed_name
 from eomgen.derive.trig import reduce_in, trig_reduce
-from eomgen.emit.plan import reduce_function
 from eomgen.equations import Equations
 from eomgen.errors import ModelError, SpecError
 from eomgen.model import Model
@@ -132,12 +132,10 @@ def shorter_outputs(
     subexpressions that CSE would share (the ball on the turntable), so both are counted."""
     reduced = {name: reduce_in(expr, variables) for name, expr in outputs.items()}
 
-    def cost(exprs: dict[str, sympy.Expr]) -> int:  # the emitters' own count, after CSE
-        return reduce_function(
-            [("y", (i,)) for i in range(len(exprs))], list(exprs.values())
-        ).operations
-
-    return reduced if cost(reduced) < cost(outputs) else outputs
+    cheaper = operations_after_cse(list(reduced.values())) < operations_after_cse(
+        list(outputs.values())
+    )  # the emitters' own count (eomgen.derive.cost)
+    return reduced if cheaper else outputs
 
 
 def embedded_rates(

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import sympy
 
+from eomgen.derive.cost import eliminate
 from eomgen.equations import Equations, MassStructure
 
 Slot = tuple[str, tuple[int, ...]]
@@ -48,11 +49,8 @@ class Plan:
 
 def reduce_function(slots: list[Slot], exprs: list[sympy.Expr], prefix: str = "_w") -> FunctionPlan:
     """One function: a single `sympy.cse` over its expressions, with its operation count."""
-    temps, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols(prefix), order="canonical")
-    ops = sum(int(sympy.count_ops(v)) for _, v in temps) + sum(
-        int(sympy.count_ops(v)) for v in reduced
-    )
-    return FunctionPlan(tuple(slots), tuple(temps), tuple(reduced), ops)
+    temps, reduced, ops = eliminate(exprs, prefix)
+    return FunctionPlan(tuple(slots), temps, reduced, ops)
 
 
 def plan(eqs: Equations) -> Plan:
