@@ -27,7 +27,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
-from pathlib import Path
 
 import sympy
 
@@ -148,9 +147,3 @@ class Equations:
 
         body = tex(self.mass_matrix) + tex(sympy.Matrix(self.unknowns)) + " = " + tex(self.forcing)
         return f"$\\displaystyle {body}$"
-
-    def emit(self, target: str, out_dir: str | Path) -> list[Path]:
-        """Write the `target` ("c" or "numpy") code into out_dir/<name>/; returns the paths."""
-        from eomgen.api import emit  # the emitters depend on this module, not the reverse
-
-        return emit(self, target, out_dir)
