@@ -34,3 +34,18 @@ def test_printed_example_passes_its_checks(tmp_path: Path, name: str, text: str)
     results = check_system(load(path))
     failed = [f"{r.check}: {r.error:.3g} > {r.tol:.3g} {r.note}" for r in results if not r.passed]
     assert not failed, (name, failed)
+
+
+EXCERPT = re.compile(r"From\s+`(\w+)\.h`:\s*\n\s*```c\n(.*?)```", re.S)
+EXCERPTS = EXCERPT.findall((REPO / "docs" / "emitted-code.md").read_text(encoding="utf-8"))
+
+
+def test_emitted_code_quotes_excerpts() -> None:
+    assert {name for name, _ in EXCERPTS} >= {"spring_pendulum", "two_mass_relative"}
+
+
+@pytest.mark.parametrize(("name", "excerpt"), EXCERPTS, ids=[n for n, _ in EXCERPTS])
+def test_quoted_header_excerpt_is_in_the_golden_header(name: str, excerpt: str) -> None:
+    """A C excerpt introduced by "From `NAME.h`:" is a verbatim run of lines of that header."""
+    header = (REPO / "generated" / name / f"{name}.h").read_text(encoding="utf-8")
+    assert excerpt in header, f"docs/emitted-code.md quotes {name}.h out of date"
