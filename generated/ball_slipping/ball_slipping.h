@@ -19,6 +19,13 @@ extern "C" {
 #define BALL_SLIPPING_NP 8
 #define BALL_SLIPPING_NU 0
 #define BALL_SLIPPING_NY 6
+#define BALL_SLIPPING_MASS_SIZE (BALL_SLIPPING_NZ * BALL_SLIPPING_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[BALL_SLIPPING_NX], p[BALL_SLIPPING_NP] and
+ * u[BALL_SLIPPING_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[BALL_SLIPPING_NX], z[BALL_SLIPPING_NZ], M[BALL_SLIPPING_MASS_SIZE], F[BALL_SLIPPING_NZ], y[BALL_SLIPPING_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define BALL_SLIPPING_X_X 0 /* x */
@@ -53,7 +60,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[BALL_SLIPPING_NP] = BALL_SLIPPING_DEFAULT_PARAMETERS; */
 #define BALL_SLIPPING_DEFAULT_PARAMETERS { 0.05, 0.025, 0.6666666666666666, 9.81, 0.0, 1.0, 200.0, 0.001 }
 
-/* Copy the default parameters into p (length BALL_SLIPPING_NP). */
+/* Copy the default parameters into p[BALL_SLIPPING_NP]. */
 static inline void ball_slipping_default_parameters(double *p)
 {
     p[0] = 0.05;
@@ -67,8 +74,9 @@ static inline void ball_slipping_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major BALL_SLIPPING_NZ x BALL_SLIPPING_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[BALL_SLIPPING_MASS_SIZE] (row-major
+ * BALL_SLIPPING_NZ x BALL_SLIPPING_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[BALL_SLIPPING_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int ball_slipping_lu_factor(double *A, int *piv)
 {
@@ -95,7 +103,8 @@ static inline int ball_slipping_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of ball_slipping_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[BALL_SLIPPING_MASS_SIZE] and piv[BALL_SLIPPING_NZ] of
+ * ball_slipping_lu_factor; b[BALL_SLIPPING_NZ] becomes z. */
 static inline void ball_slipping_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -111,7 +120,8 @@ static inline void ball_slipping_lu_solve(const double *LU, const int *piv, doub
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major BALL_SLIPPING_NZ x BALL_SLIPPING_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[BALL_SLIPPING_MASS_SIZE], row-major
+ * BALL_SLIPPING_NZ x BALL_SLIPPING_NZ, both triangles. Returns 0. */
 static inline int ball_slipping_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -131,7 +141,7 @@ static inline int ball_slipping_mass_matrix(double t, const double *x, const dou
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length BALL_SLIPPING_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[BALL_SLIPPING_NZ]. Returns 0. */
 static inline int ball_slipping_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -155,7 +165,7 @@ static inline int ball_slipping_forcing(double t, const double *x, const double 
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[BALL_SLIPPING_NX] and z[BALL_SLIPPING_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int ball_slipping_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -233,13 +243,14 @@ static inline int ball_slipping_solve(double t, const double *x, const double *p
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[BALL_SLIPPING_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int ball_slipping_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return ball_slipping_solve(t, x, p, u, dxdt, dxdt + BALL_SLIPPING_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length BALL_SLIPPING_NY (names at the BALL_SLIPPING_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[BALL_SLIPPING_NY] (names at the BALL_SLIPPING_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int ball_slipping_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -248,7 +259,7 @@ static inline int ball_slipping_outputs(double t, const double *x, const double 
     const double _w1 = (x[6]*x[6]);
     const double _w2 = (x[8]*x[8]);
     const double _w3 = (p[1]*p[1])*p[2];
-    const double _w4 = (1.0/2.0)*p[0];
+    const double _w4 = 0.5*p[0];
     const double _w5 = 2*x[7];
     const double _w6 = cos(x[3]);
     const double _w7 = 2*x[9];

@@ -19,6 +19,13 @@ extern "C" {
 #define BALL_TURNTABLE_NP 6
 #define BALL_TURNTABLE_NU 0
 #define BALL_TURNTABLE_NY 13
+#define BALL_TURNTABLE_MASS_SIZE (BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[BALL_TURNTABLE_NX], p[BALL_TURNTABLE_NP] and
+ * u[BALL_TURNTABLE_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[BALL_TURNTABLE_NX], z[BALL_TURNTABLE_NZ], M[BALL_TURNTABLE_MASS_SIZE], F[BALL_TURNTABLE_NZ], y[BALL_TURNTABLE_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define BALL_TURNTABLE_X_X 0 /* x */
@@ -62,7 +69,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[BALL_TURNTABLE_NP] = BALL_TURNTABLE_DEFAULT_PARAMETERS; */
 #define BALL_TURNTABLE_DEFAULT_PARAMETERS { 1.0, 0.1, 0.6666666666666666, 9.81, 0.05, 0.0 }
 
-/* Copy the default parameters into p (length BALL_TURNTABLE_NP). */
+/* Copy the default parameters into p[BALL_TURNTABLE_NP]. */
 static inline void ball_turntable_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -74,8 +81,9 @@ static inline void ball_turntable_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major BALL_TURNTABLE_NZ x BALL_TURNTABLE_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[BALL_TURNTABLE_MASS_SIZE] (row-major
+ * BALL_TURNTABLE_NZ x BALL_TURNTABLE_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[BALL_TURNTABLE_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int ball_turntable_lu_factor(double *A, int *piv)
 {
@@ -102,7 +110,8 @@ static inline int ball_turntable_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of ball_turntable_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[BALL_TURNTABLE_MASS_SIZE] and piv[BALL_TURNTABLE_NZ] of
+ * ball_turntable_lu_factor; b[BALL_TURNTABLE_NZ] becomes z. */
 static inline void ball_turntable_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -118,7 +127,8 @@ static inline void ball_turntable_lu_solve(const double *LU, const int *piv, dou
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major BALL_TURNTABLE_NZ x BALL_TURNTABLE_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[BALL_TURNTABLE_MASS_SIZE], row-major
+ * BALL_TURNTABLE_NZ x BALL_TURNTABLE_NZ, both triangles. Returns 0. */
 static inline int ball_turntable_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -147,7 +157,7 @@ static inline int ball_turntable_mass_matrix(double t, const double *x, const do
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length BALL_TURNTABLE_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[BALL_TURNTABLE_NZ]. Returns 0. */
 static inline int ball_turntable_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -172,7 +182,7 @@ static inline int ball_turntable_forcing(double t, const double *x, const double
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[BALL_TURNTABLE_NX] and z[BALL_TURNTABLE_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int ball_turntable_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -298,14 +308,15 @@ static inline int ball_turntable_solve(double t, const double *x, const double *
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[BALL_TURNTABLE_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int ball_turntable_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[BALL_TURNTABLE_NZ];
     return ball_turntable_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length BALL_TURNTABLE_NY (names at the BALL_TURNTABLE_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[BALL_TURNTABLE_NY] (names at the BALL_TURNTABLE_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int ball_turntable_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -316,7 +327,7 @@ static inline int ball_turntable_outputs(double t, const double *x, const double
     const double _w1 = (x[6]*x[6]);
     const double _w2 = (x[8]*x[8]);
     const double _w3 = (p[1]*p[1])*p[2];
-    const double _w4 = (1.0/2.0)*p[0];
+    const double _w4 = 0.5*p[0];
     const double _w5 = 2*x[7];
     const double _w6 = cos(x[3]);
     const double _w7 = 2*x[9];

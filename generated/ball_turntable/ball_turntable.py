@@ -352,7 +352,7 @@ def outputs(t, x, p=None, u=None):
     _w1 = (_x6*_x6)
     _w2 = (_x8*_x8)
     _w3 = (_p1*_p1)*_p2
-    _w4 = (1/2)*_p0
+    _w4 = 0.5*_p0
     _w5 = 2*_x7
     _w6 = numpy.cos(_x3)
     _w7 = 2*_x9

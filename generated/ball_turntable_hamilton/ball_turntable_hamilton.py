@@ -457,7 +457,7 @@ def outputs(t, x, p=None, u=None):
     _w4 = 2*_z2
     _w5 = numpy.cos(_x3)
     _w6 = 2*_z4
-    _w7 = (1/2)*_p0
+    _w7 = 0.5*_p0
     _w8 = _w3*_w7
     _w9 = _w5*_z4
     _w10 = _w2 + _w4*_w9 + (_z2*_z2) + (_z4*_z4)

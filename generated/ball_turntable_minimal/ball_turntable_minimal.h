@@ -19,6 +19,13 @@ extern "C" {
 #define BALL_TURNTABLE_MINIMAL_NP 6
 #define BALL_TURNTABLE_MINIMAL_NU 0
 #define BALL_TURNTABLE_MINIMAL_NY 9
+#define BALL_TURNTABLE_MINIMAL_MASS_SIZE (BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[BALL_TURNTABLE_MINIMAL_NX], p[BALL_TURNTABLE_MINIMAL_NP] and
+ * u[BALL_TURNTABLE_MINIMAL_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[BALL_TURNTABLE_MINIMAL_NX], z[BALL_TURNTABLE_MINIMAL_NZ], M[BALL_TURNTABLE_MINIMAL_MASS_SIZE], F[BALL_TURNTABLE_MINIMAL_NZ], y[BALL_TURNTABLE_MINIMAL_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define BALL_TURNTABLE_MINIMAL_X_X 0 /* x */
@@ -52,7 +59,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[BALL_TURNTABLE_MINIMAL_NP] = BALL_TURNTABLE_MINIMAL_DEFAULT_PARAMETERS; */
 #define BALL_TURNTABLE_MINIMAL_DEFAULT_PARAMETERS { 1.0, 0.1, 0.6666666666666666, 9.81, 0.05, 0.0 }
 
-/* Copy the default parameters into p (length BALL_TURNTABLE_MINIMAL_NP). */
+/* Copy the default parameters into p[BALL_TURNTABLE_MINIMAL_NP]. */
 static inline void ball_turntable_minimal_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -64,8 +71,9 @@ static inline void ball_turntable_minimal_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major BALL_TURNTABLE_MINIMAL_NZ x BALL_TURNTABLE_MINIMAL_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[BALL_TURNTABLE_MINIMAL_MASS_SIZE] (row-major
+ * BALL_TURNTABLE_MINIMAL_NZ x BALL_TURNTABLE_MINIMAL_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[BALL_TURNTABLE_MINIMAL_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int ball_turntable_minimal_lu_factor(double *A, int *piv)
 {
@@ -92,7 +100,8 @@ static inline int ball_turntable_minimal_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of ball_turntable_minimal_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[BALL_TURNTABLE_MINIMAL_MASS_SIZE] and piv[BALL_TURNTABLE_MINIMAL_NZ] of
+ * ball_turntable_minimal_lu_factor; b[BALL_TURNTABLE_MINIMAL_NZ] becomes z. */
 static inline void ball_turntable_minimal_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -108,7 +117,8 @@ static inline void ball_turntable_minimal_lu_solve(const double *LU, const int *
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major BALL_TURNTABLE_MINIMAL_NZ x BALL_TURNTABLE_MINIMAL_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[BALL_TURNTABLE_MINIMAL_MASS_SIZE], row-major
+ * BALL_TURNTABLE_MINIMAL_NZ x BALL_TURNTABLE_MINIMAL_NZ, both triangles. Returns 0. */
 static inline int ball_turntable_minimal_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -127,7 +137,7 @@ static inline int ball_turntable_minimal_mass_matrix(double t, const double *x, 
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length BALL_TURNTABLE_MINIMAL_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[BALL_TURNTABLE_MINIMAL_NZ]. Returns 0. */
 static inline int ball_turntable_minimal_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -152,7 +162,7 @@ static inline int ball_turntable_minimal_forcing(double t, const double *x, cons
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[BALL_TURNTABLE_MINIMAL_NX] and z[BALL_TURNTABLE_MINIMAL_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int ball_turntable_minimal_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -228,13 +238,14 @@ static inline int ball_turntable_minimal_solve(double t, const double *x, const 
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[BALL_TURNTABLE_MINIMAL_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int ball_turntable_minimal_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return ball_turntable_minimal_solve(t, x, p, u, dxdt, dxdt + BALL_TURNTABLE_MINIMAL_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length BALL_TURNTABLE_MINIMAL_NY (names at the BALL_TURNTABLE_MINIMAL_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[BALL_TURNTABLE_MINIMAL_NY] (names at the BALL_TURNTABLE_MINIMAL_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int ball_turntable_minimal_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -247,7 +258,7 @@ static inline int ball_turntable_minimal_outputs(double t, const double *x, cons
     const double _w3 = 2*x[5];
     const double _w4 = cos(x[3]);
     const double _w5 = 2*x[7];
-    const double _w6 = (1.0/2.0)*p[0];
+    const double _w6 = 0.5*p[0];
     const double _w7 = _w2*_w6;
     const double _w8 = cos(x[2]);
     const double _w9 = _w8*x[6];

@@ -263,7 +263,7 @@ def outputs(t, x, p=None, u=None):
     _w3 = 2*_x5
     _w4 = numpy.cos(_x3)
     _w5 = 2*_x7
-    _w6 = (1/2)*_p0
+    _w6 = 0.5*_p0
     _w7 = _w2*_w6
     _w8 = numpy.cos(_x2)
     _w9 = _w8*_x6

@@ -19,6 +19,13 @@ extern "C" {
 #define DAMPED_PENDULUM_NP 4
 #define DAMPED_PENDULUM_NU 0
 #define DAMPED_PENDULUM_NY 2
+#define DAMPED_PENDULUM_MASS_SIZE (DAMPED_PENDULUM_NZ * DAMPED_PENDULUM_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[DAMPED_PENDULUM_NX], p[DAMPED_PENDULUM_NP] and
+ * u[DAMPED_PENDULUM_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[DAMPED_PENDULUM_NX], z[DAMPED_PENDULUM_NZ], M[DAMPED_PENDULUM_MASS_SIZE], F[DAMPED_PENDULUM_NZ], y[DAMPED_PENDULUM_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define DAMPED_PENDULUM_X_THETA 0 /* theta */
@@ -37,7 +44,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[DAMPED_PENDULUM_NP] = DAMPED_PENDULUM_DEFAULT_PARAMETERS; */
 #define DAMPED_PENDULUM_DEFAULT_PARAMETERS { 1.0, 1.0, 9.81, 0.2 }
 
-/* Copy the default parameters into p (length DAMPED_PENDULUM_NP). */
+/* Copy the default parameters into p[DAMPED_PENDULUM_NP]. */
 static inline void damped_pendulum_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -47,7 +54,8 @@ static inline void damped_pendulum_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major DAMPED_PENDULUM_NZ x DAMPED_PENDULUM_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[DAMPED_PENDULUM_MASS_SIZE], row-major
+ * DAMPED_PENDULUM_NZ x DAMPED_PENDULUM_NZ, both triangles. Returns 0. */
 static inline int damped_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -57,7 +65,7 @@ static inline int damped_pendulum_mass_matrix(double t, const double *x, const d
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length DAMPED_PENDULUM_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[DAMPED_PENDULUM_NZ]. Returns 0. */
 static inline int damped_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -66,7 +74,7 @@ static inline int damped_pendulum_forcing(double t, const double *x, const doubl
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[DAMPED_PENDULUM_NX] and z[DAMPED_PENDULUM_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int damped_pendulum_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -85,19 +93,20 @@ static inline int damped_pendulum_solve(double t, const double *x, const double 
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[DAMPED_PENDULUM_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int damped_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return damped_pendulum_solve(t, x, p, u, dxdt, dxdt + DAMPED_PENDULUM_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length DAMPED_PENDULUM_NY (names at the DAMPED_PENDULUM_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[DAMPED_PENDULUM_NY] (names at the DAMPED_PENDULUM_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int damped_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (x[1]*x[1]);
-    y[0] = (1.0/2.0)*_w0*(p[1]*p[1])*p[0] - p[2]*p[1]*p[0]*cos(x[0]);
+    y[0] = 0.5*_w0*(p[1]*p[1])*p[0] - p[2]*p[1]*p[0]*cos(x[0]);
     y[1] = -_w0*p[3];
     return 0;
 }

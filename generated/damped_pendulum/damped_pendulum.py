@@ -129,6 +129,6 @@ def outputs(t, x, p=None, u=None):
     _p3 = p[..., 3]
     y = numpy.empty(x.shape[:-1] + (NY,))
     _w0 = (_x1*_x1)
-    y[..., 0] = (1/2)*_w0*(_p1*_p1)*_p0 - _p2*_p1*_p0*numpy.cos(_x0)
+    y[..., 0] = 0.5*_w0*(_p1*_p1)*_p0 - _p2*_p1*_p0*numpy.cos(_x0)
     y[..., 1] = -_w0*_p3
     return y

@@ -19,6 +19,13 @@ extern "C" {
 #define DAMPED_PENDULUM_HAMILTON_NP 4
 #define DAMPED_PENDULUM_HAMILTON_NU 0
 #define DAMPED_PENDULUM_HAMILTON_NY 3
+#define DAMPED_PENDULUM_HAMILTON_MASS_SIZE (DAMPED_PENDULUM_HAMILTON_NZ * DAMPED_PENDULUM_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[DAMPED_PENDULUM_HAMILTON_NX], p[DAMPED_PENDULUM_HAMILTON_NP] and
+ * u[DAMPED_PENDULUM_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[DAMPED_PENDULUM_HAMILTON_NX], z[DAMPED_PENDULUM_HAMILTON_NZ], M[DAMPED_PENDULUM_HAMILTON_MASS_SIZE], F[DAMPED_PENDULUM_HAMILTON_NZ], y[DAMPED_PENDULUM_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define DAMPED_PENDULUM_HAMILTON_X_THETA 0 /* theta */
@@ -38,7 +45,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[DAMPED_PENDULUM_HAMILTON_NP] = DAMPED_PENDULUM_HAMILTON_DEFAULT_PARAMETERS; */
 #define DAMPED_PENDULUM_HAMILTON_DEFAULT_PARAMETERS { 1.0, 1.0, 9.81, 0.2 }
 
-/* Copy the default parameters into p (length DAMPED_PENDULUM_HAMILTON_NP). */
+/* Copy the default parameters into p[DAMPED_PENDULUM_HAMILTON_NP]. */
 static inline void damped_pendulum_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -48,7 +55,8 @@ static inline void damped_pendulum_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major DAMPED_PENDULUM_HAMILTON_NZ x DAMPED_PENDULUM_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[DAMPED_PENDULUM_HAMILTON_MASS_SIZE], row-major
+ * DAMPED_PENDULUM_HAMILTON_NZ x DAMPED_PENDULUM_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int damped_pendulum_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -58,7 +66,7 @@ static inline int damped_pendulum_hamilton_mass_matrix(double t, const double *x
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length DAMPED_PENDULUM_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[DAMPED_PENDULUM_HAMILTON_NZ]. Returns 0. */
 static inline int damped_pendulum_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -67,7 +75,7 @@ static inline int damped_pendulum_hamilton_forcing(double t, const double *x, co
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[DAMPED_PENDULUM_HAMILTON_NX] and z[DAMPED_PENDULUM_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int damped_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -86,14 +94,15 @@ static inline int damped_pendulum_hamilton_solve(double t, const double *x, cons
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[DAMPED_PENDULUM_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int damped_pendulum_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[DAMPED_PENDULUM_HAMILTON_NZ];
     return damped_pendulum_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length DAMPED_PENDULUM_HAMILTON_NY (names at the DAMPED_PENDULUM_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[DAMPED_PENDULUM_HAMILTON_NY] (names at the DAMPED_PENDULUM_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int damped_pendulum_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -102,7 +111,7 @@ static inline int damped_pendulum_hamilton_outputs(double t, const double *x, co
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[2]*p[1]*p[0]*cos(x[0]);
     const double _w1 = (_z[0]*_z[0]);
-    const double _w2 = (1.0/2.0)*_w1*(p[1]*p[1])*p[0];
+    const double _w2 = 0.5*_w1*(p[1]*p[1])*p[0];
     y[0] = -_w0 + _w2;
     y[1] = -_w1*p[3];
     y[2] = -_w0 - _w2 + x[1]*_z[0];

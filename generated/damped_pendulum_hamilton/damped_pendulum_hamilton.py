@@ -133,7 +133,7 @@ def outputs(t, x, p=None, u=None):
     y = numpy.empty(x.shape[:-1] + (NY,))
     _w0 = _p2*_p1*_p0*numpy.cos(_x0)
     _w1 = (_z0*_z0)
-    _w2 = (1/2)*_w1*(_p1*_p1)*_p0
+    _w2 = 0.5*_w1*(_p1*_p1)*_p0
     y[..., 0] = -_w0 + _w2
     y[..., 1] = -_w1*_p3
     y[..., 2] = -_w0 - _w2 + _x1*_z0

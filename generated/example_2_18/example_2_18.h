@@ -19,6 +19,13 @@ extern "C" {
 #define EXAMPLE_2_18_NP 0
 #define EXAMPLE_2_18_NU 0
 #define EXAMPLE_2_18_NY 0
+#define EXAMPLE_2_18_MASS_SIZE (EXAMPLE_2_18_NZ * EXAMPLE_2_18_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[EXAMPLE_2_18_NX], p[EXAMPLE_2_18_NP] and
+ * u[EXAMPLE_2_18_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[EXAMPLE_2_18_NX], z[EXAMPLE_2_18_NZ], M[EXAMPLE_2_18_MASS_SIZE], F[EXAMPLE_2_18_NZ], y[EXAMPLE_2_18_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define EXAMPLE_2_18_X_X 0 /* x */
@@ -31,13 +38,14 @@ extern "C" {
 /* This system has no parameters: pass NULL for p (the initialiser below is a placeholder). */
 #define EXAMPLE_2_18_DEFAULT_PARAMETERS { 0.0 }
 
-/* Copy the default parameters into p (length EXAMPLE_2_18_NP). */
+/* Copy the default parameters into p[EXAMPLE_2_18_NP]. */
 static inline void example_2_18_default_parameters(double *p)
 {
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major EXAMPLE_2_18_NZ x EXAMPLE_2_18_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[EXAMPLE_2_18_MASS_SIZE], row-major
+ * EXAMPLE_2_18_NZ x EXAMPLE_2_18_NZ, both triangles. Returns 0. */
 static inline int example_2_18_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -46,14 +54,15 @@ static inline int example_2_18_mass_matrix(double t, const double *x, const doub
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length EXAMPLE_2_18_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[EXAMPLE_2_18_NZ]. Returns 0. */
 static inline int example_2_18_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u; (void)F;
     return 0;
 }
 
-/* dx/dt = f(t, x, p, u) of a first-order system: nothing to solve, z is empty. Returns 0. */
+/* dx/dt = f(t, x, p, u) of a first-order system: writes dxdt[EXAMPLE_2_18_NX]. Nothing is
+ * solved: z[EXAMPLE_2_18_NZ] is empty (NZ = 0, so z may be NULL). Returns 0. */
 static inline int example_2_18_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -65,13 +74,14 @@ static inline int example_2_18_solve(double t, const double *x, const double *p,
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[EXAMPLE_2_18_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int example_2_18_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return example_2_18_solve(t, x, p, u, dxdt, dxdt + EXAMPLE_2_18_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length EXAMPLE_2_18_NY (names at the EXAMPLE_2_18_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[EXAMPLE_2_18_NY] (names at the EXAMPLE_2_18_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int example_2_18_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {

@@ -19,6 +19,13 @@ extern "C" {
 #define FREE_PARTICLE_POLAR_NP 1
 #define FREE_PARTICLE_POLAR_NU 0
 #define FREE_PARTICLE_POLAR_NY 4
+#define FREE_PARTICLE_POLAR_MASS_SIZE (FREE_PARTICLE_POLAR_NZ * FREE_PARTICLE_POLAR_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[FREE_PARTICLE_POLAR_NX], p[FREE_PARTICLE_POLAR_NP] and
+ * u[FREE_PARTICLE_POLAR_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[FREE_PARTICLE_POLAR_NX], z[FREE_PARTICLE_POLAR_NZ], M[FREE_PARTICLE_POLAR_MASS_SIZE], F[FREE_PARTICLE_POLAR_NZ], y[FREE_PARTICLE_POLAR_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define FREE_PARTICLE_POLAR_X_R 0 /* r */
@@ -38,14 +45,15 @@ extern "C" {
 /* Initialiser with the default parameters: double p[FREE_PARTICLE_POLAR_NP] = FREE_PARTICLE_POLAR_DEFAULT_PARAMETERS; */
 #define FREE_PARTICLE_POLAR_DEFAULT_PARAMETERS { 1.5 }
 
-/* Copy the default parameters into p (length FREE_PARTICLE_POLAR_NP). */
+/* Copy the default parameters into p[FREE_PARTICLE_POLAR_NP]. */
 static inline void free_particle_polar_default_parameters(double *p)
 {
     p[0] = 1.5;
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major FREE_PARTICLE_POLAR_NZ x FREE_PARTICLE_POLAR_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[FREE_PARTICLE_POLAR_MASS_SIZE], row-major
+ * FREE_PARTICLE_POLAR_NZ x FREE_PARTICLE_POLAR_NZ, both triangles. Returns 0. */
 static inline int free_particle_polar_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -56,7 +64,7 @@ static inline int free_particle_polar_mass_matrix(double t, const double *x, con
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length FREE_PARTICLE_POLAR_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[FREE_PARTICLE_POLAR_NZ]. Returns 0. */
 static inline int free_particle_polar_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -67,7 +75,7 @@ static inline int free_particle_polar_forcing(double t, const double *x, const d
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[FREE_PARTICLE_POLAR_NX] and z[FREE_PARTICLE_POLAR_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int free_particle_polar_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -90,13 +98,14 @@ static inline int free_particle_polar_solve(double t, const double *x, const dou
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[FREE_PARTICLE_POLAR_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int free_particle_polar_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return free_particle_polar_solve(t, x, p, u, dxdt, dxdt + FREE_PARTICLE_POLAR_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length FREE_PARTICLE_POLAR_NY (names at the FREE_PARTICLE_POLAR_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[FREE_PARTICLE_POLAR_NY] (names at the FREE_PARTICLE_POLAR_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int free_particle_polar_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -104,7 +113,7 @@ static inline int free_particle_polar_outputs(double t, const double *x, const d
     const double _w0 = (x[2]*x[2]);
     const double _w1 = (x[0]*x[0]);
     const double _w2 = _w1*(x[3]*x[3]);
-    y[0] = _w0*p[0] + _w2*p[0] - 1.0/2.0*p[0]*(_w0 + _w2);
+    y[0] = _w0*p[0] + _w2*p[0] - 0.5*p[0]*(_w0 + _w2);
     y[1] = x[0]*cos(x[1]);
     y[2] = x[0]*sin(x[1]);
     y[3] = _w1*p[0]*x[3];

@@ -137,7 +137,7 @@ def outputs(t, x, p=None, u=None):
     y = numpy.empty(x.shape[:-1] + (NY,))
     _w0 = (_z0*_z0)
     _w1 = (_x0*_x0)*(_z1*_z1)
-    _w2 = -1/2*_p0*(_w0 + _w1)
+    _w2 = -0.5*_p0*(_w0 + _w1)
     y[..., 0] = _w0*_p0 + _w1*_p0 + _w2
     y[..., 1] = _x0*numpy.cos(_x1)
     y[..., 2] = _x0*numpy.sin(_x1)

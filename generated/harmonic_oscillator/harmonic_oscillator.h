@@ -19,6 +19,13 @@ extern "C" {
 #define HARMONIC_OSCILLATOR_NP 3
 #define HARMONIC_OSCILLATOR_NU 0
 #define HARMONIC_OSCILLATOR_NY 2
+#define HARMONIC_OSCILLATOR_MASS_SIZE (HARMONIC_OSCILLATOR_NZ * HARMONIC_OSCILLATOR_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[HARMONIC_OSCILLATOR_NX], p[HARMONIC_OSCILLATOR_NP] and
+ * u[HARMONIC_OSCILLATOR_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[HARMONIC_OSCILLATOR_NX], z[HARMONIC_OSCILLATOR_NZ], M[HARMONIC_OSCILLATOR_MASS_SIZE], F[HARMONIC_OSCILLATOR_NZ], y[HARMONIC_OSCILLATOR_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define HARMONIC_OSCILLATOR_X_Q 0 /* q */
@@ -36,7 +43,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[HARMONIC_OSCILLATOR_NP] = HARMONIC_OSCILLATOR_DEFAULT_PARAMETERS; */
 #define HARMONIC_OSCILLATOR_DEFAULT_PARAMETERS { 2.0, 8.0, 0.5 }
 
-/* Copy the default parameters into p (length HARMONIC_OSCILLATOR_NP). */
+/* Copy the default parameters into p[HARMONIC_OSCILLATOR_NP]. */
 static inline void harmonic_oscillator_default_parameters(double *p)
 {
     p[0] = 2.0;
@@ -45,7 +52,8 @@ static inline void harmonic_oscillator_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major HARMONIC_OSCILLATOR_NZ x HARMONIC_OSCILLATOR_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[HARMONIC_OSCILLATOR_MASS_SIZE], row-major
+ * HARMONIC_OSCILLATOR_NZ x HARMONIC_OSCILLATOR_NZ, both triangles. Returns 0. */
 static inline int harmonic_oscillator_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -55,7 +63,7 @@ static inline int harmonic_oscillator_mass_matrix(double t, const double *x, con
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length HARMONIC_OSCILLATOR_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[HARMONIC_OSCILLATOR_NZ]. Returns 0. */
 static inline int harmonic_oscillator_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -64,7 +72,7 @@ static inline int harmonic_oscillator_forcing(double t, const double *x, const d
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[HARMONIC_OSCILLATOR_NX] and z[HARMONIC_OSCILLATOR_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int harmonic_oscillator_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -83,18 +91,19 @@ static inline int harmonic_oscillator_solve(double t, const double *x, const dou
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[HARMONIC_OSCILLATOR_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int harmonic_oscillator_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return harmonic_oscillator_solve(t, x, p, u, dxdt, dxdt + HARMONIC_OSCILLATOR_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length HARMONIC_OSCILLATOR_NY (names at the HARMONIC_OSCILLATOR_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[HARMONIC_OSCILLATOR_NY] (names at the HARMONIC_OSCILLATOR_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int harmonic_oscillator_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
-    y[0] = (1.0/2.0)*p[1]*(x[0]*x[0]) + (1.0/2.0)*p[0]*(x[1]*x[1]);
+    y[0] = 0.5*p[1]*(x[0]*x[0]) + 0.5*p[0]*(x[1]*x[1]);
     y[1] = p[0]*x[1];
     return 0;
 }

@@ -124,6 +124,6 @@ def outputs(t, x, p=None, u=None):
     _p1 = p[..., 1]
     _p2 = p[..., 2]
     y = numpy.empty(x.shape[:-1] + (NY,))
-    y[..., 0] = (1/2)*_p1*(_x0*_x0) + (1/2)*_p0*(_x1*_x1)
+    y[..., 0] = 0.5*_p1*(_x0*_x0) + 0.5*_p0*(_x1*_x1)
     y[..., 1] = _p0*_x1
     return y

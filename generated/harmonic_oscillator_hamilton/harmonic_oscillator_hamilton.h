@@ -19,6 +19,13 @@ extern "C" {
 #define HARMONIC_OSCILLATOR_HAMILTON_NP 3
 #define HARMONIC_OSCILLATOR_HAMILTON_NU 0
 #define HARMONIC_OSCILLATOR_HAMILTON_NY 3
+#define HARMONIC_OSCILLATOR_HAMILTON_MASS_SIZE (HARMONIC_OSCILLATOR_HAMILTON_NZ * HARMONIC_OSCILLATOR_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[HARMONIC_OSCILLATOR_HAMILTON_NX], p[HARMONIC_OSCILLATOR_HAMILTON_NP] and
+ * u[HARMONIC_OSCILLATOR_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[HARMONIC_OSCILLATOR_HAMILTON_NX], z[HARMONIC_OSCILLATOR_HAMILTON_NZ], M[HARMONIC_OSCILLATOR_HAMILTON_MASS_SIZE], F[HARMONIC_OSCILLATOR_HAMILTON_NZ], y[HARMONIC_OSCILLATOR_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define HARMONIC_OSCILLATOR_HAMILTON_X_Q 0 /* q */
@@ -37,7 +44,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[HARMONIC_OSCILLATOR_HAMILTON_NP] = HARMONIC_OSCILLATOR_HAMILTON_DEFAULT_PARAMETERS; */
 #define HARMONIC_OSCILLATOR_HAMILTON_DEFAULT_PARAMETERS { 2.0, 8.0, 0.5 }
 
-/* Copy the default parameters into p (length HARMONIC_OSCILLATOR_HAMILTON_NP). */
+/* Copy the default parameters into p[HARMONIC_OSCILLATOR_HAMILTON_NP]. */
 static inline void harmonic_oscillator_hamilton_default_parameters(double *p)
 {
     p[0] = 2.0;
@@ -46,7 +53,8 @@ static inline void harmonic_oscillator_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major HARMONIC_OSCILLATOR_HAMILTON_NZ x HARMONIC_OSCILLATOR_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[HARMONIC_OSCILLATOR_HAMILTON_MASS_SIZE], row-major
+ * HARMONIC_OSCILLATOR_HAMILTON_NZ x HARMONIC_OSCILLATOR_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int harmonic_oscillator_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -56,7 +64,7 @@ static inline int harmonic_oscillator_hamilton_mass_matrix(double t, const doubl
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length HARMONIC_OSCILLATOR_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[HARMONIC_OSCILLATOR_HAMILTON_NZ]. Returns 0. */
 static inline int harmonic_oscillator_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -65,7 +73,7 @@ static inline int harmonic_oscillator_hamilton_forcing(double t, const double *x
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[HARMONIC_OSCILLATOR_HAMILTON_NX] and z[HARMONIC_OSCILLATOR_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int harmonic_oscillator_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -84,22 +92,23 @@ static inline int harmonic_oscillator_hamilton_solve(double t, const double *x, 
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[HARMONIC_OSCILLATOR_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int harmonic_oscillator_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[HARMONIC_OSCILLATOR_HAMILTON_NZ];
     return harmonic_oscillator_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length HARMONIC_OSCILLATOR_HAMILTON_NY (names at the HARMONIC_OSCILLATOR_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[HARMONIC_OSCILLATOR_HAMILTON_NY] (names at the HARMONIC_OSCILLATOR_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int harmonic_oscillator_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[HARMONIC_OSCILLATOR_HAMILTON_NX], _z[HARMONIC_OSCILLATOR_HAMILTON_NZ];
     if (harmonic_oscillator_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = (1.0/2.0)*p[1]*(x[0]*x[0]);
-    const double _w1 = (1.0/2.0)*p[0]*(_z[0]*_z[0]);
+    const double _w0 = 0.5*p[1]*(x[0]*x[0]);
+    const double _w1 = 0.5*p[0]*(_z[0]*_z[0]);
     y[0] = _w0 + _w1;
     y[1] = x[1];
     y[2] = _w0 - _w1 + x[1]*_z[0];

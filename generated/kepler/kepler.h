@@ -19,6 +19,13 @@ extern "C" {
 #define KEPLER_NP 1
 #define KEPLER_NU 0
 #define KEPLER_NY 4
+#define KEPLER_MASS_SIZE (KEPLER_NZ * KEPLER_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[KEPLER_NX], p[KEPLER_NP] and
+ * u[KEPLER_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[KEPLER_NX], z[KEPLER_NZ], M[KEPLER_MASS_SIZE], F[KEPLER_NZ], y[KEPLER_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define KEPLER_X_R 0 /* r */
@@ -38,14 +45,15 @@ extern "C" {
 /* Initialiser with the default parameters: double p[KEPLER_NP] = KEPLER_DEFAULT_PARAMETERS; */
 #define KEPLER_DEFAULT_PARAMETERS { 1.0 }
 
-/* Copy the default parameters into p (length KEPLER_NP). */
+/* Copy the default parameters into p[KEPLER_NP]. */
 static inline void kepler_default_parameters(double *p)
 {
     p[0] = 1.0;
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major KEPLER_NZ x KEPLER_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[KEPLER_MASS_SIZE], row-major
+ * KEPLER_NZ x KEPLER_NZ, both triangles. Returns 0. */
 static inline int kepler_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -56,7 +64,7 @@ static inline int kepler_mass_matrix(double t, const double *x, const double *p,
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length KEPLER_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[KEPLER_NZ]. Returns 0. */
 static inline int kepler_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -66,7 +74,7 @@ static inline int kepler_forcing(double t, const double *x, const double *p, con
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[KEPLER_NX] and z[KEPLER_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int kepler_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -89,13 +97,14 @@ static inline int kepler_solve(double t, const double *x, const double *p, const
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[KEPLER_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int kepler_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return kepler_solve(t, x, p, u, dxdt, dxdt + KEPLER_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length KEPLER_NY (names at the KEPLER_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[KEPLER_NY] (names at the KEPLER_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int kepler_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -107,7 +116,7 @@ static inline int kepler_outputs(double t, const double *x, const double *p, con
     const double _w4 = _w2*x[2];
     const double _w5 = cos(x[1]);
     const double _w6 = _w1*(x[0]*x[0]*x[0]) - p[0];
-    y[0] = (1.0/2.0)*_w0*_w1 - p[0]/x[0] + (1.0/2.0)*(x[2]*x[2]);
+    y[0] = 0.5*_w0*_w1 - p[0]/x[0] + 0.5*(x[2]*x[2]);
     y[1] = _w2;
     y[2] = _w3*_w4 + _w5*_w6;
     y[3] = _w3*_w6 - _w4*_w5;

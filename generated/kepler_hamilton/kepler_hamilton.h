@@ -19,6 +19,13 @@ extern "C" {
 #define KEPLER_HAMILTON_NP 1
 #define KEPLER_HAMILTON_NU 0
 #define KEPLER_HAMILTON_NY 5
+#define KEPLER_HAMILTON_MASS_SIZE (KEPLER_HAMILTON_NZ * KEPLER_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[KEPLER_HAMILTON_NX], p[KEPLER_HAMILTON_NP] and
+ * u[KEPLER_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[KEPLER_HAMILTON_NX], z[KEPLER_HAMILTON_NZ], M[KEPLER_HAMILTON_MASS_SIZE], F[KEPLER_HAMILTON_NZ], y[KEPLER_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define KEPLER_HAMILTON_X_R 0 /* r */
@@ -39,14 +46,15 @@ extern "C" {
 /* Initialiser with the default parameters: double p[KEPLER_HAMILTON_NP] = KEPLER_HAMILTON_DEFAULT_PARAMETERS; */
 #define KEPLER_HAMILTON_DEFAULT_PARAMETERS { 1.0 }
 
-/* Copy the default parameters into p (length KEPLER_HAMILTON_NP). */
+/* Copy the default parameters into p[KEPLER_HAMILTON_NP]. */
 static inline void kepler_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major KEPLER_HAMILTON_NZ x KEPLER_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[KEPLER_HAMILTON_MASS_SIZE], row-major
+ * KEPLER_HAMILTON_NZ x KEPLER_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int kepler_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -57,7 +65,7 @@ static inline int kepler_hamilton_mass_matrix(double t, const double *x, const d
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length KEPLER_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[KEPLER_HAMILTON_NZ]. Returns 0. */
 static inline int kepler_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -67,7 +75,7 @@ static inline int kepler_hamilton_forcing(double t, const double *x, const doubl
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[KEPLER_HAMILTON_NX] and z[KEPLER_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int kepler_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -90,14 +98,15 @@ static inline int kepler_hamilton_solve(double t, const double *x, const double 
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[KEPLER_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int kepler_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[KEPLER_HAMILTON_NZ];
     return kepler_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length KEPLER_HAMILTON_NY (names at the KEPLER_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[KEPLER_HAMILTON_NY] (names at the KEPLER_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int kepler_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -105,7 +114,7 @@ static inline int kepler_hamilton_outputs(double t, const double *x, const doubl
     if (kepler_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[0]/x[0];
-    const double _w1 = (1.0/2.0)*(x[0]*x[0])*(_z[1]*_z[1]) + (1.0/2.0)*(_z[0]*_z[0]);
+    const double _w1 = 0.5*(x[0]*x[0])*(_z[1]*_z[1]) + 0.5*(_z[0]*_z[0]);
     const double _w2 = sin(x[1]);
     const double _w3 = x[3]*_z[0];
     const double _w4 = cos(x[1]);

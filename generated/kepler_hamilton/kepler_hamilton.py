@@ -136,7 +136,7 @@ def outputs(t, x, p=None, u=None):
     _p0 = p[..., 0]
     y = numpy.empty(x.shape[:-1] + (NY,))
     _w0 = _p0/_x0
-    _w1 = (1/2)*(_x0*_x0)*(_z1*_z1) + (1/2)*(_z0*_z0)
+    _w1 = 0.5*(_x0*_x0)*(_z1*_z1) + 0.5*(_z0*_z0)
     _w2 = numpy.sin(_x1)
     _w3 = _x3*_z0
     _w4 = numpy.cos(_x1)

@@ -19,6 +19,13 @@ extern "C" {
 #define MASS_CHAIN_NP 2
 #define MASS_CHAIN_NU 0
 #define MASS_CHAIN_NY 1
+#define MASS_CHAIN_MASS_SIZE (MASS_CHAIN_NZ * MASS_CHAIN_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[MASS_CHAIN_NX], p[MASS_CHAIN_NP] and
+ * u[MASS_CHAIN_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[MASS_CHAIN_NX], z[MASS_CHAIN_NZ], M[MASS_CHAIN_MASS_SIZE], F[MASS_CHAIN_NZ], y[MASS_CHAIN_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define MASS_CHAIN_X_Q_1 0 /* q[1] */
@@ -56,7 +63,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[MASS_CHAIN_NP] = MASS_CHAIN_DEFAULT_PARAMETERS; */
 #define MASS_CHAIN_DEFAULT_PARAMETERS { 0.5, 30.0 }
 
-/* Copy the default parameters into p (length MASS_CHAIN_NP). */
+/* Copy the default parameters into p[MASS_CHAIN_NP]. */
 static inline void mass_chain_default_parameters(double *p)
 {
     p[0] = 0.5;
@@ -64,7 +71,8 @@ static inline void mass_chain_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major MASS_CHAIN_NZ x MASS_CHAIN_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[MASS_CHAIN_MASS_SIZE], row-major
+ * MASS_CHAIN_NZ x MASS_CHAIN_NZ, both triangles. Returns 0. */
 static inline int mass_chain_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -85,7 +93,7 @@ static inline int mass_chain_mass_matrix(double t, const double *x, const double
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length MASS_CHAIN_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[MASS_CHAIN_NZ]. Returns 0. */
 static inline int mass_chain_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -117,7 +125,7 @@ static inline int mass_chain_forcing(double t, const double *x, const double *p,
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[MASS_CHAIN_NX] and z[MASS_CHAIN_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int mass_chain_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -181,19 +189,20 @@ static inline int mass_chain_solve(double t, const double *x, const double *p, c
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[MASS_CHAIN_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int mass_chain_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return mass_chain_solve(t, x, p, u, dxdt, dxdt + MASS_CHAIN_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length MASS_CHAIN_NY (names at the MASS_CHAIN_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[MASS_CHAIN_NY] (names at the MASS_CHAIN_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int mass_chain_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = (1.0/2.0)*p[1];
-    const double _w1 = (1.0/2.0)*p[0];
+    const double _w0 = 0.5*p[1];
+    const double _w1 = 0.5*p[0];
     const double _w2 = -x[8];
     y[0] = _w0*(x[11]*x[11]) + _w0*(x[0]*x[0]) + _w0*((-_w2 - x[7])*(-_w2 - x[7])) + _w0*((_w2 + x[9])*(_w2 + x[9])) + _w0*((-x[9] + x[10])*(-x[9] + x[10])) + _w0*((-x[10] + x[11])*(-x[10] + x[11])) + _w0*((-x[0] + x[1])*(-x[0] + x[1])) + _w0*((-x[1] + x[2])*(-x[1] + x[2])) + _w0*((-x[2] + x[3])*(-x[2] + x[3])) + _w0*((-x[3] + x[4])*(-x[3] + x[4])) + _w0*((-x[4] + x[5])*(-x[4] + x[5])) + _w0*((-x[5] + x[6])*(-x[5] + x[6])) + _w0*((-x[6] + x[7])*(-x[6] + x[7])) + _w1*(x[21]*x[21]) + _w1*(x[22]*x[22]) + _w1*(x[23]*x[23]) + _w1*(x[12]*x[12]) + _w1*(x[13]*x[13]) + _w1*(x[14]*x[14]) + _w1*(x[15]*x[15]) + _w1*(x[16]*x[16]) + _w1*(x[17]*x[17]) + _w1*(x[18]*x[18]) + _w1*(x[19]*x[19]) + _w1*(x[20]*x[20]);
     return 0;

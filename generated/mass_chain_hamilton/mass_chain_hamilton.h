@@ -19,6 +19,13 @@ extern "C" {
 #define MASS_CHAIN_HAMILTON_NP 2
 #define MASS_CHAIN_HAMILTON_NU 0
 #define MASS_CHAIN_HAMILTON_NY 2
+#define MASS_CHAIN_HAMILTON_MASS_SIZE (MASS_CHAIN_HAMILTON_NZ * MASS_CHAIN_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[MASS_CHAIN_HAMILTON_NX], p[MASS_CHAIN_HAMILTON_NP] and
+ * u[MASS_CHAIN_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[MASS_CHAIN_HAMILTON_NX], z[MASS_CHAIN_HAMILTON_NZ], M[MASS_CHAIN_HAMILTON_MASS_SIZE], F[MASS_CHAIN_HAMILTON_NZ], y[MASS_CHAIN_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define MASS_CHAIN_HAMILTON_X_Q_1 0 /* q[1] */
@@ -57,7 +64,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[MASS_CHAIN_HAMILTON_NP] = MASS_CHAIN_HAMILTON_DEFAULT_PARAMETERS; */
 #define MASS_CHAIN_HAMILTON_DEFAULT_PARAMETERS { 0.5, 30.0 }
 
-/* Copy the default parameters into p (length MASS_CHAIN_HAMILTON_NP). */
+/* Copy the default parameters into p[MASS_CHAIN_HAMILTON_NP]. */
 static inline void mass_chain_hamilton_default_parameters(double *p)
 {
     p[0] = 0.5;
@@ -65,7 +72,8 @@ static inline void mass_chain_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major MASS_CHAIN_HAMILTON_NZ x MASS_CHAIN_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[MASS_CHAIN_HAMILTON_MASS_SIZE], row-major
+ * MASS_CHAIN_HAMILTON_NZ x MASS_CHAIN_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int mass_chain_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -86,7 +94,7 @@ static inline int mass_chain_hamilton_mass_matrix(double t, const double *x, con
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length MASS_CHAIN_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[MASS_CHAIN_HAMILTON_NZ]. Returns 0. */
 static inline int mass_chain_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -106,7 +114,7 @@ static inline int mass_chain_hamilton_forcing(double t, const double *x, const d
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[MASS_CHAIN_HAMILTON_NX] and z[MASS_CHAIN_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int mass_chain_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -181,21 +189,22 @@ static inline int mass_chain_hamilton_solve(double t, const double *x, const dou
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[MASS_CHAIN_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int mass_chain_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[MASS_CHAIN_HAMILTON_NZ];
     return mass_chain_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length MASS_CHAIN_HAMILTON_NY (names at the MASS_CHAIN_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[MASS_CHAIN_HAMILTON_NY] (names at the MASS_CHAIN_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int mass_chain_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[MASS_CHAIN_HAMILTON_NX], _z[MASS_CHAIN_HAMILTON_NZ];
     if (mass_chain_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = (1.0/2.0)*p[0];
+    const double _w0 = 0.5*p[0];
     const double _w1 = _w0*(_z[9]*_z[9]);
     const double _w2 = _w0*(_z[10]*_z[10]);
     const double _w3 = _w0*(_z[11]*_z[11]);
@@ -208,7 +217,7 @@ static inline int mass_chain_hamilton_outputs(double t, const double *x, const d
     const double _w10 = _w0*(_z[6]*_z[6]);
     const double _w11 = _w0*(_z[7]*_z[7]);
     const double _w12 = _w0*(_z[8]*_z[8]);
-    const double _w13 = (1.0/2.0)*p[1];
+    const double _w13 = 0.5*p[1];
     const double _w14 = -x[8];
     const double _w15 = _w13*(x[11]*x[11]) + _w13*(x[0]*x[0]) + _w13*((-_w14 - x[7])*(-_w14 - x[7])) + _w13*((_w14 + x[9])*(_w14 + x[9])) + _w13*((-x[9] + x[10])*(-x[9] + x[10])) + _w13*((-x[10] + x[11])*(-x[10] + x[11])) + _w13*((-x[0] + x[1])*(-x[0] + x[1])) + _w13*((-x[1] + x[2])*(-x[1] + x[2])) + _w13*((-x[2] + x[3])*(-x[2] + x[3])) + _w13*((-x[3] + x[4])*(-x[3] + x[4])) + _w13*((-x[4] + x[5])*(-x[4] + x[5])) + _w13*((-x[5] + x[6])*(-x[5] + x[6])) + _w13*((-x[6] + x[7])*(-x[6] + x[7]));
     y[0] = _w1 + _w10 + _w11 + _w12 + _w15 + _w2 + _w3 + _w4 + _w5 + _w6 + _w7 + _w8 + _w9;

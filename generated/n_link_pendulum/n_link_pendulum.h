@@ -19,6 +19,13 @@ extern "C" {
 #define N_LINK_PENDULUM_NP 3
 #define N_LINK_PENDULUM_NU 0
 #define N_LINK_PENDULUM_NY 1
+#define N_LINK_PENDULUM_MASS_SIZE (N_LINK_PENDULUM_NZ * N_LINK_PENDULUM_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[N_LINK_PENDULUM_NX], p[N_LINK_PENDULUM_NP] and
+ * u[N_LINK_PENDULUM_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[N_LINK_PENDULUM_NX], z[N_LINK_PENDULUM_NZ], M[N_LINK_PENDULUM_MASS_SIZE], F[N_LINK_PENDULUM_NZ], y[N_LINK_PENDULUM_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define N_LINK_PENDULUM_X_THETA_1 0 /* theta[1] */
@@ -39,7 +46,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[N_LINK_PENDULUM_NP] = N_LINK_PENDULUM_DEFAULT_PARAMETERS; */
 #define N_LINK_PENDULUM_DEFAULT_PARAMETERS { 1.0, 1.0, 9.81 }
 
-/* Copy the default parameters into p (length N_LINK_PENDULUM_NP). */
+/* Copy the default parameters into p[N_LINK_PENDULUM_NP]. */
 static inline void n_link_pendulum_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -48,8 +55,9 @@ static inline void n_link_pendulum_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major N_LINK_PENDULUM_NZ x N_LINK_PENDULUM_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[N_LINK_PENDULUM_MASS_SIZE] (row-major
+ * N_LINK_PENDULUM_NZ x N_LINK_PENDULUM_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[N_LINK_PENDULUM_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int n_link_pendulum_lu_factor(double *A, int *piv)
 {
@@ -76,7 +84,8 @@ static inline int n_link_pendulum_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of n_link_pendulum_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[N_LINK_PENDULUM_MASS_SIZE] and piv[N_LINK_PENDULUM_NZ] of
+ * n_link_pendulum_lu_factor; b[N_LINK_PENDULUM_NZ] becomes z. */
 static inline void n_link_pendulum_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -92,7 +101,8 @@ static inline void n_link_pendulum_lu_solve(const double *LU, const int *piv, do
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major N_LINK_PENDULUM_NZ x N_LINK_PENDULUM_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[N_LINK_PENDULUM_MASS_SIZE], row-major
+ * N_LINK_PENDULUM_NZ x N_LINK_PENDULUM_NZ, both triangles. Returns 0. */
 static inline int n_link_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -119,7 +129,7 @@ static inline int n_link_pendulum_mass_matrix(double t, const double *x, const d
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length N_LINK_PENDULUM_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[N_LINK_PENDULUM_NZ]. Returns 0. */
 static inline int n_link_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -145,7 +155,7 @@ static inline int n_link_pendulum_forcing(double t, const double *x, const doubl
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[N_LINK_PENDULUM_NX] and z[N_LINK_PENDULUM_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int n_link_pendulum_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -228,13 +238,14 @@ static inline int n_link_pendulum_solve(double t, const double *x, const double 
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[N_LINK_PENDULUM_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int n_link_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return n_link_pendulum_solve(t, x, p, u, dxdt, dxdt + N_LINK_PENDULUM_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length N_LINK_PENDULUM_NY (names at the N_LINK_PENDULUM_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[N_LINK_PENDULUM_NY] (names at the N_LINK_PENDULUM_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int n_link_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -250,7 +261,7 @@ static inline int n_link_pendulum_outputs(double t, const double *x, const doubl
     const double _w8 = (p[1]*p[1]);
     const double _w9 = _w8*(x[3]*x[3]);
     const double _w10 = (_w0*_w0);
-    const double _w11 = (1.0/2.0)*p[0];
+    const double _w11 = 0.5*p[0];
     const double _w12 = _w6*p[1];
     const double _w13 = p[1]*sin(x[1]);
     const double _w14 = _w12*x[3] + _w13*x[4];
@@ -263,7 +274,7 @@ static inline int n_link_pendulum_outputs(double t, const double *x, const doubl
     const double _w21 = 2*_w8*x[3];
     const double _w22 = 2*_w12;
     const double _w23 = 2*_w1;
-    y[0] = -_w1*_w2 - _w11*((_w14*_w14) + (_w15*_w15)) - _w11*((_w17*_w17) + (_w18*_w18)) - _w11*(_w10*_w9 + _w7*_w9) - _w2*_w4 - _w2*(_w4 + _w5) + (1.0/2.0)*p[0]*x[5]*(2*_w16*_w17 + 2*_w18*_w5) + x[3]*(_w11*(_w10*_w21 + _w21*_w7) + _w11*(_w14*_w22 + _w15*_w23) + _w11*(_w17*_w22 + _w18*_w23)) + x[4]*(_w11*(_w14*_w19 + _w15*_w20) + _w11*(_w17*_w19 + _w18*_w20));
+    y[0] = -_w1*_w2 - _w11*((_w14*_w14) + (_w15*_w15)) - _w11*((_w17*_w17) + (_w18*_w18)) - _w11*(_w10*_w9 + _w7*_w9) - _w2*_w4 - _w2*(_w4 + _w5) + 0.5*p[0]*x[5]*(2*_w16*_w17 + 2*_w18*_w5) + x[3]*(_w11*(_w10*_w21 + _w21*_w7) + _w11*(_w14*_w22 + _w15*_w23) + _w11*(_w17*_w22 + _w18*_w23)) + x[4]*(_w11*(_w14*_w19 + _w15*_w20) + _w11*(_w17*_w19 + _w18*_w20));
     return 0;
 }
 

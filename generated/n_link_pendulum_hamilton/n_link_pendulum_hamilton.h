@@ -19,6 +19,13 @@ extern "C" {
 #define N_LINK_PENDULUM_HAMILTON_NP 3
 #define N_LINK_PENDULUM_HAMILTON_NU 0
 #define N_LINK_PENDULUM_HAMILTON_NY 2
+#define N_LINK_PENDULUM_HAMILTON_MASS_SIZE (N_LINK_PENDULUM_HAMILTON_NZ * N_LINK_PENDULUM_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[N_LINK_PENDULUM_HAMILTON_NX], p[N_LINK_PENDULUM_HAMILTON_NP] and
+ * u[N_LINK_PENDULUM_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[N_LINK_PENDULUM_HAMILTON_NX], z[N_LINK_PENDULUM_HAMILTON_NZ], M[N_LINK_PENDULUM_HAMILTON_MASS_SIZE], F[N_LINK_PENDULUM_HAMILTON_NZ], y[N_LINK_PENDULUM_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define N_LINK_PENDULUM_HAMILTON_X_THETA_1 0 /* theta[1] */
@@ -40,7 +47,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[N_LINK_PENDULUM_HAMILTON_NP] = N_LINK_PENDULUM_HAMILTON_DEFAULT_PARAMETERS; */
 #define N_LINK_PENDULUM_HAMILTON_DEFAULT_PARAMETERS { 1.0, 1.0, 9.81 }
 
-/* Copy the default parameters into p (length N_LINK_PENDULUM_HAMILTON_NP). */
+/* Copy the default parameters into p[N_LINK_PENDULUM_HAMILTON_NP]. */
 static inline void n_link_pendulum_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -49,8 +56,9 @@ static inline void n_link_pendulum_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major N_LINK_PENDULUM_HAMILTON_NZ x N_LINK_PENDULUM_HAMILTON_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[N_LINK_PENDULUM_HAMILTON_MASS_SIZE] (row-major
+ * N_LINK_PENDULUM_HAMILTON_NZ x N_LINK_PENDULUM_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[N_LINK_PENDULUM_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int n_link_pendulum_hamilton_lu_factor(double *A, int *piv)
 {
@@ -77,7 +85,8 @@ static inline int n_link_pendulum_hamilton_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of n_link_pendulum_hamilton_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[N_LINK_PENDULUM_HAMILTON_MASS_SIZE] and piv[N_LINK_PENDULUM_HAMILTON_NZ] of
+ * n_link_pendulum_hamilton_lu_factor; b[N_LINK_PENDULUM_HAMILTON_NZ] becomes z. */
 static inline void n_link_pendulum_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -93,7 +102,8 @@ static inline void n_link_pendulum_hamilton_lu_solve(const double *LU, const int
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major N_LINK_PENDULUM_HAMILTON_NZ x N_LINK_PENDULUM_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[N_LINK_PENDULUM_HAMILTON_MASS_SIZE], row-major
+ * N_LINK_PENDULUM_HAMILTON_NZ x N_LINK_PENDULUM_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int n_link_pendulum_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -120,7 +130,7 @@ static inline int n_link_pendulum_hamilton_mass_matrix(double t, const double *x
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length N_LINK_PENDULUM_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[N_LINK_PENDULUM_HAMILTON_NZ]. Returns 0. */
 static inline int n_link_pendulum_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -131,7 +141,7 @@ static inline int n_link_pendulum_hamilton_forcing(double t, const double *x, co
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[N_LINK_PENDULUM_HAMILTON_NX] and z[N_LINK_PENDULUM_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int n_link_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -221,14 +231,15 @@ static inline int n_link_pendulum_hamilton_solve(double t, const double *x, cons
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[N_LINK_PENDULUM_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int n_link_pendulum_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[N_LINK_PENDULUM_HAMILTON_NZ];
     return n_link_pendulum_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length N_LINK_PENDULUM_HAMILTON_NY (names at the N_LINK_PENDULUM_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[N_LINK_PENDULUM_HAMILTON_NY] (names at the N_LINK_PENDULUM_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int n_link_pendulum_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -241,7 +252,7 @@ static inline int n_link_pendulum_hamilton_outputs(double t, const double *x, co
     const double _w3 = 2*_w2*_z[0];
     const double _w4 = cos(x[0]);
     const double _w5 = (_w4*_w4);
-    const double _w6 = (1.0/2.0)*p[0];
+    const double _w6 = 0.5*p[0];
     const double _w7 = _w0*p[1];
     const double _w8 = p[1]*sin(x[1]);
     const double _w9 = _w7*_z[0] + _w8*_z[1];
@@ -260,7 +271,7 @@ static inline int n_link_pendulum_hamilton_outputs(double t, const double *x, co
     const double _w22 = _w11 + _w12;
     const double _w23 = p[2]*p[0];
     const double _w24 = _w11*_w23 + _w22*_w23 + _w23*(_w17 + _w22) + _w6*((_w13*_w13) + (_w9*_w9)) + _w6*((_w16*_w16) + (_w18*_w18)) + _w6*(_w1*_w21 + _w21*_w5);
-    y[0] = -_w24 + (1.0/2.0)*p[0]*_z[2]*(2*_w15*_w16 + 2*_w17*_w18) + _z[0]*(_w6*(_w1*_w3 + _w3*_w5) + _w6*(_w10*_w16 + _w14*_w18) + _w6*(_w10*_w9 + _w13*_w14)) + _z[1]*(_w6*(_w13*_w20 + _w19*_w9) + _w6*(_w16*_w19 + _w18*_w20));
+    y[0] = -_w24 + 0.5*p[0]*_z[2]*(2*_w15*_w16 + 2*_w17*_w18) + _z[0]*(_w6*(_w1*_w3 + _w3*_w5) + _w6*(_w10*_w16 + _w14*_w18) + _w6*(_w10*_w9 + _w13*_w14)) + _z[1]*(_w6*(_w13*_w20 + _w19*_w9) + _w6*(_w16*_w19 + _w18*_w20));
     y[1] = -_w24 + x[3]*_z[0] + x[4]*_z[1] + x[5]*_z[2];
     return 0;
 }

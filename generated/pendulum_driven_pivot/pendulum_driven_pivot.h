@@ -19,6 +19,13 @@ extern "C" {
 #define PENDULUM_DRIVEN_PIVOT_NP 5
 #define PENDULUM_DRIVEN_PIVOT_NU 0
 #define PENDULUM_DRIVEN_PIVOT_NY 2
+#define PENDULUM_DRIVEN_PIVOT_MASS_SIZE (PENDULUM_DRIVEN_PIVOT_NZ * PENDULUM_DRIVEN_PIVOT_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[PENDULUM_DRIVEN_PIVOT_NX], p[PENDULUM_DRIVEN_PIVOT_NP] and
+ * u[PENDULUM_DRIVEN_PIVOT_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[PENDULUM_DRIVEN_PIVOT_NX], z[PENDULUM_DRIVEN_PIVOT_NZ], M[PENDULUM_DRIVEN_PIVOT_MASS_SIZE], F[PENDULUM_DRIVEN_PIVOT_NZ], y[PENDULUM_DRIVEN_PIVOT_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define PENDULUM_DRIVEN_PIVOT_X_THETA 0 /* theta */
@@ -38,7 +45,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[PENDULUM_DRIVEN_PIVOT_NP] = PENDULUM_DRIVEN_PIVOT_DEFAULT_PARAMETERS; */
 #define PENDULUM_DRIVEN_PIVOT_DEFAULT_PARAMETERS { 1.0, 0.8, 9.81, 0.1, 5.0 }
 
-/* Copy the default parameters into p (length PENDULUM_DRIVEN_PIVOT_NP). */
+/* Copy the default parameters into p[PENDULUM_DRIVEN_PIVOT_NP]. */
 static inline void pendulum_driven_pivot_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -49,7 +56,8 @@ static inline void pendulum_driven_pivot_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major PENDULUM_DRIVEN_PIVOT_NZ x PENDULUM_DRIVEN_PIVOT_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[PENDULUM_DRIVEN_PIVOT_MASS_SIZE], row-major
+ * PENDULUM_DRIVEN_PIVOT_NZ x PENDULUM_DRIVEN_PIVOT_NZ, both triangles. Returns 0. */
 static inline int pendulum_driven_pivot_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -59,7 +67,7 @@ static inline int pendulum_driven_pivot_mass_matrix(double t, const double *x, c
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length PENDULUM_DRIVEN_PIVOT_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[PENDULUM_DRIVEN_PIVOT_NZ]. Returns 0. */
 static inline int pendulum_driven_pivot_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -69,7 +77,7 @@ static inline int pendulum_driven_pivot_forcing(double t, const double *x, const
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[PENDULUM_DRIVEN_PIVOT_NX] and z[PENDULUM_DRIVEN_PIVOT_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int pendulum_driven_pivot_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -89,13 +97,14 @@ static inline int pendulum_driven_pivot_solve(double t, const double *x, const d
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[PENDULUM_DRIVEN_PIVOT_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int pendulum_driven_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return pendulum_driven_pivot_solve(t, x, p, u, dxdt, dxdt + PENDULUM_DRIVEN_PIVOT_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length PENDULUM_DRIVEN_PIVOT_NY (names at the PENDULUM_DRIVEN_PIVOT_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[PENDULUM_DRIVEN_PIVOT_NY] (names at the PENDULUM_DRIVEN_PIVOT_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int pendulum_driven_pivot_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -111,7 +120,7 @@ static inline int pendulum_driven_pivot_outputs(double t, const double *x, const
     const double _w6 = p[3]*_w0*_w5*p[1]*p[4];
     const double _w7 = (x[1]*x[1]);
     const double _w8 = (p[4]*p[4]);
-    y[0] = -_w0*_w1*p[2] + (1.0/2.0)*p[0]*x[1]*(_w2*_w3 + 2*_w6) - 1.0/2.0*p[0]*((p[3]*p[3])*(_w5*_w5)*_w8 + _w2*_w7 + _w3*_w6);
+    y[0] = -_w0*_w1*p[2] + 0.5*p[0]*x[1]*(_w2*_w3 + 2*_w6) - 0.5*p[0]*((p[3]*p[3])*(_w5*_w5)*_w8 + _w2*_w7 + _w3*_w6);
     y[1] = -p[3]*_w8*p[0]*sin(_w4) + _w0*p[1]*p[0]*_z[0] - _w1*_w7*sin(x[0]);
     return 0;
 }

@@ -19,6 +19,13 @@ extern "C" {
 #define PENDULUM_DRIVEN_PIVOT_HAMILTON_NP 5
 #define PENDULUM_DRIVEN_PIVOT_HAMILTON_NU 0
 #define PENDULUM_DRIVEN_PIVOT_HAMILTON_NY 3
+#define PENDULUM_DRIVEN_PIVOT_HAMILTON_MASS_SIZE (PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX], p[PENDULUM_DRIVEN_PIVOT_HAMILTON_NP] and
+ * u[PENDULUM_DRIVEN_PIVOT_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX], z[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], M[PENDULUM_DRIVEN_PIVOT_HAMILTON_MASS_SIZE], F[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], y[PENDULUM_DRIVEN_PIVOT_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define PENDULUM_DRIVEN_PIVOT_HAMILTON_X_THETA 0 /* theta */
@@ -39,7 +46,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[PENDULUM_DRIVEN_PIVOT_HAMILTON_NP] = PENDULUM_DRIVEN_PIVOT_HAMILTON_DEFAULT_PARAMETERS; */
 #define PENDULUM_DRIVEN_PIVOT_HAMILTON_DEFAULT_PARAMETERS { 1.0, 0.8, 9.81, 0.1, 5.0 }
 
-/* Copy the default parameters into p (length PENDULUM_DRIVEN_PIVOT_HAMILTON_NP). */
+/* Copy the default parameters into p[PENDULUM_DRIVEN_PIVOT_HAMILTON_NP]. */
 static inline void pendulum_driven_pivot_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -50,8 +57,9 @@ static inline void pendulum_driven_pivot_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ x PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[PENDULUM_DRIVEN_PIVOT_HAMILTON_MASS_SIZE] (row-major
+ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ x PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int pendulum_driven_pivot_hamilton_lu_factor(double *A, int *piv)
 {
@@ -78,7 +86,8 @@ static inline int pendulum_driven_pivot_hamilton_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of pendulum_driven_pivot_hamilton_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[PENDULUM_DRIVEN_PIVOT_HAMILTON_MASS_SIZE] and piv[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ] of
+ * pendulum_driven_pivot_hamilton_lu_factor; b[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ] becomes z. */
 static inline void pendulum_driven_pivot_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -94,7 +103,8 @@ static inline void pendulum_driven_pivot_hamilton_lu_solve(const double *LU, con
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ x PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[PENDULUM_DRIVEN_PIVOT_HAMILTON_MASS_SIZE], row-major
+ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ x PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int pendulum_driven_pivot_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -110,7 +120,7 @@ static inline int pendulum_driven_pivot_hamilton_mass_matrix(double t, const dou
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ]. Returns 0. */
 static inline int pendulum_driven_pivot_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -123,7 +133,7 @@ static inline int pendulum_driven_pivot_hamilton_forcing(double t, const double 
 }
 
 /* dx/dt and the unknowns z of M z = F, solved in two stages.
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX] and z[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int pendulum_driven_pivot_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -177,14 +187,15 @@ static inline int pendulum_driven_pivot_hamilton_solve(double t, const double *x
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int pendulum_driven_pivot_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ];
     return pendulum_driven_pivot_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length PENDULUM_DRIVEN_PIVOT_HAMILTON_NY (names at the PENDULUM_DRIVEN_PIVOT_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[PENDULUM_DRIVEN_PIVOT_HAMILTON_NY] (names at the PENDULUM_DRIVEN_PIVOT_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int pendulum_driven_pivot_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -200,8 +211,8 @@ static inline int pendulum_driven_pivot_hamilton_outputs(double t, const double 
     const double _w6 = (_z[0]*_z[0]);
     const double _w7 = (p[4]*p[4]);
     const double _w8 = p[1]*p[0];
-    const double _w9 = _w2*_w8*p[2] + (1.0/2.0)*p[0]*((p[3]*p[3])*(_w4*_w4)*_w7 + _w0*_w6 + _w1*_w5);
-    y[0] = -_w9 + (1.0/2.0)*p[0]*_z[0]*(_w0*_w1 + 2*_w5);
+    const double _w9 = _w2*_w8*p[2] + 0.5*p[0]*((p[3]*p[3])*(_w4*_w4)*_w7 + _w0*_w6 + _w1*_w5);
+    y[0] = -_w9 + 0.5*p[0]*_z[0]*(_w0*_w1 + 2*_w5);
     y[1] = -p[3]*_w7*p[0]*sin(_w3) + _w2*p[1]*p[0]*_z[1] - _w6*_w8*sin(x[0]);
     y[2] = -_w9 + x[1]*_z[0];
     return 0;

@@ -19,6 +19,13 @@ extern "C" {
 #define PENDULUM_FREE_PIVOT_NP 4
 #define PENDULUM_FREE_PIVOT_NU 0
 #define PENDULUM_FREE_PIVOT_NY 2
+#define PENDULUM_FREE_PIVOT_MASS_SIZE (PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[PENDULUM_FREE_PIVOT_NX], p[PENDULUM_FREE_PIVOT_NP] and
+ * u[PENDULUM_FREE_PIVOT_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[PENDULUM_FREE_PIVOT_NX], z[PENDULUM_FREE_PIVOT_NZ], M[PENDULUM_FREE_PIVOT_MASS_SIZE], F[PENDULUM_FREE_PIVOT_NZ], y[PENDULUM_FREE_PIVOT_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define PENDULUM_FREE_PIVOT_X_XP 0 /* xP */
@@ -39,7 +46,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[PENDULUM_FREE_PIVOT_NP] = PENDULUM_FREE_PIVOT_DEFAULT_PARAMETERS; */
 #define PENDULUM_FREE_PIVOT_DEFAULT_PARAMETERS { 1.0, 0.5, 0.8, 9.81 }
 
-/* Copy the default parameters into p (length PENDULUM_FREE_PIVOT_NP). */
+/* Copy the default parameters into p[PENDULUM_FREE_PIVOT_NP]. */
 static inline void pendulum_free_pivot_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -49,8 +56,9 @@ static inline void pendulum_free_pivot_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major PENDULUM_FREE_PIVOT_NZ x PENDULUM_FREE_PIVOT_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[PENDULUM_FREE_PIVOT_MASS_SIZE] (row-major
+ * PENDULUM_FREE_PIVOT_NZ x PENDULUM_FREE_PIVOT_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[PENDULUM_FREE_PIVOT_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int pendulum_free_pivot_lu_factor(double *A, int *piv)
 {
@@ -77,7 +85,8 @@ static inline int pendulum_free_pivot_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of pendulum_free_pivot_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[PENDULUM_FREE_PIVOT_MASS_SIZE] and piv[PENDULUM_FREE_PIVOT_NZ] of
+ * pendulum_free_pivot_lu_factor; b[PENDULUM_FREE_PIVOT_NZ] becomes z. */
 static inline void pendulum_free_pivot_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -93,7 +102,8 @@ static inline void pendulum_free_pivot_lu_solve(const double *LU, const int *piv
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major PENDULUM_FREE_PIVOT_NZ x PENDULUM_FREE_PIVOT_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[PENDULUM_FREE_PIVOT_MASS_SIZE], row-major
+ * PENDULUM_FREE_PIVOT_NZ x PENDULUM_FREE_PIVOT_NZ, both triangles. Returns 0. */
 static inline int pendulum_free_pivot_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -109,7 +119,7 @@ static inline int pendulum_free_pivot_mass_matrix(double t, const double *x, con
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length PENDULUM_FREE_PIVOT_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[PENDULUM_FREE_PIVOT_NZ]. Returns 0. */
 static inline int pendulum_free_pivot_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -120,7 +130,7 @@ static inline int pendulum_free_pivot_forcing(double t, const double *x, const d
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[PENDULUM_FREE_PIVOT_NX] and z[PENDULUM_FREE_PIVOT_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int pendulum_free_pivot_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -170,13 +180,14 @@ static inline int pendulum_free_pivot_solve(double t, const double *x, const dou
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[PENDULUM_FREE_PIVOT_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int pendulum_free_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return pendulum_free_pivot_solve(t, x, p, u, dxdt, dxdt + PENDULUM_FREE_PIVOT_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length PENDULUM_FREE_PIVOT_NY (names at the PENDULUM_FREE_PIVOT_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[PENDULUM_FREE_PIVOT_NY] (names at the PENDULUM_FREE_PIVOT_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int pendulum_free_pivot_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -187,9 +198,9 @@ static inline int pendulum_free_pivot_outputs(double t, const double *x, const d
     const double _w3 = 2*x[3];
     const double _w4 = 2*x[2];
     const double _w5 = _w1*_w4;
-    const double _w6 = (1.0/2.0)*p[0];
+    const double _w6 = 0.5*p[0];
     const double _w7 = _w6*(_w1*_w3 + _w4) + p[1]*x[2];
-    y[0] = -1.0/2.0*_w0*p[1] - _w1*p[3]*p[0] - _w6*(_w0 + _w2*(x[3]*x[3]) + _w5*x[3]) + _w7*x[2] + (1.0/2.0)*p[0]*x[3]*(_w2*_w3 + _w5);
+    y[0] = -0.5*_w0*p[1] - _w1*p[3]*p[0] - _w6*(_w0 + _w2*(x[3]*x[3]) + _w5*x[3]) + _w7*x[2] + 0.5*p[0]*x[3]*(_w2*_w3 + _w5);
     y[1] = _w7;
     return 0;
 }

@@ -19,6 +19,13 @@ extern "C" {
 #define PENDULUM_FREE_PIVOT_HAMILTON_NP 4
 #define PENDULUM_FREE_PIVOT_HAMILTON_NU 0
 #define PENDULUM_FREE_PIVOT_HAMILTON_NY 3
+#define PENDULUM_FREE_PIVOT_HAMILTON_MASS_SIZE (PENDULUM_FREE_PIVOT_HAMILTON_NZ * PENDULUM_FREE_PIVOT_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[PENDULUM_FREE_PIVOT_HAMILTON_NX], p[PENDULUM_FREE_PIVOT_HAMILTON_NP] and
+ * u[PENDULUM_FREE_PIVOT_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[PENDULUM_FREE_PIVOT_HAMILTON_NX], z[PENDULUM_FREE_PIVOT_HAMILTON_NZ], M[PENDULUM_FREE_PIVOT_HAMILTON_MASS_SIZE], F[PENDULUM_FREE_PIVOT_HAMILTON_NZ], y[PENDULUM_FREE_PIVOT_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define PENDULUM_FREE_PIVOT_HAMILTON_X_XP 0 /* xP */
@@ -40,7 +47,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[PENDULUM_FREE_PIVOT_HAMILTON_NP] = PENDULUM_FREE_PIVOT_HAMILTON_DEFAULT_PARAMETERS; */
 #define PENDULUM_FREE_PIVOT_HAMILTON_DEFAULT_PARAMETERS { 1.0, 0.5, 0.8, 9.81 }
 
-/* Copy the default parameters into p (length PENDULUM_FREE_PIVOT_HAMILTON_NP). */
+/* Copy the default parameters into p[PENDULUM_FREE_PIVOT_HAMILTON_NP]. */
 static inline void pendulum_free_pivot_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -50,8 +57,9 @@ static inline void pendulum_free_pivot_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major PENDULUM_FREE_PIVOT_HAMILTON_NZ x PENDULUM_FREE_PIVOT_HAMILTON_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[PENDULUM_FREE_PIVOT_HAMILTON_MASS_SIZE] (row-major
+ * PENDULUM_FREE_PIVOT_HAMILTON_NZ x PENDULUM_FREE_PIVOT_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[PENDULUM_FREE_PIVOT_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int pendulum_free_pivot_hamilton_lu_factor(double *A, int *piv)
 {
@@ -78,7 +86,8 @@ static inline int pendulum_free_pivot_hamilton_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of pendulum_free_pivot_hamilton_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[PENDULUM_FREE_PIVOT_HAMILTON_MASS_SIZE] and piv[PENDULUM_FREE_PIVOT_HAMILTON_NZ] of
+ * pendulum_free_pivot_hamilton_lu_factor; b[PENDULUM_FREE_PIVOT_HAMILTON_NZ] becomes z. */
 static inline void pendulum_free_pivot_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -94,7 +103,8 @@ static inline void pendulum_free_pivot_hamilton_lu_solve(const double *LU, const
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major PENDULUM_FREE_PIVOT_HAMILTON_NZ x PENDULUM_FREE_PIVOT_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[PENDULUM_FREE_PIVOT_HAMILTON_MASS_SIZE], row-major
+ * PENDULUM_FREE_PIVOT_HAMILTON_NZ x PENDULUM_FREE_PIVOT_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int pendulum_free_pivot_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -110,7 +120,7 @@ static inline int pendulum_free_pivot_hamilton_mass_matrix(double t, const doubl
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length PENDULUM_FREE_PIVOT_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[PENDULUM_FREE_PIVOT_HAMILTON_NZ]. Returns 0. */
 static inline int pendulum_free_pivot_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -120,7 +130,7 @@ static inline int pendulum_free_pivot_hamilton_forcing(double t, const double *x
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[PENDULUM_FREE_PIVOT_HAMILTON_NX] and z[PENDULUM_FREE_PIVOT_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int pendulum_free_pivot_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -170,14 +180,15 @@ static inline int pendulum_free_pivot_hamilton_solve(double t, const double *x, 
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[PENDULUM_FREE_PIVOT_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int pendulum_free_pivot_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[PENDULUM_FREE_PIVOT_HAMILTON_NZ];
     return pendulum_free_pivot_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length PENDULUM_FREE_PIVOT_HAMILTON_NY (names at the PENDULUM_FREE_PIVOT_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[PENDULUM_FREE_PIVOT_HAMILTON_NY] (names at the PENDULUM_FREE_PIVOT_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int pendulum_free_pivot_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -187,12 +198,12 @@ static inline int pendulum_free_pivot_hamilton_outputs(double t, const double *x
     const double _w0 = 2*_z[0];
     const double _w1 = 2*_z[1];
     const double _w2 = p[2]*cos(x[1]);
-    const double _w3 = (1.0/2.0)*p[0];
+    const double _w3 = 0.5*p[0];
     const double _w4 = (p[2]*p[2]);
     const double _w5 = _w0*_w2;
     const double _w6 = (_z[0]*_z[0]);
-    const double _w7 = _w2*p[3]*p[0] + _w3*(_w4*(_z[1]*_z[1]) + _w5*_z[1] + _w6) + (1.0/2.0)*_w6*p[1];
-    y[0] = -_w7 + (1.0/2.0)*p[0]*_z[1]*(_w1*_w4 + _w5) + _z[0]*(_w3*(_w0 + _w1*_w2) + p[1]*_z[0]);
+    const double _w7 = _w2*p[3]*p[0] + _w3*(_w4*(_z[1]*_z[1]) + _w5*_z[1] + _w6) + 0.5*_w6*p[1];
+    y[0] = -_w7 + 0.5*p[0]*_z[1]*(_w1*_w4 + _w5) + _z[0]*(_w3*(_w0 + _w1*_w2) + p[1]*_z[0]);
     y[1] = x[2];
     y[2] = -_w7 + x[3]*_z[1] + x[2]*_z[0];
     return 0;

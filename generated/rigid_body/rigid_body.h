@@ -19,6 +19,13 @@ extern "C" {
 #define RIGID_BODY_NP 14
 #define RIGID_BODY_NU 0
 #define RIGID_BODY_NY 3
+#define RIGID_BODY_MASS_SIZE (RIGID_BODY_NZ * RIGID_BODY_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[RIGID_BODY_NX], p[RIGID_BODY_NP] and
+ * u[RIGID_BODY_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[RIGID_BODY_NX], z[RIGID_BODY_NZ], M[RIGID_BODY_MASS_SIZE], F[RIGID_BODY_NZ], y[RIGID_BODY_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define RIGID_BODY_X_X 0 /* x */
@@ -58,7 +65,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[RIGID_BODY_NP] = RIGID_BODY_DEFAULT_PARAMETERS; */
 #define RIGID_BODY_DEFAULT_PARAMETERS { 2.0, 9.81, 0.3, 0.5, 0.6, 0.02, 0.03, 0.05, 1.0, -0.5, 3.0, 0.4, -0.3, 0.6 }
 
-/* Copy the default parameters into p (length RIGID_BODY_NP). */
+/* Copy the default parameters into p[RIGID_BODY_NP]. */
 static inline void rigid_body_default_parameters(double *p)
 {
     p[0] = 2.0;
@@ -78,8 +85,9 @@ static inline void rigid_body_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major RIGID_BODY_NZ x RIGID_BODY_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[RIGID_BODY_MASS_SIZE] (row-major
+ * RIGID_BODY_NZ x RIGID_BODY_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[RIGID_BODY_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int rigid_body_lu_factor(double *A, int *piv)
 {
@@ -106,7 +114,8 @@ static inline int rigid_body_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of rigid_body_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[RIGID_BODY_MASS_SIZE] and piv[RIGID_BODY_NZ] of
+ * rigid_body_lu_factor; b[RIGID_BODY_NZ] becomes z. */
 static inline void rigid_body_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -122,7 +131,8 @@ static inline void rigid_body_lu_solve(const double *LU, const int *piv, double 
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major RIGID_BODY_NZ x RIGID_BODY_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[RIGID_BODY_MASS_SIZE], row-major
+ * RIGID_BODY_NZ x RIGID_BODY_NZ, both triangles. Returns 0. */
 static inline int rigid_body_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -157,7 +167,7 @@ static inline int rigid_body_mass_matrix(double t, const double *x, const double
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length RIGID_BODY_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[RIGID_BODY_NZ]. Returns 0. */
 static inline int rigid_body_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -215,7 +225,7 @@ static inline int rigid_body_forcing(double t, const double *x, const double *p,
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[RIGID_BODY_NX] and z[RIGID_BODY_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int rigid_body_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -350,13 +360,14 @@ static inline int rigid_body_solve(double t, const double *x, const double *p, c
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[RIGID_BODY_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int rigid_body_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return rigid_body_solve(t, x, p, u, dxdt, dxdt + RIGID_BODY_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length RIGID_BODY_NY (names at the RIGID_BODY_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[RIGID_BODY_NY] (names at the RIGID_BODY_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int rigid_body_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -383,7 +394,7 @@ static inline int rigid_body_outputs(double t, const double *x, const double *p,
     const double _w19 = p[4]*_w9;
     const double _w20 = _w6*_w7;
     const double _w21 = _w5*_w7;
-    y[0] = -1.0/2.0*p[2]*(_w4*_w4) - 1.0/2.0*p[3]*(_w8*_w8) - 1.0/2.0*p[4]*(_w9*_w9) + _w0*p[0] + _w1*p[0] - _w10*_w4 - _w11*_w4 - _w12*_w8 + _w14*x[11] + _w2*p[0] + p[1]*p[0]*x[2] - 1.0/2.0*p[0]*(_w0 + _w1 + _w2) + x[10]*(_w12*_w5 + _w15*_w5 - _w16*_w6 + _w17*_w5 - _w18*_w6 - _w19*_w6) + x[9]*(-_w10*_w3 - _w11*_w3 + _w12*_w20 - _w13*_w3 + _w15*_w20 + _w16*_w21 + _w17*_w20 + _w18*_w21 + _w19*_w21);
+    y[0] = -0.5*p[2]*(_w4*_w4) - 0.5*p[3]*(_w8*_w8) - 0.5*p[4]*(_w9*_w9) + _w0*p[0] + _w1*p[0] - _w10*_w4 - _w11*_w4 - _w12*_w8 + _w14*x[11] + _w2*p[0] + p[1]*p[0]*x[2] - 0.5*p[0]*(_w0 + _w1 + _w2) + x[10]*(_w12*_w5 + _w15*_w5 - _w16*_w6 + _w17*_w5 - _w18*_w6 - _w19*_w6) + x[9]*(-_w10*_w3 - _w11*_w3 + _w12*_w20 - _w13*_w3 + _w15*_w20 + _w16*_w21 + _w17*_w20 + _w18*_w21 + _w19*_w21);
     y[1] = (_w14*_w14) + ((_w12 + _w15 + _w17)*(_w12 + _w15 + _w17)) + ((_w16 + _w18 + _w19)*(_w16 + _w18 + _w19));
     y[2] = x[4];
     return 0;

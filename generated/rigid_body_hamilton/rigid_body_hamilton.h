@@ -19,6 +19,13 @@ extern "C" {
 #define RIGID_BODY_HAMILTON_NP 14
 #define RIGID_BODY_HAMILTON_NU 0
 #define RIGID_BODY_HAMILTON_NY 4
+#define RIGID_BODY_HAMILTON_MASS_SIZE (RIGID_BODY_HAMILTON_NZ * RIGID_BODY_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[RIGID_BODY_HAMILTON_NX], p[RIGID_BODY_HAMILTON_NP] and
+ * u[RIGID_BODY_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[RIGID_BODY_HAMILTON_NX], z[RIGID_BODY_HAMILTON_NZ], M[RIGID_BODY_HAMILTON_MASS_SIZE], F[RIGID_BODY_HAMILTON_NZ], y[RIGID_BODY_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define RIGID_BODY_HAMILTON_X_X 0 /* x */
@@ -59,7 +66,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[RIGID_BODY_HAMILTON_NP] = RIGID_BODY_HAMILTON_DEFAULT_PARAMETERS; */
 #define RIGID_BODY_HAMILTON_DEFAULT_PARAMETERS { 2.0, 9.81, 0.3, 0.5, 0.6, 0.02, 0.03, 0.05, 1.0, -0.5, 3.0, 0.4, -0.3, 0.6 }
 
-/* Copy the default parameters into p (length RIGID_BODY_HAMILTON_NP). */
+/* Copy the default parameters into p[RIGID_BODY_HAMILTON_NP]. */
 static inline void rigid_body_hamilton_default_parameters(double *p)
 {
     p[0] = 2.0;
@@ -79,8 +86,9 @@ static inline void rigid_body_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major RIGID_BODY_HAMILTON_NZ x RIGID_BODY_HAMILTON_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[RIGID_BODY_HAMILTON_MASS_SIZE] (row-major
+ * RIGID_BODY_HAMILTON_NZ x RIGID_BODY_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[RIGID_BODY_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int rigid_body_hamilton_lu_factor(double *A, int *piv)
 {
@@ -107,7 +115,8 @@ static inline int rigid_body_hamilton_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of rigid_body_hamilton_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[RIGID_BODY_HAMILTON_MASS_SIZE] and piv[RIGID_BODY_HAMILTON_NZ] of
+ * rigid_body_hamilton_lu_factor; b[RIGID_BODY_HAMILTON_NZ] becomes z. */
 static inline void rigid_body_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -123,7 +132,8 @@ static inline void rigid_body_hamilton_lu_solve(const double *LU, const int *piv
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major RIGID_BODY_HAMILTON_NZ x RIGID_BODY_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[RIGID_BODY_HAMILTON_MASS_SIZE], row-major
+ * RIGID_BODY_HAMILTON_NZ x RIGID_BODY_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int rigid_body_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -158,7 +168,7 @@ static inline int rigid_body_hamilton_mass_matrix(double t, const double *x, con
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length RIGID_BODY_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[RIGID_BODY_HAMILTON_NZ]. Returns 0. */
 static inline int rigid_body_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -172,7 +182,7 @@ static inline int rigid_body_hamilton_forcing(double t, const double *x, const d
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[RIGID_BODY_HAMILTON_NX] and z[RIGID_BODY_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int rigid_body_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -299,14 +309,15 @@ static inline int rigid_body_hamilton_solve(double t, const double *x, const dou
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[RIGID_BODY_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int rigid_body_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[RIGID_BODY_HAMILTON_NZ];
     return rigid_body_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length RIGID_BODY_HAMILTON_NY (names at the RIGID_BODY_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[RIGID_BODY_HAMILTON_NY] (names at the RIGID_BODY_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int rigid_body_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -335,7 +346,7 @@ static inline int rigid_body_hamilton_outputs(double t, const double *x, const d
     const double _w19 = _w16 + _w17 + _w18;
     const double _w20 = _w7*_w9;
     const double _w21 = _w3*_w9;
-    const double _w22 = (1.0/2.0)*p[2]*(_w5*_w5) + (1.0/2.0)*p[3]*(_w10*_w10) + (1.0/2.0)*p[4]*(_w12*_w12) + _w10*_w13 + _w17*_w5 + _w18*_w5 - p[1]*p[0]*x[2] + (1.0/2.0)*p[0]*(_w0 + _w1 + _w2);
+    const double _w22 = 0.5*p[2]*(_w5*_w5) + 0.5*p[3]*(_w10*_w10) + 0.5*p[4]*(_w12*_w12) + _w10*_w13 + _w17*_w5 + _w18*_w5 - p[1]*p[0]*x[2] + 0.5*p[0]*(_w0 + _w1 + _w2);
     y[0] = _w0*p[0] + _w1*p[0] + _w19*_z[5] + _w2*p[0] - _w22 + _z[4]*(_w11*_w3 + _w13*_w3 - _w14*_w7 - _w15*_w7 + _w3*_w6 - _w7*_w8) + _z[3]*(_w11*_w20 + _w13*_w20 + _w14*_w21 + _w15*_w21 - _w16*_w4 - _w17*_w4 - _w18*_w4 + _w20*_w6 + _w21*_w8);
     y[1] = (_w19*_w19) + ((_w11 + _w13 + _w6)*(_w11 + _w13 + _w6)) + ((_w14 + _w15 + _w8)*(_w14 + _w15 + _w8));
     y[2] = x[4];

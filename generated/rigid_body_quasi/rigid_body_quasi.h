@@ -19,6 +19,13 @@ extern "C" {
 #define RIGID_BODY_QUASI_NP 14
 #define RIGID_BODY_QUASI_NU 0
 #define RIGID_BODY_QUASI_NY 3
+#define RIGID_BODY_QUASI_MASS_SIZE (RIGID_BODY_QUASI_NZ * RIGID_BODY_QUASI_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[RIGID_BODY_QUASI_NX], p[RIGID_BODY_QUASI_NP] and
+ * u[RIGID_BODY_QUASI_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[RIGID_BODY_QUASI_NX], z[RIGID_BODY_QUASI_NZ], M[RIGID_BODY_QUASI_MASS_SIZE], F[RIGID_BODY_QUASI_NZ], y[RIGID_BODY_QUASI_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define RIGID_BODY_QUASI_X_X 0 /* x */
@@ -58,7 +65,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[RIGID_BODY_QUASI_NP] = RIGID_BODY_QUASI_DEFAULT_PARAMETERS; */
 #define RIGID_BODY_QUASI_DEFAULT_PARAMETERS { 2.0, 9.81, 0.3, 0.5, 0.6, 0.02, 0.03, 0.05, 1.0, -0.5, 3.0, 0.4, -0.3, 0.6 }
 
-/* Copy the default parameters into p (length RIGID_BODY_QUASI_NP). */
+/* Copy the default parameters into p[RIGID_BODY_QUASI_NP]. */
 static inline void rigid_body_quasi_default_parameters(double *p)
 {
     p[0] = 2.0;
@@ -78,8 +85,9 @@ static inline void rigid_body_quasi_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major RIGID_BODY_QUASI_NZ x RIGID_BODY_QUASI_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[RIGID_BODY_QUASI_MASS_SIZE] (row-major
+ * RIGID_BODY_QUASI_NZ x RIGID_BODY_QUASI_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[RIGID_BODY_QUASI_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int rigid_body_quasi_lu_factor(double *A, int *piv)
 {
@@ -106,7 +114,8 @@ static inline int rigid_body_quasi_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of rigid_body_quasi_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[RIGID_BODY_QUASI_MASS_SIZE] and piv[RIGID_BODY_QUASI_NZ] of
+ * rigid_body_quasi_lu_factor; b[RIGID_BODY_QUASI_NZ] becomes z. */
 static inline void rigid_body_quasi_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -122,7 +131,8 @@ static inline void rigid_body_quasi_lu_solve(const double *LU, const int *piv, d
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major RIGID_BODY_QUASI_NZ x RIGID_BODY_QUASI_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[RIGID_BODY_QUASI_MASS_SIZE], row-major
+ * RIGID_BODY_QUASI_NZ x RIGID_BODY_QUASI_NZ, both triangles. Returns 0. */
 static inline int rigid_body_quasi_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -144,7 +154,7 @@ static inline int rigid_body_quasi_mass_matrix(double t, const double *x, const 
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length RIGID_BODY_QUASI_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[RIGID_BODY_QUASI_NZ]. Returns 0. */
 static inline int rigid_body_quasi_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -169,14 +179,15 @@ static inline int rigid_body_quasi_forcing(double t, const double *x, const doub
 
 /* M depends on the parameters only: factor it once per parameter set with
  * rigid_body_quasi_mass_factor, then call rigid_body_quasi_rhs_factored at every step.
- * lu has RIGID_BODY_QUASI_NZ * RIGID_BODY_QUASI_NZ elements, piv RIGID_BODY_QUASI_NZ. Returns 1 if M is singular. */
+ * Writes lu[RIGID_BODY_QUASI_MASS_SIZE] and piv[RIGID_BODY_QUASI_NZ]. Returns 0, or 1 if M is singular. */
 static inline int rigid_body_quasi_mass_factor(const double *p, double *lu, int *piv)
 {
     rigid_body_quasi_mass_matrix(0.0, 0, p, 0, lu);
     return rigid_body_quasi_lu_factor(lu, piv);
 }
 
-/* dx/dt and the unknowns z with M factored in advance by rigid_body_quasi_mass_factor. Returns 0. */
+/* dx/dt and the unknowns z with M factored in advance by rigid_body_quasi_mass_factor (lu, piv):
+ * writes dxdt[RIGID_BODY_QUASI_NX] and z[RIGID_BODY_QUASI_NZ]. Returns 0. */
 static inline int rigid_body_quasi_solve_factored(double t, const double *x, const double *p, const double *u,
                                             const double *lu, const int *piv, double *dxdt, double *z)
 {
@@ -224,7 +235,8 @@ static inline int rigid_body_quasi_solve_factored(double t, const double *x, con
     return 0;
 }
 
-/* Right-hand side with M factored in advance by rigid_body_quasi_mass_factor. Returns 0. */
+/* Right-hand side with M factored in advance by rigid_body_quasi_mass_factor (lu, piv):
+ * writes dxdt[RIGID_BODY_QUASI_NX]. Returns 0. */
 static inline int rigid_body_quasi_rhs_factored(double t, const double *x, const double *p, const double *u,
                                            const double *lu, const int *piv, double *dxdt)
 {
@@ -232,7 +244,8 @@ static inline int rigid_body_quasi_rhs_factored(double t, const double *x, const
     return rigid_body_quasi_solve_factored(t, x, p, u, lu, piv, dxdt, z);
 }
 
-/* dx/dt and the unknowns z; factors the constant M on every call. Returns 0, or 1 if M is singular. */
+/* dx/dt and the unknowns z, factoring the constant M on every call: writes dxdt[RIGID_BODY_QUASI_NX]
+ * and z[RIGID_BODY_QUASI_NZ]. Returns 0, or 1 if M is singular. */
 static inline int rigid_body_quasi_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -242,13 +255,14 @@ static inline int rigid_body_quasi_solve(double t, const double *x, const double
     return rigid_body_quasi_solve_factored(t, x, p, u, lu, piv, dxdt, z);
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[RIGID_BODY_QUASI_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int rigid_body_quasi_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return rigid_body_quasi_solve(t, x, p, u, dxdt, dxdt + RIGID_BODY_QUASI_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length RIGID_BODY_QUASI_NY (names at the RIGID_BODY_QUASI_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[RIGID_BODY_QUASI_NY] (names at the RIGID_BODY_QUASI_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int rigid_body_quasi_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -256,8 +270,8 @@ static inline int rigid_body_quasi_outputs(double t, const double *x, const doub
     const double _w0 = p[5]*x[10];
     const double _w1 = p[7]*x[11];
     const double _w2 = p[6]*x[11];
-    const double _w3 = (1.0/2.0)*p[0];
-    y[0] = (1.0/2.0)*p[2]*(x[9]*x[9]) + (1.0/2.0)*p[3]*(x[10]*x[10]) + (1.0/2.0)*p[4]*(x[11]*x[11]) + _w0*x[9] + _w1*x[9] + _w2*x[10] + _w3*(x[6]*x[6]) + _w3*(x[7]*x[7]) + _w3*(x[8]*x[8]) + p[1]*p[0]*x[2];
+    const double _w3 = 0.5*p[0];
+    y[0] = 0.5*p[2]*(x[9]*x[9]) + 0.5*p[3]*(x[10]*x[10]) + 0.5*p[4]*(x[11]*x[11]) + _w0*x[9] + _w1*x[9] + _w2*x[10] + _w3*(x[6]*x[6]) + _w3*(x[7]*x[7]) + _w3*(x[8]*x[8]) + p[1]*p[0]*x[2];
     y[1] = ((p[2]*x[9] + _w0 + _w1)*(p[2]*x[9] + _w0 + _w1)) + ((p[5]*x[9] + p[3]*x[10] + _w2)*(p[5]*x[9] + p[3]*x[10] + _w2)) + ((p[7]*x[9] + p[6]*x[10] + p[4]*x[11])*(p[7]*x[9] + p[6]*x[10] + p[4]*x[11]));
     y[2] = x[4];
     return 0;

@@ -19,6 +19,13 @@ extern "C" {
 #define ROLLING_DISC_NP 6
 #define ROLLING_DISC_NU 0
 #define ROLLING_DISC_NY 17
+#define ROLLING_DISC_MASS_SIZE (ROLLING_DISC_NZ * ROLLING_DISC_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[ROLLING_DISC_NX], p[ROLLING_DISC_NP] and
+ * u[ROLLING_DISC_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[ROLLING_DISC_NX], z[ROLLING_DISC_NZ], M[ROLLING_DISC_MASS_SIZE], F[ROLLING_DISC_NZ], y[ROLLING_DISC_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define ROLLING_DISC_X_X 0 /* x */
@@ -69,7 +76,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[ROLLING_DISC_NP] = ROLLING_DISC_DEFAULT_PARAMETERS; */
 #define ROLLING_DISC_DEFAULT_PARAMETERS { 1.0, 0.025, 9.81, 2.356194490192345, 0.5, 0.0 }
 
-/* Copy the default parameters into p (length ROLLING_DISC_NP). */
+/* Copy the default parameters into p[ROLLING_DISC_NP]. */
 static inline void rolling_disc_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -81,8 +88,9 @@ static inline void rolling_disc_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major ROLLING_DISC_NZ x ROLLING_DISC_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[ROLLING_DISC_MASS_SIZE] (row-major
+ * ROLLING_DISC_NZ x ROLLING_DISC_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[ROLLING_DISC_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int rolling_disc_lu_factor(double *A, int *piv)
 {
@@ -109,7 +117,8 @@ static inline int rolling_disc_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of rolling_disc_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[ROLLING_DISC_MASS_SIZE] and piv[ROLLING_DISC_NZ] of
+ * rolling_disc_lu_factor; b[ROLLING_DISC_NZ] becomes z. */
 static inline void rolling_disc_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -125,16 +134,17 @@ static inline void rolling_disc_lu_solve(const double *LU, const int *piv, doubl
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major ROLLING_DISC_NZ x ROLLING_DISC_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[ROLLING_DISC_MASS_SIZE], row-major
+ * ROLLING_DISC_NZ x ROLLING_DISC_NZ, both triangles. Returns 0. */
 static inline int rolling_disc_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < ROLLING_DISC_NZ * ROLLING_DISC_NZ; ++i) M[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
-    const double _w1 = (1.0/4.0)*_w0;
+    const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
-    const double _w3 = (1.0/2.0)*_w0;
+    const double _w3 = 0.5*_w0;
     const double _w4 = cos(x[3]);
     const double _w5 = p[1]*_w2;
     const double _w6 = sin(x[3]);
@@ -165,13 +175,13 @@ static inline int rolling_disc_mass_matrix(double t, const double *x, const doub
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length ROLLING_DISC_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[ROLLING_DISC_NZ]. Returns 0. */
 static inline int rolling_disc_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = sin(x[4]);
     const double _w1 = (p[1]*p[1])*_w0*p[0];
-    const double _w2 = (1.0/2.0)*_w1;
+    const double _w2 = 0.5*_w1;
     const double _w3 = _w2*x[10];
     const double _w4 = cos(x[4]);
     const double _w5 = _w3*x[9];
@@ -195,7 +205,7 @@ static inline int rolling_disc_forcing(double t, const double *x, const double *
     F[1] = 0;
     F[2] = p[2]*p[0];
     F[3] = _w3*x[11] + _w4*_w5;
-    F[4] = -1.0/4.0*_w1*_w4*_w7 - _w2*_w6;
+    F[4] = -0.25*_w1*_w4*_w7 - _w2*_w6;
     F[5] = _w5;
     F[6] = p[1]*_w0*_w12 - p[1]*_w11*_w4 - _w10*_w9 - _w8*x[8] - _w9*x[2];
     F[7] = 2*p[1]*_w15*_w4*p[5]*x[9] + 2*p[1]*_w15*p[5]*x[11] - _w11*_w17 - _w12*_w16 - _w14*_w6 - _w16*_w7 - _w18*_w19 - _w8*x[6];
@@ -204,7 +214,7 @@ static inline int rolling_disc_forcing(double t, const double *x, const double *
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[ROLLING_DISC_NX] and z[ROLLING_DISC_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int rolling_disc_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -214,9 +224,9 @@ static inline int rolling_disc_solve(double t, const double *x, const double *p,
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < ROLLING_DISC_NZ * ROLLING_DISC_NZ; ++i) _M[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
-    const double _w1 = (1.0/4.0)*_w0;
+    const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
-    const double _w3 = (1.0/2.0)*_w0;
+    const double _w3 = 0.5*_w0;
     const double _w4 = _w2*_w3;
     const double _w5 = cos(x[3]);
     const double _w6 = p[1]*_w2;
@@ -385,25 +395,26 @@ static inline int rolling_disc_solve(double t, const double *x, const double *p,
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[ROLLING_DISC_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int rolling_disc_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[ROLLING_DISC_NZ];
     return rolling_disc_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length ROLLING_DISC_NY (names at the ROLLING_DISC_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[ROLLING_DISC_NY] (names at the ROLLING_DISC_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int rolling_disc_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[ROLLING_DISC_NX], _z[ROLLING_DISC_NZ];
     if (rolling_disc_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = (1.0/2.0)*p[0];
+    const double _w0 = 0.5*p[0];
     const double _w1 = (p[1]*p[1])*p[0];
-    const double _w2 = (1.0/8.0)*_w1;
+    const double _w2 = 0.125*_w1;
     const double _w3 = cos(x[4]);
-    const double _w4 = (1.0/2.0)*_w1;
+    const double _w4 = 0.5*_w1;
     const double _w5 = _w4*x[11];
     const double _w6 = _w3*_w5;
     const double _w7 = _w2*(_w3*_w3) + _w2;
@@ -420,7 +431,7 @@ static inline int rolling_disc_outputs(double t, const double *x, const double *
     const double _w18 = _w11*x[9];
     const double _w19 = _w14*_z[7];
     const double _w20 = _w16*_z[8];
-    y[0] = _w0*(x[6]*x[6]) + _w0*(x[7]*x[7]) + _w0*(x[8]*x[8]) - 1.0/4.0*_w1*(x[11]*x[11]) + _w2*(x[10]*x[10]) - _w6*x[9] - _w7*(x[9]*x[9]) - p[2]*p[0]*x[2] + x[9]*(_w6 + 2*_w7*x[9]) + x[11]*(_w3*_w4*x[9] + _w5);
+    y[0] = _w0*(x[6]*x[6]) + _w0*(x[7]*x[7]) + _w0*(x[8]*x[8]) - 0.25*_w1*(x[11]*x[11]) + _w2*(x[10]*x[10]) - _w6*x[9] - _w7*(x[9]*x[9]) - p[2]*p[0]*x[2] + x[9]*(_w6 + 2*_w7*x[9]) + x[11]*(_w3*_w4*x[9] + _w5);
     y[1] = _w8;
     y[2] = _w9;
     y[3] = _w10;

@@ -57,9 +57,9 @@ def mass_matrix(t, x, p=None, u=None):
     _p5 = p[..., 5]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
     _w0 = (_p1*_p1)*_p0
-    _w1 = (1/4)*_w0
+    _w1 = 0.25*_w0
     _w2 = numpy.cos(_x4)
-    _w3 = (1/2)*_w0
+    _w3 = 0.5*_w0
     _w4 = numpy.cos(_x3)
     _w5 = _p1*_w2
     _w6 = numpy.sin(_x3)
@@ -121,7 +121,7 @@ def forcing(t, x, p=None, u=None):
     F = numpy.empty(x.shape[:-1] + (NZ,))
     _w0 = numpy.sin(_x4)
     _w1 = (_p1*_p1)*_w0*_p0
-    _w2 = (1/2)*_w1
+    _w2 = 0.5*_w1
     _w3 = _w2*_x10
     _w4 = numpy.cos(_x4)
     _w5 = _w3*_x9
@@ -145,7 +145,7 @@ def forcing(t, x, p=None, u=None):
     F[..., 1] = 0
     F[..., 2] = _p2*_p0
     F[..., 3] = _w3*_x11 + _w4*_w5
-    F[..., 4] = -1/4*_w1*_w4*_w7 - _w2*_w6
+    F[..., 4] = -0.25*_w1*_w4*_w7 - _w2*_w6
     F[..., 5] = _w5
     F[..., 6] = _p1*_w0*_w12 - _p1*_w11*_w4 - _w10*_w9 - _w8*_x8 - _w9*_x2
     F[..., 7] = 2*_p1*_w15*_w4*_p5*_x9 + 2*_p1*_w15*_p5*_x11 - _w11*_w17 - _w12*_w16 - _w14*_w6 - _w16*_w7 - _w18*_w19 - _w8*_x6
@@ -205,9 +205,9 @@ def _columns(t, x, p, u):
     dxdt = numpy.empty(x.shape)
     z = numpy.empty((NZ,) + x.shape[1:])
     _w0 = (_p1*_p1)*_p0
-    _w1 = (1/4)*_w0
+    _w1 = 0.25*_w0
     _w2 = numpy.cos(_x4)
-    _w3 = (1/2)*_w0
+    _w3 = 0.5*_w0
     del _w0
     _w4 = _w2*_w3
     _w5 = numpy.cos(_x3)
@@ -464,11 +464,11 @@ def outputs(t, x, p=None, u=None):
     _p4 = p[..., 4]
     _p5 = p[..., 5]
     y = numpy.empty(x.shape[:-1] + (NY,))
-    _w0 = (1/2)*_p0
+    _w0 = 0.5*_p0
     _w1 = (_p1*_p1)*_p0
-    _w2 = (1/8)*_w1
+    _w2 = 0.125*_w1
     _w3 = numpy.cos(_x4)
-    _w4 = (1/2)*_w1
+    _w4 = 0.5*_w1
     _w5 = _w4*_x11
     _w6 = _w3*_w5
     _w7 = _w2*(_w3*_w3) + _w2
@@ -485,7 +485,7 @@ def outputs(t, x, p=None, u=None):
     _w18 = _w11*_x9
     _w19 = _w14*_z7
     _w20 = _w16*_z8
-    y[..., 0] = _w0*(_x6*_x6) + _w0*(_x7*_x7) + _w0*(_x8*_x8) - 1/4*_w1*(_x11*_x11) + _w2*(_x10*_x10) - _w6*_x9 - _w7*(_x9*_x9) - _p2*_p0*_x2 + _x9*(_w6 + 2*_w7*_x9) + _x11*(_w3*_w4*_x9 + _w5)
+    y[..., 0] = _w0*(_x6*_x6) + _w0*(_x7*_x7) + _w0*(_x8*_x8) - 0.25*_w1*(_x11*_x11) + _w2*(_x10*_x10) - _w6*_x9 - _w7*(_x9*_x9) - _p2*_p0*_x2 + _x9*(_w6 + 2*_w7*_x9) + _x11*(_w3*_w4*_x9 + _w5)
     y[..., 1] = _w8
     y[..., 2] = _w9
     y[..., 3] = _w10

@@ -19,6 +19,13 @@ extern "C" {
 #define ROLLING_DISC_HAMILTON_NP 6
 #define ROLLING_DISC_HAMILTON_NU 0
 #define ROLLING_DISC_HAMILTON_NY 18
+#define ROLLING_DISC_HAMILTON_MASS_SIZE (ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[ROLLING_DISC_HAMILTON_NX], p[ROLLING_DISC_HAMILTON_NP] and
+ * u[ROLLING_DISC_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[ROLLING_DISC_HAMILTON_NX], z[ROLLING_DISC_HAMILTON_NZ], M[ROLLING_DISC_HAMILTON_MASS_SIZE], F[ROLLING_DISC_HAMILTON_NZ], y[ROLLING_DISC_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define ROLLING_DISC_HAMILTON_X_X 0 /* x */
@@ -70,7 +77,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[ROLLING_DISC_HAMILTON_NP] = ROLLING_DISC_HAMILTON_DEFAULT_PARAMETERS; */
 #define ROLLING_DISC_HAMILTON_DEFAULT_PARAMETERS { 1.0, 0.025, 9.81, 2.356194490192345, 0.5, 0.0 }
 
-/* Copy the default parameters into p (length ROLLING_DISC_HAMILTON_NP). */
+/* Copy the default parameters into p[ROLLING_DISC_HAMILTON_NP]. */
 static inline void rolling_disc_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -82,8 +89,9 @@ static inline void rolling_disc_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major ROLLING_DISC_HAMILTON_NZ x ROLLING_DISC_HAMILTON_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[ROLLING_DISC_HAMILTON_MASS_SIZE] (row-major
+ * ROLLING_DISC_HAMILTON_NZ x ROLLING_DISC_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[ROLLING_DISC_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int rolling_disc_hamilton_lu_factor(double *A, int *piv)
 {
@@ -110,7 +118,8 @@ static inline int rolling_disc_hamilton_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of rolling_disc_hamilton_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[ROLLING_DISC_HAMILTON_MASS_SIZE] and piv[ROLLING_DISC_HAMILTON_NZ] of
+ * rolling_disc_hamilton_lu_factor; b[ROLLING_DISC_HAMILTON_NZ] becomes z. */
 static inline void rolling_disc_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -126,17 +135,18 @@ static inline void rolling_disc_hamilton_lu_solve(const double *LU, const int *p
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major ROLLING_DISC_HAMILTON_NZ x ROLLING_DISC_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[ROLLING_DISC_HAMILTON_MASS_SIZE], row-major
+ * ROLLING_DISC_HAMILTON_NZ x ROLLING_DISC_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int rolling_disc_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ; ++i) M[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
-    const double _w1 = (1.0/4.0)*_w0;
+    const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
     const double _w3 = _w1*(_w2*_w2) + _w1;
-    const double _w4 = (1.0/2.0)*_w0;
+    const double _w4 = 0.5*_w0;
     const double _w5 = _w2*_w4;
     const double _w6 = cos(x[3]);
     const double _w7 = p[1]*_w2;
@@ -178,7 +188,7 @@ static inline int rolling_disc_hamilton_mass_matrix(double t, const double *x, c
 static inline int rolling_disc_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z);
 
-/* Forcing F(x, t, p, u) of M z = F, length ROLLING_DISC_HAMILTON_NZ. Its second block uses
+/* Forcing F(x, t, p, u) of M z = F: writes F[ROLLING_DISC_HAMILTON_NZ]. Its second block uses
  * z[0..5], which it solves for first. Returns 0, or 1 if M is singular. */
 static inline int rolling_disc_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
@@ -187,7 +197,7 @@ static inline int rolling_disc_hamilton_forcing(double t, const double *x, const
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = sin(x[4]);
     const double _w1 = (p[1]*p[1])*_w0*p[0];
-    const double _w2 = (1.0/2.0)*_w1;
+    const double _w2 = 0.5*_w1;
     const double _w3 = _w2*_z[4];
     const double _w4 = cos(x[4]);
     const double _w5 = _w3*_z[3];
@@ -217,7 +227,7 @@ static inline int rolling_disc_hamilton_forcing(double t, const double *x, const
     F[7] = 0;
     F[8] = p[2]*p[0];
     F[9] = _w3*_z[5] + _w4*_w5;
-    F[10] = -1.0/4.0*_w1*_w4*_w7 - _w2*_w6;
+    F[10] = -0.25*_w1*_w4*_w7 - _w2*_w6;
     F[11] = _w5;
     F[12] = p[1]*_w0*_w12 - p[1]*_w11*_w4 - _w10*_w9 - _w8*_z[2] - _w9*x[2];
     F[13] = 2*p[1]*_w15*_w4*p[5]*_z[3] + 2*p[1]*_w15*p[5]*_z[5] - _w11*_w17 - _w12*_w16 - _w14*_w6 - _w16*_w7 - _w18*_w19 - _w8*_z[0];
@@ -226,7 +236,7 @@ static inline int rolling_disc_hamilton_forcing(double t, const double *x, const
 }
 
 /* dx/dt and the unknowns z of M z = F, solved in two stages.
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[ROLLING_DISC_HAMILTON_NX] and z[ROLLING_DISC_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int rolling_disc_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -236,10 +246,10 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ; ++i) _M[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
-    const double _w1 = (1.0/4.0)*_w0;
+    const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
     const double _w3 = _w1*(_w2*_w2) + _w1;
-    const double _w4 = (1.0/2.0)*_w0;
+    const double _w4 = 0.5*_w0;
     const double _w5 = _w2*_w4;
     const double _w6 = cos(x[3]);
     const double _w7 = p[1]*_w2;
@@ -383,7 +393,7 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
         }
         const double _s0 = sin(x[4]);
         const double _s1 = (p[1]*p[1])*_s0*p[0];
-        const double _s2 = (1.0/2.0)*_s1;
+        const double _s2 = 0.5*_s1;
         const double _s3 = _s2*z[4];
         const double _s4 = cos(x[4]);
         const double _s5 = _s3*z[3];
@@ -407,7 +417,7 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
         z[7] = 0;
         z[8] = p[2]*p[0];
         z[9] = _s3*z[5] + _s4*_s5;
-        z[10] = -1.0/4.0*_s1*_s4*_s7 - _s2*_s6;
+        z[10] = -0.25*_s1*_s4*_s7 - _s2*_s6;
         z[11] = _s5;
         z[12] = p[1]*_s0*_s12 - p[1]*_s11*_s4 - _s10*_s9 - _s8*z[2] - _s9*x[2];
         z[13] = 2*p[1]*_s15*_s4*p[5]*z[3] + 2*p[1]*_s15*p[5]*z[5] - _s11*_s17 - _s12*_s16 - _s14*_s6 - _s16*_s7 - _s18*_s19 - _s8*z[0];
@@ -469,19 +479,20 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
     dxdt[7] = -z[14];
     dxdt[8] = p[2]*p[0] - z[12];
     dxdt[9] = _r1*_r3 + _r1*_r5;
-    dxdt[10] = p[1]*_r2*_r6*z[14] - p[1]*_r4*_r6*z[13] - 1.0/4.0*_r0*_r7*(z[3]*z[3]) - _r1*z[12] - 1.0/2.0*_r7*z[3]*z[5];
+    dxdt[10] = p[1]*_r2*_r6*z[14] - p[1]*_r4*_r6*z[13] - 0.25*_r0*_r7*(z[3]*z[3]) - _r1*z[12] - 0.5*_r7*z[3]*z[5];
     dxdt[11] = p[1]*_r3 + p[1]*_r5;
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[ROLLING_DISC_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int rolling_disc_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[ROLLING_DISC_HAMILTON_NZ];
     return rolling_disc_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length ROLLING_DISC_HAMILTON_NY (names at the ROLLING_DISC_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[ROLLING_DISC_HAMILTON_NY] (names at the ROLLING_DISC_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int rolling_disc_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -490,16 +501,16 @@ static inline int rolling_disc_hamilton_outputs(double t, const double *x, const
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = cos(x[4]);
     const double _w1 = (p[1]*p[1])*p[0];
-    const double _w2 = (1.0/2.0)*_w1;
+    const double _w2 = 0.5*_w1;
     const double _w3 = _w2*_z[5];
     const double _w4 = _w0*_w3;
-    const double _w5 = (1.0/8.0)*_w1;
+    const double _w5 = 0.125*_w1;
     const double _w6 = (_w0*_w0)*_w5 + _w5;
     const double _w7 = _w6*(_z[3]*_z[3]);
     const double _w8 = p[2]*p[0]*x[2];
-    const double _w9 = (1.0/4.0)*_w1*(_z[5]*_z[5]);
+    const double _w9 = 0.25*_w1*(_z[5]*_z[5]);
     const double _w10 = _w4*_z[3];
-    const double _w11 = (1.0/2.0)*p[0];
+    const double _w11 = 0.5*p[0];
     const double _w12 = _w11*(_z[0]*_z[0]) + _w11*(_z[1]*_z[1]) + _w11*(_z[2]*_z[2]) + _w5*(_z[4]*_z[4]);
     const double _w13 = -_z[13];
     const double _w14 = -_z[14];

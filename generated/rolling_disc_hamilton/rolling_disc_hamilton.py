@@ -57,10 +57,10 @@ def mass_matrix(t, x, p=None, u=None):
     _p5 = p[..., 5]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
     _w0 = (_p1*_p1)*_p0
-    _w1 = (1/4)*_w0
+    _w1 = 0.25*_w0
     _w2 = numpy.cos(_x4)
     _w3 = _w1*(_w2*_w2) + _w1
-    _w4 = (1/2)*_w0
+    _w4 = 0.5*_w0
     _w5 = _w2*_w4
     _w6 = numpy.cos(_x3)
     _w7 = _p1*_w2
@@ -148,7 +148,7 @@ def forcing(t, x, p=None, u=None):
     F = numpy.empty(x.shape[:-1] + (NZ,))
     _w0 = numpy.sin(_x4)
     _w1 = (_p1*_p1)*_w0*_p0
-    _w2 = (1/2)*_w1
+    _w2 = 0.5*_w1
     _w3 = _w2*_z4
     _w4 = numpy.cos(_x4)
     _w5 = _w3*_z3
@@ -178,7 +178,7 @@ def forcing(t, x, p=None, u=None):
     F[..., 7] = 0
     F[..., 8] = _p2*_p0
     F[..., 9] = _w3*_z5 + _w4*_w5
-    F[..., 10] = -1/4*_w1*_w4*_w7 - _w2*_w6
+    F[..., 10] = -0.25*_w1*_w4*_w7 - _w2*_w6
     F[..., 11] = _w5
     F[..., 12] = _p1*_w0*_w12 - _p1*_w11*_w4 - _w10*_w9 - _w8*_z2 - _w9*_x2
     F[..., 13] = 2*_p1*_w15*_w4*_p5*_z3 + 2*_p1*_w15*_p5*_z5 - _w11*_w17 - _w12*_w16 - _w14*_w6 - _w16*_w7 - _w18*_w19 - _w8*_z0
@@ -238,10 +238,10 @@ def _columns(t, x, p, u):
     dxdt = numpy.empty(x.shape)
     z = numpy.empty((NZ,) + x.shape[1:])
     _w0 = (_p1*_p1)*_p0
-    _w1 = (1/4)*_w0
+    _w1 = 0.25*_w0
     _w2 = numpy.cos(_x4)
     _w3 = _w1*(_w2*_w2) + _w1
-    _w4 = (1/2)*_w0
+    _w4 = 0.5*_w0
     del _w0
     _w5 = _w2*_w4
     _w6 = numpy.cos(_x3)
@@ -398,7 +398,7 @@ def _columns(t, x, p, u):
     # the second block's forcing, at that z[:6]
     _s0 = numpy.sin(_x4)
     _s1 = (_p1*_p1)*_s0*_p0
-    _s2 = (1/2)*_s1
+    _s2 = 0.5*_s1
     _s3 = _s2*_z4
     _s4 = numpy.cos(_x4)
     _s5 = _s3*_z3
@@ -424,7 +424,7 @@ def _columns(t, x, p, u):
     _F8 = _p2*_p0
     _F9 = _s3*_z5 + _s4*_s5
     del _s3
-    _F10 = -1/4*_s1*_s4*_s7 - _s2*_s6
+    _F10 = -0.25*_s1*_s4*_s7 - _s2*_s6
     del _s1, _s2
     _F11 = _s5
     del _s5
@@ -533,7 +533,7 @@ def _columns(t, x, p, u):
     dxdt[7] = -_z14
     dxdt[8] = _p2*_p0 - _z12
     dxdt[9] = _r1*_r3 + _r1*_r5
-    dxdt[10] = _p1*_r2*_r6*_z14 - _p1*_r4*_r6*_z13 - 1/4*_r0*_r7*(_z3*_z3) - _r1*_z12 - 1/2*_r7*_z3*_z5
+    dxdt[10] = _p1*_r2*_r6*_z14 - _p1*_r4*_r6*_z13 - 0.25*_r0*_r7*(_z3*_z3) - _r1*_z12 - 0.5*_r7*_z3*_z5
     del _r0, _r1, _r2, _r4, _r6, _r7
     dxdt[11] = _p1*_r3 + _p1*_r5
     del _r3, _r5
@@ -604,16 +604,16 @@ def outputs(t, x, p=None, u=None):
     y = numpy.empty(x.shape[:-1] + (NY,))
     _w0 = numpy.cos(_x4)
     _w1 = (_p1*_p1)*_p0
-    _w2 = (1/2)*_w1
+    _w2 = 0.5*_w1
     _w3 = _w2*_z5
     _w4 = _w0*_w3
-    _w5 = (1/8)*_w1
+    _w5 = 0.125*_w1
     _w6 = (_w0*_w0)*_w5 + _w5
     _w7 = _w6*(_z3*_z3)
     _w8 = _p2*_p0*_x2
-    _w9 = (1/4)*_w1*(_z5*_z5)
+    _w9 = 0.25*_w1*(_z5*_z5)
     _w10 = _w4*_z3
-    _w11 = (1/2)*_p0
+    _w11 = 0.5*_p0
     _w12 = _w11*(_z0*_z0) + _w11*(_z1*_z1) + _w11*(_z2*_z2) + _w5*(_z4*_z4)
     _w13 = -_z13
     _w14 = -_z14

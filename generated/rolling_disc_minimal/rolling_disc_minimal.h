@@ -19,6 +19,13 @@ extern "C" {
 #define ROLLING_DISC_MINIMAL_NP 6
 #define ROLLING_DISC_MINIMAL_NU 0
 #define ROLLING_DISC_MINIMAL_NY 11
+#define ROLLING_DISC_MINIMAL_MASS_SIZE (ROLLING_DISC_MINIMAL_NZ * ROLLING_DISC_MINIMAL_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[ROLLING_DISC_MINIMAL_NX], p[ROLLING_DISC_MINIMAL_NP] and
+ * u[ROLLING_DISC_MINIMAL_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[ROLLING_DISC_MINIMAL_NX], z[ROLLING_DISC_MINIMAL_NZ], M[ROLLING_DISC_MINIMAL_MASS_SIZE], F[ROLLING_DISC_MINIMAL_NZ], y[ROLLING_DISC_MINIMAL_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define ROLLING_DISC_MINIMAL_X_X 0 /* x */
@@ -55,7 +62,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[ROLLING_DISC_MINIMAL_NP] = ROLLING_DISC_MINIMAL_DEFAULT_PARAMETERS; */
 #define ROLLING_DISC_MINIMAL_DEFAULT_PARAMETERS { 1.0, 0.025, 9.81, 2.356194490192345, 0.5, 0.0 }
 
-/* Copy the default parameters into p (length ROLLING_DISC_MINIMAL_NP). */
+/* Copy the default parameters into p[ROLLING_DISC_MINIMAL_NP]. */
 static inline void rolling_disc_minimal_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -67,8 +74,9 @@ static inline void rolling_disc_minimal_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major ROLLING_DISC_MINIMAL_NZ x ROLLING_DISC_MINIMAL_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[ROLLING_DISC_MINIMAL_MASS_SIZE] (row-major
+ * ROLLING_DISC_MINIMAL_NZ x ROLLING_DISC_MINIMAL_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[ROLLING_DISC_MINIMAL_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int rolling_disc_minimal_lu_factor(double *A, int *piv)
 {
@@ -95,7 +103,8 @@ static inline int rolling_disc_minimal_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of rolling_disc_minimal_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[ROLLING_DISC_MINIMAL_MASS_SIZE] and piv[ROLLING_DISC_MINIMAL_NZ] of
+ * rolling_disc_minimal_lu_factor; b[ROLLING_DISC_MINIMAL_NZ] becomes z. */
 static inline void rolling_disc_minimal_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -111,7 +120,8 @@ static inline void rolling_disc_minimal_lu_solve(const double *LU, const int *pi
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major ROLLING_DISC_MINIMAL_NZ x ROLLING_DISC_MINIMAL_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[ROLLING_DISC_MINIMAL_MASS_SIZE], row-major
+ * ROLLING_DISC_MINIMAL_NZ x ROLLING_DISC_MINIMAL_NZ, both triangles. Returns 0. */
 static inline int rolling_disc_minimal_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -119,9 +129,9 @@ static inline int rolling_disc_minimal_mass_matrix(double t, const double *x, co
     for (i = 0; i < ROLLING_DISC_MINIMAL_NZ * ROLLING_DISC_MINIMAL_NZ; ++i) M[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = cos(x[4]);
-    const double _w2 = (5.0/4.0)*_w0;
-    const double _w3 = (3.0/2.0)*_w0;
-    M[0] = (1.0/4.0)*_w0 + (_w1*_w1)*_w2;
+    const double _w2 = 1.25*_w0;
+    const double _w3 = 1.5*_w0;
+    M[0] = 0.25*_w0 + (_w1*_w1)*_w2;
     M[2] = _w1*_w3;
     M[4] = _w2;
     M[8] = _w3;
@@ -132,7 +142,7 @@ static inline int rolling_disc_minimal_mass_matrix(double t, const double *x, co
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length ROLLING_DISC_MINIMAL_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[ROLLING_DISC_MINIMAL_NZ]. Returns 0. */
 static inline int rolling_disc_minimal_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -140,15 +150,15 @@ static inline int rolling_disc_minimal_forcing(double t, const double *x, const 
     const double _w1 = _w0*x[7];
     const double _w2 = p[0]*x[8];
     const double _w3 = p[0]*cos(x[4]);
-    const double _w4 = (5.0/2.0)*_w1*x[6];
-    F[0] = (1.0/2.0)*_w1*_w2 + _w3*_w4;
-    F[1] = -p[1]*_w3*p[2] - 3.0/2.0*_w0*_w2*x[6] - 5.0/4.0*_w0*_w3*(x[6]*x[6]);
+    const double _w4 = 2.5*_w1*x[6];
+    F[0] = 0.5*_w1*_w2 + _w3*_w4;
+    F[1] = -p[1]*_w3*p[2] - 1.5*_w0*_w2*x[6] - 1.25*_w0*_w3*(x[6]*x[6]);
     F[2] = _w4*p[0];
     return 0;
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[ROLLING_DISC_MINIMAL_NX] and z[ROLLING_DISC_MINIMAL_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int rolling_disc_minimal_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -167,21 +177,21 @@ static inline int rolling_disc_minimal_solve(double t, const double *x, const do
     const double _w7 = _w6*x[7];
     const double _w8 = p[1]*_w7;
     const double _w9 = (p[1]*p[1])*p[0];
-    const double _w10 = (5.0/4.0)*_w9;
-    const double _w11 = (3.0/2.0)*_w9;
+    const double _w10 = 1.25*_w9;
+    const double _w11 = 1.5*_w9;
     const double _w12 = _w7*_w9;
-    const double _w13 = (5.0/2.0)*_w12*x[6];
+    const double _w13 = 2.5*_w12*x[6];
     dxdt[0] = _w0*_w1 + _w0*_w4 - _w5*_w8;
     dxdt[1] = _w0*_w8 + _w1*_w5 + _w4*_w5;
     dxdt[2] = -_w3*x[7];
     dxdt[3] = x[6];
     dxdt[4] = x[7];
     dxdt[5] = x[8];
-    _M[0] = _w10*(_w2*_w2) + (1.0/4.0)*_w9;
+    _M[0] = _w10*(_w2*_w2) + 0.25*_w9;
     _M[2] = _w11*_w2;
     _M[4] = _w10;
     _M[8] = _w11;
-    z[0] = (1.0/2.0)*_w12*x[8] + _w13*_w2;
+    z[0] = 0.5*_w12*x[8] + _w13*_w2;
     z[1] = -_w10*_w2*_w6*(x[6]*x[6]) - _w11*_w6*x[6]*x[8] - _w3*p[2]*p[0];
     z[2] = _w13;
     for (i = 0; i < ROLLING_DISC_MINIMAL_NZ; ++i)
@@ -220,13 +230,14 @@ static inline int rolling_disc_minimal_solve(double t, const double *x, const do
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[ROLLING_DISC_MINIMAL_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int rolling_disc_minimal_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return rolling_disc_minimal_solve(t, x, p, u, dxdt, dxdt + ROLLING_DISC_MINIMAL_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length ROLLING_DISC_MINIMAL_NY (names at the ROLLING_DISC_MINIMAL_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[ROLLING_DISC_MINIMAL_NY] (names at the ROLLING_DISC_MINIMAL_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int rolling_disc_minimal_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -236,7 +247,7 @@ static inline int rolling_disc_minimal_outputs(double t, const double *x, const 
     const double _w0 = p[2]*p[0];
     const double _w1 = (x[7]*x[7]);
     const double _w2 = (p[1]*p[1])*p[0];
-    const double _w3 = (5.0/8.0)*_w2;
+    const double _w3 = 0.625*_w2;
     const double _w4 = cos(x[4]);
     const double _w5 = x[6]*x[8];
     const double _w6 = (x[6]*x[6]);
@@ -255,7 +266,7 @@ static inline int rolling_disc_minimal_outputs(double t, const double *x, const 
     const double _w19 = _w15*_w7;
     const double _w20 = _w1*_w19 + _w10*_w7 + _w14*_w7 + _w15*_w8*_z[0] - _w17*_w8 + _w19*_w6 + _w8*_w9*_z[2];
     const double _w21 = -p[1]*_w1*_w11*p[0] + _w0 + _w15*_z[1];
-    y[0] = -_w0*x[2] + _w1*_w3 + (3.0/2.0)*_w2*_w4*_w5 + (3.0/4.0)*_w2*(x[8]*x[8]) + _w6*((1.0/8.0)*_w2 + _w3*(_w4*_w4));
+    y[0] = -_w0*x[2] + _w1*_w3 + 1.5*_w2*_w4*_w5 + 0.75*_w2*(x[8]*x[8]) + _w6*(0.125*_w2 + _w3*(_w4*_w4));
     y[1] = -_w18;
     y[2] = _w20;
     y[3] = -_w21;

@@ -19,6 +19,13 @@ extern "C" {
 #define SLEIGH_NP 5
 #define SLEIGH_NU 0
 #define SLEIGH_NY 12
+#define SLEIGH_MASS_SIZE (SLEIGH_NZ * SLEIGH_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[SLEIGH_NX], p[SLEIGH_NP] and
+ * u[SLEIGH_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[SLEIGH_NX], z[SLEIGH_NZ], M[SLEIGH_MASS_SIZE], F[SLEIGH_NZ], y[SLEIGH_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define SLEIGH_X_X 0 /* x */
@@ -55,7 +62,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[SLEIGH_NP] = SLEIGH_DEFAULT_PARAMETERS; */
 #define SLEIGH_DEFAULT_PARAMETERS { 1.0, 0.1, 0.1, 2.0, 1.99 }
 
-/* Copy the default parameters into p (length SLEIGH_NP). */
+/* Copy the default parameters into p[SLEIGH_NP]. */
 static inline void sleigh_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -66,8 +73,9 @@ static inline void sleigh_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major SLEIGH_NZ x SLEIGH_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[SLEIGH_MASS_SIZE] (row-major
+ * SLEIGH_NZ x SLEIGH_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[SLEIGH_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int sleigh_lu_factor(double *A, int *piv)
 {
@@ -94,7 +102,8 @@ static inline int sleigh_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of sleigh_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[SLEIGH_MASS_SIZE] and piv[SLEIGH_NZ] of
+ * sleigh_lu_factor; b[SLEIGH_NZ] becomes z. */
 static inline void sleigh_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -110,7 +119,8 @@ static inline void sleigh_lu_solve(const double *LU, const int *piv, double *b)
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major SLEIGH_NZ x SLEIGH_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[SLEIGH_MASS_SIZE], row-major
+ * SLEIGH_NZ x SLEIGH_NZ, both triangles. Returns 0. */
 static inline int sleigh_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -129,7 +139,7 @@ static inline int sleigh_mass_matrix(double t, const double *x, const double *p,
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length SLEIGH_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[SLEIGH_NZ]. Returns 0. */
 static inline int sleigh_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -141,7 +151,7 @@ static inline int sleigh_forcing(double t, const double *x, const double *p, con
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[SLEIGH_NX] and z[SLEIGH_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int sleigh_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -214,14 +224,15 @@ static inline int sleigh_solve(double t, const double *x, const double *p, const
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SLEIGH_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int sleigh_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[SLEIGH_NZ];
     return sleigh_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length SLEIGH_NY (names at the SLEIGH_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[SLEIGH_NY] (names at the SLEIGH_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int sleigh_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -234,7 +245,7 @@ static inline int sleigh_outputs(double t, const double *x, const double *p, con
     const double _w3 = cos(x[2]);
     const double _w4 = sin(x[2]);
     const double _w5 = _w3*x[3] + _w4*x[4];
-    y[0] = (1.0/2.0)*p[1]*_w2 + _w0*p[0] + _w1*p[0] - 1.0/2.0*p[0]*(_w0 + _w1);
+    y[0] = 0.5*p[1]*_w2 + _w0*p[0] + _w1*p[0] - 0.5*p[0]*(_w0 + _w1);
     y[1] = _w5;
     y[2] = x[5];
     y[3] = -_z[3];

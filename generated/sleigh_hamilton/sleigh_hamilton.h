@@ -19,6 +19,13 @@ extern "C" {
 #define SLEIGH_HAMILTON_NP 5
 #define SLEIGH_HAMILTON_NU 0
 #define SLEIGH_HAMILTON_NY 13
+#define SLEIGH_HAMILTON_MASS_SIZE (SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[SLEIGH_HAMILTON_NX], p[SLEIGH_HAMILTON_NP] and
+ * u[SLEIGH_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[SLEIGH_HAMILTON_NX], z[SLEIGH_HAMILTON_NZ], M[SLEIGH_HAMILTON_MASS_SIZE], F[SLEIGH_HAMILTON_NZ], y[SLEIGH_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define SLEIGH_HAMILTON_X_X 0 /* x */
@@ -56,7 +63,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[SLEIGH_HAMILTON_NP] = SLEIGH_HAMILTON_DEFAULT_PARAMETERS; */
 #define SLEIGH_HAMILTON_DEFAULT_PARAMETERS { 1.0, 0.1, 0.1, 2.0, 1.99 }
 
-/* Copy the default parameters into p (length SLEIGH_HAMILTON_NP). */
+/* Copy the default parameters into p[SLEIGH_HAMILTON_NP]. */
 static inline void sleigh_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -67,8 +74,9 @@ static inline void sleigh_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major SLEIGH_HAMILTON_NZ x SLEIGH_HAMILTON_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[SLEIGH_HAMILTON_MASS_SIZE] (row-major
+ * SLEIGH_HAMILTON_NZ x SLEIGH_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[SLEIGH_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int sleigh_hamilton_lu_factor(double *A, int *piv)
 {
@@ -95,7 +103,8 @@ static inline int sleigh_hamilton_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of sleigh_hamilton_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[SLEIGH_HAMILTON_MASS_SIZE] and piv[SLEIGH_HAMILTON_NZ] of
+ * sleigh_hamilton_lu_factor; b[SLEIGH_HAMILTON_NZ] becomes z. */
 static inline void sleigh_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -111,7 +120,8 @@ static inline void sleigh_hamilton_lu_solve(const double *LU, const int *piv, do
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major SLEIGH_HAMILTON_NZ x SLEIGH_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[SLEIGH_HAMILTON_MASS_SIZE], row-major
+ * SLEIGH_HAMILTON_NZ x SLEIGH_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int sleigh_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -136,7 +146,7 @@ static inline int sleigh_hamilton_mass_matrix(double t, const double *x, const d
 static inline int sleigh_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z);
 
-/* Forcing F(x, t, p, u) of M z = F, length SLEIGH_HAMILTON_NZ. Its second block uses
+/* Forcing F(x, t, p, u) of M z = F: writes F[SLEIGH_HAMILTON_NZ]. Its second block uses
  * z[0..2], which it solves for first. Returns 0, or 1 if M is singular. */
 static inline int sleigh_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
@@ -154,7 +164,7 @@ static inline int sleigh_hamilton_forcing(double t, const double *x, const doubl
 }
 
 /* dx/dt and the unknowns z of M z = F, solved in two stages.
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[SLEIGH_HAMILTON_NX] and z[SLEIGH_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int sleigh_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -251,14 +261,15 @@ static inline int sleigh_hamilton_solve(double t, const double *x, const double 
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SLEIGH_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int sleigh_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[SLEIGH_HAMILTON_NZ];
     return sleigh_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length SLEIGH_HAMILTON_NY (names at the SLEIGH_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[SLEIGH_HAMILTON_NY] (names at the SLEIGH_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int sleigh_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -268,8 +279,8 @@ static inline int sleigh_hamilton_outputs(double t, const double *x, const doubl
     const double _w0 = (_z[0]*_z[0]);
     const double _w1 = (_z[1]*_z[1]);
     const double _w2 = (_z[2]*_z[2]);
-    const double _w3 = (1.0/2.0)*p[1]*_w2;
-    const double _w4 = -1.0/2.0*p[0]*(_w0 + _w1);
+    const double _w3 = 0.5*p[1]*_w2;
+    const double _w4 = -0.5*p[0]*(_w0 + _w1);
     const double _w5 = cos(x[2]);
     const double _w6 = sin(x[2]);
     const double _w7 = _w5*_z[0] + _w6*_z[1];

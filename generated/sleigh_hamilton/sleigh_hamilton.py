@@ -281,8 +281,8 @@ def outputs(t, x, p=None, u=None):
     _w0 = (_z0*_z0)
     _w1 = (_z1*_z1)
     _w2 = (_z2*_z2)
-    _w3 = (1/2)*_p1*_w2
-    _w4 = -1/2*_p0*(_w0 + _w1)
+    _w3 = 0.5*_p1*_w2
+    _w4 = -0.5*_p0*(_w0 + _w1)
     _w5 = numpy.cos(_x2)
     _w6 = numpy.sin(_x2)
     _w7 = _w5*_z0 + _w6*_z1

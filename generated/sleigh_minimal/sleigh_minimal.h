@@ -19,6 +19,13 @@ extern "C" {
 #define SLEIGH_MINIMAL_NP 5
 #define SLEIGH_MINIMAL_NU 0
 #define SLEIGH_MINIMAL_NY 9
+#define SLEIGH_MINIMAL_MASS_SIZE (SLEIGH_MINIMAL_NZ * SLEIGH_MINIMAL_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[SLEIGH_MINIMAL_NX], p[SLEIGH_MINIMAL_NP] and
+ * u[SLEIGH_MINIMAL_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[SLEIGH_MINIMAL_NX], z[SLEIGH_MINIMAL_NZ], M[SLEIGH_MINIMAL_MASS_SIZE], F[SLEIGH_MINIMAL_NZ], y[SLEIGH_MINIMAL_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define SLEIGH_MINIMAL_X_X 0 /* x */
@@ -48,7 +55,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[SLEIGH_MINIMAL_NP] = SLEIGH_MINIMAL_DEFAULT_PARAMETERS; */
 #define SLEIGH_MINIMAL_DEFAULT_PARAMETERS { 1.0, 0.1, 0.1, 2.0, 1.99 }
 
-/* Copy the default parameters into p (length SLEIGH_MINIMAL_NP). */
+/* Copy the default parameters into p[SLEIGH_MINIMAL_NP]. */
 static inline void sleigh_minimal_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -59,7 +66,8 @@ static inline void sleigh_minimal_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major SLEIGH_MINIMAL_NZ x SLEIGH_MINIMAL_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[SLEIGH_MINIMAL_MASS_SIZE], row-major
+ * SLEIGH_MINIMAL_NZ x SLEIGH_MINIMAL_NZ, both triangles. Returns 0. */
 static inline int sleigh_minimal_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -70,7 +78,7 @@ static inline int sleigh_minimal_mass_matrix(double t, const double *x, const do
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length SLEIGH_MINIMAL_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[SLEIGH_MINIMAL_NZ]. Returns 0. */
 static inline int sleigh_minimal_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -81,7 +89,7 @@ static inline int sleigh_minimal_forcing(double t, const double *x, const double
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[SLEIGH_MINIMAL_NX] and z[SLEIGH_MINIMAL_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int sleigh_minimal_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -107,13 +115,14 @@ static inline int sleigh_minimal_solve(double t, const double *x, const double *
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SLEIGH_MINIMAL_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int sleigh_minimal_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return sleigh_minimal_solve(t, x, p, u, dxdt, dxdt + SLEIGH_MINIMAL_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length SLEIGH_MINIMAL_NY (names at the SLEIGH_MINIMAL_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[SLEIGH_MINIMAL_NY] (names at the SLEIGH_MINIMAL_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int sleigh_minimal_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -127,7 +136,7 @@ static inline int sleigh_minimal_outputs(double t, const double *x, const double
     const double _w4 = 1.0/(_w2 + 1);
     const double _w5 = _w4*p[0]*x[4]*x[3];
     const double _w6 = p[1]*p[2] - p[2]*p[0];
-    y[0] = (1.0/2.0)*_w0*p[0] + _w1*((1.0/2.0)*p[1] + (1.0/2.0)*_w3);
+    y[0] = 0.5*_w0*p[0] + _w1*(0.5*p[1] + 0.5*_w3);
     y[1] = x[3];
     y[2] = x[4];
     y[3] = -_w4*_w6*_z[1] + _w5;

@@ -19,6 +19,13 @@ extern "C" {
 #define SPRING_PENDULUM_NP 4
 #define SPRING_PENDULUM_NU 0
 #define SPRING_PENDULUM_NY 3
+#define SPRING_PENDULUM_MASS_SIZE (SPRING_PENDULUM_NZ * SPRING_PENDULUM_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[SPRING_PENDULUM_NX], p[SPRING_PENDULUM_NP] and
+ * u[SPRING_PENDULUM_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[SPRING_PENDULUM_NX], z[SPRING_PENDULUM_NZ], M[SPRING_PENDULUM_MASS_SIZE], F[SPRING_PENDULUM_NZ], y[SPRING_PENDULUM_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define SPRING_PENDULUM_X_R 0 /* r */
@@ -40,7 +47,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[SPRING_PENDULUM_NP] = SPRING_PENDULUM_DEFAULT_PARAMETERS; */
 #define SPRING_PENDULUM_DEFAULT_PARAMETERS { 1.0, 40.0, 1.0, 9.81 }
 
-/* Copy the default parameters into p (length SPRING_PENDULUM_NP). */
+/* Copy the default parameters into p[SPRING_PENDULUM_NP]. */
 static inline void spring_pendulum_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -50,7 +57,8 @@ static inline void spring_pendulum_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major SPRING_PENDULUM_NZ x SPRING_PENDULUM_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[SPRING_PENDULUM_MASS_SIZE], row-major
+ * SPRING_PENDULUM_NZ x SPRING_PENDULUM_NZ, both triangles. Returns 0. */
 static inline int spring_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -61,7 +69,7 @@ static inline int spring_pendulum_mass_matrix(double t, const double *x, const d
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length SPRING_PENDULUM_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[SPRING_PENDULUM_NZ]. Returns 0. */
 static inline int spring_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -74,7 +82,7 @@ static inline int spring_pendulum_forcing(double t, const double *x, const doubl
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[SPRING_PENDULUM_NX] and z[SPRING_PENDULUM_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int spring_pendulum_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -100,13 +108,14 @@ static inline int spring_pendulum_solve(double t, const double *x, const double 
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SPRING_PENDULUM_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int spring_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return spring_pendulum_solve(t, x, p, u, dxdt, dxdt + SPRING_PENDULUM_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length SPRING_PENDULUM_NY (names at the SPRING_PENDULUM_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[SPRING_PENDULUM_NY] (names at the SPRING_PENDULUM_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int spring_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -115,7 +124,7 @@ static inline int spring_pendulum_outputs(double t, const double *x, const doubl
     const double _w1 = cos(x[1]);
     const double _w2 = x[0] + p[2];
     const double _w3 = (_w2*_w2)*(x[3]*x[3]);
-    y[0] = _w0*p[0] - _w1*_w2*p[3]*p[0] + _w3*p[0] + (1.0/2.0)*p[1]*(x[0]*x[0]) - 1.0/2.0*p[0]*(_w0 + _w3);
+    y[0] = _w0*p[0] - _w1*_w2*p[3]*p[0] + _w3*p[0] + 0.5*p[1]*(x[0]*x[0]) - 0.5*p[0]*(_w0 + _w3);
     y[1] = _w2*sin(x[1]);
     y[2] = -_w1*_w2;
     return 0;

@@ -19,6 +19,13 @@ extern "C" {
 #define SPRING_PENDULUM_HAMILTON_NP 4
 #define SPRING_PENDULUM_HAMILTON_NU 0
 #define SPRING_PENDULUM_HAMILTON_NY 4
+#define SPRING_PENDULUM_HAMILTON_MASS_SIZE (SPRING_PENDULUM_HAMILTON_NZ * SPRING_PENDULUM_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[SPRING_PENDULUM_HAMILTON_NX], p[SPRING_PENDULUM_HAMILTON_NP] and
+ * u[SPRING_PENDULUM_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[SPRING_PENDULUM_HAMILTON_NX], z[SPRING_PENDULUM_HAMILTON_NZ], M[SPRING_PENDULUM_HAMILTON_MASS_SIZE], F[SPRING_PENDULUM_HAMILTON_NZ], y[SPRING_PENDULUM_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define SPRING_PENDULUM_HAMILTON_X_R 0 /* r */
@@ -41,7 +48,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[SPRING_PENDULUM_HAMILTON_NP] = SPRING_PENDULUM_HAMILTON_DEFAULT_PARAMETERS; */
 #define SPRING_PENDULUM_HAMILTON_DEFAULT_PARAMETERS { 1.0, 40.0, 1.0, 9.81 }
 
-/* Copy the default parameters into p (length SPRING_PENDULUM_HAMILTON_NP). */
+/* Copy the default parameters into p[SPRING_PENDULUM_HAMILTON_NP]. */
 static inline void spring_pendulum_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
@@ -51,7 +58,8 @@ static inline void spring_pendulum_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major SPRING_PENDULUM_HAMILTON_NZ x SPRING_PENDULUM_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[SPRING_PENDULUM_HAMILTON_MASS_SIZE], row-major
+ * SPRING_PENDULUM_HAMILTON_NZ x SPRING_PENDULUM_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int spring_pendulum_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -62,7 +70,7 @@ static inline int spring_pendulum_hamilton_mass_matrix(double t, const double *x
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length SPRING_PENDULUM_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[SPRING_PENDULUM_HAMILTON_NZ]. Returns 0. */
 static inline int spring_pendulum_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -72,7 +80,7 @@ static inline int spring_pendulum_hamilton_forcing(double t, const double *x, co
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[SPRING_PENDULUM_HAMILTON_NX] and z[SPRING_PENDULUM_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int spring_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -98,14 +106,15 @@ static inline int spring_pendulum_hamilton_solve(double t, const double *x, cons
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SPRING_PENDULUM_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int spring_pendulum_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[SPRING_PENDULUM_HAMILTON_NZ];
     return spring_pendulum_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length SPRING_PENDULUM_HAMILTON_NY (names at the SPRING_PENDULUM_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[SPRING_PENDULUM_HAMILTON_NY] (names at the SPRING_PENDULUM_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int spring_pendulum_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -116,7 +125,7 @@ static inline int spring_pendulum_hamilton_outputs(double t, const double *x, co
     const double _w1 = x[0] + p[2];
     const double _w2 = (_w1*_w1)*(_z[1]*_z[1]);
     const double _w3 = cos(x[1]);
-    const double _w4 = -_w1*_w3*p[3]*p[0] + (1.0/2.0)*p[1]*(x[0]*x[0]) - 1.0/2.0*p[0]*(_w0 + _w2);
+    const double _w4 = -_w1*_w3*p[3]*p[0] + 0.5*p[1]*(x[0]*x[0]) - 0.5*p[0]*(_w0 + _w2);
     y[0] = _w0*p[0] + _w2*p[0] + _w4;
     y[1] = _w1*sin(x[1]);
     y[2] = -_w1*_w3;

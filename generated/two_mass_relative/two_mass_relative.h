@@ -19,6 +19,13 @@ extern "C" {
 #define TWO_MASS_RELATIVE_NP 4
 #define TWO_MASS_RELATIVE_NU 0
 #define TWO_MASS_RELATIVE_NY 2
+#define TWO_MASS_RELATIVE_MASS_SIZE (TWO_MASS_RELATIVE_NZ * TWO_MASS_RELATIVE_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[TWO_MASS_RELATIVE_NX], p[TWO_MASS_RELATIVE_NP] and
+ * u[TWO_MASS_RELATIVE_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[TWO_MASS_RELATIVE_NX], z[TWO_MASS_RELATIVE_NZ], M[TWO_MASS_RELATIVE_MASS_SIZE], F[TWO_MASS_RELATIVE_NZ], y[TWO_MASS_RELATIVE_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define TWO_MASS_RELATIVE_X_X1 0 /* x1 */
@@ -39,7 +46,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[TWO_MASS_RELATIVE_NP] = TWO_MASS_RELATIVE_DEFAULT_PARAMETERS; */
 #define TWO_MASS_RELATIVE_DEFAULT_PARAMETERS { 2.0, 0.5, 30.0, 12.0 }
 
-/* Copy the default parameters into p (length TWO_MASS_RELATIVE_NP). */
+/* Copy the default parameters into p[TWO_MASS_RELATIVE_NP]. */
 static inline void two_mass_relative_default_parameters(double *p)
 {
     p[0] = 2.0;
@@ -49,8 +56,9 @@ static inline void two_mass_relative_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major TWO_MASS_RELATIVE_NZ x TWO_MASS_RELATIVE_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[TWO_MASS_RELATIVE_MASS_SIZE] (row-major
+ * TWO_MASS_RELATIVE_NZ x TWO_MASS_RELATIVE_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[TWO_MASS_RELATIVE_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int two_mass_relative_lu_factor(double *A, int *piv)
 {
@@ -77,7 +85,8 @@ static inline int two_mass_relative_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of two_mass_relative_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[TWO_MASS_RELATIVE_MASS_SIZE] and piv[TWO_MASS_RELATIVE_NZ] of
+ * two_mass_relative_lu_factor; b[TWO_MASS_RELATIVE_NZ] becomes z. */
 static inline void two_mass_relative_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -93,7 +102,8 @@ static inline void two_mass_relative_lu_solve(const double *LU, const int *piv, 
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major TWO_MASS_RELATIVE_NZ x TWO_MASS_RELATIVE_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[TWO_MASS_RELATIVE_MASS_SIZE], row-major
+ * TWO_MASS_RELATIVE_NZ x TWO_MASS_RELATIVE_NZ, both triangles. Returns 0. */
 static inline int two_mass_relative_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -109,7 +119,7 @@ static inline int two_mass_relative_mass_matrix(double t, const double *x, const
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length TWO_MASS_RELATIVE_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[TWO_MASS_RELATIVE_NZ]. Returns 0. */
 static inline int two_mass_relative_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -120,14 +130,15 @@ static inline int two_mass_relative_forcing(double t, const double *x, const dou
 
 /* M depends on the parameters only: factor it once per parameter set with
  * two_mass_relative_mass_factor, then call two_mass_relative_rhs_factored at every step.
- * lu has TWO_MASS_RELATIVE_NZ * TWO_MASS_RELATIVE_NZ elements, piv TWO_MASS_RELATIVE_NZ. Returns 1 if M is singular. */
+ * Writes lu[TWO_MASS_RELATIVE_MASS_SIZE] and piv[TWO_MASS_RELATIVE_NZ]. Returns 0, or 1 if M is singular. */
 static inline int two_mass_relative_mass_factor(const double *p, double *lu, int *piv)
 {
     two_mass_relative_mass_matrix(0.0, 0, p, 0, lu);
     return two_mass_relative_lu_factor(lu, piv);
 }
 
-/* dx/dt and the unknowns z with M factored in advance by two_mass_relative_mass_factor. Returns 0. */
+/* dx/dt and the unknowns z with M factored in advance by two_mass_relative_mass_factor (lu, piv):
+ * writes dxdt[TWO_MASS_RELATIVE_NX] and z[TWO_MASS_RELATIVE_NZ]. Returns 0. */
 static inline int two_mass_relative_solve_factored(double t, const double *x, const double *p, const double *u,
                                             const double *lu, const int *piv, double *dxdt, double *z)
 {
@@ -142,7 +153,8 @@ static inline int two_mass_relative_solve_factored(double t, const double *x, co
     return 0;
 }
 
-/* Right-hand side with M factored in advance by two_mass_relative_mass_factor. Returns 0. */
+/* Right-hand side with M factored in advance by two_mass_relative_mass_factor (lu, piv):
+ * writes dxdt[TWO_MASS_RELATIVE_NX]. Returns 0. */
 static inline int two_mass_relative_rhs_factored(double t, const double *x, const double *p, const double *u,
                                            const double *lu, const int *piv, double *dxdt)
 {
@@ -150,7 +162,8 @@ static inline int two_mass_relative_rhs_factored(double t, const double *x, cons
     return two_mass_relative_solve_factored(t, x, p, u, lu, piv, dxdt, z);
 }
 
-/* dx/dt and the unknowns z; factors the constant M on every call. Returns 0, or 1 if M is singular. */
+/* dx/dt and the unknowns z, factoring the constant M on every call: writes dxdt[TWO_MASS_RELATIVE_NX]
+ * and z[TWO_MASS_RELATIVE_NZ]. Returns 0, or 1 if M is singular. */
 static inline int two_mass_relative_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -160,20 +173,21 @@ static inline int two_mass_relative_solve(double t, const double *x, const doubl
     return two_mass_relative_solve_factored(t, x, p, u, lu, piv, dxdt, z);
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[TWO_MASS_RELATIVE_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int two_mass_relative_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return two_mass_relative_solve(t, x, p, u, dxdt, dxdt + TWO_MASS_RELATIVE_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length TWO_MASS_RELATIVE_NY (names at the TWO_MASS_RELATIVE_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[TWO_MASS_RELATIVE_NY] (names at the TWO_MASS_RELATIVE_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int two_mass_relative_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = x[3] + x[2];
     const double _w1 = _w0*p[1];
-    y[0] = -1.0/2.0*(_w0*_w0)*p[1] + _w1*x[3] + (1.0/2.0)*(x[1]*x[1])*p[3] + (1.0/2.0)*p[2]*(x[0]*x[0]) - 1.0/2.0*p[0]*(x[2]*x[2]) + x[2]*(_w1 + p[0]*x[2]);
+    y[0] = -0.5*(_w0*_w0)*p[1] + _w1*x[3] + 0.5*(x[1]*x[1])*p[3] + 0.5*p[2]*(x[0]*x[0]) - 0.5*p[0]*(x[2]*x[2]) + x[2]*(_w1 + p[0]*x[2]);
     y[1] = x[1] + x[0];
     return 0;
 }

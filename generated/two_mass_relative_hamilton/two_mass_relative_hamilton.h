@@ -19,6 +19,13 @@ extern "C" {
 #define TWO_MASS_RELATIVE_HAMILTON_NP 4
 #define TWO_MASS_RELATIVE_HAMILTON_NU 0
 #define TWO_MASS_RELATIVE_HAMILTON_NY 3
+#define TWO_MASS_RELATIVE_HAMILTON_MASS_SIZE (TWO_MASS_RELATIVE_HAMILTON_NZ * TWO_MASS_RELATIVE_HAMILTON_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[TWO_MASS_RELATIVE_HAMILTON_NX], p[TWO_MASS_RELATIVE_HAMILTON_NP] and
+ * u[TWO_MASS_RELATIVE_HAMILTON_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[TWO_MASS_RELATIVE_HAMILTON_NX], z[TWO_MASS_RELATIVE_HAMILTON_NZ], M[TWO_MASS_RELATIVE_HAMILTON_MASS_SIZE], F[TWO_MASS_RELATIVE_HAMILTON_NZ], y[TWO_MASS_RELATIVE_HAMILTON_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define TWO_MASS_RELATIVE_HAMILTON_X_X1 0 /* x1 */
@@ -40,7 +47,7 @@ extern "C" {
 /* Initialiser with the default parameters: double p[TWO_MASS_RELATIVE_HAMILTON_NP] = TWO_MASS_RELATIVE_HAMILTON_DEFAULT_PARAMETERS; */
 #define TWO_MASS_RELATIVE_HAMILTON_DEFAULT_PARAMETERS { 2.0, 0.5, 30.0, 12.0 }
 
-/* Copy the default parameters into p (length TWO_MASS_RELATIVE_HAMILTON_NP). */
+/* Copy the default parameters into p[TWO_MASS_RELATIVE_HAMILTON_NP]. */
 static inline void two_mass_relative_hamilton_default_parameters(double *p)
 {
     p[0] = 2.0;
@@ -50,8 +57,9 @@ static inline void two_mass_relative_hamilton_default_parameters(double *p)
     (void)p;
 }
 
-/* LU factorisation with partial pivoting, in place: A (row-major TWO_MASS_RELATIVE_HAMILTON_NZ x TWO_MASS_RELATIVE_HAMILTON_NZ)
- * becomes L (unit lower, below the diagonal) and U; piv[k] is the row swapped with row k.
+/* LU factorisation with partial pivoting, in place: A[TWO_MASS_RELATIVE_HAMILTON_MASS_SIZE] (row-major
+ * TWO_MASS_RELATIVE_HAMILTON_NZ x TWO_MASS_RELATIVE_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
+ * piv[TWO_MASS_RELATIVE_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
 static inline int two_mass_relative_hamilton_lu_factor(double *A, int *piv)
 {
@@ -78,7 +86,8 @@ static inline int two_mass_relative_hamilton_lu_factor(double *A, int *piv)
     return 0;
 }
 
-/* Solve (LU) z = b in place with the factors of two_mass_relative_hamilton_lu_factor; b becomes z. */
+/* Solve (LU) z = b in place with the factors LU[TWO_MASS_RELATIVE_HAMILTON_MASS_SIZE] and piv[TWO_MASS_RELATIVE_HAMILTON_NZ] of
+ * two_mass_relative_hamilton_lu_factor; b[TWO_MASS_RELATIVE_HAMILTON_NZ] becomes z. */
 static inline void two_mass_relative_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
@@ -94,7 +103,8 @@ static inline void two_mass_relative_hamilton_lu_solve(const double *LU, const i
     }
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major TWO_MASS_RELATIVE_HAMILTON_NZ x TWO_MASS_RELATIVE_HAMILTON_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[TWO_MASS_RELATIVE_HAMILTON_MASS_SIZE], row-major
+ * TWO_MASS_RELATIVE_HAMILTON_NZ x TWO_MASS_RELATIVE_HAMILTON_NZ, both triangles. Returns 0. */
 static inline int two_mass_relative_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -110,7 +120,7 @@ static inline int two_mass_relative_hamilton_mass_matrix(double t, const double 
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length TWO_MASS_RELATIVE_HAMILTON_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[TWO_MASS_RELATIVE_HAMILTON_NZ]. Returns 0. */
 static inline int two_mass_relative_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -121,14 +131,15 @@ static inline int two_mass_relative_hamilton_forcing(double t, const double *x, 
 
 /* M depends on the parameters only: factor it once per parameter set with
  * two_mass_relative_hamilton_mass_factor, then call two_mass_relative_hamilton_rhs_factored at every step.
- * lu has TWO_MASS_RELATIVE_HAMILTON_NZ * TWO_MASS_RELATIVE_HAMILTON_NZ elements, piv TWO_MASS_RELATIVE_HAMILTON_NZ. Returns 1 if M is singular. */
+ * Writes lu[TWO_MASS_RELATIVE_HAMILTON_MASS_SIZE] and piv[TWO_MASS_RELATIVE_HAMILTON_NZ]. Returns 0, or 1 if M is singular. */
 static inline int two_mass_relative_hamilton_mass_factor(const double *p, double *lu, int *piv)
 {
     two_mass_relative_hamilton_mass_matrix(0.0, 0, p, 0, lu);
     return two_mass_relative_hamilton_lu_factor(lu, piv);
 }
 
-/* dx/dt and the unknowns z with M factored in advance by two_mass_relative_hamilton_mass_factor. Returns 0. */
+/* dx/dt and the unknowns z with M factored in advance by two_mass_relative_hamilton_mass_factor (lu, piv):
+ * writes dxdt[TWO_MASS_RELATIVE_HAMILTON_NX] and z[TWO_MASS_RELATIVE_HAMILTON_NZ]. Returns 0. */
 static inline int two_mass_relative_hamilton_solve_factored(double t, const double *x, const double *p, const double *u,
                                             const double *lu, const int *piv, double *dxdt, double *z)
 {
@@ -144,7 +155,8 @@ static inline int two_mass_relative_hamilton_solve_factored(double t, const doub
     return 0;
 }
 
-/* Right-hand side with M factored in advance by two_mass_relative_hamilton_mass_factor. Returns 0. */
+/* Right-hand side with M factored in advance by two_mass_relative_hamilton_mass_factor (lu, piv):
+ * writes dxdt[TWO_MASS_RELATIVE_HAMILTON_NX]. Returns 0. */
 static inline int two_mass_relative_hamilton_rhs_factored(double t, const double *x, const double *p, const double *u,
                                            const double *lu, const int *piv, double *dxdt)
 {
@@ -152,7 +164,8 @@ static inline int two_mass_relative_hamilton_rhs_factored(double t, const double
     return two_mass_relative_hamilton_solve_factored(t, x, p, u, lu, piv, dxdt, z);
 }
 
-/* dx/dt and the unknowns z; factors the constant M on every call. Returns 0, or 1 if M is singular. */
+/* dx/dt and the unknowns z, factoring the constant M on every call: writes dxdt[TWO_MASS_RELATIVE_HAMILTON_NX]
+ * and z[TWO_MASS_RELATIVE_HAMILTON_NZ]. Returns 0, or 1 if M is singular. */
 static inline int two_mass_relative_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -162,14 +175,15 @@ static inline int two_mass_relative_hamilton_solve(double t, const double *x, co
     return two_mass_relative_hamilton_solve_factored(t, x, p, u, lu, piv, dxdt, z);
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[TWO_MASS_RELATIVE_HAMILTON_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int two_mass_relative_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[TWO_MASS_RELATIVE_HAMILTON_NZ];
     return two_mass_relative_hamilton_solve(t, x, p, u, dxdt, z);
 }
 
-/* Outputs y(x, t, p, u), length TWO_MASS_RELATIVE_HAMILTON_NY (names at the TWO_MASS_RELATIVE_HAMILTON_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[TWO_MASS_RELATIVE_HAMILTON_NY] (names at the TWO_MASS_RELATIVE_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int two_mass_relative_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
@@ -178,7 +192,7 @@ static inline int two_mass_relative_hamilton_outputs(double t, const double *x, 
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = _z[1] + _z[0];
     const double _w1 = _w0*p[1];
-    const double _w2 = -1.0/2.0*(_w0*_w0)*p[1] + (1.0/2.0)*(x[1]*x[1])*p[3] + (1.0/2.0)*p[2]*(x[0]*x[0]) - 1.0/2.0*p[0]*(_z[0]*_z[0]);
+    const double _w2 = -0.5*(_w0*_w0)*p[1] + 0.5*(x[1]*x[1])*p[3] + 0.5*p[2]*(x[0]*x[0]) - 0.5*p[0]*(_z[0]*_z[0]);
     y[0] = _w1*_z[1] + _w2 + _z[0]*(_w1 + p[0]*_z[0]);
     y[1] = x[1] + x[0];
     y[2] = _w2 + _z[1]*x[3] + x[2]*_z[0];

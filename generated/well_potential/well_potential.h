@@ -19,6 +19,13 @@ extern "C" {
 #define WELL_POTENTIAL_NP 0
 #define WELL_POTENTIAL_NU 0
 #define WELL_POTENTIAL_NY 1
+#define WELL_POTENTIAL_MASS_SIZE (WELL_POTENTIAL_NZ * WELL_POTENTIAL_NZ) /* doubles in M, and in lu */
+
+/* Buffer sizes, in elements. Every function reads x[WELL_POTENTIAL_NX], p[WELL_POTENTIAL_NP] and
+ * u[WELL_POTENTIAL_NU] (a pointer whose size is 0 may be NULL) and writes only what its comment names:
+ *   dxdt[WELL_POTENTIAL_NX], z[WELL_POTENTIAL_NZ], M[WELL_POTENTIAL_MASS_SIZE], F[WELL_POTENTIAL_NZ], y[WELL_POTENTIAL_NY].
+ * M and F are sized by the unknowns z, not by the coordinates: NZ > NQ in the forms with
+ * multipliers and in two-stage solves. */
 
 /* State indices in x. */
 #define WELL_POTENTIAL_X_X 0 /* x */
@@ -32,13 +39,14 @@ extern "C" {
 /* This system has no parameters: pass NULL for p (the initialiser below is a placeholder). */
 #define WELL_POTENTIAL_DEFAULT_PARAMETERS { 0.0 }
 
-/* Copy the default parameters into p (length WELL_POTENTIAL_NP). */
+/* Copy the default parameters into p[WELL_POTENTIAL_NP]. */
 static inline void well_potential_default_parameters(double *p)
 {
     (void)p;
 }
 
-/* Mass matrix M(x, t, p) of M z = F, row-major WELL_POTENTIAL_NZ x WELL_POTENTIAL_NZ. Returns 0. */
+/* Mass matrix M(x, t, p) of M z = F: writes M[WELL_POTENTIAL_MASS_SIZE], row-major
+ * WELL_POTENTIAL_NZ x WELL_POTENTIAL_NZ, both triangles. Returns 0. */
 static inline int well_potential_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
@@ -48,7 +56,7 @@ static inline int well_potential_mass_matrix(double t, const double *x, const do
     return 0;
 }
 
-/* Forcing F(x, t, p, u) of M z = F, length WELL_POTENTIAL_NZ. Returns 0. */
+/* Forcing F(x, t, p, u) of M z = F: writes F[WELL_POTENTIAL_NZ]. Returns 0. */
 static inline int well_potential_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -57,7 +65,7 @@ static inline int well_potential_forcing(double t, const double *x, const double
 }
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
- * Returns 0, or 1 if M is singular at x. */
+ * Writes dxdt[WELL_POTENTIAL_NX] and z[WELL_POTENTIAL_NZ]. Returns 0, or 1 if M is singular at x. */
 static inline int well_potential_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
@@ -76,18 +84,19 @@ static inline int well_potential_solve(double t, const double *x, const double *
     return 0;
 }
 
-/* Right-hand side dx/dt = f(t, x, p, u). Returns 0, or 1 if M is singular at x. */
+/* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[WELL_POTENTIAL_NX]. Returns 0, or 1 if M is
+ * singular at x. */
 static inline int well_potential_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return well_potential_solve(t, x, p, u, dxdt, dxdt + WELL_POTENTIAL_NQ); /* z is the tail of dxdt */
 }
 
-/* Outputs y(x, t, p, u), length WELL_POTENTIAL_NY (names at the WELL_POTENTIAL_Y_ macros).
+/* Outputs y(x, t, p, u): writes y[WELL_POTENTIAL_NY] (names at the WELL_POTENTIAL_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
 static inline int well_potential_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
-    y[0] = -1.0/2.0*pow(x[0], 6) + (1.0/2.0)*(x[0]*x[0]*x[0]*x[0]) + (1.0/2.0)*(x[1]*x[1]);
+    y[0] = -0.5*pow(x[0], 6) + 0.5*(x[0]*x[0]*x[0]*x[0]) + 0.5*(x[1]*x[1]);
     return 0;
 }
 
