@@ -50,17 +50,14 @@ def compiler() -> str:
     raise SpecError(None, "no C compiler found", "install gcc or set CC")
 
 
-def _owned_privately(path: Path) -> bool:
-    """True if `path` is a real folder (not a link) of this user that no one else may enter."""
+def _mine(path: Path, kind: Callable[[int], bool], closed: int) -> bool:
+    """True if `path` itself (not a link) is of `kind`, belongs to this user, and has none of
+    the permission bits `closed`."""
     try:
         info = path.lstat()
     except OSError:
         return False
-    return (
-        stat.S_ISDIR(info.st_mode)
-        and info.st_uid == os.geteuid()
-        and not info.st_mode & (stat.S_IRWXG | stat.S_IRWXO)
-    )
+    return kind(info.st_mode) and info.st_uid == os.geteuid() and not info.st_mode & closed
 
 
 def _safe_ancestors(path: Path) -> bool:
@@ -98,24 +95,11 @@ def build_folder() -> Path:
         folder = Path(base) / "eomgen" / "native"
     with contextlib.suppress(OSError):  # an unusable place is caught just below
         folder.mkdir(mode=0o700, parents=True, exist_ok=True)
-    if _owned_privately(folder) and _safe_ancestors(folder):
+    if _mine(folder, stat.S_ISDIR, stat.S_IRWXG | stat.S_IRWXO) and _safe_ancestors(folder):
         return folder
     scratch = Path(tempfile.mkdtemp(prefix="eomgen-native-"))  # mode 0700, a new name
     atexit.register(shutil.rmtree, scratch, True)
     return scratch
-
-
-def _trusted_library(path: Path) -> bool:
-    """A regular file of this user that only this user may write."""
-    try:
-        info = path.lstat()
-    except OSError:
-        return False
-    return (
-        stat.S_ISREG(info.st_mode)
-        and info.st_uid == os.geteuid()
-        and not info.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
-    )
 
 
 class NativeModel:
@@ -128,7 +112,7 @@ class NativeModel:
         build = build_folder()
         library = build / f"{name}-{digest}.so"
         self.library = library
-        if not _trusted_library(library):
+        if not _mine(library, stat.S_ISREG, stat.S_IWGRP | stat.S_IWOTH):  # only we may write it
             wrapper = build / f"{name}-{digest}.c"
             wrapper.write_text(source, encoding="utf-8")
             partial = build / f"{name}-{digest}.{os.getpid()}.so"
