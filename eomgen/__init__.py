@@ -3,10 +3,11 @@
 import eomgen
 system = eomgen.load("systems/spring_pendulum.yaml")
 eqs = system.derive()              # Equations: M q_ddot = F, outputs, ...
-eomgen.emit(eqs, "c", "generated") # writes generated/spring_pendulum/spring_pendulum.h
+eomgen.generate(eqs, "c", "generated")  # writes generated/spring_pendulum/spring_pendulum.h
 """
 
-from eomgen.api import System, emit, load
+from eomgen.api import System, load
+from eomgen.api import emit as generate  # not `emit`: that is the eomgen.emit package
 from eomgen.version import __version__
 
-__all__ = ["System", "__version__", "emit", "load"]
+__all__ = ["System", "__version__", "generate", "load"]
