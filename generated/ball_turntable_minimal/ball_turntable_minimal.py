@@ -2,8 +2,13 @@
 # Operation counts after CSE: rhs 67, mass_matrix 10, forcing 48, outputs 109.
 """ball_turntable_minimal: equations of motion M(x, t, p) z = F(x, t, p, u) emitted by eomgen.
 
-Every function takes t, x of shape (..., NX), p of shape (NP,) or (..., NP) and
-u of shape (NU,) or (..., NU), and works on a whole batch of states at once.
+Every public function takes t, x of shape (..., NX), p of shape (..., NP) (default
+DEFAULT_PARAMETERS) and u of shape (..., NU) (default zeros), and works on a whole batch of
+states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t broadcast
+together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
+not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
+message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
+never an exception; a singular M raises numpy.linalg.LinAlgError.
 """
 
 import numpy
@@ -27,16 +32,79 @@ NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
 
 
-def _arguments(x, p, u):
-    x = numpy.asarray(x, dtype=float)
-    p = DEFAULT_PARAMETERS if p is None else numpy.asarray(p, dtype=float)
-    u = numpy.zeros(NU) if u is None else numpy.asarray(u, dtype=float)
-    return x, p, u
+_FLOAT = numpy.dtype(float)
+_NO_INPUT = numpy.zeros(NU)
+_SHAPES = {  # of each argument, for the error messages
+    "t": "() or one that broadcasts with the batch of states",
+    "x": f"(..., NX) = (..., {NX})",
+    "p": f"(..., NP) = (..., {NP})",
+    "u": f"(..., NU) = (..., {NU})",
+}
+
+
+def _real(value, name):
+    """value as an array of floats; ValueError (complex, ragged) or TypeError (any other dtype
+    but integers) naming the argument and its shape otherwise."""
+    try:
+        a = numpy.asarray(value)
+    except (TypeError, ValueError) as error:  # a ragged nested list, say
+        raise ValueError(f"{name} must be an array of shape {_SHAPES[name]}: {error}") from None
+    if a.dtype.kind not in "fiu":
+        if a.dtype.kind == "c":
+            raise ValueError(f"{name} must be real, of shape {_SHAPES[name]}, got dtype {a.dtype}")
+        raise TypeError(f"{name} must hold real numbers, of shape {_SHAPES[name]}, got dtype {a.dtype}")
+    return a if a.dtype is _FLOAT else a.astype(float)
+
+
+def _last(value, name, size):
+    """value as a float array of shape (..., size)."""
+    a = value if type(value) is numpy.ndarray and value.dtype is _FLOAT else _real(value, name)
+    if a.ndim == 0 or a.shape[-1] != size:
+        raise ValueError(f"{name} must have shape {_SHAPES[name]}, got {a.shape}")
+    return a
+
+
+def _arguments(t, x, p, u):
+    """t (a float, or an array of at least one axis), x, p and u checked and as float arrays,
+    with x broadcast to the batch shape of all four."""
+    if type(t) is not float:
+        t = _real(t, "t")
+        t = float(t) if t.ndim == 0 else t
+    x = _last(x, "x", NX)
+    p = DEFAULT_PARAMETERS if p is None else _last(p, "p", NP)
+    u = _NO_INPUT if u is None else _last(u, "u", NU)
+    if p.ndim > 1 or u.ndim > 1 or type(t) is not float:  # the batch may be more than x's
+        times = () if type(t) is float else t.shape
+        batch = _batch(x.shape[:-1], p.shape[:-1], u.shape[:-1], times)
+        if batch is None:
+            raise ValueError(
+                f"the batch shapes of x {x.shape} (..., NX), p {p.shape} (..., NP), "
+                f"u {u.shape} (..., NU) and t {times} do not broadcast together"
+            )
+        if x.shape[:-1] != batch:
+            x = numpy.broadcast_to(x, batch + (NX,))
+    return t, x, p, u
+
+
+def _batch(*shapes):
+    """The shapes broadcast together, or None if they do not broadcast (as
+    numpy.broadcast_shapes, in a fraction of its time)."""
+    batch = [1] * max(map(len, shapes))
+    for shape in shapes:
+        for i, k in enumerate(shape, len(batch) - len(shape)):
+            if k != 1:
+                if batch[i] not in (1, k):
+                    return None
+                batch[i] = k
+    return tuple(batch)
 
 
 def mass_matrix(t, x, p=None, u=None):
     """Mass matrix M, shape (..., NZ, NZ)."""
-    x, p, u = _arguments(x, p, u)
+    return _mass_matrix(*_arguments(t, x, p, u))
+
+
+def _mass_matrix(t, x, p, u):
     _x0 = x[..., 0]
     _x1 = x[..., 1]
     _x2 = x[..., 2]
@@ -64,7 +132,10 @@ def mass_matrix(t, x, p=None, u=None):
 
 def forcing(t, x, p=None, u=None):
     """Forcing F of M z = F, shape (..., NZ)."""
-    x, p, u = _arguments(x, p, u)
+    return _forcing(*_arguments(t, x, p, u))
+
+
+def _forcing(t, x, p, u):
     _x0 = x[..., 0]
     _x1 = x[..., 1]
     _x2 = x[..., 2]
@@ -103,13 +174,16 @@ def forcing(t, x, p=None, u=None):
 def solve(t, x, p=None, u=None):
     """(dx/dt, z): the state derivative, shape (..., NX), and all unknowns of M z = F,
     shape (..., NZ); raises numpy.linalg.LinAlgError if M is singular."""
-    x, p, u = _arguments(x, p, u)
-    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and numpy.ndim(t) == 0:  # one state
+    return _solve(*_arguments(t, x, p, u))
+
+
+def _solve(t, x, p, u):
+    if x.ndim == 1 and p.ndim == 1 and u.ndim == 1 and type(t) is float:  # one state
         return _columns(t, x, p, u)
     # a batch: one state per row, taken CHUNK rows at a time with the states in columns
     shape = x.shape[:-1]
     x = x.reshape(-1, NX)
-    t = numpy.broadcast_to(t, shape).reshape(-1) if numpy.ndim(t) else t
+    t = numpy.broadcast_to(t, shape).reshape(-1) if type(t) is not float else t
     p = numpy.broadcast_to(p, shape + (NP,)).reshape(len(x), NP) if p.ndim > 1 else p
     u = numpy.broadcast_to(u, shape + (NU,)).reshape(len(x), NU) if u.ndim > 1 else u
     dxdt = numpy.empty(x.shape)
@@ -117,7 +191,7 @@ def solve(t, x, p=None, u=None):
     for start in range(0, len(x), CHUNK):
         c = slice(start, start + CHUNK)
         dxdt_c, z_c = _columns(
-            t[c] if numpy.ndim(t) else t,
+            t[c] if type(t) is not float else t,
             numpy.ascontiguousarray(x[c].T),
             p[c].T if p.ndim > 1 else p,
             u[c].T if u.ndim > 1 else u,
@@ -202,7 +276,7 @@ def _columns(t, x, p, u):
         _z0 -= _l2_0 * _z2
         del _l2_0
     except _WrongSign:  # M is indefinite or singular at some state: LU with partial pivoting
-        z[...] = _lu(mass_matrix(t, x.T, p.T, u.T), [_F0, _F1, _F2])
+        z[...] = _lu(_mass_matrix(t, x.T, p.T, u.T), [_F0, _F1, _F2])
     else:
         z[0] = _z0
         z[1] = _z1
@@ -225,20 +299,38 @@ def _inverse_pivot(d, positive):
 
 
 def _lu(M, F):
-    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F a list of k rows."""
+    """z of M z = F by numpy.linalg.solve, as rows: M of shape (..., k, k), F k rows."""
     F = numpy.stack(numpy.broadcast_arrays(*F), axis=-1)
-    return numpy.linalg.solve(M, F[..., None])[..., 0].T
+    return _linsolve(M, F[..., None])[..., 0].T
+
+
+def _linsolve(M, b):
+    """numpy.linalg.solve(M, b) for M of shape (..., k, k) and b of shape (..., k, m); a state
+    whose M holds NaN or Inf gets NaN (LAPACK may or may not call such an M singular), a singular
+    finite M raises numpy.linalg.LinAlgError."""
+    try:
+        return numpy.linalg.solve(M, b)
+    except numpy.linalg.LinAlgError:
+        finite = numpy.isfinite(M).all(axis=(-2, -1))
+        if finite.all():
+            raise
+        z = numpy.linalg.solve(numpy.where(finite[..., None, None], M, numpy.eye(M.shape[-1])), b)
+        z[~finite] = numpy.nan
+        return z
 
 
 def rhs(t, x, p=None, u=None):
     """dx/dt, shape (..., NX); raises numpy.linalg.LinAlgError if M is singular."""
-    return solve(t, x, p, u)[0]
+    return _solve(*_arguments(t, x, p, u))[0]
 
 
 def outputs(t, x, p=None, u=None):
     """Outputs y in the order of OUTPUT_NAMES, shape (..., NY)."""
-    x, p, u = _arguments(x, p, u)
-    _z = solve(t, x, p, u)[1]
+    return _outputs(*_arguments(t, x, p, u))
+
+
+def _outputs(t, x, p, u):
+    _z = _solve(t, x, p, u)[1]
     _z0 = _z[..., 0]
     _z1 = _z[..., 1]
     _z2 = _z[..., 2]
