@@ -260,15 +260,20 @@ def test_nan_and_inf_give_nan_state_by_state(
     [
         ("pendulum_free_pivot", [1.0, np.nan, 0.8, 9.81], [0.0, 0.0, 0.0, 0.0]),  # LDLᵀ, then LU
         ("two_mass_relative", [np.nan, 1.0, 1.0, 1.0], [0.5, 0.5, 0.5, 0.5]),  # constant M
+        ("sleigh", [np.inf, 0.1, 0.1, 2.0, 1.99], [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]),  # LDLᵀ, Inf
+        ("two_mass_relative", [1.0, np.inf, 1.0, 1.0], [0.5, 0.5, 0.5, 0.5]),
     ],
 )
-def test_nan_parameters_give_nan_where_lapack_called_m_singular(
+def test_a_state_whose_m_is_not_finite_gets_nan(
     name: str, p: list[float], x: list[float], modules: dict[str, ModuleType]
 ) -> None:
-    """numpy.linalg.solve raises for some matrices holding NaN; the module gives NaN there."""
+    """Where M holds NaN or Inf the state gets NaN, as the C header returns 1 there: before,
+    numpy.linalg.solve raised LinAlgError for some such M (NaN parameters) and an infinite
+    mass gave finite accelerations."""
     module = modules[name]
     regular = [0.3] * module.NX
     with np.errstate(all="ignore"):
+        assert not np.isfinite(module.mass_matrix(0.0, x, p)).all()
         one = module.rhs(0.0, x, p)
         batch = module.rhs(0.0, [x, regular], [p, module.DEFAULT_PARAMETERS])
     assert np.isnan(one[module.NQ :]).all() and np.isnan(batch[0, module.NQ :]).all()
