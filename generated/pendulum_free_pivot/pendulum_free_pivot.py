@@ -224,10 +224,10 @@ class _WrongSign(Exception):
 
 
 def _inverse_pivot(d, positive):
-    """1/d for the pivot d of every state; raises _WrongSign unless all d are > 0 (positive)
-    or all < 0 (a NaN fails either test)."""
-    worst = (d.min() if positive else d.max()) if isinstance(d, numpy.ndarray) else d
-    if not (worst > 0.0 if positive else worst < 0.0):
+    """1/d for the pivot d of every state; raises _WrongSign unless all d are in (0, 1e308)
+    (positive) or all in (-1e308, 0), the C header's test (a NaN fails both)."""
+    low, high = (d.min(), d.max()) if isinstance(d, numpy.ndarray) else (d, d)
+    if not (0.0 < low and high < 1.0e308 if positive else -1.0e308 < low and high < 0.0):
         raise _WrongSign
     return 1.0 / d
 
@@ -239,18 +239,16 @@ def _lu(M, F):
 
 
 def _linsolve(M, b):
-    """numpy.linalg.solve(M, b) for M of shape (..., k, k) and b of shape (..., k, m); a state
-    whose M holds NaN or Inf gets NaN (LAPACK may or may not call such an M singular), a singular
-    finite M raises numpy.linalg.LinAlgError."""
-    try:
+    """numpy.linalg.solve(M, b) for M of shape (..., k, k) and b of shape (..., k, m), where a
+    singular M raises numpy.linalg.LinAlgError; a state whose M holds NaN or Inf gets NaN, as the
+    C header returns 1 there (LAPACK may or may not call such an M singular)."""
+    total = M.sum()
+    if total - total == 0.0:  # a finite sum: every entry is finite (one reduction)
         return numpy.linalg.solve(M, b)
-    except numpy.linalg.LinAlgError:
-        finite = numpy.isfinite(M).all(axis=(-2, -1))
-        if finite.all():
-            raise
-        z = numpy.linalg.solve(numpy.where(finite[..., None, None], M, numpy.eye(M.shape[-1])), b)
-        z[~finite] = numpy.nan
-        return z
+    finite = numpy.isfinite(M).all(axis=(-2, -1))
+    z = numpy.linalg.solve(numpy.where(finite[..., None, None], M, numpy.eye(M.shape[-1])), b)
+    z[~finite] = numpy.nan
+    return z
 
 
 def rhs(t, x, p=None, u=None):

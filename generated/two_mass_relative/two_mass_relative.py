@@ -209,18 +209,16 @@ def _lu(M, F):
 
 
 def _linsolve(M, b):
-    """numpy.linalg.solve(M, b) for M of shape (..., k, k) and b of shape (..., k, m); a state
-    whose M holds NaN or Inf gets NaN (LAPACK may or may not call such an M singular), a singular
-    finite M raises numpy.linalg.LinAlgError."""
-    try:
+    """numpy.linalg.solve(M, b) for M of shape (..., k, k) and b of shape (..., k, m), where a
+    singular M raises numpy.linalg.LinAlgError; a state whose M holds NaN or Inf gets NaN, as the
+    C header returns 1 there (LAPACK may or may not call such an M singular)."""
+    total = M.sum()
+    if total - total == 0.0:  # a finite sum: every entry is finite (one reduction)
         return numpy.linalg.solve(M, b)
-    except numpy.linalg.LinAlgError:
-        finite = numpy.isfinite(M).all(axis=(-2, -1))
-        if finite.all():
-            raise
-        z = numpy.linalg.solve(numpy.where(finite[..., None, None], M, numpy.eye(M.shape[-1])), b)
-        z[~finite] = numpy.nan
-        return z
+    finite = numpy.isfinite(M).all(axis=(-2, -1))
+    z = numpy.linalg.solve(numpy.where(finite[..., None, None], M, numpy.eye(M.shape[-1])), b)
+    z[~finite] = numpy.nan
+    return z
 
 
 def rhs(t, x, p=None, u=None):
