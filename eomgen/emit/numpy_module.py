@@ -16,7 +16,7 @@ from typing import Any
 from eomgen.emit.layout import argument_names, layout
 from eomgen.emit.ldl import ldl_numpy_lines
 from eomgen.emit.plan import Plan, Slot
-from eomgen.emit.printing import Block, PyPrinter, print_function
+from eomgen.emit.printing import Block, PyPrinter, double_literal, print_function
 from eomgen.equations import Equations
 
 
@@ -101,7 +101,7 @@ def numpy_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "nx": eqs.nx,
         "state_names": list(eqs.state_names),
         "parameter_names": [s.name for s in lay.parameters],
-        "parameter_defaults": [repr(float(v)) for v in eqs.parameter_defaults],
+        "parameter_defaults": [double_literal(v) for v in eqs.parameter_defaults],
         "input_names": [s.name for s in lay.channels],
         "output_names": [s.name for s in lay.outputs],
         "diagonal": plan.diagonal,
