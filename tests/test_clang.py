@@ -18,7 +18,8 @@ import eomgen
 from eomgen.linear import base_form
 from eomgen.linear.emit import linear_files
 
-WARNINGS = ["-Wall", "-Wextra", "-Wpedantic", "-Werror"]
+# -Wreserved-identifier: no name of the form _X or __x, which belong to the implementation
+WARNINGS = ["-Wall", "-Wextra", "-Wpedantic", "-Wreserved-identifier", "-Werror"]
 
 
 @pytest.fixture(scope="module")

@@ -28,7 +28,7 @@ def run_lines(lines: list[str], a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Interpret the emitted C statements on flat copies of a and b. They use five forms only:
     `X = E;`, `X -= P * Q;`, `X *= Y;`, `X /= Y;` with E a sum `Y - P * Q - ...` or `1.0 / Y`,
     and the pivot guard `if (!(...)) { _ok = 0; break; }`."""
-    arrays = {"_M": a.ravel().copy(), "z": b.copy(), "_d": np.zeros(len(b)), "_w": np.zeros(len(b))}
+    arrays = {"_mat": a.ravel().copy(), "z": b.copy(), "_d": np.zeros(len(b)), "_w": np.zeros(len(b))}
     scalars = {"_r": 0.0}
 
     def value(token: str) -> float:

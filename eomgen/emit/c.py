@@ -70,10 +70,10 @@ def _staged(eqs: Equations, positive: int, cells: list[tuple[int, int]]) -> dict
 
 
 def _slot(slot: Slot, nz: int, in_solve: bool) -> str:
-    """C lvalue of a planned slot; inside _solve, M is the local _M, M_ii is _m[i] and F is z."""
+    """C lvalue of a planned slot; inside _solve, M is the local _mat, M_ii is _m[i] and F is z."""
     kind, index = slot
     if kind == "M":
-        return f"{'_M' if in_solve else 'M'}[{index[0] * nz + index[1]}]"
+        return f"{'_mat' if in_solve else 'M'}[{index[0] * nz + index[1]}]"
     if kind == "Md":
         return f"_m[{index[0]}]"
     if kind == "F" and in_solve:

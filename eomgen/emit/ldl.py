@@ -21,7 +21,7 @@ LDL_LIMIT = 4000  # update statements; a larger elimination uses the loop LU ins
 
 
 def ldl_solve_lines(
-    n: int, positive: int, cells: Iterable[tuple[int, int]], a: str = "_M", b: str = "z"
+    n: int, positive: int, cells: Iterable[tuple[int, int]], a: str = "_mat", b: str = "z"
 ) -> list[str] | None:
     """C statements that solve a[n*n] z = b[n] in place for a symmetric `a` whose non-zeros
     are `cells`; pivots 0..positive-1 must be > 0 and the rest < 0. They run inside
@@ -34,7 +34,7 @@ def ldl_solve_lines(
 
 
 def ldl_factor_lines(
-    n: int, positive: int, cells: Iterable[tuple[int, int]], a: str = "_M"
+    n: int, positive: int, cells: Iterable[tuple[int, int]], a: str = "_mat"
 ) -> list[str] | None:
     """The factorisation half of ldl_solve_lines: L overwrites the strict lower triangle of
     `a` and D goes into _d. None above LDL_LIMIT updates."""
@@ -63,7 +63,7 @@ def ldl_factor_lines(
 
 
 def ldl_substitution_lines(
-    n: int, cells: Iterable[tuple[int, int]], lo: int, hi: int, a: str = "_M", b: str = "z"
+    n: int, cells: Iterable[tuple[int, int]], lo: int, hi: int, a: str = "_mat", b: str = "z"
 ) -> list[str]:
     """L y = b, D w = y, Lᵀ z = w in place on b[lo:hi], with the factors of ldl_factor_lines.
     A sub-range solves one diagonal block alone when no cell couples it to the others (a

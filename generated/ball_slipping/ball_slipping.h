@@ -169,11 +169,11 @@ static inline int ball_slipping_forcing(double t, const double *x, const double 
 static inline int ball_slipping_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[BALL_SLIPPING_NZ * BALL_SLIPPING_NZ];
+    double _mat[BALL_SLIPPING_NZ * BALL_SLIPPING_NZ];
     int piv[BALL_SLIPPING_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < BALL_SLIPPING_NZ * BALL_SLIPPING_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < BALL_SLIPPING_NZ * BALL_SLIPPING_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0]*p[2];
     const double _w1 = sin(x[2]);
     const double _w2 = cos(x[2]);
@@ -190,52 +190,52 @@ static inline int ball_slipping_solve(double t, const double *x, const double *p
     dxdt[2] = x[7];
     dxdt[3] = x[8];
     dxdt[4] = x[9];
-    _M[0] = p[0];
-    _M[6] = p[0];
-    _M[12] = _w0;
-    _M[14] = _w0*cos(x[3]);
-    _M[18] = _w0;
-    _M[24] = _w0;
+    _mat[0] = p[0];
+    _mat[6] = p[0];
+    _mat[12] = _w0;
+    _mat[14] = _w0*cos(x[3]);
+    _mat[18] = _w0;
+    _mat[24] = _w0;
     z[0] = -_w8*(_w5 + p[1]*(_w1*x[8] - _w2*_w4)) - p[3]*p[0]*sin(p[4]);
     z[1] = -_w8*(-_w6 - p[1]*(_w1*_w4 + _w2*x[8]));
     z[2] = _w9*x[8];
     z[3] = -_w10*(_w1*_w5 - _w2*_w7 + p[1]*x[8]) - _w9*x[7];
     z[4] = _w0*_w3*x[8]*x[7] + _w10*_w3*(_w1*_w7 + _w2*_w5 - _w4*p[1]);
     for (i = 0; i < BALL_SLIPPING_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * BALL_SLIPPING_NZ + j] = _M[j * BALL_SLIPPING_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_NZ + j] = _mat[j * BALL_SLIPPING_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
         double _d[BALL_SLIPPING_NZ], _w[BALL_SLIPPING_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[6];
-            _d[2] = _M[12];
-            _d[3] = _M[18];
-            _d[4] = _M[24];
+            _d[0] = _mat[0];
+            _d[1] = _mat[6];
+            _d[2] = _mat[12];
+            _d[3] = _mat[18];
+            _d[4] = _mat[24];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _M[22]; _M[22] *= _r;
-            _d[4] -= _M[22] * _w[4];
+            _w[4] = _mat[22]; _mat[22] *= _r;
+            _d[4] -= _mat[22] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
-            z[4] -= _M[22] * z[2];
+            z[4] -= _mat[22] * z[2];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
             z[3] /= _d[3];
             z[4] /= _d[4];
-            z[2] = z[2] - _M[22] * z[4];
+            z[2] = z[2] - _mat[22] * z[4];
         } while (0);
         (void)_w; (void)_r;
         if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
             for (i = 0; i < BALL_SLIPPING_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * BALL_SLIPPING_NZ + j] = _M[j * BALL_SLIPPING_NZ + i];
-            if (ball_slipping_lu_factor(_M, piv) != 0) return 1;
-            ball_slipping_lu_solve(_M, piv, z);
+                for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_NZ + j] = _mat[j * BALL_SLIPPING_NZ + i];
+            if (ball_slipping_lu_factor(_mat, piv) != 0) return 1;
+            ball_slipping_lu_solve(_mat, piv, z);
         }
     }
     if (z != dxdt + BALL_SLIPPING_NQ)

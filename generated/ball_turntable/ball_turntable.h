@@ -186,11 +186,11 @@ static inline int ball_turntable_forcing(double t, const double *x, const double
 static inline int ball_turntable_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ];
+    double _mat[BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ];
     int piv[BALL_TURNTABLE_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0]*p[2];
     const double _w1 = cos(x[3]);
     const double _w2 = p[1]*sin(x[2]);
@@ -208,18 +208,18 @@ static inline int ball_turntable_solve(double t, const double *x, const double *
     dxdt[2] = x[7];
     dxdt[3] = x[8];
     dxdt[4] = x[9];
-    _M[0] = p[0];
-    _M[5] = 1;
-    _M[8] = p[0];
-    _M[13] = 1;
-    _M[16] = _w0;
-    _M[18] = _w0*_w1;
-    _M[24] = _w0;
-    _M[26] = _w2;
-    _M[27] = -_w4;
-    _M[32] = _w0;
-    _M[33] = -_w6;
-    _M[34] = -_w7;
+    _mat[0] = p[0];
+    _mat[5] = 1;
+    _mat[8] = p[0];
+    _mat[13] = 1;
+    _mat[16] = _w0;
+    _mat[18] = _w0*_w1;
+    _mat[24] = _w0;
+    _mat[26] = _w2;
+    _mat[27] = -_w4;
+    _mat[32] = _w0;
+    _mat[33] = -_w6;
+    _mat[34] = -_w7;
     z[0] = -p[3]*p[0]*sin(p[4]);
     z[1] = 0;
     z[2] = _w8*_w9;
@@ -228,59 +228,59 @@ static inline int ball_turntable_solve(double t, const double *x, const double *
     z[5] = -p[5]*x[6] + _w1*_w3*p[1]*x[8]*x[9] - _w10*_w7 - _w11*_w4;
     z[6] = p[5]*x[5] + _w1*_w2*_w8 + _w10*_w6 - _w11*_w2;
     for (i = 0; i < BALL_TURNTABLE_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * BALL_TURNTABLE_NZ + j] = _M[j * BALL_TURNTABLE_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_NZ + j] = _mat[j * BALL_TURNTABLE_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds, d_k < 0 for the multipliers (range-space method). */
         double _d[BALL_TURNTABLE_NZ], _w[BALL_TURNTABLE_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[8];
-            _d[2] = _M[16];
-            _d[3] = _M[24];
-            _d[4] = _M[32];
-            _d[5] = _M[40];
-            _d[6] = _M[48];
+            _d[0] = _mat[0];
+            _d[1] = _mat[8];
+            _d[2] = _mat[16];
+            _d[3] = _mat[24];
+            _d[4] = _mat[32];
+            _d[5] = _mat[40];
+            _d[6] = _mat[48];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[5] = _M[35]; _M[35] *= _r;
-            _d[5] -= _M[35] * _w[5];
+            _w[5] = _mat[35]; _mat[35] *= _r;
+            _d[5] -= _mat[35] * _w[5];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[6] = _M[43]; _M[43] *= _r;
-            _d[6] -= _M[43] * _w[6];
+            _w[6] = _mat[43]; _mat[43] *= _r;
+            _d[6] -= _mat[43] * _w[6];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _M[30]; _M[30] *= _r;
-            _d[4] -= _M[30] * _w[4];
+            _w[4] = _mat[30]; _mat[30] *= _r;
+            _d[4] -= _mat[30] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[5] = _M[38]; _M[38] *= _r;
-            _w[6] = _M[45]; _M[45] *= _r;
-            _d[5] -= _M[38] * _w[5];
-            _M[47] -= _M[45] * _w[5];
-            _d[6] -= _M[45] * _w[6];
+            _w[5] = _mat[38]; _mat[38] *= _r;
+            _w[6] = _mat[45]; _mat[45] *= _r;
+            _d[5] -= _mat[38] * _w[5];
+            _mat[47] -= _mat[45] * _w[5];
+            _d[6] -= _mat[45] * _w[6];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _M[39]; _M[39] *= _r;
-            _w[6] = _M[46]; _M[46] *= _r;
-            _d[5] -= _M[39] * _w[5];
-            _M[47] -= _M[46] * _w[5];
-            _d[6] -= _M[46] * _w[6];
+            _w[5] = _mat[39]; _mat[39] *= _r;
+            _w[6] = _mat[46]; _mat[46] *= _r;
+            _d[5] -= _mat[39] * _w[5];
+            _mat[47] -= _mat[46] * _w[5];
+            _d[6] -= _mat[46] * _w[6];
             if (!(_d[5] < 0.0 && _d[5] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[6] = _M[47]; _M[47] *= _r;
-            _d[6] -= _M[47] * _w[6];
+            _w[6] = _mat[47]; _mat[47] *= _r;
+            _d[6] -= _mat[47] * _w[6];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
-            z[5] -= _M[35] * z[0];
-            z[6] -= _M[43] * z[1];
-            z[4] -= _M[30] * z[2];
-            z[5] -= _M[38] * z[3];
-            z[6] -= _M[45] * z[3];
-            z[5] -= _M[39] * z[4];
-            z[6] -= _M[46] * z[4];
-            z[6] -= _M[47] * z[5];
+            z[5] -= _mat[35] * z[0];
+            z[6] -= _mat[43] * z[1];
+            z[4] -= _mat[30] * z[2];
+            z[5] -= _mat[38] * z[3];
+            z[6] -= _mat[45] * z[3];
+            z[5] -= _mat[39] * z[4];
+            z[6] -= _mat[46] * z[4];
+            z[6] -= _mat[47] * z[5];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
@@ -288,19 +288,19 @@ static inline int ball_turntable_solve(double t, const double *x, const double *
             z[4] /= _d[4];
             z[5] /= _d[5];
             z[6] /= _d[6];
-            z[5] = z[5] - _M[47] * z[6];
-            z[4] = z[4] - _M[39] * z[5] - _M[46] * z[6];
-            z[3] = z[3] - _M[38] * z[5] - _M[45] * z[6];
-            z[2] = z[2] - _M[30] * z[4];
-            z[1] = z[1] - _M[43] * z[6];
-            z[0] = z[0] - _M[35] * z[5];
+            z[5] = z[5] - _mat[47] * z[6];
+            z[4] = z[4] - _mat[39] * z[5] - _mat[46] * z[6];
+            z[3] = z[3] - _mat[38] * z[5] - _mat[45] * z[6];
+            z[2] = z[2] - _mat[30] * z[4];
+            z[1] = z[1] - _mat[43] * z[6];
+            z[0] = z[0] - _mat[35] * z[5];
         } while (0);
         (void)_w; (void)_r;
         if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
             for (i = 0; i < BALL_TURNTABLE_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * BALL_TURNTABLE_NZ + j] = _M[j * BALL_TURNTABLE_NZ + i];
-            if (ball_turntable_lu_factor(_M, piv) != 0) return 1;
-            ball_turntable_lu_solve(_M, piv, z);
+                for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_NZ + j] = _mat[j * BALL_TURNTABLE_NZ + i];
+            if (ball_turntable_lu_factor(_mat, piv) != 0) return 1;
+            ball_turntable_lu_solve(_mat, piv, z);
         }
     }
     if (z != dxdt + BALL_TURNTABLE_NQ)

@@ -205,41 +205,41 @@ static inline int ball_turntable_hamilton_forcing(double t, const double *x, con
 static inline int ball_turntable_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ];
+    double _mat[BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ];
     int piv[BALL_TURNTABLE_HAMILTON_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0]*p[2];
     const double _w1 = _w0*cos(x[3]);
     const double _w2 = p[1]*sin(x[2]);
     const double _w3 = p[1]*cos(x[2]);
     const double _w4 = sin(x[3]);
-    _M[0] = p[0];
-    _M[13] = p[0];
-    _M[26] = _w0;
-    _M[28] = _w1;
-    _M[39] = _w0;
-    _M[52] = _w0;
-    _M[65] = p[0];
-    _M[70] = 1;
-    _M[78] = p[0];
-    _M[83] = 1;
-    _M[91] = _w0;
-    _M[93] = _w1;
-    _M[104] = _w0;
-    _M[106] = _w2;
-    _M[107] = -_w3;
-    _M[117] = _w0;
-    _M[118] = -_w3*_w4;
-    _M[119] = -_w2*_w4;
+    _mat[0] = p[0];
+    _mat[13] = p[0];
+    _mat[26] = _w0;
+    _mat[28] = _w1;
+    _mat[39] = _w0;
+    _mat[52] = _w0;
+    _mat[65] = p[0];
+    _mat[70] = 1;
+    _mat[78] = p[0];
+    _mat[83] = 1;
+    _mat[91] = _w0;
+    _mat[93] = _w1;
+    _mat[104] = _w0;
+    _mat[106] = _w2;
+    _mat[107] = -_w3;
+    _mat[117] = _w0;
+    _mat[118] = -_w3*_w4;
+    _mat[119] = -_w2*_w4;
     z[0] = x[5];
     z[1] = x[6];
     z[2] = x[7];
     z[3] = x[8];
     z[4] = x[9];
     for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _M[j * BALL_TURNTABLE_HAMILTON_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _mat[j * BALL_TURNTABLE_HAMILTON_NZ + i];
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
          * two copies of the mass matrix, < 0 for the multipliers), then z[0..4]
@@ -247,73 +247,73 @@ static inline int ball_turntable_hamilton_solve(double t, const double *x, const
         double _d[BALL_TURNTABLE_HAMILTON_NZ], _w[BALL_TURNTABLE_HAMILTON_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[13];
-            _d[2] = _M[26];
-            _d[3] = _M[39];
-            _d[4] = _M[52];
-            _d[5] = _M[65];
-            _d[6] = _M[78];
-            _d[7] = _M[91];
-            _d[8] = _M[104];
-            _d[9] = _M[117];
-            _d[10] = _M[130];
-            _d[11] = _M[143];
+            _d[0] = _mat[0];
+            _d[1] = _mat[13];
+            _d[2] = _mat[26];
+            _d[3] = _mat[39];
+            _d[4] = _mat[52];
+            _d[5] = _mat[65];
+            _d[6] = _mat[78];
+            _d[7] = _mat[91];
+            _d[8] = _mat[104];
+            _d[9] = _mat[117];
+            _d[10] = _mat[130];
+            _d[11] = _mat[143];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _M[50]; _M[50] *= _r;
-            _d[4] -= _M[50] * _w[4];
+            _w[4] = _mat[50]; _mat[50] *= _r;
+            _d[4] -= _mat[50] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[10] = _M[125]; _M[125] *= _r;
-            _d[10] -= _M[125] * _w[10];
+            _w[10] = _mat[125]; _mat[125] *= _r;
+            _d[10] -= _mat[125] * _w[10];
             if (!(_d[6] > 0.0 && _d[6] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[11] = _M[138]; _M[138] *= _r;
-            _d[11] -= _M[138] * _w[11];
+            _w[11] = _mat[138]; _mat[138] *= _r;
+            _d[11] -= _mat[138] * _w[11];
             if (!(_d[7] > 0.0 && _d[7] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
-            _w[9] = _M[115]; _M[115] *= _r;
-            _d[9] -= _M[115] * _w[9];
+            _w[9] = _mat[115]; _mat[115] *= _r;
+            _d[9] -= _mat[115] * _w[9];
             if (!(_d[8] > 0.0 && _d[8] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[8];
-            _w[10] = _M[128]; _M[128] *= _r;
-            _w[11] = _M[140]; _M[140] *= _r;
-            _d[10] -= _M[128] * _w[10];
-            _M[142] -= _M[140] * _w[10];
-            _d[11] -= _M[140] * _w[11];
+            _w[10] = _mat[128]; _mat[128] *= _r;
+            _w[11] = _mat[140]; _mat[140] *= _r;
+            _d[10] -= _mat[128] * _w[10];
+            _mat[142] -= _mat[140] * _w[10];
+            _d[11] -= _mat[140] * _w[11];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
-            _w[10] = _M[129]; _M[129] *= _r;
-            _w[11] = _M[141]; _M[141] *= _r;
-            _d[10] -= _M[129] * _w[10];
-            _M[142] -= _M[141] * _w[10];
-            _d[11] -= _M[141] * _w[11];
+            _w[10] = _mat[129]; _mat[129] *= _r;
+            _w[11] = _mat[141]; _mat[141] *= _r;
+            _d[10] -= _mat[129] * _w[10];
+            _mat[142] -= _mat[141] * _w[10];
+            _d[11] -= _mat[141] * _w[11];
             if (!(_d[10] < 0.0 && _d[10] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
-            _w[11] = _M[142]; _M[142] *= _r;
-            _d[11] -= _M[142] * _w[11];
+            _w[11] = _mat[142]; _mat[142] *= _r;
+            _d[11] -= _mat[142] * _w[11];
             if (!(_d[11] < 0.0 && _d[11] > -1.0e308)) { _ok = 0; break; }
         } while (0);
         (void)_w; (void)_r;
         if (_ok) {
-            z[4] -= _M[50] * z[2];
+            z[4] -= _mat[50] * z[2];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
             z[3] /= _d[3];
             z[4] /= _d[4];
-            z[2] = z[2] - _M[50] * z[4];
+            z[2] = z[2] - _mat[50] * z[4];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
             for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _M[j * BALL_TURNTABLE_HAMILTON_NZ + i];
-            if (ball_turntable_hamilton_lu_factor(_M, piv) != 0) return 1;
+                for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _mat[j * BALL_TURNTABLE_HAMILTON_NZ + i];
+            if (ball_turntable_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 5; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) z[i] = 0.0;
-            ball_turntable_hamilton_lu_solve(_M, piv, z);
+            ball_turntable_hamilton_lu_solve(_mat, piv, z);
         }
         const double _s0 = sin(x[3]);
         const double _s1 = (p[1]*p[1]);
@@ -333,14 +333,14 @@ static inline int ball_turntable_hamilton_solve(double t, const double *x, const
         z[10] = -p[5]*z[1] - _s3*_s5 + _s3*_s9*p[1]*z[3]*z[4] - _s7*_s8;
         z[11] = p[5]*z[0] + _s3*_s8*z[4] - _s5*_s6 + _s7*_s9*p[1]*z[3];
         if (_ok) {
-            z[10] -= _M[125] * z[5];
-            z[11] -= _M[138] * z[6];
-            z[9] -= _M[115] * z[7];
-            z[10] -= _M[128] * z[8];
-            z[11] -= _M[140] * z[8];
-            z[10] -= _M[129] * z[9];
-            z[11] -= _M[141] * z[9];
-            z[11] -= _M[142] * z[10];
+            z[10] -= _mat[125] * z[5];
+            z[11] -= _mat[138] * z[6];
+            z[9] -= _mat[115] * z[7];
+            z[10] -= _mat[128] * z[8];
+            z[11] -= _mat[140] * z[8];
+            z[10] -= _mat[129] * z[9];
+            z[11] -= _mat[141] * z[9];
+            z[11] -= _mat[142] * z[10];
             z[5] /= _d[5];
             z[6] /= _d[6];
             z[7] /= _d[7];
@@ -348,15 +348,15 @@ static inline int ball_turntable_hamilton_solve(double t, const double *x, const
             z[9] /= _d[9];
             z[10] /= _d[10];
             z[11] /= _d[11];
-            z[10] = z[10] - _M[142] * z[11];
-            z[9] = z[9] - _M[129] * z[10] - _M[141] * z[11];
-            z[8] = z[8] - _M[128] * z[10] - _M[140] * z[11];
-            z[7] = z[7] - _M[115] * z[9];
-            z[6] = z[6] - _M[138] * z[11];
-            z[5] = z[5] - _M[125] * z[10];
+            z[10] = z[10] - _mat[142] * z[11];
+            z[9] = z[9] - _mat[129] * z[10] - _mat[141] * z[11];
+            z[8] = z[8] - _mat[128] * z[10] - _mat[140] * z[11];
+            z[7] = z[7] - _mat[115] * z[9];
+            z[6] = z[6] - _mat[138] * z[11];
+            z[5] = z[5] - _mat[125] * z[10];
         } else { /* the second block alone: zero the first, solve, put it back */
             for (i = 0; i < 5; ++i) { _d[i] = z[i]; z[i] = 0.0; }
-            ball_turntable_hamilton_lu_solve(_M, piv, z);
+            ball_turntable_hamilton_lu_solve(_mat, piv, z);
             for (i = 0; i < 5; ++i) z[i] = _d[i];
         }
     }

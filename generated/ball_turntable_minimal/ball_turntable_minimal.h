@@ -166,11 +166,11 @@ static inline int ball_turntable_minimal_forcing(double t, const double *x, cons
 static inline int ball_turntable_minimal_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ];
+    double _mat[BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ];
     int piv[BALL_TURNTABLE_MINIMAL_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[2]);
     const double _w1 = p[1]*x[6];
     const double _w2 = sin(x[3]);
@@ -195,42 +195,42 @@ static inline int ball_turntable_minimal_solve(double t, const double *x, const 
     dxdt[2] = x[5];
     dxdt[3] = x[6];
     dxdt[4] = x[7];
-    _M[0] = _w7;
-    _M[2] = _w7*_w8;
-    _M[4] = _w6 + _w7;
-    _M[8] = (_w2*_w2)*_w6 + _w7;
+    _mat[0] = _w7;
+    _mat[2] = _w7*_w8;
+    _mat[4] = _w6 + _w7;
+    _mat[8] = (_w2*_w2)*_w6 + _w7;
     z[0] = _w4*_w7*x[6];
     z[1] = _w10*_w9 + _w12*_w13 - _w15*x[7] - _w16*_w9 - _w17*x[5]*x[7];
     z[2] = -_w10*_w18 + _w12*_w2*_w9 - _w14*_w8*x[6]*x[7] + _w15*x[6] + _w16*_w18 + _w17*x[6]*x[5];
     for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _M[j * BALL_TURNTABLE_MINIMAL_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _mat[j * BALL_TURNTABLE_MINIMAL_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
         double _d[BALL_TURNTABLE_MINIMAL_NZ], _w[BALL_TURNTABLE_MINIMAL_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[4];
-            _d[2] = _M[8];
+            _d[0] = _mat[0];
+            _d[1] = _mat[4];
+            _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[2] = _M[6]; _M[6] *= _r;
-            _d[2] -= _M[6] * _w[2];
+            _w[2] = _mat[6]; _mat[6] *= _r;
+            _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
-            z[2] -= _M[6] * z[0];
+            z[2] -= _mat[6] * z[0];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
-            z[0] = z[0] - _M[6] * z[2];
+            z[0] = z[0] - _mat[6] * z[2];
         } while (0);
         (void)_w; (void)_r;
         if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
             for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _M[j * BALL_TURNTABLE_MINIMAL_NZ + i];
-            if (ball_turntable_minimal_lu_factor(_M, piv) != 0) return 1;
-            ball_turntable_minimal_lu_solve(_M, piv, z);
+                for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _mat[j * BALL_TURNTABLE_MINIMAL_NZ + i];
+            if (ball_turntable_minimal_lu_factor(_mat, piv) != 0) return 1;
+            ball_turntable_minimal_lu_solve(_mat, piv, z);
         }
     }
     if (z != dxdt + BALL_TURNTABLE_MINIMAL_NQ)

@@ -159,7 +159,7 @@ static inline int n_link_pendulum_forcing(double t, const double *x, const doubl
 static inline int n_link_pendulum_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[N_LINK_PENDULUM_NZ * N_LINK_PENDULUM_NZ];
+    double _mat[N_LINK_PENDULUM_NZ * N_LINK_PENDULUM_NZ];
     int piv[N_LINK_PENDULUM_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
@@ -184,53 +184,53 @@ static inline int n_link_pendulum_solve(double t, const double *x, const double 
     dxdt[0] = x[3];
     dxdt[1] = x[4];
     dxdt[2] = x[5];
-    _M[0] = 3*_w1;
-    _M[1] = _w2*_w3*_w4 + _w5*_w7;
-    _M[2] = _w10*_w5 + _w2*_w9;
-    _M[4] = _w4;
-    _M[5] = _w10*_w6 + _w3*_w9;
-    _M[8] = _w1;
+    _mat[0] = 3*_w1;
+    _mat[1] = _w2*_w3*_w4 + _w5*_w7;
+    _mat[2] = _w10*_w5 + _w2*_w9;
+    _mat[4] = _w4;
+    _mat[5] = _w10*_w6 + _w3*_w9;
+    _mat[8] = _w1;
     z[0] = -3*_w11*_w2 - _w12*_w13 - _w14*_w15;
     z[1] = -2*_w11*_w3 - _w12*_w16 + _w15*_w17;
     z[2] = -_w11*_w8 + _w13*_w17 + _w14*_w16;
     for (i = 0; i < N_LINK_PENDULUM_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * N_LINK_PENDULUM_NZ + j] = _M[j * N_LINK_PENDULUM_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_NZ + j] = _mat[j * N_LINK_PENDULUM_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
         double _d[N_LINK_PENDULUM_NZ], _w[N_LINK_PENDULUM_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[4];
-            _d[2] = _M[8];
+            _d[0] = _mat[0];
+            _d[1] = _mat[4];
+            _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _M[3]; _M[3] *= _r;
-            _w[2] = _M[6]; _M[6] *= _r;
-            _d[1] -= _M[3] * _w[1];
-            _M[7] -= _M[6] * _w[1];
-            _d[2] -= _M[6] * _w[2];
+            _w[1] = _mat[3]; _mat[3] *= _r;
+            _w[2] = _mat[6]; _mat[6] *= _r;
+            _d[1] -= _mat[3] * _w[1];
+            _mat[7] -= _mat[6] * _w[1];
+            _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _M[7]; _M[7] *= _r;
-            _d[2] -= _M[7] * _w[2];
+            _w[2] = _mat[7]; _mat[7] *= _r;
+            _d[2] -= _mat[7] * _w[2];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
-            z[1] -= _M[3] * z[0];
-            z[2] -= _M[6] * z[0];
-            z[2] -= _M[7] * z[1];
+            z[1] -= _mat[3] * z[0];
+            z[2] -= _mat[6] * z[0];
+            z[2] -= _mat[7] * z[1];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
-            z[1] = z[1] - _M[7] * z[2];
-            z[0] = z[0] - _M[3] * z[1] - _M[6] * z[2];
+            z[1] = z[1] - _mat[7] * z[2];
+            z[0] = z[0] - _mat[3] * z[1] - _mat[6] * z[2];
         } while (0);
         (void)_w; (void)_r;
         if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
             for (i = 0; i < N_LINK_PENDULUM_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * N_LINK_PENDULUM_NZ + j] = _M[j * N_LINK_PENDULUM_NZ + i];
-            if (n_link_pendulum_lu_factor(_M, piv) != 0) return 1;
-            n_link_pendulum_lu_solve(_M, piv, z);
+                for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_NZ + j] = _mat[j * N_LINK_PENDULUM_NZ + i];
+            if (n_link_pendulum_lu_factor(_mat, piv) != 0) return 1;
+            n_link_pendulum_lu_solve(_mat, piv, z);
         }
     }
     if (z != dxdt + N_LINK_PENDULUM_NQ)

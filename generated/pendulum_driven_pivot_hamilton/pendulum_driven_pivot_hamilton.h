@@ -137,17 +137,17 @@ static inline int pendulum_driven_pivot_hamilton_forcing(double t, const double 
 static inline int pendulum_driven_pivot_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ];
+    double _mat[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ];
     int piv[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
-    _M[0] = _w0;
-    _M[3] = _w0;
+    _mat[0] = _w0;
+    _mat[3] = _w0;
     z[0] = -p[3]*p[1]*p[0]*p[4]*cos(x[0])*cos(t*p[4]) + x[1];
     for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _M[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
          * two copies of the mass matrix, < 0 for the multipliers), then z[0..0]
@@ -155,8 +155,8 @@ static inline int pendulum_driven_pivot_hamilton_solve(double t, const double *x
         double _d[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _w[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[3];
+            _d[0] = _mat[0];
+            _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
         } while (0);
@@ -165,10 +165,10 @@ static inline int pendulum_driven_pivot_hamilton_solve(double t, const double *x
             z[0] /= _d[0];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
             for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _M[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
-            if (pendulum_driven_pivot_hamilton_lu_factor(_M, piv) != 0) return 1;
+                for (j = 0; j < i; ++j) _mat[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
+            if (pendulum_driven_pivot_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 1; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) z[i] = 0.0;
-            pendulum_driven_pivot_hamilton_lu_solve(_M, piv, z);
+            pendulum_driven_pivot_hamilton_lu_solve(_mat, piv, z);
         }
         const double _s0 = p[1]*p[0];
         z[1] = p[3]*_s0*(p[4]*p[4])*sin(t*p[4])*cos(x[0]) - _s0*p[2]*sin(x[0]);
@@ -176,7 +176,7 @@ static inline int pendulum_driven_pivot_hamilton_solve(double t, const double *x
             z[1] /= _d[1];
         } else { /* the second block alone: zero the first, solve, put it back */
             for (i = 0; i < 1; ++i) { _d[i] = z[i]; z[i] = 0.0; }
-            pendulum_driven_pivot_hamilton_lu_solve(_M, piv, z);
+            pendulum_driven_pivot_hamilton_lu_solve(_mat, piv, z);
             for (i = 0; i < 1; ++i) z[i] = _d[i];
         }
     }

@@ -134,7 +134,7 @@ static inline int pendulum_free_pivot_forcing(double t, const double *x, const d
 static inline int pendulum_free_pivot_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ];
+    double _mat[PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ];
     int piv[PENDULUM_FREE_PIVOT_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
@@ -142,37 +142,37 @@ static inline int pendulum_free_pivot_solve(double t, const double *x, const dou
     const double _w1 = _w0*sin(x[1]);
     dxdt[0] = x[2];
     dxdt[1] = x[3];
-    _M[0] = p[0] + p[1];
-    _M[1] = _w0*cos(x[1]);
-    _M[3] = (p[2]*p[2])*p[0];
+    _mat[0] = p[0] + p[1];
+    _mat[1] = _w0*cos(x[1]);
+    _mat[3] = (p[2]*p[2])*p[0];
     z[0] = _w1*(x[3]*x[3]);
     z[1] = -_w1*p[3];
     for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * PENDULUM_FREE_PIVOT_NZ + j] = _M[j * PENDULUM_FREE_PIVOT_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
         double _d[PENDULUM_FREE_PIVOT_NZ], _w[PENDULUM_FREE_PIVOT_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[3];
+            _d[0] = _mat[0];
+            _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _M[2]; _M[2] *= _r;
-            _d[1] -= _M[2] * _w[1];
+            _w[1] = _mat[2]; _mat[2] *= _r;
+            _d[1] -= _mat[2] * _w[1];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
-            z[1] -= _M[2] * z[0];
+            z[1] -= _mat[2] * z[0];
             z[0] /= _d[0];
             z[1] /= _d[1];
-            z[0] = z[0] - _M[2] * z[1];
+            z[0] = z[0] - _mat[2] * z[1];
         } while (0);
         (void)_w; (void)_r;
         if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
             for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * PENDULUM_FREE_PIVOT_NZ + j] = _M[j * PENDULUM_FREE_PIVOT_NZ + i];
-            if (pendulum_free_pivot_lu_factor(_M, piv) != 0) return 1;
-            pendulum_free_pivot_lu_solve(_M, piv, z);
+                for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_NZ + i];
+            if (pendulum_free_pivot_lu_factor(_mat, piv) != 0) return 1;
+            pendulum_free_pivot_lu_solve(_mat, piv, z);
         }
     }
     if (z != dxdt + PENDULUM_FREE_PIVOT_NQ)

@@ -229,11 +229,11 @@ static inline int rigid_body_forcing(double t, const double *x, const double *p,
 static inline int rigid_body_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[RIGID_BODY_NZ * RIGID_BODY_NZ];
+    double _mat[RIGID_BODY_NZ * RIGID_BODY_NZ];
     int piv[RIGID_BODY_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < RIGID_BODY_NZ * RIGID_BODY_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < RIGID_BODY_NZ * RIGID_BODY_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[4]);
     const double _w1 = (_w0*_w0);
     const double _w2 = cos(x[4]);
@@ -291,15 +291,15 @@ static inline int rigid_body_solve(double t, const double *x, const double *p, c
     dxdt[3] = x[9];
     dxdt[4] = x[10];
     dxdt[5] = x[11];
-    _M[0] = p[0];
-    _M[7] = p[0];
-    _M[14] = p[0];
-    _M[21] = p[2]*_w1 + _w10*_w12 + _w10*_w14 + _w10*_w16 - _w5*_w6 - _w6*_w9;
-    _M[22] = p[7]*_w0*_w3 + p[3]*_w2*_w3*_w7 + 2*p[6]*_w13*_w2 - _w17 - _w19 - _w2*_w20;
-    _M[23] = -_w21 + _w5 + _w9;
-    _M[28] = -_w16 + _w22 + _w23;
-    _M[29] = _w18 - _w24;
-    _M[35] = p[2];
+    _mat[0] = p[0];
+    _mat[7] = p[0];
+    _mat[14] = p[0];
+    _mat[21] = p[2]*_w1 + _w10*_w12 + _w10*_w14 + _w10*_w16 - _w5*_w6 - _w6*_w9;
+    _mat[22] = p[7]*_w0*_w3 + p[3]*_w2*_w3*_w7 + 2*p[6]*_w13*_w2 - _w17 - _w19 - _w2*_w20;
+    _mat[23] = -_w21 + _w5 + _w9;
+    _mat[28] = -_w16 + _w22 + _w23;
+    _mat[29] = _w18 - _w24;
+    _mat[35] = p[2];
     z[0] = 0;
     z[1] = 0;
     z[2] = -p[1]*p[0];
@@ -307,52 +307,52 @@ static inline int rigid_body_solve(double t, const double *x, const double *p, c
     z[4] = _w25*(_w4 + _w8) + _w33*(-_w39 + _w40 + _w41 - _w42) - _w43*_w49 + _w50*(p[2]*_w0*_w2 + p[5]*_w1*_w3 + p[7]*_w1*_w7 - 2*_w0*_w15*_w17 - _w44 - _w45 - _w46 - _w47);
     z[5] = _w34*(p[6]*_w11 + p[4]*_w3*_w7 - _w35 - _w37) + _w48*_w49 + _w50*(p[7]*_w0*_w2*_w3 + p[3]*_w10*_w3*_w7 + p[6]*_w10*_w13 - _w10*_w20 - _w10*_w36 - _w38);
     for (i = 0; i < RIGID_BODY_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * RIGID_BODY_NZ + j] = _M[j * RIGID_BODY_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_NZ + j] = _mat[j * RIGID_BODY_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
         double _d[RIGID_BODY_NZ], _w[RIGID_BODY_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[7];
-            _d[2] = _M[14];
-            _d[3] = _M[21];
-            _d[4] = _M[28];
-            _d[5] = _M[35];
+            _d[0] = _mat[0];
+            _d[1] = _mat[7];
+            _d[2] = _mat[14];
+            _d[3] = _mat[21];
+            _d[4] = _mat[28];
+            _d[5] = _mat[35];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _M[27]; _M[27] *= _r;
-            _w[5] = _M[33]; _M[33] *= _r;
-            _d[4] -= _M[27] * _w[4];
-            _M[34] -= _M[33] * _w[4];
-            _d[5] -= _M[33] * _w[5];
+            _w[4] = _mat[27]; _mat[27] *= _r;
+            _w[5] = _mat[33]; _mat[33] *= _r;
+            _d[4] -= _mat[27] * _w[4];
+            _mat[34] -= _mat[33] * _w[4];
+            _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _M[34]; _M[34] *= _r;
-            _d[5] -= _M[34] * _w[5];
+            _w[5] = _mat[34]; _mat[34] *= _r;
+            _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
-            z[4] -= _M[27] * z[3];
-            z[5] -= _M[33] * z[3];
-            z[5] -= _M[34] * z[4];
+            z[4] -= _mat[27] * z[3];
+            z[5] -= _mat[33] * z[3];
+            z[5] -= _mat[34] * z[4];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
             z[3] /= _d[3];
             z[4] /= _d[4];
             z[5] /= _d[5];
-            z[4] = z[4] - _M[34] * z[5];
-            z[3] = z[3] - _M[27] * z[4] - _M[33] * z[5];
+            z[4] = z[4] - _mat[34] * z[5];
+            z[3] = z[3] - _mat[27] * z[4] - _mat[33] * z[5];
         } while (0);
         (void)_w; (void)_r;
         if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
             for (i = 0; i < RIGID_BODY_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * RIGID_BODY_NZ + j] = _M[j * RIGID_BODY_NZ + i];
-            if (rigid_body_lu_factor(_M, piv) != 0) return 1;
-            rigid_body_lu_solve(_M, piv, z);
+                for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_NZ + j] = _mat[j * RIGID_BODY_NZ + i];
+            if (rigid_body_lu_factor(_mat, piv) != 0) return 1;
+            rigid_body_lu_solve(_mat, piv, z);
         }
     }
     if (z != dxdt + RIGID_BODY_NQ)

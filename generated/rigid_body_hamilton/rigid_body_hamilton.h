@@ -186,11 +186,11 @@ static inline int rigid_body_hamilton_forcing(double t, const double *x, const d
 static inline int rigid_body_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[RIGID_BODY_HAMILTON_NZ * RIGID_BODY_HAMILTON_NZ];
+    double _mat[RIGID_BODY_HAMILTON_NZ * RIGID_BODY_HAMILTON_NZ];
     int piv[RIGID_BODY_HAMILTON_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < RIGID_BODY_HAMILTON_NZ * RIGID_BODY_HAMILTON_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < RIGID_BODY_HAMILTON_NZ * RIGID_BODY_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[4]);
     const double _w1 = cos(x[4]);
     const double _w2 = sin(x[5]);
@@ -204,15 +204,15 @@ static inline int rigid_body_hamilton_solve(double t, const double *x, const dou
     const double _w10 = (_w6*_w6);
     const double _w11 = 2*p[6]*_w2*_w6;
     const double _w12 = p[5]*_w6;
-    _M[0] = p[0];
-    _M[7] = p[0];
-    _M[14] = p[0];
-    _M[21] = p[2]*(_w0*_w0) + p[3]*_w8*_w9 + p[4]*_w10*_w9 + _w11*_w9 - _w4*_w5 - _w5*_w7;
-    _M[22] = p[7]*_w0*_w2 + p[3]*_w1*_w2*_w6 + 2*p[6]*_w1*_w10 - p[6]*_w1 - p[4]*_w3*_w6 - _w0*_w12;
-    _M[23] = -p[2]*_w0 + _w4 + _w7;
-    _M[28] = p[3]*_w10 + p[4]*_w8 - _w11;
-    _M[29] = -p[7]*_w2 + _w12;
-    _M[35] = p[2];
+    _mat[0] = p[0];
+    _mat[7] = p[0];
+    _mat[14] = p[0];
+    _mat[21] = p[2]*(_w0*_w0) + p[3]*_w8*_w9 + p[4]*_w10*_w9 + _w11*_w9 - _w4*_w5 - _w5*_w7;
+    _mat[22] = p[7]*_w0*_w2 + p[3]*_w1*_w2*_w6 + 2*p[6]*_w1*_w10 - p[6]*_w1 - p[4]*_w3*_w6 - _w0*_w12;
+    _mat[23] = -p[2]*_w0 + _w4 + _w7;
+    _mat[28] = p[3]*_w10 + p[4]*_w8 - _w11;
+    _mat[29] = -p[7]*_w2 + _w12;
+    _mat[35] = p[2];
     z[0] = x[6];
     z[1] = x[7];
     z[2] = x[8];
@@ -220,52 +220,52 @@ static inline int rigid_body_hamilton_solve(double t, const double *x, const dou
     z[4] = x[10];
     z[5] = x[11];
     for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * RIGID_BODY_HAMILTON_NZ + j] = _M[j * RIGID_BODY_HAMILTON_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_HAMILTON_NZ + j] = _mat[j * RIGID_BODY_HAMILTON_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
         double _d[RIGID_BODY_HAMILTON_NZ], _w[RIGID_BODY_HAMILTON_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[7];
-            _d[2] = _M[14];
-            _d[3] = _M[21];
-            _d[4] = _M[28];
-            _d[5] = _M[35];
+            _d[0] = _mat[0];
+            _d[1] = _mat[7];
+            _d[2] = _mat[14];
+            _d[3] = _mat[21];
+            _d[4] = _mat[28];
+            _d[5] = _mat[35];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _M[27]; _M[27] *= _r;
-            _w[5] = _M[33]; _M[33] *= _r;
-            _d[4] -= _M[27] * _w[4];
-            _M[34] -= _M[33] * _w[4];
-            _d[5] -= _M[33] * _w[5];
+            _w[4] = _mat[27]; _mat[27] *= _r;
+            _w[5] = _mat[33]; _mat[33] *= _r;
+            _d[4] -= _mat[27] * _w[4];
+            _mat[34] -= _mat[33] * _w[4];
+            _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _M[34]; _M[34] *= _r;
-            _d[5] -= _M[34] * _w[5];
+            _w[5] = _mat[34]; _mat[34] *= _r;
+            _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
-            z[4] -= _M[27] * z[3];
-            z[5] -= _M[33] * z[3];
-            z[5] -= _M[34] * z[4];
+            z[4] -= _mat[27] * z[3];
+            z[5] -= _mat[33] * z[3];
+            z[5] -= _mat[34] * z[4];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
             z[3] /= _d[3];
             z[4] /= _d[4];
             z[5] /= _d[5];
-            z[4] = z[4] - _M[34] * z[5];
-            z[3] = z[3] - _M[27] * z[4] - _M[33] * z[5];
+            z[4] = z[4] - _mat[34] * z[5];
+            z[3] = z[3] - _mat[27] * z[4] - _mat[33] * z[5];
         } while (0);
         (void)_w; (void)_r;
         if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
             for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * RIGID_BODY_HAMILTON_NZ + j] = _M[j * RIGID_BODY_HAMILTON_NZ + i];
-            if (rigid_body_hamilton_lu_factor(_M, piv) != 0) return 1;
-            rigid_body_hamilton_lu_solve(_M, piv, z);
+                for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_HAMILTON_NZ + j] = _mat[j * RIGID_BODY_HAMILTON_NZ + i];
+            if (rigid_body_hamilton_lu_factor(_mat, piv) != 0) return 1;
+            rigid_body_hamilton_lu_solve(_mat, piv, z);
         }
     }
     /* dx/dt from the solved z */

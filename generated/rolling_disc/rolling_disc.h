@@ -218,11 +218,11 @@ static inline int rolling_disc_forcing(double t, const double *x, const double *
 static inline int rolling_disc_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[ROLLING_DISC_NZ * ROLLING_DISC_NZ];
+    double _mat[ROLLING_DISC_NZ * ROLLING_DISC_NZ];
     int piv[ROLLING_DISC_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < ROLLING_DISC_NZ * ROLLING_DISC_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < ROLLING_DISC_NZ * ROLLING_DISC_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
@@ -254,23 +254,23 @@ static inline int rolling_disc_solve(double t, const double *x, const double *p,
     dxdt[3] = x[9];
     dxdt[4] = x[10];
     dxdt[5] = x[11];
-    _M[0] = p[0];
-    _M[7] = 1;
-    _M[10] = p[0];
-    _M[17] = 1;
-    _M[20] = p[0];
-    _M[24] = 1;
-    _M[30] = _w1*(_w2*_w2) + _w1;
-    _M[32] = _w4;
-    _M[34] = -_w7;
-    _M[35] = -_w9;
-    _M[40] = _w1;
-    _M[42] = _w6;
-    _M[43] = _w12;
-    _M[44] = -_w14;
-    _M[50] = _w3;
-    _M[52] = -_w13;
-    _M[53] = -_w11;
+    _mat[0] = p[0];
+    _mat[7] = 1;
+    _mat[10] = p[0];
+    _mat[17] = 1;
+    _mat[20] = p[0];
+    _mat[24] = 1;
+    _mat[30] = _w1*(_w2*_w2) + _w1;
+    _mat[32] = _w4;
+    _mat[34] = -_w7;
+    _mat[35] = -_w9;
+    _mat[40] = _w1;
+    _mat[42] = _w6;
+    _mat[43] = _w12;
+    _mat[44] = -_w14;
+    _mat[50] = _w3;
+    _mat[52] = -_w13;
+    _mat[53] = -_w11;
     z[0] = 0;
     z[1] = 0;
     z[2] = p[2]*p[0];
@@ -281,89 +281,89 @@ static inline int rolling_disc_solve(double t, const double *x, const double *p,
     z[7] = 2*p[1]*_w2*_w5*p[5]*x[9] + 2*p[1]*_w5*p[5]*x[11] - _w11*_w18 - _w12*_w22 - _w14*_w24 - _w19*_w9 - _w20*x[6] - _w23*_w9;
     z[8] = _w11*_w20*x[11] - _w12*_w24 + _w13*_w18 + _w14*_w22 + _w19*_w7 + _w20*_w9*x[9] - _w20*x[7] + _w23*_w7;
     for (i = 0; i < ROLLING_DISC_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * ROLLING_DISC_NZ + j] = _M[j * ROLLING_DISC_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_NZ + j] = _mat[j * ROLLING_DISC_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds, d_k < 0 for the multipliers (range-space method). */
         double _d[ROLLING_DISC_NZ], _w[ROLLING_DISC_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[10];
-            _d[2] = _M[20];
-            _d[3] = _M[30];
-            _d[4] = _M[40];
-            _d[5] = _M[50];
-            _d[6] = _M[60];
-            _d[7] = _M[70];
-            _d[8] = _M[80];
+            _d[0] = _mat[0];
+            _d[1] = _mat[10];
+            _d[2] = _mat[20];
+            _d[3] = _mat[30];
+            _d[4] = _mat[40];
+            _d[5] = _mat[50];
+            _d[6] = _mat[60];
+            _d[7] = _mat[70];
+            _d[8] = _mat[80];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[7] = _M[63]; _M[63] *= _r;
-            _d[7] -= _M[63] * _w[7];
+            _w[7] = _mat[63]; _mat[63] *= _r;
+            _d[7] -= _mat[63] * _w[7];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[8] = _M[73]; _M[73] *= _r;
-            _d[8] -= _M[73] * _w[8];
+            _w[8] = _mat[73]; _mat[73] *= _r;
+            _d[8] -= _mat[73] * _w[8];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[6] = _M[56]; _M[56] *= _r;
-            _d[6] -= _M[56] * _w[6];
+            _w[6] = _mat[56]; _mat[56] *= _r;
+            _d[6] -= _mat[56] * _w[6];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[5] = _M[48]; _M[48] *= _r;
-            _w[7] = _M[66]; _M[66] *= _r;
-            _w[8] = _M[75]; _M[75] *= _r;
-            _d[5] -= _M[48] * _w[5];
-            _M[68] -= _M[66] * _w[5];
-            _d[7] -= _M[66] * _w[7];
-            _M[77] -= _M[75] * _w[5];
-            _M[79] -= _M[75] * _w[7];
-            _d[8] -= _M[75] * _w[8];
+            _w[5] = _mat[48]; _mat[48] *= _r;
+            _w[7] = _mat[66]; _mat[66] *= _r;
+            _w[8] = _mat[75]; _mat[75] *= _r;
+            _d[5] -= _mat[48] * _w[5];
+            _mat[68] -= _mat[66] * _w[5];
+            _d[7] -= _mat[66] * _w[7];
+            _mat[77] -= _mat[75] * _w[5];
+            _mat[79] -= _mat[75] * _w[7];
+            _d[8] -= _mat[75] * _w[8];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[6] = _M[58]; _M[58] *= _r;
-            _w[7] = _M[67]; _M[67] *= _r;
-            _w[8] = _M[76]; _M[76] *= _r;
-            _d[6] -= _M[58] * _w[6];
-            _M[69] -= _M[67] * _w[6];
-            _d[7] -= _M[67] * _w[7];
-            _M[78] -= _M[76] * _w[6];
-            _M[79] -= _M[76] * _w[7];
-            _d[8] -= _M[76] * _w[8];
+            _w[6] = _mat[58]; _mat[58] *= _r;
+            _w[7] = _mat[67]; _mat[67] *= _r;
+            _w[8] = _mat[76]; _mat[76] *= _r;
+            _d[6] -= _mat[58] * _w[6];
+            _mat[69] -= _mat[67] * _w[6];
+            _d[7] -= _mat[67] * _w[7];
+            _mat[78] -= _mat[76] * _w[6];
+            _mat[79] -= _mat[76] * _w[7];
+            _d[8] -= _mat[76] * _w[8];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[7] = _M[68]; _M[68] *= _r;
-            _w[8] = _M[77]; _M[77] *= _r;
-            _d[7] -= _M[68] * _w[7];
-            _M[79] -= _M[77] * _w[7];
-            _d[8] -= _M[77] * _w[8];
+            _w[7] = _mat[68]; _mat[68] *= _r;
+            _w[8] = _mat[77]; _mat[77] *= _r;
+            _d[7] -= _mat[68] * _w[7];
+            _mat[79] -= _mat[77] * _w[7];
+            _d[8] -= _mat[77] * _w[8];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[7] = _M[69]; _M[69] *= _r;
-            _w[8] = _M[78]; _M[78] *= _r;
-            _d[7] -= _M[69] * _w[7];
-            _M[79] -= _M[78] * _w[7];
-            _d[8] -= _M[78] * _w[8];
+            _w[7] = _mat[69]; _mat[69] *= _r;
+            _w[8] = _mat[78]; _mat[78] *= _r;
+            _d[7] -= _mat[69] * _w[7];
+            _mat[79] -= _mat[78] * _w[7];
+            _d[8] -= _mat[78] * _w[8];
             if (!(_d[7] < 0.0 && _d[7] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
-            _w[8] = _M[79]; _M[79] *= _r;
-            _d[8] -= _M[79] * _w[8];
+            _w[8] = _mat[79]; _mat[79] *= _r;
+            _d[8] -= _mat[79] * _w[8];
             if (!(_d[8] < 0.0 && _d[8] > -1.0e308)) { _ok = 0; break; }
-            z[7] -= _M[63] * z[0];
-            z[8] -= _M[73] * z[1];
-            z[6] -= _M[56] * z[2];
-            z[5] -= _M[48] * z[3];
-            z[7] -= _M[66] * z[3];
-            z[8] -= _M[75] * z[3];
-            z[6] -= _M[58] * z[4];
-            z[7] -= _M[67] * z[4];
-            z[8] -= _M[76] * z[4];
-            z[7] -= _M[68] * z[5];
-            z[8] -= _M[77] * z[5];
-            z[7] -= _M[69] * z[6];
-            z[8] -= _M[78] * z[6];
-            z[8] -= _M[79] * z[7];
+            z[7] -= _mat[63] * z[0];
+            z[8] -= _mat[73] * z[1];
+            z[6] -= _mat[56] * z[2];
+            z[5] -= _mat[48] * z[3];
+            z[7] -= _mat[66] * z[3];
+            z[8] -= _mat[75] * z[3];
+            z[6] -= _mat[58] * z[4];
+            z[7] -= _mat[67] * z[4];
+            z[8] -= _mat[76] * z[4];
+            z[7] -= _mat[68] * z[5];
+            z[8] -= _mat[77] * z[5];
+            z[7] -= _mat[69] * z[6];
+            z[8] -= _mat[78] * z[6];
+            z[8] -= _mat[79] * z[7];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
@@ -373,21 +373,21 @@ static inline int rolling_disc_solve(double t, const double *x, const double *p,
             z[6] /= _d[6];
             z[7] /= _d[7];
             z[8] /= _d[8];
-            z[7] = z[7] - _M[79] * z[8];
-            z[6] = z[6] - _M[69] * z[7] - _M[78] * z[8];
-            z[5] = z[5] - _M[68] * z[7] - _M[77] * z[8];
-            z[4] = z[4] - _M[58] * z[6] - _M[67] * z[7] - _M[76] * z[8];
-            z[3] = z[3] - _M[48] * z[5] - _M[66] * z[7] - _M[75] * z[8];
-            z[2] = z[2] - _M[56] * z[6];
-            z[1] = z[1] - _M[73] * z[8];
-            z[0] = z[0] - _M[63] * z[7];
+            z[7] = z[7] - _mat[79] * z[8];
+            z[6] = z[6] - _mat[69] * z[7] - _mat[78] * z[8];
+            z[5] = z[5] - _mat[68] * z[7] - _mat[77] * z[8];
+            z[4] = z[4] - _mat[58] * z[6] - _mat[67] * z[7] - _mat[76] * z[8];
+            z[3] = z[3] - _mat[48] * z[5] - _mat[66] * z[7] - _mat[75] * z[8];
+            z[2] = z[2] - _mat[56] * z[6];
+            z[1] = z[1] - _mat[73] * z[8];
+            z[0] = z[0] - _mat[63] * z[7];
         } while (0);
         (void)_w; (void)_r;
         if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
             for (i = 0; i < ROLLING_DISC_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * ROLLING_DISC_NZ + j] = _M[j * ROLLING_DISC_NZ + i];
-            if (rolling_disc_lu_factor(_M, piv) != 0) return 1;
-            rolling_disc_lu_solve(_M, piv, z);
+                for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_NZ + j] = _mat[j * ROLLING_DISC_NZ + i];
+            if (rolling_disc_lu_factor(_mat, piv) != 0) return 1;
+            rolling_disc_lu_solve(_mat, piv, z);
         }
     }
     if (z != dxdt + ROLLING_DISC_NQ)

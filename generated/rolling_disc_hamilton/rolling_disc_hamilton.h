@@ -240,11 +240,11 @@ static inline int rolling_disc_hamilton_forcing(double t, const double *x, const
 static inline int rolling_disc_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ];
+    double _mat[ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ];
     int piv[ROLLING_DISC_HAMILTON_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
@@ -257,30 +257,30 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
     const double _w9 = sin(x[4]);
     const double _w10 = p[1]*_w8;
     const double _w11 = p[1]*_w6;
-    _M[0] = p[0];
-    _M[16] = p[0];
-    _M[32] = p[0];
-    _M[48] = _w3;
-    _M[50] = _w5;
-    _M[64] = _w1;
-    _M[80] = _w4;
-    _M[96] = p[0];
-    _M[103] = 1;
-    _M[112] = p[0];
-    _M[119] = 1;
-    _M[128] = p[0];
-    _M[132] = 1;
-    _M[144] = _w3;
-    _M[146] = _w5;
-    _M[148] = -_w6*_w7;
-    _M[149] = -_w7*_w8;
-    _M[160] = _w1;
-    _M[162] = _w7;
-    _M[163] = _w10*_w9;
-    _M[164] = -_w11*_w9;
-    _M[176] = _w4;
-    _M[178] = -_w11;
-    _M[179] = -_w10;
+    _mat[0] = p[0];
+    _mat[16] = p[0];
+    _mat[32] = p[0];
+    _mat[48] = _w3;
+    _mat[50] = _w5;
+    _mat[64] = _w1;
+    _mat[80] = _w4;
+    _mat[96] = p[0];
+    _mat[103] = 1;
+    _mat[112] = p[0];
+    _mat[119] = 1;
+    _mat[128] = p[0];
+    _mat[132] = 1;
+    _mat[144] = _w3;
+    _mat[146] = _w5;
+    _mat[148] = -_w6*_w7;
+    _mat[149] = -_w7*_w8;
+    _mat[160] = _w1;
+    _mat[162] = _w7;
+    _mat[163] = _w10*_w9;
+    _mat[164] = -_w11*_w9;
+    _mat[176] = _w4;
+    _mat[178] = -_w11;
+    _mat[179] = -_w10;
     z[0] = x[6];
     z[1] = x[7];
     z[2] = x[8];
@@ -288,7 +288,7 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
     z[4] = x[10];
     z[5] = x[11];
     for (i = 0; i < ROLLING_DISC_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * ROLLING_DISC_HAMILTON_NZ + j] = _M[j * ROLLING_DISC_HAMILTON_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_HAMILTON_NZ + j] = _mat[j * ROLLING_DISC_HAMILTON_NZ + i];
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
          * two copies of the mass matrix, < 0 for the multipliers), then z[0..5]
@@ -296,100 +296,100 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
         double _d[ROLLING_DISC_HAMILTON_NZ], _w[ROLLING_DISC_HAMILTON_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[16];
-            _d[2] = _M[32];
-            _d[3] = _M[48];
-            _d[4] = _M[64];
-            _d[5] = _M[80];
-            _d[6] = _M[96];
-            _d[7] = _M[112];
-            _d[8] = _M[128];
-            _d[9] = _M[144];
-            _d[10] = _M[160];
-            _d[11] = _M[176];
-            _d[12] = _M[192];
-            _d[13] = _M[208];
-            _d[14] = _M[224];
+            _d[0] = _mat[0];
+            _d[1] = _mat[16];
+            _d[2] = _mat[32];
+            _d[3] = _mat[48];
+            _d[4] = _mat[64];
+            _d[5] = _mat[80];
+            _d[6] = _mat[96];
+            _d[7] = _mat[112];
+            _d[8] = _mat[128];
+            _d[9] = _mat[144];
+            _d[10] = _mat[160];
+            _d[11] = _mat[176];
+            _d[12] = _mat[192];
+            _d[13] = _mat[208];
+            _d[14] = _mat[224];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[5] = _M[78]; _M[78] *= _r;
-            _d[5] -= _M[78] * _w[5];
+            _w[5] = _mat[78]; _mat[78] *= _r;
+            _d[5] -= _mat[78] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[6] > 0.0 && _d[6] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[13] = _M[201]; _M[201] *= _r;
-            _d[13] -= _M[201] * _w[13];
+            _w[13] = _mat[201]; _mat[201] *= _r;
+            _d[13] -= _mat[201] * _w[13];
             if (!(_d[7] > 0.0 && _d[7] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
-            _w[14] = _M[217]; _M[217] *= _r;
-            _d[14] -= _M[217] * _w[14];
+            _w[14] = _mat[217]; _mat[217] *= _r;
+            _d[14] -= _mat[217] * _w[14];
             if (!(_d[8] > 0.0 && _d[8] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[8];
-            _w[12] = _M[188]; _M[188] *= _r;
-            _d[12] -= _M[188] * _w[12];
+            _w[12] = _mat[188]; _mat[188] *= _r;
+            _d[12] -= _mat[188] * _w[12];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
-            _w[11] = _M[174]; _M[174] *= _r;
-            _w[13] = _M[204]; _M[204] *= _r;
-            _w[14] = _M[219]; _M[219] *= _r;
-            _d[11] -= _M[174] * _w[11];
-            _M[206] -= _M[204] * _w[11];
-            _d[13] -= _M[204] * _w[13];
-            _M[221] -= _M[219] * _w[11];
-            _M[223] -= _M[219] * _w[13];
-            _d[14] -= _M[219] * _w[14];
+            _w[11] = _mat[174]; _mat[174] *= _r;
+            _w[13] = _mat[204]; _mat[204] *= _r;
+            _w[14] = _mat[219]; _mat[219] *= _r;
+            _d[11] -= _mat[174] * _w[11];
+            _mat[206] -= _mat[204] * _w[11];
+            _d[13] -= _mat[204] * _w[13];
+            _mat[221] -= _mat[219] * _w[11];
+            _mat[223] -= _mat[219] * _w[13];
+            _d[14] -= _mat[219] * _w[14];
             if (!(_d[10] > 0.0 && _d[10] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
-            _w[12] = _M[190]; _M[190] *= _r;
-            _w[13] = _M[205]; _M[205] *= _r;
-            _w[14] = _M[220]; _M[220] *= _r;
-            _d[12] -= _M[190] * _w[12];
-            _M[207] -= _M[205] * _w[12];
-            _d[13] -= _M[205] * _w[13];
-            _M[222] -= _M[220] * _w[12];
-            _M[223] -= _M[220] * _w[13];
-            _d[14] -= _M[220] * _w[14];
+            _w[12] = _mat[190]; _mat[190] *= _r;
+            _w[13] = _mat[205]; _mat[205] *= _r;
+            _w[14] = _mat[220]; _mat[220] *= _r;
+            _d[12] -= _mat[190] * _w[12];
+            _mat[207] -= _mat[205] * _w[12];
+            _d[13] -= _mat[205] * _w[13];
+            _mat[222] -= _mat[220] * _w[12];
+            _mat[223] -= _mat[220] * _w[13];
+            _d[14] -= _mat[220] * _w[14];
             if (!(_d[11] > 0.0 && _d[11] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[11];
-            _w[13] = _M[206]; _M[206] *= _r;
-            _w[14] = _M[221]; _M[221] *= _r;
-            _d[13] -= _M[206] * _w[13];
-            _M[223] -= _M[221] * _w[13];
-            _d[14] -= _M[221] * _w[14];
+            _w[13] = _mat[206]; _mat[206] *= _r;
+            _w[14] = _mat[221]; _mat[221] *= _r;
+            _d[13] -= _mat[206] * _w[13];
+            _mat[223] -= _mat[221] * _w[13];
+            _d[14] -= _mat[221] * _w[14];
             if (!(_d[12] < 0.0 && _d[12] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[12];
-            _w[13] = _M[207]; _M[207] *= _r;
-            _w[14] = _M[222]; _M[222] *= _r;
-            _d[13] -= _M[207] * _w[13];
-            _M[223] -= _M[222] * _w[13];
-            _d[14] -= _M[222] * _w[14];
+            _w[13] = _mat[207]; _mat[207] *= _r;
+            _w[14] = _mat[222]; _mat[222] *= _r;
+            _d[13] -= _mat[207] * _w[13];
+            _mat[223] -= _mat[222] * _w[13];
+            _d[14] -= _mat[222] * _w[14];
             if (!(_d[13] < 0.0 && _d[13] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[13];
-            _w[14] = _M[223]; _M[223] *= _r;
-            _d[14] -= _M[223] * _w[14];
+            _w[14] = _mat[223]; _mat[223] *= _r;
+            _d[14] -= _mat[223] * _w[14];
             if (!(_d[14] < 0.0 && _d[14] > -1.0e308)) { _ok = 0; break; }
         } while (0);
         (void)_w; (void)_r;
         if (_ok) {
-            z[5] -= _M[78] * z[3];
+            z[5] -= _mat[78] * z[3];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
             z[3] /= _d[3];
             z[4] /= _d[4];
             z[5] /= _d[5];
-            z[3] = z[3] - _M[78] * z[5];
+            z[3] = z[3] - _mat[78] * z[5];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
             for (i = 0; i < ROLLING_DISC_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * ROLLING_DISC_HAMILTON_NZ + j] = _M[j * ROLLING_DISC_HAMILTON_NZ + i];
-            if (rolling_disc_hamilton_lu_factor(_M, piv) != 0) return 1;
+                for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_HAMILTON_NZ + j] = _mat[j * ROLLING_DISC_HAMILTON_NZ + i];
+            if (rolling_disc_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 6; i < ROLLING_DISC_HAMILTON_NZ; ++i) z[i] = 0.0;
-            rolling_disc_hamilton_lu_solve(_M, piv, z);
+            rolling_disc_hamilton_lu_solve(_mat, piv, z);
         }
         const double _s0 = sin(x[4]);
         const double _s1 = (p[1]*p[1])*_s0*p[0];
@@ -423,20 +423,20 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
         z[13] = 2*p[1]*_s15*_s4*p[5]*z[3] + 2*p[1]*_s15*p[5]*z[5] - _s11*_s17 - _s12*_s16 - _s14*_s6 - _s16*_s7 - _s18*_s19 - _s8*z[0];
         z[14] = _s11*_s18 + _s12*_s21 + _s14*_s8*z[5] + _s16*_s8*z[3] - _s17*_s19 + _s20*_s6 + _s21*_s7 - _s8*z[1];
         if (_ok) {
-            z[13] -= _M[201] * z[6];
-            z[14] -= _M[217] * z[7];
-            z[12] -= _M[188] * z[8];
-            z[11] -= _M[174] * z[9];
-            z[13] -= _M[204] * z[9];
-            z[14] -= _M[219] * z[9];
-            z[12] -= _M[190] * z[10];
-            z[13] -= _M[205] * z[10];
-            z[14] -= _M[220] * z[10];
-            z[13] -= _M[206] * z[11];
-            z[14] -= _M[221] * z[11];
-            z[13] -= _M[207] * z[12];
-            z[14] -= _M[222] * z[12];
-            z[14] -= _M[223] * z[13];
+            z[13] -= _mat[201] * z[6];
+            z[14] -= _mat[217] * z[7];
+            z[12] -= _mat[188] * z[8];
+            z[11] -= _mat[174] * z[9];
+            z[13] -= _mat[204] * z[9];
+            z[14] -= _mat[219] * z[9];
+            z[12] -= _mat[190] * z[10];
+            z[13] -= _mat[205] * z[10];
+            z[14] -= _mat[220] * z[10];
+            z[13] -= _mat[206] * z[11];
+            z[14] -= _mat[221] * z[11];
+            z[13] -= _mat[207] * z[12];
+            z[14] -= _mat[222] * z[12];
+            z[14] -= _mat[223] * z[13];
             z[6] /= _d[6];
             z[7] /= _d[7];
             z[8] /= _d[8];
@@ -446,17 +446,17 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
             z[12] /= _d[12];
             z[13] /= _d[13];
             z[14] /= _d[14];
-            z[13] = z[13] - _M[223] * z[14];
-            z[12] = z[12] - _M[207] * z[13] - _M[222] * z[14];
-            z[11] = z[11] - _M[206] * z[13] - _M[221] * z[14];
-            z[10] = z[10] - _M[190] * z[12] - _M[205] * z[13] - _M[220] * z[14];
-            z[9] = z[9] - _M[174] * z[11] - _M[204] * z[13] - _M[219] * z[14];
-            z[8] = z[8] - _M[188] * z[12];
-            z[7] = z[7] - _M[217] * z[14];
-            z[6] = z[6] - _M[201] * z[13];
+            z[13] = z[13] - _mat[223] * z[14];
+            z[12] = z[12] - _mat[207] * z[13] - _mat[222] * z[14];
+            z[11] = z[11] - _mat[206] * z[13] - _mat[221] * z[14];
+            z[10] = z[10] - _mat[190] * z[12] - _mat[205] * z[13] - _mat[220] * z[14];
+            z[9] = z[9] - _mat[174] * z[11] - _mat[204] * z[13] - _mat[219] * z[14];
+            z[8] = z[8] - _mat[188] * z[12];
+            z[7] = z[7] - _mat[217] * z[14];
+            z[6] = z[6] - _mat[201] * z[13];
         } else { /* the second block alone: zero the first, solve, put it back */
             for (i = 0; i < 6; ++i) { _d[i] = z[i]; z[i] = 0.0; }
-            rolling_disc_hamilton_lu_solve(_M, piv, z);
+            rolling_disc_hamilton_lu_solve(_mat, piv, z);
             for (i = 0; i < 6; ++i) z[i] = _d[i];
         }
     }

@@ -155,68 +155,68 @@ static inline int sleigh_forcing(double t, const double *x, const double *p, con
 static inline int sleigh_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[SLEIGH_NZ * SLEIGH_NZ];
+    double _mat[SLEIGH_NZ * SLEIGH_NZ];
     int piv[SLEIGH_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < SLEIGH_NZ * SLEIGH_NZ; ++i) _M[i] = 0.0;
+    for (i = 0; i < SLEIGH_NZ * SLEIGH_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[2]);
     const double _w1 = cos(x[2]);
     dxdt[0] = x[3];
     dxdt[1] = x[4];
     dxdt[2] = x[5];
-    _M[0] = p[0];
-    _M[3] = -_w0;
-    _M[5] = p[0];
-    _M[7] = _w1;
-    _M[10] = p[1];
-    _M[11] = -p[2];
+    _mat[0] = p[0];
+    _mat[3] = -_w0;
+    _mat[5] = p[0];
+    _mat[7] = _w1;
+    _mat[10] = p[1];
+    _mat[11] = -p[2];
     z[0] = 0;
     z[1] = 0;
     z[2] = 0;
     z[3] = _w0*x[5]*x[4] + _w1*x[5]*x[3];
     for (i = 0; i < SLEIGH_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * SLEIGH_NZ + j] = _M[j * SLEIGH_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * SLEIGH_NZ + j] = _mat[j * SLEIGH_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds, d_k < 0 for the multipliers (range-space method). */
         double _d[SLEIGH_NZ], _w[SLEIGH_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[5];
-            _d[2] = _M[10];
-            _d[3] = _M[15];
+            _d[0] = _mat[0];
+            _d[1] = _mat[5];
+            _d[2] = _mat[10];
+            _d[3] = _mat[15];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[3] = _M[12]; _M[12] *= _r;
-            _d[3] -= _M[12] * _w[3];
+            _w[3] = _mat[12]; _mat[12] *= _r;
+            _d[3] -= _mat[12] * _w[3];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[3] = _M[13]; _M[13] *= _r;
-            _d[3] -= _M[13] * _w[3];
+            _w[3] = _mat[13]; _mat[13] *= _r;
+            _d[3] -= _mat[13] * _w[3];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[3] = _M[14]; _M[14] *= _r;
-            _d[3] -= _M[14] * _w[3];
+            _w[3] = _mat[14]; _mat[14] *= _r;
+            _d[3] -= _mat[14] * _w[3];
             if (!(_d[3] < 0.0 && _d[3] > -1.0e308)) { _ok = 0; break; }
-            z[3] -= _M[12] * z[0];
-            z[3] -= _M[13] * z[1];
-            z[3] -= _M[14] * z[2];
+            z[3] -= _mat[12] * z[0];
+            z[3] -= _mat[13] * z[1];
+            z[3] -= _mat[14] * z[2];
             z[0] /= _d[0];
             z[1] /= _d[1];
             z[2] /= _d[2];
             z[3] /= _d[3];
-            z[2] = z[2] - _M[14] * z[3];
-            z[1] = z[1] - _M[13] * z[3];
-            z[0] = z[0] - _M[12] * z[3];
+            z[2] = z[2] - _mat[14] * z[3];
+            z[1] = z[1] - _mat[13] * z[3];
+            z[0] = z[0] - _mat[12] * z[3];
         } while (0);
         (void)_w; (void)_r;
         if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
             for (i = 0; i < SLEIGH_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * SLEIGH_NZ + j] = _M[j * SLEIGH_NZ + i];
-            if (sleigh_lu_factor(_M, piv) != 0) return 1;
-            sleigh_lu_solve(_M, piv, z);
+                for (j = 0; j < i; ++j) _mat[i * SLEIGH_NZ + j] = _mat[j * SLEIGH_NZ + i];
+            if (sleigh_lu_factor(_mat, piv) != 0) return 1;
+            sleigh_lu_solve(_mat, piv, z);
         }
     }
     if (z != dxdt + SLEIGH_NQ)

@@ -168,25 +168,25 @@ static inline int sleigh_hamilton_forcing(double t, const double *x, const doubl
 static inline int sleigh_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
-    double _M[SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ];
+    double _mat[SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ];
     int piv[SLEIGH_HAMILTON_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ; ++i) _M[i] = 0.0;
-    _M[0] = p[0];
-    _M[8] = p[0];
-    _M[16] = p[1];
-    _M[24] = p[0];
-    _M[27] = -sin(x[2]);
-    _M[32] = p[0];
-    _M[34] = cos(x[2]);
-    _M[40] = p[1];
-    _M[41] = -p[2];
+    for (i = 0; i < SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ; ++i) _mat[i] = 0.0;
+    _mat[0] = p[0];
+    _mat[8] = p[0];
+    _mat[16] = p[1];
+    _mat[24] = p[0];
+    _mat[27] = -sin(x[2]);
+    _mat[32] = p[0];
+    _mat[34] = cos(x[2]);
+    _mat[40] = p[1];
+    _mat[41] = -p[2];
     z[0] = x[3];
     z[1] = x[4];
     z[2] = x[5];
     for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _M[i * SLEIGH_HAMILTON_NZ + j] = _M[j * SLEIGH_HAMILTON_NZ + i];
+        for (j = 0; j < i; ++j) _mat[i * SLEIGH_HAMILTON_NZ + j] = _mat[j * SLEIGH_HAMILTON_NZ + i];
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
          * two copies of the mass matrix, < 0 for the multipliers), then z[0..2]
@@ -194,28 +194,28 @@ static inline int sleigh_hamilton_solve(double t, const double *x, const double 
         double _d[SLEIGH_HAMILTON_NZ], _w[SLEIGH_HAMILTON_NZ], _r = 0.0;
         int _ok = 1;
         do {
-            _d[0] = _M[0];
-            _d[1] = _M[8];
-            _d[2] = _M[16];
-            _d[3] = _M[24];
-            _d[4] = _M[32];
-            _d[5] = _M[40];
-            _d[6] = _M[48];
+            _d[0] = _mat[0];
+            _d[1] = _mat[8];
+            _d[2] = _mat[16];
+            _d[3] = _mat[24];
+            _d[4] = _mat[32];
+            _d[5] = _mat[40];
+            _d[6] = _mat[48];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[6] = _M[45]; _M[45] *= _r;
-            _d[6] -= _M[45] * _w[6];
+            _w[6] = _mat[45]; _mat[45] *= _r;
+            _d[6] -= _mat[45] * _w[6];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[6] = _M[46]; _M[46] *= _r;
-            _d[6] -= _M[46] * _w[6];
+            _w[6] = _mat[46]; _mat[46] *= _r;
+            _d[6] -= _mat[46] * _w[6];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[6] = _M[47]; _M[47] *= _r;
-            _d[6] -= _M[47] * _w[6];
+            _w[6] = _mat[47]; _mat[47] *= _r;
+            _d[6] -= _mat[47] * _w[6];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
         } while (0);
         (void)_w; (void)_r;
@@ -225,29 +225,29 @@ static inline int sleigh_hamilton_solve(double t, const double *x, const double 
             z[2] /= _d[2];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
             for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _M[i * SLEIGH_HAMILTON_NZ + j] = _M[j * SLEIGH_HAMILTON_NZ + i];
-            if (sleigh_hamilton_lu_factor(_M, piv) != 0) return 1;
+                for (j = 0; j < i; ++j) _mat[i * SLEIGH_HAMILTON_NZ + j] = _mat[j * SLEIGH_HAMILTON_NZ + i];
+            if (sleigh_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 3; i < SLEIGH_HAMILTON_NZ; ++i) z[i] = 0.0;
-            sleigh_hamilton_lu_solve(_M, piv, z);
+            sleigh_hamilton_lu_solve(_mat, piv, z);
         }
         z[3] = 0;
         z[4] = 0;
         z[5] = 0;
         z[6] = z[2]*z[0]*cos(x[2]) + z[2]*z[1]*sin(x[2]);
         if (_ok) {
-            z[6] -= _M[45] * z[3];
-            z[6] -= _M[46] * z[4];
-            z[6] -= _M[47] * z[5];
+            z[6] -= _mat[45] * z[3];
+            z[6] -= _mat[46] * z[4];
+            z[6] -= _mat[47] * z[5];
             z[3] /= _d[3];
             z[4] /= _d[4];
             z[5] /= _d[5];
             z[6] /= _d[6];
-            z[5] = z[5] - _M[47] * z[6];
-            z[4] = z[4] - _M[46] * z[6];
-            z[3] = z[3] - _M[45] * z[6];
+            z[5] = z[5] - _mat[47] * z[6];
+            z[4] = z[4] - _mat[46] * z[6];
+            z[3] = z[3] - _mat[45] * z[6];
         } else { /* the second block alone: zero the first, solve, put it back */
             for (i = 0; i < 3; ++i) { _d[i] = z[i]; z[i] = 0.0; }
-            sleigh_hamilton_lu_solve(_M, piv, z);
+            sleigh_hamilton_lu_solve(_mat, piv, z);
             for (i = 0; i < 3; ++i) z[i] = _d[i];
         }
     }
