@@ -28,6 +28,9 @@ class Block:
     operations: int
 
 
+# Terms and factors print in SymPy's own (deterministic) argument order: sorting them for
+# display took about half of the emission time of large systems (N = 24 pendulum: 19 s -> 10 s).
+ORDER = "none"
 EXACT_INTEGERS = 2**53  # every integer up to this size is a double: printed as written
 
 
@@ -98,7 +101,7 @@ class CPrinter(C99CodePrinter):  # type: ignore[misc]
     """C99 printer that maps symbols to array elements and avoids non-C99 macros (M_PI)."""
 
     def __init__(self, names: Mapping[sympy.Symbol, str]) -> None:
-        super().__init__({"strict": False})
+        super().__init__({"strict": False, "order": ORDER})
         self.names = dict(names)
         self.math_macros: dict[
             sympy.Expr, str
@@ -127,7 +130,7 @@ class PyPrinter(NumPyPrinter):  # type: ignore[misc]
     """NumPy printer that maps symbols to local names."""
 
     def __init__(self, names: Mapping[sympy.Symbol, str]) -> None:
-        super().__init__({"fully_qualified_modules": True})
+        super().__init__({"fully_qualified_modules": True, "order": ORDER})
         self.names = dict(names)
 
     def _print_Symbol(self, expr: sympy.Symbol) -> str:

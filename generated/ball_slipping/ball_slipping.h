@@ -127,7 +127,7 @@ static inline int ball_slipping_mass_matrix(double t, const double *x, const dou
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_SLIPPING_NZ * BALL_SLIPPING_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0]*p[2];
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
     M[0] = p[0];
     M[6] = p[0];
     M[12] = _w0;
@@ -149,8 +149,8 @@ static inline int ball_slipping_forcing(double t, const double *x, const double 
     const double _w1 = cos(x[2]);
     const double _w2 = sin(x[3]);
     const double _w3 = _w2*x[9];
-    const double _w4 = p[5]*x[1] + x[5];
-    const double _w5 = p[5]*x[0] - x[6];
+    const double _w4 = x[5] + p[5]*x[1];
+    const double _w5 = -x[6] + p[5]*x[0];
     const double _w6 = -_w5;
     const double _w7 = p[6]/sqrt((_w4*_w4) + (_w6*_w6) + (p[7]*p[7]));
     const double _w8 = (p[1]*p[1]);
@@ -159,7 +159,7 @@ static inline int ball_slipping_forcing(double t, const double *x, const double 
     F[0] = -_w7*(_w4 + p[1]*(_w0*x[8] - _w1*_w3)) - p[3]*p[0]*sin(p[4]);
     F[1] = -_w7*(-_w5 - p[1]*(_w0*_w3 + _w1*x[8]));
     F[2] = _w9*x[8];
-    F[3] = -_w10*(_w0*_w4 - _w1*_w6 + p[1]*x[8]) - _w9*x[7];
+    F[3] = -_w10*(_w0*_w4 + p[1]*x[8] - _w1*_w6) - _w9*x[7];
     F[4] = _w10*_w2*(_w0*_w6 + _w1*_w4 - _w3*p[1]) + _w2*_w8*p[0]*p[2]*x[8]*x[7];
     return 0;
 }
@@ -174,13 +174,13 @@ static inline int ball_slipping_solve(double t, const double *x, const double *p
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_SLIPPING_NZ * BALL_SLIPPING_NZ; ++i) _mat[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0]*p[2];
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
     const double _w1 = sin(x[2]);
     const double _w2 = cos(x[2]);
     const double _w3 = sin(x[3]);
     const double _w4 = _w3*x[9];
-    const double _w5 = p[5]*x[1] + x[5];
-    const double _w6 = p[5]*x[0] - x[6];
+    const double _w5 = x[5] + p[5]*x[1];
+    const double _w6 = -x[6] + p[5]*x[0];
     const double _w7 = -_w6;
     const double _w8 = p[6]/sqrt((_w5*_w5) + (_w7*_w7) + (p[7]*p[7]));
     const double _w9 = _w0*_w4;
@@ -199,8 +199,8 @@ static inline int ball_slipping_solve(double t, const double *x, const double *p
     z[0] = -_w8*(_w5 + p[1]*(_w1*x[8] - _w2*_w4)) - p[3]*p[0]*sin(p[4]);
     z[1] = -_w8*(-_w6 - p[1]*(_w1*_w4 + _w2*x[8]));
     z[2] = _w9*x[8];
-    z[3] = -_w10*(_w1*_w5 - _w2*_w7 + p[1]*x[8]) - _w9*x[7];
-    z[4] = _w0*_w3*x[8]*x[7] + _w10*_w3*(_w1*_w7 + _w2*_w5 - _w4*p[1]);
+    z[3] = -_w10*(_w1*_w5 + p[1]*x[8] - _w2*_w7) - _w9*x[7];
+    z[4] = _w10*_w3*(_w1*_w7 + _w2*_w5 - _w4*p[1]) + _w0*_w3*x[8]*x[7];
     for (i = 0; i < BALL_SLIPPING_NZ; ++i)
         for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_NZ + j] = _mat[j * BALL_SLIPPING_NZ + i];
     {
@@ -258,29 +258,29 @@ static inline int ball_slipping_outputs(double t, const double *x, const double 
     const double _w0 = (x[5]*x[5]);
     const double _w1 = (x[6]*x[6]);
     const double _w2 = (x[8]*x[8]);
-    const double _w3 = (p[1]*p[1])*p[2];
+    const double _w3 = p[2]*(p[1]*p[1]);
     const double _w4 = 0.5*p[0];
     const double _w5 = 2*x[7];
     const double _w6 = cos(x[3]);
     const double _w7 = 2*x[9];
     const double _w8 = _w3*_w4;
     const double _w9 = _w6*x[9];
-    const double _w10 = _w2 + _w5*_w9 + (x[7]*x[7]) + (x[9]*x[9]);
+    const double _w10 = _w2 + (x[7]*x[7]) + (x[9]*x[9]) + _w5*_w9;
     const double _w11 = cos(x[2]);
     const double _w12 = sin(x[2]);
     const double _w13 = x[9]*sin(x[3]);
     const double _w14 = _w11*x[8] + _w12*_w13;
-    const double _w15 = -_w11*_w13 + _w12*x[8];
+    const double _w15 = _w12*x[8] - _w11*_w13;
     const double _w16 = _w9 + x[7];
-    const double _w17 = p[5]*x[1] + x[5];
-    const double _w18 = p[5]*x[0] - x[6];
+    const double _w17 = x[5] + p[5]*x[1];
+    const double _w18 = -x[6] + p[5]*x[0];
     const double _w19 = (_w17*_w17) + (_w18*_w18);
-    y[0] = _w0*p[0] + _w1*p[0] - _w10*_w8 + _w2*_w3*p[0] - _w4*(_w0 + _w1) + _w8*x[7]*(_w5 + _w6*_w7) + _w8*x[9]*(_w5*_w6 + _w7) + p[3]*p[0]*x[0]*sin(p[4]);
+    y[0] = _w0*p[0] + _w1*p[0] - _w10*_w8 - _w4*(_w0 + _w1) + _w2*_w3*p[0] + _w8*x[7]*(_w5 + _w6*_w7) + _w8*x[9]*(_w7 + _w5*_w6) + p[3]*p[0]*x[0]*sin(p[4]);
     y[1] = _w14;
     y[2] = _w15;
     y[3] = _w16;
-    y[4] = sqrt(((-_w14*p[1] - _w18)*(-_w14*p[1] - _w18)) + ((_w15*p[1] + _w17)*(_w15*p[1] + _w17)))/sqrt(_w19 + (p[7]*p[7]));
-    y[5] = _w4*(-(p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1])) + _w19) + _w8*(-2*p[5]*_w16 + _w10);
+    y[4] = sqrt(((_w17 + _w15*p[1])*(_w17 + _w15*p[1])) + ((-_w18 - _w14*p[1])*(-_w18 - _w14*p[1])))/sqrt(_w19 + (p[7]*p[7]));
+    y[5] = _w4*(_w19 - (p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1]))) + _w8*(_w10 - 2*p[5]*_w16);
     return 0;
 }
 

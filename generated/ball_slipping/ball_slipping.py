@@ -124,7 +124,7 @@ def _mass_matrix(t, x, p, u):
     _p6 = p[..., 6]
     _p7 = p[..., 7]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
-    _w0 = (_p1*_p1)*_p0*_p2
+    _w0 = _p0*_p2*(_p1*_p1)
     M[..., 0, 0] = _p0
     M[..., 1, 1] = _p0
     M[..., 2, 2] = _w0
@@ -164,8 +164,8 @@ def _forcing(t, x, p, u):
     _w1 = numpy.cos(_x2)
     _w2 = numpy.sin(_x3)
     _w3 = _w2*_x9
-    _w4 = _p5*_x1 + _x5
-    _w5 = _p5*_x0 - _x6
+    _w4 = _x5 + _p5*_x1
+    _w5 = -_x6 + _p5*_x0
     _w6 = -_w5
     _w7 = _p6/numpy.sqrt((_w4*_w4) + (_w6*_w6) + (_p7*_p7))
     _w8 = (_p1*_p1)
@@ -174,7 +174,7 @@ def _forcing(t, x, p, u):
     F[..., 0] = -_w7*(_w4 + _p1*(_w0*_x8 - _w1*_w3)) - _p3*_p0*numpy.sin(_p4)
     F[..., 1] = -_w7*(-_w5 - _p1*(_w0*_w3 + _w1*_x8))
     F[..., 2] = _w9*_x8
-    F[..., 3] = -_w10*(_w0*_w4 - _w1*_w6 + _p1*_x8) - _w9*_x7
+    F[..., 3] = -_w10*(_w0*_w4 + _p1*_x8 - _w1*_w6) - _w9*_x7
     F[..., 4] = _w10*_w2*(_w0*_w6 + _w1*_w4 - _w3*_p1) + _w2*_w8*_p0*_p2*_x8*_x7
     return F
 
@@ -233,13 +233,13 @@ def _columns(t, x, p, u):
     _p7 = p[7]
     dxdt = numpy.empty(x.shape)
     z = numpy.empty((NZ,) + x.shape[1:])
-    _w0 = (_p1*_p1)*_p0*_p2
+    _w0 = _p0*_p2*(_p1*_p1)
     _w1 = numpy.sin(_x2)
     _w2 = numpy.cos(_x2)
     _w3 = numpy.sin(_x3)
     _w4 = _w3*_x9
-    _w5 = _p5*_x1 + _x5
-    _w6 = _p5*_x0 - _x6
+    _w5 = _x5 + _p5*_x1
+    _w6 = -_x6 + _p5*_x0
     _w7 = -_w6
     _w8 = _p6/numpy.sqrt((_w5*_w5) + (_w7*_w7) + (_p7*_p7))
     _w9 = _w0*_w4
@@ -259,9 +259,9 @@ def _columns(t, x, p, u):
     _F1 = -_w8*(-_w6 - _p1*(_w1*_w4 + _w2*_x8))
     del _w6, _w8
     _F2 = _w9*_x8
-    _F3 = -_w10*(_w1*_w5 - _w2*_w7 + _p1*_x8) - _w9*_x7
+    _F3 = -_w10*(_w1*_w5 + _p1*_x8 - _w2*_w7) - _w9*_x7
     del _w9
-    _F4 = _w0*_w3*_x8*_x7 + _w10*_w3*(_w1*_w7 + _w2*_w5 - _w4*_p1)
+    _F4 = _w10*_w3*(_w1*_w7 + _w2*_w5 - _w4*_p1) + _w0*_w3*_x8*_x7
     del _w0, _w1, _w2, _w3, _w4, _w5, _w7, _w10
     try:  # sparse LDLᵀ, pivots > 0 for the mass matrix
         _inverse_pivot(_M0_0, True)  # the sign test only
@@ -362,27 +362,27 @@ def _outputs(t, x, p, u):
     _w0 = (_x5*_x5)
     _w1 = (_x6*_x6)
     _w2 = (_x8*_x8)
-    _w3 = (_p1*_p1)*_p2
+    _w3 = _p2*(_p1*_p1)
     _w4 = 0.5*_p0
     _w5 = 2*_x7
     _w6 = numpy.cos(_x3)
     _w7 = 2*_x9
     _w8 = _w3*_w4
     _w9 = _w6*_x9
-    _w10 = _w2 + _w5*_w9 + (_x7*_x7) + (_x9*_x9)
+    _w10 = _w2 + (_x7*_x7) + (_x9*_x9) + _w5*_w9
     _w11 = numpy.cos(_x2)
     _w12 = numpy.sin(_x2)
     _w13 = _x9*numpy.sin(_x3)
     _w14 = _w11*_x8 + _w12*_w13
-    _w15 = -_w11*_w13 + _w12*_x8
+    _w15 = _w12*_x8 - _w11*_w13
     _w16 = _w9 + _x7
-    _w17 = _p5*_x1 + _x5
-    _w18 = _p5*_x0 - _x6
+    _w17 = _x5 + _p5*_x1
+    _w18 = -_x6 + _p5*_x0
     _w19 = (_w17*_w17) + (_w18*_w18)
-    y[..., 0] = _w0*_p0 + _w1*_p0 - _w10*_w8 + _w2*_w3*_p0 - _w4*(_w0 + _w1) + _w8*_x7*(_w5 + _w6*_w7) + _w8*_x9*(_w5*_w6 + _w7) + _p3*_p0*_x0*numpy.sin(_p4)
+    y[..., 0] = _w0*_p0 + _w1*_p0 - _w10*_w8 - _w4*(_w0 + _w1) + _w2*_w3*_p0 + _w8*_x7*(_w5 + _w6*_w7) + _w8*_x9*(_w7 + _w5*_w6) + _p3*_p0*_x0*numpy.sin(_p4)
     y[..., 1] = _w14
     y[..., 2] = _w15
     y[..., 3] = _w16
-    y[..., 4] = numpy.sqrt(((-_w14*_p1 - _w18)*(-_w14*_p1 - _w18)) + ((_w15*_p1 + _w17)*(_w15*_p1 + _w17)))/numpy.sqrt(_w19 + (_p7*_p7))
-    y[..., 5] = _w4*(-(_p5*_p5)*((_x0*_x0) + (_x1*_x1)) + _w19) + _w8*(-2*_p5*_w16 + _w10)
+    y[..., 4] = numpy.sqrt(((_w17 + _w15*_p1)*(_w17 + _w15*_p1)) + ((-_w18 - _w14*_p1)*(-_w18 - _w14*_p1)))/numpy.sqrt(_w19 + (_p7*_p7))
+    y[..., 5] = _w4*(_w19 - (_p5*_p5)*((_x0*_x0) + (_x1*_x1))) + _w8*(_w10 - 2*_p5*_w16)
     return y

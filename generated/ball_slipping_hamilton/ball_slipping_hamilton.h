@@ -128,7 +128,7 @@ static inline int ball_slipping_hamilton_mass_matrix(double t, const double *x, 
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ * BALL_SLIPPING_HAMILTON_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0]*p[2];
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
     M[0] = p[0];
     M[6] = p[0];
     M[12] = _w0;
@@ -164,7 +164,7 @@ static inline int ball_slipping_hamilton_solve(double t, const double *x, const 
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ * BALL_SLIPPING_HAMILTON_NZ; ++i) _mat[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0]*p[2];
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
     _mat[0] = p[0];
     _mat[6] = p[0];
     _mat[12] = _w0;
@@ -218,8 +218,8 @@ static inline int ball_slipping_hamilton_solve(double t, const double *x, const 
     const double _r1 = cos(x[2]);
     const double _r2 = sin(x[3]);
     const double _r3 = _r2*z[4];
-    const double _r4 = p[5]*x[1] + z[0];
-    const double _r5 = p[5]*x[0] - z[1];
+    const double _r4 = z[0] + p[5]*x[1];
+    const double _r5 = -z[1] + p[5]*x[0];
     const double _r6 = -_r5;
     const double _r7 = p[6]/sqrt((_r4*_r4) + (_r6*_r6) + (p[7]*p[7]));
     const double _r8 = _r7*p[1];
@@ -231,7 +231,7 @@ static inline int ball_slipping_hamilton_solve(double t, const double *x, const 
     dxdt[5] = -_r7*(_r4 + p[1]*(_r0*z[3] - _r1*_r3)) - p[3]*p[0]*sin(p[4]);
     dxdt[6] = -_r7*(-_r5 - p[1]*(_r0*_r3 + _r1*z[3]));
     dxdt[7] = 0;
-    dxdt[8] = -_r3*(p[1]*p[1])*p[0]*p[2]*z[2] - _r8*(_r0*_r4 - _r1*_r6 + p[1]*z[3]);
+    dxdt[8] = -_r8*(_r0*_r4 + p[1]*z[3] - _r1*_r6) - _r3*p[0]*p[2]*z[2]*(p[1]*p[1]);
     dxdt[9] = _r2*_r8*(_r0*_r6 + _r1*_r4 - _r3*p[1]);
     return 0;
 }
@@ -254,30 +254,30 @@ static inline int ball_slipping_hamilton_outputs(double t, const double *x, cons
     const double _w0 = (_z[0]*_z[0]);
     const double _w1 = (_z[1]*_z[1]);
     const double _w2 = (_z[3]*_z[3]);
-    const double _w3 = (p[1]*p[1])*p[2];
+    const double _w3 = p[2]*(p[1]*p[1]);
     const double _w4 = 2*_z[2];
     const double _w5 = cos(x[3]);
     const double _w6 = 2*_z[4];
     const double _w7 = 0.5*p[0];
     const double _w8 = _w3*_w7;
     const double _w9 = _w5*_z[4];
-    const double _w10 = _w2 + _w4*_w9 + (_z[2]*_z[2]) + (_z[4]*_z[4]);
+    const double _w10 = _w2 + (_z[2]*_z[2]) + (_z[4]*_z[4]) + _w4*_w9;
     const double _w11 = -_w10*_w8 - _w7*(_w0 + _w1) + p[3]*p[0]*x[0]*sin(p[4]);
     const double _w12 = cos(x[2]);
     const double _w13 = sin(x[2]);
     const double _w14 = _z[4]*sin(x[3]);
     const double _w15 = _w12*_z[3] + _w13*_w14;
-    const double _w16 = -_w12*_w14 + _w13*_z[3];
+    const double _w16 = _w13*_z[3] - _w12*_w14;
     const double _w17 = _w9 + _z[2];
-    const double _w18 = p[5]*x[1] + _z[0];
-    const double _w19 = p[5]*x[0] - _z[1];
+    const double _w18 = _z[0] + p[5]*x[1];
+    const double _w19 = -_z[1] + p[5]*x[0];
     const double _w20 = (_w18*_w18) + (_w19*_w19);
-    y[0] = _w0*p[0] + _w1*p[0] + _w11 + _w2*_w3*p[0] + _w8*_z[2]*(_w4 + _w5*_w6) + _w8*_z[4]*(_w4*_w5 + _w6);
+    y[0] = _w11 + _w0*p[0] + _w1*p[0] + _w2*_w3*p[0] + _w8*_z[2]*(_w4 + _w5*_w6) + _w8*_z[4]*(_w6 + _w4*_w5);
     y[1] = _w15;
     y[2] = _w16;
     y[3] = _w17;
-    y[4] = sqrt(((-_w15*p[1] - _w19)*(-_w15*p[1] - _w19)) + ((_w16*p[1] + _w18)*(_w16*p[1] + _w18)))/sqrt(_w20 + (p[7]*p[7]));
-    y[5] = _w7*(-(p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1])) + _w20) + _w8*(-2*p[5]*_w17 + _w10);
+    y[4] = sqrt(((_w18 + _w16*p[1])*(_w18 + _w16*p[1])) + ((-_w19 - _w15*p[1])*(-_w19 - _w15*p[1])))/sqrt(_w20 + (p[7]*p[7]));
+    y[5] = _w7*(_w20 - (p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1]))) + _w8*(_w10 - 2*p[5]*_w17);
     y[6] = _w11 + x[8]*_z[3] + x[7]*_z[2] + x[9]*_z[4] + x[5]*_z[0] + x[6]*_z[1];
     return 0;
 }

@@ -134,7 +134,7 @@ static inline int ball_turntable_mass_matrix(double t, const double *x, const do
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0]*p[2];
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
     const double _w1 = p[1]*sin(x[2]);
     const double _w2 = p[1]*cos(x[2]);
     const double _w3 = sin(x[3]);
@@ -176,8 +176,8 @@ static inline int ball_turntable_forcing(double t, const double *x, const double
     F[2] = _w2*x[8];
     F[3] = -_w2*x[7];
     F[4] = _w0*_w1*p[0]*p[2]*x[8]*x[7];
-    F[5] = -p[5]*x[6] - _w3*_w5 + _w3*_w9*p[1]*x[8]*x[9] - _w7*_w8;
-    F[6] = p[5]*x[5] + _w3*_w8*x[9] - _w5*_w6 + _w7*_w9*p[1]*x[8];
+    F[5] = -p[5]*x[6] - _w3*_w5 - _w7*_w8 + _w3*_w9*p[1]*x[8]*x[9];
+    F[6] = p[5]*x[5] - _w5*_w6 + _w3*_w8*x[9] + _w7*_w9*p[1]*x[8];
     return 0;
 }
 
@@ -191,7 +191,7 @@ static inline int ball_turntable_solve(double t, const double *x, const double *
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ; ++i) _mat[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0]*p[2];
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
     const double _w1 = cos(x[3]);
     const double _w2 = p[1]*sin(x[2]);
     const double _w3 = cos(x[2]);
@@ -225,8 +225,8 @@ static inline int ball_turntable_solve(double t, const double *x, const double *
     z[2] = _w8*_w9;
     z[3] = -_w10*_w9;
     z[4] = _w11*_w9;
-    z[5] = -p[5]*x[6] + _w1*_w3*p[1]*x[8]*x[9] - _w10*_w7 - _w11*_w4;
-    z[6] = p[5]*x[5] + _w1*_w2*_w8 + _w10*_w6 - _w11*_w2;
+    z[5] = -p[5]*x[6] - _w10*_w7 - _w11*_w4 + _w1*_w3*p[1]*x[8]*x[9];
+    z[6] = p[5]*x[5] + _w10*_w6 - _w11*_w2 + _w1*_w2*_w8;
     for (i = 0; i < BALL_TURNTABLE_NZ; ++i)
         for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_NZ + j] = _mat[j * BALL_TURNTABLE_NZ + i];
     {
@@ -326,14 +326,14 @@ static inline int ball_turntable_outputs(double t, const double *x, const double
     const double _w0 = (x[5]*x[5]);
     const double _w1 = (x[6]*x[6]);
     const double _w2 = (x[8]*x[8]);
-    const double _w3 = (p[1]*p[1])*p[2];
+    const double _w3 = p[2]*(p[1]*p[1]);
     const double _w4 = 0.5*p[0];
     const double _w5 = 2*x[7];
     const double _w6 = cos(x[3]);
     const double _w7 = 2*x[9];
     const double _w8 = _w3*_w4;
     const double _w9 = _w6*x[9];
-    const double _w10 = _w2 + _w5*_w9 + (x[7]*x[7]) + (x[9]*x[9]);
+    const double _w10 = _w2 + (x[7]*x[7]) + (x[9]*x[9]) + _w5*_w9;
     const double _w11 = cos(x[2]);
     const double _w12 = _w11*x[8];
     const double _w13 = sin(x[2]);
@@ -343,22 +343,22 @@ static inline int ball_turntable_outputs(double t, const double *x, const double
     const double _w17 = _w13*x[8];
     const double _w18 = _w11*_w15;
     const double _w19 = _w9 + x[7];
-    const double _w20 = p[5]*x[1] + x[5];
-    const double _w21 = p[5]*x[0] - x[6];
+    const double _w20 = x[5] + p[5]*x[1];
+    const double _w21 = -x[6] + p[5]*x[0];
     const double _w22 = _w13*p[1];
-    y[0] = _w0*p[0] + _w1*p[0] - _w10*_w8 + _w2*_w3*p[0] - _w4*(_w0 + _w1) + _w8*x[7]*(_w5 + _w6*_w7) + _w8*x[9]*(_w5*_w6 + _w7) + p[3]*p[0]*x[0]*sin(p[4]);
+    y[0] = _w0*p[0] + _w1*p[0] - _w10*_w8 - _w4*(_w0 + _w1) + _w2*_w3*p[0] + _w8*x[7]*(_w5 + _w6*_w7) + _w8*x[9]*(_w7 + _w5*_w6) + p[3]*p[0]*x[0]*sin(p[4]);
     y[1] = _w12 + _w16;
     y[2] = _w17 - _w18;
     y[3] = _w19;
-    y[4] = _w4*(-(p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1])) + (_w20*_w20) + (_w21*_w21)) + _w8*(-2*p[5]*_w19 + _w10);
+    y[4] = _w4*((_w20*_w20) + (_w21*_w21) - (p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1]))) + _w8*(_w10 - 2*p[5]*_w19);
     y[5] = _z[5];
     y[6] = _z[6];
-    y[7] = _w17*p[1] - _w18*p[1] + _w20;
-    y[8] = -_w12*p[1] - _w16*p[1] - _w21;
+    y[7] = _w20 + _w17*p[1] - _w18*p[1];
+    y[8] = -_w21 - _w12*p[1] - _w16*p[1];
     y[9] = -_z[5];
     y[10] = -_z[6];
-    y[11] = _w11*p[1]*_z[6] - _w22*_z[5];
-    y[12] = _w11*_w14*p[1]*_z[5] + _w14*_w22*_z[6];
+    y[11] = -_w22*_z[5] + _w11*p[1]*_z[6];
+    y[12] = _w14*_w22*_z[6] + _w11*_w14*p[1]*_z[5];
     return 0;
 }
 

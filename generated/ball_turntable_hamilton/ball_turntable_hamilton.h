@@ -135,7 +135,7 @@ static inline int ball_turntable_hamilton_mass_matrix(double t, const double *x,
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0]*p[2];
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
     const double _w1 = _w0*cos(x[3]);
     const double _w2 = p[1]*sin(x[2]);
     const double _w3 = p[1]*cos(x[2]);
@@ -195,8 +195,8 @@ static inline int ball_turntable_hamilton_forcing(double t, const double *x, con
     F[7] = _w2*_z[3];
     F[8] = -_w2*_z[2];
     F[9] = _w0*_w1*p[0]*p[2]*_z[3]*_z[2];
-    F[10] = -p[5]*_z[1] - _w3*_w5 + _w3*_w9*p[1]*_z[3]*_z[4] - _w7*_w8;
-    F[11] = p[5]*_z[0] + _w3*_w8*_z[4] - _w5*_w6 + _w7*_w9*p[1]*_z[3];
+    F[10] = -p[5]*_z[1] - _w3*_w5 - _w7*_w8 + _w3*_w9*p[1]*_z[3]*_z[4];
+    F[11] = p[5]*_z[0] - _w5*_w6 + _w3*_w8*_z[4] + _w7*_w9*p[1]*_z[3];
     return 0;
 }
 
@@ -210,7 +210,7 @@ static inline int ball_turntable_hamilton_solve(double t, const double *x, const
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ; ++i) _mat[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0]*p[2];
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
     const double _w1 = _w0*cos(x[3]);
     const double _w2 = p[1]*sin(x[2]);
     const double _w3 = p[1]*cos(x[2]);
@@ -330,8 +330,8 @@ static inline int ball_turntable_hamilton_solve(double t, const double *x, const
         z[7] = _s2*z[3];
         z[8] = -_s2*z[2];
         z[9] = _s0*_s1*p[0]*p[2]*z[3]*z[2];
-        z[10] = -p[5]*z[1] - _s3*_s5 + _s3*_s9*p[1]*z[3]*z[4] - _s7*_s8;
-        z[11] = p[5]*z[0] + _s3*_s8*z[4] - _s5*_s6 + _s7*_s9*p[1]*z[3];
+        z[10] = -p[5]*z[1] - _s3*_s5 - _s7*_s8 + _s3*_s9*p[1]*z[3]*z[4];
+        z[11] = p[5]*z[0] - _s5*_s6 + _s3*_s8*z[4] + _s7*_s9*p[1]*z[3];
         if (_ok) {
             z[10] -= _mat[125] * z[5];
             z[11] -= _mat[138] * z[6];
@@ -369,10 +369,10 @@ static inline int ball_turntable_hamilton_solve(double t, const double *x, const
     dxdt[2] = z[2];
     dxdt[3] = z[3];
     dxdt[4] = z[4];
-    dxdt[5] = -p[3]*p[0]*sin(p[4]) - z[10];
+    dxdt[5] = -z[10] - p[3]*p[0]*sin(p[4]);
     dxdt[6] = -z[11];
     dxdt[7] = 0;
-    dxdt[8] = -_r0*z[10] + _r1*p[1]*z[11] - _r2*(p[1]*p[1])*p[0]*p[2]*z[2]*z[4];
+    dxdt[8] = -_r0*z[10] + _r1*p[1]*z[11] - _r2*p[0]*p[2]*z[2]*z[4]*(p[1]*p[1]);
     dxdt[9] = _r0*_r2*z[11] + _r1*_r2*p[1]*z[10];
     return 0;
 }
@@ -395,14 +395,14 @@ static inline int ball_turntable_hamilton_outputs(double t, const double *x, con
     const double _w0 = (_z[0]*_z[0]);
     const double _w1 = (_z[1]*_z[1]);
     const double _w2 = (_z[3]*_z[3]);
-    const double _w3 = (p[1]*p[1])*p[2];
+    const double _w3 = p[2]*(p[1]*p[1]);
     const double _w4 = 2*_z[2];
     const double _w5 = cos(x[3]);
     const double _w6 = 2*_z[4];
     const double _w7 = 0.5*p[0];
     const double _w8 = _w3*_w7;
     const double _w9 = _w5*_z[4];
-    const double _w10 = _w2 + _w4*_w9 + (_z[2]*_z[2]) + (_z[4]*_z[4]);
+    const double _w10 = _w2 + (_z[2]*_z[2]) + (_z[4]*_z[4]) + _w4*_w9;
     const double _w11 = -_w10*_w8 - _w7*(_w0 + _w1) + p[3]*p[0]*x[0]*sin(p[4]);
     const double _w12 = cos(x[2]);
     const double _w13 = _w12*_z[3];
@@ -413,22 +413,22 @@ static inline int ball_turntable_hamilton_outputs(double t, const double *x, con
     const double _w18 = _w14*_z[3];
     const double _w19 = _w12*_w16;
     const double _w20 = _w9 + _z[2];
-    const double _w21 = p[5]*x[1] + _z[0];
-    const double _w22 = p[5]*x[0] - _z[1];
+    const double _w21 = _z[0] + p[5]*x[1];
+    const double _w22 = -_z[1] + p[5]*x[0];
     const double _w23 = _w14*p[1];
-    y[0] = _w0*p[0] + _w1*p[0] + _w11 + _w2*_w3*p[0] + _w8*_z[2]*(_w4 + _w5*_w6) + _w8*_z[4]*(_w4*_w5 + _w6);
+    y[0] = _w11 + _w0*p[0] + _w1*p[0] + _w2*_w3*p[0] + _w8*_z[2]*(_w4 + _w5*_w6) + _w8*_z[4]*(_w6 + _w4*_w5);
     y[1] = _w13 + _w17;
     y[2] = _w18 - _w19;
     y[3] = _w20;
-    y[4] = _w7*(-(p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1])) + (_w21*_w21) + (_w22*_w22)) + _w8*(-2*p[5]*_w20 + _w10);
+    y[4] = _w7*((_w21*_w21) + (_w22*_w22) - (p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1]))) + _w8*(_w10 - 2*p[5]*_w20);
     y[5] = _z[10];
     y[6] = _z[11];
-    y[7] = _w18*p[1] - _w19*p[1] + _w21;
-    y[8] = -_w13*p[1] - _w17*p[1] - _w22;
+    y[7] = _w21 + _w18*p[1] - _w19*p[1];
+    y[8] = -_w22 - _w13*p[1] - _w17*p[1];
     y[9] = -_z[10];
     y[10] = -_z[11];
-    y[11] = _w12*p[1]*_z[11] - _w23*_z[10];
-    y[12] = _w12*_w15*p[1]*_z[10] + _w15*_w23*_z[11];
+    y[11] = -_w23*_z[10] + _w12*p[1]*_z[11];
+    y[12] = _w15*_w23*_z[11] + _w12*_w15*p[1]*_z[10];
     y[13] = _w11 + x[8]*_z[3] + x[7]*_z[2] + x[9]*_z[4] + x[5]*_z[0] + x[6]*_z[1];
     return 0;
 }

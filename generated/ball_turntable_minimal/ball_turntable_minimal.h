@@ -124,12 +124,12 @@ static inline int ball_turntable_minimal_mass_matrix(double t, const double *x, 
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     const double _w1 = _w0*p[2];
     M[0] = _w1;
     M[2] = _w1*cos(x[3]);
     M[4] = _w0 + _w1;
-    M[8] = _w0*((sin(x[3]))*(sin(x[3]))) + _w1;
+    M[8] = _w1 + _w0*((sin(x[3]))*(sin(x[3])));
     for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i) {
         int j;
         for (j = 0; j < i; ++j) M[i * BALL_TURNTABLE_MINIMAL_NZ + j] = M[j * BALL_TURNTABLE_MINIMAL_NZ + i];
@@ -156,8 +156,8 @@ static inline int ball_turntable_minimal_forcing(double t, const double *x, cons
     const double _w12 = _w1 + _w2;
     const double _w13 = _w0*p[1];
     F[0] = _w2*_w3;
-    F[1] = _w10*_w5*x[1] - _w11*x[7] - _w12*x[5]*x[7] + _w6*_w7 - _w6*_w8*x[0];
-    F[2] = -_w1*_w3*cos(x[3]) + _w10*_w13*x[0] + _w11*x[6] + _w12*x[6]*x[5] + _w13*_w4*_w8*x[1] - _w13*_w7*_w9;
+    F[1] = _w6*_w7 - _w11*x[7] + _w10*_w5*x[1] - _w12*x[5]*x[7] - _w6*_w8*x[0];
+    F[2] = _w11*x[6] + _w10*_w13*x[0] + _w12*x[6]*x[5] - _w1*_w3*cos(x[3]) - _w13*_w7*_w9 + _w13*_w4*_w8*x[1];
     return 0;
 }
 
@@ -177,7 +177,7 @@ static inline int ball_turntable_minimal_solve(double t, const double *x, const 
     const double _w3 = cos(x[2]);
     const double _w4 = _w2*x[7];
     const double _w5 = _w0*p[1];
-    const double _w6 = (p[1]*p[1])*p[0];
+    const double _w6 = p[0]*(p[1]*p[1]);
     const double _w7 = _w6*p[2];
     const double _w8 = cos(x[3]);
     const double _w9 = _w5*p[0];
@@ -198,10 +198,10 @@ static inline int ball_turntable_minimal_solve(double t, const double *x, const 
     _mat[0] = _w7;
     _mat[2] = _w7*_w8;
     _mat[4] = _w6 + _w7;
-    _mat[8] = (_w2*_w2)*_w6 + _w7;
+    _mat[8] = _w7 + _w6*(_w2*_w2);
     z[0] = _w4*_w7*x[6];
     z[1] = _w10*_w9 + _w12*_w13 - _w15*x[7] - _w16*_w9 - _w17*x[5]*x[7];
-    z[2] = -_w10*_w18 + _w12*_w2*_w9 - _w14*_w8*x[6]*x[7] + _w15*x[6] + _w16*_w18 + _w17*x[6]*x[5];
+    z[2] = _w15*x[6] + _w16*_w18 - _w10*_w18 + _w12*_w2*_w9 + _w17*x[6]*x[5] - _w14*_w8*x[6]*x[7];
     for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i)
         for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _mat[j * BALL_TURNTABLE_MINIMAL_NZ + i];
     {
@@ -254,7 +254,7 @@ static inline int ball_turntable_minimal_outputs(double t, const double *x, cons
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[3]*p[0]*sin(p[4]);
     const double _w1 = (x[6]*x[6]);
-    const double _w2 = (p[1]*p[1])*p[2];
+    const double _w2 = p[2]*(p[1]*p[1]);
     const double _w3 = 2*x[5];
     const double _w4 = cos(x[3]);
     const double _w5 = 2*x[7];
@@ -268,25 +268,25 @@ static inline int ball_turntable_minimal_outputs(double t, const double *x, cons
     const double _w13 = _w12*x[7];
     const double _w14 = _w11*_w13;
     const double _w15 = _w10 + _w14*p[1];
-    const double _w16 = p[5]*x[0] + _w15;
+    const double _w16 = _w15 + p[5]*x[0];
     const double _w17 = (_w16*_w16);
     const double _w18 = _w11*x[6];
     const double _w19 = _w18*p[1];
-    const double _w20 = -_w12*_w8*p[1]*x[7] + _w19;
-    const double _w21 = -p[5]*x[1] - _w20;
+    const double _w20 = _w19 - _w12*_w8*p[1]*x[7];
+    const double _w21 = -_w20 - p[5]*x[1];
     const double _w22 = (_w21*_w21);
     const double _w23 = _w4*x[7];
-    const double _w24 = _w1 + _w23*_w3 + (x[5]*x[5]) + (x[7]*x[7]);
+    const double _w24 = _w1 + (x[5]*x[5]) + (x[7]*x[7]) + _w23*_w3;
     const double _w25 = _w23 + x[5];
     const double _w26 = -_w20;
     const double _w27 = p[1]*_z[1];
     const double _w28 = _w12*p[1]*_z[2];
-    y[0] = _w0*x[0] + _w1*_w2*p[0] + _w17*p[0] + _w22*p[0] - _w24*_w7 - _w6*(_w17 + _w22) + _w7*x[5]*(_w3 + _w4*_w5) + _w7*x[7]*(_w3*_w4 + _w5);
+    y[0] = _w0*x[0] + _w17*p[0] + _w22*p[0] - _w24*_w7 - _w6*(_w17 + _w22) + _w1*_w2*p[0] + _w7*x[5]*(_w3 + _w4*_w5) + _w7*x[7]*(_w5 + _w3*_w4);
     y[1] = _w14 + _w9;
-    y[2] = -_w13*_w8 + _w18;
+    y[2] = _w18 - _w13*_w8;
     y[3] = _w25;
-    y[4] = _w6*(-(p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1])) + (_w15*_w15) + (_w26*_w26)) + _w7*(-2*p[5]*_w25 + _w24);
-    y[5] = -_w0 - p[0]*(-p[5]*_w16 + _w10*_w23 - _w11*_w27 - _w15*x[5] + _w28*_w8);
+    y[4] = _w6*((_w15*_w15) + (_w26*_w26) - (p[5]*p[5])*((x[0]*x[0]) + (x[1]*x[1]))) + _w7*(_w24 - 2*p[5]*_w25);
+    y[5] = -_w0 - p[0]*(_w10*_w23 + _w28*_w8 - p[5]*_w16 - _w11*_w27 - _w15*x[5]);
     y[6] = 0;
     y[7] = -p[0]*(p[5]*_w21 + _w11*_w28 + _w19*_w23 + _w26*x[5] + _w27*_w8);
     y[8] = 0;

@@ -61,7 +61,7 @@ static inline int damped_pendulum_mass_matrix(double t, const double *x, const d
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < DAMPED_PENDULUM_NZ * DAMPED_PENDULUM_NZ; ++i) M[i] = 0.0;
-    M[0] = (p[1]*p[1])*p[0];
+    M[0] = p[0]*(p[1]*p[1]);
     return 0;
 }
 
@@ -82,7 +82,7 @@ static inline int damped_pendulum_solve(double t, const double *x, const double 
     int i;
     (void)t; (void)x; (void)p; (void)u;
     dxdt[0] = x[1];
-    _m[0] = (p[1]*p[1])*p[0];
+    _m[0] = p[0]*(p[1]*p[1]);
     z[0] = -p[3]*x[1] - p[2]*p[1]*p[0]*sin(x[0]);
     for (i = 0; i < DAMPED_PENDULUM_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
@@ -106,7 +106,7 @@ static inline int damped_pendulum_outputs(double t, const double *x, const doubl
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (x[1]*x[1]);
-    y[0] = 0.5*_w0*(p[1]*p[1])*p[0] - p[2]*p[1]*p[0]*cos(x[0]);
+    y[0] = 0.5*_w0*p[0]*(p[1]*p[1]) - p[2]*p[1]*p[0]*cos(x[0]);
     y[1] = -_w0*p[3];
     return 0;
 }

@@ -112,7 +112,7 @@ def _mass_matrix(t, x, p, u):
     _p2 = p[..., 2]
     _p3 = p[..., 3]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
-    M[..., 0, 0] = (_p1*_p1)*_p0
+    M[..., 0, 0] = _p0*(_p1*_p1)
     return M
 
 
@@ -178,7 +178,7 @@ def _columns(t, x, p, u):
     Md = numpy.empty(z.shape)
     F = numpy.empty(z.shape)
     dxdt[0] = _x1
-    Md[0] = (_p1*_p1)*_p0
+    Md[0] = _p0*(_p1*_p1)
     F[0] = -_p3*_x1 - _p2*_p1*_p0*numpy.sin(_x0)
     if not numpy.all(Md != 0.0):
         raise numpy.linalg.LinAlgError("singular mass matrix")
@@ -206,6 +206,6 @@ def _outputs(t, x, p, u):
     _p3 = p[..., 3]
     y = numpy.empty(x.shape[:-1] + (NY,))
     _w0 = (_x1*_x1)
-    y[..., 0] = 0.5*_w0*(_p1*_p1)*_p0 - _p2*_p1*_p0*numpy.cos(_x0)
+    y[..., 0] = 0.5*_w0*_p0*(_p1*_p1) - _p2*_p1*_p0*numpy.cos(_x0)
     y[..., 1] = -_w0*_p3
     return y

@@ -62,7 +62,7 @@ static inline int damped_pendulum_hamilton_mass_matrix(double t, const double *x
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < DAMPED_PENDULUM_HAMILTON_NZ * DAMPED_PENDULUM_HAMILTON_NZ; ++i) M[i] = 0.0;
-    M[0] = (p[1]*p[1])*p[0];
+    M[0] = p[0]*(p[1]*p[1]);
     return 0;
 }
 
@@ -82,7 +82,7 @@ static inline int damped_pendulum_hamilton_solve(double t, const double *x, cons
     double _m[DAMPED_PENDULUM_HAMILTON_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    _m[0] = (p[1]*p[1])*p[0];
+    _m[0] = p[0]*(p[1]*p[1]);
     z[0] = x[1];
     for (i = 0; i < DAMPED_PENDULUM_HAMILTON_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
@@ -111,8 +111,8 @@ static inline int damped_pendulum_hamilton_outputs(double t, const double *x, co
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[2]*p[1]*p[0]*cos(x[0]);
     const double _w1 = (_z[0]*_z[0]);
-    const double _w2 = 0.5*_w1*(p[1]*p[1])*p[0];
-    y[0] = -_w0 + _w2;
+    const double _w2 = 0.5*_w1*p[0]*(p[1]*p[1]);
+    y[0] = _w2 - _w0;
     y[1] = -_w1*p[3];
     y[2] = -_w0 - _w2 + x[1]*_z[0];
     return 0;

@@ -112,7 +112,7 @@ def _mass_matrix(t, x, p, u):
     _p2 = p[..., 2]
     _p3 = p[..., 3]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
-    M[..., 0, 0] = (_p1*_p1)*_p0
+    M[..., 0, 0] = _p0*(_p1*_p1)
     return M
 
 
@@ -177,7 +177,7 @@ def _columns(t, x, p, u):
     z = numpy.empty((NZ,) + x.shape[1:])
     Md = numpy.empty(z.shape)
     F = numpy.empty(z.shape)
-    Md[0] = (_p1*_p1)*_p0
+    Md[0] = _p0*(_p1*_p1)
     F[0] = _x1
     if not numpy.all(Md != 0.0):
         raise numpy.linalg.LinAlgError("singular mass matrix")
@@ -210,8 +210,8 @@ def _outputs(t, x, p, u):
     y = numpy.empty(x.shape[:-1] + (NY,))
     _w0 = _p2*_p1*_p0*numpy.cos(_x0)
     _w1 = (_z0*_z0)
-    _w2 = 0.5*_w1*(_p1*_p1)*_p0
-    y[..., 0] = -_w0 + _w2
+    _w2 = 0.5*_w1*_p0*(_p1*_p1)
+    y[..., 0] = _w2 - _w0
     y[..., 1] = -_w1*_p3
     y[..., 2] = -_w0 - _w2 + _x1*_z0
     return y

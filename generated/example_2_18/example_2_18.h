@@ -70,7 +70,7 @@ static inline int example_2_18_solve(double t, const double *x, const double *p,
     const double _w0 = cos(x[1]);
     const double _w1 = cos(x[0]);
     dxdt[0] = -_w0 - 2*_w1;
-    dxdt[1] = -2*_w0 - _w1;
+    dxdt[1] = -_w1 - 2*_w0;
     return 0;
 }
 

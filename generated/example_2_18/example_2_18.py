@@ -166,7 +166,7 @@ def _columns(t, x, p, u):
     _w0 = numpy.cos(_x1)
     _w1 = numpy.cos(_x0)
     dxdt[0] = -_w0 - 2*_w1
-    dxdt[1] = -2*_w0 - _w1
+    dxdt[1] = -_w1 - 2*_w0
     del _w0, _w1
     if not numpy.all(Md != 0.0):
         raise numpy.linalg.LinAlgError("singular mass matrix")

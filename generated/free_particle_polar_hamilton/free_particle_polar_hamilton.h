@@ -116,7 +116,7 @@ static inline int free_particle_polar_hamilton_outputs(double t, const double *x
     const double _w0 = (_z[0]*_z[0]);
     const double _w1 = (x[0]*x[0])*(_z[1]*_z[1]);
     const double _w2 = -0.5*p[0]*(_w0 + _w1);
-    y[0] = _w0*p[0] + _w1*p[0] + _w2;
+    y[0] = _w2 + _w0*p[0] + _w1*p[0];
     y[1] = x[0]*cos(x[1]);
     y[2] = x[0]*sin(x[1]);
     y[3] = x[3];

@@ -68,7 +68,7 @@ static inline int kepler_mass_matrix(double t, const double *x, const double *p,
 static inline int kepler_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
-    F[0] = -p[0]/(x[0]*x[0]) + x[0]*(x[3]*x[3]);
+    F[0] = x[0]*(x[3]*x[3]) - p[0]/(x[0]*x[0]);
     F[1] = -2*x[0]*x[2]*x[3];
     return 0;
 }
@@ -115,8 +115,8 @@ static inline int kepler_outputs(double t, const double *x, const double *p, con
     const double _w3 = sin(x[1]);
     const double _w4 = _w2*x[2];
     const double _w5 = cos(x[1]);
-    const double _w6 = _w1*(x[0]*x[0]*x[0]) - p[0];
-    y[0] = 0.5*_w0*_w1 - p[0]/x[0] + 0.5*(x[2]*x[2]);
+    const double _w6 = -p[0] + _w1*(x[0]*x[0]*x[0]);
+    y[0] = 0.5*(x[2]*x[2]) + 0.5*_w0*_w1 - p[0]/x[0];
     y[1] = _w2;
     y[2] = _w3*_w4 + _w5*_w6;
     y[3] = _w3*_w6 - _w4*_w5;

@@ -93,7 +93,7 @@ static inline int kepler_hamilton_solve(double t, const double *x, const double 
     /* dx/dt from the solved z */
     dxdt[0] = z[0];
     dxdt[1] = z[1];
-    dxdt[2] = -p[0]/(x[0]*x[0]) + x[0]*(z[1]*z[1]);
+    dxdt[2] = x[0]*(z[1]*z[1]) - p[0]/(x[0]*x[0]);
     dxdt[3] = 0;
     return 0;
 }
@@ -114,12 +114,12 @@ static inline int kepler_hamilton_outputs(double t, const double *x, const doubl
     if (kepler_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[0]/x[0];
-    const double _w1 = 0.5*(x[0]*x[0])*(_z[1]*_z[1]) + 0.5*(_z[0]*_z[0]);
+    const double _w1 = 0.5*(_z[0]*_z[0]) + 0.5*(x[0]*x[0])*(_z[1]*_z[1]);
     const double _w2 = sin(x[1]);
     const double _w3 = x[3]*_z[0];
     const double _w4 = cos(x[1]);
     const double _w5 = -p[0] + x[3]*x[0]*_z[1];
-    y[0] = -_w0 + _w1;
+    y[0] = _w1 - _w0;
     y[1] = x[3];
     y[2] = _w2*_w3 + _w4*_w5;
     y[3] = _w2*_w5 - _w3*_w4;

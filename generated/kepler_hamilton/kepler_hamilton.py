@@ -187,7 +187,7 @@ def _columns(t, x, p, u):
     _z1 = z[1]
     dxdt[0] = _z0
     dxdt[1] = _z1
-    dxdt[2] = -_p0/(_x0*_x0) + _x0*(_z1*_z1)
+    dxdt[2] = _x0*(_z1*_z1) - _p0/(_x0*_x0)
     dxdt[3] = 0
     return dxdt, z
 
@@ -213,12 +213,12 @@ def _outputs(t, x, p, u):
     _p0 = p[..., 0]
     y = numpy.empty(x.shape[:-1] + (NY,))
     _w0 = _p0/_x0
-    _w1 = 0.5*(_x0*_x0)*(_z1*_z1) + 0.5*(_z0*_z0)
+    _w1 = 0.5*(_z0*_z0) + 0.5*(_x0*_x0)*(_z1*_z1)
     _w2 = numpy.sin(_x1)
     _w3 = _x3*_z0
     _w4 = numpy.cos(_x1)
     _w5 = -_p0 + _x3*_x0*_z1
-    y[..., 0] = -_w0 + _w1
+    y[..., 0] = _w1 - _w0
     y[..., 1] = _x3
     y[..., 2] = _w2*_w3 + _w4*_w5
     y[..., 3] = _w2*_w5 - _w3*_w4

@@ -108,7 +108,7 @@ static inline int n_link_pendulum_mass_matrix(double t, const double *x, const d
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < N_LINK_PENDULUM_NZ * N_LINK_PENDULUM_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     const double _w1 = sin(x[0]);
     const double _w2 = sin(x[1]);
     const double _w3 = 2*_w0;
@@ -146,11 +146,11 @@ static inline int n_link_pendulum_forcing(double t, const double *x, const doubl
     const double _w10 = cos(x[1]);
     const double _w11 = sin(x[1]);
     const double _w12 = 2*_w0*_w10*_w4 - 2*_w11*_w3*_w7*p[0];
-    const double _w13 = -_w10*_w3*_w6*p[0] + _w11*_w5;
+    const double _w13 = _w11*_w5 - _w10*_w3*_w6*p[0];
     const double _w14 = (x[3]*x[3]);
-    F[0] = -3*_w0*_w1 - _w12*_w9 - _w2*_w8;
-    F[1] = -2*_w1*_w11 + _w12*_w14 - _w13*_w2;
-    F[2] = -_w1*_w6 + _w13*_w9 + _w14*_w8;
+    F[0] = -_w12*_w9 - _w2*_w8 - 3*_w0*_w1;
+    F[1] = _w12*_w14 - _w13*_w2 - 2*_w1*_w11;
+    F[2] = _w13*_w9 + _w14*_w8 - _w1*_w6;
     return 0;
 }
 
@@ -176,23 +176,23 @@ static inline int n_link_pendulum_solve(double t, const double *x, const double 
     const double _w10 = _w1*cos(x[2]);
     const double _w11 = p[2]*p[1]*p[0];
     const double _w12 = (x[5]*x[5]);
-    const double _w13 = -_w0*_w5*_w8*p[0] + _w10*_w2;
+    const double _w13 = _w10*_w2 - _w0*_w5*_w8*p[0];
     const double _w14 = (x[4]*x[4]);
-    const double _w15 = -2*_w0*_w3*_w5*p[0] + _w2*_w7;
-    const double _w16 = -_w0*_w6*_w8*p[0] + _w10*_w3;
+    const double _w15 = _w2*_w7 - 2*_w0*_w3*_w5*p[0];
+    const double _w16 = _w10*_w3 - _w0*_w6*_w8*p[0];
     const double _w17 = (x[3]*x[3]);
     dxdt[0] = x[3];
     dxdt[1] = x[4];
     dxdt[2] = x[5];
     _mat[0] = 3*_w1;
-    _mat[1] = _w2*_w3*_w4 + _w5*_w7;
+    _mat[1] = _w5*_w7 + _w2*_w3*_w4;
     _mat[2] = _w10*_w5 + _w2*_w9;
     _mat[4] = _w4;
     _mat[5] = _w10*_w6 + _w3*_w9;
     _mat[8] = _w1;
-    z[0] = -3*_w11*_w2 - _w12*_w13 - _w14*_w15;
-    z[1] = -2*_w11*_w3 - _w12*_w16 + _w15*_w17;
-    z[2] = -_w11*_w8 + _w13*_w17 + _w14*_w16;
+    z[0] = -_w12*_w13 - _w14*_w15 - 3*_w11*_w2;
+    z[1] = _w15*_w17 - _w12*_w16 - 2*_w11*_w3;
+    z[2] = _w13*_w17 + _w14*_w16 - _w11*_w8;
     for (i = 0; i < N_LINK_PENDULUM_NZ; ++i)
         for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_NZ + j] = _mat[j * N_LINK_PENDULUM_NZ + i];
     {
@@ -274,7 +274,7 @@ static inline int n_link_pendulum_outputs(double t, const double *x, const doubl
     const double _w21 = 2*_w8*x[3];
     const double _w22 = 2*_w12;
     const double _w23 = 2*_w1;
-    y[0] = -_w1*_w2 - _w11*((_w14*_w14) + (_w15*_w15)) - _w11*((_w17*_w17) + (_w18*_w18)) - _w11*(_w10*_w9 + _w7*_w9) - _w2*_w4 - _w2*(_w4 + _w5) + 0.5*p[0]*x[5]*(2*_w16*_w17 + 2*_w18*_w5) + x[3]*(_w11*(_w10*_w21 + _w21*_w7) + _w11*(_w14*_w22 + _w15*_w23) + _w11*(_w17*_w22 + _w18*_w23)) + x[4]*(_w11*(_w14*_w19 + _w15*_w20) + _w11*(_w17*_w19 + _w18*_w20));
+    y[0] = x[3]*(_w11*(_w10*_w21 + _w21*_w7) + _w11*(_w14*_w22 + _w15*_w23) + _w11*(_w17*_w22 + _w18*_w23)) + x[4]*(_w11*(_w14*_w19 + _w15*_w20) + _w11*(_w17*_w19 + _w18*_w20)) - _w1*_w2 - _w11*((_w14*_w14) + (_w15*_w15)) - _w11*((_w17*_w17) + (_w18*_w18)) - _w11*(_w10*_w9 + _w7*_w9) - _w2*_w4 - _w2*(_w4 + _w5) + 0.5*p[0]*x[5]*(2*_w16*_w17 + 2*_w18*_w5);
     return 0;
 }
 

@@ -109,7 +109,7 @@ static inline int n_link_pendulum_hamilton_mass_matrix(double t, const double *x
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < N_LINK_PENDULUM_HAMILTON_NZ * N_LINK_PENDULUM_HAMILTON_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     const double _w1 = sin(x[0]);
     const double _w2 = sin(x[1]);
     const double _w3 = 2*_w0;
@@ -149,7 +149,7 @@ static inline int n_link_pendulum_hamilton_solve(double t, const double *x, cons
     int piv[N_LINK_PENDULUM_HAMILTON_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     const double _w1 = sin(x[0]);
     const double _w2 = sin(x[1]);
     const double _w3 = 2*_w0;
@@ -225,9 +225,9 @@ static inline int n_link_pendulum_hamilton_solve(double t, const double *x, cons
     dxdt[0] = z[0];
     dxdt[1] = z[1];
     dxdt[2] = z[2];
-    dxdt[3] = -3*_r0*_r1 - _r11*_r12 - _r7*_r8;
-    dxdt[4] = -2*_r1*_r10 + _r11*_r12 - _r13*_r14;
-    dxdt[5] = -_r1*_r5 + _r13*_r14 + _r7*_r8;
+    dxdt[3] = -_r11*_r12 - _r7*_r8 - 3*_r0*_r1;
+    dxdt[4] = _r11*_r12 - _r13*_r14 - 2*_r1*_r10;
+    dxdt[5] = _r13*_r14 + _r7*_r8 - _r1*_r5;
     return 0;
 }
 
@@ -262,7 +262,7 @@ static inline int n_link_pendulum_hamilton_outputs(double t, const double *x, co
     const double _w13 = _w11*_z[0] + _w12*_z[1];
     const double _w14 = 2*_w11;
     const double _w15 = p[1]*sin(x[2]);
-    const double _w16 = _w15*_z[2] + _w9;
+    const double _w16 = _w9 + _w15*_z[2];
     const double _w17 = p[1]*cos(x[2]);
     const double _w18 = _w13 + _w17*_z[2];
     const double _w19 = 2*_w8;
@@ -271,7 +271,7 @@ static inline int n_link_pendulum_hamilton_outputs(double t, const double *x, co
     const double _w22 = _w11 + _w12;
     const double _w23 = p[2]*p[0];
     const double _w24 = _w11*_w23 + _w22*_w23 + _w23*(_w17 + _w22) + _w6*((_w13*_w13) + (_w9*_w9)) + _w6*((_w16*_w16) + (_w18*_w18)) + _w6*(_w1*_w21 + _w21*_w5);
-    y[0] = -_w24 + 0.5*p[0]*_z[2]*(2*_w15*_w16 + 2*_w17*_w18) + _z[0]*(_w6*(_w1*_w3 + _w3*_w5) + _w6*(_w10*_w16 + _w14*_w18) + _w6*(_w10*_w9 + _w13*_w14)) + _z[1]*(_w6*(_w13*_w20 + _w19*_w9) + _w6*(_w16*_w19 + _w18*_w20));
+    y[0] = -_w24 + _z[0]*(_w6*(_w1*_w3 + _w3*_w5) + _w6*(_w10*_w16 + _w14*_w18) + _w6*(_w10*_w9 + _w13*_w14)) + _z[1]*(_w6*(_w13*_w20 + _w19*_w9) + _w6*(_w16*_w19 + _w18*_w20)) + 0.5*p[0]*_z[2]*(2*_w15*_w16 + 2*_w17*_w18);
     y[1] = -_w24 + x[3]*_z[0] + x[4]*_z[1] + x[5]*_z[2];
     return 0;
 }

@@ -115,7 +115,7 @@ def _mass_matrix(t, x, p, u):
     _p1 = p[..., 1]
     _p2 = p[..., 2]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
-    _w0 = (_p1*_p1)*_p0
+    _w0 = _p0*(_p1*_p1)
     _w1 = numpy.sin(_x0)
     _w2 = numpy.sin(_x1)
     _w3 = 2*_w0
@@ -202,7 +202,7 @@ def _columns(t, x, p, u):
     _p2 = p[2]
     dxdt = numpy.empty(x.shape)
     z = numpy.empty((NZ,) + x.shape[1:])
-    _w0 = (_p1*_p1)*_p0
+    _w0 = _p0*(_p1*_p1)
     _w1 = numpy.sin(_x0)
     _w2 = numpy.sin(_x1)
     _w3 = 2*_w0
@@ -282,11 +282,11 @@ def _columns(t, x, p, u):
     dxdt[0] = _z0
     dxdt[1] = _z1
     dxdt[2] = _z2
-    dxdt[3] = -3*_r0*_r1 - _r11*_r12 - _r7*_r8
+    dxdt[3] = -_r11*_r12 - _r7*_r8 - 3*_r0*_r1
     del _r0
-    dxdt[4] = -2*_r1*_r10 + _r11*_r12 - _r13*_r14
+    dxdt[4] = _r11*_r12 - _r13*_r14 - 2*_r1*_r10
     del _r10, _r11, _r12
-    dxdt[5] = -_r1*_r5 + _r13*_r14 + _r7*_r8
+    dxdt[5] = _r13*_r14 + _r7*_r8 - _r1*_r5
     del _r1, _r5, _r7, _r8, _r13, _r14
     return dxdt, z
 
@@ -364,7 +364,7 @@ def _outputs(t, x, p, u):
     _w13 = _w11*_z0 + _w12*_z1
     _w14 = 2*_w11
     _w15 = _p1*numpy.sin(_x2)
-    _w16 = _w15*_z2 + _w9
+    _w16 = _w9 + _w15*_z2
     _w17 = _p1*numpy.cos(_x2)
     _w18 = _w13 + _w17*_z2
     _w19 = 2*_w8
@@ -373,6 +373,6 @@ def _outputs(t, x, p, u):
     _w22 = _w11 + _w12
     _w23 = _p2*_p0
     _w24 = _w11*_w23 + _w22*_w23 + _w23*(_w17 + _w22) + _w6*((_w13*_w13) + (_w9*_w9)) + _w6*((_w16*_w16) + (_w18*_w18)) + _w6*(_w1*_w21 + _w21*_w5)
-    y[..., 0] = -_w24 + 0.5*_p0*_z2*(2*_w15*_w16 + 2*_w17*_w18) + _z0*(_w6*(_w1*_w3 + _w3*_w5) + _w6*(_w10*_w16 + _w14*_w18) + _w6*(_w10*_w9 + _w13*_w14)) + _z1*(_w6*(_w13*_w20 + _w19*_w9) + _w6*(_w16*_w19 + _w18*_w20))
+    y[..., 0] = -_w24 + _z0*(_w6*(_w1*_w3 + _w3*_w5) + _w6*(_w10*_w16 + _w14*_w18) + _w6*(_w10*_w9 + _w13*_w14)) + _z1*(_w6*(_w13*_w20 + _w19*_w9) + _w6*(_w16*_w19 + _w18*_w20)) + 0.5*_p0*_z2*(2*_w15*_w16 + 2*_w17*_w18)
     y[..., 1] = -_w24 + _x3*_z0 + _x4*_z1 + _x5*_z2
     return y

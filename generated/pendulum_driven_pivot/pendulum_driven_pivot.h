@@ -63,7 +63,7 @@ static inline int pendulum_driven_pivot_mass_matrix(double t, const double *x, c
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < PENDULUM_DRIVEN_PIVOT_NZ * PENDULUM_DRIVEN_PIVOT_NZ; ++i) M[i] = 0.0;
-    M[0] = (p[1]*p[1])*p[0];
+    M[0] = p[0]*(p[1]*p[1]);
     return 0;
 }
 
@@ -72,7 +72,7 @@ static inline int pendulum_driven_pivot_forcing(double t, const double *x, const
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[1]*p[0];
-    F[0] = p[3]*_w0*(p[4]*p[4])*sin(t*p[4])*cos(x[0]) - _w0*p[2]*sin(x[0]);
+    F[0] = -_w0*p[2]*sin(x[0]) + p[3]*_w0*(p[4]*p[4])*cos(x[0])*sin(t*p[4]);
     return 0;
 }
 
@@ -86,8 +86,8 @@ static inline int pendulum_driven_pivot_solve(double t, const double *x, const d
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[1]*p[0];
     dxdt[0] = x[1];
-    _m[0] = (p[1]*p[1])*p[0];
-    z[0] = p[3]*_w0*(p[4]*p[4])*sin(t*p[4])*cos(x[0]) - _w0*p[2]*sin(x[0]);
+    _m[0] = p[0]*(p[1]*p[1]);
+    z[0] = -_w0*p[2]*sin(x[0]) + p[3]*_w0*(p[4]*p[4])*cos(x[0])*sin(t*p[4]);
     for (i = 0; i < PENDULUM_DRIVEN_PIVOT_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
         z[i] /= _m[i];
@@ -120,8 +120,8 @@ static inline int pendulum_driven_pivot_outputs(double t, const double *x, const
     const double _w6 = p[3]*_w0*_w5*p[1]*p[4];
     const double _w7 = (x[1]*x[1]);
     const double _w8 = (p[4]*p[4]);
-    y[0] = -_w0*_w1*p[2] + 0.5*p[0]*x[1]*(_w2*_w3 + 2*_w6) - 0.5*p[0]*((p[3]*p[3])*(_w5*_w5)*_w8 + _w2*_w7 + _w3*_w6);
-    y[1] = -p[3]*_w8*p[0]*sin(_w4) + _w0*p[1]*p[0]*_z[0] - _w1*_w7*sin(x[0]);
+    y[0] = -0.5*p[0]*(_w2*_w7 + _w3*_w6 + _w8*(p[3]*p[3])*(_w5*_w5)) + 0.5*p[0]*x[1]*(2*_w6 + _w2*_w3) - _w0*_w1*p[2];
+    y[1] = -_w1*_w7*sin(x[0]) + _w0*p[1]*p[0]*_z[0] - p[3]*_w8*p[0]*sin(_w4);
     return 0;
 }
 

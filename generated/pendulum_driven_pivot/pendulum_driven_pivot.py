@@ -113,7 +113,7 @@ def _mass_matrix(t, x, p, u):
     _p3 = p[..., 3]
     _p4 = p[..., 4]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
-    M[..., 0, 0] = (_p1*_p1)*_p0
+    M[..., 0, 0] = _p0*(_p1*_p1)
     return M
 
 
@@ -132,7 +132,7 @@ def _forcing(t, x, p, u):
     _p4 = p[..., 4]
     F = numpy.empty(x.shape[:-1] + (NZ,))
     _w0 = _p1*_p0
-    F[..., 0] = _p3*_w0*(_p4*_p4)*numpy.sin(t*_p4)*numpy.cos(_x0) - _w0*_p2*numpy.sin(_x0)
+    F[..., 0] = -_w0*_p2*numpy.sin(_x0) + _p3*_w0*(_p4*_p4)*numpy.cos(_x0)*numpy.sin(t*_p4)
     return F
 
 
@@ -183,8 +183,8 @@ def _columns(t, x, p, u):
     F = numpy.empty(z.shape)
     _w0 = _p1*_p0
     dxdt[0] = _x1
-    Md[0] = (_p1*_p1)*_p0
-    F[0] = _p3*_w0*(_p4*_p4)*numpy.sin(t*_p4)*numpy.cos(_x0) - _w0*_p2*numpy.sin(_x0)
+    Md[0] = _p0*(_p1*_p1)
+    F[0] = -_w0*_p2*numpy.sin(_x0) + _p3*_w0*(_p4*_p4)*numpy.cos(_x0)*numpy.sin(t*_p4)
     del _w0
     if not numpy.all(Md != 0.0):
         raise numpy.linalg.LinAlgError("singular mass matrix")
@@ -223,6 +223,6 @@ def _outputs(t, x, p, u):
     _w6 = _p3*_w0*_w5*_p1*_p4
     _w7 = (_x1*_x1)
     _w8 = (_p4*_p4)
-    y[..., 0] = -_w0*_w1*_p2 + 0.5*_p0*_x1*(_w2*_w3 + 2*_w6) - 0.5*_p0*((_p3*_p3)*(_w5*_w5)*_w8 + _w2*_w7 + _w3*_w6)
-    y[..., 1] = -_p3*_w8*_p0*numpy.sin(_w4) + _w0*_p1*_p0*_z0 - _w1*_w7*numpy.sin(_x0)
+    y[..., 0] = -0.5*_p0*(_w2*_w7 + _w3*_w6 + _w8*(_p3*_p3)*(_w5*_w5)) + 0.5*_p0*_x1*(2*_w6 + _w2*_w3) - _w0*_w1*_p2
+    y[..., 1] = -_w1*_w7*numpy.sin(_x0) + _w0*_p1*_p0*_z0 - _p3*_w8*_p0*numpy.sin(_w4)
     return y

@@ -110,7 +110,7 @@ static inline int pendulum_driven_pivot_hamilton_mass_matrix(double t, const dou
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     M[0] = _w0;
     M[3] = _w0;
     for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) {
@@ -127,8 +127,8 @@ static inline int pendulum_driven_pivot_hamilton_forcing(double t, const double 
     const double _w0 = t*p[4];
     const double _w1 = p[1]*p[0];
     const double _w2 = p[3]*_w1*cos(x[0]);
-    F[0] = -_w2*p[4]*cos(_w0) + x[1];
-    F[1] = -_w1*p[2]*sin(x[0]) + _w2*(p[4]*p[4])*sin(_w0);
+    F[0] = x[1] - _w2*p[4]*cos(_w0);
+    F[1] = _w2*(p[4]*p[4])*sin(_w0) - _w1*p[2]*sin(x[0]);
     return 0;
 }
 
@@ -142,10 +142,10 @@ static inline int pendulum_driven_pivot_hamilton_solve(double t, const double *x
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _mat[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     _mat[0] = _w0;
     _mat[3] = _w0;
-    z[0] = -p[3]*p[1]*p[0]*p[4]*cos(x[0])*cos(t*p[4]) + x[1];
+    z[0] = x[1] - p[3]*p[1]*p[0]*p[4]*cos(x[0])*cos(t*p[4]);
     for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i)
         for (j = 0; j < i; ++j) _mat[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
     {
@@ -171,7 +171,7 @@ static inline int pendulum_driven_pivot_hamilton_solve(double t, const double *x
             pendulum_driven_pivot_hamilton_lu_solve(_mat, piv, z);
         }
         const double _s0 = p[1]*p[0];
-        z[1] = p[3]*_s0*(p[4]*p[4])*sin(t*p[4])*cos(x[0]) - _s0*p[2]*sin(x[0]);
+        z[1] = -_s0*p[2]*sin(x[0]) + p[3]*_s0*(p[4]*p[4])*cos(x[0])*sin(t*p[4]);
         if (_ok) {
             z[1] /= _d[1];
         } else { /* the second block alone: zero the first, solve, put it back */
@@ -183,7 +183,7 @@ static inline int pendulum_driven_pivot_hamilton_solve(double t, const double *x
     /* dx/dt from the solved z */
     const double _r0 = p[1]*p[0]*sin(x[0]);
     dxdt[0] = z[0];
-    dxdt[1] = -p[3]*_r0*z[0]*p[4]*cos(t*p[4]) - _r0*p[2];
+    dxdt[1] = -_r0*p[2] - p[3]*_r0*z[0]*p[4]*cos(t*p[4]);
     return 0;
 }
 
@@ -211,9 +211,9 @@ static inline int pendulum_driven_pivot_hamilton_outputs(double t, const double 
     const double _w6 = (_z[0]*_z[0]);
     const double _w7 = (p[4]*p[4]);
     const double _w8 = p[1]*p[0];
-    const double _w9 = _w2*_w8*p[2] + 0.5*p[0]*((p[3]*p[3])*(_w4*_w4)*_w7 + _w0*_w6 + _w1*_w5);
-    y[0] = -_w9 + 0.5*p[0]*_z[0]*(_w0*_w1 + 2*_w5);
-    y[1] = -p[3]*_w7*p[0]*sin(_w3) + _w2*p[1]*p[0]*_z[1] - _w6*_w8*sin(x[0]);
+    const double _w9 = 0.5*p[0]*(_w0*_w6 + _w1*_w5 + _w7*(p[3]*p[3])*(_w4*_w4)) + _w2*_w8*p[2];
+    y[0] = -_w9 + 0.5*p[0]*_z[0]*(2*_w5 + _w0*_w1);
+    y[1] = -_w6*_w8*sin(x[0]) + _w2*p[1]*p[0]*_z[1] - p[3]*_w7*p[0]*sin(_w3);
     y[2] = -_w9 + x[1]*_z[0];
     return 0;
 }

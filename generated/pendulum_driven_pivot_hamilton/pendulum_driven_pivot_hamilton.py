@@ -113,7 +113,7 @@ def _mass_matrix(t, x, p, u):
     _p3 = p[..., 3]
     _p4 = p[..., 4]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
-    _w0 = (_p1*_p1)*_p0
+    _w0 = _p0*(_p1*_p1)
     M[..., 0, 0] = _w0
     M[..., 1, 1] = _w0
     return M
@@ -136,8 +136,8 @@ def _forcing(t, x, p, u):
     _w0 = t*_p4
     _w1 = _p1*_p0
     _w2 = _p3*_w1*numpy.cos(_x0)
-    F[..., 0] = -_w2*_p4*numpy.cos(_w0) + _x1
-    F[..., 1] = -_w1*_p2*numpy.sin(_x0) + _w2*(_p4*_p4)*numpy.sin(_w0)
+    F[..., 0] = _x1 - _w2*_p4*numpy.cos(_w0)
+    F[..., 1] = _w2*(_p4*_p4)*numpy.sin(_w0) - _w1*_p2*numpy.sin(_x0)
     return F
 
 
@@ -184,11 +184,11 @@ def _columns(t, x, p, u):
     _p4 = p[4]
     dxdt = numpy.empty(x.shape)
     z = numpy.empty((NZ,) + x.shape[1:])
-    _w0 = (_p1*_p1)*_p0
+    _w0 = _p0*(_p1*_p1)
     _M0_0 = _w0
     _M1_1 = _w0
     del _w0
-    _F0 = -_p3*_p1*_p0*_p4*numpy.cos(_x0)*numpy.cos(t*_p4) + _x1
+    _F0 = _x1 - _p3*_p1*_p0*_p4*numpy.cos(_x0)*numpy.cos(t*_p4)
     M = None  # stays None if the sparse LDLᵀ succeeds; else M for LU, block by block
     try:  # one LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix
         _inverse_pivot(_M0_0, True)  # the sign test only
@@ -204,7 +204,7 @@ def _columns(t, x, p, u):
     _z0 = z[0]
     # the second block's forcing, at that z[:1]
     _s0 = _p1*_p0
-    _F1 = _p3*_s0*(_p4*_p4)*numpy.sin(t*_p4)*numpy.cos(_x0) - _s0*_p2*numpy.sin(_x0)
+    _F1 = -_s0*_p2*numpy.sin(_x0) + _p3*_s0*(_p4*_p4)*numpy.cos(_x0)*numpy.sin(t*_p4)
     del _s0
     if M is None:
         _z1 = _F1 / _M1_1
@@ -215,7 +215,7 @@ def _columns(t, x, p, u):
     _z1 = z[1]
     _r0 = _p1*_p0*numpy.sin(_x0)
     dxdt[0] = _z0
-    dxdt[1] = -_p3*_r0*_z0*_p4*numpy.cos(t*_p4) - _r0*_p2
+    dxdt[1] = -_r0*_p2 - _p3*_r0*_z0*_p4*numpy.cos(t*_p4)
     del _r0
     return dxdt, z
 
@@ -283,8 +283,8 @@ def _outputs(t, x, p, u):
     _w6 = (_z0*_z0)
     _w7 = (_p4*_p4)
     _w8 = _p1*_p0
-    _w9 = _w2*_w8*_p2 + 0.5*_p0*((_p3*_p3)*(_w4*_w4)*_w7 + _w0*_w6 + _w1*_w5)
-    y[..., 0] = -_w9 + 0.5*_p0*_z0*(_w0*_w1 + 2*_w5)
-    y[..., 1] = -_p3*_w7*_p0*numpy.sin(_w3) + _w2*_p1*_p0*_z1 - _w6*_w8*numpy.sin(_x0)
+    _w9 = 0.5*_p0*(_w0*_w6 + _w1*_w5 + _w7*(_p3*_p3)*(_w4*_w4)) + _w2*_w8*_p2
+    y[..., 0] = -_w9 + 0.5*_p0*_z0*(2*_w5 + _w0*_w1)
+    y[..., 1] = -_w6*_w8*numpy.sin(_x0) + _w2*_p1*_p0*_z1 - _p3*_w7*_p0*numpy.sin(_w3)
     y[..., 2] = -_w9 + _x1*_z0
     return y

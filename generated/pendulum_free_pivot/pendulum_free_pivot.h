@@ -111,7 +111,7 @@ static inline int pendulum_free_pivot_mass_matrix(double t, const double *x, con
     for (i = 0; i < PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ; ++i) M[i] = 0.0;
     M[0] = p[0] + p[1];
     M[1] = p[2]*p[0]*cos(x[1]);
-    M[3] = (p[2]*p[2])*p[0];
+    M[3] = p[0]*(p[2]*p[2]);
     for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) {
         int j;
         for (j = 0; j < i; ++j) M[i * PENDULUM_FREE_PIVOT_NZ + j] = M[j * PENDULUM_FREE_PIVOT_NZ + i];
@@ -144,7 +144,7 @@ static inline int pendulum_free_pivot_solve(double t, const double *x, const dou
     dxdt[1] = x[3];
     _mat[0] = p[0] + p[1];
     _mat[1] = _w0*cos(x[1]);
-    _mat[3] = (p[2]*p[2])*p[0];
+    _mat[3] = p[0]*(p[2]*p[2]);
     z[0] = _w1*(x[3]*x[3]);
     z[1] = -_w1*p[3];
     for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i)
@@ -199,8 +199,8 @@ static inline int pendulum_free_pivot_outputs(double t, const double *x, const d
     const double _w4 = 2*x[2];
     const double _w5 = _w1*_w4;
     const double _w6 = 0.5*p[0];
-    const double _w7 = _w6*(_w1*_w3 + _w4) + p[1]*x[2];
-    y[0] = -0.5*_w0*p[1] - _w1*p[3]*p[0] - _w6*(_w0 + _w2*(x[3]*x[3]) + _w5*x[3]) + _w7*x[2] + 0.5*p[0]*x[3]*(_w2*_w3 + _w5);
+    const double _w7 = _w6*(_w4 + _w1*_w3) + p[1]*x[2];
+    y[0] = _w7*x[2] - _w6*(_w0 + _w2*(x[3]*x[3]) + _w5*x[3]) - 0.5*_w0*p[1] + 0.5*p[0]*x[3]*(_w5 + _w2*_w3) - _w1*p[3]*p[0];
     y[1] = _w7;
     return 0;
 }

@@ -112,7 +112,7 @@ static inline int pendulum_free_pivot_hamilton_mass_matrix(double t, const doubl
     for (i = 0; i < PENDULUM_FREE_PIVOT_HAMILTON_NZ * PENDULUM_FREE_PIVOT_HAMILTON_NZ; ++i) M[i] = 0.0;
     M[0] = p[0] + p[1];
     M[1] = p[2]*p[0]*cos(x[1]);
-    M[3] = (p[2]*p[2])*p[0];
+    M[3] = p[0]*(p[2]*p[2]);
     for (i = 0; i < PENDULUM_FREE_PIVOT_HAMILTON_NZ; ++i) {
         int j;
         for (j = 0; j < i; ++j) M[i * PENDULUM_FREE_PIVOT_HAMILTON_NZ + j] = M[j * PENDULUM_FREE_PIVOT_HAMILTON_NZ + i];
@@ -140,7 +140,7 @@ static inline int pendulum_free_pivot_hamilton_solve(double t, const double *x, 
     (void)t; (void)x; (void)p; (void)u;
     _mat[0] = p[0] + p[1];
     _mat[1] = p[2]*p[0]*cos(x[1]);
-    _mat[3] = (p[2]*p[2])*p[0];
+    _mat[3] = p[0]*(p[2]*p[2]);
     z[0] = x[2];
     z[1] = x[3];
     for (i = 0; i < PENDULUM_FREE_PIVOT_HAMILTON_NZ; ++i)
@@ -202,8 +202,8 @@ static inline int pendulum_free_pivot_hamilton_outputs(double t, const double *x
     const double _w4 = (p[2]*p[2]);
     const double _w5 = _w0*_w2;
     const double _w6 = (_z[0]*_z[0]);
-    const double _w7 = _w2*p[3]*p[0] + _w3*(_w4*(_z[1]*_z[1]) + _w5*_z[1] + _w6) + 0.5*_w6*p[1];
-    y[0] = -_w7 + 0.5*p[0]*_z[1]*(_w1*_w4 + _w5) + _z[0]*(_w3*(_w0 + _w1*_w2) + p[1]*_z[0]);
+    const double _w7 = _w3*(_w6 + _w4*(_z[1]*_z[1]) + _w5*_z[1]) + 0.5*_w6*p[1] + _w2*p[3]*p[0];
+    y[0] = -_w7 + _z[0]*(_w3*(_w0 + _w1*_w2) + p[1]*_z[0]) + 0.5*p[0]*_z[1]*(_w5 + _w1*_w4);
     y[1] = x[2];
     y[2] = -_w7 + x[3]*_z[1] + x[2]*_z[0];
     return 0;

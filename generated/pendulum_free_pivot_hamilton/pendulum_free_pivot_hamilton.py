@@ -116,7 +116,7 @@ def _mass_matrix(t, x, p, u):
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
     M[..., 0, 0] = _p0 + _p1
     M[..., 0, 1] = _p2*_p0*numpy.cos(_x1)
-    M[..., 1, 1] = (_p2*_p2)*_p0
+    M[..., 1, 1] = _p0*(_p2*_p2)
     M[..., 1, 0] = M[..., 0, 1]
     return M
 
@@ -187,7 +187,7 @@ def _columns(t, x, p, u):
     z = numpy.empty((NZ,) + x.shape[1:])
     _M0_0 = _p0 + _p1
     _M0_1 = _p2*_p0*numpy.cos(_x1)
-    _M1_1 = (_p2*_p2)*_p0
+    _M1_1 = _p0*(_p2*_p2)
     _F0 = _x2
     _F1 = _x3
     try:  # sparse LDLᵀ, pivots > 0 for the mass matrix
@@ -281,8 +281,8 @@ def _outputs(t, x, p, u):
     _w4 = (_p2*_p2)
     _w5 = _w0*_w2
     _w6 = (_z0*_z0)
-    _w7 = _w2*_p3*_p0 + _w3*(_w4*(_z1*_z1) + _w5*_z1 + _w6) + 0.5*_w6*_p1
-    y[..., 0] = -_w7 + 0.5*_p0*_z1*(_w1*_w4 + _w5) + _z0*(_w3*(_w0 + _w1*_w2) + _p1*_z0)
+    _w7 = _w3*(_w6 + _w4*(_z1*_z1) + _w5*_z1) + 0.5*_w6*_p1 + _w2*_p3*_p0
+    y[..., 0] = -_w7 + _z0*(_w3*(_w0 + _w1*_w2) + _p1*_z0) + 0.5*_p0*_z1*(_w5 + _w1*_w4)
     y[..., 1] = _x2
     y[..., 2] = -_w7 + _x3*_z1 + _x2*_z0
     return y

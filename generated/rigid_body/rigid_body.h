@@ -154,11 +154,11 @@ static inline int rigid_body_mass_matrix(double t, const double *x, const double
     M[0] = p[0];
     M[7] = p[0];
     M[14] = p[0];
-    M[21] = p[2]*(_w0*_w0) + p[3]*_w8*_w9 + p[4]*_w10*_w9 + _w11*_w9 - _w4*_w5 - _w5*_w7;
-    M[22] = p[7]*_w0*_w2 + p[3]*_w1*_w2*_w6 + 2*p[6]*_w1*_w10 - p[6]*_w1 - p[4]*_w3*_w6 - _w0*_w12;
-    M[23] = -p[2]*_w0 + _w4 + _w7;
-    M[28] = p[3]*_w10 + p[4]*_w8 - _w11;
-    M[29] = -p[7]*_w2 + _w12;
+    M[21] = p[2]*(_w0*_w0) + _w11*_w9 - _w4*_w5 - _w5*_w7 + p[3]*_w8*_w9 + p[4]*_w10*_w9;
+    M[22] = -p[6]*_w1 - _w0*_w12 + p[7]*_w0*_w2 - p[4]*_w3*_w6 + 2*p[6]*_w1*_w10 + p[3]*_w1*_w2*_w6;
+    M[23] = _w4 + _w7 - p[2]*_w0;
+    M[28] = -_w11 + p[3]*_w10 + p[4]*_w8;
+    M[29] = _w12 - p[7]*_w2;
     M[35] = p[2];
     for (i = 0; i < RIGID_BODY_NZ; ++i) {
         int j;
@@ -213,14 +213,14 @@ static inline int rigid_body_forcing(double t, const double *x, const double *p,
     const double _w39 = _w11*_w21;
     const double _w40 = _w14*_w21;
     const double _w41 = x[10]*x[9];
-    const double _w42 = -p[3]*_w1*_w9 - 4*p[6]*_w1*_w2*_w5 - p[4]*_w1*_w12 + _w15 + _w16 + _w27*_w35 + _w27*_w37 + _w8;
+    const double _w42 = _w15 + _w16 + _w8 + _w27*_w35 + _w27*_w37 - p[3]*_w1*_w9 - p[4]*_w1*_w12 - 4*p[6]*_w1*_w2*_w5;
     const double _w43 = (x[9]*x[9]);
     F[0] = 0;
     F[1] = 0;
     F[2] = -p[1]*p[0];
-    F[3] = -_w0*_w7 + _w19*(_w11 + _w14 - _w15 - _w16 + _w18 + _w8) + _w20*(_w21*_w22 - _w21*_w23 + _w21*_w25 - _w21*_w26 + _w7) + _w33*(_w27*_w4 - _w27*_w6 + _w28*_w29 - _w28*_w30 - _w28*_w31 + _w28*_w32) + _w41*(_w18*_w21 - 2*_w21*_w8 - 2*_w34*_w35 - 2*_w34*_w37 + 2*_w36 + 2*_w38 + 2*_w39 + 2*_w40);
-    F[4] = _w0*(_w35 + _w37) + _w19*(-_w29 + _w30 + _w31 - _w32) - _w33*_w42 + _w43*(p[2]*_w1*_w21 + p[5]*_w34*_w5 + p[7]*_w2*_w34 - _w17*_w27 - _w36 - _w38 - _w39 - _w40);
-    F[5] = _w20*(p[6]*_w9 + p[4]*_w2*_w5 - _w22 - _w25) + _w41*_w42 + _w43*(p[7]*_w1*_w21*_w5 + p[3]*_w2*_w28*_w5 + p[6]*_w12*_w28 - _w21*_w4 - _w23*_w28 - _w26*_w28);
+    F[3] = _w19*(_w11 + _w14 + _w18 + _w8 - _w15 - _w16) + _w20*(_w7 + _w21*_w22 + _w21*_w25 - _w21*_w23 - _w21*_w26) + _w33*(_w27*_w4 + _w28*_w29 + _w28*_w32 - _w27*_w6 - _w28*_w30 - _w28*_w31) + _w41*(2*_w36 + 2*_w38 + 2*_w39 + 2*_w40 + _w18*_w21 - 2*_w21*_w8 - 2*_w34*_w35 - 2*_w34*_w37) - _w0*_w7;
+    F[4] = _w0*(_w35 + _w37) + _w19*(_w30 + _w31 - _w29 - _w32) + _w43*(-_w36 - _w38 - _w39 - _w40 - _w17*_w27 + p[2]*_w1*_w21 + p[5]*_w34*_w5 + p[7]*_w2*_w34) - _w33*_w42;
+    F[5] = _w20*(-_w22 - _w25 + p[6]*_w9 + p[4]*_w2*_w5) + _w41*_w42 + _w43*(-_w21*_w4 - _w23*_w28 - _w26*_w28 + p[6]*_w12*_w28 + p[7]*_w1*_w21*_w5 + p[3]*_w2*_w28*_w5);
     return 0;
 }
 
@@ -283,7 +283,7 @@ static inline int rigid_body_solve(double t, const double *x, const double *p, c
     const double _w46 = _w0*_w28;
     const double _w47 = _w0*_w29;
     const double _w48 = x[10]*x[9];
-    const double _w49 = -p[3]*_w11*_w2 - 4*p[6]*_w2*_w3*_w7 - p[4]*_w13*_w2 + _w27 + _w30 + _w31 + _w4*_w6 + _w6*_w8;
+    const double _w49 = _w27 + _w30 + _w31 + _w4*_w6 + _w6*_w8 - p[3]*_w11*_w2 - p[4]*_w13*_w2 - 4*p[6]*_w2*_w3*_w7;
     const double _w50 = (x[9]*x[9]);
     dxdt[0] = x[6];
     dxdt[1] = x[7];
@@ -295,17 +295,17 @@ static inline int rigid_body_solve(double t, const double *x, const double *p, c
     _mat[7] = p[0];
     _mat[14] = p[0];
     _mat[21] = p[2]*_w1 + _w10*_w12 + _w10*_w14 + _w10*_w16 - _w5*_w6 - _w6*_w9;
-    _mat[22] = p[7]*_w0*_w3 + p[3]*_w2*_w3*_w7 + 2*p[6]*_w13*_w2 - _w17 - _w19 - _w2*_w20;
-    _mat[23] = -_w21 + _w5 + _w9;
-    _mat[28] = -_w16 + _w22 + _w23;
+    _mat[22] = -_w17 - _w19 - _w2*_w20 + p[7]*_w0*_w3 + 2*p[6]*_w13*_w2 + p[3]*_w2*_w3*_w7;
+    _mat[23] = _w5 + _w9 - _w21;
+    _mat[28] = _w22 + _w23 - _w16;
     _mat[29] = _w18 - _w24;
     _mat[35] = p[2];
     z[0] = 0;
     z[1] = 0;
     z[2] = -p[1]*p[0];
-    z[3] = -_w25*_w26 + _w33*(_w27 + _w28 + _w29 - _w30 - _w31 + _w32) + _w34*(-_w0*_w20 + _w0*_w35 - _w0*_w36 + _w0*_w37 + _w26) + _w43*(-2*_w0*_w2*_w24 + _w10*_w39 - _w10*_w40 - _w10*_w41 + _w10*_w42 + 2*_w38) + _w48*(_w0*_w32 - 2*_w1*_w4 - 2*_w1*_w8 - 2*_w2*_w21 + 2*_w44 + 2*_w45 + 2*_w46 + 2*_w47);
-    z[4] = _w25*(_w4 + _w8) + _w33*(-_w39 + _w40 + _w41 - _w42) - _w43*_w49 + _w50*(p[2]*_w0*_w2 + p[5]*_w1*_w3 + p[7]*_w1*_w7 - 2*_w0*_w15*_w17 - _w44 - _w45 - _w46 - _w47);
-    z[5] = _w34*(p[6]*_w11 + p[4]*_w3*_w7 - _w35 - _w37) + _w48*_w49 + _w50*(p[7]*_w0*_w2*_w3 + p[3]*_w10*_w3*_w7 + p[6]*_w10*_w13 - _w10*_w20 - _w10*_w36 - _w38);
+    z[3] = _w33*(_w27 + _w28 + _w29 + _w32 - _w30 - _w31) + _w34*(_w26 + _w0*_w35 + _w0*_w37 - _w0*_w20 - _w0*_w36) + _w43*(2*_w38 + _w10*_w39 + _w10*_w42 - _w10*_w40 - _w10*_w41 - 2*_w0*_w2*_w24) + _w48*(2*_w44 + 2*_w45 + 2*_w46 + 2*_w47 + _w0*_w32 - 2*_w1*_w4 - 2*_w1*_w8 - 2*_w2*_w21) - _w25*_w26;
+    z[4] = _w25*(_w4 + _w8) + _w33*(_w40 + _w41 - _w39 - _w42) + _w50*(-_w44 - _w45 - _w46 - _w47 + p[2]*_w0*_w2 + p[5]*_w1*_w3 + p[7]*_w1*_w7 - 2*_w0*_w15*_w17) - _w43*_w49;
+    z[5] = _w34*(-_w35 - _w37 + p[6]*_w11 + p[4]*_w3*_w7) + _w48*_w49 + _w50*(-_w38 - _w10*_w20 - _w10*_w36 + p[6]*_w10*_w13 + p[7]*_w0*_w2*_w3 + p[3]*_w10*_w3*_w7);
     for (i = 0; i < RIGID_BODY_NZ; ++i)
         for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_NZ + j] = _mat[j * RIGID_BODY_NZ + i];
     {
@@ -376,12 +376,12 @@ static inline int rigid_body_outputs(double t, const double *x, const double *p,
     const double _w1 = (x[7]*x[7]);
     const double _w2 = (x[8]*x[8]);
     const double _w3 = sin(x[4]);
-    const double _w4 = -_w3*x[9] + x[11];
+    const double _w4 = x[11] - _w3*x[9];
     const double _w5 = cos(x[5]);
     const double _w6 = sin(x[5]);
     const double _w7 = cos(x[4]);
     const double _w8 = _w5*x[10] + _w6*_w7*x[9];
-    const double _w9 = _w5*_w7*x[9] - _w6*x[10];
+    const double _w9 = -_w6*x[10] + _w5*_w7*x[9];
     const double _w10 = p[5]*_w8;
     const double _w11 = p[7]*_w9;
     const double _w12 = p[6]*_w9;
@@ -394,7 +394,7 @@ static inline int rigid_body_outputs(double t, const double *x, const double *p,
     const double _w19 = p[4]*_w9;
     const double _w20 = _w6*_w7;
     const double _w21 = _w5*_w7;
-    y[0] = -0.5*p[2]*(_w4*_w4) - 0.5*p[3]*(_w8*_w8) - 0.5*p[4]*(_w9*_w9) + _w0*p[0] + _w1*p[0] - _w10*_w4 - _w11*_w4 - _w12*_w8 + _w14*x[11] + _w2*p[0] + p[1]*p[0]*x[2] - 0.5*p[0]*(_w0 + _w1 + _w2) + x[10]*(_w12*_w5 + _w15*_w5 - _w16*_w6 + _w17*_w5 - _w18*_w6 - _w19*_w6) + x[9]*(-_w10*_w3 - _w11*_w3 + _w12*_w20 - _w13*_w3 + _w15*_w20 + _w16*_w21 + _w17*_w20 + _w18*_w21 + _w19*_w21);
+    y[0] = _w0*p[0] + _w1*p[0] + _w14*x[11] + _w2*p[0] + x[10]*(_w12*_w5 + _w15*_w5 + _w17*_w5 - _w16*_w6 - _w18*_w6 - _w19*_w6) + x[9]*(_w12*_w20 + _w15*_w20 + _w16*_w21 + _w17*_w20 + _w18*_w21 + _w19*_w21 - _w10*_w3 - _w11*_w3 - _w13*_w3) - _w10*_w4 - _w11*_w4 - _w12*_w8 - 0.5*p[2]*(_w4*_w4) - 0.5*p[3]*(_w8*_w8) - 0.5*p[4]*(_w9*_w9) - 0.5*p[0]*(_w0 + _w1 + _w2) + p[1]*p[0]*x[2];
     y[1] = (_w14*_w14) + ((_w12 + _w15 + _w17)*(_w12 + _w15 + _w17)) + ((_w16 + _w18 + _w19)*(_w16 + _w18 + _w19));
     y[2] = x[4];
     return 0;

@@ -155,11 +155,11 @@ static inline int rigid_body_hamilton_mass_matrix(double t, const double *x, con
     M[0] = p[0];
     M[7] = p[0];
     M[14] = p[0];
-    M[21] = p[2]*(_w0*_w0) + p[3]*_w8*_w9 + p[4]*_w10*_w9 + _w11*_w9 - _w4*_w5 - _w5*_w7;
-    M[22] = p[7]*_w0*_w2 + p[3]*_w1*_w2*_w6 + 2*p[6]*_w1*_w10 - p[6]*_w1 - p[4]*_w3*_w6 - _w0*_w12;
-    M[23] = -p[2]*_w0 + _w4 + _w7;
-    M[28] = p[3]*_w10 + p[4]*_w8 - _w11;
-    M[29] = -p[7]*_w2 + _w12;
+    M[21] = p[2]*(_w0*_w0) + _w11*_w9 - _w4*_w5 - _w5*_w7 + p[3]*_w8*_w9 + p[4]*_w10*_w9;
+    M[22] = -p[6]*_w1 - _w0*_w12 + p[7]*_w0*_w2 - p[4]*_w3*_w6 + 2*p[6]*_w1*_w10 + p[3]*_w1*_w2*_w6;
+    M[23] = _w4 + _w7 - p[2]*_w0;
+    M[28] = -_w11 + p[3]*_w10 + p[4]*_w8;
+    M[29] = _w12 - p[7]*_w2;
     M[35] = p[2];
     for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i) {
         int j;
@@ -207,11 +207,11 @@ static inline int rigid_body_hamilton_solve(double t, const double *x, const dou
     _mat[0] = p[0];
     _mat[7] = p[0];
     _mat[14] = p[0];
-    _mat[21] = p[2]*(_w0*_w0) + p[3]*_w8*_w9 + p[4]*_w10*_w9 + _w11*_w9 - _w4*_w5 - _w5*_w7;
-    _mat[22] = p[7]*_w0*_w2 + p[3]*_w1*_w2*_w6 + 2*p[6]*_w1*_w10 - p[6]*_w1 - p[4]*_w3*_w6 - _w0*_w12;
-    _mat[23] = -p[2]*_w0 + _w4 + _w7;
-    _mat[28] = p[3]*_w10 + p[4]*_w8 - _w11;
-    _mat[29] = -p[7]*_w2 + _w12;
+    _mat[21] = p[2]*(_w0*_w0) + _w11*_w9 - _w4*_w5 - _w5*_w7 + p[3]*_w8*_w9 + p[4]*_w10*_w9;
+    _mat[22] = -p[6]*_w1 - _w0*_w12 + p[7]*_w0*_w2 - p[4]*_w3*_w6 + 2*p[6]*_w1*_w10 + p[3]*_w1*_w2*_w6;
+    _mat[23] = _w4 + _w7 - p[2]*_w0;
+    _mat[28] = -_w11 + p[3]*_w10 + p[4]*_w8;
+    _mat[29] = _w12 - p[7]*_w2;
     _mat[35] = p[2];
     z[0] = x[6];
     z[1] = x[7];
@@ -284,7 +284,7 @@ static inline int rigid_body_hamilton_solve(double t, const double *x, const dou
     const double _r12 = p[3]*_r11;
     const double _r13 = p[5]*_r0*_r4;
     const double _r14 = _r0*_r2;
-    const double _r15 = -p[7]*_r14 + _r13;
+    const double _r15 = _r13 - p[7]*_r14;
     const double _r16 = z[4]*z[3];
     const double _r17 = (z[3]*z[3]);
     const double _r18 = (_r0*_r0);
@@ -304,8 +304,8 @@ static inline int rigid_body_hamilton_solve(double t, const double *x, const dou
     dxdt[7] = 0;
     dxdt[8] = -p[1]*p[0];
     dxdt[9] = 0;
-    dxdt[10] = _r16*(p[6]*_r1*_r10 + p[4]*_r1*_r2*_r4 - _r1*_r12 - _r1*_r9 - _r15) + _r17*(p[2]*_r0*_r1 + p[5]*_r19*_r2 + p[7]*_r19*_r4 - _r1*_r21 - _r1*_r23 - 2*_r1*_r24 - _r18*_r3 - _r18*_r5) + _r7*(-p[2]*_r0 - _r6);
-    dxdt[11] = _r15*_r7 + _r16*(_r10*_r22 + _r20*_r8 - _r21 - _r23 - 4*_r24 + _r6) + _r17*(p[7]*_r0*_r1*_r2 + p[3]*_r18*_r2*_r4 - p[6]*_r10*_r18 + p[6]*_r18*_r8 - p[4]*_r11*_r18 - _r1*_r13) + (z[4]*z[4])*(p[6]*_r10 + p[4]*_r2*_r4 - _r12 - _r9) + z[4]*z[5]*(-_r3 - _r5);
+    dxdt[10] = _r16*(-_r15 - _r1*_r12 - _r1*_r9 + p[6]*_r1*_r10 + p[4]*_r1*_r2*_r4) + _r17*(-_r1*_r21 - _r1*_r23 - _r18*_r3 - _r18*_r5 - 2*_r1*_r24 + p[2]*_r0*_r1 + p[5]*_r19*_r2 + p[7]*_r19*_r4) + _r7*(-_r6 - p[2]*_r0);
+    dxdt[11] = _r15*_r7 + _r16*(_r6 - _r21 - _r23 - 4*_r24 + _r10*_r22 + _r20*_r8) + _r17*(-_r1*_r13 + p[6]*_r18*_r8 - p[6]*_r10*_r18 - p[4]*_r11*_r18 + p[7]*_r0*_r1*_r2 + p[3]*_r18*_r2*_r4) + (z[4]*z[4])*(-_r12 - _r9 + p[6]*_r10 + p[4]*_r2*_r4) + z[4]*z[5]*(-_r3 - _r5);
     return 0;
 }
 
@@ -329,14 +329,14 @@ static inline int rigid_body_hamilton_outputs(double t, const double *x, const d
     const double _w2 = (_z[2]*_z[2]);
     const double _w3 = cos(x[5]);
     const double _w4 = sin(x[4]);
-    const double _w5 = -_w4*_z[3] + _z[5];
+    const double _w5 = _z[5] - _w4*_z[3];
     const double _w6 = p[5]*_w5;
     const double _w7 = sin(x[5]);
     const double _w8 = p[7]*_w5;
     const double _w9 = cos(x[4]);
     const double _w10 = _w3*_z[4] + _w7*_w9*_z[3];
     const double _w11 = p[3]*_w10;
-    const double _w12 = _w3*_w9*_z[3] - _w7*_z[4];
+    const double _w12 = -_w7*_z[4] + _w3*_w9*_z[3];
     const double _w13 = p[6]*_w12;
     const double _w14 = p[6]*_w10;
     const double _w15 = p[4]*_w12;
@@ -346,8 +346,8 @@ static inline int rigid_body_hamilton_outputs(double t, const double *x, const d
     const double _w19 = _w16 + _w17 + _w18;
     const double _w20 = _w7*_w9;
     const double _w21 = _w3*_w9;
-    const double _w22 = 0.5*p[2]*(_w5*_w5) + 0.5*p[3]*(_w10*_w10) + 0.5*p[4]*(_w12*_w12) + _w10*_w13 + _w17*_w5 + _w18*_w5 - p[1]*p[0]*x[2] + 0.5*p[0]*(_w0 + _w1 + _w2);
-    y[0] = _w0*p[0] + _w1*p[0] + _w19*_z[5] + _w2*p[0] - _w22 + _z[4]*(_w11*_w3 + _w13*_w3 - _w14*_w7 - _w15*_w7 + _w3*_w6 - _w7*_w8) + _z[3]*(_w11*_w20 + _w13*_w20 + _w14*_w21 + _w15*_w21 - _w16*_w4 - _w17*_w4 - _w18*_w4 + _w20*_w6 + _w21*_w8);
+    const double _w22 = _w10*_w13 + _w17*_w5 + _w18*_w5 + 0.5*p[2]*(_w5*_w5) + 0.5*p[3]*(_w10*_w10) + 0.5*p[4]*(_w12*_w12) + 0.5*p[0]*(_w0 + _w1 + _w2) - p[1]*p[0]*x[2];
+    y[0] = -_w22 + _w0*p[0] + _w1*p[0] + _w19*_z[5] + _w2*p[0] + _z[4]*(_w11*_w3 + _w13*_w3 + _w3*_w6 - _w14*_w7 - _w15*_w7 - _w7*_w8) + _z[3]*(_w11*_w20 + _w13*_w20 + _w14*_w21 + _w15*_w21 + _w20*_w6 + _w21*_w8 - _w16*_w4 - _w17*_w4 - _w18*_w4);
     y[1] = (_w19*_w19) + ((_w11 + _w13 + _w6)*(_w11 + _w13 + _w6)) + ((_w14 + _w15 + _w8)*(_w14 + _w15 + _w8));
     y[2] = x[4];
     y[3] = -_w22 + _z[4]*x[10] + x[11]*_z[5] + x[9]*_z[3] + x[6]*_z[0] + x[7]*_z[1] + x[8]*_z[2];

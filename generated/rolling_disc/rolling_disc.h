@@ -141,7 +141,7 @@ static inline int rolling_disc_mass_matrix(double t, const double *x, const doub
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < ROLLING_DISC_NZ * ROLLING_DISC_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
     const double _w3 = 0.5*_w0;
@@ -157,7 +157,7 @@ static inline int rolling_disc_mass_matrix(double t, const double *x, const doub
     M[17] = 1;
     M[20] = p[0];
     M[24] = 1;
-    M[30] = _w1*(_w2*_w2) + _w1;
+    M[30] = _w1 + _w1*(_w2*_w2);
     M[32] = _w2*_w3;
     M[34] = -_w4*_w5;
     M[35] = -_w5*_w6;
@@ -180,7 +180,7 @@ static inline int rolling_disc_forcing(double t, const double *x, const double *
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = sin(x[4]);
-    const double _w1 = (p[1]*p[1])*_w0*p[0];
+    const double _w1 = _w0*p[0]*(p[1]*p[1]);
     const double _w2 = 0.5*_w1;
     const double _w3 = _w2*x[10];
     const double _w4 = cos(x[4]);
@@ -205,11 +205,11 @@ static inline int rolling_disc_forcing(double t, const double *x, const double *
     F[1] = 0;
     F[2] = p[2]*p[0];
     F[3] = _w3*x[11] + _w4*_w5;
-    F[4] = -0.25*_w1*_w4*_w7 - _w2*_w6;
+    F[4] = -_w2*_w6 - 0.25*_w1*_w4*_w7;
     F[5] = _w5;
-    F[6] = p[1]*_w0*_w12 - p[1]*_w11*_w4 - _w10*_w9 - _w8*x[8] - _w9*x[2];
-    F[7] = 2*p[1]*_w15*_w4*p[5]*x[9] + 2*p[1]*_w15*p[5]*x[11] - _w11*_w17 - _w12*_w16 - _w14*_w6 - _w16*_w7 - _w18*_w19 - _w8*x[6];
-    F[8] = _w11*_w18 + _w12*_w21 + _w14*_w8*x[11] + _w16*_w8*x[9] - _w17*_w19 + _w20*_w6 + _w21*_w7 - _w8*x[7];
+    F[6] = -_w10*_w9 - _w8*x[8] - _w9*x[2] + p[1]*_w0*_w12 - p[1]*_w11*_w4;
+    F[7] = -_w11*_w17 - _w12*_w16 - _w14*_w6 - _w16*_w7 - _w18*_w19 - _w8*x[6] + 2*p[1]*_w15*p[5]*x[11] + 2*p[1]*_w15*_w4*p[5]*x[9];
+    F[8] = _w11*_w18 + _w12*_w21 + _w20*_w6 + _w21*_w7 - _w17*_w19 - _w8*x[7] + _w14*_w8*x[11] + _w16*_w8*x[9];
     return 0;
 }
 
@@ -223,7 +223,7 @@ static inline int rolling_disc_solve(double t, const double *x, const double *p,
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < ROLLING_DISC_NZ * ROLLING_DISC_NZ; ++i) _mat[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
     const double _w3 = 0.5*_w0;
@@ -260,7 +260,7 @@ static inline int rolling_disc_solve(double t, const double *x, const double *p,
     _mat[17] = 1;
     _mat[20] = p[0];
     _mat[24] = 1;
-    _mat[30] = _w1*(_w2*_w2) + _w1;
+    _mat[30] = _w1 + _w1*(_w2*_w2);
     _mat[32] = _w4;
     _mat[34] = -_w7;
     _mat[35] = -_w9;
@@ -274,12 +274,12 @@ static inline int rolling_disc_solve(double t, const double *x, const double *p,
     z[0] = 0;
     z[1] = 0;
     z[2] = p[2]*p[0];
-    z[3] = _w10*_w17*_w4 + _w16*x[11];
-    z[4] = -_w1*_w10*_w19*_w2 - _w15*_w18;
+    z[3] = _w16*x[11] + _w10*_w17*_w4;
+    z[4] = -_w15*_w18 - _w1*_w10*_w19*_w2;
     z[5] = _w16*x[9];
-    z[6] = -p[1]*_w10*_w21 + p[1]*_w10*_w23 - _w20*x[8] - _w21*x[2] - _w22*_w6;
-    z[7] = 2*p[1]*_w2*_w5*p[5]*x[9] + 2*p[1]*_w5*p[5]*x[11] - _w11*_w18 - _w12*_w22 - _w14*_w24 - _w19*_w9 - _w20*x[6] - _w23*_w9;
-    z[8] = _w11*_w20*x[11] - _w12*_w24 + _w13*_w18 + _w14*_w22 + _w19*_w7 + _w20*_w9*x[9] - _w20*x[7] + _w23*_w7;
+    z[6] = -_w20*x[8] - _w21*x[2] - _w22*_w6 + p[1]*_w10*_w23 - p[1]*_w10*_w21;
+    z[7] = -_w11*_w18 - _w12*_w22 - _w14*_w24 - _w19*_w9 - _w20*x[6] - _w23*_w9 + 2*p[1]*_w5*p[5]*x[11] + 2*p[1]*_w2*_w5*p[5]*x[9];
+    z[8] = _w13*_w18 + _w14*_w22 + _w19*_w7 + _w23*_w7 - _w12*_w24 - _w20*x[7] + _w11*_w20*x[11] + _w20*_w9*x[9];
     for (i = 0; i < ROLLING_DISC_NZ; ++i)
         for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_NZ + j] = _mat[j * ROLLING_DISC_NZ + i];
     {
@@ -411,13 +411,13 @@ static inline int rolling_disc_outputs(double t, const double *x, const double *
     if (rolling_disc_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = 0.5*p[0];
-    const double _w1 = (p[1]*p[1])*p[0];
+    const double _w1 = p[0]*(p[1]*p[1]);
     const double _w2 = 0.125*_w1;
     const double _w3 = cos(x[4]);
     const double _w4 = 0.5*_w1;
     const double _w5 = _w4*x[11];
     const double _w6 = _w3*_w5;
-    const double _w7 = _w2*(_w3*_w3) + _w2;
+    const double _w7 = _w2 + _w2*(_w3*_w3);
     const double _w8 = -_z[7];
     const double _w9 = -_z[8];
     const double _w10 = -_z[6];
@@ -431,22 +431,22 @@ static inline int rolling_disc_outputs(double t, const double *x, const double *
     const double _w18 = _w11*x[9];
     const double _w19 = _w14*_z[7];
     const double _w20 = _w16*_z[8];
-    y[0] = _w0*(x[6]*x[6]) + _w0*(x[7]*x[7]) + _w0*(x[8]*x[8]) - 0.25*_w1*(x[11]*x[11]) + _w2*(x[10]*x[10]) - _w6*x[9] - _w7*(x[9]*x[9]) - p[2]*p[0]*x[2] + x[9]*(_w6 + 2*_w7*x[9]) + x[11]*(_w3*_w4*x[9] + _w5);
+    y[0] = _w0*(x[6]*x[6]) + _w0*(x[7]*x[7]) + _w0*(x[8]*x[8]) + _w2*(x[10]*x[10]) + x[9]*(_w6 + 2*_w7*x[9]) + x[11]*(_w5 + _w3*_w4*x[9]) - _w6*x[9] - _w7*(x[9]*x[9]) - 0.25*_w1*(x[11]*x[11]) - p[2]*p[0]*x[2];
     y[1] = _w8;
     y[2] = _w9;
     y[3] = _w10;
     y[4] = _z[6];
     y[5] = _z[7];
     y[6] = _z[8];
-    y[7] = _w11*x[10] + x[8];
+    y[7] = x[8] + _w11*x[10];
     y[8] = _w13 + x[2];
-    y[9] = -_w14*_w15 - _w14*_w18 + _w16*_w17 + x[6];
-    y[10] = -_w14*_w17 - _w15*_w16 - _w16*_w18 + x[7];
+    y[9] = x[6] + _w16*_w17 - _w14*_w15 - _w14*_w18;
+    y[10] = x[7] - _w14*_w17 - _w15*_w16 - _w16*_w18;
     y[11] = _w8;
     y[12] = _w9;
     y[13] = _w10;
     y[14] = _w11*_w19 + _w11*_w20;
-    y[15] = p[1]*_w12*_w14*_z[8] - _w11*_z[6] - _w13*_w16*_z[7];
+    y[15] = -_w11*_z[6] - _w13*_w16*_z[7] + p[1]*_w12*_w14*_z[8];
     y[16] = p[1]*_w19 + p[1]*_w20;
     return 0;
 }

@@ -142,10 +142,10 @@ static inline int rolling_disc_hamilton_mass_matrix(double t, const double *x, c
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
-    const double _w3 = _w1*(_w2*_w2) + _w1;
+    const double _w3 = _w1 + _w1*(_w2*_w2);
     const double _w4 = 0.5*_w0;
     const double _w5 = _w2*_w4;
     const double _w6 = cos(x[3]);
@@ -196,7 +196,7 @@ static inline int rolling_disc_hamilton_forcing(double t, const double *x, const
     if (rolling_disc_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = sin(x[4]);
-    const double _w1 = (p[1]*p[1])*_w0*p[0];
+    const double _w1 = _w0*p[0]*(p[1]*p[1]);
     const double _w2 = 0.5*_w1;
     const double _w3 = _w2*_z[4];
     const double _w4 = cos(x[4]);
@@ -227,11 +227,11 @@ static inline int rolling_disc_hamilton_forcing(double t, const double *x, const
     F[7] = 0;
     F[8] = p[2]*p[0];
     F[9] = _w3*_z[5] + _w4*_w5;
-    F[10] = -0.25*_w1*_w4*_w7 - _w2*_w6;
+    F[10] = -_w2*_w6 - 0.25*_w1*_w4*_w7;
     F[11] = _w5;
-    F[12] = p[1]*_w0*_w12 - p[1]*_w11*_w4 - _w10*_w9 - _w8*_z[2] - _w9*x[2];
-    F[13] = 2*p[1]*_w15*_w4*p[5]*_z[3] + 2*p[1]*_w15*p[5]*_z[5] - _w11*_w17 - _w12*_w16 - _w14*_w6 - _w16*_w7 - _w18*_w19 - _w8*_z[0];
-    F[14] = _w11*_w18 + _w12*_w21 + _w14*_w8*_z[5] + _w16*_w8*_z[3] - _w17*_w19 + _w20*_w6 + _w21*_w7 - _w8*_z[1];
+    F[12] = -_w10*_w9 - _w8*_z[2] - _w9*x[2] + p[1]*_w0*_w12 - p[1]*_w11*_w4;
+    F[13] = -_w11*_w17 - _w12*_w16 - _w14*_w6 - _w16*_w7 - _w18*_w19 - _w8*_z[0] + 2*p[1]*_w15*p[5]*_z[5] + 2*p[1]*_w15*_w4*p[5]*_z[3];
+    F[14] = _w11*_w18 + _w12*_w21 + _w20*_w6 + _w21*_w7 - _w17*_w19 - _w8*_z[1] + _w14*_w8*_z[5] + _w16*_w8*_z[3];
     return 0;
 }
 
@@ -245,10 +245,10 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ; ++i) _mat[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
-    const double _w3 = _w1*(_w2*_w2) + _w1;
+    const double _w3 = _w1 + _w1*(_w2*_w2);
     const double _w4 = 0.5*_w0;
     const double _w5 = _w2*_w4;
     const double _w6 = cos(x[3]);
@@ -392,7 +392,7 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
             rolling_disc_hamilton_lu_solve(_mat, piv, z);
         }
         const double _s0 = sin(x[4]);
-        const double _s1 = (p[1]*p[1])*_s0*p[0];
+        const double _s1 = _s0*p[0]*(p[1]*p[1]);
         const double _s2 = 0.5*_s1;
         const double _s3 = _s2*z[4];
         const double _s4 = cos(x[4]);
@@ -417,11 +417,11 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
         z[7] = 0;
         z[8] = p[2]*p[0];
         z[9] = _s3*z[5] + _s4*_s5;
-        z[10] = -0.25*_s1*_s4*_s7 - _s2*_s6;
+        z[10] = -_s2*_s6 - 0.25*_s1*_s4*_s7;
         z[11] = _s5;
-        z[12] = p[1]*_s0*_s12 - p[1]*_s11*_s4 - _s10*_s9 - _s8*z[2] - _s9*x[2];
-        z[13] = 2*p[1]*_s15*_s4*p[5]*z[3] + 2*p[1]*_s15*p[5]*z[5] - _s11*_s17 - _s12*_s16 - _s14*_s6 - _s16*_s7 - _s18*_s19 - _s8*z[0];
-        z[14] = _s11*_s18 + _s12*_s21 + _s14*_s8*z[5] + _s16*_s8*z[3] - _s17*_s19 + _s20*_s6 + _s21*_s7 - _s8*z[1];
+        z[12] = -_s10*_s9 - _s8*z[2] - _s9*x[2] + p[1]*_s0*_s12 - p[1]*_s11*_s4;
+        z[13] = -_s11*_s17 - _s12*_s16 - _s14*_s6 - _s16*_s7 - _s18*_s19 - _s8*z[0] + 2*p[1]*_s15*p[5]*z[5] + 2*p[1]*_s15*_s4*p[5]*z[3];
+        z[14] = _s11*_s18 + _s12*_s21 + _s20*_s6 + _s21*_s7 - _s17*_s19 - _s8*z[1] + _s14*_s8*z[5] + _s16*_s8*z[3];
         if (_ok) {
             z[13] -= _mat[201] * z[6];
             z[14] -= _mat[217] * z[7];
@@ -468,7 +468,7 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
     const double _r4 = sin(x[3]);
     const double _r5 = _r4*z[14];
     const double _r6 = sin(x[4]);
-    const double _r7 = (p[1]*p[1])*_r6*p[0];
+    const double _r7 = _r6*p[0]*(p[1]*p[1]);
     dxdt[0] = z[0];
     dxdt[1] = z[1];
     dxdt[2] = z[2];
@@ -477,9 +477,9 @@ static inline int rolling_disc_hamilton_solve(double t, const double *x, const d
     dxdt[5] = z[5];
     dxdt[6] = -z[13];
     dxdt[7] = -z[14];
-    dxdt[8] = p[2]*p[0] - z[12];
+    dxdt[8] = -z[12] + p[2]*p[0];
     dxdt[9] = _r1*_r3 + _r1*_r5;
-    dxdt[10] = p[1]*_r2*_r6*z[14] - p[1]*_r4*_r6*z[13] - 0.25*_r0*_r7*(z[3]*z[3]) - _r1*z[12] - 0.5*_r7*z[3]*z[5];
+    dxdt[10] = -_r1*z[12] - 0.5*_r7*z[3]*z[5] - 0.25*_r0*_r7*(z[3]*z[3]) + p[1]*_r2*_r6*z[14] - p[1]*_r4*_r6*z[13];
     dxdt[11] = p[1]*_r3 + p[1]*_r5;
     return 0;
 }
@@ -500,12 +500,12 @@ static inline int rolling_disc_hamilton_outputs(double t, const double *x, const
     if (rolling_disc_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = cos(x[4]);
-    const double _w1 = (p[1]*p[1])*p[0];
+    const double _w1 = p[0]*(p[1]*p[1]);
     const double _w2 = 0.5*_w1;
     const double _w3 = _w2*_z[5];
     const double _w4 = _w0*_w3;
     const double _w5 = 0.125*_w1;
-    const double _w6 = (_w0*_w0)*_w5 + _w5;
+    const double _w6 = _w5 + _w5*(_w0*_w0);
     const double _w7 = _w6*(_z[3]*_z[3]);
     const double _w8 = p[2]*p[0]*x[2];
     const double _w9 = 0.25*_w1*(_z[5]*_z[5]);
@@ -525,22 +525,22 @@ static inline int rolling_disc_hamilton_outputs(double t, const double *x, const
     const double _w23 = _w16*_z[3];
     const double _w24 = _w19*_z[13];
     const double _w25 = _w21*_z[14];
-    y[0] = -_w10 + _w12 - _w7 - _w8 - _w9 + _z[3]*(_w4 + 2*_w6*_z[3]) + _z[5]*(_w0*_w2*_z[3] + _w3);
+    y[0] = _w12 - _w10 - _w7 - _w8 - _w9 + _z[3]*(_w4 + 2*_w6*_z[3]) + _z[5]*(_w3 + _w0*_w2*_z[3]);
     y[1] = _w13;
     y[2] = _w14;
     y[3] = _w15;
     y[4] = _z[12];
     y[5] = _z[13];
     y[6] = _z[14];
-    y[7] = _w16*_z[4] + _z[2];
+    y[7] = _z[2] + _w16*_z[4];
     y[8] = _w18 + x[2];
-    y[9] = -_w19*_w20 - _w19*_w23 + _w21*_w22 + _z[0];
-    y[10] = -_w19*_w22 - _w20*_w21 - _w21*_w23 + _z[1];
+    y[9] = _z[0] + _w21*_w22 - _w19*_w20 - _w19*_w23;
+    y[10] = _z[1] - _w19*_w22 - _w20*_w21 - _w21*_w23;
     y[11] = _w13;
     y[12] = _w14;
     y[13] = _w15;
     y[14] = _w16*_w24 + _w16*_w25;
-    y[15] = p[1]*_w17*_w19*_z[14] - _w16*_z[12] - _w18*_w21*_z[13];
+    y[15] = -_w16*_z[12] - _w18*_w21*_z[13] + p[1]*_w17*_w19*_z[14];
     y[16] = p[1]*_w24 + p[1]*_w25;
     y[17] = -_w10 - _w12 - _w7 - _w8 - _w9 + x[10]*_z[4] + x[9]*_z[3] + x[11]*_z[5] + x[6]*_z[0] + x[7]*_z[1] + x[8]*_z[2];
     return 0;

@@ -127,11 +127,11 @@ static inline int rolling_disc_minimal_mass_matrix(double t, const double *x, co
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < ROLLING_DISC_MINIMAL_NZ * ROLLING_DISC_MINIMAL_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
+    const double _w0 = p[0]*(p[1]*p[1]);
     const double _w1 = cos(x[4]);
     const double _w2 = 1.25*_w0;
     const double _w3 = 1.5*_w0;
-    M[0] = 0.25*_w0 + (_w1*_w1)*_w2;
+    M[0] = 0.25*_w0 + _w2*(_w1*_w1);
     M[2] = _w1*_w3;
     M[4] = _w2;
     M[8] = _w3;
@@ -151,8 +151,8 @@ static inline int rolling_disc_minimal_forcing(double t, const double *x, const 
     const double _w2 = p[0]*x[8];
     const double _w3 = p[0]*cos(x[4]);
     const double _w4 = 2.5*_w1*x[6];
-    F[0] = 0.5*_w1*_w2 + _w3*_w4;
-    F[1] = -p[1]*_w3*p[2] - 1.5*_w0*_w2*x[6] - 1.25*_w0*_w3*(x[6]*x[6]);
+    F[0] = _w3*_w4 + 0.5*_w1*_w2;
+    F[1] = -p[1]*_w3*p[2] - 1.25*_w0*_w3*(x[6]*x[6]) - 1.5*_w0*_w2*x[6];
     F[2] = _w4*p[0];
     return 0;
 }
@@ -176,7 +176,7 @@ static inline int rolling_disc_minimal_solve(double t, const double *x, const do
     const double _w6 = sin(x[4]);
     const double _w7 = _w6*x[7];
     const double _w8 = p[1]*_w7;
-    const double _w9 = (p[1]*p[1])*p[0];
+    const double _w9 = p[0]*(p[1]*p[1]);
     const double _w10 = 1.25*_w9;
     const double _w11 = 1.5*_w9;
     const double _w12 = _w7*_w9;
@@ -187,12 +187,12 @@ static inline int rolling_disc_minimal_solve(double t, const double *x, const do
     dxdt[3] = x[6];
     dxdt[4] = x[7];
     dxdt[5] = x[8];
-    _mat[0] = _w10*(_w2*_w2) + 0.25*_w9;
+    _mat[0] = 0.25*_w9 + _w10*(_w2*_w2);
     _mat[2] = _w11*_w2;
     _mat[4] = _w10;
     _mat[8] = _w11;
-    z[0] = 0.5*_w12*x[8] + _w13*_w2;
-    z[1] = -_w10*_w2*_w6*(x[6]*x[6]) - _w11*_w6*x[6]*x[8] - _w3*p[2]*p[0];
+    z[0] = _w13*_w2 + 0.5*_w12*x[8];
+    z[1] = -_w3*p[2]*p[0] - _w10*_w2*_w6*(x[6]*x[6]) - _w11*_w6*x[6]*x[8];
     z[2] = _w13;
     for (i = 0; i < ROLLING_DISC_MINIMAL_NZ; ++i)
         for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_MINIMAL_NZ + j] = _mat[j * ROLLING_DISC_MINIMAL_NZ + i];
@@ -246,7 +246,7 @@ static inline int rolling_disc_minimal_outputs(double t, const double *x, const 
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[2]*p[0];
     const double _w1 = (x[7]*x[7]);
-    const double _w2 = (p[1]*p[1])*p[0];
+    const double _w2 = p[0]*(p[1]*p[1]);
     const double _w3 = 0.625*_w2;
     const double _w4 = cos(x[4]);
     const double _w5 = x[6]*x[8];
@@ -262,11 +262,11 @@ static inline int rolling_disc_minimal_outputs(double t, const double *x, const 
     const double _w15 = _w4*_w9;
     const double _w16 = _w15*_w8;
     const double _w17 = 2*_w13*x[7]*x[6];
-    const double _w18 = -p[1]*_w4*_w7*p[0]*_z[0] - p[1]*_w7*p[0]*_z[2] + _w1*_w16 + _w10*_w8 + _w14*_w8 + _w16*_w6 + _w17*_w7;
+    const double _w18 = _w1*_w16 + _w10*_w8 + _w14*_w8 + _w16*_w6 + _w17*_w7 - p[1]*_w7*p[0]*_z[2] - p[1]*_w4*_w7*p[0]*_z[0];
     const double _w19 = _w15*_w7;
-    const double _w20 = _w1*_w19 + _w10*_w7 + _w14*_w7 + _w15*_w8*_z[0] - _w17*_w8 + _w19*_w6 + _w8*_w9*_z[2];
-    const double _w21 = -p[1]*_w1*_w11*p[0] + _w0 + _w15*_z[1];
-    y[0] = -_w0*x[2] + _w1*_w3 + 1.5*_w2*_w4*_w5 + 0.75*_w2*(x[8]*x[8]) + _w6*(0.125*_w2 + _w3*(_w4*_w4));
+    const double _w20 = _w1*_w19 + _w10*_w7 + _w14*_w7 + _w19*_w6 - _w17*_w8 + _w15*_w8*_z[0] + _w8*_w9*_z[2];
+    const double _w21 = _w0 + _w15*_z[1] - p[1]*_w1*_w11*p[0];
+    y[0] = _w1*_w3 + _w6*(0.125*_w2 + _w3*(_w4*_w4)) - _w0*x[2] + 0.75*_w2*(x[8]*x[8]) + 1.5*_w2*_w4*_w5;
     y[1] = -_w18;
     y[2] = _w20;
     y[3] = -_w21;

@@ -245,13 +245,13 @@ static inline int sleigh_outputs(double t, const double *x, const double *p, con
     const double _w3 = cos(x[2]);
     const double _w4 = sin(x[2]);
     const double _w5 = _w3*x[3] + _w4*x[4];
-    y[0] = 0.5*p[1]*_w2 + _w0*p[0] + _w1*p[0] - 0.5*p[0]*(_w0 + _w1);
+    y[0] = _w0*p[0] + _w1*p[0] + 0.5*p[1]*_w2 - 0.5*p[0]*(_w0 + _w1);
     y[1] = _w5;
     y[2] = x[5];
     y[3] = -_z[3];
-    y[4] = _w2*(p[1]/p[0] + (p[2]*p[2])) + (_w5*_w5);
-    y[5] = -_w3*p[2] + x[0];
-    y[6] = -_w4*p[2] + x[1];
+    y[4] = (_w5*_w5) + _w2*((p[2]*p[2]) + p[1]/p[0]);
+    y[5] = x[0] - _w3*p[2];
+    y[6] = x[1] - _w4*p[2];
     y[7] = _z[3];
     y[8] = _w3*x[4] - _w4*x[3] - p[2]*x[5];
     y[9] = _w4*_z[3];

@@ -284,19 +284,19 @@ static inline int sleigh_hamilton_outputs(double t, const double *x, const doubl
     const double _w5 = cos(x[2]);
     const double _w6 = sin(x[2]);
     const double _w7 = _w5*_z[0] + _w6*_z[1];
-    y[0] = _w0*p[0] + _w1*p[0] + _w3 + _w4;
+    y[0] = _w3 + _w4 + _w0*p[0] + _w1*p[0];
     y[1] = _w7;
     y[2] = _z[2];
     y[3] = -_z[6];
-    y[4] = _w2*(p[1]/p[0] + (p[2]*p[2])) + (_w7*_w7);
-    y[5] = -_w5*p[2] + x[0];
-    y[6] = -_w6*p[2] + x[1];
+    y[4] = (_w7*_w7) + _w2*((p[2]*p[2]) + p[1]/p[0]);
+    y[5] = x[0] - _w5*p[2];
+    y[6] = x[1] - _w6*p[2];
     y[7] = _z[6];
     y[8] = _w5*_z[1] - _w6*_z[0] - p[2]*_z[2];
     y[9] = _w6*_z[6];
     y[10] = -_w5*_z[6];
     y[11] = p[2]*_z[6];
-    y[12] = -_w3 + _w4 + x[5]*_z[2] + x[3]*_z[0] + x[4]*_z[1];
+    y[12] = _w4 - _w3 + x[5]*_z[2] + x[3]*_z[0] + x[4]*_z[1];
     return 0;
 }
 

@@ -74,7 +74,7 @@ static inline int sleigh_minimal_mass_matrix(double t, const double *x, const do
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < SLEIGH_MINIMAL_NZ * SLEIGH_MINIMAL_NZ; ++i) M[i] = 0.0;
     M[0] = p[0];
-    M[3] = p[1] + (p[2]*p[2])*p[0];
+    M[3] = p[1] + p[0]*(p[2]*p[2]);
     return 0;
 }
 
@@ -103,7 +103,7 @@ static inline int sleigh_minimal_solve(double t, const double *x, const double *
     dxdt[1] = _w0*_w2 + _w1*x[3];
     dxdt[2] = x[4];
     _m[0] = p[0];
-    _m[1] = p[1] + (p[2]*p[2])*p[0];
+    _m[1] = p[1] + p[0]*(p[2]*p[2]);
     z[0] = p[2]*p[0]*(x[4]*x[4]);
     z[1] = -_w2*p[0]*x[3];
     for (i = 0; i < SLEIGH_MINIMAL_NZ; ++i) {
@@ -133,17 +133,17 @@ static inline int sleigh_minimal_outputs(double t, const double *x, const double
     const double _w1 = (x[4]*x[4]);
     const double _w2 = (p[2]*p[2]);
     const double _w3 = _w2*p[0];
-    const double _w4 = 1.0/(_w2 + 1);
+    const double _w4 = 1.0/(1 + _w2);
     const double _w5 = _w4*p[0]*x[4]*x[3];
     const double _w6 = p[1]*p[2] - p[2]*p[0];
-    y[0] = 0.5*_w0*p[0] + _w1*(0.5*p[1] + 0.5*_w3);
+    y[0] = _w1*(0.5*p[1] + 0.5*_w3) + 0.5*_w0*p[0];
     y[1] = x[3];
     y[2] = x[4];
-    y[3] = -_w4*_w6*_z[1] + _w5;
+    y[3] = _w5 - _w4*_w6*_z[1];
     y[4] = _w0 + _w1*(p[1] + _w3)/p[0];
-    y[5] = -p[2]*cos(x[2]) + x[0];
-    y[6] = -p[2]*sin(x[2]) + x[1];
-    y[7] = _w4*_w6*_z[1] - _w5;
+    y[5] = x[0] - p[2]*cos(x[2]);
+    y[6] = x[1] - p[2]*sin(x[2]);
+    y[7] = -_w5 + _w4*_w6*_z[1];
     y[8] = 0;
     return 0;
 }

@@ -74,7 +74,7 @@ static inline int sleigh_quasi_mass_matrix(double t, const double *x, const doub
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < SLEIGH_QUASI_NZ * SLEIGH_QUASI_NZ; ++i) M[i] = 0.0;
     M[0] = p[0];
-    M[3] = p[1] + (p[2]*p[2])*p[0];
+    M[3] = p[1] + p[0]*(p[2]*p[2]);
     return 0;
 }
 
@@ -103,7 +103,7 @@ static inline int sleigh_quasi_solve(double t, const double *x, const double *p,
     dxdt[1] = _w0*_w2 + _w1*x[3];
     dxdt[2] = x[4];
     _m[0] = p[0];
-    _m[1] = p[1] + (p[2]*p[2])*p[0];
+    _m[1] = p[1] + p[0]*(p[2]*p[2]);
     z[0] = p[2]*p[0]*(x[4]*x[4]);
     z[1] = -_w2*p[0]*x[3];
     for (i = 0; i < SLEIGH_QUASI_NZ; ++i) {
@@ -138,9 +138,9 @@ static inline int sleigh_quasi_outputs(double t, const double *x, const double *
     y[1] = x[3];
     y[2] = x[4];
     y[3] = _w4;
-    y[4] = _w0 + _w2*(p[1]/p[0] + _w3);
-    y[5] = -p[2]*cos(x[2]) + x[0];
-    y[6] = -p[2]*sin(x[2]) + x[1];
+    y[4] = _w0 + _w2*(_w3 + p[1]/p[0]);
+    y[5] = x[0] - p[2]*cos(x[2]);
+    y[6] = x[1] - p[2]*sin(x[2]);
     y[7] = -_w4;
     y[8] = 0;
     return 0;

@@ -117,7 +117,7 @@ def _mass_matrix(t, x, p, u):
     _p4 = p[..., 4]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
     M[..., 0, 0] = _p0
-    M[..., 1, 1] = _p1 + (_p2*_p2)*_p0
+    M[..., 1, 1] = _p1 + _p0*(_p2*_p2)
     return M
 
 
@@ -200,7 +200,7 @@ def _columns(t, x, p, u):
     del _w0, _w1
     dxdt[2] = _x4
     Md[0] = _p0
-    Md[1] = _p1 + (_p2*_p2)*_p0
+    Md[1] = _p1 + _p0*(_p2*_p2)
     F[0] = _p2*_p0*(_x4*_x4)
     F[1] = -_w2*_p0*_x3
     del _w2
@@ -245,9 +245,9 @@ def _outputs(t, x, p, u):
     y[..., 1] = _x3
     y[..., 2] = _x4
     y[..., 3] = _w4
-    y[..., 4] = _w0 + _w2*(_p1/_p0 + _w3)
-    y[..., 5] = -_p2*numpy.cos(_x2) + _x0
-    y[..., 6] = -_p2*numpy.sin(_x2) + _x1
+    y[..., 4] = _w0 + _w2*(_w3 + _p1/_p0)
+    y[..., 5] = _x0 - _p2*numpy.cos(_x2)
+    y[..., 6] = _x1 - _p2*numpy.sin(_x2)
     y[..., 7] = -_w4
     y[..., 8] = 0
     return y

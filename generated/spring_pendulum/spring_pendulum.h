@@ -65,7 +65,7 @@ static inline int spring_pendulum_mass_matrix(double t, const double *x, const d
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < SPRING_PENDULUM_NZ * SPRING_PENDULUM_NZ; ++i) M[i] = 0.0;
     M[0] = p[0];
-    M[3] = p[0]*(x[0]*x[0]) + 2*p[0]*x[0]*p[2] + p[0]*(p[2]*p[2]);
+    M[3] = p[0]*(x[0]*x[0]) + p[0]*(p[2]*p[2]) + 2*p[0]*x[0]*p[2];
     return 0;
 }
 
@@ -76,7 +76,7 @@ static inline int spring_pendulum_forcing(double t, const double *x, const doubl
     const double _w0 = p[0]*x[0];
     const double _w1 = p[0]*p[2];
     const double _w2 = p[3]*sin(x[1]);
-    F[0] = p[3]*p[0]*cos(x[1]) - p[1]*x[0] + (x[3]*x[3])*(_w0 + _w1);
+    F[0] = (x[3]*x[3])*(_w0 + _w1) - p[1]*x[0] + p[3]*p[0]*cos(x[1]);
     F[1] = -_w0*_w2 - _w1*_w2 + x[2]*x[3]*(-2*_w0 - 2*_w1);
     return 0;
 }
@@ -97,7 +97,7 @@ static inline int spring_pendulum_solve(double t, const double *x, const double 
     dxdt[1] = x[3];
     _m[0] = p[0];
     _m[1] = _w1*p[2] + p[0]*(x[0]*x[0]) + p[0]*(p[2]*p[2]);
-    z[0] = p[3]*p[0]*cos(x[1]) - p[1]*x[0] + (x[3]*x[3])*(_w0 + _w2);
+    z[0] = (x[3]*x[3])*(_w0 + _w2) - p[1]*x[0] + p[3]*p[0]*cos(x[1]);
     z[1] = -_w0*_w3 - _w2*_w3 + x[2]*x[3]*(-_w1 - 2*_w2);
     for (i = 0; i < SPRING_PENDULUM_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
@@ -124,7 +124,7 @@ static inline int spring_pendulum_outputs(double t, const double *x, const doubl
     const double _w1 = cos(x[1]);
     const double _w2 = x[0] + p[2];
     const double _w3 = (_w2*_w2)*(x[3]*x[3]);
-    y[0] = _w0*p[0] - _w1*_w2*p[3]*p[0] + _w3*p[0] + 0.5*p[1]*(x[0]*x[0]) - 0.5*p[0]*(_w0 + _w3);
+    y[0] = _w0*p[0] + _w3*p[0] + 0.5*p[1]*(x[0]*x[0]) - 0.5*p[0]*(_w0 + _w3) - _w1*_w2*p[3]*p[0];
     y[1] = _w2*sin(x[1]);
     y[2] = -_w1*_w2;
     return 0;

@@ -115,7 +115,7 @@ def _mass_matrix(t, x, p, u):
     _p3 = p[..., 3]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
     M[..., 0, 0] = _p0
-    M[..., 1, 1] = _p0*(_x0*_x0) + 2*_p0*_x0*_p2 + _p0*(_p2*_p2)
+    M[..., 1, 1] = _p0*(_x0*_x0) + _p0*(_p2*_p2) + 2*_p0*_x0*_p2
     return M
 
 
@@ -137,7 +137,7 @@ def _forcing(t, x, p, u):
     _w0 = _p0*_x0
     _w1 = _p0*_p2
     _w2 = _p3*numpy.sin(_x1)
-    F[..., 0] = _p3*_p0*numpy.cos(_x1) - _p1*_x0 + (_x3*_x3)*(_w0 + _w1)
+    F[..., 0] = (_x3*_x3)*(_w0 + _w1) - _p1*_x0 + _p3*_p0*numpy.cos(_x1)
     F[..., 1] = -_w0*_w2 - _w1*_w2 + _x2*_x3*(-2*_w0 - 2*_w1)
     return F
 
@@ -196,7 +196,7 @@ def _columns(t, x, p, u):
     dxdt[1] = _x3
     Md[0] = _p0
     Md[1] = _w1*_p2 + _p0*(_x0*_x0) + _p0*(_p2*_p2)
-    F[0] = _p3*_p0*numpy.cos(_x1) - _p1*_x0 + (_x3*_x3)*(_w0 + _w2)
+    F[0] = (_x3*_x3)*(_w0 + _w2) - _p1*_x0 + _p3*_p0*numpy.cos(_x1)
     F[1] = -_w0*_w3 - _w2*_w3 + _x2*_x3*(-_w1 - 2*_w2)
     del _w0, _w1, _w2, _w3
     if not numpy.all(Md != 0.0):
@@ -230,7 +230,7 @@ def _outputs(t, x, p, u):
     _w1 = numpy.cos(_x1)
     _w2 = _x0 + _p2
     _w3 = (_w2*_w2)*(_x3*_x3)
-    y[..., 0] = _w0*_p0 - _w1*_w2*_p3*_p0 + _w3*_p0 + 0.5*_p1*(_x0*_x0) - 0.5*_p0*(_w0 + _w3)
+    y[..., 0] = _w0*_p0 + _w3*_p0 + 0.5*_p1*(_x0*_x0) - 0.5*_p0*(_w0 + _w3) - _w1*_w2*_p3*_p0
     y[..., 1] = _w2*numpy.sin(_x1)
     y[..., 2] = -_w1*_w2
     return y

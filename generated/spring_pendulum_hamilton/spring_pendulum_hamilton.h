@@ -66,7 +66,7 @@ static inline int spring_pendulum_hamilton_mass_matrix(double t, const double *x
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < SPRING_PENDULUM_HAMILTON_NZ * SPRING_PENDULUM_HAMILTON_NZ; ++i) M[i] = 0.0;
     M[0] = p[0];
-    M[3] = p[0]*(x[0]*x[0]) + 2*p[0]*x[0]*p[2] + p[0]*(p[2]*p[2]);
+    M[3] = p[0]*(x[0]*x[0]) + p[0]*(p[2]*p[2]) + 2*p[0]*x[0]*p[2];
     return 0;
 }
 
@@ -88,7 +88,7 @@ static inline int spring_pendulum_hamilton_solve(double t, const double *x, cons
     int i;
     (void)t; (void)x; (void)p; (void)u;
     _m[0] = p[0];
-    _m[1] = p[0]*(x[0]*x[0]) + 2*p[0]*x[0]*p[2] + p[0]*(p[2]*p[2]);
+    _m[1] = p[0]*(x[0]*x[0]) + p[0]*(p[2]*p[2]) + 2*p[0]*x[0]*p[2];
     z[0] = x[2];
     z[1] = x[3];
     for (i = 0; i < SPRING_PENDULUM_HAMILTON_NZ; ++i) {
@@ -101,7 +101,7 @@ static inline int spring_pendulum_hamilton_solve(double t, const double *x, cons
     const double _r2 = p[3]*sin(x[1]);
     dxdt[0] = z[0];
     dxdt[1] = z[1];
-    dxdt[2] = p[3]*p[0]*cos(x[1]) - p[1]*x[0] + (z[1]*z[1])*(_r0 + _r1);
+    dxdt[2] = (z[1]*z[1])*(_r0 + _r1) - p[1]*x[0] + p[3]*p[0]*cos(x[1]);
     dxdt[3] = -_r0*_r2 - _r1*_r2;
     return 0;
 }
@@ -125,8 +125,8 @@ static inline int spring_pendulum_hamilton_outputs(double t, const double *x, co
     const double _w1 = x[0] + p[2];
     const double _w2 = (_w1*_w1)*(_z[1]*_z[1]);
     const double _w3 = cos(x[1]);
-    const double _w4 = -_w1*_w3*p[3]*p[0] + 0.5*p[1]*(x[0]*x[0]) - 0.5*p[0]*(_w0 + _w2);
-    y[0] = _w0*p[0] + _w2*p[0] + _w4;
+    const double _w4 = 0.5*p[1]*(x[0]*x[0]) - 0.5*p[0]*(_w0 + _w2) - _w1*_w3*p[3]*p[0];
+    y[0] = _w4 + _w0*p[0] + _w2*p[0];
     y[1] = _w1*sin(x[1]);
     y[2] = -_w1*_w3;
     y[3] = _w4 + x[2]*_z[0] + x[3]*_z[1];

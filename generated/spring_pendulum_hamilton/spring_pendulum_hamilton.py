@@ -115,7 +115,7 @@ def _mass_matrix(t, x, p, u):
     _p3 = p[..., 3]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
     M[..., 0, 0] = _p0
-    M[..., 1, 1] = _p0*(_x0*_x0) + 2*_p0*_x0*_p2 + _p0*(_p2*_p2)
+    M[..., 1, 1] = _p0*(_x0*_x0) + _p0*(_p2*_p2) + 2*_p0*_x0*_p2
     return M
 
 
@@ -186,7 +186,7 @@ def _columns(t, x, p, u):
     Md = numpy.empty(z.shape)
     F = numpy.empty(z.shape)
     Md[0] = _p0
-    Md[1] = _p0*(_x0*_x0) + 2*_p0*_x0*_p2 + _p0*(_p2*_p2)
+    Md[1] = _p0*(_x0*_x0) + _p0*(_p2*_p2) + 2*_p0*_x0*_p2
     F[0] = _x2
     F[1] = _x3
     if not numpy.all(Md != 0.0):
@@ -199,7 +199,7 @@ def _columns(t, x, p, u):
     _r2 = _p3*numpy.sin(_x1)
     dxdt[0] = _z0
     dxdt[1] = _z1
-    dxdt[2] = _p3*_p0*numpy.cos(_x1) - _p1*_x0 + (_z1*_z1)*(_r0 + _r1)
+    dxdt[2] = (_z1*_z1)*(_r0 + _r1) - _p1*_x0 + _p3*_p0*numpy.cos(_x1)
     dxdt[3] = -_r0*_r2 - _r1*_r2
     del _r0, _r1, _r2
     return dxdt, z
@@ -232,8 +232,8 @@ def _outputs(t, x, p, u):
     _w1 = _x0 + _p2
     _w2 = (_w1*_w1)*(_z1*_z1)
     _w3 = numpy.cos(_x1)
-    _w4 = -_w1*_w3*_p3*_p0 + 0.5*_p1*(_x0*_x0) - 0.5*_p0*(_w0 + _w2)
-    y[..., 0] = _w0*_p0 + _w2*_p0 + _w4
+    _w4 = 0.5*_p1*(_x0*_x0) - 0.5*_p0*(_w0 + _w2) - _w1*_w3*_p3*_p0
+    y[..., 0] = _w4 + _w0*_p0 + _w2*_p0
     y[..., 1] = _w1*numpy.sin(_x1)
     y[..., 2] = -_w1*_w3
     y[..., 3] = _w4 + _x2*_z0 + _x3*_z1

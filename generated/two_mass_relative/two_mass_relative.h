@@ -187,7 +187,7 @@ static inline int two_mass_relative_outputs(double t, const double *x, const dou
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = x[3] + x[2];
     const double _w1 = _w0*p[1];
-    y[0] = -0.5*(_w0*_w0)*p[1] + _w1*x[3] + 0.5*(x[1]*x[1])*p[3] + 0.5*p[2]*(x[0]*x[0]) - 0.5*p[0]*(x[2]*x[2]) + x[2]*(_w1 + p[0]*x[2]);
+    y[0] = _w1*x[3] + x[2]*(_w1 + p[0]*x[2]) + 0.5*p[2]*(x[0]*x[0]) + 0.5*p[3]*(x[1]*x[1]) - 0.5*p[0]*(x[2]*x[2]) - 0.5*p[1]*(_w0*_w0);
     y[1] = x[1] + x[0];
     return 0;
 }

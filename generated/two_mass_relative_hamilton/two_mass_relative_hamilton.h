@@ -192,8 +192,8 @@ static inline int two_mass_relative_hamilton_outputs(double t, const double *x, 
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = _z[1] + _z[0];
     const double _w1 = _w0*p[1];
-    const double _w2 = -0.5*(_w0*_w0)*p[1] + 0.5*(x[1]*x[1])*p[3] + 0.5*p[2]*(x[0]*x[0]) - 0.5*p[0]*(_z[0]*_z[0]);
-    y[0] = _w1*_z[1] + _w2 + _z[0]*(_w1 + p[0]*_z[0]);
+    const double _w2 = 0.5*p[2]*(x[0]*x[0]) + 0.5*p[3]*(x[1]*x[1]) - 0.5*p[0]*(_z[0]*_z[0]) - 0.5*p[1]*(_w0*_w0);
+    y[0] = _w2 + _w1*_z[1] + _z[0]*(_w1 + p[0]*_z[0]);
     y[1] = x[1] + x[0];
     y[2] = _w2 + _z[1]*x[3] + x[2]*_z[0];
     return 0;

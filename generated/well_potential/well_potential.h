@@ -60,7 +60,7 @@ static inline int well_potential_mass_matrix(double t, const double *x, const do
 static inline int well_potential_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
-    F[0] = 3*pow(x[0], 5) - 2*(x[0]*x[0]*x[0]);
+    F[0] = -2*(x[0]*x[0]*x[0]) + 3*pow(x[0], 5);
     return 0;
 }
 
@@ -74,7 +74,7 @@ static inline int well_potential_solve(double t, const double *x, const double *
     (void)t; (void)x; (void)p; (void)u;
     dxdt[0] = x[1];
     _m[0] = 1;
-    z[0] = 3*pow(x[0], 5) - 2*(x[0]*x[0]*x[0]);
+    z[0] = -2*(x[0]*x[0]*x[0]) + 3*pow(x[0], 5);
     for (i = 0; i < WELL_POTENTIAL_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
         z[i] /= _m[i];
@@ -96,7 +96,7 @@ static inline int well_potential_rhs(double t, const double *x, const double *p,
 static inline int well_potential_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
-    y[0] = -0.5*pow(x[0], 6) + 0.5*(x[0]*x[0]*x[0]*x[0]) + 0.5*(x[1]*x[1]);
+    y[0] = 0.5*(x[0]*x[0]*x[0]*x[0]) + 0.5*(x[1]*x[1]) - 0.5*pow(x[0], 6);
     return 0;
 }
 

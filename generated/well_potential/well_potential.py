@@ -121,7 +121,7 @@ def _forcing(t, x, p, u):
     _x0 = x[..., 0]
     _x1 = x[..., 1]
     F = numpy.empty(x.shape[:-1] + (NZ,))
-    F[..., 0] = 3*_x0**5 - 2*(_x0*_x0*_x0)
+    F[..., 0] = -2*(_x0*_x0*_x0) + 3*_x0**5
     return F
 
 
@@ -167,7 +167,7 @@ def _columns(t, x, p, u):
     F = numpy.empty(z.shape)
     dxdt[0] = _x1
     Md[0] = 1
-    F[0] = 3*_x0**5 - 2*(_x0*_x0*_x0)
+    F[0] = -2*(_x0*_x0*_x0) + 3*_x0**5
     if not numpy.all(Md != 0.0):
         raise numpy.linalg.LinAlgError("singular mass matrix")
     z[...] = F / Md
@@ -189,5 +189,5 @@ def _outputs(t, x, p, u):
     _x0 = x[..., 0]
     _x1 = x[..., 1]
     y = numpy.empty(x.shape[:-1] + (NY,))
-    y[..., 0] = -0.5*_x0**6 + 0.5*(_x0*_x0*_x0*_x0) + 0.5*(_x1*_x1)
+    y[..., 0] = 0.5*(_x0*_x0*_x0*_x0) + 0.5*(_x1*_x1) - 0.5*_x0**6
     return y

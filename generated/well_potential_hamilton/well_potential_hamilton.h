@@ -81,7 +81,7 @@ static inline int well_potential_hamilton_solve(double t, const double *x, const
     }
     /* dx/dt from the solved z */
     dxdt[0] = z[0];
-    dxdt[1] = 3*pow(x[0], 5) - 2*(x[0]*x[0]*x[0]);
+    dxdt[1] = -2*(x[0]*x[0]*x[0]) + 3*pow(x[0], 5);
     return 0;
 }
 
@@ -101,9 +101,9 @@ static inline int well_potential_hamilton_outputs(double t, const double *x, con
     if (well_potential_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = 0.5*(_z[0]*_z[0]);
-    const double _w1 = -0.5*pow(x[0], 6) + 0.5*(x[0]*x[0]*x[0]*x[0]);
+    const double _w1 = 0.5*(x[0]*x[0]*x[0]*x[0]) - 0.5*pow(x[0], 6);
     y[0] = _w0 + _w1;
-    y[1] = -_w0 + _w1 + x[1]*_z[0];
+    y[1] = _w1 - _w0 + x[1]*_z[0];
     return 0;
 }
 

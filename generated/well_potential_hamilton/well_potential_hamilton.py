@@ -172,7 +172,7 @@ def _columns(t, x, p, u):
     z[...] = F / Md
     _z0 = z[0]
     dxdt[0] = _z0
-    dxdt[1] = 3*_x0**5 - 2*(_x0*_x0*_x0)
+    dxdt[1] = -2*(_x0*_x0*_x0) + 3*_x0**5
     return dxdt, z
 
 
@@ -193,7 +193,7 @@ def _outputs(t, x, p, u):
     _x1 = x[..., 1]
     y = numpy.empty(x.shape[:-1] + (NY,))
     _w0 = 0.5*(_z0*_z0)
-    _w1 = -0.5*_x0**6 + 0.5*(_x0*_x0*_x0*_x0)
+    _w1 = 0.5*(_x0*_x0*_x0*_x0) - 0.5*_x0**6
     y[..., 0] = _w0 + _w1
-    y[..., 1] = -_w0 + _w1 + _x1*_z0
+    y[..., 1] = _w1 - _w0 + _x1*_z0
     return y
