@@ -8,7 +8,7 @@ from typing import Any
 import pytest
 
 import eomgen
-from eomgen.check import runner
+from eomgen.check import runner, runs
 
 # m x'' + c x' + k x = 0 with m/c = 1e-6 s: started on the slow mode x = exp(r t),
 # r = -2k/(c + sqrt(c**2 - 4 m k)) (no cancellation), the fast mode (rate -c/m = -1e6/s)
@@ -35,13 +35,13 @@ def test_a_run_is_integrated_with_its_method(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     used: list[str] = []
-    solve_ivp = runner.solve_ivp
+    solve_ivp = runs.solve_ivp
 
     def recording(*args: Any, **kwargs: Any) -> Any:
         used.append(kwargs["method"])
         return solve_ivp(*args, **kwargs)
 
-    monkeypatch.setattr(runner, "solve_ivp", recording)
+    monkeypatch.setattr(runs, "solve_ivp", recording)
     path = tmp_path / "stiff.yaml"
     path.write_text(STIFF, encoding="utf-8")
     results = runner.check_system(eomgen.load(path))

@@ -19,7 +19,8 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from eomgen.check.runner import Checker, Trajectory, window_mask
+from eomgen.check.results import Trajectory, window_mask
+from eomgen.check.runner import Checker
 from eomgen.emit.files import write_atomically
 from eomgen.spec.schema import Expectation, Source
 
@@ -31,6 +32,13 @@ FLOOR = 1e-17  # errors of exactly 0 are drawn here on the log scale
 def plot_run(checker: Checker, traj: Trajectory, folder: Path) -> tuple[Path, list[str]]:
     """Draw one run into folder/<system>/<k>-<run name>.png (k: its position in the file);
     returns the file and the panel titles."""
+    target, image, titles = render_run(checker, traj, folder)
+    write_atomically({target: image}, "--plot")
+    return target, titles
+
+
+def render_run(checker: Checker, traj: Trajectory, folder: Path) -> tuple[Path, bytes, list[str]]:
+    """The picture of one run (see plot_run) as PNG bytes, with its path and panel titles."""
     run = traj.run
     drawing = _Drawing(checker, traj)
     panels: list[tuple[str, Callable[[Axes], None]]] = []
@@ -56,8 +64,7 @@ def plot_run(checker: Checker, traj: Trajectory, folder: Path) -> tuple[Path, li
     target = folder / checker.name() / f"{position}-{_slug(run.name)}.png"
     image = io.BytesIO()
     fig.savefig(image, format="png", dpi=100)
-    write_atomically({target: image.getvalue()})
-    return target, [title for title, _ in panels]
+    return target, image.getvalue(), [title for title, _ in panels]
 
 
 class _Drawing:

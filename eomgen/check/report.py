@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from eomgen.check.runner import Result
+from eomgen.check.results import Result
 
 
 def _number(value: float) -> str:

@@ -29,5 +29,5 @@ def plot_sweep(sweep: Sweep, target: Path, title: str) -> Path:
             ax.legend(fontsize="small")
     image = io.BytesIO()
     fig.savefig(image, format="png", dpi=110)
-    write_atomically({target: image.getvalue()})
+    write_atomically({target: image.getvalue()}, "--plot")
     return target

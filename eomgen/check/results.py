@@ -1,0 +1,63 @@
+"""What one check produces (Result), the samples of one run (Trajectory), and the small text
+helpers of the check table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from eomgen.spec.schema import Expectation, Run
+
+
+@dataclass(frozen=True)
+class Result:
+    system: str
+    check: str
+    error: float
+    tol: float
+    note: str = ""
+
+    @property
+    def passed(self) -> bool:
+        return bool(np.isfinite(self.error)) and self.error <= self.tol
+
+
+@dataclass
+class Trajectory:
+    """Samples of one run: times, states, accelerations, outputs and channel inputs."""
+
+    run: Run
+    parameters: np.ndarray
+    t: np.ndarray
+    x: np.ndarray
+    z: np.ndarray  # the unknowns of M z = F: speed derivatives, then multipliers
+    y: np.ndarray
+    u: np.ndarray
+
+
+def window_mask(exp: Expectation, traj: Trajectory) -> np.ndarray:
+    """The samples an expectation is checked on: from ≤ t ≤ to, inclusive."""
+    slack = 1e-9 * traj.run.t_end  # sample times are rounded: a window [a, a] still finds t = a
+    mask = np.ones(len(traj.t), dtype=bool)
+    if exp.start is not None:
+        mask &= traj.t >= exp.start - slack
+    if exp.stop is not None:
+        mask &= traj.t <= exp.stop + slack
+    return mask
+
+
+def window_text(start: float | None, stop: float | None) -> str:
+    if start is None and stop is None:
+        return ""
+    if stop is None:
+        return f" for t >= {start:g}"
+    if start is None:
+        return f" for t <= {stop:g}"
+    return f" on [{start:g}, {stop:g}]"
+
+
+def short(text: str, width: int = 40) -> str:
+    """An expression as one short line for the table."""
+    flat = " ".join(text.split())
+    return flat if len(flat) <= width else flat[: width - 3] + "..."

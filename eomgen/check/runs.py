@@ -1,0 +1,243 @@
+"""One run of `checks.runs`: its parameters, initial state and channel inputs, and its
+integration (the C right-hand side through ctypes, with SciPy's DOP853 or the run's
+`method`, at rtol 1e-10, atol 1e-12)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import sympy
+from scipy.integrate import solve_ivp
+
+from eomgen.check.context import Context, fixed_value
+from eomgen.check.evaluate import evaluate
+from eomgen.check.results import Trajectory
+from eomgen.derive.lagrange import speed_name
+from eomgen.errors import SpecError
+from eomgen.spec.expressions import parse_expression
+from eomgen.spec.schema import Run
+
+RTOL, ATOL = 1e-10, 1e-12
+MAX_SAMPLES = 10_000_000  # samples of one run: its arrays take about (NX + NZ + NY) × 8 bytes each
+
+
+def integrate(ctx: Context, run: Run) -> Trajectory:
+    """Integrate one run and sample it at `run.samples` equally spaced times."""
+    eqs = ctx.eqs
+    if run.samples > MAX_SAMPLES:
+        raise SpecError(
+            run.location,
+            f"run '{run.name}' asks for {run.samples} samples, more than {MAX_SAMPLES}",
+            "a few thousand samples resolve any closed form a check compares with",
+        )
+    params = run_parameters(ctx, run)
+    values = dict(zip(eqs.parameters, params))
+    x0 = initial_state(ctx, run, values)
+    channel = channel_function(ctx, run, values)
+    p = np.asarray(params)
+    native_rhs = ctx.native.rhs_function(p)
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        return native_rhs(t, x, channel(t))
+
+    t_eval = np.linspace(0.0, run.t_end, run.samples)
+    try:
+        sol = solve_ivp(
+            f,
+            (0.0, run.t_end),
+            x0,
+            method=run.method,
+            rtol=RTOL,
+            atol=absolute_tolerance(ctx, x0, p),
+            t_eval=t_eval,
+        )
+    except FloatingPointError as exc:
+        raise SpecError(
+            run.location,
+            f"run '{run.name}': {exc}",
+            "the run reaches a state where the equations cannot be solved for the accelerations",
+        ) from None
+    if not sol.success:
+        raise SpecError(
+            run.location,
+            f"run '{run.name}' failed to integrate: {sol.message}",
+            "the solution may blow up or become stiff: shorten t_end or try another `method`",
+        )
+    x = sol.y.T
+    u = (
+        np.stack([channel(np.asarray(t)) for t in sol.t])
+        if eqs.channels
+        else np.zeros((len(sol.t), 0))
+    )
+    z = ctx.module.solve(sol.t, x, p, u if eqs.channels else None)[1]
+    y = ctx.module.outputs(sol.t, x, p, u if eqs.channels else None)
+    return Trajectory(run, p, sol.t, x, z, y, u)
+
+
+def absolute_tolerance(ctx: Context, x0: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """ATOL per state. A momentum p_i = M_ij q̇_j gets ATOL M_ii (M at x0): the error in
+    q̇ = M⁻¹(p − b) is then about ATOL, as in the Lagrange form, instead of ATOL/M_ii
+    (a thin disc's inertia 1.5e-4 kg m² turns ATOL on p into 7e-9 rad/s on its spin)."""
+    eqs = ctx.eqs
+    atol = np.full(eqs.nx, ATOL)
+    if eqs.rates:  # the speeds of the hamilton form are momenta
+        channels = np.zeros(len(eqs.channels)) if eqs.channels else None
+        mass = np.asarray(ctx.module.mass_matrix(0.0, x0, p, channels))
+        scale = np.abs(np.diag(mass)[: eqs.ns])
+        atol[eqs.nq :] *= np.where(scale > 0.0, scale, 1.0)  # an indefinite M may have 0
+    return atol
+
+
+def run_parameters(ctx: Context, run: Run) -> list[float]:
+    """The parameter values of one run: the defaults, with the run's `parameters` put in."""
+    eqs = ctx.eqs
+    values = dict(zip(eqs.parameters, eqs.parameter_defaults))
+    by_name = {p.name: p for p in eqs.parameters}
+    for key, src in run.parameters.items():
+        if key not in by_name:
+            raise SpecError(
+                src.location,
+                f"run '{run.name}' sets unknown parameter '{key}'",
+                "only non-structural parameters can be changed per run",
+            )
+        expr = parse_expression(src.text, src.location, ctx.parameter_scope)
+        what = f"parameter {key} = {src.text} of run '{run.name}'"
+        values[by_name[key]] = fixed_value(expr, values, src.location, what)
+    return [values[p] for p in eqs.parameters]
+
+
+def initial_state(ctx: Context, run: Run, values: dict[sympy.Symbol, float]) -> np.ndarray:
+    """x(0) from the run's coordinates and either its speeds q̇ or its quasi-velocities v
+    (unnamed ones are zero), checked against the constraints, mapped to this form's states."""
+    model = ctx.system.model
+    coords = model.coordinates
+    q_names = [c.name for c in coords]
+    qd_names = [speed_name(c.name) for c in coords]
+    v_names = [v.name for v in model.constraints.quasi]
+    q0, qd0, v0 = np.zeros(len(coords)), np.zeros(len(coords)), np.zeros(len(v_names))
+    used_v = used_qd = False
+    for key, src in run.initial.items():
+        name = key.replace(" ", "")
+        expr = parse_expression(src.text, src.location, ctx.parameter_scope)
+        value = fixed_value(
+            expr, values, src.location, f"initial value {key} = {src.text} of run '{run.name}'"
+        )
+        if name in q_names:
+            q0[q_names.index(name)] = value
+        elif name in qd_names and model.first_order:
+            raise SpecError(
+                src.location,
+                f"'{key}': a first-order system's initial state is its coordinates",
+                f"give {', '.join(q_names)}",
+            )
+        elif name in qd_names:
+            qd0[qd_names.index(name)], used_qd = value, True
+        elif name in v_names:
+            v0[v_names.index(name)], used_v = value, True
+        else:
+            known = [*q_names, *qd_names, *v_names]
+            raise SpecError(
+                src.location,
+                f"'{key}' in initial is not a coordinate, speed or quasi-velocity",
+                f"known: {', '.join(known[:10])}{' ...' if len(known) > 10 else ''}",
+            )
+    if used_v and used_qd:
+        raise SpecError(
+            run.location,
+            f"run '{run.name}' gives both speeds and quasi-velocities",
+            "give the initial motion one way: q_dot values or quasi-velocity values",
+        )
+    point: dict[sympy.Symbol, Any] = {**values, model.t: 0.0}
+    point.update(zip((c.q for c in coords), q0))
+    if used_v:
+        rows = [list(v.row) for v in model.constraints.quasi]
+        alpha_t = evaluate([e for row in rows for e in row], point, 1).reshape(
+            len(rows), len(coords)
+        )
+        try:
+            qd0 = np.linalg.solve(alpha_t, v0)
+        except np.linalg.LinAlgError:
+            raise SpecError(
+                run.location,
+                f"the quasi-velocities of run '{run.name}' do not determine the speeds at its "
+                "initial coordinates (their matrix αᵀ(q) is singular there)",
+                "start the run at other coordinates, or give the speeds q_dot instead",
+            ) from None
+    point.update(zip((c.speed for c in coords), qd0))
+    _check_constraints(ctx, run, point, qd0)
+    state: np.ndarray = evaluate(list(ctx.eqs.initial_state), point, 1)[0]
+    if not np.all(np.isfinite(state)):
+        bad = ctx.eqs.state_names[int(np.argmin(np.isfinite(state)))]
+        raise SpecError(
+            run.location,
+            f"the initial state of run '{run.name}' has {bad} = {state[~np.isfinite(state)][0]} "
+            f"in the {ctx.eqs.form} form",
+            "the form's states are undefined at these initial values: start elsewhere",
+        )
+    return state
+
+
+def _check_constraints(
+    ctx: Context, run: Run, point: dict[sympy.Symbol, Any], qd0: np.ndarray
+) -> None:
+    """Refuse initial speeds or coordinates that violate a constraint."""
+    coords = ctx.system.model.coordinates
+    for con in ctx.system.model.constraints.constraints:
+        residual = float(
+            evaluate([con.velocity_residual([c.speed for c in coords])], point, 1)[0, 0]
+        )
+        if not abs(residual) <= 1e-9 * max(1.0, float(np.max(np.abs(qd0)))):
+            raise SpecError(
+                run.location,
+                f"the initial speeds of run '{run.name}' violate constraint "
+                f"'{con.name}' (residual {residual:.3g})",
+                "give speeds that satisfy the constraints, or quasi-velocities",
+            )
+        if con.position is not None:
+            drift = float(evaluate([con.position], point, 1)[0, 0])
+            if not abs(drift) <= 1e-9:
+                raise SpecError(
+                    run.location,
+                    f"the initial coordinates of run '{run.name}' violate "
+                    f"constraint '{con.name}' (f = {drift:.3g})",
+                    "give coordinates that satisfy the holonomic constraints",
+                )
+
+
+def channel_function(
+    ctx: Context, run: Run, values: dict[sympy.Symbol, float]
+) -> Callable[[Any], np.ndarray]:
+    """u(t) of one run: its `inputs`, each an expression of t and the parameters (unlisted
+    channels are 0)."""
+    eqs = ctx.eqs
+    channels = [c.name for c in eqs.channels]
+    exprs: list[sympy.Expr] = [sympy.Integer(0)] * len(channels)
+    sources = {}
+    for key, src in run.inputs.items():
+        if key not in channels:
+            raise SpecError(
+                src.location,
+                f"'{key}' is not an input channel of this system",
+                f"channels: {', '.join(channels) or 'none'}",
+            )
+        exprs[channels.index(key)] = parse_expression(src.text, src.location, ctx.parameter_scope)
+        sources[channels.index(key)] = src
+    if not channels:
+        return lambda t: np.zeros(0)
+    if not any(eqs.t in e.free_symbols for e in exprs):
+        fixed = np.array(
+            [
+                fixed_value(
+                    e,
+                    values,
+                    sources[k].location if k in sources else run.location,
+                    f"input {channels[k]} of run '{run.name}'",
+                )
+                for k, e in enumerate(exprs)
+            ]
+        )
+        return lambda t: fixed
+    t = eqs.t
+    return lambda tt: evaluate(exprs, {**values, t: float(tt)}, 1)[0]

@@ -1,0 +1,156 @@
+"""The bodies of `eomgen derive`, `eomgen check` and `eomgen analyse`, and the option parsing
+they share with eomgen.cli_linear."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from eomgen.api import System, generated_files, load
+from eomgen.derive import applicable_forms, code_name
+from eomgen.emit.files import check_writable, shown, stale_files, write_atomically
+from eomgen.emit.render import TARGETS
+from eomgen.errors import SpecError
+
+
+def overrides(settings: list[str], option: str = "--set") -> dict[str, float]:
+    """--set NAME=VALUE pairs; the value must be a plain number (build_model refuses NaN and
+    inf), each name given once."""
+    result: dict[str, float] = {}
+    for item in settings:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        try:
+            number = float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not name:
+            raise SpecError(
+                None, f"{option} expects NAME=NUMBER, got '{item}'", f"e.g. {option} N=8"
+            )
+        if name in result:
+            raise SpecError(None, f"{option} gives '{name}' twice", "give each parameter once")
+        result[name] = number
+    return result
+
+
+def progress(quiet: bool, message: str) -> None:
+    if not quiet:
+        print(shown(message), file=sys.stderr, flush=True)
+
+
+def claim(owners: dict[str, tuple[System, str]], folder: str, system: System, what: str) -> None:
+    """Refuse a second system (or form) whose output folder `folder` one already writes."""
+    if folder not in owners:
+        owners[folder] = (system, what)
+        return
+    first, first_what = owners[folder]
+    if first.spec.path == system.spec.path and first_what == what:
+        return  # the same file given twice: the same output
+    raise SpecError(
+        system.spec.location,
+        f"the {what} of '{system.name}' would be written to {folder}/, as the {first_what} of "
+        f"'{first.name}' ({first.spec.location}) is",
+        "give the systems different `name:` values, or derive them in separate runs",
+    )
+
+
+def derive_command(args: argparse.Namespace) -> int:
+    from eomgen.linear import base_form
+    from eomgen.linear.emit import linear_files
+
+    targets = tuple(t.strip() for t in args.target.split(",") if t.strip())
+    unknown = [t for t in targets if t not in TARGETS]
+    if unknown or not targets:
+        raise SpecError(
+            None,
+            f"--target: unknown target '{','.join(unknown)}'",
+            f"targets: {', '.join(TARGETS)}",
+        )
+    output = Path(args.output)
+    if not args.check:
+        check_writable(output, "-o", folder=True)
+    files: dict[Path, str] = {}
+    owners: dict[str, tuple[System, str]] = {}
+    settings = overrides(args.set)
+    for path in args.files:
+        start = time.perf_counter()
+        system = load(path, settings)
+        forms = applicable_forms(system.model) if args.form == "all" else [args.form]
+        names = []
+        for form in forms:
+            if form == "linear":
+                eqs = system.derive(base_form(system))
+                chosen = linear_files(eqs, output)
+                wanted = {{"c": ".h", "numpy": ".py"}[t] for t in targets}
+                chosen = {p: t for p, t in chosen.items() if p.suffix in wanted}
+                names.append("linear")
+            else:
+                eqs = system.derive(form)
+                chosen = generated_files(eqs, output, targets)
+                names.append(eqs.form)
+            for folder in sorted({p.parent.name for p in chosen}):
+                claim(owners, folder, system, f"{names[-1]} form")
+            files.update(chosen)
+        derived = time.perf_counter()
+        progress(
+            args.quiet,
+            f"{system.name}: derived ({', '.join(names)}) and emitted "
+            f"{', '.join(targets)} in {derived - start:.2f} s",
+        )
+    if args.check:
+        stale = stale_files(files)
+        for path in stale:
+            print(f"out of date: {shown(path)}")
+        if not stale:
+            progress(args.quiet, f"{len(files)} generated files are up to date")
+        return 1 if stale else 0
+    write_atomically(files, "-o")
+    for path in sorted(files):
+        progress(args.quiet, f"wrote {path}")
+    return 0
+
+
+def check_command(args: argparse.Namespace) -> int:
+    from eomgen.check.report import table
+    from eomgen.check.runner import check_system
+
+    if args.plot is not None:
+        check_writable(args.plot, "--plot", folder=True)
+    settings = overrides(args.set)
+    systems = [load(path, settings) for path in args.files]
+    owners: dict[str, tuple[System, str]] = {}
+    if args.plot is not None:
+        for system in systems:
+            claim(owners, code_name(system.model, args.form), system, "pictures")
+    results = []
+    pictures: dict[Path, bytes] = {}
+    for system in systems:
+        progress(False, f"checking {system.name} ...")
+        results += check_system(system, args.form, args.plot, pictures)
+    if pictures:
+        write_atomically(pictures, "--plot")
+        for system in systems:
+            if system.spec.checks.runs:
+                folder = args.plot / code_name(system.model, args.form)
+                progress(False, f"plots of {system.name} in {folder}")
+    print(table(results))
+    return 0 if all(r.passed for r in results) else 1
+
+
+def analyse_command(args: argparse.Namespace) -> int:
+    from eomgen.analysis.report import analyse, markdown
+
+    if args.output is not None:
+        check_writable(args.output, "-o")
+    settings = overrides(args.set)
+    reports = [markdown(analyse(load(path, settings).model)) for path in args.files]
+    text = "\n".join(reports)
+    if args.output is None:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    else:
+        write_atomically({args.output: text}, "-o")
+    return 0

@@ -1,0 +1,99 @@
+"""The bodies of `eomgen linearize` and `eomgen sweep`."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from eomgen.api import load
+from eomgen.cli_commands import overrides, progress
+from eomgen.emit.files import check_writable, write_atomically
+from eomgen.errors import SpecError
+
+MAX_STEPS = 10_000  # values of one sweep: each is a linearisation and an eigenvalue problem
+
+
+def points(items: list[str]) -> dict[str, str]:
+    """--at NAME=EXPR pairs (the expression is parsed by eomgen's own parser later), each
+    name given once."""
+    result: dict[str, str] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise SpecError(None, f"--at expects NAME=VALUE, got '{item}'", "e.g. --at phi=pi/2")
+        if name.strip() in result:
+            raise SpecError(
+                None, f"--at gives '{name.strip()}' twice", "give each state of the point once"
+            )
+        result[name.strip()] = value.strip()
+    return result
+
+
+def linearize_command(args: argparse.Namespace) -> int:
+    from eomgen.linear import (
+        base_form,
+        default_point,
+        linear_report_of,
+        linearize,
+        operating_point,
+        parameter_values,
+    )
+
+    if args.output is not None:
+        check_writable(args.output, "-o")
+    system = load(args.file, overrides(args.set))  # overrides become the defaults (also N)
+    settings: dict[str, float] = {}
+    at = points(args.at)
+    text = linear_report_of(system, at, settings)
+    if args.matrices:
+        import numpy as np
+
+        eqs = system.derive(base_form(system))
+        values = parameter_values(system, settings)
+        point = (
+            operating_point(system, eqs, at, values)
+            if at
+            else default_point(system, eqs, settings)
+        )
+        lin = linearize(eqs, point.state, point.parameters, t=point.t)
+        with np.printoptions(precision=6, linewidth=100, suppress=True):
+            for name in ("a", "b", "c", "d"):
+                text += (
+                    f"\n{name.upper()} = {np.array2string(getattr(lin, name), separator=', ')}\n"
+                )
+    if args.output is None:
+        print(text, end="" if text.endswith("\n") else "\n", flush=True)
+    else:
+        write_atomically({args.output: text}, "-o")
+        progress(False, f"wrote {args.output}")
+    return 0
+
+
+def sweep_command(args: argparse.Namespace) -> int:
+    from eomgen.linear import base_form
+    from eomgen.linear.report import sweep_table
+    from eomgen.linear.sweep import Sweeper
+
+    if not 2 <= args.steps <= MAX_STEPS:
+        bound = "at least 2" if args.steps < 2 else f"at most {MAX_STEPS}"
+        raise SpecError(
+            None,
+            f"--steps must be {bound}, got {args.steps}",
+            "e.g. --steps 41; the stability boundary is refined by bisection anyway",
+        )
+    for option, value in (("--from", args.start), ("--to", args.stop)):
+        if not math.isfinite(value):
+            raise SpecError(None, f"{option} must be a finite number, got {value}", "e.g. --from 0")
+    if args.plot is not None:
+        check_writable(args.plot, "--plot")
+    system = load(args.file, overrides(args.set))  # overrides become the defaults
+    eqs = system.derive(base_form(system))
+    sweeper = Sweeper(system, eqs, args.param, points(args.at), {})
+    result = sweeper.run(args.start, args.stop, args.steps)
+    print(sweep_table(result), flush=True)
+    if args.plot is not None:
+        from eomgen.linear.plot import plot_sweep
+
+        plot_sweep(result, args.plot, f"{eqs.name}: eigenvalues against {args.param}")
+        progress(False, f"wrote {args.plot}")
+    return 0

@@ -1,0 +1,206 @@
+"""The argument parser of the `eomgen` command line (the commands are in eomgen.cli_commands
+and eomgen.cli_linear)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from eomgen.derive import FORMS
+from eomgen.emit.render import TARGETS
+from eomgen.version import __version__
+
+DESCRIPTION = """\
+eomgen derives equations of motion from a YAML system file and emits a C99
+header and a NumPy module for them.
+
+  eomgen derive systems/spring_pendulum.yaml      # -> generated/spring_pendulum/
+  eomgen derive --check systems/*.yaml            # exit 1 if generated/ is stale
+  eomgen check systems/spring_pendulum.yaml       # integrate and compare with the checks
+  eomgen linearize systems/sleigh.yaml --at u=2   # A, B, C, D, eigenvalues, stability
+  eomgen sweep systems/rolling_disc.yaml --at phi=pi/2 --at z=-R --at theta_dot=theta0_dot \\
+      --param theta0_dot --from 5 --to 20 --steps 31 --plot disc.png
+  eomgen analyse systems/sleigh.yaml              # conservation, integrability, reversal
+
+The file format is described in docs/spec.md, bodies in docs/bodies.md, the forms in
+docs/formulations.md and docs/hamilton.md, analyses in docs/analysis.md, linearisation in
+docs/linearisation.md.
+"""
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser of `eomgen` and its five commands."""
+    parser = argparse.ArgumentParser(
+        prog="eomgen", description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--version", action="version", version=f"eomgen {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    derive = sub.add_parser(
+        "derive",
+        help="derive and emit code for system files",
+        description="Derive the equations of motion and write one folder per system.",
+    )
+    derive.add_argument("files", nargs="+", metavar="FILE", help="system YAML files")
+    derive.add_argument(
+        "-o",
+        "--output",
+        default="generated",
+        metavar="DIR",
+        help="output folder; each system goes to DIR/<name>/ (default: generated)",
+    )
+    derive.add_argument(
+        "--target",
+        default=",".join(TARGETS),
+        metavar="LIST",
+        help=f"comma-separated targets among {', '.join(TARGETS)} (default: all)",
+    )
+    derive.add_argument(
+        "--form",
+        default=None,
+        choices=[*sorted(FORMS), "linear", "all"],
+        help="formulation (default: lagrange, or multipliers for a constrained system, "
+        "first_order for a first_order file); hamilton applies to every mechanical file; "
+        "'all' derives every applicable one, the non-default ones as <name>_<form>; 'linear' "
+        "emits A, B, C, D as functions of the operating point into <name>_linear/ "
+        "(built on the lagrange or minimal form; not part of 'all')",
+    )
+    derive.add_argument(
+        "--check",
+        action="store_true",
+        help="write nothing; exit 1 if regenerating would change any file",
+    )
+    derive.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    derive.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value, e.g. --set N=8 (repeatable)",
+    )
+    check = sub.add_parser(
+        "check",
+        help="integrate emitted code and compare with the file's checks",
+        description="Emit C and NumPy into a scratch folder, compile the C, integrate "
+        "with DOP853 (rtol 1e-10, atol 1e-12) and print a table of checks.",
+    )
+    check.add_argument("files", nargs="+", metavar="FILE", help="system YAML files")
+    check.add_argument(
+        "--form",
+        default=None,
+        choices=sorted(FORMS),
+        help="formulation to check (default: lagrange, or multipliers for a constrained system, "
+        "first_order for a first_order file)",
+    )
+    check.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value, e.g. --set n=100 (repeatable)",
+    )
+    check.add_argument(
+        "--plot",
+        metavar="DIR",
+        type=Path,
+        default=None,
+        help="also draw each run into DIR/<system>/<k>-<run>.png: the run's `plot` paths, each "
+        "expected quantity against its closed form, and the errors against their tolerances",
+    )
+    analyse = sub.add_parser(
+        "analyse",
+        help="report conserved quantities, constraint integrability and time reversal",
+        description="For each system: the energy function (2.87) and whether it is conserved, "
+        "cyclic coordinates and their momenta (2.90)-(2.92), the file's proposed integrals "
+        "tested by Poisson brackets (2.139), the Frobenius test of each Pfaffian constraint "
+        "(2.16)-(2.19), and time-reversal symmetry (2.178)-(2.180) under (q, q_dot, t) -> "
+        "(q, -q_dot, -t) and the file's analysis.involution. See docs/analysis.md.",
+    )
+    analyse.add_argument("files", nargs="+", metavar="FILE", help="system YAML files")
+    analyse.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        type=Path,
+        default=None,
+        help="write the markdown report to FILE (default: standard output); with several "
+        "systems the reports follow one another",
+    )
+    analyse.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value, e.g. --set n=4 (repeatable)",
+    )
+    _linear_parsers(sub)
+    return parser
+
+
+AT_HELP = (
+    "operating point value, e.g. --at phi=pi/2 (repeatable): a coordinate, speed q_dot, "
+    "quasi-velocity or state of the linearised form, as a number or an expression of the "
+    "parameters; unnamed states are 0, dependent speeds follow from the constraints"
+)
+
+
+def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    linear = sub.add_parser(
+        "linearize",
+        help="equilibria, linearisation A, B, C, D, eigenvalues and stability",
+        description="Linearise a system (constrained ones on their minimal form) about an "
+        "operating point, first checked to be an equilibrium or steady motion, and print a "
+        "Markdown report: the point, the equilibria of Theorem 2.1 with Theorem 2.2's verdict, "
+        "the eigenvalues with damping ratio and frequency, and a stability verdict. Without "
+        "--at the default point is chosen by the rule of docs/linearisation.md.",
+    )
+    linear.add_argument("file", metavar="FILE", help="system YAML file")
+    linear.add_argument("--at", action="append", default=[], metavar="NAME=VALUE", help=AT_HELP)
+    linear.add_argument(
+        "--param",
+        "--set",
+        dest="set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value, e.g. --param g=9.81 (repeatable)",
+    )
+    linear.add_argument(
+        "--matrices", action="store_true", help="also print A, B, C and D as NumPy arrays"
+    )
+    linear.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        metavar="FILE.md",
+        help="write the report to FILE.md instead of printing it",
+    )
+    sweep = sub.add_parser(
+        "sweep",
+        help="eigenvalues against one parameter, with the stability boundary",
+        description="Linearise at --steps values of --param between --from and --to, print "
+        "the largest real part and the eigenvalues at each, and locate by bisection where "
+        "stability is lost. Every point is first checked to be an equilibrium or steady motion. "
+        "--param names a parameter, or a new symbol used in --at "
+        "expressions (the straight-running disc: --at theta_dot=theta0_dot --param theta0_dot).",
+    )
+    sweep.add_argument("file", metavar="FILE", help="system YAML file")
+    sweep.add_argument("--param", required=True, metavar="NAME", help="the swept quantity")
+    sweep.add_argument("--from", dest="start", type=float, required=True, metavar="A")
+    sweep.add_argument("--to", dest="stop", type=float, required=True, metavar="B")
+    sweep.add_argument("--steps", type=int, default=41, metavar="N", help="(default: 41)")
+    sweep.add_argument("--at", action="append", default=[], metavar="NAME=VALUE", help=AT_HELP)
+    sweep.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override another parameter's value (repeatable)",
+    )
+    sweep.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="FILE.png",
+        help="also draw Re λ and Im λ against the parameter into FILE.png",
+    )
