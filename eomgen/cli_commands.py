@@ -83,7 +83,7 @@ def derive_command(args: argparse.Namespace) -> int:
         for form in forms:
             if form == "linear":
                 eqs = system.derive(base_form(system))
-                chosen = linear_files(eqs, output)
+                chosen = linear_files(eqs, output, system.model)
                 wanted = {{"c": ".h", "numpy": ".py"}[t] for t in targets}
                 chosen = {p: t for p, t in chosen.items() if p.suffix in wanted}
                 names.append("linear")

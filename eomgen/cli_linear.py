@@ -34,7 +34,7 @@ def linearize_command(args: argparse.Namespace) -> int:
         base_form,
         default_point,
         linear_report_of,
-        linearize,
+        linearize_point,
         operating_point,
         parameter_values,
     )
@@ -55,7 +55,7 @@ def linearize_command(args: argparse.Namespace) -> int:
             if at
             else default_point(system, eqs, settings)
         )
-        lin = linearize(eqs, point.state, point.parameters, t=point.t)
+        lin = linearize_point(system, eqs, point)
         with np.printoptions(precision=6, linewidth=100, suppress=True):
             for name in ("a", "b", "c", "d"):
                 text += (

@@ -29,6 +29,7 @@ from eomgen.linear.point import (
     OperatingPoint,
     base_form,
     default_point,
+    linearize_point,
     operating_point,
     parameter_values,
     require_steady,
@@ -56,7 +57,7 @@ def linear_report_of(
         require_steady(eqs, point)
     else:
         point = default_point(system, eqs, settings)
-    lin = linearize(eqs, point.state, point.parameters, t=point.t)
+    lin = linearize_point(system, eqs, point)
     at_values = dict(zip(eqs.parameters, point.parameters))
     return linear_report(
         eqs, point, lin, potential_equilibria(system, at_values), potential(system) is not None
@@ -91,6 +92,7 @@ __all__ = [
     "hamiltonian_matrix",
     "linear_report_of",
     "linearize",
+    "linearize_point",
     "operating_point",
     "parameter_values",
     "potential",

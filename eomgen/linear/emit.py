@@ -19,6 +19,8 @@ from eomgen.emit.printing import CPrinter, PyPrinter, print_function
 from eomgen.emit.render import banner, environment
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
+from eomgen.linear import kinks
+from eomgen.model import Model
 
 MAX_STATES = 64  # A has NX² entries: beyond this, linearise numerically (eomgen linearize)
 
@@ -30,6 +32,14 @@ def _entries(
     position = {to_engine(s): j for j, s in enumerate(wrt)}
     result = []
     for i, expr in enumerate(rows):
+        if kinks.has_kinks(expr):  # abs and sign: SymPy's own derivative is complex
+            present = [s for s in wrt if s in expr.free_symbols]
+            for s, d in zip(present, kinks.gradient(expr, present)):
+                if kinks.undefined(d):
+                    raise UndefinedDerivative(expr)
+                if d != 0:
+                    result.append((i, wrt.index(s), d))
+            continue
         engine = to_engine(expr)
         present = sorted(
             (s for s in free_symbols(engine) if s in position), key=lambda s: position[s]
@@ -40,8 +50,33 @@ def _entries(
     return result
 
 
-def linear_files(eqs: Equations, folder: str | Path) -> dict[Path, str]:
-    """{DIR/<name>_linear/<name>_linear.h and .py: text} for the lagrange or minimal `eqs`."""
+class UndefinedDerivative(ValueError):
+    """A derivative that no emitter can print (it would stand for a Dirac delta or an
+    unevaluated Derivative)."""
+
+    def __init__(self, expr: sympy.Expr) -> None:
+        super().__init__(f"{expr} has no printable derivative")
+        self.expr = expr
+
+
+def linear_files(eqs: Equations, folder: str | Path, model: Model | None = None) -> dict[Path, str]:
+    """{DIR/<name>_linear/<name>_linear.h and .py: text} for the lagrange or minimal `eqs`;
+    `model` locates a force or output whose derivative cannot be emitted."""
+    try:
+        return _linear_files(eqs, folder)
+    except UndefinedDerivative as exc:
+        location, what = (None, "the equations")
+        for atom in exc.expr.atoms(*kinks.KINKED):
+            if model is not None:
+                location, what = kinks.kink_location(model, atom.args[0])
+        raise ModelError(
+            location,
+            f"the {what} has no derivative that the linear form can emit ({exc.expr})",
+            "use `eomgen linearize` at an operating point, or write it with smooth functions",
+        ) from None
+
+
+def _linear_files(eqs: Equations, folder: str | Path) -> dict[Path, str]:
     if eqs.multipliers:
         raise ModelError(None, "the linear form is built on the lagrange or minimal form")
     if eqs.nx > MAX_STATES:

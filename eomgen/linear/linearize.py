@@ -22,6 +22,16 @@ import sympy
 
 from eomgen.derive.engine import free_symbols, gradient, to_engine
 from eomgen.equations import Equations
+from eomgen.linear import kinks
+
+
+class KinkError(ValueError):
+    """The operating point sits on a kink of abs or sign where the equations have no
+    derivative; eomgen.linear.point turns it into a located SpecError."""
+
+    def __init__(self, kink: kinks.Kink) -> None:
+        super().__init__(f"{kink.kind.__name__}({kink.argument}) is at its kink")
+        self.kink = kink
 
 
 @dataclass(frozen=True)
@@ -58,10 +68,13 @@ class _Compiled:
     def __init__(self, eqs: Equations) -> None:
         self.eqs = eqs
         args = [eqs.t, *eqs.states, *eqs.parameters, *eqs.channels, *eqs.accelerations]
+        self.args = [to_engine(s) for s in args]
         nq, ns, nx, nu = eqs.nq, eqs.ns, eqs.nx, len(eqs.channels)
         outputs = list(eqs.outputs.values())
         # every entry is (array, row, column, expression); zero entries are never formed
         self.entries: list[tuple[str, int, int, Any]] = []
+        self.kinks: list[tuple[kinks.Kink, list[sympy.Expr]]] = []
+        self._arguments: Any = None
         self._sparse("Kx", list(eqs.kinematics), eqs.states)
         self._sparse("Ku", list(eqs.kinematics), eqs.channels)
         self._sparse("Fx", list(eqs.forcing), eqs.states)
@@ -78,19 +91,44 @@ class _Compiled:
         self.shapes = {"Kx": (nq, nx), "Ku": (nq, nu), "M": (ns, ns), "F": (ns, 1), "K": (nq, 1)}
         self.shapes.update({"Fx": (ns, nx), "Fu": (ns, nu), "Yx": (ny, nx), "Yu": (ny, nu)})
         self.shapes.update({"Ys": (ny, ns), **{f"Mx{k}": (ns, nx) for k in range(ns)}})
-        self.function = symengine.Lambdify(
-            [to_engine(s) for s in args], [e for *_, e in self.entries], real=True
-        )
+        self.function = symengine.Lambdify(self.args, [e for *_, e in self.entries], real=True)
 
     def _sparse(self, name: str, rows: Sequence[sympy.Expr], wrt: Sequence[sympy.Symbol]) -> None:
         position = {to_engine(s): j for j, s in enumerate(wrt)}
         for i, expr in enumerate(rows):
+            if kinks.has_kinks(expr):  # abs and sign: SymPy's own derivative is complex
+                self._kinked(name, i, expr, wrt)
+                continue
             engine = to_engine(expr)
             present = sorted(
                 (s for s in free_symbols(engine) if s in position), key=lambda s: position[s]
             )
             for s, d in zip(present, gradient(engine, present)):
                 self.entries.append((name, i, position[s], d))
+
+    def _kinked(self, name: str, i: int, expr: sympy.Expr, wrt: Sequence[sympy.Symbol]) -> None:
+        present = [s for s in wrt if s in expr.free_symbols]
+        for s, d in zip(present, kinks.gradient(expr, present)):
+            if d != 0:
+                self.entries.append((name, i, list(wrt).index(s), to_engine(d)))
+        self.kinks += kinks.jumps(expr, present)
+
+    def check_kinks(self, row: np.ndarray) -> None:
+        """Refuse a point on a kink of abs or sign where the equations have no derivative."""
+        if not self.kinks:
+            return
+        if self._arguments is None:
+            self._arguments = symengine.Lambdify(
+                self.args, [to_engine(k.argument) for k, _ in self.kinks], real=True
+            )
+        values = np.asarray(self._arguments(row), dtype=float).ravel()
+        scale = 1e-12 * max(1.0, float(np.max(np.abs(row), initial=0.0)))
+        for (kink, terms), value in zip(self.kinks, values):
+            if abs(value) > scale or not terms:
+                continue
+            jumps = symengine.Lambdify(self.args, [to_engine(t) for t in terms], real=True)
+            if np.any(np.abs(np.asarray(jumps(row), dtype=float)) > 1e-12):
+                raise KinkError(kink)
 
     def arrays(
         self, t: float, x: np.ndarray, p: np.ndarray, u: np.ndarray, sdot: np.ndarray
@@ -120,7 +158,18 @@ def speed_derivatives(
     comp = _compiled(eqs)
     u = np.zeros(len(eqs.channels)) if u is None else u
     got = comp.arrays(t, x, p, u, np.zeros(eqs.ns))
-    return np.asarray(np.linalg.solve(got["M"], got["F"][:, 0]))
+    return solve_mass(got["M"], got["F"][:, 0])
+
+
+SINGULAR = 1e13  # cond(M) above this counts as singular: the solve keeps only ~3 digits
+
+
+def solve_mass(mass: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """M⁻¹ rhs; LinAlgError where M is singular or nearly so, or not finite (a spherical
+    pendulum at its pole: sin(0)² = 0, or sin(π)² = 1.5e-32 in floating point)."""
+    if not np.all(np.isfinite(mass)) or (mass.size and np.linalg.cond(mass) > SINGULAR):
+        raise np.linalg.LinAlgError("the mass matrix is singular")
+    return np.asarray(np.linalg.solve(mass, rhs))
 
 
 def kinematics(
@@ -140,10 +189,11 @@ def linearize(
     comp = _compiled(eqs)
     u = np.zeros(len(eqs.channels)) if u is None else np.asarray(u, dtype=float)
     sdot = speed_derivatives(eqs, x, p, u, t)
+    comp.check_kinks(np.concatenate([[t], x, p, u, sdot]))
     got = comp.arrays(t, x, p, u, sdot)
     g = got["Fx"] - sum((got[f"Mx{k}"] * sdot[k] for k in range(eqs.ns)), np.zeros_like(got["Fx"]))
-    a_s = np.linalg.solve(got["M"], g)
-    b_s = np.linalg.solve(got["M"], got["Fu"]) if eqs.channels else np.zeros((eqs.ns, 0))
+    a_s = solve_mass(got["M"], g)
+    b_s = solve_mass(got["M"], got["Fu"]) if eqs.channels else np.zeros((eqs.ns, 0))
     a = np.vstack([got["Kx"], a_s])
     b = np.vstack([got["Ku"], b_s])
     c = got["Yx"] + got["Ys"] @ a_s

@@ -8,6 +8,7 @@ on; it is found by fixing some states (e.g. the cyclic velocities) and solving f
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 
@@ -20,10 +21,18 @@ from eomgen.derive.lagrange import speed_name
 from eomgen.equations import Equations
 from eomgen.errors import Location, SpecError
 from eomgen.linear.equilibria import compile_numeric, potential_equilibria
-from eomgen.linear.linearize import kinematics, speed_derivatives
+from eomgen.linear.kinks import kink_location
+from eomgen.linear.linearize import (
+    KinkError,
+    Linearization,
+    kinematics,
+    linearize,
+    speed_derivatives,
+)
 from eomgen.spec.expressions import Scope, parse_expression
 
 SHIFTS = (0.37, 1.1)  # moving coordinates and time are advanced by these to test steadiness
+SINGULAR_THERE = "the mass matrix is singular there"
 
 
 @dataclass(frozen=True)
@@ -82,6 +91,7 @@ def operating_point(
     extra: Mapping[str, sympy.Symbol] | None = None,
     origin: str = "--at",
     where: Location | None = None,
+    locations: Mapping[str, Location] | None = None,
 ) -> OperatingPoint:
     """x₀ from NAME=EXPR pairs naming coordinates, speeds q̇, quasi-velocities or the states of
     `eqs` (unnamed ones are 0); dependent speeds follow from the constraints, and a given one
@@ -95,13 +105,16 @@ def operating_point(
     number: dict[str, float] = {}
     floats = {k: sympy.Float(v) for k, v in values.items()}
     for name, text in at.items():
-        expr = parse_expression(text, where or _where(f"{name}="), scope)
+        location = (locations or {}).get(name, where)
+        expr = parse_expression(text, location or _where(f"{name}="), scope)
         value = sympy.sympify(expr).xreplace(floats)
         if not value.is_number:
             raise SpecError(
-                where, f"'{name}={text}' does not reduce to a number", "use numbers and parameters"
+                location,
+                f"'{name}={text}' does not reduce to a number",
+                "use numbers and parameters",
             )
-        number[name.replace(" ", "")] = float(value)
+        number[name.replace(" ", "")] = _real(name, text, value, location, values)
     unknown = [n for n in number if n not in {*q_names, *qd_names, *v_names, *eqs.state_names}]
     if unknown:
         known = [*eqs.state_names, *(n for n in qd_names if n not in eqs.state_names)]
@@ -151,6 +164,30 @@ def operating_point(
     return OperatingPoint(x0, p, 0.0, origin)
 
 
+def _real(
+    name: str,
+    text: str,
+    value: sympy.Expr,
+    location: Location | None,
+    values: Mapping[sympy.Symbol, float],
+) -> float:
+    """The value of NAME=TEXT as a finite real number, or a located error."""
+    try:
+        number = complex(sympy.N(value))
+    except TypeError:  # zoo, an infinity with no direction
+        number = complex(math.nan)
+    if number.imag == 0 and math.isfinite(number.real):
+        return number.real
+    settings = ", ".join(f"{s} = {v:g}" for s, v in values.items() if s.name in text)
+    raise SpecError(
+        location,
+        f"{name} = {text} is {sympy.N(value, 6)}{f' with {settings}' if settings else ''}: "
+        "not a finite real number",
+        "a function is taken outside its domain (sqrt or log of a negative number, a division "
+        "by zero): change the value or the parameters",
+    )
+
+
 def steadiness(eqs: Equations, point: OperatingPoint) -> str | None:
     """None if `point` is an equilibrium or a steady motion, else what is wrong.
 
@@ -174,7 +211,7 @@ def steadiness(eqs: Equations, point: OperatingPoint) -> str | None:
             try:
                 sdot = speed_derivatives(eqs, y, p, t=t)
             except np.linalg.LinAlgError:
-                return "the mass matrix is singular there"
+                return SINGULAR_THERE
             worst = int(np.argmax(np.abs(sdot))) if sdot.size else 0
             if sdot.size and abs(sdot[worst]) > tol:
                 name = eqs.speed_names[worst] + "'"
@@ -210,24 +247,33 @@ def default_point(system: System, eqs: Equations, overrides: Mapping[str, float]
     (2) the first run's coordinates at rest; (3) the rest state x = 0; (4) the first stable
     equilibrium of Theorem 2.1, else the first; (5) the steady motion with the first run's
     cyclic velocities, its other speeds 0 and its other coordinates solved for; then (3)-(4)
-    with the parameters of each run that sets some. If none is steady (a falling body), the
-    first candidate is returned with steady=False: a point of a trajectory, not a trim."""
-    fallback: OperatingPoint | None = None
-    for point in _candidates(system, eqs, overrides):
-        fallback = fallback or point
-        if steadiness(eqs, point) is None:
+    with the parameters of each run that sets some. A candidate where M is singular, or that
+    cannot be formed (a first run whose initial values are not real with these parameters),
+    is skipped. If none is steady (a falling body), the first candidate with a regular M is
+    returned with steady=False: a point of a trajectory, not a trim; if there is none, the
+    error lists what was tried."""
+    tried: list[str] = []
+    fallback: tuple[OperatingPoint, str] | None = None
+    for point in _candidates(system, eqs, overrides, tried):
+        problem = steadiness(eqs, point)
+        if problem is None:
             return point
-    if fallback is None:  # pragma: no cover - _candidates always yields the rest state
-        raise SpecError(None, f"{system.name}: no operating point", "give one with --at")
-    return replace(
-        fallback,
-        origin=f"{fallback.origin}; not steady: {steadiness(eqs, fallback)}",
-        steady=False,
-    )
+        tried.append(f"{point.origin}: {problem}")
+        if fallback is None and problem != SINGULAR_THERE:
+            fallback = point, problem
+    if fallback is None:  # every candidate has a singular M (a spherical pendulum at its poles)
+        raise SpecError(
+            None,
+            f"{system.name}: no candidate operating point of the default rule can be "
+            f"linearised; tried {'; '.join(tried)}",
+            "give a point with --at where the mass matrix is regular, e.g. a steady motion",
+        )
+    point, problem = fallback
+    return replace(point, origin=f"{point.origin}; not steady: {problem}", steady=False)
 
 
 def _candidates(
-    system: System, eqs: Equations, overrides: Mapping[str, float]
+    system: System, eqs: Equations, overrides: Mapping[str, float], tried: list[str]
 ) -> Iterator[OperatingPoint]:
     runs = system.spec.checks.runs
     values = parameter_values(system, overrides)
@@ -236,14 +282,20 @@ def _candidates(
     if runs:
         settings = _run_values(system, 0, overrides)
         initial = {k: v.text for k, v in runs[0].initial.items()}
-        first = operating_point(
-            system,
-            eqs,
-            initial,
-            parameter_values(system, settings),
-            origin=_label(f"first run '{runs[0].name}'", settings),
-            where=runs[0].location,
-        )
+        origin = _label(f"first run '{runs[0].name}'", settings)
+        try:
+            first = operating_point(
+                system,
+                eqs,
+                initial,
+                parameter_values(system, settings),
+                origin=origin,
+                where=runs[0].location,
+                locations={k: v.location for k, v in runs[0].initial.items()},
+            )
+        except SpecError as exc:
+            tried.append(f"{origin}: {exc.message}")
+    if first is not None:
         yield first
         at_rest = first.state.copy()
         at_rest[eqs.nq :] = 0.0
@@ -254,6 +306,7 @@ def _candidates(
     if first is not None:
         cyclic = _cyclic(eqs, first)
         if cyclic:
+            assert runs
             start = first.state.copy()
             speeds = [k for k in range(eqs.ns) if eqs.nq + k not in cyclic]
             start[[eqs.nq + k for k in speeds]] = 0.0
@@ -262,14 +315,14 @@ def _candidates(
                 c.position for c in system.model.constraints.constraints if c.position is not None
             ]
             seed = OperatingPoint(start, first.parameters, 0.0)
-            found = steady_motion(eqs, seed, free, holonomic)
             fixed = ", ".join(eqs.state_names[j] for j in sorted(cyclic) if j >= eqs.nq)
-            yield OperatingPoint(
-                found.state,
-                found.parameters,
-                0.0,
-                f"steady motion with {fixed} of run '{runs[0].name}'",
-            )
+            origin = f"steady motion with {fixed} of run '{runs[0].name}'"
+            try:
+                found = steady_motion(eqs, seed, free, holonomic)
+            except np.linalg.LinAlgError:
+                tried.append(f"{origin}: the search met a singular mass matrix")
+            else:
+                yield OperatingPoint(found.state, found.parameters, 0.0, origin)
     for k, run in enumerate(runs):
         if run.parameters:
             settings = _run_values(system, k, overrides)
@@ -295,7 +348,10 @@ def _rest_and_equilibria(
 def _cyclic(eqs: Equations, point: OperatingPoint) -> set[int]:
     """Coordinates the speed derivatives do not depend on (tested at two shifted states), with
     their velocities (the speeds named <coordinate>_dot) when those are states."""
-    base = speed_derivatives(eqs, point.state, point.parameters)
+    try:
+        base = speed_derivatives(eqs, point.state, point.parameters)
+    except np.linalg.LinAlgError:
+        return set()
     result: set[int] = set()
     for j in range(eqs.nq):
         same = True
@@ -362,3 +418,27 @@ def steady_motion(
     return OperatingPoint(
         x, point.parameters, point.t, f"steady motion solved for {', '.join(unknowns)}"
     )
+
+
+def linearize_point(system: System, eqs: Equations, point: OperatingPoint) -> Linearization:
+    """A, B, C, D of `eqs` at `point`; a located error where a force or output written with
+    abs or sign has no derivative there, or where M is singular."""
+    try:
+        return linearize(eqs, point.state, point.parameters, t=point.t)
+    except KinkError as exc:
+        location, what = kink_location(system.model, exc.kink.argument)
+        kind = "abs" if exc.kink.kind is sympy.Abs else "sign"
+        raise SpecError(
+            location,
+            f"the {what} has no derivative at the operating point ({point.origin}): "
+            f"{kind}({exc.kink.argument}) is at its kink, {exc.kink.argument} = 0",
+            f"linearise about a point where {exc.kink.argument} is not 0, or write the force "
+            "with a smooth function",
+        ) from None
+    except np.linalg.LinAlgError:
+        raise SpecError(
+            None,
+            f"cannot linearise {eqs.name} at the operating point ({point.origin}): "
+            "the mass matrix is singular there",
+            "give a point with --at where the mass matrix is regular",
+        ) from None

@@ -17,10 +17,11 @@ import sympy
 from eomgen.api import System
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
-from eomgen.linear.linearize import eigenvalues, linearize, tolerance
+from eomgen.linear.linearize import eigenvalues, tolerance
 from eomgen.linear.point import (
     OperatingPoint,
     default_point,
+    linearize_point,
     operating_point,
     parameter_values,
     require_steady,
@@ -84,7 +85,7 @@ class Sweeper:
     def eigenvalues(self, value: float) -> tuple[np.ndarray, float]:
         """λ at `value` and the tolerance below which a real part counts as zero."""
         point = self.point(value)
-        a = linearize(self.eqs, point.state, point.parameters, t=point.t).a
+        a = linearize_point(self.system, self.eqs, point).a
         return eigenvalues(a), tolerance(a)
 
     def unstable(self, value: float) -> bool:
