@@ -51,9 +51,7 @@ def linearize_command(args: argparse.Namespace) -> int:
         eqs = system.derive(base_form(system))
         values = parameter_values(system, settings)
         point = (
-            operating_point(system, eqs, at, values)
-            if at
-            else default_point(system, eqs, settings)
+            operating_point(system, eqs, at, values) if at else default_point(system, eqs, settings)
         )
         lin = linearize_point(system, eqs, point)
         with np.printoptions(precision=6, linewidth=100, suppress=True):

@@ -45,9 +45,7 @@ def agreement(ctx: Context, trajectories: list[Trajectory]) -> list[Result]:
     functions = ["rhs", "outputs"] if eqs.outputs else ["rhs"]
     if eqs.nz:  # a first-order system has no M z = F
         functions += ["mass_matrix", "forcing"]
-        mass = np.asarray(ctx.module.mass_matrix(t, x, p, channels)).reshape(
-            len(x), eqs.nz, -1
-        )
+        mass = np.asarray(ctx.module.mass_matrix(t, x, p, channels)).reshape(len(x), eqs.nz, -1)
         # rhs and outputs pass through the solve of M z = F: two backward-stable solvers may
         # differ by about cond(M) eps, so each state is allowed SOLVE_SLACK cond(M) eps too
         solved = np.maximum(solved, SOLVE_SLACK * np.linalg.cond(mass) * EPS)
@@ -75,6 +73,7 @@ def agreement(ctx: Context, trajectories: list[Trajectory]) -> list[Result]:
         )
     results += symbolic_agreement(ctx, t, x, p, u)
     return results
+
 
 def symbolic_agreement(
     ctx: Context, t: np.ndarray, x: np.ndarray, p: np.ndarray, u: np.ndarray
@@ -108,9 +107,7 @@ def symbolic_agreement(
         scale = np.maximum(np.max(np.abs(reference), axis=1), np.finfo(float).tiny)
         error = float(np.max(np.max(np.abs(np.asarray(emitted) - reference), axis=1) / scale))
         results.append(
-            Result(
-                ctx.name(), f"NumPy = derived expressions: {function} (relative)", error, 1e-12
-            )
+            Result(ctx.name(), f"NumPy = derived expressions: {function} (relative)", error, 1e-12)
         )
     return results
 

@@ -28,14 +28,13 @@ def accelerations(ctx: Context) -> list[Result]:
             raise SpecError(src.location, f"'{key}' in accelerations is not a coordinate")
         i = eqs.coordinate_names.index(key)
         want = parse_expression(src.text, src.location, model.output_scope())
-        want = want.xreplace(model.explicit_inputs).xreplace(
-            dict(zip(eqs.accelerations, solved))
-        )
+        want = want.xreplace(model.explicit_inputs).xreplace(dict(zip(eqs.accelerations, solved)))
         difference = sympy.simplify(solved[i] - want)
         error = 0.0 if difference == 0 else _sampled_size(difference, eqs)
         note = "symbolically equal" if difference == 0 else f"differs by {difference}"
         results.append(Result(ctx.name(), f"{key}_ddot equals {src.text}", error, 0.0, note))
     return results
+
 
 def modes(ctx: Context) -> list[Result]:
     """`checks.modes`: the oscillation frequencies of the rhs linearised at x = 0 (central

@@ -68,7 +68,8 @@ def linear_files(eqs: Equations, folder: str | Path, model: Model | None = None)
         location, what = (None, "the equations")
         for atom in exc.expr.atoms(*kinks.KINKED):
             if model is not None:
-                location, what = kinks.kink_location(model, atom.args[0])
+                kink = kinks.Kink(type(atom), atom.args[0])
+                location, what = kinks.kink_location(model, kink)
         raise ModelError(
             location,
             f"the {what} has no derivative that the linear form can emit ({exc.expr})",

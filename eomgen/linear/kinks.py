@@ -118,9 +118,9 @@ def undefined(expr: sympy.Expr) -> bool:
     return bool(expr.has(*UNDEFINED))
 
 
-def kink_location(model: Model, argument: sympy.Expr) -> tuple[Location | None, str]:
-    """Where the file writes the abs or sign of `argument`: the force or output that contains
-    it (or, if none matches exactly, the first that uses abs or sign), and its name."""
+def kink_location(model: Model, kink: Kink) -> tuple[Location | None, str]:
+    """Where the file writes `kink`: the force or output that contains it (or, if none
+    matches exactly, the first that uses abs or sign), and its name."""
     spec = model.spec
     names = [c.name for c in model.coordinates]
     candidates: list[tuple[Location, str, sympy.Expr]] = []
@@ -133,7 +133,8 @@ def kink_location(model: Model, argument: sympy.Expr) -> tuple[Location | None, 
             candidates.append((src.location, f"output {key}", model.outputs[key]))
     kinked = [c for c in candidates if has_kinks(c[2])]
     for location, what, expr in kinked:
-        if any(atom.args[0] == argument for atom in expr.atoms(*KINKED)):
+        atoms: set[sympy.Expr] = expr.atoms(*KINKED)
+        if any(a.args[0] == kink.argument and type(a) is kink.kind for a in atoms):
             return location, what
     if kinked:
         return kinked[0][0], kinked[0][1]

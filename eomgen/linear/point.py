@@ -426,7 +426,7 @@ def linearize_point(system: System, eqs: Equations, point: OperatingPoint) -> Li
     try:
         return linearize(eqs, point.state, point.parameters, t=point.t)
     except KinkError as exc:
-        location, what = kink_location(system.model, exc.kink.argument)
+        location, what = kink_location(system.model, exc.kink)
         kind = "abs" if exc.kink.kind is sympy.Abs else "sign"
         raise SpecError(
             location,
