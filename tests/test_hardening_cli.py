@@ -427,3 +427,11 @@ def test_a_closed_pipe_is_quiet(tmp_path: Path) -> None:
     err = proc.stderr.read()
     assert proc.wait() == 141
     assert b"Traceback" not in err and b"Error" not in err, err
+
+
+def test_a_large_speed_is_not_on_the_kink(car: tuple[eomgen.System, Path]) -> None:
+    system, _ = car
+    eqs = system.derive("lagrange")
+    p = np.array(eqs.parameter_defaults)
+    lin = linearize(eqs, np.array([0.0, 1e150]), p, np.array([0.0]))
+    assert lin.a[1, 1] == pytest.approx(-2 * 0.4 * 1e150 / 1500.0, rel=1e-14)

@@ -25,6 +25,9 @@ from eomgen.equations import Equations
 from eomgen.linear import kinks
 
 
+KINK_TOL = 1e-12  # |argument| of abs or sign below which a point counts as on the kink
+
+
 class KinkError(ValueError):
     """The operating point sits on a kink of abs or sign where the equations have no
     derivative; eomgen.linear.point turns it into a located SpecError."""
@@ -122,9 +125,8 @@ class _Compiled:
                 self.args, [to_engine(k.argument) for k, _ in self.kinks], real=True
             )
         values = np.asarray(self._arguments(row), dtype=float).ravel()
-        scale = 1e-12 * max(1.0, float(np.max(np.abs(row), initial=0.0)))
         for (kink, terms), value in zip(self.kinks, values):
-            if abs(value) > scale or not terms:
+            if abs(value) > KINK_TOL or not terms:
                 continue
             jumps = symengine.Lambdify(self.args, [to_engine(t) for t in terms], real=True)
             if np.any(np.abs(np.asarray(jumps(row), dtype=float)) > 1e-12):
