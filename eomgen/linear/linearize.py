@@ -24,7 +24,6 @@ from eomgen.derive.engine import free_symbols, gradient, to_engine
 from eomgen.equations import Equations
 from eomgen.linear import kinks
 
-
 KINK_TOL = 1e-12  # |argument| of abs or sign below which a point counts as on the kink
 
 
