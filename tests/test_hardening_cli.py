@@ -435,3 +435,14 @@ def test_a_large_speed_is_not_on_the_kink(car: tuple[eomgen.System, Path]) -> No
     p = np.array(eqs.parameter_defaults)
     lin = linearize(eqs, np.array([0.0, 1e150]), p, np.array([0.0]))
     assert lin.a[1, 1] == pytest.approx(-2 * 0.4 * 1e150 / 1500.0, rel=1e-14)
+
+
+def test_a_billion_samples_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    text = (
+        OSCILLATOR.format(name="many")
+        + "checks:\n  runs:\n    - name: dense\n      t_end: 1\n      samples: 1000000000\n"
+        + "      initial: {x: 1}\n"
+    )
+    source = write(tmp_path, "many.yaml", text)
+    assert main(["check", str(source)]) == 2
+    assert "samples" in located(capsys.readouterr().err, source)
