@@ -144,7 +144,7 @@ def analyse_command(args: argparse.Namespace) -> int:
     from eomgen.analysis.report import analyse, markdown
 
     if args.output is not None:
-        check_writable(args.output, "-o")
+        check_writable(args.output, "-o", inputs=args.files)
     settings = overrides(args.set)
     reports = [markdown(analyse(load(path, settings).model)) for path in args.files]
     text = "\n".join(reports)

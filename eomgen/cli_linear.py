@@ -40,7 +40,7 @@ def linearize_command(args: argparse.Namespace) -> int:
     )
 
     if args.output is not None:
-        check_writable(args.output, "-o")
+        check_writable(args.output, "-o", inputs=[args.file])
     system = load(args.file, overrides(args.set))  # overrides become the defaults (also N)
     settings: dict[str, float] = {}
     at = points(args.at)
@@ -83,7 +83,7 @@ def sweep_command(args: argparse.Namespace) -> int:
         if not math.isfinite(value):
             raise SpecError(None, f"{option} must be a finite number, got {value}", "e.g. --from 0")
     if args.plot is not None:
-        check_writable(args.plot, "--plot")
+        check_writable(args.plot, "--plot", inputs=[args.file])
     system = load(args.file, overrides(args.set))  # overrides become the defaults
     eqs = system.derive(base_form(system))
     sweeper = Sweeper(system, eqs, args.param, points(args.at), {})

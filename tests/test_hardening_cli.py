@@ -446,3 +446,13 @@ def test_a_billion_samples_is_refused(tmp_path: Path, capsys: pytest.CaptureFixt
     source = write(tmp_path, "many.yaml", text)
     assert main(["check", str(source)]) == 2
     assert "samples" in located(capsys.readouterr().err, source)
+
+
+@pytest.mark.parametrize("command", [["analyse"], ["linearize"]])
+def test_an_output_over_the_system_file_is_refused(
+    osc: Path, capsys: pytest.CaptureFixture[str], command: list[str]
+) -> None:
+    before = osc.read_bytes()
+    assert main([*command, str(osc), "-o", str(osc)]) == 2
+    assert "is the system file itself" in located(capsys.readouterr().err)
+    assert osc.read_bytes() == before

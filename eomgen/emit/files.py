@@ -14,7 +14,7 @@ import contextlib
 import errno
 import os
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from eomgen.errors import SpecError
@@ -125,10 +125,20 @@ def write_atomically(files: Mapping[Path, str | bytes], option: str | None = Non
         raise
 
 
-def check_writable(path: Path, option: str, folder: bool = False) -> None:
+def check_writable(
+    path: Path, option: str, folder: bool = False, inputs: Sequence[str | Path] = ()
+) -> None:
     """Refuse, before any work is done, an output `path` (a file, or a `folder`) that cannot
     be written: one below a file, an existing folder where a file is wanted (or the reverse),
-    a name longer than the file system allows, or a parent that is not writable."""
+    a name longer than the file system allows, a parent that is not writable, or one of the
+    `inputs` (the system files of the command, which it would overwrite)."""
+    for source in inputs:
+        if not folder and _same_file(path, Path(source)):
+            raise SpecError(
+                None,
+                f"{option}: '{shown(path)}' is the system file itself",
+                "write the output to another file",
+            )
     try:
         for part in path.parts:
             if len(os.fsencode(part)) > 255:
@@ -145,3 +155,10 @@ def check_writable(path: Path, option: str, folder: bool = False) -> None:
             raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(ancestor))
     except OSError as exc:
         raise output_error(path, exc, option) from None
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
