@@ -429,6 +429,14 @@ def test_a_closed_pipe_is_quiet(tmp_path: Path) -> None:
     assert b"Traceback" not in err and b"Error" not in err, err
 
 
+def test_at_of_an_input_channel_stays_a_clear_error(
+    car: tuple[eomgen.System, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    _, folder = car
+    assert main(["linearize", str(folder / "car.yaml"), "--at", "Fx=100"]) == 2
+    assert "'Fx' is an input channel of car" in located(capsys.readouterr().err)
+
+
 def test_a_large_speed_is_not_on_the_kink(car: tuple[eomgen.System, Path]) -> None:
     system, _ = car
     eqs = system.derive("lagrange")

@@ -116,6 +116,13 @@ def operating_point(
             )
         number[name.replace(" ", "")] = _real(name, text, value, location, values)
     unknown = [n for n in number if n not in {*q_names, *qd_names, *v_names, *eqs.state_names}]
+    if unknown and unknown[0] in {c.name for c in eqs.channels}:
+        raise SpecError(
+            where,
+            f"'{unknown[0]}' is an input channel of {system.name}: the operating point is a "
+            "state, linearised about zero inputs",
+            "give states with --at; B and D of the report describe the inputs",
+        )
     if unknown:
         known = [*eqs.state_names, *(n for n in qd_names if n not in eqs.state_names)]
         raise SpecError(
