@@ -6,8 +6,7 @@ eqs = system.derive()              # Equations: M q_ddot = F, outputs, ...
 eomgen.generate(eqs, "c", "generated")  # writes generated/spring_pendulum/spring_pendulum.h
 """
 
-from eomgen.api import System, load
-from eomgen.api import emit as generate  # not `emit`: that is the eomgen.emit package
+from eomgen.api import System, generate, load
 from eomgen.version import __version__
 
 __all__ = ["System", "__version__", "generate", "load"]

@@ -9,13 +9,13 @@ from typing import Any
 import numpy as np
 import sympy
 
-from eomgen.api import System
 from eomgen.check.context import Context
 from eomgen.check.evaluate import evaluate
 from eomgen.check.results import Result, Trajectory
 from eomgen.check.runs import integrate
 from eomgen.derive import FORMS
 from eomgen.errors import SpecError
+from eomgen.system import System
 
 SOLVE_SLACK = 10.0  # allowed C-vs-NumPy difference after a solve, in units of cond(M) eps
 EPS = float(np.finfo(float).eps)

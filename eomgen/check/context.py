@@ -12,14 +12,15 @@ from typing import Any
 import numpy as np
 import sympy
 
-from eomgen.api import System, generated_files
 from eomgen.check.evaluate import constant, evaluate
 from eomgen.check.native import NativeModel
 from eomgen.emit.files import write_atomically
+from eomgen.emit.render import generated_files
 from eomgen.equations import Equations
 from eomgen.errors import Location, SpecError
 from eomgen.spec.expressions import Scope, parse_expression
 from eomgen.spec.schema import Source
+from eomgen.system import System
 
 
 class Context:

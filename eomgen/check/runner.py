@@ -15,12 +15,12 @@ from typing import Any
 import numpy as np
 import sympy
 
-from eomgen.api import System
 from eomgen.check import agreement, expectations, runs, symbolic
 from eomgen.check.context import Context, _import
 from eomgen.check.results import Result, Trajectory, window_mask
 from eomgen.emit.files import write_atomically
 from eomgen.spec.schema import Run
+from eomgen.system import System
 
 __all__ = [
     "Checker",

@@ -136,3 +136,14 @@ def _description(eqs: Equations) -> str:
             + done
         )
     return f"{eqs.name}: M q_ddot = F with x = (q, q_dot); {done}"
+
+
+def generated_files(
+    eqs: Equations, out_dir: str | Path, targets: tuple[str, ...] = TARGETS
+) -> dict[Path, str]:
+    """Render `targets` for `eqs` into {path under out_dir/<name>/: text}, writing nothing."""
+    folder = Path(out_dir) / eqs.name
+    files: dict[Path, str] = {}
+    for name, text in render(eqs, targets).items():
+        files[folder / name] = text
+    return files

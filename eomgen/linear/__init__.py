@@ -10,7 +10,6 @@ from collections.abc import Mapping
 
 import sympy
 
-from eomgen.api import System
 from eomgen.errors import SpecError
 from eomgen.linear.equilibria import fixed_points, potential, potential_equilibria, trim_states
 from eomgen.linear.linearize import (
@@ -37,6 +36,7 @@ from eomgen.linear.point import (
     steady_motion,
 )
 from eomgen.linear.report import first_order_report, linear_report
+from eomgen.system import System
 
 
 def linear_report_of(

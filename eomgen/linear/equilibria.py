@@ -17,9 +17,9 @@ import scipy.optimize
 import symengine
 import sympy
 
-from eomgen.api import System
 from eomgen.derive.engine import free_symbols, gradient, to_engine, to_sympy
 from eomgen.linear.linearize import FirstOrder
+from eomgen.system import System
 
 SYMBOLIC_LIMIT = 3  # Theorem 2.1 is solved with sympy.solve for at most this many coordinates
 

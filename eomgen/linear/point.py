@@ -16,7 +16,6 @@ import numpy as np
 import scipy.optimize
 import sympy
 
-from eomgen.api import System
 from eomgen.derive.lagrange import speed_name
 from eomgen.equations import Equations
 from eomgen.errors import Location, SpecError
@@ -30,6 +29,7 @@ from eomgen.linear.linearize import (
     speed_derivatives,
 )
 from eomgen.spec.expressions import Scope, parse_expression
+from eomgen.system import System
 
 SHIFTS = (0.37, 1.1)  # moving coordinates and time are advanced by these to test steadiness
 SINGULAR_THERE = "the mass matrix is singular there"

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from eomgen.api import System
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.linearize import eigenvalues, tolerance
@@ -26,6 +25,7 @@ from eomgen.linear.point import (
     parameter_values,
     require_steady,
 )
+from eomgen.system import System
 
 BISECTIONS = 60
 

@@ -1,0 +1,62 @@
+"""The package's layers import one way: spec -> model -> derive -> emit -> check, linear and
+analysis -> api -> cli. A module may import from its own layer and the ones below it, never
+from above, not even inside a function."""
+
+from __future__ import annotations
+
+import ast
+
+import pytest
+from conftest import REPO
+
+PACKAGE = REPO / "eomgen"
+# lowest first; the Equations IR sits below the formulations that produce it
+LAYERS = [
+    ("eomgen.errors", "eomgen.version"),
+    ("eomgen.spec",),
+    ("eomgen.kinematics", "eomgen.inertia", "eomgen.derive.engine"),  # engine: SymPy <-> SymEngine
+    ("eomgen.bodies", "eomgen.constraints", "eomgen.model"),
+    ("eomgen.equations",),
+    ("eomgen.derive",),
+    ("eomgen.emit",),
+    ("eomgen.check", "eomgen.linear", "eomgen.analysis", "eomgen.system"),
+    ("eomgen.api",),
+    ("eomgen.cli", "eomgen"),
+]
+
+
+def rank(module: str) -> int:
+    """The layer of a module: that of the longest listed prefix."""
+    best, depth = -1, -1
+    for level, names in enumerate(LAYERS):
+        for name in names:
+            if (module == name or module.startswith(name + ".")) and len(name) > depth:
+                best, depth = level, len(name)
+    assert best >= 0, f"{module} is in no layer: add it to LAYERS"
+    return best
+
+
+def module_name(path: str) -> str:
+    parts = list((PACKAGE.parent / path).relative_to(PACKAGE.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+SOURCES = sorted(p.relative_to(PACKAGE.parent).as_posix() for p in PACKAGE.rglob("*.py"))
+
+
+@pytest.mark.parametrize("path", SOURCES)
+def test_no_import_runs_up_the_layers(path: str) -> None:
+    here = module_name(path)
+    tree = ast.parse((PACKAGE.parent / path).read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            targets = [node.module]
+        elif isinstance(node, ast.Import):
+            targets = [alias.name for alias in node.names]
+        else:
+            continue
+        for target in targets:
+            if target == "eomgen" or target.startswith("eomgen."):
+                assert rank(target) <= rank(here), (
+                    f"{path}:{node.lineno} imports {target} from a higher layer"
+                )
