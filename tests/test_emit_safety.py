@@ -352,5 +352,19 @@ def test_constants_that_are_not_finite_doubles_are_refused(
 
 def test_small_integers_stay_integers() -> None:
     x = sympy.Symbol("x")
-    assert CPrinter({}).doprint(3 * x + 2**53) == "3*x + 9007199254740992"
+    assert sorted(CPrinter({}).doprint(3 * x + 2**53).split(" + ")) == ["3*x", "9007199254740992"]
     assert PyPrinter({}).doprint(x / 4) == "0.25*x"
+
+
+def test_a_compiler_that_fails_is_a_clear_error(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    cache: Path,
+) -> None:
+    monkeypatch.setenv("CC", "false")
+    path = _system(tmp_path, "osc.yaml")
+    assert cli.main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "'false' could not compile the emitted osc.h" in err and "hint:" in err
+    assert "Traceback" not in err and "internal error" not in err

@@ -39,6 +39,10 @@ EXPORT int eomgen_call(int which, int count, const double *t, const double *x, c
     return status;
 }}
 """
+COMPILER_HINT = (
+    "check that $CC (or cc) builds a C99 program; if it does, this is an eomgen bug: "
+    "rerun with EOMGEN_DEBUG=1 and report it"
+)
 FUNCTIONS = {"rhs": 0, "outputs": 1, "mass_matrix": 2, "forcing": 3}
 
 
@@ -129,9 +133,20 @@ class NativeModel:
                 str(partial),
                 "-lm",
             ]
-            result = subprocess.run(command, capture_output=True, text=True, check=False)
+            try:
+                result = subprocess.run(command, capture_output=True, text=True, check=False)
+            except OSError as exc:
+                raise SpecError(
+                    None, f"cannot run the C compiler '{command[0]}': {exc.strerror}", COMPILER_HINT
+                ) from None
             if result.returncode != 0:
-                raise RuntimeError(f"compiling {header} failed:\n{result.stderr}")
+                first = next((ln for ln in result.stderr.splitlines() if "error" in ln), "")
+                raise SpecError(
+                    None,
+                    f"'{command[0]}' could not compile the emitted {header.name}: "
+                    f"{first.strip() or 'exit status ' + str(result.returncode)}",
+                    COMPILER_HINT,
+                )
             os.replace(partial, library)
         self._lib = ctypes.CDLL(str(library))
         self._call = self._lib.eomgen_call
