@@ -4,6 +4,7 @@ invocation writes all of its files or none; abs() in a force linearises correctl
 
 from __future__ import annotations
 
+import ast
 import importlib.util
 import os
 import subprocess
@@ -165,7 +166,15 @@ def test_derive_linear_with_abs_writes_no_derivative_terms(
     source = write(tmp_path, "car.yaml", CAR)
     assert main(["derive", "--form", "linear", str(source), "-o", str(tmp_path / "out")]) == 0
     code = (tmp_path / "out" / "car_linear" / "car_linear.py").read_text(encoding="utf-8")
-    assert "Derivative" not in code and "re(" not in code and "numpy.sign" in code
+    tree = ast.parse(code)
+    called = {
+        node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Call)
+    }
+    names = {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
+    assert not {"Derivative", "Subs", "re", "im"} & (called | names)
+    assert "sign" in called
 
 
 # -- operating points ---------------------------------------------------------------------------
