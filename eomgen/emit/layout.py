@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 import sympy
 
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
+from eomgen.names import macro_name
 
 
 @dataclass(frozen=True)
@@ -31,13 +31,9 @@ class Layout:
     forcing_uses_unknowns: bool  # F's second block uses z[:first_block] (two-stage forms)
 
 
-def macro_name(text: str) -> str:
-    """`theta_dot` → `THETA_DOT`, `q[3]` → `Q_3`."""
-    return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_").upper()
-
-
 def layout(eqs: Equations) -> Layout:
-    """Number the states, parameters, channels and outputs, refusing macro clashes."""
+    """Number the states, parameters, channels and outputs, refusing macro clashes (a
+    backstop: eomgen.emitted_names refuses them at their location when the model is built)."""
 
     def slots(names: list[str], what: str) -> tuple[Slot, ...]:
         result = tuple(Slot(n, macro_name(n), i) for i, n in enumerate(names))

@@ -1,0 +1,137 @@
+"""The `bodies` section: masses, positions, inertias and orientations as located sources."""
+
+from __future__ import annotations
+
+import itertools
+import re
+
+from eomgen.errors import SpecError
+from eomgen.spec.readers import (
+    as_mapping,
+    as_scalar,
+    check_keys,
+    identifier,
+    source,
+)
+from eomgen.spec.schema import (
+    BodyDecl,
+    OrientationDecl,
+    Source,
+)
+from eomgen.spec.yamlnodes import Node, Scalar, Sequence
+
+
+def read_bodies(node: Node | None) -> list[BodyDecl]:
+    if node is None:
+        return []
+    result = []
+    bodies = as_mapping(node, "'bodies'")
+    if not bodies.entries:
+        raise SpecError(bodies.location, "'bodies' is empty", "list at least one body")
+    for key, (key_node, value) in bodies.entries.items():
+        identifier(key_node)
+        where = f"bodies.{key}"
+        bm = as_mapping(value, f"'{where}'")
+        check_keys(
+            bm,
+            {"mass": True, "position": True, "inertia": False, "orientation": False},
+            f"body '{key}'",
+        )
+        inertia = _inertia(bm.get("inertia"), f"{where}.inertia")
+        orientation = _orientation(bm.get("orientation"), f"{where}.orientation")
+        if (inertia is None) != (orientation is None):
+            given, missing = ("inertia", "orientation") if inertia else ("orientation", "inertia")
+            raise SpecError(
+                bm.key_location(given),
+                f"body '{key}' has {given} but no {missing}",
+                "a rigid body needs both (J_G in body axes and the rotation to inertial axes); "
+                "a particle needs neither",
+            )
+        result.append(
+            BodyDecl(
+                key,
+                source(bm.get("mass"), f"{where}.mass"),
+                read_vector(bm.get("position"), f"{where}.position"),
+                inertia,
+                orientation,
+                key_node.location,
+            )
+        )
+    return result
+
+
+def read_vector(node: Node | None, what: str) -> tuple[Source, ...]:
+    """Three expressions, the components in the inertial axes."""
+    if not isinstance(node, Sequence) or len(node.items) != 3:
+        loc = node.location if node is not None else None
+        raise SpecError(loc, f"'{what}' must be a list of 3 components", "e.g. [x, y, 0]")
+    return tuple(source(item, what) for item in node.items)
+
+
+def _inertia(node: Node | None, what: str) -> tuple[tuple[Source, ...], ...] | None:
+    """[J1, J2, J3] (principal body axes) or a 3×3 list of rows."""
+    if node is None:
+        return None
+    hint = "principal moments [J1, J2, J3], or three rows [[Jxx, Jxy, Jxz], [Jxy, Jyy, Jyz], ...]"
+    if not isinstance(node, Sequence) or len(node.items) != 3:
+        raise SpecError(node.location, f"'{what}' must be 3 moments or a 3×3 matrix", hint)
+    if all(isinstance(item, Scalar) for item in node.items):
+        zero = Source("0", node.location)
+        diagonal = [source(item, what) for item in node.items]
+        return tuple(tuple(diagonal[i] if i == j else zero for j in range(3)) for i in range(3))
+    rows = []
+    for item in node.items:
+        if not isinstance(item, Sequence) or len(item.items) != 3:
+            raise SpecError(item.location, f"'{what}' must be 3 moments or a 3×3 matrix", hint)
+        rows.append(tuple(source(entry, what) for entry in item.items))
+    return tuple(rows)
+
+
+def _orientation(node: Node | None, what: str) -> OrientationDecl | None:
+    """{sequence: zxz, angles: [psi, phi, theta]} or {matrix: [[...], [...], [...]]}."""
+    if node is None:
+        return None
+    om = as_mapping(node, f"'{what}'")
+    check_keys(om, {"sequence": False, "angles": False, "matrix": False}, f"'{what}'")
+    if om.get("matrix") is not None:
+        if om.get("sequence") is not None or om.get("angles") is not None:
+            raise SpecError(
+                om.location,
+                f"'{what}' has both a matrix and a rotation sequence",
+                "give one: {sequence: zxz, angles: [psi, phi, theta]} or {matrix: [[...], ...]}",
+            )
+        matrix = om.get("matrix")
+        if not isinstance(matrix, Sequence) or len(matrix.items) != 3:
+            raise SpecError(
+                om.key_location("matrix"), f"'{what}.matrix' must be 3 rows of 3 expressions"
+            )
+        rows = []
+        for item in matrix.items:
+            if not isinstance(item, Sequence) or len(item.items) != 3:
+                raise SpecError(item.location, f"'{what}.matrix' must be 3 rows of 3 expressions")
+            rows.append(tuple(source(entry, f"{what}.matrix") for entry in item.items))
+        return OrientationDecl(None, (), tuple(rows), om.location)
+    if om.get("sequence") is None or om.get("angles") is None:
+        raise SpecError(
+            om.location,
+            f"'{what}' needs 'sequence' and 'angles' (or 'matrix')",
+            "e.g. {sequence: zxz, angles: [psi, phi, theta]} or {sequence: z, angles: [theta]}",
+        )
+    seq = as_scalar(om.get("sequence"), f"{what}.sequence")
+    axes = seq.text.strip()
+    if not re.fullmatch(r"[xyz]{1,3}", axes) or any(a == b for a, b in itertools.pairwise(axes)):
+        raise SpecError(
+            seq.text_location,
+            f"'{axes}' is not a rotation sequence",
+            "1 to 3 body axes from x, y, z, no axis twice in a row: e.g. z, zx, zxz, zyx",
+        )
+    angles_node = om.get("angles")
+    if not isinstance(angles_node, Sequence) or len(angles_node.items) != len(axes):
+        loc = angles_node.location if angles_node is not None else om.location
+        raise SpecError(
+            loc,
+            f"'{what}.angles' must list {len(axes)} angle(s), one per axis of '{axes}'",
+            "the angles turn about the axes in order, each about the already turned axes",
+        )
+    angles = tuple(source(item, f"{what}.angles") for item in angles_node.items)
+    return OrientationDecl(axes, angles, None, om.location)

@@ -1,0 +1,196 @@
+"""The `checks` section: runs, closed forms, modes and the agreement settings."""
+
+from __future__ import annotations
+
+from eomgen.errors import SpecError
+from eomgen.spec.readers import (
+    as_mapping,
+    as_scalar,
+    check_keys,
+    identifier,
+    named_sources,
+    number,
+    source,
+    sources,
+    whole_number,
+)
+from eomgen.spec.schema import (
+    Bound,
+    Checks,
+    Expectation,
+    Modes,
+    Run,
+    Source,
+)
+from eomgen.spec.yamlnodes import Mapping, Node, Sequence
+
+
+def read_checks(node: Node | None) -> Checks:
+    if node is None:
+        return Checks()
+    top = as_mapping(node, "'checks'")
+    allowed = {
+        "runs": False,
+        "accelerations": False,
+        "modes": False,
+        "agreement": False,
+        "agree_forms": False,
+        "agree_tol": False,
+        "let": False,
+    }
+    check_keys(top, allowed, "'checks'")
+    runs_node = top.get("runs")
+    runs: list[Run] = []
+    if runs_node is not None:
+        if not isinstance(runs_node, Sequence):
+            raise SpecError(runs_node.location, "'checks.runs' must be a list of runs")
+        runs = [_run(item, i) for i, item in enumerate(runs_node.items)]
+    agreement = top.get("agreement")
+    states, tol = 16, 1e-12
+    if agreement is not None:
+        am = as_mapping(agreement, "'checks.agreement'")
+        check_keys(am, {"states": False, "tol": False}, "'checks.agreement'")
+        states = whole_number(am.get("states"), "agreement.states") if am.get("states") else states
+        if states < 1:
+            raise SpecError(am.key_location("states"), "'agreement.states' must be at least 1")
+        tol = number(am.get("tol"), "agreement.tol") if am.get("tol") else tol
+    forms_node = top.get("agree_forms")
+    forms: tuple[str, ...] = ()
+    if forms_node is not None:
+        if not isinstance(forms_node, Sequence) or len(forms_node.items) < 2:
+            raise SpecError(
+                forms_node.location,
+                "'agree_forms' must list at least two formulations",
+                "e.g. agree_forms: [multipliers, minimal, quasi]",
+            )
+        forms = tuple(as_scalar(item, "agree_forms").text for item in forms_node.items)
+    agree_tol = number(top.get("agree_tol"), "agree_tol") if top.get("agree_tol") else 1e-8
+    return Checks(
+        tuple(runs),
+        sources(top.get("accelerations"), "checks.accelerations"),
+        _modes(top.get("modes")),
+        states,
+        tol,
+        forms,
+        agree_tol,
+        forms_node.location if forms_node is not None else None,
+        named_sources(top.get("let"), "let"),
+    )
+
+
+def _modes(node: Node | None) -> Modes | None:
+    if node is None:
+        return None
+    mm = as_mapping(node, "'checks.modes'")
+    check_keys(mm, {"index": True, "frequency": True, "tol": False}, "'checks.modes'")
+    tol = number(mm.get("tol"), "modes.tol") if mm.get("tol") else 1e-9
+    index = identifier(as_scalar(mm.get("index"), "modes.index")).text
+    return Modes(index, source(mm.get("frequency"), "modes.frequency"), tol, mm.location)
+
+
+RUN_KEYS = {
+    "name": True,
+    "t_end": True,
+    "samples": False,
+    "parameters": False,
+    "initial": False,
+    "inputs": False,
+    "expect": False,
+    "conserved": False,
+    "decreasing": False,
+    "bounded": False,
+    "plot": False,
+    "method": False,
+    "agree_tol": False,
+}
+
+METHODS = ("DOP853", "LSODA", "Radau", "BDF")  # solve_ivp methods a run may choose
+
+
+def _run(node: Node, position: int) -> Run:
+    rm = as_mapping(node, f"run {position + 1}")
+    check_keys(rm, RUN_KEYS, f"run {position + 1}")
+    samples = whole_number(rm.get("samples"), "samples") if rm.get("samples") else 201
+    if samples < 2:
+        raise SpecError(rm.key_location("samples"), "'samples' must be at least 2")
+    t_end = number(rm.get("t_end"), "t_end")
+    if t_end <= 0:
+        raise SpecError(rm.key_location("t_end"), "'t_end' must be positive")
+    method = "DOP853"
+    if rm.get("method") is not None:
+        node = as_scalar(rm.get("method"), "method")
+        method = node.text
+        if method not in METHODS:
+            raise SpecError(
+                node.text_location,
+                f"unknown integration method '{method}'",
+                f"methods: {', '.join(METHODS)}",
+            )
+    agree_tol = number(rm.get("agree_tol"), "agree_tol") if rm.get("agree_tol") else None
+    return Run(
+        name=as_scalar(rm.get("name"), "name").text,
+        t_end=t_end,
+        samples=samples,
+        parameters=sources(rm.get("parameters"), "parameters"),
+        initial=sources(rm.get("initial"), "initial"),
+        inputs=sources(rm.get("inputs"), "inputs"),
+        expect=tuple(_expectations(rm.get("expect"))),
+        conserved=tuple(_bounds(rm.get("conserved"), "conserved")),
+        decreasing=tuple(_bounds(rm.get("decreasing"), "decreasing")),
+        location=rm.location,
+        bounded=tuple(_expectations(rm.get("bounded"))),
+        plot=_plot_pairs(rm.get("plot")),
+        method=method,
+        agree_tol=agree_tol,
+    )
+
+
+def _plot_pairs(node: Node | None) -> tuple[tuple[Source, Source], ...]:
+    """`plot: [[x, y], [x_C, y_C]]`: paths drawn by `eomgen check --plot`, one curve per pair."""
+    if node is None:
+        return ()
+    hint = "e.g. plot: [[x, y]] draws y against x"
+    if not isinstance(node, Sequence) or not node.items:
+        raise SpecError(
+            node.location, "'plot' must be a list of [horizontal, vertical] pairs", hint
+        )
+    pairs = []
+    for item in node.items:
+        if not isinstance(item, Sequence) or len(item.items) != 2:
+            raise SpecError(
+                item.location, "each entry of 'plot' is a pair [horizontal, vertical]", hint
+            )
+        first, second = (source(entry, "plot") for entry in item.items)
+        pairs.append((first, second))
+    return tuple(pairs)
+
+
+def _expectations(node: Node | None) -> list[Expectation]:
+    if node is None:
+        return []
+    result = []
+    for key, (key_node, value) in as_mapping(node, "'expect'").entries.items():
+        if isinstance(value, Mapping):
+            check_keys(
+                value, {"value": True, "tol": False, "from": False, "to": False}, f"expect.{key}"
+            )
+            tol = number(value.get("tol"), "tol") if value.get("tol") else 1e-8
+            start = number(value.get("from"), "from") if value.get("from") else None
+            stop = number(value.get("to"), "to") if value.get("to") else None
+            result.append(
+                Expectation(
+                    key, source(value.get("value"), "value"), tol, start, stop, key_node.location
+                )
+            )
+        else:
+            result.append(Expectation(key, source(value, key), 1e-8, None, None, key_node.location))
+    return result
+
+
+def _bounds(node: Node | None, what: str) -> list[Bound]:
+    if node is None:
+        return []
+    return [
+        Bound(key, number(value, f"{what}.{key}"), key_node.location)
+        for key, (key_node, value) in as_mapping(node, f"'{what}'").entries.items()
+    ]

@@ -1,0 +1,184 @@
+"""The sections of a system file that declare names: parameters, coordinates, inputs,
+constraints and their companions."""
+
+from __future__ import annotations
+
+import re
+
+from eomgen.errors import SpecError
+from eomgen.spec.readers import (
+    as_mapping,
+    as_scalar,
+    boolean,
+    check_keys,
+    identifier,
+    named_sources,
+    optional_source,
+    plain_text,
+    source,
+    sources,
+)
+from eomgen.spec.schema import (
+    AnalysisDecl,
+    Baumgarte,
+    ConstraintDecl,
+    CoordinateDecl,
+    Input,
+    Parameter,
+    Source,
+)
+from eomgen.spec.yamlnodes import Mapping, Node, Sequence
+
+FAMILY = re.compile(r"\s*([A-Za-z][A-Za-z0-9_]*)\s*\[(.+)\.\.(.+)\]\s*\Z")
+
+CONSTRAINT_KINDS = ("holonomic", "nonholonomic", "quasi")
+
+
+def read_parameters(node: Node | None) -> list[Parameter]:
+    if node is None:
+        return []
+    result = []
+    for key, (key_node, value) in as_mapping(node, "'parameters'").entries.items():
+        identifier(key_node)
+        where = f"parameters.{key}"
+        if isinstance(value, Mapping):
+            check_keys(
+                value,
+                {"value": True, "integer": False, "units": False, "description": False},
+                where,
+            )
+            result.append(
+                Parameter(
+                    key,
+                    source(value.get("value"), f"{where}.value"),
+                    boolean(value.get("integer"), f"{where}.integer")
+                    if value.get("integer")
+                    else False,
+                    plain_text(value.get("units"), f"{where}.units"),
+                    plain_text(value.get("description"), f"{where}.description"),
+                    key_node.location,
+                )
+            )
+        else:
+            result.append(Parameter(key, source(value, where), False, "", "", key_node.location))
+    return result
+
+
+def read_coordinates(top: Mapping) -> list[CoordinateDecl]:
+    node = top.get("coordinates")
+    if not isinstance(node, Sequence) or not node.items:
+        loc = node.location if node is not None else top.location
+        raise SpecError(
+            loc, "'coordinates' must be a non-empty list", "e.g. coordinates: [r, theta]"
+        )
+    result = []
+    for item in node.items:
+        scalar = as_scalar(item, "coordinates")
+        family = FAMILY.match(scalar.text)
+        loc = scalar.text_location
+        if family:
+            name, first, last = family.groups()
+            bounds = (
+                Source(first, loc.shifted(family.start(2))),
+                Source(last, loc.shifted(family.start(3))),
+            )
+            result.append(CoordinateDecl(name, *bounds, loc.shifted(family.start(1))))
+        else:
+            identifier(scalar)
+            result.append(CoordinateDecl(scalar.text, None, None, loc))
+    return result
+
+
+def read_inputs(node: Node | None) -> list[Input]:
+    if node is None:
+        return []
+    result = []
+    for key, (key_node, value) in as_mapping(node, "'inputs'").entries.items():
+        identifier(key_node)
+        where = f"inputs.{key}"
+        if isinstance(value, Mapping):
+            check_keys(value, {"expression": False, "channel": False, "reaction": False}, where)
+            channel = value.get("channel") is not None and boolean(
+                value.get("channel"), f"{where}.channel"
+            )
+            expression = optional_source(value.get("expression"), f"{where}.expression")
+            if channel == (expression is not None):
+                raise SpecError(
+                    value.location,
+                    f"input '{key}' needs exactly one of 'expression' or 'channel: true'",
+                    "an explicit input is a function of t; a channel is passed at run time in u[]",
+                )
+            reaction = None
+            if value.get("reaction") is not None:
+                if channel:
+                    raise SpecError(
+                        value.key_location("reaction"), "only explicit inputs have a reaction"
+                    )
+                reaction = identifier(as_scalar(value.get("reaction"), f"{where}.reaction")).text
+            result.append(Input(key, expression, reaction, key_node.location))
+        else:
+            result.append(Input(key, source(value, where), None, key_node.location))
+    return result
+
+
+def read_constraints(node: Node | None) -> list[ConstraintDecl]:
+    if node is None:
+        return []
+    result = []
+    for key, (key_node, value) in as_mapping(node, "'constraints'").entries.items():
+        identifier(key_node)
+        where = f"constraints.{key}"
+        cm = as_mapping(value, f"'{where}'")
+        check_keys(cm, dict.fromkeys(CONSTRAINT_KINDS, False), where)
+        given = [k for k in CONSTRAINT_KINDS if k in cm.entries]
+        if len(given) != 1:
+            raise SpecError(
+                cm.location,
+                f"constraint '{key}' needs exactly one of {', '.join(CONSTRAINT_KINDS)}",
+                "holonomic: f(q, t) = 0; nonholonomic: an expression linear in the speeds; "
+                "quasi: the name of a quasi-velocity that is zero",
+            )
+        kind = given[0]
+        if kind == "quasi":
+            quasi = identifier(as_scalar(cm.get("quasi"), f"{where}.quasi")).text
+            result.append(ConstraintDecl(key, kind, None, quasi, key_node.location))
+        else:
+            expr = source(cm.get(kind), f"{where}.{kind}")
+            result.append(ConstraintDecl(key, kind, expr, None, key_node.location))
+    return result
+
+
+def read_speeds(node: Node | None) -> tuple[Source, ...]:
+    if node is None:
+        return ()
+    if not isinstance(node, Sequence) or not node.items:
+        raise SpecError(
+            node.location,
+            "'independent_speeds' must be a non-empty list of speeds",
+            "e.g. independent_speeds: [x_dot, y_dot]",
+        )
+    items = [as_scalar(item, "independent_speeds") for item in node.items]
+    return tuple(Source(item.text, item.text_location) for item in items)
+
+
+def read_baumgarte(node: Node | None) -> Baumgarte | None:
+    if node is None:
+        return None
+    bm = as_mapping(node, "'baumgarte'")
+    check_keys(bm, {"alpha": True, "beta": True}, "'baumgarte'")
+    alpha, beta = (source(bm.get(k), f"baumgarte.{k}") for k in ("alpha", "beta"))
+    return Baumgarte(alpha, beta, bm.location)
+
+
+def read_analysis(node: Node | None) -> AnalysisDecl:
+    """`analysis: {integrals: {name: F}, involution: {coordinate: phi}}`; names are checked
+    against the coordinates when the analysis builds them (eomgen.analysis)."""
+    if node is None:
+        return AnalysisDecl()
+    am = as_mapping(node, "'analysis'")
+    check_keys(am, {"integrals": False, "involution": False}, "'analysis'")
+    return AnalysisDecl(
+        named_sources(am.get("integrals"), "analysis.integrals"),
+        sources(am.get("involution"), "analysis.involution"),
+        am.location,
+    )
