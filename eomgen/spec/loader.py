@@ -10,6 +10,7 @@ from pathlib import Path
 from eomgen.errors import Location, SpecError
 from eomgen.spec.body_decls import read_bodies, read_vector
 from eomgen.spec.checks import read_checks
+from eomgen.spec.limits import MAX_FILE_BYTES
 from eomgen.spec.readers import (
     as_mapping,
     as_scalar,
@@ -64,13 +65,30 @@ def load_spec(path: str | Path) -> Spec:
     """Read and validate one system file; raises SpecError with file:line:col on any mistake."""
     shown = _display_path(Path(path))
     try:
-        raw = Path(path).read_bytes()
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
-        raise SpecError(None, f"cannot read '{shown}': {exc.strerror}") from None
+        raise SpecError(
+            None, f"cannot read '{shown}': {exc.strerror}", "give the path of a system file"
+        ) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise SpecError(
+            Location(shown, 1, 1),
+            f"the file is larger than {MAX_FILE_BYTES // 1024} KiB",
+            "a system file is a few KiB: describe repeated parts with families and sums",
+        )
     try:
         text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise SpecError(Location(shown, 1, 1), "the file is not UTF-8 text") from None
+    except UnicodeDecodeError as exc:
+        before = raw[: exc.start].decode("utf-8")
+        line = before.count("\n") + 1
+        column = len(before) - (before.rfind("\n") + 1) + 1
+        raise SpecError(
+            Location(shown, 1, 1),
+            f"the file is not UTF-8 text: byte 0x{raw[exc.start]:02X} at line {line}, "
+            f"column {column}",
+            "save the file as UTF-8",
+        ) from None
     root = read_yaml(shown, text)
     return _spec(shown, hashlib.sha256(raw).hexdigest(), as_mapping(root, "the system file"))
 

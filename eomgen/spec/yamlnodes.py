@@ -1,7 +1,8 @@
 """YAML read into located nodes, so that every later error can name file:line:col.
 
-PyYAML's `compose` keeps the marks of every node; we keep only what the spec
-needs: mappings (with the location of each key), sequences and scalars.
+PyYAML's composer keeps the marks of every node; we keep only what the spec
+needs: mappings (with the location of each key), sequences and scalars, and for a scalar
+whose text is folded, escaped or spread over lines, the file position of every character.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from dataclasses import dataclass, field
 import yaml
 
 from eomgen.errors import Location, SpecError
+from eomgen.spec.limits import MAX_DEPTH, MAX_YAML_NODES
 
 
 @dataclass(frozen=True, eq=False)
@@ -89,70 +91,200 @@ def _location(path: str, mark: yaml.Mark) -> Location:
     return Location(path, mark.line + 1, mark.column + 1)
 
 
-_BREAKS = "\n\x85\u2028\u2029"
+_LINE = "\r\n\x85\u2028\u2029"  # the line breaks YAML knows
+_HEX_DIGITS = {"x": 2, "u": 4, "U": 8}  # after the escapes \x, \u and \U
+
+
+def _quoted_offsets(raw: str, double: bool) -> list[int]:
+    """The index in `raw` (the text after the opening quote) of each character of a quoted
+    scalar's value, by PyYAML's folding and escape rules replayed with positions: an escape
+    maps to its backslash, a line break folded into a space to the break."""
+    out: list[int] = []
+    n = len(raw)
+
+    def after_break(j: int) -> int:
+        return j + 2 if raw.startswith("\r\n", j) else j + 1
+
+    def blank_lines(j: int) -> int:  # each blank line after a fold is one '\n' of the value
+        while True:
+            while j < n and raw[j] in " \t":
+                j += 1
+            if j >= n or raw[j] not in _LINE:
+                return j
+            out.append(j)
+            j = after_break(j)
+
+    quote = '"' if double else "'"
+    i = 0
+    while i < n:
+        ch = raw[i]
+        if ch == quote and not (not double and raw.startswith("''", i)):
+            break
+        if ch == quote or (double and ch == "\\" and raw[i + 1 : i + 2] not in ("", *_LINE)):
+            out.append(i)  # '' in single quotes, or an escape such as \t or \x41
+            i += 2 + (_HEX_DIGITS.get(raw[i + 1], 0) if ch == "\\" else 0)
+        elif double and ch == "\\":  # an escaped line break joins the lines
+            i = blank_lines(after_break(i + 1))
+        elif ch in " \t" + _LINE:
+            j = i
+            while j < n and raw[j] in " \t":
+                j += 1
+            if j < n and raw[j] in _LINE:
+                mark = len(out)
+                i = blank_lines(after_break(j))
+                if raw[j] in "\u2028\u2029":
+                    out.insert(mark, j)
+                elif len(out) == mark:  # one line break between text folds into a space
+                    out.append(j)
+            else:
+                out.extend(range(i, j))
+                i = j
+        else:
+            out.append(i)
+            i += 1
+    return out
+
+
+def _plain_offsets(raw: str, value: str) -> list[int]:
+    """The index in `raw` of each character of a plain or block scalar's value: folding and
+    indentation only drop or replace blanks, so every other character is the next one of
+    `raw` that is not blank."""
+    out: list[int] = []
+    j, n = 0, len(raw)
+    for ch in value:
+        if not ch.isspace():
+            while j < n and raw[j] != ch and raw[j].isspace():
+                j += 1
+        out.append(min(j, n))
+        if j < n and (not ch.isspace() or raw[j].isspace()):
+            j += 1
+    return out
 
 
 def _text_start(path: str, text: str, node: yaml.ScalarNode) -> Location | None:
-    """A TextLocation for a scalar whose value is not its source text on one line, else None.
-
-    The value's characters are matched in order against the source between the
-    node's marks (folding, indentation and escapes only drop or replace characters).
-    """
+    """A TextLocation for a scalar whose value is not its source text on one line, else None."""
     value, style = str(node.value), node.style
     start, end = node.start_mark, node.end_mark
     raw_start = start.index + (1 if style in ("'", '"') else 0)
     if style in ("|", ">"):  # the text starts on the line after the block indicator
-        breaks = [text.find(b, start.index, end.index) for b in _BREAKS]
-        found = [b for b in breaks if b >= 0]
-        raw_start = min(found) + 1 if found else end.index
+        found = [b for b in (text.find(c, start.index, end.index) for c in _LINE) if b >= 0]
+        first = min(found, default=end.index)
+        raw_start = first + (2 if text.startswith("\r\n", first) else 1) if found else first
     raw = text[raw_start : end.index]
     if (style is None and value == raw) or (style in ("'", '"') and value == raw[:-1]):
         return None  # one line, written as is: text_location's arithmetic is exact
-
+    offsets = _quoted_offsets(raw, style == '"') if style in ("'", '"') else []
+    if len(offsets) != len(value):
+        offsets = _plain_offsets(raw, value)
+    if not offsets:
+        return None
     line, column, index = start.line + 1, start.column + 1, start.index
-    where: list[tuple[int, int]] = []  # (line, column) of every character of `raw`
+    where: list[tuple[int, int]] = []  # (line, column) of every character of `raw`, and past it
     while index < end.index:
         if index >= raw_start:
             where.append((line, column))
         ch = text[index]
         index += 1
-        if ch in _BREAKS or (ch == "\r" and text[index : index + 1] != "\n"):
+        if ch in _LINE and not (ch == "\r" and text[index : index + 1] == "\n"):
             line, column = line + 1, 1
         elif ch != "\ufeff":
             column += 1
     where.append((line, column))
-    positions: list[tuple[int, int]] = []
-    j = 0
-    for ch in value:
-        if ch.isspace():
-            positions.append(where[j])
-            if j < len(raw) and raw[j].isspace():
-                j += 1
-            continue
-        k = raw.find(ch, j)
-        if k < 0:  # an escape produced a character not written in the file
-            positions.append(where[j])
-            continue
-        positions.append(where[k])
-        j = k + 1
-    if not positions:
-        return None
-    return TextLocation(path, *positions[0], positions=tuple(positions))
+    positions = tuple(where[min(k, len(where) - 1)] for k in offsets)
+    return TextLocation(path, *positions[0], positions=positions)
 
 
-def _convert(path: str, node: yaml.Node, text: str = "") -> Node:
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe composer, bounding what aliases expand to and how deep nodes nest.
+
+    Anchors and aliases are allowed (`initial: *steady` repeats a run's initial state), but
+    the tree they stand for is counted as if written out: at most MAX_YAML_NODES nodes and
+    MAX_DEPTH levels, so that a few hundred bytes of nested aliases cannot expand to 10⁹."""
+
+    def __init__(self, text: str, path: str) -> None:
+        super().__init__(text)
+        self.path = path
+        self.depth = 0
+        self.nodes = 0
+        self.sizes: dict[int, tuple[int, int]] = {}  # id(node) -> (nodes, height), expanded
+
+    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
+        event = self.peek_event()  # type: ignore[no-untyped-call]
+        mark = event.start_mark
+        nested = isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent))
+        if nested:
+            self.enter(1, mark)
+        node = super().compose_node(parent, index)
+        if node is None:
+            return None
+        if isinstance(event, yaml.AliasEvent):
+            if id(node) not in self.sizes:
+                raise SpecError(
+                    _location(self.path, mark),
+                    f"alias '*{event.anchor}' is inside the node it names",
+                    "a YAML alias repeats a finished node; this one would repeat forever",
+                )
+            size, height = self.sizes[id(node)]
+            self.enter(height, mark)
+            self.depth -= height
+            self.count(size, mark)
+            return node
+        children: list[yaml.Node] = []
+        if isinstance(node, yaml.SequenceNode):
+            children = list(node.value)
+        elif isinstance(node, yaml.MappingNode):
+            children = [part for pair in node.value for part in pair]
+        sizes = [self.sizes[id(c)] for c in children]
+        self.sizes[id(node)] = (
+            1 + sum(s for s, _ in sizes),
+            int(nested) + max((h for _, h in sizes), default=0),
+        )
+        self.count(1, mark)
+        if nested:
+            self.depth -= 1
+        return node
+
+    def enter(self, levels: int, mark: yaml.Mark) -> None:
+        self.depth += levels
+        if self.depth > MAX_DEPTH:
+            raise SpecError(
+                _location(self.path, mark),
+                f"mappings and lists are nested more than {MAX_DEPTH} levels deep",
+                "a system file needs a few levels; check the brackets and the aliases",
+            )
+
+    def count(self, nodes: int, mark: yaml.Mark) -> None:
+        self.nodes += nodes
+        if self.nodes > MAX_YAML_NODES:
+            raise SpecError(
+                _location(self.path, mark),
+                f"the file has more than {MAX_YAML_NODES} YAML values, aliases expanded",
+                "a system file needs far fewer; an alias of an alias multiplies its size",
+            )
+
+
+def _convert(path: str, node: yaml.Node, text: str, done: dict[int, Node]) -> Node:
+    """The located Node of a YAML node; `done` keeps the nodes converted already, so that
+    the targets of aliases are converted once."""
+    if id(node) in done:
+        return done[id(node)]
     loc = _location(path, node.start_mark)
+    result: Node
     if isinstance(node, yaml.ScalarNode):
-        start = _text_start(path, text, node) if text else None
-        return Scalar(str(node.value), node.tag, loc, node.style in ("'", '"'), start)
-    if isinstance(node, yaml.SequenceNode):
-        return Sequence(tuple(_convert(path, item, text) for item in node.value), loc)
-    if isinstance(node, yaml.MappingNode):
+        start = _text_start(path, text, node)
+        result = Scalar(str(node.value), node.tag, loc, node.style in ("'", '"'), start)
+    elif isinstance(node, yaml.SequenceNode):
+        result = Sequence(tuple(_convert(path, item, text, done) for item in node.value), loc)
+    else:
         entries: dict[str, tuple[Scalar, Node]] = {}
         for key_node, value_node in node.value:
-            key = _convert(path, key_node, text)
+            key = _convert(path, key_node, text, done)
             if not isinstance(key, Scalar):
-                raise SpecError(key.location, "mapping keys must be plain names")
+                raise SpecError(
+                    key.location,
+                    "mapping keys must be plain names",
+                    "a key is a name or an expression, not a list or mapping",
+                )
             if key.text in entries:
                 first = entries[key.text][0].location
                 raise SpecError(
@@ -160,15 +292,17 @@ def _convert(path: str, node: yaml.Node, text: str = "") -> Node:
                     f"duplicate key '{key.text}'",
                     f"it was already given at line {first.line}",
                 )
-            entries[key.text] = (key, _convert(path, value_node, text))
-        return Mapping(entries, loc)
-    raise SpecError(loc, "unsupported YAML node (anchors and tags are not part of the spec)")
+            entries[key.text] = (key, _convert(path, value_node, text, done))
+        result = Mapping(entries, loc)
+    done[id(node)] = result
+    return result
 
 
 def read_yaml(path: str, text: str) -> Node:
     """Parse YAML text into located nodes; syntax errors become SpecErrors."""
+    loader = _Loader(text, path)
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = loader.get_single_node()
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         loc = _location(path, mark) if mark else Location(path, 1, 1)
@@ -178,7 +312,11 @@ def read_yaml(path: str, text: str) -> Node:
             "check indentation and quote expressions that contain ':' or '#'",
         ) from None
     except yaml.YAMLError as exc:
-        raise SpecError(Location(path, 1, 1), f"YAML: {exc}") from None
+        raise SpecError(
+            Location(path, 1, 1), f"YAML: {exc}", "the file must be one YAML document"
+        ) from None
+    finally:
+        loader.dispose()
     if root is None:
         raise SpecError(Location(path, 1, 1), "the file is empty", "start with 'name: mysystem'")
-    return _convert(path, root, text)
+    return _convert(path, root, text, {})

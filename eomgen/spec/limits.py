@@ -1,0 +1,19 @@
+"""The resource limits of a system file, all checked before any symbolic work (docs/spec.md,
+"Limits"). Each is far above what a real system needs and low enough that reading a file
+inside them takes seconds, not minutes: PyYAML reads about 50 KiB/s on a slow machine, and
+SymPy builds a distinct function call in about 1-5 ms.
+"""
+
+from __future__ import annotations
+
+MAX_FILE_BYTES = 256 * 1024  # size of one system file (the largest in systems/ is 7 KiB)
+MAX_DEPTH = 20  # nesting of YAML mappings and lists, aliases expanded (the spec needs 6)
+MAX_YAML_NODES = 10_000  # YAML values (keys, lists, scalars) once every alias is expanded
+MAX_COORDINATES = 1000  # generalized coordinates, every family element counted
+MAX_SAMPLES = 100_000  # `samples` of one run
+MAX_AGREEMENT_STATES = 10_000  # `checks.agreement.states`
+MAX_NUMBER_DIGITS = 400  # characters of one number literal (a double has at most 17 digits)
+MAX_EXPRESSION_NODES = 20_000  # operations an expression builds, a sum's body once per term
+MAX_EXPRESSION_CALLS = 500  # math-function calls with distinct arguments in one expression
+MAX_FILE_NODES = 200_000  # operations of all the expressions of one model together
+MAX_FILE_CALLS = 5_000  # distinct math-function calls of all the expressions of one model
