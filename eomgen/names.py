@@ -14,7 +14,7 @@ import unicodedata
 MAX_NAME_LENGTH = 64  # characters in any declared name, the system's name included
 IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 KEYWORDS = frozenset(keyword.kwlist)  # Python's own words (None, True, lambda, if, ...)
-NAME_RULE = "names are ASCII: a letter, then letters, digits and '_'"
+NAME_RULE = "names start with a letter and use letters, digits and '_' (ASCII only)"
 
 
 def macro_name(text: str) -> str:
@@ -25,7 +25,7 @@ def macro_name(text: str) -> str:
 
 def describe_character(ch: str) -> str:
     """`U+FF4D FULLWIDTH LATIN SMALL LETTER M` for 'ｍ'."""
-    return f"U+{ord(ch):04X} {unicodedata.name(ch, 'unnamed character')}"
+    return f"U+{ord(ch):04X} {unicodedata.name(ch, 'CONTROL CHARACTER')}"
 
 
 def first_non_ascii(text: str) -> int:
@@ -60,3 +60,8 @@ def identifier_problem(text: str) -> tuple[int, str, str] | None:
             f"expressions are read with Python's syntax, where it is not a name: e.g. '{text}1'",
         )
     return None
+
+
+def short(text: str, limit: int = 60) -> str:
+    """`text` cut to `limit` characters, for a message that quotes what the user wrote."""
+    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -103,12 +103,18 @@ def _orientation(node: Node | None, what: str) -> OrientationDecl | None:
         matrix = om.get("matrix")
         if not isinstance(matrix, Sequence) or len(matrix.items) != 3:
             raise SpecError(
-                om.key_location("matrix"), f"'{what}.matrix' must be 3 rows of 3 expressions"
+                om.key_location("matrix"),
+                f"'{what}.matrix' must be 3 rows of 3 expressions",
+                "e.g. matrix: [[cos(a), -sin(a), 0], [sin(a), cos(a), 0], [0, 0, 1]]",
             )
         rows = []
         for item in matrix.items:
             if not isinstance(item, Sequence) or len(item.items) != 3:
-                raise SpecError(item.location, f"'{what}.matrix' must be 3 rows of 3 expressions")
+                raise SpecError(
+                    item.location,
+                    f"'{what}.matrix' must be 3 rows of 3 expressions",
+                    "each row is a list of 3 expressions: [a, b, c]",
+                )
             rows.append(tuple(source(entry, f"{what}.matrix") for entry in item.items))
         return OrientationDecl(None, (), tuple(rows), om.location)
     if om.get("sequence") is None or om.get("angles") is None:

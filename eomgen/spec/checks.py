@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from eomgen.errors import SpecError
+from eomgen.spec.limits import MAX_AGREEMENT_STATES, MAX_SAMPLES
 from eomgen.spec.readers import (
     as_mapping,
     as_scalar,
@@ -12,6 +13,7 @@ from eomgen.spec.readers import (
     number,
     source,
     sources,
+    state_sources,
     whole_number,
 )
 from eomgen.spec.schema import (
@@ -43,17 +45,20 @@ def read_checks(node: Node | None) -> Checks:
     runs: list[Run] = []
     if runs_node is not None:
         if not isinstance(runs_node, Sequence):
-            raise SpecError(runs_node.location, "'checks.runs' must be a list of runs")
+            raise SpecError(
+                runs_node.location,
+                "'checks.runs' must be a list of runs",
+                "start each run with '- name: ...'",
+            )
         runs = [_run(item, i) for i, item in enumerate(runs_node.items)]
     agreement = top.get("agreement")
     states, tol = 16, 1e-12
     if agreement is not None:
         am = as_mapping(agreement, "'checks.agreement'")
         check_keys(am, {"states": False, "tol": False}, "'checks.agreement'")
-        states = whole_number(am.get("states"), "agreement.states") if am.get("states") else states
-        if states < 1:
-            raise SpecError(am.key_location("states"), "'agreement.states' must be at least 1")
-        tol = number(am.get("tol"), "agreement.tol") if am.get("tol") else tol
+        if am.get("states") is not None:
+            states = whole_number(am.get("states"), "agreement.states", 1, MAX_AGREEMENT_STATES)
+        tol = number(am.get("tol"), "agreement.tol", 0) if am.get("tol") else tol
     forms_node = top.get("agree_forms")
     forms: tuple[str, ...] = ()
     if forms_node is not None:
@@ -64,10 +69,10 @@ def read_checks(node: Node | None) -> Checks:
                 "e.g. agree_forms: [multipliers, minimal, quasi]",
             )
         forms = tuple(as_scalar(item, "agree_forms").text for item in forms_node.items)
-    agree_tol = number(top.get("agree_tol"), "agree_tol") if top.get("agree_tol") else 1e-8
+    agree_tol = number(top.get("agree_tol"), "agree_tol", 0) if top.get("agree_tol") else 1e-8
     return Checks(
         tuple(runs),
-        sources(top.get("accelerations"), "checks.accelerations"),
+        state_sources(top.get("accelerations"), "checks.accelerations", "the acceleration of"),
         _modes(top.get("modes")),
         states,
         tol,
@@ -83,7 +88,7 @@ def _modes(node: Node | None) -> Modes | None:
         return None
     mm = as_mapping(node, "'checks.modes'")
     check_keys(mm, {"index": True, "frequency": True, "tol": False}, "'checks.modes'")
-    tol = number(mm.get("tol"), "modes.tol") if mm.get("tol") else 1e-9
+    tol = number(mm.get("tol"), "modes.tol", 0) if mm.get("tol") else 1e-9
     index = identifier(as_scalar(mm.get("index"), "modes.index")).text
     return Modes(index, source(mm.get("frequency"), "modes.frequency"), tol, mm.location)
 
@@ -110,12 +115,12 @@ METHODS = ("DOP853", "LSODA", "Radau", "BDF")  # solve_ivp methods a run may cho
 def _run(node: Node, position: int) -> Run:
     rm = as_mapping(node, f"run {position + 1}")
     check_keys(rm, RUN_KEYS, f"run {position + 1}")
-    samples = whole_number(rm.get("samples"), "samples") if rm.get("samples") else 201
-    if samples < 2:
-        raise SpecError(rm.key_location("samples"), "'samples' must be at least 2")
+    samples = 201
+    if rm.get("samples") is not None:
+        samples = whole_number(rm.get("samples"), "samples", 2, MAX_SAMPLES)
     t_end = number(rm.get("t_end"), "t_end")
     if t_end <= 0:
-        raise SpecError(rm.key_location("t_end"), "'t_end' must be positive")
+        raise SpecError(rm.key_location("t_end"), "'t_end' must be positive", "runs start at t = 0")
     method = "DOP853"
     if rm.get("method") is not None:
         node = as_scalar(rm.get("method"), "method")
@@ -126,13 +131,13 @@ def _run(node: Node, position: int) -> Run:
                 f"unknown integration method '{method}'",
                 f"methods: {', '.join(METHODS)}",
             )
-    agree_tol = number(rm.get("agree_tol"), "agree_tol") if rm.get("agree_tol") else None
+    agree_tol = number(rm.get("agree_tol"), "agree_tol", 0) if rm.get("agree_tol") else None
     return Run(
         name=as_scalar(rm.get("name"), "name").text,
         t_end=t_end,
         samples=samples,
         parameters=sources(rm.get("parameters"), "parameters"),
-        initial=sources(rm.get("initial"), "initial"),
+        initial=state_sources(rm.get("initial"), "initial", "the initial value of"),
         inputs=sources(rm.get("inputs"), "inputs"),
         expect=tuple(_expectations(rm.get("expect"))),
         conserved=tuple(_bounds(rm.get("conserved"), "conserved")),
@@ -170,20 +175,19 @@ def _expectations(node: Node | None) -> list[Expectation]:
         return []
     result = []
     for key, (key_node, value) in as_mapping(node, "'expect'").entries.items():
+        where = key_node.text_location  # the key is an expression: where its text starts
         if isinstance(value, Mapping):
             check_keys(
                 value, {"value": True, "tol": False, "from": False, "to": False}, f"expect.{key}"
             )
-            tol = number(value.get("tol"), "tol") if value.get("tol") else 1e-8
+            tol = number(value.get("tol"), "tol", 0) if value.get("tol") else 1e-8
             start = number(value.get("from"), "from") if value.get("from") else None
             stop = number(value.get("to"), "to") if value.get("to") else None
             result.append(
-                Expectation(
-                    key, source(value.get("value"), "value"), tol, start, stop, key_node.location
-                )
+                Expectation(key, source(value.get("value"), "value"), tol, start, stop, where)
             )
         else:
-            result.append(Expectation(key, source(value, key), 1e-8, None, None, key_node.location))
+            result.append(Expectation(key, source(value, key), 1e-8, None, None, where))
     return result
 
 
@@ -191,6 +195,6 @@ def _bounds(node: Node | None, what: str) -> list[Bound]:
     if node is None:
         return []
     return [
-        Bound(key, number(value, f"{what}.{key}"), key_node.location)
+        Bound(key, number(value, f"{what}.{key}", 0), key_node.text_location)
         for key, (key_node, value) in as_mapping(node, f"'{what}'").entries.items()
     ]

@@ -19,7 +19,7 @@ from eomgen.spec.readers import (
     named_sources,
     optional_source,
     plain_text,
-    sources,
+    state_sources,
 )
 from eomgen.spec.schema import (
     CoordinateDecl,
@@ -123,7 +123,7 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         lagrangian=optional_source(top.get("lagrangian"), "lagrangian"),
         kinetic=optional_source(top.get("kinetic"), "kinetic"),
         potential=optional_source(top.get("potential"), "potential"),
-        forces=sources(top.get("forces"), "forces"),
+        forces=state_sources(top.get("forces"), "forces", "the force on"),
         outputs=named_sources(top.get("outputs"), "outputs"),
         checks=read_checks(top.get("checks")),
         location=top.location,
@@ -140,11 +140,23 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         else (),
         bodies_location=top.key_location("bodies") if "bodies" in top.entries else None,
         analysis=read_analysis(top.get("analysis")),
-        first_order=sources(top.get("first_order"), "first_order"),
+        first_order=state_sources(top.get("first_order"), "first_order", "the rate of"),
+        name_locations=_key_locations(top, ("outputs", "quasi_velocities")),
         first_order_location=top.key_location("first_order")
         if "first_order" in top.entries
         else None,
     )
+
+
+def _key_locations(top: Mapping, sections: tuple[str, ...]) -> dict[str, Location]:
+    """Where each key of the mappings `sections` is written (outputs and quasi-velocities
+    are named by their keys, which is where a clash of their names is reported)."""
+    result: dict[str, Location] = {}
+    for section in sections:
+        node = top.get(section)
+        if isinstance(node, Mapping):
+            result.update({key: k.text_location for key, (k, _) in node.entries.items()})
+    return result
 
 
 def _energy_keys(top: Mapping) -> None:
@@ -192,7 +204,11 @@ def _energy_keys(top: Mapping) -> None:
             "e.g. kinetic: m/2*q_dot**2 and potential: k/2*q**2",
         )
     if top.get("potential") is not None and top.get("kinetic") is None and not has_bodies:
-        raise SpecError(top.key_location("potential"), "'potential' needs a 'kinetic' beside it")
+        raise SpecError(
+            top.key_location("potential"),
+            "'potential' needs a 'kinetic' beside it",
+            "L = T - V: give T as 'kinetic', or write L whole as 'lagrangian'",
+        )
     if top.get("gravity") is not None and not has_bodies:
         raise SpecError(
             top.key_location("gravity"),

@@ -194,6 +194,11 @@ class Spec:
     analysis: AnalysisDecl = field(default_factory=AnalysisDecl)
     first_order: dict[str, Source] = field(default_factory=dict)  # ẋ = f(x, t), analysis only
     first_order_location: Location | None = None
+    name_locations: dict[str, Location] = field(default_factory=dict)  # output and quasi keys
+
+    def declared_at(self, name: str, fallback: Location) -> Location:
+        """Where the output or quasi-velocity `name` is named (its key), else `fallback`."""
+        return self.name_locations.get(name, fallback)
 
     @property
     def energy_location(self) -> Location | None:

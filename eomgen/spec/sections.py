@@ -3,9 +3,8 @@ constraints and their companions."""
 
 from __future__ import annotations
 
-import re
-
 from eomgen.errors import SpecError
+from eomgen.names import identifier_problem
 from eomgen.spec.readers import (
     as_mapping,
     as_scalar,
@@ -16,7 +15,7 @@ from eomgen.spec.readers import (
     optional_source,
     plain_text,
     source,
-    sources,
+    state_sources,
 )
 from eomgen.spec.schema import (
     AnalysisDecl,
@@ -28,8 +27,6 @@ from eomgen.spec.schema import (
     Source,
 )
 from eomgen.spec.yamlnodes import Mapping, Node, Sequence
-
-FAMILY = re.compile(r"\s*([A-Za-z][A-Za-z0-9_]*)\s*\[(.+)\.\.(.+)\]\s*\Z")
 
 CONSTRAINT_KINDS = ("holonomic", "nonholonomic", "quasi")
 
@@ -74,19 +71,37 @@ def read_coordinates(top: Mapping) -> list[CoordinateDecl]:
     result = []
     for item in node.items:
         scalar = as_scalar(item, "coordinates")
-        family = FAMILY.match(scalar.text)
+        family = _family(scalar.text)
         loc = scalar.text_location
         if family:
-            name, first, last = family.groups()
-            bounds = (
-                Source(first, loc.shifted(family.start(2))),
-                Source(last, loc.shifted(family.start(3))),
-            )
-            result.append(CoordinateDecl(name, *bounds, loc.shifted(family.start(1))))
+            (name, at), (first, first_at), (last, last_at) = family
+            problem = identifier_problem(name)
+            if problem:
+                offset, message, hint = problem
+                raise SpecError(loc.shifted(at + offset), message, hint)
+            bounds = (Source(first, loc.shifted(first_at)), Source(last, loc.shifted(last_at)))
+            result.append(CoordinateDecl(name, *bounds, loc.shifted(at)))
         else:
             identifier(scalar)
             result.append(CoordinateDecl(scalar.text, None, None, loc))
     return result
+
+
+def _family(text: str) -> tuple[tuple[str, int], ...] | None:
+    """`q[1..n]` as ((name, offset), (first, offset), (last, offset)); None if `text` is not
+    written as a family (read without a regular expression, which could take quadratic time)."""
+    body = text.rstrip()
+    opening = body.find("[")
+    if opening < 0 or not body.endswith("]"):
+        return None
+    dots = body.find("..", opening)
+    if dots < 0 or dots > len(body) - 2:
+        return None
+    name = body[:opening].strip()
+    if not name or dots == opening + 1 or dots + 2 == len(body) - 1:
+        return None
+    at = len(body[:opening]) - len(body[:opening].lstrip())
+    return (name, at), (body[opening + 1 : dots], opening + 1), (body[dots + 2 : -1], dots + 2)
 
 
 def read_inputs(node: Node | None) -> list[Input]:
@@ -112,7 +127,9 @@ def read_inputs(node: Node | None) -> list[Input]:
             if value.get("reaction") is not None:
                 if channel:
                     raise SpecError(
-                        value.key_location("reaction"), "only explicit inputs have a reaction"
+                        value.key_location("reaction"),
+                        "only explicit inputs have a reaction",
+                        "a channel's force is what the caller passes: remove 'reaction'",
                     )
                 reaction = identifier(as_scalar(value.get("reaction"), f"{where}.reaction")).text
             result.append(Input(key, expression, reaction, key_node.location))
@@ -179,6 +196,6 @@ def read_analysis(node: Node | None) -> AnalysisDecl:
     check_keys(am, {"integrals": False, "involution": False}, "'analysis'")
     return AnalysisDecl(
         named_sources(am.get("integrals"), "analysis.integrals"),
-        sources(am.get("involution"), "analysis.involution"),
+        state_sources(am.get("involution"), "analysis.involution", "the image of"),
         am.location,
     )
