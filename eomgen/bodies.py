@@ -25,7 +25,7 @@ import sympy
 from eomgen.derive.engine import pythagoras, to_engine, to_sympy
 from eomgen.errors import Location, SpecError
 from eomgen.kinematics import rotation, unskew
-from eomgen.spec.expressions import Scope, parse_expression, parse_smooth
+from eomgen.spec.expressions import Scope, parse_smooth
 from eomgen.spec.schema import BodyDecl, OrientationDecl, Source
 
 AXES = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
@@ -142,7 +142,10 @@ def _smooth(src: Source, scope: Scope) -> sympy.Expr:
 
 
 def _constant(src: Source, scope: Scope, kin: Kinematics, what: str) -> sympy.Expr:
-    expr = parse_expression(src.text, src.location, scope)
+    """A mass, an inertia or gravity: a constant, which enters T or V and so is smooth."""
+    expr = parse_smooth(
+        src.text, src.location, scope, "masses, inertias and gravity enter the energy: no abs()"
+    )
     moving = expr.free_symbols & {
         kin.t,
         *kin.coordinates,

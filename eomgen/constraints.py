@@ -14,10 +14,13 @@ import numpy as np
 import sympy
 
 from eomgen.errors import Location, SpecError
-from eomgen.spec.expressions import Scope, parse_expression
+from eomgen.spec.expressions import Scope, parse_smooth
 from eomgen.spec.schema import Spec
 
 SAMPLES = 3  # generic states at which rank conditions are tested
+SMOOTH = (  # constraints and quasi-velocities are differentiated in time
+    "constraints are differentiated: write them smooth, e.g. x**2 instead of abs(x)**2"
+)
 
 
 @dataclass(frozen=True)
@@ -87,7 +90,7 @@ def build_constraints(
     """Parse quasi-velocities and constraints; check linearity, α regularity and independence."""
     quasi = []
     for name, src in spec.quasi_velocities.items():
-        expr = parse_expression(src.text, src.location, scope)
+        expr = parse_smooth(src.text, src.location, scope, SMOOTH)
         row, offset = _linear_row(expr, speeds, src.location, f"quasi-velocity '{name}'")
         if offset != 0:
             raise SpecError(
@@ -141,7 +144,7 @@ def build_constraints(
             )
             continue
         assert decl.expression is not None
-        expr = parse_expression(decl.expression.text, decl.expression.location, scope)
+        expr = parse_smooth(decl.expression.text, decl.expression.location, scope, SMOOTH)
         if decl.kind == "holonomic":
             if expr.free_symbols & set(speeds):
                 raise SpecError(
@@ -178,7 +181,11 @@ def build_constraints(
                 )
             )
         if any(c.name != decl.name and c.multiplier == multiplier for c in constraints):
-            raise SpecError(decl.location, f"constraint '{decl.name}' is declared twice")
+            raise SpecError(
+                decl.location,
+                f"constraint '{decl.name}' is declared twice",
+                "every constraint needs a name of its own",
+            )
     for k in range(1, len(constraints) + 1):
         a = sympy.Matrix([list(c.row) for c in constraints[:k]])
         if all(

@@ -8,47 +8,29 @@ and generalized momentum `p_q`; a family `q[1..n]` has `q_dot[i]`, `q_ddot[i]`, 
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+import difflib
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 
 import sympy
 
 from eomgen.bodies import Kinematics, build_bodies, gravity_potential
 from eomgen.constraints import ConstraintSet, build_constraints
-from eomgen.errors import Location, SpecError
-from eomgen.spec.expressions import (
-    CONSTANTS,
-    FUNCTIONS,
-    Family,
-    Scope,
-    parse_expression,
-    parse_smooth,
+from eomgen.declarations import (
+    Coordinate,
+    ParameterInfo,
+    declared_names,
+    extend,
+    input_clash,
+    not_reserved,
+    read_coordinates,
+    read_parameters,
 )
+from eomgen.emitted_names import check_emitted_names
+from eomgen.errors import SpecError
+from eomgen.names import short
+from eomgen.spec.expressions import Budget, Scope, parse_expression, parse_smooth
 from eomgen.spec.schema import Source, Spec
-
-RESERVED = {"t", "energy", "sum", *FUNCTIONS, *CONSTANTS}
-
-
-@dataclass(frozen=True)
-class Coordinate:
-    """One generalized coordinate; `name` is as written (q[3]), `ident` is C-safe (q_3)."""
-
-    name: str
-    ident: str
-    q: sympy.Symbol
-    speed: sympy.Symbol
-    accel: sympy.Symbol
-    momentum: sympy.Symbol
-
-
-@dataclass(frozen=True)
-class ParameterInfo:
-    name: str
-    symbol: sympy.Symbol
-    default: float
-    units: str
-    description: str
 
 
 @dataclass(frozen=True)
@@ -84,155 +66,56 @@ class Model:
     def output_scope(self) -> Scope:
         """Names usable in outputs and checks: the model's plus q̈, p, energy, quasi-velocities
         and the constraint multipliers lambda_<name>."""
-        scope = _extend(self.scope, self.coordinates, derived=True, energy=self.energy)
+        scope = extend(self.scope, self.coordinates, derived=True, energy=self.energy)
         extra = {v.name: v.symbol for v in self.constraints.quasi}
         extra.update({c.multiplier.name: c.multiplier for c in self.constraints.constraints})
-        return Scope({**scope.names, **extra}, scope.families, scope.hints)
+        return replace(scope, names={**scope.names, **extra})
 
 
 def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Model:
     """Parse every expression of `spec` into SymPy, checking names and index ranges.
 
-    `overrides` replaces parameter values (e.g. {"N": 8} for a structural size).
+    `overrides` replaces parameter values (e.g. {"N": 8} for a structural size). All the
+    expressions share one work budget (eomgen.spec.limits), and every one of them must keep
+    its numbers real and finite (eomgen.spec.numbers).
     """
     t = sympy.Symbol("t")
-    constants: dict[str, sympy.Expr] = {}
-    parameters: list[ParameterInfo] = []
-    sizes: dict[str, int] = {}
+    budget = Budget()
     overrides = dict(overrides or {})
-    unknown = sorted(set(overrides) - {p.name for p in spec.parameters})
-    if unknown:
-        known = ", ".join(p.name for p in spec.parameters)
-        raise SpecError(
-            None,
-            f"cannot set '{unknown[0]}': {spec.path} has no such parameter",
-            f"parameters: {known}" if known else f"{spec.path} declares no parameters",
-        )
-    for name, number in overrides.items():
-        if not math.isfinite(number):
-            raise SpecError(
-                None, f"cannot set '{name}' to {number}: not a finite number", f"e.g. {name}=1.5"
-            )
-    for par in spec.parameters:
-        _not_reserved(par.name, par.location)
-        value = parse_expression(par.value.text, par.value.location, Scope(constants))
-        if par.name in overrides:
-            value = sympy.nsimplify(overrides[par.name], rational=True)
-        if not value.is_number:
-            raise SpecError(par.value.location, f"value of '{par.name}' must be a number")
-        if par.integer:
-            if not value.is_Integer and par.name in overrides:
-                raise SpecError(
-                    None,
-                    f"cannot set '{par.name}' to {overrides[par.name]:g}: "
-                    f"structural parameter '{par.name}' must be an integer",
-                )
-            if not value.is_Integer:
-                raise SpecError(
-                    par.value.location, f"structural parameter '{par.name}' must be an integer"
-                )
-            sizes[par.name] = int(value)
-            constants[par.name] = sympy.Integer(int(value))
-        else:
-            symbol = sympy.Symbol(par.name)
-            parameters.append(
-                ParameterInfo(par.name, symbol, float(value), par.units, par.description)
-            )
-            constants[par.name] = value
+    params = read_parameters(spec, overrides, budget)
+    sizes = params.sizes
     not_sizes = {
         p.name: f"'{p.name}' is not structural: give it 'integer: true' to size a family"
         for p in spec.parameters
         if not p.integer
     }
     size_scope = Scope({k: sympy.Integer(v) for k, v in sizes.items()}, hints=not_sizes)
-    coordinates = _coordinates(spec, size_scope)
+    pairs = read_coordinates(spec, size_scope)
+    coordinates = [c for c, _ in pairs]
+    declared_names(spec)
+    check_emitted_names(spec, [where for _, where in pairs])
     names: dict[str, sympy.Expr] = {"t": t}
-    declared: dict[str, Location] = {}
-
-    def declare(name: str, value: sympy.Expr, where: Location) -> None:
-        if name in declared or name in names:
-            raise SpecError(where, f"name '{name}' is declared twice", "every name must be unique")
-        names[name] = value
-        declared[name] = where
-
     for par in spec.parameters:
-        value = sympy.Integer(sizes[par.name]) if par.integer else sympy.Symbol(par.name)
-        declare(par.name, value, par.location)
-    derived_from: dict[str, str] = {}  # q_dot, q_ddot, p_q -> q
-    for decl in spec.coordinates:
-        for pattern in ("{}_dot", "{}_ddot", "p_{}"):
-            derived_from[pattern.format(decl.name)] = decl.name
-    for decl in spec.coordinates:  # q, q_dot, q_ddot and p_q must not also be other names
-        if decl.name in derived_from:
-            raise SpecError(
-                decl.location,
-                f"coordinate '{decl.name}' clashes with a name eomgen derives from '{derived_from[decl.name]}'",
-                "speeds, accelerations and momenta are named q_dot, q_ddot and p_q: rename the coordinate",
-            )
-        for pattern in ("{}", "{}_dot", "{}_ddot", "p_{}"):
-            name = pattern.format(decl.name)
-            if name in declared:
-                raise SpecError(
-                    decl.location,
-                    f"name '{name}' is declared twice",
-                    f"it is also a parameter (line {declared[name].line}); every name must be unique",
-                )
-    macros: dict[str, str] = {}
-    for name, loc in [
-        *((p.name, p.location) for p in spec.parameters),
-        *((c.name, c.location) for c in spec.coordinates),
-        *((i.name, i.location) for i in spec.inputs),
-    ]:
-        key = name.upper()
-        if key in macros and macros[key] != name:
-            raise SpecError(
-                loc,
-                f"'{name}' and '{macros[key]}' differ only in letter case",
-                "the C header names them by upper-case macros, which would clash",
-            )
-        macros[key] = name
-    base = _extend(Scope(names), coordinates, derived=False, energy=None)
-    channels: list[sympy.Symbol] = []
-    explicit: dict[sympy.Symbol, sympy.Expr] = {}
-    reactions: dict[str, str] = {}
-    input_scope = Scope({"t": t, **{p.name: names[p.name] for p in spec.parameters}})
-    extra: dict[str, sympy.Expr] = {}
-    for inp in spec.inputs:
-        _not_reserved(inp.name, inp.location)
-        if inp.name in base.names or inp.name in base.families:
-            raise SpecError(inp.location, f"input '{inp.name}' clashes with another name")
-        symbol = sympy.Symbol(inp.name)
-        extra[inp.name] = symbol
-        if inp.expression is None:
-            channels.append(symbol)
-            continue
-        expr = parse_expression(inp.expression.text, inp.expression.location, input_scope)
-        for order, suffix in enumerate(("", "_dot", "_ddot")):
-            if order and inp.name + suffix in base.names:
-                raise SpecError(
-                    inp.location,
-                    f"input '{inp.name}' clashes with another name",
-                    f"its derivative '{inp.name}{suffix}' is already declared",
-                )
-            derivative = sympy.Symbol(inp.name + suffix)
-            extra[inp.name + suffix] = derivative
-            explicit[derivative] = sympy.diff(expr, t, order) if order else expr
-        if inp.reaction:
-            reactions[inp.reaction] = inp.name
+        names[par.name] = sympy.Integer(sizes[par.name]) if par.integer else sympy.Symbol(par.name)
+    base = extend(Scope(names, real_powers=True, budget=budget), coordinates, False, None)
+    inputs = _inputs(spec, names, budget)
     hints = {
         f"{c.name}_dot": f"'{c.name}' is an input channel; its derivative is not known"
         for c in spec.inputs
         if c.expression is None
     }
-    full = Scope({**base.names, **extra}, base.families, hints)
-    defaults = {p.symbol: p.default for p in parameters}
+    full = Scope({**base.names, **inputs.names}, base.families, hints, True, budget)
+    defaults = {p.symbol: p.default for p in params.ordinary}
     rates = {
         sympy.Symbol(i.name + a): sympy.Symbol(i.name + b)
         for i in spec.inputs
         if i.expression is not None
         for a, b in (("", "_dot"), ("_dot", "_ddot"))
     }
-    unknown = [*channels, *(sympy.Symbol(i.name + "_ddot") for i in spec.inputs if i.expression)]
+    unknown = [
+        *inputs.channels,
+        *(sympy.Symbol(i.name + "_ddot") for i in spec.inputs if i.expression),
+    ]
     kin = Kinematics(
         t,
         tuple(c.q for c in coordinates),
@@ -243,61 +126,126 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
     )
     lagrangian = _lagrangian(spec, full, kin)
     forces = _forces(spec, full, coordinates)
-    energy = sympy.Symbol("energy")
-    model = Model(
-        spec=spec,
-        t=t,
-        parameters=tuple(parameters),
-        sizes=sizes,
-        coordinates=tuple(coordinates),
-        channels=tuple(channels),
-        explicit_inputs=explicit,
-        lagrangian=lagrangian,
-        forces=forces,
-        outputs={},
-        reactions=reactions,
-        energy=energy,
-        overrides=overrides,
-        scope=full,
-        constraints=ConstraintSet((), ()),
-    )
     constraint_set = build_constraints(
         spec, full, [c.q for c in coordinates], [c.speed for c in coordinates], defaults, t
     )
-    for name in [
-        *(v.name for v in constraint_set.quasi),
-        *(c.multiplier.name for c in constraint_set.constraints),
-    ]:
-        if name in full.names or name in full.families:
-            raise SpecError(
-                spec.location,
-                f"'{name}' clashes with another name",
-                "quasi-velocities and multipliers lambda_<constraint> need names of their own",
-            )
+    _constraint_names(spec, constraint_set, full)
     constant_only = dict.fromkeys(
         set(full.names) - set(names), "Baumgarte gains are constants: numbers and parameters"
     )
+    gains = Scope(dict(names), hints=constant_only, real_powers=True, budget=budget)
     model = Model(
-        **{
-            **model.__dict__,
-            "constraints": constraint_set,
-            "baumgarte": _baumgarte(spec, Scope(dict(names), hints=constant_only), defaults),
-        }
+        spec=spec,
+        t=t,
+        parameters=params.ordinary,
+        sizes=sizes,
+        coordinates=tuple(coordinates),
+        channels=inputs.channels,
+        explicit_inputs=inputs.explicit,
+        lagrangian=lagrangian,
+        forces=forces,
+        outputs={},
+        reactions=inputs.reactions,
+        energy=sympy.Symbol("energy"),
+        overrides=overrides,
+        scope=replace(full, budget=None),
+        constraints=constraint_set,
+        baumgarte=_baumgarte(spec, gains, defaults),
     )
-    out_scope = model.output_scope()
+    outputs = _outputs(spec, model, budget)
+    first_order = _first_order(spec, model, replace(model.scope, budget=budget))
+    return replace(model, outputs=outputs, first_order=first_order)
+
+
+@dataclass(frozen=True)
+class _Inputs:
+    names: dict[str, sympy.Expr]  # u (and u_dot, u_ddot of an explicit input) -> symbols
+    channels: tuple[sympy.Symbol, ...]
+    explicit: dict[sympy.Symbol, sympy.Expr]  # u, u_dot, u_ddot -> functions of t
+    reactions: dict[str, str]  # output name -> explicit input it drives
+
+
+def _inputs(spec: Spec, names: Mapping[str, sympy.Expr], budget: Budget) -> _Inputs:
+    """Channels, and explicit inputs u(t) with u_dot and u_ddot by exact differentiation."""
+    t = names["t"]
+    scope = Scope(
+        {"t": t, **{p.name: names[p.name] for p in spec.parameters}},
+        real_powers=True,
+        budget=budget,
+    )
+    extra: dict[str, sympy.Expr] = {}
+    channels: list[sympy.Symbol] = []
+    explicit: dict[sympy.Symbol, sympy.Expr] = {}
+    reactions: dict[str, str] = {}
+    for inp in spec.inputs:
+        not_reserved(inp.name, inp.location)
+        suffixes = ("",) if inp.expression is None else ("", "_dot", "_ddot")
+        for suffix in suffixes:
+            input_clash(spec, inp.name, inp.name + suffix, inp.location)
+            if inp.name + suffix in extra:
+                raise SpecError(
+                    inp.location,
+                    f"input name '{inp.name + suffix}' is given twice",
+                    "an explicit input u brings u_dot and u_ddot: name the other input apart",
+                )
+            extra[inp.name + suffix] = sympy.Symbol(inp.name + suffix)
+        if inp.expression is None:
+            channels.append(sympy.Symbol(inp.name))
+            continue
+        expr = parse_smooth(
+            inp.expression.text,
+            inp.expression.location,
+            scope,
+            "an explicit input is differentiated twice in t: write it smooth, or make it a "
+            "channel (channel: true) and pass its value at run time",
+        )
+        for order, suffix in enumerate(suffixes):
+            explicit[sympy.Symbol(inp.name + suffix)] = (
+                sympy.diff(expr, t, order) if order else expr
+            )
+        if inp.reaction:
+            reactions[inp.reaction] = inp.name
+    return _Inputs(extra, tuple(channels), explicit, reactions)
+
+
+def _constraint_names(spec: Spec, constraints: ConstraintSet, scope: Scope) -> None:
+    """Quasi-velocities and the multipliers lambda_<constraint> need names of their own."""
+    named = [
+        *((v.name, v.location, "quasi-velocity") for v in constraints.quasi),
+        *((c.multiplier.name, c.location, "multiplier") for c in constraints.constraints),
+    ]
+    for name, where, what in named:
+        if name in scope.names or name in scope.families:
+            raise SpecError(
+                where,
+                f"{what} '{name}' clashes with another name",
+                "quasi-velocities and multipliers lambda_<constraint> need names of their own",
+            )
+
+
+def _outputs(spec: Spec, model: Model, budget: Budget) -> dict[str, sympy.Expr]:
+    out_scope = replace(model.output_scope(), budget=budget)
     outputs: dict[str, sympy.Expr] = {}
     for name, src in spec.outputs.items():
         if name in out_scope.names or name in out_scope.families:
-            raise SpecError(src.location, f"output '{name}' clashes with a declared name")
+            raise SpecError(
+                src.location,
+                f"output '{name}' clashes with a declared name",
+                "an output needs a name of its own: pick another",
+            )
         outputs[name] = parse_expression(src.text, src.location, out_scope)
     where = {inp.reaction: inp.location for inp in spec.inputs if inp.reaction}
-    for name in reactions:
+    for name in model.reactions:
         if name in outputs or name in out_scope.names:
-            raise SpecError(where[name], f"reaction output '{name}' clashes with another name")
-    return Model(**{**model.__dict__, "outputs": outputs, "first_order": _first_order(spec, model)})
+            raise SpecError(
+                where[name],
+                f"reaction output '{name}' clashes with another name",
+                "a reaction output needs a name of its own: pick another",
+            )
+    return outputs
 
 
-def _first_order(spec: Spec, model: Model) -> dict[sympy.Symbol, sympy.Expr]:
+def _first_order(spec: Spec, model: Model, scope: Scope) -> dict[sympy.Symbol, sympy.Expr]:
     """ẋ = f(x, t) of a first-order system (2.181): one rate per coordinate, no speeds."""
     if spec.first_order_location is None:
         return {}
@@ -312,7 +260,7 @@ def _first_order(spec: Spec, model: Model) -> dict[sympy.Symbol, sympy.Expr]:
                 f"'{key}' in first_order is not a coordinate",
                 f"coordinates: {', '.join(by_name)}",
             )
-        rate = parse_expression(src.text, src.location, model.scope)
+        rate = parse_expression(src.text, src.location, scope)
         if rate.free_symbols & speeds:
             raise SpecError(
                 src.location,
@@ -350,103 +298,6 @@ def _baumgarte(
     return gains[0], gains[1]
 
 
-def _not_reserved(name: str, where: Location) -> None:
-    if name in RESERVED:
-        raise SpecError(
-            where, f"'{name}' is reserved", f"reserved names: {', '.join(sorted(RESERVED))}"
-        )
-
-
-def _coordinates(spec: Spec, sizes: Scope) -> list[Coordinate]:
-    result: list[Coordinate] = []
-    seen: set[str] = set()
-    names: set[str] = set()
-    for decl in spec.coordinates:
-        _not_reserved(decl.name, decl.location)
-        if decl.name in names:  # also two ranges of one family, e.g. q[1..2] and q[5..6]
-            raise SpecError(
-                decl.location,
-                f"coordinate '{decl.name}' is declared twice",
-                "declare a family once, with its whole range",
-            )
-        names.add(decl.name)
-        if decl.first is None or decl.last is None:
-            new = [_coordinate(decl.name, decl.name)]
-        else:
-            first = _bound(decl.first, sizes)
-            last = _bound(decl.last, sizes)
-            if last < first:
-                raise SpecError(
-                    decl.location,
-                    f"family '{decl.name}' is empty ({first}..{last})",
-                    "the first index must not exceed the last",
-                )
-            new = [
-                _coordinate(f"{decl.name}[{i}]", f"{decl.name}_{i}") for i in range(first, last + 1)
-            ]
-        for c in new:
-            if c.ident in seen:
-                raise SpecError(decl.location, f"coordinate '{c.name}' is declared twice")
-            seen.add(c.ident)
-        result.extend(new)
-    return result
-
-
-def _bound(src: Source, sizes: Scope) -> int:
-    value = parse_expression(src.text, src.location, sizes)
-    if not value.is_Integer:
-        raise SpecError(
-            src.location,
-            f"family bound '{src.text.strip()}' must be an integer",
-            "use a parameter with integer: true",
-        )
-    return int(value)
-
-
-def _coordinate(name: str, ident: str) -> Coordinate:
-    base, _, index = name.partition("[")
-    suffix = f"[{index}" if index else ""
-
-    def sym(kind: str) -> sympy.Symbol:
-        return sympy.Symbol(kind.format(base) + suffix)
-
-    return Coordinate(name, ident, sym("{}"), sym("{}_dot"), sym("{}_ddot"), sym("p_{}"))
-
-
-def _extend(
-    scope: Scope,
-    coords: tuple[Coordinate, ...] | list[Coordinate],
-    derived: bool,
-    energy: sympy.Symbol | None,
-) -> Scope:
-    """Add coordinates and speeds (and, if `derived`, q̈, momenta and energy) to a scope."""
-    names = dict(scope.names)
-    families: dict[str, Family] = dict(scope.families)
-    kinds: list[tuple[str, Callable[[Coordinate], sympy.Symbol]]] = [
-        ("{}", lambda c: c.q),
-        ("{}_dot", lambda c: c.speed),
-    ]
-    if derived:
-        kinds += [("{}_ddot", lambda c: c.accel), ("p_{}", lambda c: c.momentum)]
-    groups: dict[str, list[Coordinate]] = {}
-    for c in coords:
-        base, _, index = c.name.partition("[")
-        if index:
-            groups.setdefault(base, []).append(c)
-        else:
-            for pattern, pick in kinds:
-                names[pattern.format(c.name)] = pick(c)
-    for base, members in groups.items():
-        first = int(members[0].name.partition("[")[2][:-1])
-        for pattern, pick in kinds:
-            table = {first + k: pick(m) for k, m in enumerate(members)}
-            fam = pattern.format(base)
-            families[fam] = Family(fam, first, first + len(members) - 1, table.__getitem__)
-    if energy is not None:
-        names["energy"] = energy
-    return Scope(names, families, scope.hints)
-
-
 def _differentiable(src: Source, scope: Scope) -> sympy.Expr:
     """Parse an energy expression, which is differentiated."""
     hint = "write the energy with a smooth expression, e.g. sqrt(x**2) becomes x on x > 0"
@@ -467,18 +318,15 @@ def _lagrangian(spec: Spec, scope: Scope, kin: Kinematics) -> sympy.Expr:
 
 
 def _forces(spec: Spec, scope: Scope, coords: list[Coordinate]) -> tuple[sympy.Expr, ...]:
+    """Q by coordinate; the keys (without spaces, given once each: eomgen.spec.readers)
+    name coordinates or family elements."""
     index = {c.name: i for i, c in enumerate(coords)}
     forces = [sympy.Integer(0)] * len(coords)
-    given: set[str] = set()
     for key, src in spec.forces.items():
-        if key.replace(" ", "") in given:
-            raise SpecError(src.location, f"the force on '{key.replace(' ', '')}' is given twice")
-        given.add(key.replace(" ", ""))
-        if key.replace(" ", "") not in index:
-            import difflib
-
-            close = difflib.get_close_matches(key, list(index), n=1)
+        name = key.replace(" ", "")
+        if name not in index:
+            close = difflib.get_close_matches(name, list(index), n=1) if len(name) < 100 else []
             hint = f"did you mean '{close[0]}'?" if close else "forces are keyed by coordinate name"
-            raise SpecError(src.location, f"'{key}' in forces is not a coordinate", hint)
-        forces[index[key.replace(" ", "")]] = parse_expression(src.text, src.location, scope)
+            raise SpecError(src.location, f"'{short(key)}' in forces is not a coordinate", hint)
+        forces[index[name]] = parse_expression(src.text, src.location, scope)
     return tuple(forces)
