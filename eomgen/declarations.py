@@ -12,11 +12,11 @@ import sympy
 
 from eomgen.emitted_names import CoordinateName, derived_name
 from eomgen.errors import Location, SpecError
-from eomgen.spec.expressions import CONSTANTS, FUNCTIONS, Budget, Family, Scope, parse_expression
+from eomgen.spec.expressions import Budget, Family, Scope, parse_expression
 from eomgen.spec.limits import MAX_COORDINATES
 from eomgen.spec.schema import Source, Spec
+from eomgen.spec.scope import RESERVED
 
-RESERVED = {"t", "energy", "sum", *FUNCTIONS, *CONSTANTS}
 DERIVED = (  # the names eomgen derives from a coordinate q, and what each is
     ("{}_dot", "the speed"),
     ("{}_ddot", "the acceleration"),

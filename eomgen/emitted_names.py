@@ -56,22 +56,29 @@ def check_emitted_names(spec: Spec, coordinates: Sequence[CoordinateName]) -> No
             macro = macro_name(item.text)
             first = seen.setdefault(macro, item)
             if first is not item and not (first.text == item.text == HAMILTONIAN):
-                _refuse(item, first, f"give the same C macro {prefix}_{letter}_{macro}")
+                _refuse(
+                    item,
+                    first,
+                    f"give the same C macro {prefix}_{letter}_{macro}",
+                    "C macros upper-case names and turn other characters into '_': "
+                    "rename one of them",
+                )
     declared = {item.text: item for item in _declared(spec, coordinates)}
     for item in _added_outputs(spec, coordinates):
         other = declared.get(item.text)
         if other is not None:
             first, later = sorted((item, other), key=_position)
-            _refuse(later, first, f"have the same name '{item.text}'")
+            _refuse(
+                later,
+                first,
+                f"have the same name '{item.text}'",
+                f"the constrained forms add the output '{item.text}': rename what you declared",
+            )
 
 
-def _refuse(later: Emitted, first: Emitted, clash: str) -> None:
+def _refuse(later: Emitted, first: Emitted, clash: str, hint: str) -> None:
     where = f" (line {first.location.line})" if first.location else ""
-    raise SpecError(
-        later.location,
-        f"{later.what} and {first.what}{where} {clash}",
-        "C macros upper-case names and turn other characters into '_': rename one of them",
-    )
+    raise SpecError(later.location, f"{later.what} and {first.what}{where} {clash}", hint)
 
 
 def _position(item: Emitted) -> tuple[int, int]:

@@ -42,11 +42,11 @@ def identifier_problem(text: str) -> tuple[int, str, str] | None:
     if odd >= 0:
         return (
             odd,
-            f"'{text}' is not a valid name: it contains {describe_character(text[odd])}",
+            f"'{short(text)}' is not a valid name: it contains {describe_character(text[odd])}",
             f"{NAME_RULE}; a look-alike letter would read as another name",
         )
     if not IDENT.match(text):
-        return 0, f"'{text}' is not a valid name", NAME_RULE
+        return 0, f"'{short(text)}' is not a valid name", NAME_RULE
     if len(text) > MAX_NAME_LENGTH:
         return (
             MAX_NAME_LENGTH,

@@ -8,12 +8,12 @@ from eomgen.spec.readers import (
     as_mapping,
     as_scalar,
     check_keys,
-    identifier,
     named_sources,
     number,
     source,
     sources,
     state_sources,
+    usable_name,
     whole_number,
 )
 from eomgen.spec.schema import (
@@ -89,7 +89,7 @@ def _modes(node: Node | None) -> Modes | None:
     mm = as_mapping(node, "'checks.modes'")
     check_keys(mm, {"index": True, "frequency": True, "tol": False}, "'checks.modes'")
     tol = number(mm.get("tol"), "modes.tol", 0) if mm.get("tol") else 1e-9
-    index = identifier(as_scalar(mm.get("index"), "modes.index")).text
+    index = usable_name(as_scalar(mm.get("index"), "modes.index")).text
     return Modes(index, source(mm.get("frequency"), "modes.frequency"), tol, mm.location)
 
 

@@ -84,8 +84,8 @@ def _parse(text: str, location: Location, scope: Scope, smooth: str | None) -> s
     except (RecursionError, MemoryError, ValueError):
         raise SpecError(
             location,
-            "the expression is too deeply nested for Python to read",
-            "split it: name parts of it as parameters or outputs",
+            "the expression is too long or too deeply nested for Python to read",
+            "Python reads about 2000 terms in a row: split it, or write it with sum(...)",
         ) from None
     walker = Walker(source, location, lead, scope, smooth)
     try:

@@ -16,16 +16,22 @@ import sympy
 
 DOUBLE_MAX_LOG10 = math.log10(sys.float_info.max)  # 308.25...
 DOUBLE_MIN_LOG10 = math.log10(5e-324)  # the smallest subnormal double, -323.3...
+MAX_EXACT_BITS = 3322  # numerator and denominator of an exact number: 1000 decimal digits
 
 
 def constant_problem(value: sympy.Expr) -> tuple[str, str] | None:
     """(what is wrong, hint) if the constant `value` is not a real finite double, else None."""
-    if value in (sympy.zoo, sympy.oo, -sympy.oo, sympy.nan):
-        return "is infinite or undefined", "it divides by zero or takes a function at a pole"
-    if value.has(sympy.I) or value.is_extended_real is False:
-        return "is not a real number", "a function is taken outside its real domain"
-    if value.is_Rational:
+    if isinstance(value, sympy.Rational):  # the common case first: integers and fractions
+        if max(abs(value.p).bit_length(), value.q.bit_length()) > MAX_EXACT_BITS:
+            return (
+                "is an exact number of more than 1000 digits",
+                "exact arithmetic on it would be slow: write the number as a decimal",
+            )
         number = float(value)  # correctly rounded, inf past the double range
+    elif any(value is s for s in (sympy.zoo, sympy.oo, sympy.nan)) or value == -sympy.oo:
+        return "is infinite or undefined", "it divides by zero or takes a function at a pole"
+    elif value.has(sympy.I) or value.is_extended_real is False:
+        return "is not a real number", "a function is taken outside its real domain"
     else:
         approx = value.evalf(20)
         real, imag = approx.as_real_imag()
@@ -56,6 +62,16 @@ def coefficient_problem(value: sympy.Expr) -> tuple[str, str] | None:
         else:
             constants = [f for f in sympy.Mul.make_args(term) if f.is_number]
             problem = constant_problem(sympy.Mul(*constants)) if constants else None
+        if problem:
+            return problem
+    return None
+
+
+def atoms_problem(value: sympy.Expr) -> tuple[str, str] | None:
+    """As constant_problem, for every number inside `value`: SymPy rewrites some calls with
+    numbers of its own (atan2(1, 1e-320) is atan(1e320), whose argument is no double)."""
+    for number in value.atoms(sympy.Number):
+        problem = constant_problem(number)
         if problem:
             return problem
     return None

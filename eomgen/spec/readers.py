@@ -10,6 +10,7 @@ import re
 from eomgen.errors import SpecError
 from eomgen.names import identifier_problem, short
 from eomgen.spec.schema import Source
+from eomgen.spec.scope import RESERVED
 from eomgen.spec.yamlnodes import Mapping, Node, Scalar
 
 MAX_WHOLE_DIGITS = 18  # a whole number field such as `samples` (its limit is far lower)
@@ -64,6 +65,19 @@ def identifier(node: Scalar) -> Scalar:
     if problem:
         offset, message, hint = problem
         raise SpecError(node.text_location.shifted(offset), message, hint)
+    return node
+
+
+def usable_name(node: Scalar) -> Scalar:
+    """An identifier that expressions can use: not `t`, `pi`, `energy`, `sum` or a function
+    (an output named `pi` would mean the output in checks and the number elsewhere)."""
+    identifier(node)
+    if node.text in RESERVED:
+        raise SpecError(
+            node.text_location,
+            f"'{node.text}' is reserved",
+            f"reserved names: {', '.join(sorted(RESERVED))}",
+        )
     return node
 
 
@@ -155,7 +169,7 @@ def named_sources(node: Node | None, what: str) -> dict[str, Source]:
         return {}
     mapping = as_mapping(node, f"'{what}'")
     for key_node, _ in mapping.entries.values():
-        identifier(key_node)
+        usable_name(key_node)
     return sources(mapping, what)
 
 

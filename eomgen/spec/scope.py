@@ -30,6 +30,7 @@ FUNCTIONS: dict[str, Callable[..., sympy.Expr]] = {
 ARITY = {name: 2 if name == "atan2" else 1 for name in FUNCTIONS}
 NOT_SMOOTH = ("abs", "sign")  # their derivatives are not functions SymEngine or C know
 CONSTANTS: dict[str, sympy.Expr] = {"pi": sympy.pi}
+RESERVED = frozenset({"t", "energy", "sum", *FUNCTIONS, *CONSTANTS})  # no declaration's name
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ from eomgen.spec.readers import (
     plain_text,
     source,
     state_sources,
+    usable_name,
 )
 from eomgen.spec.schema import (
     AnalysisDecl,
@@ -131,7 +132,7 @@ def read_inputs(node: Node | None) -> list[Input]:
                         "only explicit inputs have a reaction",
                         "a channel's force is what the caller passes: remove 'reaction'",
                     )
-                reaction = identifier(as_scalar(value.get("reaction"), f"{where}.reaction")).text
+                reaction = usable_name(as_scalar(value.get("reaction"), f"{where}.reaction")).text
             result.append(Input(key, expression, reaction, key_node.location))
         else:
             result.append(Input(key, source(value, where), None, key_node.location))

@@ -21,6 +21,7 @@ from eomgen.spec.limits import MAX_EXPRESSION_CALLS, MAX_EXPRESSION_NODES, MAX_S
 from eomgen.spec.numbers import (
     DOUBLE_MAX_LOG10,
     DOUBLE_MIN_LOG10,
+    atoms_problem,
     coefficient_problem,
     constant_problem,
     power_magnitude,
@@ -238,12 +239,19 @@ class Walker:
         for operand, minus in operands:
             value = self.build(operand, bound)
             terms.append(-value if minus else value)
-            for term in sympy.Add.make_args(terms[-1]):
-                coefficient, rest = term.as_coeff_Mul()
-                totals[rest] = totals.get(rest, sympy.Integer(0)) + coefficient
-                total = totals[rest] * rest if rest.is_number else totals[rest]
-                self.combined(operand, node, total, "add up to")
+            self.accumulate(totals, terms[-1], operand, node)
         return self.checked(node, sympy.Add(*terms))
+
+    def accumulate(
+        self, totals: dict[sympy.Expr, sympy.Expr], value: sympy.Expr, at: ast.AST, whole: ast.AST
+    ) -> None:
+        """Add the terms of `value` to the running sums of like terms in `totals`, refusing
+        at `at` a coefficient that leaves the doubles (or grows past 1000 digits)."""
+        for term in sympy.Add.make_args(value):
+            coefficient, rest = term.as_coeff_Mul()
+            totals[rest] = totals.get(rest, sympy.Integer(0)) + coefficient
+            total = totals[rest] * rest if rest.is_number else totals[rest]
+            self.combined(at, whole, total, "add up to")
 
     def product(self, node: ast.BinOp, bound: dict[str, sympy.Expr]) -> sympy.Expr:
         """a * b / c left to right as Python reads it. A chain of more than
@@ -266,10 +274,10 @@ class Walker:
             coefficient *= value.as_coeff_Mul()[0]
             self.combined(op_node.right, op_node, coefficient, "multiply to")
             if step < INCREMENTAL_FACTORS:
-                result = self.checked(op_node, result * value)
+                result = result * value
             else:
                 rest.append(value)
-        return self.checked(node, sympy.Mul(result, *rest)) if rest else result
+        return self.checked(node, sympy.Mul(result, *rest) if rest else result)
 
     def power(self, node: ast.BinOp, bound: dict[str, sympy.Expr]) -> sympy.Expr:
         base = self.build(node.left, bound)
@@ -353,7 +361,13 @@ class Walker:
                     else "the expressions of this file call math functions too often together",
                     "see 'Limits' in docs/spec.md",
                 )
-            self.calls[key] = self.checked(node, FUNCTIONS[fname](*args))
+            value = self.checked(node, FUNCTIONS[fname](*args))
+            problem = atoms_problem(value)
+            if problem:
+                raise self.fail(
+                    node, f"'{self.piece(node)}' holds a number that {problem[0]}", problem[1]
+                )
+            self.calls[key] = value
         return self.calls[key]
 
     def sum(self, node: ast.Call, bound: dict[str, sympy.Expr]) -> sympy.Expr:
@@ -384,7 +398,11 @@ class Walker:
                 f"the sums in this expression build more than {MAX_SUM_TERMS} terms",
                 "nested sums multiply their lengths: see 'Limits' in docs/spec.md",
             )
-        terms = [self.build(body, {**bound, index.id: sympy.Integer(i)}) for i in range(lo, hi + 1)]
+        totals: dict[sympy.Expr, sympy.Expr] = {}
+        terms = []
+        for i in range(lo, hi + 1):
+            terms.append(self.build(body, {**bound, index.id: sympy.Integer(i)}))
+            self.accumulate(totals, terms[-1], node, node)
         return self.checked(node, sympy.Add(*terms))
 
     def integer(self, node: ast.AST, bound: dict[str, sympy.Expr]) -> int:
