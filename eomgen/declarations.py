@@ -13,7 +13,7 @@ import sympy
 from eomgen.emitted_names import CoordinateName, derived_name
 from eomgen.errors import Location, SpecError
 from eomgen.spec.expressions import Budget, Family, Scope, parse_expression
-from eomgen.spec.limits import MAX_COORDINATES
+from eomgen.spec.limits import MAX_COORDINATES, MAX_SAMPLE_VALUES
 from eomgen.spec.schema import Source, Spec
 from eomgen.spec.scope import RESERVED
 
@@ -167,6 +167,18 @@ def read_coordinates(spec: Spec, sizes: Scope) -> list[tuple[Coordinate, Coordin
                 f"a system has at most {MAX_COORDINATES} coordinates",
             )
     return result
+
+
+def check_run_sizes(spec: Spec, count: int) -> None:
+    """A run samples 2 `count` states `samples` times: refuse one that would not fit."""
+    for run in spec.checks.runs:
+        if run.samples * 2 * count > MAX_SAMPLE_VALUES:
+            raise SpecError(
+                run.location,
+                f"run '{run.name}' samples {2 * count} states {run.samples} times: more than "
+                f"{MAX_SAMPLE_VALUES} values",
+                f"take at most {MAX_SAMPLE_VALUES // (2 * count)} samples for this system",
+            )
 
 
 def _bound(src: Source, sizes: Scope) -> int:

@@ -19,6 +19,7 @@ from eomgen.constraints import ConstraintSet, build_constraints
 from eomgen.declarations import (
     Coordinate,
     ParameterInfo,
+    check_run_sizes,
     declared_names,
     extend,
     input_clash,
@@ -92,6 +93,7 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
     size_scope = Scope({k: sympy.Integer(v) for k, v in sizes.items()}, hints=not_sizes)
     pairs = read_coordinates(spec, size_scope)
     coordinates = [c for c, _ in pairs]
+    check_run_sizes(spec, len(coordinates))
     declared_names(spec)
     check_emitted_names(spec, [where for _, where in pairs])
     names: dict[str, sympy.Expr] = {"t": t}

@@ -7,6 +7,7 @@ style generator at the end computes them from where it placed the bad token inst
 
 from __future__ import annotations
 
+import ast
 import signal
 import warnings
 from collections.abc import Iterator
@@ -15,13 +16,14 @@ from pathlib import Path
 
 import pytest
 import sympy
-from conftest import FIRST_ORDER, SYSTEMS
+from conftest import FIRST_ORDER, REPO, SYSTEMS
 
 import eomgen
 from eomgen.errors import SpecError
 from eomgen.spec.loader import load_spec
 
 HEAD = "name: s\nparameters: {m: 1}\ncoordinates: [x]\n"
+MODEL_LAYER = ("model", "declarations", "emitted_names", "constraints", "bodies", "names")
 TWO = "name: s\nparameters: {m: 1, k: 2}\ncoordinates: [x, y]\nkinetic: m/2*(x_dot**2 + y_dot**2)\n"
 
 
@@ -394,6 +396,12 @@ RUN = HEAD + "kinetic: m/2*x_dot**2\nchecks:\n  runs:\n    - {name: r, t_end: 1,
         (RUN + "conserved: {energy: -1e-9}}\n", (7, 47), "at least 0"),
         (RUN + "expect: {x: {value: 0, tol: -1}}}\n", (7, 55), "at least 0"),
         (
+            "name: s\ncoordinates: ['q[1..1000]']\nkinetic: sum(q_dot[i]**2, i, 1, 1000)\n"
+            "checks:\n  runs:\n    - {name: r, t_end: 1, samples: 100000}\n",
+            (6, 7),
+            "more than 20000000 values",
+        ),
+        (
             HEAD + "kinetic: x_dot**2\nchecks:\n  agreement: {states: 1000000000}\n",
             (6, 23),
             "between 1 and 10000",
@@ -654,3 +662,20 @@ def test_python_syntax_warnings_do_not_leak(tmp_path: Path) -> None:
 @pytest.mark.parametrize("path", [*SYSTEMS, *FIRST_ORDER], ids=lambda p: p.name)
 def test_every_system_file_stays_inside_the_limits(path: Path) -> None:
     load_spec(path)
+
+
+def test_every_spec_error_raised_in_the_spec_and_model_layers_passes_a_hint() -> None:
+    """Source check behind the corpus above: each SpecError(...) of these modules is built
+    with a third argument, the hint, that is not an empty string."""
+    modules = [
+        *sorted((REPO / "eomgen" / "spec").glob("*.py")),
+        *(REPO / "eomgen" / f"{name}.py" for name in MODEL_LAYER),
+    ]
+    bare = []
+    for module in modules:
+        for node in ast.walk(ast.parse(module.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", "") == "SpecError":
+                hint = node.args[2] if len(node.args) > 2 else None
+                if hint is None or (isinstance(hint, ast.Constant) and not hint.value):
+                    bare.append(f"{module.name}:{node.lineno}")
+    assert not bare

@@ -11,6 +11,7 @@ MAX_DEPTH = 20  # nesting of YAML mappings and lists, aliases expanded (the spec
 MAX_YAML_NODES = 10_000  # YAML values (keys, lists, scalars) once every alias is expanded
 MAX_COORDINATES = 1000  # generalized coordinates, every family element counted
 MAX_SAMPLES = 100_000  # `samples` of one run
+MAX_SAMPLE_VALUES = 20_000_000  # samples times states of one run (160 MB of doubles)
 MAX_AGREEMENT_STATES = 10_000  # `checks.agreement.states`
 MAX_NUMBER_DIGITS = 400  # characters of one number literal (a double has at most 17 digits)
 MAX_SUM_TERMS = 10_000  # terms all the sums of one expression build, nested sums multiplied
