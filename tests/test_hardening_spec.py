@@ -679,3 +679,10 @@ def test_every_spec_error_raised_in_the_spec_and_model_layers_passes_a_hint() ->
                 if hint is None or (isinstance(hint, ast.Constant) and not hint.value):
                     bare.append(f"{module.name}:{node.lineno}")
     assert not bare
+
+
+def test_sympy_failing_on_an_odd_constant_is_a_located_error(tmp_path: Path) -> None:
+    # found by tests/test_parser_fuzz.py: SymPy's asin(sin(c)) cannot decide c - k*pi > pi
+    err = refused(tmp_path, HEAD + "kinetic: m/2*x_dot**2 + x*asin(sin(1e308))\n")
+    assert "SymPy cannot evaluate 'asin(sin(1e308))'" in err.message
+    assert at(err) == (4, 27)

@@ -33,8 +33,10 @@ def constant_problem(value: sympy.Expr) -> tuple[str, str] | None:
     elif value.has(sympy.I) or value.is_extended_real is False:
         return "is not a real number", "a function is taken outside its real domain"
     else:
-        approx = value.evalf(20)
-        real, imag = approx.as_real_imag()
+        try:
+            real, imag = value.evalf(20).as_real_imag()
+        except (TypeError, ValueError, ArithmeticError, AttributeError, RecursionError):
+            return "cannot be evaluated", "write its value as a number"
         if not (real.is_Number and imag.is_Number):
             return "is infinite or undefined", "it divides by zero or takes a function at a pole"
         if imag != 0:

@@ -4,6 +4,7 @@ that keep its numbers finite real doubles, and the count of its work against the
 from __future__ import annotations
 
 import ast
+from collections.abc import Callable
 
 import sympy
 
@@ -48,6 +49,20 @@ class WalkBase:
 
     def fail(self, node: ast.AST, message: str, hint: str) -> SpecError:
         return SpecError(self.where(node), message, hint)
+
+    def guard(
+        self, node: ast.AST, make: Callable[..., sympy.Expr], *args: sympy.Expr
+    ) -> sympy.Expr:
+        """make(*args), a SymPy construction for `node`; SymPy's own failures on odd constants
+        (asin(sin(1e308)) makes it compare 1e308 - k*pi with pi) are refused at `node`."""
+        try:
+            return make(*args)
+        except (TypeError, ValueError, ArithmeticError, AttributeError, RecursionError):
+            raise self.fail(
+                node,
+                f"SymPy cannot evaluate '{self.piece(node)}'",
+                "a function of a very large or unusual constant: write its value as a number",
+            ) from None
 
     def checked(self, node: ast.AST, value: sympy.Expr) -> sympy.Expr:
         """`value`, built at `node`, if its numbers are finite real doubles."""

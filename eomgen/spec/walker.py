@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import difflib
+import operator
 from fractions import Fraction
 
 import sympy
@@ -173,7 +174,7 @@ class Walker(WalkBase):
             value = self.build(operand, bound)
             terms.append(-value if minus else value)
             self.accumulate(totals, terms[-1], operand, node)
-        return self.checked(node, sympy.Add(*terms))
+        return self.checked(node, self.guard(node, sympy.Add, *terms))
 
     def product(self, node: ast.BinOp, bound: dict[str, sympy.Expr]) -> sympy.Expr:
         """a * b / c left to right as Python reads it. A chain of more than
@@ -196,10 +197,12 @@ class Walker(WalkBase):
             coefficient *= value.as_coeff_Mul()[0]
             self.combined(op_node.right, op_node, coefficient, "multiply to")
             if step < INCREMENTAL_FACTORS:
-                result = result * value
+                result = self.guard(op_node, operator.mul, result, value)
             else:
                 rest.append(value)
-        return self.checked(node, sympy.Mul(result, *rest) if rest else result)
+        if rest:
+            result = self.guard(node, sympy.Mul, result, *rest)
+        return self.checked(node, result)
 
     def power(self, node: ast.BinOp, bound: dict[str, sympy.Expr]) -> sympy.Expr:
         base = self.build(node.left, bound)
@@ -230,7 +233,7 @@ class Walker(WalkBase):
                     "integer: it is complex",
                     "raise a negative number to integer powers only, e.g. cos(pi*x) for (-1)**x",
                 )
-        return self.checked(node, sympy.Pow(base, exponent))
+        return self.checked(node, self.guard(node, sympy.Pow, base, exponent))
 
     def call(self, node: ast.Call, bound: dict[str, sympy.Expr]) -> sympy.Expr:
         if not isinstance(node.func, ast.Name):
@@ -283,7 +286,7 @@ class Walker(WalkBase):
                     else "the expressions of this file call math functions too often together",
                     "see 'Limits' in docs/spec.md",
                 )
-            value = self.checked(node, FUNCTIONS[fname](*args))
+            value = self.checked(node, self.guard(node, FUNCTIONS[fname], *args))
             problem = atoms_problem(value)
             if problem:
                 raise self.fail(
@@ -325,7 +328,7 @@ class Walker(WalkBase):
         for i in range(lo, hi + 1):
             terms.append(self.build(body, {**bound, index.id: sympy.Integer(i)}))
             self.accumulate(totals, terms[-1], node, node)
-        return self.checked(node, sympy.Add(*terms))
+        return self.checked(node, self.guard(node, sympy.Add, *terms))
 
     def integer(self, node: ast.AST, bound: dict[str, sympy.Expr]) -> int:
         value = self.build(node, bound)
