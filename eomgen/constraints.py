@@ -57,7 +57,7 @@ def _linear_row(
     expr: sympy.Expr, speeds: list[sympy.Symbol], where: Location, what: str
 ) -> tuple[tuple[sympy.Expr, ...], sympy.Expr]:
     """Split expr = Σ A_j q̇_j + b, refusing anything not linear in the speeds."""
-    row = tuple(sympy.diff(expr, s) for s in speeds)
+    row = _gradient(expr, speeds)
     speed_set = set(speeds)
     for a, s in zip(row, speeds):
         if a.free_symbols & speed_set:
@@ -70,13 +70,53 @@ def _linear_row(
     return row, offset
 
 
+def _gradient(expr: sympy.Expr, symbols: list[sympy.Symbol]) -> tuple[sympy.Expr, ...]:
+    """∂expr/∂s for each s, differentiating only by the symbols expr has (a constraint of a
+    1000-coordinate system names a few of them)."""
+    free = expr.free_symbols
+    return tuple(sympy.diff(expr, s) if s in free else sympy.S.Zero for s in symbols)
+
+
 def _numeric(
-    matrix: sympy.Matrix, symbols: list[sympy.Symbol], values: dict[sympy.Symbol, float], seed: int
-) -> np.ndarray:
+    rows: list[tuple[sympy.Expr, ...]],
+    symbols: list[sympy.Symbol],
+    values: dict[sympy.Symbol, float],
+    seed: int,
+) -> np.ndarray | None:
+    """The rows at one generic state (seeded random coordinates and t in [0.2, 0.9], the
+    default parameters); None if an entry is not a real finite number there."""
     rng = np.random.default_rng(seed)
     subs = {s: rng.uniform(0.2, 0.9) for s in symbols}
     subs.update(values)
-    return np.array(matrix.xreplace(subs).evalf(), dtype=float)
+    result = np.zeros((len(rows), len(rows[0]) if rows else 0))
+    for i, row in enumerate(rows):
+        for j, entry in enumerate(row):
+            if entry is sympy.S.Zero:
+                continue
+            try:
+                value = complex(sympy.sympify(entry.xreplace(subs)).evalf())
+            except (TypeError, ValueError):
+                return None
+            if value.imag != 0 or not np.isfinite(value.real):
+                return None
+            result[i, j] = value.real
+    return result
+
+
+def _first_dependent(rows: np.ndarray) -> int | None:
+    """The smallest k such that the first k rows are linearly dependent, or None. Once some
+    rows are dependent, so are they with more, so k is found by bisection: a few ranks
+    rather than one per constraint."""
+    if np.linalg.matrix_rank(rows) == len(rows):
+        return None
+    low, high = 0, len(rows)  # the first `low` rows are independent, the first `high` not
+    while high - low > 1:
+        middle = (low + high) // 2
+        if np.linalg.matrix_rank(rows[:middle]) < middle:
+            high = middle
+        else:
+            low = middle
+    return high
 
 
 def build_constraints(
@@ -108,11 +148,10 @@ def build_constraints(
                 f"{len(quasi)} quasi-velocities for {len(coordinates)} coordinates",
                 "the map v = αᵀ(q) q̇ must be square: one quasi-velocity per coordinate",
             )
-        alpha_t = sympy.Matrix([list(v.row) for v in quasi])
-        if all(
-            np.linalg.matrix_rank(_numeric(alpha_t, sample_symbols, defaults, k)) < len(quasi)
-            for k in range(SAMPLES)
-        ):
+        rows = [v.row for v in quasi]
+        states = [_numeric(rows, sample_symbols, defaults, k) for k in range(SAMPLES)]
+        usable = [m for m in states if m is not None]  # where α is real (sqrt(x) at x < 0)
+        if usable and all(np.linalg.matrix_rank(m) < len(quasi) for m in usable):
             raise SpecError(
                 where,
                 "the quasi-velocity map αᵀ is singular at generic states",
@@ -152,7 +191,7 @@ def build_constraints(
                     f"holonomic constraint '{decl.name}' contains speeds",
                     "a holonomic constraint is f(q, t) = 0; declare it nonholonomic instead",
                 )
-            row = tuple(sympy.diff(expr, q) for q in coordinates)
+            row = _gradient(expr, coordinates)
             constraints.append(
                 Constraint(
                     decl.name,
@@ -186,17 +225,16 @@ def build_constraints(
                 f"constraint '{decl.name}' is declared twice",
                 "every constraint needs a name of its own",
             )
-    for k in range(1, len(constraints) + 1):
-        a = sympy.Matrix([list(c.row) for c in constraints[:k]])
-        if all(
-            np.linalg.matrix_rank(_numeric(a, sample_symbols, defaults, s)) < k
-            for s in range(SAMPLES)
-        ):
-            raise SpecError(
-                constraints[k - 1].location,
-                f"constraint '{constraints[k - 1].name}' depends on the constraints before it",
-                "remove it: dependent constraints make the multipliers undetermined",
-            )
+    rows = [c.row for c in constraints]
+    states = [_numeric(rows, sample_symbols, defaults, s) for s in range(SAMPLES)]
+    dependent = [_first_dependent(m) for m in states if m is not None]
+    if dependent and None not in dependent:  # dependent at every generic state
+        k = max(d for d in dependent if d is not None)
+        raise SpecError(
+            constraints[k - 1].location,
+            f"constraint '{constraints[k - 1].name}' depends on the constraints before it",
+            "remove it: dependent constraints make the multipliers undetermined",
+        )
     if len(constraints) >= len(coordinates):
         raise SpecError(
             spec.constraints[-1].location,

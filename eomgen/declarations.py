@@ -119,7 +119,7 @@ def not_reserved(name: str, where: Location) -> None:
 def read_coordinates(spec: Spec, sizes: Scope) -> list[tuple[Coordinate, CoordinateName]]:
     """Every coordinate, family elements one by one, with where it is declared."""
     result: list[tuple[Coordinate, CoordinateName]] = []
-    seen: set[str] = set()
+    seen: dict[str, str] = {}  # C identifier -> the coordinate that has it
     names: set[str] = set()
     for decl in spec.coordinates:
         not_reserved(decl.name, decl.location)
@@ -156,9 +156,10 @@ def read_coordinates(spec: Spec, sizes: Scope) -> list[tuple[Coordinate, Coordin
                 raise SpecError(
                     decl.location,
                     f"coordinate '{c.name}' is declared twice",
-                    f"'{c.name}' and '{c.ident}' are the same coordinate in the emitted code",
+                    f"'{c.name}' and '{seen[c.ident]}' are one coordinate '{c.ident}' in the "
+                    "emitted code",
                 )
-            seen.add(c.ident)
+            seen[c.ident] = c.name
             result.append((c, CoordinateName(c.name, c.ident, decl.location)))
         if len(result) > MAX_COORDINATES:
             raise SpecError(
@@ -247,14 +248,19 @@ def declared_names(spec: Spec) -> None:
             )
 
 
-def input_clash(spec: Spec, input_name: str, name: str, where: Location) -> None:
-    """Refuse an input, or the u_dot and u_ddot of an explicit one, named like a parameter,
-    a coordinate or a name derived from one (x_dot, x_ddot, p_x)."""
+def taken_names(spec: Spec) -> dict[str, str]:
+    """What each name of a parameter, a coordinate or a name derived from one means."""
     meaning = {p.name: f"parameter '{p.name}'" for p in spec.parameters}
     for decl in spec.coordinates:
         meaning[decl.name] = f"coordinate '{decl.name}'"
         for pattern, what in DERIVED:
             meaning.setdefault(pattern.format(decl.name), f"{what} of coordinate '{decl.name}'")
+    return meaning
+
+
+def input_clash(meaning: dict[str, str], input_name: str, name: str, where: Location) -> None:
+    """Refuse an input, or the u_dot and u_ddot of an explicit one, named like a parameter,
+    a coordinate or a name derived from one (x_dot, x_ddot, p_x): `meaning` is taken_names."""
     if name in meaning:
         derivative = "" if name == input_name else f" (by its derivative '{name}')"
         raise SpecError(

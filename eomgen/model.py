@@ -26,6 +26,7 @@ from eomgen.declarations import (
     not_reserved,
     read_coordinates,
     read_parameters,
+    taken_names,
 )
 from eomgen.emitted_names import check_emitted_names
 from eomgen.errors import SpecError
@@ -179,11 +180,12 @@ def _inputs(spec: Spec, names: Mapping[str, sympy.Expr], budget: Budget) -> _Inp
     channels: list[sympy.Symbol] = []
     explicit: dict[sympy.Symbol, sympy.Expr] = {}
     reactions: dict[str, str] = {}
+    taken = taken_names(spec)
     for inp in spec.inputs:
         not_reserved(inp.name, inp.location)
         suffixes = ("",) if inp.expression is None else ("", "_dot", "_ddot")
         for suffix in suffixes:
-            input_clash(spec, inp.name, inp.name + suffix, inp.location)
+            input_clash(taken, inp.name, inp.name + suffix, inp.location)
             if inp.name + suffix in extra:
                 raise SpecError(
                     inp.location,

@@ -686,3 +686,43 @@ def test_sympy_failing_on_an_odd_constant_is_a_located_error(tmp_path: Path) -> 
     err = refused(tmp_path, HEAD + "kinetic: m/2*x_dot**2 + x*asin(sin(1e308))\n")
     assert "SymPy cannot evaluate 'asin(sin(1e308))'" in err.message
     assert at(err) == (4, 27)
+
+
+def test_a_root_of_huge_degree_of_a_number_is_refused_without_hanging(tmp_path: Path) -> None:
+    # found by tests/test_parser_fuzz.py: deciding whether acos(2**(p/10**301)) is real asked
+    # SymPy for the minimal polynomial of a number of degree 10**301
+    with no_hang():
+        err = refused(tmp_path, HEAD + "kinetic: m/2*x_dot**2 + x*acos(524288**1.05e-285)\n")
+    assert "root of degree above 1000" in err.message
+    assert at(err) == (4, 32)
+
+
+def test_constraints_not_real_at_the_sample_states_do_not_crash(tmp_path: Path) -> None:
+    # the rank test samples q in [0.2, 0.9], where sqrt(x - 1) is not real
+    text = TWO + "constraints: {c: {holonomic: sqrt(x - 1) - y}}\n"
+    system = eomgen.load(write(tmp_path, text))
+    assert [c.name for c in system.model.constraints.constraints] == ["c"]
+
+
+def test_many_constraints_load_without_a_quadratic_rank_test(tmp_path: Path) -> None:
+    n = 150  # 150 prefixes ranked at 3 states took minutes; bisection needs a few ranks
+    coords = ", ".join(f"x{i}" for i in range(n + 1))
+    kinetic = " + ".join(f"x{i}_dot**2" for i in range(n + 1))
+    constraints = "".join(f"  c{i}: {{holonomic: x{i} - x{i + 1}}}\n" for i in range(n))
+    text = f"name: s\ncoordinates: [{coords}]\nkinetic: {kinetic}\nconstraints:\n{constraints}"
+    with no_hang():
+        system = eomgen.load(write(tmp_path, text))
+    assert len(system.model.constraints.constraints) == n
+    dependent = text + "  again: {holonomic: x0 - x2}\n"
+    with no_hang():
+        err = refused(tmp_path, dependent)
+    assert "depends on the constraints before it" in err.message
+    assert at(err)[0] == n + 5
+
+
+def test_more_than_200_constraints_are_refused(tmp_path: Path) -> None:
+    coords = ", ".join(f"x{i}" for i in range(202))
+    constraints = "".join(f"  c{i}: {{holonomic: x{i}}}\n" for i in range(201))
+    text = f"name: s\ncoordinates: [{coords}]\nkinetic: x0_dot**2\nconstraints:\n{constraints}"
+    err = refused(tmp_path, text)
+    assert "more than 200 constraints" in err.message and at(err) == (205, 3)

@@ -30,7 +30,7 @@ def constant_problem(value: sympy.Expr) -> tuple[str, str] | None:
         number = float(value)  # correctly rounded, inf past the double range
     elif any(value is s for s in (sympy.zoo, sympy.oo, sympy.nan)) or value == -sympy.oo:
         return "is infinite or undefined", "it divides by zero or takes a function at a pole"
-    elif value.has(sympy.I) or value.is_extended_real is False:
+    elif value.has(sympy.I):  # no assumption queries: on 1 - 2**(p/q) they can take hours
         return "is not a real number", "a function is taken outside its real domain"
     else:
         try:

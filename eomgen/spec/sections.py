@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from eomgen.errors import SpecError
 from eomgen.names import identifier_problem
+from eomgen.spec.limits import MAX_CONSTRAINTS
 from eomgen.spec.readers import (
     as_mapping,
     as_scalar,
@@ -142,9 +143,15 @@ def read_inputs(node: Node | None) -> list[Input]:
 def read_constraints(node: Node | None) -> list[ConstraintDecl]:
     if node is None:
         return []
-    result = []
+    result: list[ConstraintDecl] = []
     for key, (key_node, value) in as_mapping(node, "'constraints'").entries.items():
         identifier(key_node)
+        if len(result) == MAX_CONSTRAINTS:
+            raise SpecError(
+                key_node.location,
+                f"more than {MAX_CONSTRAINTS} constraints",
+                f"a system has at most {MAX_CONSTRAINTS} constraints",
+            )
         where = f"constraints.{key}"
         cm = as_mapping(value, f"'{where}'")
         check_keys(cm, dict.fromkeys(CONSTRAINT_KINDS, False), where)

@@ -30,6 +30,7 @@ from eomgen.spec.scope import ARITY, CONSTANTS, FUNCTIONS, NOT_SMOOTH
 from eomgen.spec.walkbase import WalkBase
 
 MAX_EXPONENT = 1000  # |b| in a**b, for a symbolic a too
+MAX_ROOT = 1000  # q in a**(p/q) for a number a: 2**0.30103 would be a root of degree 100000
 MAX_INTEGER_LITERAL = 10**30  # a longer integer is more likely a typo than meant exactly
 MAX_NESTING = 50  # levels of parentheses, calls, powers and signs inside one another
 INCREMENTAL_FACTORS = 64  # a longer product chain is multiplied out in one Mul (see product)
@@ -222,17 +223,20 @@ class Walker(WalkBase):
                     f"'{self.piece(node)}' is {what} a number for a double",
                     "the emitted code computes in doubles: rescale the units",
                 )
-        if self.scope.real_powers and base.is_number and not exponent.is_Integer:
-            negative = base.is_extended_negative
-            if negative is None:
-                negative = bool(base.evalf(20) < 0)
-            if negative:
-                raise self.fail(
-                    node,
-                    f"'{self.piece(node)}' is a negative number to a power that is not an "
-                    "integer: it is complex",
-                    "raise a negative number to integer powers only, e.g. cos(pi*x) for (-1)**x",
-                )
+        if base.is_number and isinstance(exponent, sympy.Rational) and exponent.q > MAX_ROOT:
+            raise self.fail(
+                node,
+                f"'{self.piece(node)}' takes a root of degree above {MAX_ROOT} of a number",
+                "SymPy cannot reason about such a root: write the power's value as a decimal",
+            )
+        fractional = self.scope.real_powers and base.is_number and not exponent.is_Integer
+        if fractional and bool(base.evalf(20) < 0):  # numerically: SymPy's sign queries hang
+            raise self.fail(
+                node,
+                f"'{self.piece(node)}' is a negative number to a power that is not an "
+                "integer: it is complex",
+                "raise a negative number to integer powers only, e.g. cos(pi*x) for (-1)**x",
+            )
         return self.checked(node, self.guard(node, sympy.Pow, base, exponent))
 
     def call(self, node: ast.Call, bound: dict[str, sympy.Expr]) -> sympy.Expr:
