@@ -443,13 +443,13 @@ ALIAS_BOMB = (
         (
             "name: s\ncoordinates: ['q[1..10000000]']\nkinetic: q_dot[1]**2\n",
             (2, 16),
-            "more than 1000 coordinates",
+            "more than 2000 coordinates",
         ),
         (
-            "name: s\ncoordinates: [" + ", ".join(f"x{i}" for i in range(1001)) + "]\n"
+            "name: s\ncoordinates: [" + ", ".join(f"x{i}" for i in range(2001)) + "]\n"
             "kinetic: x0_dot**2\n",
-            (2, 5905),
-            "more than 1000 coordinates",
+            (2, 12905),
+            "more than 2000 coordinates",
         ),
         (
             HEAD + "kinetic: m/2*x_dot**2 + sum(sin(i*x), i, 1, 100000)\n",
@@ -478,7 +478,7 @@ ALIAS_BOMB = (
         "recursive alias",
         "flow nested 500 deep",
         "family of 10^7",
-        "1001 coordinates",
+        "2001 coordinates",
         "sum of 10^5 terms",
         "nested sums",
         "distinct calls",
