@@ -8,12 +8,14 @@ style generator at the end computes them from where it placed the bad token inst
 from __future__ import annotations
 
 import ast
+import math
 import signal
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+import numpy as np
 import pytest
 import sympy
 from conftest import FIRST_ORDER, REPO, SYSTEMS
@@ -704,18 +706,23 @@ def test_constraints_not_real_at_the_sample_states_do_not_crash(tmp_path: Path) 
     assert [c.name for c in system.model.constraints.constraints] == ["c"]
 
 
-def test_many_constraints_load_without_a_quadratic_rank_test(tmp_path: Path) -> None:
-    n = 150  # 150 prefixes ranked at 3 states took minutes; bisection needs a few ranks
+def test_many_constraints_are_ranked_a_few_times_not_once_each(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The independence test ranked every prefix of the constraint rows at each sample
+    state (150 constraints: minutes); it now bisects, so the ranks taken grow with log n."""
+    ranks = []
+    rank = np.linalg.matrix_rank
+    monkeypatch.setattr(np.linalg, "matrix_rank", lambda m: ranks.append(m.shape) or rank(m))
+    n = 60
     coords = ", ".join(f"x{i}" for i in range(n + 1))
     kinetic = " + ".join(f"x{i}_dot**2" for i in range(n + 1))
     constraints = "".join(f"  c{i}: {{holonomic: x{i} - x{i + 1}}}\n" for i in range(n))
     text = f"name: s\ncoordinates: [{coords}]\nkinetic: {kinetic}\nconstraints:\n{constraints}"
-    with no_hang():
-        system = eomgen.load(write(tmp_path, text))
+    system = eomgen.load(write(tmp_path, text))
     assert len(system.model.constraints.constraints) == n
-    dependent = text + "  again: {holonomic: x0 - x2}\n"
-    with no_hang():
-        err = refused(tmp_path, dependent)
+    assert len(ranks) <= 3 * (2 + math.ceil(math.log2(n)))  # 3 sample states
+    err = refused(tmp_path, text + "  again: {holonomic: x0 - x2}\n")
     assert "depends on the constraints before it" in err.message
     assert at(err)[0] == n + 5
 
