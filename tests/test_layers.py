@@ -12,8 +12,9 @@ from conftest import REPO
 PACKAGE = REPO / "eomgen"
 # lowest first; the Equations IR sits below the formulations that produce it
 LAYERS = [
-    ("eomgen.errors", "eomgen.version"),
+    ("eomgen.errors", "eomgen.version", "eomgen.names"),
     ("eomgen.spec",),
+    ("eomgen.emitted_names", "eomgen.declarations"),  # a spec's declared and emitted names
     ("eomgen.kinematics", "eomgen.inertia", "eomgen.derive.engine"),  # engine: SymPy <-> SymEngine
     ("eomgen.bodies", "eomgen.constraints", "eomgen.model"),
     ("eomgen.equations",),
@@ -21,8 +22,9 @@ LAYERS = [
     ("eomgen.emit",),
     ("eomgen.check", "eomgen.linear", "eomgen.analysis", "eomgen.system"),
     ("eomgen.api",),
-    ("eomgen.cli", "eomgen"),
+    ("eomgen.cli", "eomgen.cli_parser", "eomgen.cli_commands", "eomgen.cli_linear", "eomgen"),
 ]
+PACKAGE_ROOT = "eomgen"  # the package's __init__ only: a new module must be placed in a layer
 
 
 def rank(module: str) -> int:
@@ -30,7 +32,8 @@ def rank(module: str) -> int:
     best, depth = -1, -1
     for level, names in enumerate(LAYERS):
         for name in names:
-            if (module == name or module.startswith(name + ".")) and len(name) > depth:
+            below = name != PACKAGE_ROOT and module.startswith(name + ".")
+            if (module == name or below) and len(name) > depth:
                 best, depth = level, len(name)
     assert best >= 0, f"{module} is in no layer: add it to LAYERS"
     return best
