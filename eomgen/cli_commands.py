@@ -50,9 +50,9 @@ def claim(owners: dict[str, tuple[System, str]], folder: str, system: System, wh
     if first.spec.path == system.spec.path and first_what == what:
         return  # the same file given twice: the same output
     raise SpecError(
-        system.spec.location,
+        system.spec.name_location or system.spec.location,
         f"the {what} of '{system.name}' would be written to {folder}/, as the {first_what} of "
-        f"'{first.name}' ({first.spec.location}) is",
+        f"'{first.name}' ({first.spec.name_location or first.spec.location}) is",
         "give the systems different `name:` values, or derive them in separate runs",
     )
 

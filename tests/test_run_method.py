@@ -9,6 +9,7 @@ import pytest
 
 import eomgen
 from eomgen.check import runner, runs
+from eomgen.errors import SpecError
 
 # m x'' + c x' + k x = 0 with m/c = 1e-6 s: started on the slow mode x = exp(r t),
 # r = -2k/(c + sqrt(c**2 - 4 m k)) (no cancellation), the fast mode (rate -c/m = -1e6/s)
@@ -73,3 +74,29 @@ def test_a_run_may_set_its_own_agree_tol(tmp_path: Path) -> None:
     tol = {r.check.split(":")[0]: r.tol for r in results if "q(t) of minimal" in r.check}
     assert tol == {"default": 1e-9, "own": 2e-10}
     assert all(r.passed for r in results)
+
+
+LONG = """\
+name: long
+coordinates: [x]
+kinetic: x_dot**2/2
+potential: x**2/2
+checks:
+  runs:
+    - name: a billion periods
+      t_end: 1e10
+      initial: {x: 1}
+"""
+
+
+def test_a_run_stops_at_the_call_limit_with_its_location(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(runs, "MAX_RHS_CALLS", 5000)
+    path = tmp_path / "long.yaml"
+    path.write_text(LONG, encoding="utf-8")
+    with pytest.raises(SpecError) as caught:
+        runner.check_system(eomgen.load(path))
+    message = str(caught.value)
+    assert message.startswith(f"{path}:7:7: error: run 'a billion periods' stopped at t = ")
+    assert "5000 times" in message and "shorten t_end" in message

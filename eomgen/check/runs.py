@@ -21,6 +21,11 @@ from eomgen.spec.schema import Run
 
 RTOL, ATOL = 1e-10, 1e-12
 MAX_SAMPLES = 10_000_000  # samples of one run: its arrays take about (NX + NZ + NY) × 8 bytes each
+MAX_RHS_CALLS = 10_000_000  # right-hand-side calls of one run (the slipping ball needs 1.4 million)
+
+
+class _TooManyCalls(Exception):
+    """The integrator called the right-hand side more than MAX_RHS_CALLS times."""
 
 
 def integrate(ctx: Context, run: Run) -> Trajectory:
@@ -38,8 +43,13 @@ def integrate(ctx: Context, run: Run) -> Trajectory:
     channel = channel_function(ctx, run, values)
     p = np.asarray(params)
     native_rhs = ctx.native.rhs_function(p)
+    calls = 0
 
     def f(t: float, x: np.ndarray) -> np.ndarray:
+        nonlocal calls
+        calls += 1
+        if calls > MAX_RHS_CALLS:
+            raise _TooManyCalls(t)
         return native_rhs(t, x, channel(t))
 
     t_eval = np.linspace(0.0, run.t_end, run.samples)
@@ -58,6 +68,13 @@ def integrate(ctx: Context, run: Run) -> Trajectory:
             run.location,
             f"run '{run.name}': {exc}",
             "the run reaches a state where the equations cannot be solved for the accelerations",
+        ) from None
+    except _TooManyCalls as stop:
+        raise SpecError(
+            run.location,
+            f"run '{run.name}' stopped at t = {stop.args[0]:.6g} of t_end = {run.t_end:g}: "
+            f"the integrator evaluated the equations {MAX_RHS_CALLS} times",
+            "shorten t_end, or look for a blow-up or a pole of an input near that time",
         ) from None
     if not sol.success:
         raise SpecError(

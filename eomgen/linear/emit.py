@@ -15,7 +15,7 @@ import sympy
 from eomgen.derive.engine import free_symbols, gradient, to_engine, to_sympy
 from eomgen.emit.layout import argument_names
 from eomgen.emit.plan import Slot, reduce_function
-from eomgen.emit.printing import CPrinter, PyPrinter, print_function
+from eomgen.emit.printing import CPrinter, PyPrinter, double_literal, print_function
 from eomgen.emit.render import banner, environment
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
@@ -144,7 +144,7 @@ def _linear_files(eqs: Equations, folder: str | Path) -> dict[Path, str]:
         "nu": nu,
         "ny": ny,
         "operations": {"linear": first.operations + second.operations},
-        "parameter_defaults": [repr(float(v)) for v in eqs.parameter_defaults],
+        "parameter_defaults": [double_literal(v) for v in eqs.parameter_defaults],
         "banner": banner(eqs),
     }
     env = environment()

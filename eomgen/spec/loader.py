@@ -127,6 +127,7 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         outputs=named_sources(top.get("outputs"), "outputs"),
         checks=read_checks(top.get("checks")),
         location=top.location,
+        name_location=name.location,
         constraints=tuple(read_constraints(top.get("constraints"))),
         quasi_velocities=named_sources(top.get("quasi_velocities"), "quasi_velocities"),
         quasi_location=top.key_location("quasi_velocities")

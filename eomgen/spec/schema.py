@@ -195,6 +195,7 @@ class Spec:
     first_order: dict[str, Source] = field(default_factory=dict)  # ẋ = f(x, t), analysis only
     first_order_location: Location | None = None
     name_locations: dict[str, Location] = field(default_factory=dict)  # output and quasi keys
+    name_location: Location | None = None  # the value of `name:`
 
     def declared_at(self, name: str, fallback: Location) -> Location:
         """Where the output or quasi-velocity `name` is named (its key), else `fallback`."""
