@@ -23,7 +23,7 @@ demo: $(STAMP)  ## derive Chaplygin's sleigh in every form, emit, check against 
 	$(BIN)/eomgen check $(DEMO) --plot build/plots
 
 test: $(STAMP)  ## the whole test suite
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist worksteal  # one worker per core
 
 lint: $(STAMP)
 	$(BIN)/ruff check eomgen tests benchmarks

@@ -14,6 +14,7 @@ import io
 import os
 import sys
 import traceback
+import warnings
 from collections.abc import Sequence
 
 from eomgen.cli_commands import analyse_command, check_command, derive_command
@@ -48,9 +49,11 @@ def _silence_stdout() -> None:
         pass
 
 
-def _say(text: str) -> None:
+def _say(*lines: str) -> None:
+    """Print each line to stderr, a newline or other control character inside one (from a
+    path or a name) escaped so that it cannot start a line of its own."""
     with contextlib.suppress(OSError, ValueError):  # when stderr itself is gone, say nothing
-        print(shown(text), file=sys.stderr, flush=True)
+        print("\n".join(shown(line) for line in lines), file=sys.stderr, flush=True)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -60,9 +63,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     _robust_streams()
     try:
         args = parser().parse_args(argv)
-        return COMMANDS[args.command](args)
+        with warnings.catch_warnings():  # overflow in NumPy ends in eomgen's own error line
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return COMMANDS[args.command](args)
     except SpecError as exc:
-        _say(str(exc))
+        where = f"{exc.location}: " if exc.location else ""
+        _say(f"{where}error: {exc.message}", *([f"  hint: {exc.hint}"] if exc.hint else []))
         return 2
     except KeyboardInterrupt:
         _say("eomgen: interrupted")
@@ -74,8 +80,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if os.environ.get("EOMGEN_DEBUG"):
             traceback.print_exc()
         _say(
-            f"eomgen: internal error: {type(exc).__name__}: {exc}\n"
-            "  hint: this is a bug in eomgen; rerun with EOMGEN_DEBUG=1 for details"
+            f"eomgen: internal error: {type(exc).__name__}: {exc}",
+            "  hint: this is a bug in eomgen; rerun with EOMGEN_DEBUG=1 for details",
         )
         return 3
 

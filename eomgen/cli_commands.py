@@ -42,17 +42,25 @@ def progress(quiet: bool, message: str) -> None:
 
 
 def claim(owners: dict[str, tuple[System, str]], folder: str, system: System, what: str) -> None:
-    """Refuse a second system (or form) whose output folder `folder` one already writes."""
-    if folder not in owners:
-        owners[folder] = (system, what)
+    """Refuse a second system (or form) whose output folder `folder` one already writes, or
+    one that differs only in letter case: the two headers would share their include guard
+    and macros, and a case-insensitive file system would give them one folder."""
+    key = folder.casefold()
+    if key not in owners:
+        owners[key] = (system, what)
         return
-    first, first_what = owners[folder]
+    first, first_what = owners[key]
     if first.spec.path == system.spec.path and first_what == what:
         return  # the same file given twice: the same output
     raise SpecError(
         system.spec.name_location or system.spec.location,
         f"the {what} of '{system.name}' would be written to {folder}/, as the {first_what} of "
-        f"'{first.name}' ({first.spec.name_location or first.spec.location}) is",
+        f"'{first.name}' ({first.spec.name_location or first.spec.location}) is"
+        + (
+            " (the names differ only in letter case)"
+            if first.name != system.name and first.name.casefold() == system.name.casefold()
+            else ""
+        ),
         "give the systems different `name:` values, or derive them in separate runs",
     )
 
@@ -107,7 +115,7 @@ def derive_command(args: argparse.Namespace) -> int:
         if not stale:
             progress(args.quiet, f"{len(files)} generated files are up to date")
         return 1 if stale else 0
-    write_atomically(files, "-o")
+    write_atomically(files, "-o", inputs=args.files)
     for path in sorted(files):
         progress(args.quiet, f"wrote {path}")
     return 0
@@ -131,7 +139,7 @@ def check_command(args: argparse.Namespace) -> int:
         progress(False, f"checking {system.name} ...")
         results += check_system(system, args.form, args.plot, pictures)
     if pictures:
-        write_atomically(pictures, "--plot")
+        write_atomically(pictures, "--plot", inputs=args.files)
         for system in systems:
             if system.spec.checks.runs:
                 folder = args.plot / code_name(system.model, args.form)
@@ -152,5 +160,5 @@ def analyse_command(args: argparse.Namespace) -> int:
         sys.stdout.write(text)
         sys.stdout.flush()
     else:
-        write_atomically({args.output: text}, "-o")
+        write_atomically({args.output: text}, "-o", inputs=args.files)
     return 0

@@ -84,7 +84,14 @@ def sweep_command(args: argparse.Namespace) -> int:
             raise SpecError(None, f"{option} must be a finite number, got {value}", "e.g. --from 0")
     if args.plot is not None:
         check_writable(args.plot, "--plot", inputs=[args.file])
-    system = load(args.file, overrides(args.set))  # overrides become the defaults
+    settings = overrides(args.set)
+    if args.param in settings:
+        raise SpecError(
+            None,
+            f"--set gives '{args.param}', the parameter the sweep varies",
+            f"drop --set {args.param}=...: the sweep sets it from --from to --to",
+        )
+    system = load(args.file, settings)  # overrides become the defaults
     eqs = system.derive(base_form(system))
     sweeper = Sweeper(system, eqs, args.param, points(args.at), {})
     result = sweeper.run(args.start, args.stop, args.steps)

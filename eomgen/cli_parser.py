@@ -4,7 +4,10 @@ and eomgen.cli_linear)."""
 from __future__ import annotations
 
 import argparse
+import re
+import sys
 from pathlib import Path
+from typing import Any, NoReturn
 
 from eomgen.derive import FORMS
 from eomgen.emit.render import TARGETS
@@ -28,9 +31,30 @@ docs/linearisation.md.
 """
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse with eomgen's error format (the usage line, the error, a hint) and negative
+    numbers in exponent form (`--from -1e-3`) read as values, not as options."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse before Python 3.13 takes `-1e-3` for an option; this is its own hook
+        self._negative_number_matcher = NEGATIVE_NUMBER
+
+    def error(self, message: str) -> NoReturn:
+        self.print_usage(sys.stderr)
+        self.exit(
+            2,
+            f"{self.prog}: error: {message}\n"
+            f"  hint: `{self.prog} --help` lists the arguments and options\n",
+        )
+
+
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of `eomgen` and its five commands."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="eomgen", description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="version", version=f"eomgen {__version__}")

@@ -95,7 +95,9 @@ def build_folder() -> Path:
     if configured:
         folder = Path(configured)
     else:
-        base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+        base = os.environ.get("XDG_CACHE_HOME", "")
+        if not os.path.isabs(base):  # the XDG rule: a relative value is ignored
+            base = str(Path.home() / ".cache")
         folder = Path(base) / "eomgen" / "native"
     with contextlib.suppress(OSError):  # an unusable place is caught just below
         folder.mkdir(mode=0o700, parents=True, exist_ok=True)
@@ -104,6 +106,50 @@ def build_folder() -> Path:
     scratch = Path(tempfile.mkdtemp(prefix="eomgen-native-"))  # mode 0700, a new name
     atexit.register(shutil.rmtree, scratch, True)
     return scratch
+
+
+def _compile(header: Path, source: str, library: Path) -> None:
+    """Compile the wrapper `source` of `header` into `library`, atomically (a partial file
+    renamed into place), so a concurrent or interrupted build never leaves half a library."""
+    wrapper = library.with_suffix(".c")
+    wrapper.write_text(source, encoding="utf-8")
+    partial = library.with_suffix(f".{os.getpid()}.so")
+    command = [
+        compiler(),
+        "-O2",
+        "-std=c99",
+        "-ffp-contract=off",
+        "-fPIC",
+        "-shared",
+        f"-iquote{header.parent}",  # only for "name.h": never a <math.h> planted there
+        str(wrapper),
+        "-o",
+        str(partial),
+        "-lm",
+    ]
+    try:
+        result = subprocess.run(command, capture_output=True, text=True, check=False)
+    except OSError as exc:
+        raise SpecError(
+            None, f"cannot run the C compiler '{command[0]}': {exc.strerror}", COMPILER_HINT
+        ) from None
+    if result.returncode != 0:
+        first = next((ln for ln in result.stderr.splitlines() if "error" in ln), "")
+        raise SpecError(
+            None,
+            f"'{command[0]}' could not compile the emitted {header.name}: "
+            f"{first.strip() or 'exit status ' + str(result.returncode)}",
+            COMPILER_HINT,
+        )
+    try:
+        os.replace(partial, library)
+    except OSError as exc:
+        partial.unlink(missing_ok=True)
+        raise SpecError(
+            None,
+            f"cannot store the compiled library as {library}: {exc.strerror}",
+            "remove what is in its place, or set EOMGEN_CACHE_DIR to another folder",
+        ) from None
 
 
 class NativeModel:
@@ -117,38 +163,17 @@ class NativeModel:
         library = build / f"{name}-{digest}.so"
         self.library = library
         if not _mine(library, stat.S_ISREG, stat.S_IWGRP | stat.S_IWOTH):  # only we may write it
-            wrapper = build / f"{name}-{digest}.c"
-            wrapper.write_text(source, encoding="utf-8")
-            partial = build / f"{name}-{digest}.{os.getpid()}.so"
-            command = [
-                compiler(),
-                "-O2",
-                "-std=c99",
-                "-ffp-contract=off",
-                "-fPIC",
-                "-shared",
-                f"-iquote{header.parent}",  # only for "name.h": never a <math.h> planted there
-                str(wrapper),
-                "-o",
-                str(partial),
-                "-lm",
-            ]
+            _compile(header, source, library)
+        try:
+            self._lib = ctypes.CDLL(str(library))
+        except OSError:  # a damaged library in our own cache (a full disk, an interrupted copy)
+            _compile(header, source, library)
             try:
-                result = subprocess.run(command, capture_output=True, text=True, check=False)
+                self._lib = ctypes.CDLL(str(library))
             except OSError as exc:
                 raise SpecError(
-                    None, f"cannot run the C compiler '{command[0]}': {exc.strerror}", COMPILER_HINT
+                    None, f"cannot load the compiled {library.name}: {exc}", COMPILER_HINT
                 ) from None
-            if result.returncode != 0:
-                first = next((ln for ln in result.stderr.splitlines() if "error" in ln), "")
-                raise SpecError(
-                    None,
-                    f"'{command[0]}' could not compile the emitted {header.name}: "
-                    f"{first.strip() or 'exit status ' + str(result.returncode)}",
-                    COMPILER_HINT,
-                )
-            os.replace(partial, library)
-        self._lib = ctypes.CDLL(str(library))
         self._call = self._lib.eomgen_call
         self._call.restype = ctypes.c_int
 

@@ -46,7 +46,7 @@ def check_mass_matrix(
         for (i, j), v in zip(cells, values.ravel()):
             dense[i, j] = v
         diagonal = all(i == j for i, j in cells)
-        regular = np.all(np.diag(dense) != 0) if diagonal else np.linalg.matrix_rank(dense) == n
+        regular = np.all(np.diag(dense) != 0) if diagonal else full_rank(dense)
         if np.all(np.isfinite(dense)) and regular:
             singular = False
             break
@@ -56,3 +56,12 @@ def check_mass_matrix(
             "the mass matrix ∂²L/∂q̇² is singular at generic states (with default parameters)",
             "some coordinates have no independent inertia; check the kinetic energy",
         )
+
+
+def full_rank(mass: np.ndarray) -> bool:
+    """Rank n, judged on D⁻¹ M D⁻¹ with D = sqrt|diag M|: a regular M of masses 1e9 and 1e-8
+    (units, not physics) is not taken for singular, as the unscaled rank test would."""
+    scale = np.sqrt(np.abs(np.diag(mass)))
+    scale = np.where(scale > 0.0, scale, 1.0)
+    scaled = mass / np.outer(scale, scale)
+    return bool(np.linalg.matrix_rank(scaled) == len(mass))

@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import re
 import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -21,8 +22,9 @@ from eomgen.errors import SpecError
 
 
 def shown(path: Path | str) -> str:
-    """A path as printable text: bytes that are not UTF-8 (carried by Python as surrogate
-    escapes) appear as \\xNN instead of breaking the output."""
+    """A path as printable text on one line: bytes that are not UTF-8 (carried by Python as
+    surrogate escapes) and control characters such as a newline appear as \\xNN instead of
+    breaking the output."""
     text = os.fspath(path)
     if isinstance(text, bytes):
         return text.decode("utf-8", errors="backslashreplace")
@@ -30,7 +32,11 @@ def shown(path: Path | str) -> str:
         raw = text.encode("utf-8", errors="surrogateescape")
     except UnicodeEncodeError:  # a surrogate that stands for no byte
         raw = text.encode("utf-8", errors="backslashreplace")
-    return raw.decode("utf-8", errors="backslashreplace")
+    decoded = raw.decode("utf-8", errors="backslashreplace")
+    return CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", decoded)
+
+
+CONTROL = re.compile("[\x00-\x1f\x7f]")
 
 
 def stale_files(files: Mapping[Path, str]) -> list[Path]:
@@ -89,10 +95,24 @@ def _name_max(folder: Path) -> int:
         return 255
 
 
-def write_atomically(files: Mapping[Path, str | bytes], option: str | None = None) -> None:
+def write_atomically(
+    files: Mapping[Path, str | bytes],
+    option: str | None = None,
+    inputs: Sequence[str | Path] = (),
+) -> None:
     """Write every file of `files` (text as UTF-8 with \\n line ends, or bytes), all or none
     (module docstring). Each file gets the usual mode (0666 less the umask), not the private
-    mode of a temporary file. `option` (e.g. "-o") is named in the error message."""
+    mode of a temporary file. `option` (e.g. "-o") is named in the error message. A file that
+    is one of `inputs` (the command's system files) is refused before anything is written."""
+    for path in files:
+        for source in inputs:
+            if _same_file(path, Path(source)):
+                raise SpecError(
+                    None,
+                    f"{option or 'output'}: '{shown(path)}' would overwrite the system file "
+                    f"'{shown(source)}'",
+                    "keep system files out of the output folder, or choose another one",
+                )
     umask = os.umask(0)
     os.umask(umask)
     created: list[Path] = []

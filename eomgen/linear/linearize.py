@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import symengine
 import sympy
+from scipy.linalg import matrix_balance
 
 from eomgen.derive.engine import free_symbols, gradient, to_engine
 from eomgen.equations import Equations
@@ -260,9 +261,14 @@ def modes(values: np.ndarray) -> list[Mode]:
 
 
 def tolerance(a: np.ndarray) -> float:
-    """Real parts below 1e-7 ‖A‖∞ (at least 1e-9) count as zero: repeated zero eigenvalues
-    (conserved quantities, cyclic coordinates) are perturbed by rounding far above 1e-16."""
-    return max(1e-9, 1e-7 * float(np.max(np.sum(np.abs(a), axis=1), initial=0.0)))
+    """Real parts below 1e-7 ‖DAD⁻¹‖∞ (at least 1e-9) count as zero: repeated zero
+    eigenvalues (conserved quantities, cyclic coordinates) are perturbed by rounding far above
+    1e-16. D balances A as the eigenvalue solver does, so that a badly scaled A (k/m = 1e20:
+    ‖A‖ = 1e20, |λ| = 1e10) is judged by the size of its eigenvalue problem, not of its units."""
+    if a.size == 0:
+        return 1e-9
+    balanced, _ = matrix_balance(a, permute=False)
+    return max(1e-9, 1e-7 * float(np.max(np.sum(np.abs(balanced), axis=1))))
 
 
 def verdict(values: np.ndarray, tol: float) -> str:

@@ -431,7 +431,7 @@ def linearize_point(system: System, eqs: Equations, point: OperatingPoint) -> Li
     """A, B, C, D of `eqs` at `point`; a located error where a force or output written with
     abs or sign has no derivative there, or where M is singular."""
     try:
-        return linearize(eqs, point.state, point.parameters, t=point.t)
+        lin = linearize(eqs, point.state, point.parameters, t=point.t)
     except KinkError as exc:
         location, what = kink_location(system.model, exc.kink)
         kind = "abs" if exc.kink.kind is sympy.Abs else "sign"
@@ -449,3 +449,11 @@ def linearize_point(system: System, eqs: Equations, point: OperatingPoint) -> Li
             "the mass matrix is singular there",
             "give a point with --at where the mass matrix is regular",
         ) from None
+    if not (np.all(np.isfinite(lin.a)) and np.all(np.isfinite(lin.b))):
+        raise SpecError(
+            None,
+            f"the linearisation of {eqs.name} at the operating point ({point.origin}) is not "
+            "finite: an entry of A or B overflows",
+            "a parameter value is too large or too small for doubles: rescale the units",
+        )
+    return lin

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import os
+import stat
 from pathlib import Path
 
 from eomgen.errors import Location, SpecError
@@ -65,6 +67,13 @@ def load_spec(path: str | Path) -> Spec:
     """Read and validate one system file; raises SpecError with file:line:col on any mistake."""
     shown = _display_path(Path(path))
     try:
+        kind = os.stat(path).st_mode
+        if not (stat.S_ISREG(kind) or stat.S_ISDIR(kind)):  # a FIFO would block the open
+            raise SpecError(
+                None,
+                f"cannot read '{shown}': not a regular file (a pipe, socket or device)",
+                "give the path of a system file saved on disk",
+            )
         with open(path, "rb") as handle:
             raw = handle.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
