@@ -25,7 +25,10 @@ def macro_name(text: str) -> str:
 
 def describe_character(ch: str) -> str:
     """`U+FF4D FULLWIDTH LATIN SMALL LETTER M` for 'ｍ'."""
-    return f"U+{ord(ch):04X} {unicodedata.name(ch, 'CONTROL CHARACTER')}"
+    kind = {"Cc": "CONTROL CHARACTER", "Cs": "LONE SURROGATE"}.get(
+        unicodedata.category(ch), "UNNAMED CHARACTER"
+    )
+    return f"U+{ord(ch):04X} {unicodedata.name(ch, kind)}"
 
 
 def first_non_ascii(text: str) -> int:

@@ -392,10 +392,10 @@ def test_two_systems_with_one_name_are_refused(
     second = write(tmp_path, "b.yaml", OSCILLATOR.format(name="same"))
     out = tmp_path / "out"
     assert main(["derive", str(first), str(second), "-o", str(out)]) == 2
-    message = located(capsys.readouterr().err, second, 1)
-    assert f"{first}:1:1" in message
+    message = located(capsys.readouterr().err, second, 1)  # at the value of `name:`
+    assert f"{first}:1:7" in message
     assert main(["check", str(first), str(second), "--plot", str(tmp_path / "pics")]) == 2
-    assert f"{first}:1:1" in located(capsys.readouterr().err, second, 1)
+    assert f"{first}:1:7" in located(capsys.readouterr().err, second, 1)
     assert not out.exists() and not (tmp_path / "pics").exists()
 
 

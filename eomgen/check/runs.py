@@ -12,7 +12,7 @@ import sympy
 from scipy.integrate import solve_ivp
 
 from eomgen.check.context import Context, fixed_value
-from eomgen.check.evaluate import evaluate
+from eomgen.check.evaluate import evaluate, function_of
 from eomgen.check.results import Trajectory
 from eomgen.derive.lagrange import speed_name
 from eomgen.errors import SpecError
@@ -21,7 +21,7 @@ from eomgen.spec.schema import Run
 
 RTOL, ATOL = 1e-10, 1e-12
 MAX_SAMPLES = 10_000_000  # samples of one run: its arrays take about (NX + NZ + NY) × 8 bytes each
-MAX_RHS_CALLS = 10_000_000  # right-hand-side calls of one run (the slipping ball needs 1.4 million)
+MAX_RHS_CALLS = 5_000_000  # right-hand-side calls of one run (the slipping ball needs 1.4 million)
 
 
 class _TooManyCalls(Exception):
@@ -74,7 +74,8 @@ def integrate(ctx: Context, run: Run) -> Trajectory:
             run.location,
             f"run '{run.name}' stopped at t = {stop.args[0]:.6g} of t_end = {run.t_end:g}: "
             f"the integrator evaluated the equations {MAX_RHS_CALLS} times",
-            "shorten t_end, or look for a blow-up or a pole of an input near that time",
+            "shorten t_end, look for a blow-up or a pole of an input near that time, or give "
+            "a stiff system `method: Radau`",
         ) from None
     if not sol.success:
         raise SpecError(
@@ -256,5 +257,5 @@ def channel_function(
             ]
         )
         return lambda t: fixed
-    t = eqs.t
-    return lambda tt: evaluate(exprs, {**values, t: float(tt)}, 1)[0]
+    at = function_of(exprs, values, eqs.t)
+    return lambda tt: at(float(tt))

@@ -56,6 +56,13 @@ def modes(ctx: Context) -> list[Result]:
     found = np.sort(np.abs(eig.imag[eig.imag > 0]))
     index = sympy.Symbol(modes.index)
     names = {k: v for k, v in ctx.parameter_scope.names.items() if k != "t"}
+    states = {name.partition("[")[0] for name in eqs.state_names}
+    if modes.index in {*ctx.parameter_scope.names, *ctx.parameter_scope.families, *states}:
+        raise SpecError(
+            modes.location,
+            f"the mode index '{modes.index}' is already a name of the system",
+            "name the index after nothing else, e.g. j",
+        )
     where = modes.frequency.location
     expr = parse_expression(modes.frequency.text, where, Scope({**names, modes.index: index}))
     if eqs.t in expr.free_symbols:  # a name of checks.let that uses t

@@ -20,6 +20,8 @@ import sympy
 from sympy.polys.fields import sfield
 from sympy.polys.polyerrors import PolynomialError
 
+MAX_DEGREE = 32  # a power above it is not expanded: mechanics has squares, cubes, quartics
+
 
 def trig_reduce(expr: sympy.Expr) -> sympy.Expr:
     """expr with sin(a)² = 1 − cos(a)² applied throughout, over one cancelled denominator
@@ -30,6 +32,9 @@ def trig_reduce(expr: sympy.Expr) -> sympy.Expr:
 def reduce_in(expr: sympy.Expr, variables: Iterable[sympy.Symbol]) -> sympy.Expr:
     """trig_reduce applied to the coefficient of each monomial in `variables` (the speeds)
     separately, each over its own cancelled denominator."""
+    powers = expr.atoms(sympy.Pow)
+    if any(p.exp.is_Integer and abs(p.exp) > MAX_DEGREE for p in powers):
+        return expr  # expanding (x + 1)**1000 into polynomials would take hours: left as is
     atoms = expr.atoms(sympy.sin, sympy.cos, sympy.tan)
     angles = sorted({atom.args[0] for atom in atoms}, key=sympy.default_sort_key)
     forward: dict[sympy.Expr, sympy.Expr] = {}

@@ -270,7 +270,7 @@ def default_point(system: System, eqs: Equations, overrides: Mapping[str, float]
             fallback = point, problem
     if fallback is None:  # every candidate has a singular M (a spherical pendulum at its poles)
         raise SpecError(
-            None,
+            system.spec.name_location or system.spec.location,
             f"{system.name}: no candidate operating point of the default rule can be "
             f"linearised; tried {'; '.join(tried)}",
             "give a point with --at where the mass matrix is regular, e.g. a steady motion",

@@ -101,10 +101,11 @@ def _parse(text: str, location: Location, scope: Scope, smooth: str | None) -> s
 def _check_characters(source: str, location: Location, lead: int) -> None:
     """Refuse what Python would read differently from what the user sees: a character
     that Python's NFKC normalisation of names changes (fullwidth ｍ is m to Python, the long
-    s of ſin is s), and control characters. Other characters outside ASCII reach Python,
-    which refuses them or reads a name that no declaration can match (names are ASCII)."""
+    s of ſin is s), control characters and lone surrogates (a "\\ud800" escape). Other
+    characters outside ASCII reach Python, which refuses them or reads a name that no
+    declaration can match (names are ASCII)."""
     for index, ch in enumerate(source):
-        if (ord(ch) < 32 and ch != "\t") or ord(ch) == 127:
+        if (ord(ch) < 32 and ch != "\t") or ord(ch) == 127 or 0xD800 <= ord(ch) <= 0xDFFF:
             raise SpecError(
                 location.shifted(lead + index),
                 f"{describe_character(ch)} is not allowed in an expression",

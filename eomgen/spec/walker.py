@@ -12,6 +12,7 @@ from __future__ import annotations
 import ast
 import difflib
 import operator
+import re
 from fractions import Fraction
 
 import sympy
@@ -30,6 +31,9 @@ from eomgen.spec.scope import ARITY, CONSTANTS, FUNCTIONS, NOT_SMOOTH
 from eomgen.spec.walkbase import WalkBase
 
 MAX_EXPONENT = 1000  # |b| in a**b, for a symbolic a too
+MAX_VARIABLE_POWERS = 4  # a**b**c**d with b, c, d not numbers: derivatives double per level
+MAX_LITERAL_EXPONENT = 1000  # |e| in a literal 1.5e-e: far outside the doubles at 400 digits
+EXPONENT = re.compile(r"[eE]([-+]?\d+)$")
 MAX_ROOT = 1000  # q in a**(p/q) for a number a: 2**0.30103 would be a root of degree 100000
 MAX_INTEGER_LITERAL = 10**30  # a longer integer is more likely a typo than meant exactly
 MAX_NESTING = 50  # levels of parentheses, calls, powers and signs inside one another
@@ -88,6 +92,13 @@ class Walker(WalkBase):
             }.get(type(value), "expressions have no strings")
             raise self.fail(node, f"'{self.piece(node)}' is not a real number", hint)
         if isinstance(value, int):
+            written = ast.get_source_segment(self.source, node) or ""
+            if written[:2].lower() in ("0x", "0o", "0b"):
+                raise self.fail(
+                    node,
+                    f"'{short(written)}' is not a decimal number",
+                    "write numbers in decimal, e.g. 16 for 0x10",
+                )
             if abs(value) > MAX_INTEGER_LITERAL:
                 raise self.fail(
                     node,
@@ -96,6 +107,14 @@ class Walker(WalkBase):
                 )
             return sympy.Integer(value)
         literal = (ast.get_source_segment(self.source, node) or repr(value)).replace("_", "")
+        exponent = EXPONENT.search(literal)
+        if exponent and abs(int(exponent.group(1))) > MAX_LITERAL_EXPONENT:  # never build 10**e
+            too = "small" if exponent.group(1).startswith("-") else "large"
+            raise self.fail(
+                node,
+                f"number '{short(literal)}' is too {too} for a double",
+                "the emitted code computes in doubles (1e-308 to 1e308): rescale the units",
+            )
         try:
             exact = Fraction(literal)
         except (ValueError, ZeroDivisionError):
@@ -213,6 +232,14 @@ class Walker(WalkBase):
                 node,
                 f"exponent in '{self.piece(node)}' is too large",
                 f"exponents are at most {MAX_EXPONENT} in magnitude",
+            )
+        if not exponent.is_number and 1 + variable_power_depth(exponent) > MAX_VARIABLE_POWERS:
+            raise self.fail(
+                node,
+                f"'{self.piece(node)}' nests more than {MAX_VARIABLE_POWERS} powers with "
+                "variable exponents",
+                "each derivative of x**x**x doubles in size: write such a tower with exp and log "
+                "of named parts, or rethink the model",
             )
         if base.is_number and exponent.is_number and base != 0:
             size = power_magnitude(base, exponent)
@@ -367,3 +394,12 @@ class Walker(WalkBase):
                 f"'{self.piece(node)}' must stay within the family's declared range",
             )
         return fam.element(index)
+
+
+def variable_power_depth(expr: sympy.Expr) -> int:
+    """How many powers with a non-numeric exponent nest inside one another in `expr`
+    (x**y**z: 2)."""
+    return max(
+        (1 + variable_power_depth(p.exp) for p in expr.atoms(sympy.Pow) if not p.exp.is_number),
+        default=0,
+    )

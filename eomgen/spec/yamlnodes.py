@@ -7,11 +7,13 @@ whose text is folded, escaped or spread over lines, the file position of every c
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import yaml
 
 from eomgen.errors import Location, SpecError
+from eomgen.names import short
 from eomgen.spec.limits import MAX_DEPTH, MAX_YAML_NODES
 
 
@@ -194,6 +196,33 @@ def _text_start(path: str, text: str, node: yaml.ScalarNode) -> Location | None:
     return TextLocation(path, *positions[0], positions=positions)
 
 
+def _without_properties(path: str, text: str, node: yaml.Node) -> yaml.Node:
+    """The node with its start moved past an anchor (&a) written before it, so that
+    locations count from its own text. A tag (!!str, !custom) is refused: system files have
+    no use for one, and PyYAML's safe composer would ignore it silently."""
+    mark = node.start_mark
+    index, line, column = mark.index, mark.line, mark.column
+    while index < node.end_mark.index and text[index] in "&!":
+        first = index
+        while index < len(text) and not text[index].isspace() and text[index] not in "[{":
+            index, column = index + 1, column + 1
+        if text[first] == "!":
+            tag = text[first:index]
+            raise SpecError(
+                Location(path, line + 1, column - (index - first) + 1),
+                f"YAML tag '{short(tag)}': tags are not used in system files",
+                "remove the tag; quote a value that is meant as text",
+            )
+        while index < node.end_mark.index and text[index] in " \t\r\n":
+            if text[index] == "\n":
+                line, column = line + 1, -1
+            index, column = index + 1, column + 1
+    if index == mark.index or not isinstance(node, yaml.ScalarNode):
+        return node
+    moved = yaml.Mark(mark.name, index, line, column, mark.buffer, mark.pointer)
+    return yaml.ScalarNode(node.tag, node.value, moved, node.end_mark, node.style)
+
+
 class _Loader(yaml.SafeLoader):
     """PyYAML's safe composer, bounding what aliases expand to and how deep nodes nest.
 
@@ -268,6 +297,8 @@ def _convert(path: str, node: yaml.Node, text: str, done: dict[int, Node]) -> No
     the targets of aliases are converted once."""
     if id(node) in done:
         return done[id(node)]
+    identity = id(node)  # of the composed node, which aliases share
+    node = _without_properties(path, text, node)
     loc = _location(path, node.start_mark)
     result: Node
     if isinstance(node, yaml.ScalarNode):
@@ -294,21 +325,50 @@ def _convert(path: str, node: yaml.Node, text: str, done: dict[int, Node]) -> No
                 )
             entries[key.text] = (key, _convert(path, value_node, text, done))
         result = Mapping(entries, loc)
-    done[id(node)] = result
+    done[identity] = result
     return result
+
+
+NOT_PRINTABLE = re.compile(
+    "[^\x09\x0a\x0d\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]"
+)  # what YAML 1.1 allows in a stream
+
+
+def _refuse_unprintable(path: str, text: str) -> None:
+    """A control character (NUL, form feed, DEL, C1) or a lone surrogate is refused where it
+    is; the YAML reader would only name its offset."""
+    found = NOT_PRINTABLE.search(text)
+    if found is None:
+        return
+    before = text[: found.start()]
+    line = before.count("\n") + 1
+    column = found.start() - (before.rfind("\n") + 1) + 1
+    code = ord(found.group())
+    hint = "remove it; inside double quotes a character can be written as an escape such as \\t"
+    if code == 0:
+        hint = "a file with NUL bytes is not text: if it is UTF-16, save it as UTF-8"
+    raise SpecError(
+        Location(path, line, column),
+        f"the file contains the control character U+{code:04X}",
+        hint,
+    )
 
 
 def read_yaml(path: str, text: str) -> Node:
     """Parse YAML text into located nodes; syntax errors become SpecErrors."""
+    _refuse_unprintable(path, text)
     loader = _Loader(text, path)
     try:
         root = loader.get_single_node()
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         loc = _location(path, mark) if mark else Location(path, 1, 1)
+        said = exc.problem or exc.context or "unreadable"
+        if exc.context and exc.problem and exc.context_mark:
+            said = f"{exc.context} (line {exc.context_mark.line + 1}), {exc.problem}"
         raise SpecError(
             loc,
-            f"YAML syntax: {exc.problem or exc.context}",
+            f"YAML syntax: {said}",
             "check indentation and quote expressions that contain ':' or '#'",
         ) from None
     except yaml.YAMLError as exc:
