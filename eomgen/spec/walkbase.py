@@ -107,3 +107,12 @@ class WalkBase:
             totals[rest] = totals.get(rest, sympy.Integer(0)) + coefficient
             total = totals[rest] * rest if rest.is_number else totals[rest]
             self.combined(at, whole, total, "add up to")
+
+
+def variable_power_depth(expr: sympy.Expr) -> int:
+    """How many powers with a non-numeric exponent nest inside one another in `expr`
+    (x**y**z: 2)."""
+    return max(
+        (1 + variable_power_depth(p.exp) for p in expr.atoms(sympy.Pow) if not p.exp.is_number),
+        default=0,
+    )

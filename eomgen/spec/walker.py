@@ -28,7 +28,7 @@ from eomgen.spec.numbers import (
     power_magnitude,
 )
 from eomgen.spec.scope import ARITY, CONSTANTS, FUNCTIONS, NOT_SMOOTH
-from eomgen.spec.walkbase import WalkBase
+from eomgen.spec.walkbase import WalkBase, variable_power_depth
 
 MAX_EXPONENT = 1000  # |b| in a**b, for a symbolic a too
 MAX_VARIABLE_POWERS = 4  # a**b**c**d with b, c, d not numbers: derivatives double per level
@@ -394,12 +394,3 @@ class Walker(WalkBase):
                 f"'{self.piece(node)}' must stay within the family's declared range",
             )
         return fam.element(index)
-
-
-def variable_power_depth(expr: sympy.Expr) -> int:
-    """How many powers with a non-numeric exponent nest inside one another in `expr`
-    (x**y**z: 2)."""
-    return max(
-        (1 + variable_power_depth(p.exp) for p in expr.atoms(sympy.Pow) if not p.exp.is_number),
-        default=0,
-    )
