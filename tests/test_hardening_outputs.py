@@ -161,7 +161,8 @@ def test_a_relative_xdg_cache_home_is_ignored(
     monkeypatch.setenv("XDG_CACHE_HOME", "relative")
     monkeypatch.setenv("HOME", str(tmp_path))
     monkeypatch.chdir(tmp_path)
-    assert native.build_folder() == tmp_path / ".cache" / "eomgen" / "native"
+    found = native.build_folder.__wrapped__()  # not the folder this process has cached
+    assert found == tmp_path / ".cache" / "eomgen" / "native"
     assert not (tmp_path / "relative").exists()
 
 

@@ -44,7 +44,7 @@ CASES = [
         "yaml unclosed flow list",
         "name: a\ncoordinates: [x\nkinetic: x_dot**2\n",
         (3, 8),
-        "YAML syntax: expected ',' or ']'",
+        "YAML syntax: while parsing a flow sequence (line 2), expected ',' or ']'",
         "indentation",
     ),
     (
