@@ -7,7 +7,7 @@ import math
 
 from eomgen.api import load
 from eomgen.cli_commands import overrides, progress
-from eomgen.emit.files import check_writable, write_atomically
+from eomgen.emit.files import check_writable, shown, write_atomically
 from eomgen.errors import SpecError
 
 MAX_STEPS = 10_000  # values of one sweep: each is a linearisation and an eigenvalue problem
@@ -84,6 +84,12 @@ def sweep_command(args: argparse.Namespace) -> int:
             raise SpecError(None, f"{option} must be a finite number, got {value}", "e.g. --from 0")
     if args.plot is not None:
         check_writable(args.plot, "--plot", inputs=[args.file])
+        if args.plot.suffix.lower() != ".png":
+            raise SpecError(
+                None,
+                f"--plot: '{shown(args.plot)}' is not a .png file: the plot is drawn as PNG",
+                f"e.g. --plot {shown(args.plot.with_suffix('.png').name)}",
+            )
     settings = overrides(args.set)
     if args.param in settings:
         raise SpecError(

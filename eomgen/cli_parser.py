@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import re
-import sys
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -32,7 +31,7 @@ docs/linearisation.md.
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse with eomgen's error format (the usage line, the error, a hint) and negative
+    """argparse with eomgen's error format (one error line and a hint) and negative
     numbers in exponent form (`--from -1e-3`) read as values, not as options."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
@@ -41,7 +40,6 @@ class Parser(argparse.ArgumentParser):
         self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message: str) -> NoReturn:
-        self.print_usage(sys.stderr)
         self.exit(
             2,
             f"{self.prog}: error: {message}\n"

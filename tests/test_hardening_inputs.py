@@ -117,7 +117,22 @@ def test_a_duplicate_anchor_names_both_places(
     assert main(["derive", str(path), "-o", str(tmp_path / "out")]) == 2
     message = single_error(capsys)
     assert message.startswith(f"{path}:5:")
-    assert "duplicate anchor 'v'; first occurrence (line 4), second occurrence" in message
+    assert message.endswith("YAML syntax: the anchor 'v' is defined twice (first at line 4)")
+
+
+def test_a_second_byte_order_mark_is_named(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Two concatenated files: the second mark would be read into the key '\ufeffname',
+    which prints exactly like 'name'."""
+    path = tmp_path / "twice.yaml"
+    path.write_bytes(b"\xef\xbb\xbf\xef\xbb\xbfname: osc\ncoordinates: [x]\nkinetic: x_dot**2\n")
+    assert main(["derive", str(path), "-o", str(tmp_path / "out")]) == 2
+    assert single_error(capsys) == (
+        f"{path}:1:2: error: the file contains a byte-order mark (U+FEFF) after its start"
+    )
+    path.write_bytes(b"\xef\xbb\xbfname: osc\ncoordinates: [x]\nkinetic: x_dot**2\n")
+    assert main(["derive", str(path), "-o", str(tmp_path / "out"), "-q"]) == 0
 
 
 def test_a_tower_of_variable_powers_is_refused(

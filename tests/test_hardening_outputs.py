@@ -141,7 +141,37 @@ def test_command_line_errors_have_a_hint(
         main(args)
     assert stopped.value.code == 2
     lines = error_lines(capsys)
-    assert "error: " in lines[-2] and lines[-1].startswith("  hint: `eomgen")
+    assert len(lines) == 2, lines  # no usage block before the error
+    assert "error: " in lines[0] and lines[1].startswith("  hint: `eomgen")
+
+
+def test_a_later_run_does_not_replace_another_systems_folder(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """foo_hamilton/ of the system foo_hamilton is not the hamilton form of foo; a change of
+    a system's own default form (lagrange to multipliers) is still written."""
+    out = tmp_path / "out"
+    other = oscillator(tmp_path, "foo_hamilton")
+    assert main(["derive", str(other), "-o", str(out), "-q"]) == 0
+    before = (out / "foo_hamilton" / "foo_hamilton.h").read_bytes()
+    assert main(["derive", str(oscillator(tmp_path, "foo")), "--form", "all", "-o", str(out)]) == 2
+    lines = error_lines(capsys)
+    assert "holds the lagrange form of another system" in lines[-2]
+    assert (out / "foo_hamilton" / "foo_hamilton.h").read_bytes() == before
+    assert not (out / "foo").exists()
+    constrained = other.read_text(encoding="utf-8").replace("[x]", "[x, y]").replace(
+        "x_dot**2", "(x_dot**2 + y_dot**2)"
+    )
+    other.write_text(constrained + "constraints:\n  c: {holonomic: y - x}\n", encoding="utf-8")
+    assert main(["derive", str(other), "-o", str(out), "-q"]) == 0
+    assert "form multipliers" in (out / "foo_hamilton" / "foo_hamilton.h").read_text()
+
+
+def test_a_sweep_plot_is_a_png_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["sweep", str(oscillator(tmp_path)), "--param", "k", "--from", "1", "--to", "2"]
+    assert main([*args, "--steps", "3", "--plot", str(tmp_path / "s.pdf")]) == 2
+    assert "is not a .png file" in error_lines(capsys)[-2]
+    assert not (tmp_path / "s.pdf").exists()
 
 
 def test_a_newline_in_an_output_path_is_printed_escaped(

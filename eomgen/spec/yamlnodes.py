@@ -329,15 +329,18 @@ def _convert(path: str, node: yaml.Node, text: str, done: dict[int, Node]) -> No
     return result
 
 
+BOM = re.compile("\ufeff")  # allowed as the file's first character only
+DUPLICATE_ANCHOR = re.compile(r"found duplicate anchor '?([^';]*)'?;")
 NOT_PRINTABLE = re.compile(
     "[^\x09\x0a\x0d\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]"
 )  # what YAML 1.1 allows in a stream
 
 
 def _refuse_unprintable(path: str, text: str) -> None:
-    """A control character (NUL, form feed, DEL, C1) or a lone surrogate is refused where it
-    is; the YAML reader would only name its offset."""
-    found = NOT_PRINTABLE.search(text)
+    """A control character (NUL, form feed, DEL, C1), a lone surrogate or a byte-order mark
+    after the first character is refused where it is; the YAML reader would only name its
+    offset, or read the mark as part of a key that then looks right but is unknown."""
+    found = NOT_PRINTABLE.search(text) or BOM.search(text, 1)
     if found is None:
         return
     before = text[: found.start()]
@@ -347,11 +350,11 @@ def _refuse_unprintable(path: str, text: str) -> None:
     hint = "remove it; inside double quotes a character can be written as an escape such as \\t"
     if code == 0:
         hint = "a file with NUL bytes is not text: if it is UTF-16, save it as UTF-8"
-    raise SpecError(
-        Location(path, line, column),
-        f"the file contains the control character U+{code:04X}",
-        hint,
-    )
+    what = f"the control character U+{code:04X}"
+    if code == 0xFEFF:
+        what = "a byte-order mark (U+FEFF) after its start"
+        hint = "remove it: an editor or a concatenation of files put it there"
+    raise SpecError(Location(path, line, column), f"the file contains {what}", hint)
 
 
 def read_yaml(path: str, text: str) -> Node:
@@ -364,13 +367,17 @@ def read_yaml(path: str, text: str) -> Node:
         mark = exc.problem_mark or exc.context_mark
         loc = _location(path, mark) if mark else Location(path, 1, 1)
         said = exc.problem or exc.context or "unreadable"
+        hint = "check indentation and quote expressions that contain ':' or '#'"
         if exc.context and exc.problem and exc.context_mark:
             said = f"{exc.context} (line {exc.context_mark.line + 1}), {exc.problem}"
-        raise SpecError(
-            loc,
-            f"YAML syntax: {said}",
-            "check indentation and quote expressions that contain ':' or '#'",
-        ) from None
+        anchor = DUPLICATE_ANCHOR.match(exc.context or "")
+        if anchor and exc.context_mark:
+            said = (
+                f"the anchor '{anchor.group(1)}' is defined twice "
+                f"(first at line {exc.context_mark.line + 1})"
+            )
+            hint = "rename one of the anchors, and the aliases (*name) meant for it"
+        raise SpecError(loc, f"YAML syntax: {said}", hint) from None
     except yaml.YAMLError as exc:
         raise SpecError(
             Location(path, 1, 1), f"YAML: {exc}", "the file must be one YAML document"
