@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 import sympy
-from test_parser_fuzz import bounded
+from conftest import bounded
 
 from eomgen.cli import main
 from eomgen.derive.trig import trig_reduce

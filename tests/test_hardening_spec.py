@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import ast
 import math
-import signal
 import warnings
 from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import pytest
 import sympy
-from conftest import FIRST_ORDER, REPO, SYSTEMS
+from conftest import FIRST_ORDER, REPO, SYSTEMS, bounded
 
 import eomgen
 from eomgen.errors import SpecError
@@ -45,23 +43,6 @@ def refused(tmp_path: Path, text: str) -> SpecError:
 def at(err: SpecError) -> tuple[int, int]:
     assert err.location is not None
     return err.location.line, err.location.column
-
-
-@contextmanager
-def no_hang(seconds: int = 60) -> Iterator[None]:
-    """Fail instead of hanging: each guarded load takes well under a second here, and
-    took minutes or forever before the limits (not a timing test: a hang detector)."""
-
-    def stop(signum: int, frame: object) -> None:
-        raise TimeoutError(f"still running after {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, stop)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 # -- numbers: every constant is a finite real double, refused at its token ------------------
@@ -491,7 +472,7 @@ ALIAS_BOMB = (
 def test_resource_limits_are_refused_before_symbolic_work(
     tmp_path: Path, text: str, where: tuple[int, int], message: str
 ) -> None:
-    with no_hang():
+    with bounded():
         err = refused(tmp_path, text)
     assert message in err.message
     assert at(err) == where
@@ -504,7 +485,7 @@ def test_a_file_over_256_kib_is_refused(tmp_path: Path) -> None:
 
 def test_the_expressions_of_one_file_share_a_budget(tmp_path: Path) -> None:
     outputs = "".join(f"  o{k}: sum(sin(x + {k}*i), i, 1, 250)\n" for k in range(1, 6))
-    with no_hang():
+    with bounded():
         err = refused(tmp_path, HEAD + "kinetic: m/2*x_dot**2\noutputs:\n" + outputs)
     assert "call math functions too often together" in err.message
     assert at(err)[0] == 10  # the fifth output: four have made 1000 distinct calls
@@ -693,7 +674,7 @@ def test_sympy_failing_on_an_odd_constant_is_a_located_error(tmp_path: Path) -> 
 def test_a_root_of_huge_degree_of_a_number_is_refused_without_hanging(tmp_path: Path) -> None:
     # found by tests/test_parser_fuzz.py: deciding whether acos(2**(p/10**301)) is real asked
     # SymPy for the minimal polynomial of a number of degree 10**301
-    with no_hang():
+    with bounded():
         err = refused(tmp_path, HEAD + "kinetic: m/2*x_dot**2 + x*acos(524288**1.05e-285)\n")
     assert "root of degree above 1000" in err.message
     assert at(err) == (4, 32)

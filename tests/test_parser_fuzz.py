@@ -15,13 +15,10 @@ from __future__ import annotations
 
 import math
 import os
-import signal
-from collections.abc import Iterator
-from contextlib import contextmanager
 
 import pytest
 import sympy
-from conftest import FIRST_ORDER, SYSTEMS
+from conftest import FIRST_ORDER, SYSTEMS, bounded
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -48,22 +45,6 @@ SCOPE = Scope(
     real_powers=True,
 )
 IN_SCOPE = set(NAMES.values()) | set(Q.values())
-
-
-@contextmanager
-def bounded(seconds: int = 30) -> Iterator[None]:
-    """Turn a hang into a failure (one example takes milliseconds)."""
-
-    def stop(signum: int, frame: object) -> None:
-        raise TimeoutError(f"no answer after {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, stop)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 def check_parse(text: str) -> None:
