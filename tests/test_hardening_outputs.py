@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from eomgen.check import native
+from eomgen.check.runner import _import
 from eomgen.cli import main
 
 OSCILLATOR = (
@@ -111,6 +112,11 @@ def test_a_regular_mass_matrix_of_very_different_masses_derives(
         encoding="utf-8",
     )
     assert main(["derive", str(path), "-o", str(tmp_path / "out"), "-q"]) == 0, capsys.readouterr()
+    module = _import(tmp_path / "out" / "scaled" / "scaled.py", "scaled_mass")
+    x = np.array([0.3, -0.2, 0.0, 0.0])
+    mass = np.array([[1e9, 1e-9], [1e-9, 1e-8]])  # ∂²T/∂q̇²
+    want = np.linalg.solve(mass, -x[:2])  # F = -∂V/∂q at rest
+    np.testing.assert_allclose(module.rhs(0.0, x)[2:], want, rtol=1e-12)
 
 
 def test_a_sweep_refuses_to_set_the_swept_parameter(

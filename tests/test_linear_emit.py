@@ -14,7 +14,7 @@ import pytest
 from conftest import REPO
 
 import eomgen
-from eomgen.check.native import compiler
+from eomgen.check.native import compile_library
 from eomgen.check.runner import _import
 from eomgen.linear import base_form, linearize
 from eomgen.linear.emit import linear_files
@@ -51,23 +51,8 @@ def _emit(name: str, overrides: dict[str, float], folder: Path) -> tuple[eomgen.
 
 
 def _native(header: Path, name: str) -> ctypes.CDLL:
-    source = header.parent / "wrapper.c"
-    source.write_text(WRAPPER.format(name=name, upper=name.upper()), encoding="utf-8")
     library = header.parent / "wrapper.so"
-    command = [
-        compiler(),
-        "-O2",
-        "-std=c99",
-        "-ffp-contract=off",
-        "-fPIC",
-        "-shared",
-        f"-I{header.parent}",
-        str(source),
-        "-o",
-        str(library),
-        "-lm",
-    ]
-    subprocess.run(command, check=True, capture_output=True)
+    compile_library(header, WRAPPER.format(name=name, upper=name.upper()), library)
     return ctypes.CDLL(str(library))
 
 

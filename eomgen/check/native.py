@@ -108,7 +108,7 @@ def build_folder() -> Path:
     return scratch
 
 
-def _compile(header: Path, source: str, library: Path) -> None:
+def compile_library(header: Path, source: str, library: Path) -> None:
     """Compile the wrapper `source` of `header` into `library`, atomically (a partial file
     renamed into place), so a concurrent or interrupted build never leaves half a library."""
     wrapper = library.with_suffix(".c")
@@ -163,11 +163,11 @@ class NativeModel:
         library = build / f"{name}-{digest}.so"
         self.library = library
         if not _mine(library, stat.S_ISREG, stat.S_IWGRP | stat.S_IWOTH):  # only we may write it
-            _compile(header, source, library)
+            compile_library(header, source, library)
         try:
             self._lib = ctypes.CDLL(str(library))
         except OSError:  # a damaged library in our own cache (a full disk, an interrupted copy)
-            _compile(header, source, library)
+            compile_library(header, source, library)
             try:
                 self._lib = ctypes.CDLL(str(library))
             except OSError as exc:

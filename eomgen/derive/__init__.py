@@ -25,6 +25,9 @@ FORMS: dict[str, Callable[[Model], Equations]] = {
 }
 
 
+DEFAULT_FORMS = frozenset({"lagrange", "multipliers", "first_order"})  # what default_form gives
+
+
 def default_form(model: Model) -> str:
     """Euler–Lagrange for an unconstrained system, multipliers for a constrained one, and
     first_order for a file that gives ẋ = f(x, t) directly."""

@@ -203,13 +203,13 @@ def _without_properties(path: str, text: str, node: yaml.Node) -> yaml.Node:
     mark = node.start_mark
     index, line, column = mark.index, mark.line, mark.column
     while index < node.end_mark.index and text[index] in "&!":
-        first = index
+        first, first_column = index, column
         while index < len(text) and not text[index].isspace() and text[index] not in "[{":
             index, column = index + 1, column + 1
         if text[first] == "!":
             tag = text[first:index]
             raise SpecError(
-                Location(path, line + 1, column - (index - first) + 1),
+                Location(path, line + 1, first_column + 1),
                 f"YAML tag '{short(tag)}': tags are not used in system files",
                 "remove the tag; quote a value that is meant as text",
             )
