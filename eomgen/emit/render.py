@@ -11,6 +11,9 @@ from pathlib import Path
 import jinja2
 
 from eomgen.emit.c import c_context
+from eomgen.emit.jacobian import jacobian_plan
+from eomgen.emit.jacobian_c import jacobian_c_context
+from eomgen.emit.jacobian_numpy import jacobian_numpy_context
 from eomgen.emit.numpy_module import numpy_context
 from eomgen.emit.plan import plan
 from eomgen.equations import Equations
@@ -102,10 +105,14 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
         raise ValueError(f"unknown target '{unknown[0]}'")
     env = environment()
     shared = plan(eqs)
+    jacobians = jacobian_plan(eqs)
     files: dict[str, str] = {}
     if "c" in targets:
         files[f"{eqs.name}.h"] = env.get_template("c/header.h.j2").render(
-            banner=banner(eqs), description=_description(eqs), **c_context(eqs, shared)
+            banner=banner(eqs),
+            description=_description(eqs),
+            jac=jacobian_c_context(eqs, shared, jacobians),
+            **c_context(eqs, shared),
         )
     if "numpy" in targets:
         unpack = "\n".join(
@@ -124,6 +131,7 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
             unpack=unpack,
             unpack_columns=columns,
             unpack_accel=accel,
+            jacn=jacobian_numpy_context(eqs, shared, jacobians),
             **numpy_context(eqs, shared),
         )
     return files
