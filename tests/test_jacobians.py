@@ -29,6 +29,7 @@ import eomgen.emit.ldl
 from eomgen.api import generated_files, load
 from eomgen.check import native
 from eomgen.derive import applicable_forms
+from eomgen.emit.jacobian import jacobian_plan
 from eomgen.equations import Equations
 
 SLOW = {"transmission_line", "caldeira_leggett"}  # 500-state systems: render and compile > 10 s
@@ -296,13 +297,13 @@ def test_a_chain_has_the_tridiagonal_pattern(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_the_transmission_line_pattern_is_sparse(tmp_path: Path) -> None:
+def test_the_transmission_line_pattern_is_sparse() -> None:
     """500 masses: 2002 entries of the 1002² of ∂ẋ/∂x, one of ∂ẋ/∂u (the force on q[0])."""
     eqs = load(REPO / "systems" / "transmission_line.yaml").derive()
-    module = emit(eqs, tmp_path).module
-    n, nnz = module.NQ, module.JAC_X_NNZ
-    assert nnz == n + 3 * n - 2
-    assert (module.JAC_U_ROWS.tolist(), module.JAC_U_COLS.tolist()) == ([n], [0])
+    by_x, by_u, _ = jacobian_plan(eqs).jacobians
+    n = eqs.nq
+    assert len(by_x.cells) == n + 3 * n - 2
+    assert by_u.cells == ((n, 0),)
 
 
 def test_numpy_batches_and_argument_checks(tmp_path: Path) -> None:

@@ -55,8 +55,7 @@ class Jacobian:
 class JacobianPlan:
     """The three Jacobians of one Equations and what they share at one state."""
 
-    nz: int
-    first: int  # unknowns of the first solve (nz for a single solve)
+    first: int  # unknowns of the first solve (all of them for a single solve)
     mass_cells: tuple[Cell, ...]  # the upper triangle of M, row by row: the "m" slots
     rate_cells: tuple[Cell, ...]  # (row i of ẋ, unknown k) of ∂R/∂z's non-zeros, row by row
     coupling_cells: tuple[Cell, ...]  # (row r >= first, unknown m < first) of ∂F/∂z, row by row
@@ -73,20 +72,21 @@ class JacobianPlan:
             if any((k, j) in jac.solved_cells for k in rates.get(i, ()))
         ]
 
-    @staticmethod
-    def products(
-        jac: Jacobian, targets: Sequence[Cell], left: Sequence[Cell]
-    ) -> list[tuple[int, int, Cell]]:
-        """(e, a, (k, j)) for each term left[a] Y[k, j] of the sums
-        target[e] += Σ_k left[i, k] Y[k, j] over the cells (i, j) = targets[e], in order of e."""
-        rows = _rows(left)
-        where = {cell: a for a, cell in enumerate(left)}
-        return [
-            (e, where[i, k], (k, j))
-            for e, (i, j) in enumerate(targets)
-            for k in rows.get(i, ())
-            if (k, j) in jac.solved_cells
-        ]
+
+def products(
+    jac: Jacobian, targets: Sequence[Cell], left: Sequence[Cell]
+) -> list[tuple[int, int, Cell]]:
+    """(e, a, (k, j)) for each term left[a] Y[k, j] of the sums
+    target[e] += Σ_k left[i, k] Y[k, j] over the cells (i, j) = targets[e], in order of e, with
+    Y = ∂z/∂w of `jac` (left: ∂R/∂z, or ∂F/∂z of a two-stage form, by their cells)."""
+    rows = _rows(left)
+    where = {cell: a for a, cell in enumerate(left)}
+    return [
+        (e, where[i, k], (k, j))
+        for e, (i, j) in enumerate(targets)
+        for k in rows.get(i, ())
+        if (k, j) in jac.solved_cells
+    ]
 
 
 def _rows(cells: Iterable[Cell]) -> dict[int, list[int]]:
@@ -131,7 +131,6 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
         + [to_sympy(coupling[c]) for c in coupling_cells],
     )
     return JacobianPlan(
-        nz,
         first,
         tuple(upper),
         tuple(rate_cells),

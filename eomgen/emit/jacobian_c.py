@@ -106,7 +106,6 @@ def _function(eqs: Equations, jp: JacobianPlan, jac: Jacobian) -> dict[str, Any]
         "argument": jac.argument,
         "upper": jac.argument.upper(),
         "width": WIDTHS[jac.argument],
-        "columns": jac.columns,
         "nnz": len(jac.cells),
         "rows": int_table([i for i, _ in jac.cells], " " * 4),
         "cols": int_table([j for _, j in jac.cells], " " * 4),

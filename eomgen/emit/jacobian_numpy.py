@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from eomgen.emit.jacobian import Cell, Jacobian, JacobianPlan
+from eomgen.emit.jacobian import Cell, Jacobian, JacobianPlan, products
 from eomgen.emit.jacobian_c import int_table
 from eomgen.emit.layout import argument_names
 from eomgen.emit.plan import Plan, Slot
@@ -102,8 +102,8 @@ def _function(
         "ng": len(g_cells),
         "ny": len(y_cells),
         "solves": solves,
-        "coupling": _sums(jp.products(jac, g_cells, jp.coupling_cells), y_index),
-        "rates": _sums(jp.products(jac, jac.cells, jp.rate_cells), y_index),
+        "coupling": _sums(products(jac, g_cells, jp.coupling_cells), y_index),
+        "rates": _sums(products(jac, jac.cells, jp.rate_cells), y_index),
         "block": print_function(jac.function, PyPrinter(names), slot),
     }
 
