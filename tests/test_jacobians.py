@@ -308,7 +308,8 @@ def test_the_transmission_line_pattern_is_sparse() -> None:
 
 def test_numpy_batches_and_argument_checks(tmp_path: Path) -> None:
     """One state gives (nnz,), a batch (..., nnz), the same numbers as one state at a time,
-    p and t broadcast as in rhs, and a wrong last axis is refused as rhs refuses it."""
+    p and t broadcast as in rhs, a wrong last axis is refused as rhs refuses it, an empty batch
+    gives no values and a NaN state NaN in its own values only."""
     module = _system("pendulum_free_pivot", None, tmp_path).module
     x = states(module)[0]
     one = module.jacobian_x(0.3, x[0])
@@ -326,6 +327,14 @@ def test_numpy_batches_and_argument_checks(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="x must have shape"):
         module.jacobian_x(0.3, x[:, :-1])
     assert module.jacobian_u(0.3, x).shape == (3, 0)
+    assert module.jacobian_x(0.3, x[:0]).shape == (0, module.JAC_X_NNZ)
+    bad = x.copy()
+    bad[1, 1] = np.nan  # theta: NaN in that state's values only
+    with np.errstate(invalid="ignore"):
+        mixed = module.jacobian_x(0.3, bad)
+    assert np.isnan(mixed[1]).any() and not np.isnan(mixed[[0, 2]]).any()
+    scale = np.abs(batch).max()  # the NaN may send its block of states from LDLᵀ to LU
+    assert np.allclose(mixed[[0, 2]], batch[0, [0, 2]], rtol=1e-12, atol=1e-12 * scale)
 
 
 def test_a_singular_mass_matrix(tmp_path: Path) -> None:
