@@ -41,6 +41,9 @@ SMALL = {  # the big golden headers, and the (system, form) they are emitted aga
 }
 LINEAR = ["spring_pendulum", "transmission_line"]  # emitted with --form linear (n = 3)
 CONSTANT_M = {"well_potential", "well_potential_hamilton"}  # M = 1: never singular
+# the functions whose status is compared with NumPy's
+CHECKED = {"mass_matrix", "forcing", "solve", "rhs", "outputs", "matrices"}
+CHECKED |= {"jacobian_x", "jacobian_u", "jacobian_p"}
 FUNCTION = re.compile(r"static inline (?:int|void) (\w+)\([^)]*\)\s*\{")
 
 # What the driver does with each function of a header; {n} is the lower-case name, {N} upper.
@@ -80,6 +83,14 @@ CALLS = {
       free(lu); free(dxdt); free(z); free(piv); }}""",
     "rhs_factored": "",  # with mass_factor
     "solve_factored": "",
+    **{
+        f"jacobian_{w}": f"""
+    {{{{ double *v = vec({{N}}_JAC_{w.upper()}_NNZ);
+      report("jacobian_{w}", {{n}}_jacobian_{w}(t, x, p, u, v)); free(v); }}}}"""
+        for w in "xup"
+    },
+    "jacobian_factor": "",  # with the Jacobians
+    "jacobian_column": "",
 }
 LINEAR_CALLS = {
     "": """
@@ -295,7 +306,7 @@ def test_every_header_runs_clean_under_asan_and_ubsan(compiled: list[Header]) ->
         assert {label for label, _ in statuses} == set(cases), name
         for (label, function), status in statuses.items():
             assert status in (0, 1), (name, label, function)
-            if function not in ("mass_matrix", "forcing", "solve", "rhs", "outputs", "matrices"):
+            if function not in CHECKED:
                 continue
             raised, finite = _numpy(header.module, function, cases[label])
             if (raised and status != 1) or (status == 1 and not raised and finite):
