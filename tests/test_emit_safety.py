@@ -261,6 +261,10 @@ WRITES = {
     "lu_factor": ["A[{U}_MASS_SIZE]", "piv[{U}_NZ]"],
     "mass_factor": ["lu[{U}_MASS_SIZE]", "piv[{U}_NZ]"],
     "rhs_factored": ["dxdt[{U}_NX]"],
+    "jacobian_x": ["values[{U}_JAC_X_NNZ]"],
+    "jacobian_u": ["values[{U}_JAC_U_NNZ]"],
+    "jacobian_p": ["values[{U}_JAC_P_NNZ]"],
+    "jacobian_factor": ["z[{U}_NZ]", "_d[{U}_NZ]"],
 }
 HEADERS = sorted(p for p in (REPO / "generated").glob("*/*.h"))
 
