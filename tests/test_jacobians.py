@@ -6,9 +6,13 @@ Differences: D(h) = (f(w + h) − f(w − h))/2h and R = (4 D(h/2) − D(h))/3 w
 (1 where w = 0), have a truncation error of order h⁴ f⁽⁵⁾, about 1e-12 of f's own size, and a
 rounding error of about 3 ε |f| / h ~ 1e-12 |f| / s, so R matches the Jacobian to about 1e-11 of
 the row's size |f_i| + Σ_j |J_ij| s_j (the change of f_i over relative changes of the w_j); the
-tolerance, 1e-8 of that size, leaves a margin for large higher derivatives. C and NumPy run
+tolerance, 1e-8 of that size, leaves a margin for large higher derivatives, and grows with
+cond(M) where the rhs's own rounding in its solve dominates (difference_tol). C and NumPy run
 the same arithmetic but for the solve of M (LDLᵀ or LU in C, LAPACK in NumPy): 1e-12 of the row's
-largest entry. A row's size is at least FLOOR of the largest row's (see floored).
+largest entry, or 10 cond(M) ε. A row's size is at least FLOOR of the largest row's (floored).
+Measured: errors up to 4e-9 against the differences (the ball on the turntable, Hamiltonian
+form, cond(M) ≈ 2e3: tolerance 2.2e-8) and up to 1.4e-12 between C and NumPy (the rolling disc,
+cond(M) ≈ 1.4e4: tolerance 3e-11).
 """
 
 from __future__ import annotations

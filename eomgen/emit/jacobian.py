@@ -90,6 +90,7 @@ def products(
 
 
 def _rows(cells: Iterable[Cell]) -> dict[int, list[int]]:
+    """The columns of `cells` by row."""
     rows: dict[int, list[int]] = {}
     for i, k in cells:
         rows.setdefault(i, []).append(k)
@@ -221,6 +222,7 @@ def _matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) -> dict[C
 
 
 def _partials(expr: EngineExpr, position: Mapping[EngineExpr, int]) -> dict[int, EngineExpr]:
+    """{j: ∂expr/∂w_j} for the symbols w_j of `position` that expr has, zeros left out."""
     present = sorted((s for s in free_symbols(expr) if s in position), key=lambda s: position[s])
     result = {}
     for s, d in zip(present, gradient(expr, present)):
