@@ -4,9 +4,10 @@ import eomgen
 system = eomgen.load("systems/spring_pendulum.yaml")
 eqs = system.derive()              # Equations: M q_ddot = F, outputs, ...
 eomgen.generate(eqs, "c", "generated")  # writes generated/spring_pendulum/spring_pendulum.h
+model = eomgen.compile(eqs)        # the C in a shared library: model.rhs(t, x), rhs_batch
 """
 
-from eomgen.api import System, generate, load
+from eomgen.api import CompiledModel, System, compile, generate, load
 from eomgen.version import __version__
 
-__all__ = ["System", "__version__", "generate", "load"]
+__all__ = ["CompiledModel", "System", "__version__", "compile", "generate", "load"]

@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from eomgen.analysis.conservation import parse_integrals
+from eomgen.compiled import CompiledModel, compile_equations
 from eomgen.derive import FORMS
 from eomgen.derive.hamilton import hamiltonian
 from eomgen.emit.files import write_atomically
@@ -36,4 +37,27 @@ def generate(eqs: Equations, target: str, out_dir: str | Path) -> list[Path]:
     return sorted(files)
 
 
-__all__ = ["FORMS", "System", "generate", "generated_files", "hamiltonian", "load"]
+def compile(
+    source: str | Path | System | Equations,
+    form: str | None = None,
+    overrides: Mapping[str, float] | None = None,
+) -> CompiledModel:
+    """The compiled Python entry of a system file, a loaded System or derived Equations:
+    the emitted C built into a shared library (cached by the header's hash, so a second call
+    costs the derivation only). `form` and `overrides` apply to a file or a System."""
+    if isinstance(source, Equations):
+        return compile_equations(source)
+    system = source if isinstance(source, System) else load(source, overrides)
+    return system.compile(form)
+
+
+__all__ = [
+    "FORMS",
+    "CompiledModel",
+    "System",
+    "compile",
+    "generate",
+    "generated_files",
+    "hamiltonian",
+    "load",
+]

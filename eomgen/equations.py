@@ -54,6 +54,7 @@ class Equations:
     state_idents: tuple[str, ...]  # C-safe names of the states, in x order
     parameters: tuple[sympy.Symbol, ...]
     parameter_defaults: tuple[float, ...]
+    parameter_notes: tuple[tuple[str, str], ...]  # each parameter's (units, description)
     channels: tuple[sympy.Symbol, ...]
     kinematics: tuple[sympy.Expr, ...]
     mass: dict[tuple[int, int], sympy.Expr]  # the non-zero entries M[i, j]; M is symmetric

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import sympy
 
 from eomgen.analysis.report import Analysis, analyse
+from eomgen.compiled import CompiledModel, compile_equations
 from eomgen.derive import derive
 from eomgen.derive.hamilton import hamiltonian
 from eomgen.equations import Equations
@@ -43,3 +44,9 @@ class System:
         """Conservation, constraint integrability and time reversal (docs/analysis.md);
         `eomgen.analysis.report.markdown` prints the result as `eomgen analyse` does."""
         return analyse(self.model)
+
+    def compile(self, form: str | None = None) -> CompiledModel:
+        """Derive one form, emit its C header and build it into a shared library (cached by
+        the header's hash): rhs, outputs, their *_batch variants and more, called from
+        Python through eomgen.compiled.CompiledModel."""
+        return compile_equations(self.derive(form))

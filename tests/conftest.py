@@ -9,6 +9,9 @@ from pathlib import Path
 
 import pytest
 
+from eomgen.check.context import _import
+from eomgen.compiled import CompiledModel, Shape
+
 REPO = Path(__file__).resolve().parents[1]
 SYSTEMS = sorted((REPO / "systems").glob("*.yaml"))
 FIRST_ORDER = sorted((REPO / "systems" / "first_order").glob("*.yaml"))  # ẋ = f(x) files
@@ -34,3 +37,9 @@ def bounded(seconds: int = 30) -> Iterator[None]:
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
+
+
+def golden_compiled(header: Path) -> CompiledModel:
+    """The compiled entry of a header in generated/, shaped by the NumPy module beside it."""
+    module = _import(header.with_suffix(".py"), header.stem + "_golden")
+    return CompiledModel(header, Shape.of_module(module))

@@ -6,28 +6,23 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
-from conftest import REPO
+from conftest import REPO, golden_compiled
 
-from eomgen.check.native import NativeModel, compiler
+from eomgen.check.native import compiler
+from eomgen.compiled import CompiledModel
 
 
-def _native(name: str) -> NativeModel:
-    header = REPO / "generated" / name / f"{name}.h"
-    text = header.read_text()
-    dims = {
-        k: int(text.split(f"#define {name.upper()}_{k} ")[1].split()[0])
-        for k in ("NX", "NZ", "NY", "NU")
-    }
-    return NativeModel(header, name, dims["NX"], dims["NZ"], dims["NY"], dims["NU"])
+def _native(name: str) -> CompiledModel:
+    return golden_compiled(REPO / "generated" / name / f"{name}.h")
 
 
 def test_diagonal_mass_matrix_singular_state_returns_status_1() -> None:
     native = _native("spring_pendulum")
     p = np.array([1.0, 40.0, 1.0, 9.81])  # r0 = 1: at r = -1 the bob sits on the pivot, M_theta = 0
     x = np.array([[-1.0, 0.3, 0.0, 0.1], [0.2, 0.3, 0.0, 0.1]])
-    _, status = native("rhs", np.zeros(1), x[:1], p, np.zeros((1, 0)))
+    _, status, _ = native.evaluate("rhs", np.zeros(1), x[:1], p, np.zeros((1, 0)))
     assert status == 1
-    _, status = native("rhs", np.zeros(1), x[1:], p, np.zeros((1, 0)))
+    _, status, _ = native.evaluate("rhs", np.zeros(1), x[1:], p, np.zeros((1, 0)))
     assert status == 0
 
 
@@ -35,9 +30,9 @@ def test_dense_mass_matrix_singular_state_returns_status_1() -> None:
     native = _native("pendulum_free_pivot")
     p = np.array([1.0, 0.0, 0.8, 9.81])  # no carriage mass: M is singular at theta = 0
     x = np.array([[0.0, 0.0, 0.1, 0.2]])
-    _, status = native("rhs", np.zeros(1), x, p, np.zeros((1, 0)))
+    _, status, _ = native.evaluate("rhs", np.zeros(1), x, p, np.zeros((1, 0)))
     assert status == 1
-    _, status = native("outputs", np.zeros(1), x, p, np.zeros((1, 0)))
+    _, status, _ = native.evaluate("outputs", np.zeros(1), x, p, np.zeros((1, 0)))
     assert status == 0  # the outputs of this system need no accelerations
 
 

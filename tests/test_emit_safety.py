@@ -27,7 +27,8 @@ from conftest import REPO
 from eomgen import cli
 from eomgen.api import generated_files, load
 from eomgen.check import native
-from eomgen.check.native import WRAPPER, NativeModel, compiler
+from eomgen.check.native import compiler
+from eomgen.compiled import BATCH, CompiledModel, Shape
 from eomgen.emit.printing import CPrinter, PyPrinter, double_literal
 from eomgen.emit.render import comment_text
 from eomgen.errors import ModelError
@@ -177,16 +178,18 @@ def _plant(library: Path, marker: Path) -> None:
 def _spring_pendulum() -> tuple[Path, str]:
     header = REPO / "generated" / "spring_pendulum" / "spring_pendulum.h"
     name = "spring_pendulum"
-    source = WRAPPER.format(name=name, upper=name.upper())
+    source = BATCH.format(upper=name.upper(), lower=name, header=header.name)
     digest = hashlib.sha256(header.read_bytes() + source.encode()).hexdigest()[:16]
     return header, f"{name}-{digest}.so"
 
 
-def _open(header: Path) -> NativeModel:
-    model = NativeModel(header, "spring_pendulum", 4, 2, 3, 0)
-    x = np.array([[0.1, 0.2, 0.0, 0.0]])
-    values, status = model("rhs", np.zeros(1), x, np.array([1.0, 40.0, 1.0, 9.81]), np.zeros(0))
-    assert status == 0 and np.isfinite(values).all()
+def _open(header: Path) -> CompiledModel:
+    shape = Shape(
+        "spring_pendulum", 4, 2, (1.0, 40.0, 1.0, 9.81), (), ("m", "k", "r0", "g"), (), ()
+    )
+    model = CompiledModel(header, shape)
+    values = model.rhs(0.0, np.array([0.1, 0.2, 0.0, 0.0]))
+    assert np.isfinite(values).all()
     return model
 
 
@@ -269,7 +272,8 @@ HEADERS = sorted(p for p in (REPO / "generated").glob("*/*.h"))
 def test_every_function_comment_names_its_buffer_sizes(header: Path) -> None:
     text = header.read_text(encoding="utf-8")
     name = header.stem
-    functions = re.findall(r"/\*((?:(?!\*/).)*)\*/\s*static inline \w+ (\w+)\(", text, re.S)
+    api = f"{name.upper()}_API"
+    functions = re.findall(rf"/\*((?:(?!\*/).)*)\*/\s*{api} \w+ (\w+)\(", text, re.S)
     found = {fn.removeprefix(f"{name}_"): " ".join(comment.split()) for comment, fn in functions}
     assert {"rhs", "mass_matrix", "forcing", "outputs"} <= set(found)
     for function, comment in found.items():
@@ -303,11 +307,10 @@ def test_large_and_tiny_constants_agree_in_c_and_numpy(tmp_path: Path, cache: Pa
     header.write_text(files[".h"], encoding="utf-8")
     _compiles(files[".h"], tmp_path, "numbers")
     module = _import(files[".py"], tmp_path, "numbers")
-    c_model = NativeModel(header, "numbers", eqs.nx, eqs.nz, len(eqs.outputs), 0)
+    c_model = CompiledModel(header, Shape.of(eqs))
     x = np.array([[0.75, -0.5]])
     p = np.array([2.0])
-    from_c, status = c_model("outputs", np.zeros(1), x, p, np.zeros(0))
-    assert status == 0
+    from_c = c_model.outputs_batch(0.0, x, p)
     from_numpy = np.asarray(module.outputs(0.0, x[0], p))  # type: ignore[attr-defined]
     names = list(eqs.outputs)
     for key, (_, value) in NUMBERS.items():

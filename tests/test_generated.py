@@ -14,8 +14,8 @@ import pytest
 from conftest import FIRST_ORDER, REPO, SYSTEMS
 
 from eomgen.api import generated_files, load
-from eomgen.check.native import NativeModel
 from eomgen.check.runner import _import
+from eomgen.compiled import CompiledModel, Shape
 from eomgen.derive import applicable_forms
 
 WARNINGS = ["-Wall", "-Wextra", "-Wpedantic", "-Werror"]
@@ -93,7 +93,7 @@ def test_headers_compile_cleanly(
 @pytest.mark.parametrize("header", HEADERS, ids=lambda p: p.stem)
 def test_golden_c_matches_golden_numpy(header: Path) -> None:
     module = _import(header.with_suffix(".py"), header.stem + "_golden")
-    native = NativeModel(header, header.stem, module.NX, module.NZ, module.NY, module.NU)
+    native = CompiledModel(header, Shape.of_module(module))
     rng = np.random.default_rng(7)
     x = rng.uniform(0.2, 1.2, size=(25, module.NX))
     t = rng.uniform(0.0, 2.0, size=25)
@@ -103,7 +103,7 @@ def test_golden_c_matches_golden_numpy(header: Path) -> None:
         want = np.asarray(getattr(module, function)(t, x, p, u if module.NU else None)).reshape(
             25, -1
         )
-        got, status = native(function, t, x, p, u)
+        got, status, _ = native.evaluate(function, t, x, p, u)
         assert status == 0
         if want.size == 0:  # a first-order system has no M, F; one without outputs no y
             assert got.size == 0

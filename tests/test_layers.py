@@ -20,7 +20,7 @@ LAYERS = [
     ("eomgen.equations",),
     ("eomgen.derive",),
     ("eomgen.emit",),
-    ("eomgen.check", "eomgen.linear", "eomgen.analysis", "eomgen.system"),
+    ("eomgen.check", "eomgen.compiled", "eomgen.linear", "eomgen.analysis", "eomgen.system"),
     ("eomgen.api",),
     ("eomgen.cli", "eomgen.cli_parser", "eomgen.cli_commands", "eomgen.cli_linear", "eomgen"),
 ]

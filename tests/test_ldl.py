@@ -28,7 +28,12 @@ def run_lines(lines: list[str], a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Interpret the emitted C statements on flat copies of a and b. They use five forms only:
     `X = E;`, `X -= P * Q;`, `X *= Y;`, `X /= Y;` with E a sum `Y - P * Q - ...` or `1.0 / Y`,
     and the pivot guard `if (!(...)) { _ok = 0; break; }`."""
-    arrays = {"_mat": a.ravel().copy(), "z": b.copy(), "_d": np.zeros(len(b)), "_w": np.zeros(len(b))}
+    arrays = {
+        "_mat": a.ravel().copy(),
+        "z": b.copy(),
+        "_d": np.zeros(len(b)),
+        "_w": np.zeros(len(b)),
+    }
     scalars = {"_r": 0.0}
 
     def value(token: str) -> float:
@@ -127,10 +132,10 @@ def test_indefinite_kinetic_energy_falls_back_to_pivoting_lu(tmp_path: Path) -> 
     checker = Checker(system, eqs, tmp_path / "code")
     x = np.random.default_rng(3).uniform(-1, 1, size=(8, 4))
     t, p, u = np.zeros(8), np.zeros(0), np.zeros((8, 0))
-    rhs, status = checker.native("rhs", t, x, p, u)
+    rhs, status, _ = checker.native.evaluate("rhs", t, x, p, u)
     assert status == 0
-    mass, _ = checker.native("mass_matrix", t, x, p, u)
-    forcing, _ = checker.native("forcing", t, x, p, u)
+    mass = checker.native.batch("mass_matrix", t, x, p, u)
+    forcing = checker.native.batch("forcing", t, x, p, u)
     for k in range(8):
         expected = np.linalg.solve(mass[k].reshape(2, 2), forcing[k])
         np.testing.assert_allclose(rhs[k, 2:], expected, rtol=1e-13)
@@ -177,7 +182,7 @@ def test_two_stage_fallback_to_pivoting_lu(tmp_path: Path) -> None:
     x = np.random.default_rng(5).uniform(-1, 1, size=(8, 4))
     t, p, u = np.zeros(8), np.zeros(0), np.zeros((8, 0))
     for function in ("rhs", "outputs", "forcing"):
-        native, status = checker.native(function, t, x, p, u)
+        native, status, _ = checker.native.evaluate(function, t, x, p, u)
         assert status == 0
         want = np.asarray(getattr(checker.module, function)(t, x)).reshape(8, -1)
         np.testing.assert_allclose(native, want, rtol=1e-12, atol=1e-12)

@@ -41,7 +41,7 @@ SMALL = {  # the big golden headers, and the (system, form) they are emitted aga
 }
 LINEAR = ["spring_pendulum", "transmission_line"]  # emitted with --form linear (n = 3)
 CONSTANT_M = {"well_potential", "well_potential_hamilton"}  # M = 1: never singular
-FUNCTION = re.compile(r"static inline (?:int|void) (\w+)\([^)]*\)\s*\{")
+FUNCTION = re.compile(r"[A-Z0-9_]+_API (?:int|void) (\w+)\([^)]*\)\s*\{")
 
 # What the driver does with each function of a header; {n} is the lower-case name, {N} upper.
 CALLS = {

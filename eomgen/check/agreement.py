@@ -52,14 +52,14 @@ def agreement(ctx: Context, trajectories: list[Trajectory]) -> list[Result]:
     for function in functions:
         reference = np.asarray(getattr(ctx.module, function)(t, x, p, channels))
         reference = reference.reshape(len(x), -1)
-        native, status = ctx.native(function, t, x, p, u)
+        native, status, _ = ctx.native.evaluate(function, t, x, p, u)
         scale = np.maximum(np.max(np.abs(reference), axis=1), np.finfo(float).tiny)
         errors = np.max(np.abs(native - reference), axis=1) / scale
         allowed = (
             solved if function in ("rhs", "outputs") else np.full(len(x), checks.agreement_tol)
         )
         worst = int(np.argmax(errors / allowed))
-        note = "" if status == 0 else f"C returned status {status}"
+        note = "" if status == 0 else f"M singular in C at {status} states"
         if status == 0 and allowed[worst] > checks.agreement_tol:
             note = f"cond(M) = {allowed[worst] / (SOLVE_SLACK * EPS):.2g} at the worst state"
         results.append(

@@ -13,7 +13,7 @@ import numpy as np
 import sympy
 
 from eomgen.check.evaluate import constant, evaluate
-from eomgen.check.native import NativeModel
+from eomgen.compiled import CompiledModel, Shape
 from eomgen.emit.files import write_atomically
 from eomgen.emit.render import generated_files
 from eomgen.equations import Equations
@@ -31,14 +31,7 @@ class Context:
         self.system, self.eqs = system, eqs
         write_atomically(generated_files(eqs, folder))
         self.module = _import(folder / eqs.name / f"{eqs.name}.py", eqs.name)
-        self.native = NativeModel(
-            folder / eqs.name / f"{eqs.name}.h",
-            eqs.name,
-            eqs.nx,
-            eqs.nz,
-            len(eqs.outputs),
-            len(eqs.channels),
-        )
+        self.native = CompiledModel(folder / eqs.name / f"{eqs.name}.h", Shape.of(eqs))
         self.output_symbols = {name: sympy.Symbol(name) for name in eqs.outputs}
         base = system.model.output_scope()
         names = {**base.names, **self.output_symbols}

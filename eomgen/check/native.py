@@ -1,12 +1,11 @@
-"""Compile an emitted C header into a shared library with the system compiler and call it."""
+"""The system C compiler, and the private folder where compiled libraries are kept and built
+(the libraries are loaded by eomgen.compiled)."""
 
 from __future__ import annotations
 
 import atexit
 import contextlib
-import ctypes
 import functools
-import hashlib
 import os
 import shutil
 import stat
@@ -15,35 +14,12 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
-
 from eomgen.errors import SpecError
 
-WRAPPER = """#include "{name}.h"
-#define EXPORT __attribute__((visibility("default")))
-EXPORT int eomgen_call(int which, int count, const double *t, const double *x, const double *p,
-                       const double *u, double *out)
-{{
-    int k, status = 0, width;
-    width = which == 0 ? {upper}_NX : which == 1 ? {upper}_NY : which == 2 ? {upper}_NZ * {upper}_NZ : {upper}_NZ;
-    for (k = 0; k < count; ++k) {{
-        const double *xk = x + k * {upper}_NX;
-        const double *uk = u + k * ({upper}_NU > 0 ? {upper}_NU : 1);
-        double *ok = out + k * width;
-        int s = which == 0 ? {name}_rhs(t[k], xk, p, uk, ok)
-              : which == 1 ? {name}_outputs(t[k], xk, p, uk, ok)
-              : which == 2 ? {name}_mass_matrix(t[k], xk, p, uk, ok)
-              : {name}_forcing(t[k], xk, p, uk, ok);
-        if (s != 0) status = s;
-    }}
-    return status;
-}}
-"""
 COMPILER_HINT = (
     "check that $CC (or cc) builds a C99 program; if it does, this is an eomgen bug: "
     "rerun with EOMGEN_DEBUG=1 and report it"
 )
-FUNCTIONS = {"rhs": 0, "outputs": 1, "mass_matrix": 2, "forcing": 3}
 
 
 def compiler() -> str:
@@ -62,6 +38,12 @@ def _mine(path: Path, kind: Callable[[int], bool], closed: int) -> bool:
     except OSError:
         return False
     return kind(info.st_mode) and info.st_uid == os.geteuid() and not info.st_mode & closed
+
+
+def owned_file(path: Path) -> bool:
+    """True if `path` is a regular file of this user's that no one else may write: a library
+    or header in the build folder that can be used as it is."""
+    return _mine(path, stat.S_ISREG, stat.S_IWGRP | stat.S_IWOTH)
 
 
 def _safe_ancestors(path: Path) -> bool:
@@ -150,71 +132,3 @@ def compile_library(header: Path, source: str, library: Path) -> None:
             f"cannot store the compiled library as {library}: {exc.strerror}",
             "remove what is in its place, or set EOMGEN_CACHE_DIR to another folder",
         ) from None
-
-
-class NativeModel:
-    """The emitted C functions, called through ctypes on batches of states."""
-
-    def __init__(self, header: Path, name: str, nx: int, nz: int, ny: int, nu: int) -> None:
-        self.nx, self.nz, self.ny, self.nu = nx, nz, ny, nu
-        source = WRAPPER.format(name=name, upper=name.upper())
-        digest = hashlib.sha256(header.read_bytes() + source.encode()).hexdigest()[:16]
-        build = build_folder()
-        library = build / f"{name}-{digest}.so"
-        self.library = library
-        if not _mine(library, stat.S_ISREG, stat.S_IWGRP | stat.S_IWOTH):  # only we may write it
-            compile_library(header, source, library)
-        try:
-            self._lib = ctypes.CDLL(str(library))
-        except OSError:  # a damaged library in our own cache (a full disk, an interrupted copy)
-            compile_library(header, source, library)
-            try:
-                self._lib = ctypes.CDLL(str(library))
-            except OSError as exc:
-                raise SpecError(
-                    None, f"cannot load the compiled {library.name}: {exc}", COMPILER_HINT
-                ) from None
-        self._call = self._lib.eomgen_call
-        self._call.restype = ctypes.c_int
-
-    def rhs_function(self, p: np.ndarray) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
-        """A fast single-state rhs(t, x, u) for the integrator, with preallocated buffers."""
-        params = np.ascontiguousarray(p if p.size else np.zeros(1), dtype=float)
-        out = np.zeros(self.nx)
-        t_buf = np.zeros(1)
-        x_buf = np.zeros(self.nx)
-        u_buf = np.zeros(max(self.nu, 1))
-        args = [ctypes.c_void_p(a.ctypes.data) for a in (t_buf, x_buf, params, u_buf, out)]
-        call = self._call
-
-        def rhs(t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-            t_buf[0] = t
-            x_buf[:] = x
-            if self.nu:
-                u_buf[: self.nu] = u
-            if call(0, 1, *args) != 0:
-                raise FloatingPointError(f"singular mass matrix at t = {t:.6g}")
-            return out.copy()
-
-        return rhs
-
-    def __call__(
-        self, function: str, t: np.ndarray, x: np.ndarray, p: np.ndarray, u: np.ndarray
-    ) -> tuple[np.ndarray, int]:
-        """Evaluate `function` at each row of x (shape (k, nx)); returns (values, status)."""
-        which = FUNCTIONS[function]
-        count = x.shape[0]
-        width = [self.nx, self.ny, self.nz * self.nz, self.nz][which]
-        out = np.zeros((count, width))
-        x = np.ascontiguousarray(x, dtype=float)
-        t = np.ascontiguousarray(np.broadcast_to(t, (count,)), dtype=float)
-        u = np.ascontiguousarray(
-            u.reshape(count, -1) if self.nu else np.zeros((count, 1)), dtype=float
-        )
-        p = np.ascontiguousarray(p if p.size else np.zeros(1), dtype=float)
-
-        def ptr(a: np.ndarray) -> ctypes.c_void_p:
-            return a.ctypes.data_as(ctypes.c_void_p)
-
-        status = self._call(which, count, ptr(t), ptr(x), ptr(p), ptr(u), ptr(out))
-        return out, int(status)

@@ -63,7 +63,7 @@ def integrate(ctx: Context, run: Run) -> Trajectory:
             atol=absolute_tolerance(ctx, x0, p),
             t_eval=t_eval,
         )
-    except FloatingPointError as exc:
+    except np.linalg.LinAlgError as exc:
         raise SpecError(
             run.location,
             f"run '{run.name}': {exc}",

@@ -132,6 +132,7 @@ def common_fields(model: Model, form: str) -> dict[str, Any]:
         "coordinate_names": tuple(c.name for c in model.coordinates),
         "parameters": tuple(p.symbol for p in model.parameters),
         "parameter_defaults": tuple(p.default for p in model.parameters),
+        "parameter_notes": tuple((p.units, p.description) for p in model.parameters),
         "channels": model.channels,
     }
 

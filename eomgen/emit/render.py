@@ -105,7 +105,12 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
     files: dict[str, str] = {}
     if "c" in targets:
         files[f"{eqs.name}.h"] = env.get_template("c/header.h.j2").render(
-            banner=banner(eqs), description=_description(eqs), **c_context(eqs, shared)
+            banner=banner(eqs),
+            description=_description(eqs),
+            version=__version__,
+            source_sha256=eqs.source_hash,
+            parameter_notes=[_note(*note) for note in eqs.parameter_notes],
+            **c_context(eqs, shared),
         )
     if "numpy" in targets:
         unpack = "\n".join(
@@ -127,6 +132,12 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
             **numpy_context(eqs, shared),
         )
     return files
+
+
+def _note(units: str, description: str) -> str:
+    """` [kg]: ball mass`, what a header comment adds after a parameter's default value."""
+    bracket = f" [{comment_text(units)}]" if units else ""
+    return bracket + (f": {comment_text(description)}" if description else "")
 
 
 def _description(eqs: Equations) -> str:

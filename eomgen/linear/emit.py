@@ -21,6 +21,7 @@ from eomgen.equations import Equations
 from eomgen.errors import ModelError
 from eomgen.linear import kinks
 from eomgen.model import Model
+from eomgen.version import __version__
 
 MAX_STATES = 64  # A has NX² entries: beyond this, linearise numerically (eomgen linearize)
 
@@ -146,6 +147,8 @@ def _linear_files(eqs: Equations, folder: str | Path) -> dict[Path, str]:
         "operations": {"linear": first.operations + second.operations},
         "parameter_defaults": [double_literal(v) for v in eqs.parameter_defaults],
         "banner": banner(eqs),
+        "version": __version__,
+        "source_sha256": eqs.source_hash,
     }
     env = environment()
     header = env.get_template("c/linear.h.j2").render(

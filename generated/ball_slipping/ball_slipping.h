@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define BALL_SLIPPING_EOMGEN_VERSION "0.1.0"
+#define BALL_SLIPPING_SOURCE_SHA256 "461d14e9c4056efde0b4f2cd738f0ffdbf11a58cd08de31aa252e7a20f2572d9"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define BALL_SLIPPING_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; BALL_SLIPPING_API may also be defined beforehand to any declaration prefix. */
+#ifndef BALL_SLIPPING_API
+#ifdef BALL_SLIPPING_IMPLEMENTATION
+#if defined(_WIN32)
+#define BALL_SLIPPING_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define BALL_SLIPPING_API __attribute__((visibility("default")))
+#else
+#define BALL_SLIPPING_API
+#endif
+#else
+#define BALL_SLIPPING_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -39,15 +61,15 @@ extern "C" {
 #define BALL_SLIPPING_X_PHI_DOT 8 /* phi_dot */
 #define BALL_SLIPPING_X_THETA_DOT 9 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define BALL_SLIPPING_P_M 0 /* m = 0.05 */
-#define BALL_SLIPPING_P_A 1 /* a = 0.025 */
-#define BALL_SLIPPING_P_MU 2 /* mu = 0.6666666666666666 */
-#define BALL_SLIPPING_P_G 3 /* g = 9.81 */
-#define BALL_SLIPPING_P_EPS 4 /* eps = 0.0 */
-#define BALL_SLIPPING_P_OMEGA 5 /* Omega = 1.0 */
-#define BALL_SLIPPING_P_CS 6 /* Cs = 200.0 */
-#define BALL_SLIPPING_P_V0 7 /* v0 = 0.001 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define BALL_SLIPPING_P_M 0 /* m = 0.05 [kg]: ball mass */
+#define BALL_SLIPPING_P_A 1 /* a = 0.025 [m]: ball radius */
+#define BALL_SLIPPING_P_MU 2 /* mu = 0.6666666666666666: J = mu m a**2 (2/3: hollow ball) */
+#define BALL_SLIPPING_P_G 3 /* g = 9.81 [m/s^2] */
+#define BALL_SLIPPING_P_EPS 4 /* eps = 0.0 [rad]: incline angle */
+#define BALL_SLIPPING_P_OMEGA 5 /* Omega = 1.0 [rad/s]: turntable angular velocity about k */
+#define BALL_SLIPPING_P_CS 6 /* Cs = 200.0 [N]: slip stiffness (2.256) */
+#define BALL_SLIPPING_P_V0 7 /* v0 = 0.001 [m/s]: regularisation of the slip denominator */
 
 /* Output indices in y. */
 #define BALL_SLIPPING_Y_ENERGY 0 /* energy */
@@ -61,7 +83,7 @@ extern "C" {
 #define BALL_SLIPPING_DEFAULT_PARAMETERS { 0.05, 0.025, 0.6666666666666666, 9.81, 0.0, 1.0, 200.0, 0.001 }
 
 /* Copy the default parameters into p[BALL_SLIPPING_NP]. */
-static inline void ball_slipping_default_parameters(double *p)
+BALL_SLIPPING_API void ball_slipping_default_parameters(double *p)
 {
     p[0] = 0.05;
     p[1] = 0.025;
@@ -78,7 +100,7 @@ static inline void ball_slipping_default_parameters(double *p)
  * BALL_SLIPPING_NZ x BALL_SLIPPING_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[BALL_SLIPPING_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int ball_slipping_lu_factor(double *A, int *piv)
+BALL_SLIPPING_API int ball_slipping_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = BALL_SLIPPING_NZ;
@@ -105,7 +127,7 @@ static inline int ball_slipping_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[BALL_SLIPPING_MASS_SIZE] and piv[BALL_SLIPPING_NZ] of
  * ball_slipping_lu_factor; b[BALL_SLIPPING_NZ] becomes z. */
-static inline void ball_slipping_lu_solve(const double *LU, const int *piv, double *b)
+BALL_SLIPPING_API void ball_slipping_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = BALL_SLIPPING_NZ;
@@ -122,7 +144,7 @@ static inline void ball_slipping_lu_solve(const double *LU, const int *piv, doub
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[BALL_SLIPPING_MASS_SIZE], row-major
  * BALL_SLIPPING_NZ x BALL_SLIPPING_NZ, both triangles. Returns 0. */
-static inline int ball_slipping_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+BALL_SLIPPING_API int ball_slipping_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -142,7 +164,7 @@ static inline int ball_slipping_mass_matrix(double t, const double *x, const dou
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[BALL_SLIPPING_NZ]. Returns 0. */
-static inline int ball_slipping_forcing(double t, const double *x, const double *p, const double *u, double *F)
+BALL_SLIPPING_API int ball_slipping_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = sin(x[2]);
@@ -166,7 +188,7 @@ static inline int ball_slipping_forcing(double t, const double *x, const double 
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[BALL_SLIPPING_NX] and z[BALL_SLIPPING_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int ball_slipping_solve(double t, const double *x, const double *p, const double *u,
+BALL_SLIPPING_API int ball_slipping_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[BALL_SLIPPING_NZ * BALL_SLIPPING_NZ];
@@ -245,14 +267,14 @@ static inline int ball_slipping_solve(double t, const double *x, const double *p
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[BALL_SLIPPING_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int ball_slipping_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+BALL_SLIPPING_API int ball_slipping_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return ball_slipping_solve(t, x, p, u, dxdt, dxdt + BALL_SLIPPING_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[BALL_SLIPPING_NY] (names at the BALL_SLIPPING_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int ball_slipping_outputs(double t, const double *x, const double *p, const double *u, double *y)
+BALL_SLIPPING_API int ball_slipping_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (x[5]*x[5]);

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define BALL_TURNTABLE_EOMGEN_VERSION "0.1.0"
+#define BALL_TURNTABLE_SOURCE_SHA256 "5c6827c70d323f79df5fe826729b86f3de01b0cfc4220c4d8050288d2613883f"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define BALL_TURNTABLE_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; BALL_TURNTABLE_API may also be defined beforehand to any declaration prefix. */
+#ifndef BALL_TURNTABLE_API
+#ifdef BALL_TURNTABLE_IMPLEMENTATION
+#if defined(_WIN32)
+#define BALL_TURNTABLE_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define BALL_TURNTABLE_API __attribute__((visibility("default")))
+#else
+#define BALL_TURNTABLE_API
+#endif
+#else
+#define BALL_TURNTABLE_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -39,13 +61,13 @@ extern "C" {
 #define BALL_TURNTABLE_X_PHI_DOT 8 /* phi_dot */
 #define BALL_TURNTABLE_X_THETA_DOT 9 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define BALL_TURNTABLE_P_M 0 /* m = 1.0 */
-#define BALL_TURNTABLE_P_A 1 /* a = 0.1 */
-#define BALL_TURNTABLE_P_MU 2 /* mu = 0.6666666666666666 */
-#define BALL_TURNTABLE_P_G 3 /* g = 9.81 */
-#define BALL_TURNTABLE_P_EPS 4 /* eps = 0.05 */
-#define BALL_TURNTABLE_P_OMEGA 5 /* Omega = 0.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define BALL_TURNTABLE_P_M 0 /* m = 1.0 [kg]: ball mass */
+#define BALL_TURNTABLE_P_A 1 /* a = 0.1 [m]: ball radius */
+#define BALL_TURNTABLE_P_MU 2 /* mu = 0.6666666666666666: J = mu m a**2 (2/3: the hollow ball of Example 2.22) */
+#define BALL_TURNTABLE_P_G 3 /* g = 9.81 [m/s^2] */
+#define BALL_TURNTABLE_P_EPS 4 /* eps = 0.05 [rad]: incline angle */
+#define BALL_TURNTABLE_P_OMEGA 5 /* Omega = 0.0 [rad/s]: turntable angular velocity about k */
 
 /* Multiplier indices in z (after the BALL_TURNTABLE_NS speed derivatives). */
 #define BALL_TURNTABLE_Z_LAMBDA_ROLL_I 5 /* lambda_roll_i */
@@ -70,7 +92,7 @@ extern "C" {
 #define BALL_TURNTABLE_DEFAULT_PARAMETERS { 1.0, 0.1, 0.6666666666666666, 9.81, 0.05, 0.0 }
 
 /* Copy the default parameters into p[BALL_TURNTABLE_NP]. */
-static inline void ball_turntable_default_parameters(double *p)
+BALL_TURNTABLE_API void ball_turntable_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.1;
@@ -85,7 +107,7 @@ static inline void ball_turntable_default_parameters(double *p)
  * BALL_TURNTABLE_NZ x BALL_TURNTABLE_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[BALL_TURNTABLE_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int ball_turntable_lu_factor(double *A, int *piv)
+BALL_TURNTABLE_API int ball_turntable_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = BALL_TURNTABLE_NZ;
@@ -112,7 +134,7 @@ static inline int ball_turntable_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[BALL_TURNTABLE_MASS_SIZE] and piv[BALL_TURNTABLE_NZ] of
  * ball_turntable_lu_factor; b[BALL_TURNTABLE_NZ] becomes z. */
-static inline void ball_turntable_lu_solve(const double *LU, const int *piv, double *b)
+BALL_TURNTABLE_API void ball_turntable_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = BALL_TURNTABLE_NZ;
@@ -129,7 +151,7 @@ static inline void ball_turntable_lu_solve(const double *LU, const int *piv, dou
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[BALL_TURNTABLE_MASS_SIZE], row-major
  * BALL_TURNTABLE_NZ x BALL_TURNTABLE_NZ, both triangles. Returns 0. */
-static inline int ball_turntable_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+BALL_TURNTABLE_API int ball_turntable_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -158,7 +180,7 @@ static inline int ball_turntable_mass_matrix(double t, const double *x, const do
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[BALL_TURNTABLE_NZ]. Returns 0. */
-static inline int ball_turntable_forcing(double t, const double *x, const double *p, const double *u, double *F)
+BALL_TURNTABLE_API int ball_turntable_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = sin(x[3]);
@@ -183,7 +205,7 @@ static inline int ball_turntable_forcing(double t, const double *x, const double
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[BALL_TURNTABLE_NX] and z[BALL_TURNTABLE_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int ball_turntable_solve(double t, const double *x, const double *p, const double *u,
+BALL_TURNTABLE_API int ball_turntable_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ];
@@ -310,7 +332,7 @@ static inline int ball_turntable_solve(double t, const double *x, const double *
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[BALL_TURNTABLE_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int ball_turntable_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+BALL_TURNTABLE_API int ball_turntable_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[BALL_TURNTABLE_NZ];
     return ball_turntable_solve(t, x, p, u, dxdt, z);
@@ -318,7 +340,7 @@ static inline int ball_turntable_rhs(double t, const double *x, const double *p,
 
 /* Outputs y(x, t, p, u): writes y[BALL_TURNTABLE_NY] (names at the BALL_TURNTABLE_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int ball_turntable_outputs(double t, const double *x, const double *p, const double *u, double *y)
+BALL_TURNTABLE_API int ball_turntable_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[BALL_TURNTABLE_NX], _z[BALL_TURNTABLE_NZ];
     if (ball_turntable_solve(t, x, p, u, _dx, _z) != 0) return 1;

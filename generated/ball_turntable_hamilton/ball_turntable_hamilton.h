@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define BALL_TURNTABLE_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define BALL_TURNTABLE_HAMILTON_SOURCE_SHA256 "5c6827c70d323f79df5fe826729b86f3de01b0cfc4220c4d8050288d2613883f"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define BALL_TURNTABLE_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; BALL_TURNTABLE_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef BALL_TURNTABLE_HAMILTON_API
+#ifdef BALL_TURNTABLE_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define BALL_TURNTABLE_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define BALL_TURNTABLE_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define BALL_TURNTABLE_HAMILTON_API
+#endif
+#else
+#define BALL_TURNTABLE_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -39,13 +61,13 @@ extern "C" {
 #define BALL_TURNTABLE_HAMILTON_X_P_PHI 8 /* p_phi */
 #define BALL_TURNTABLE_HAMILTON_X_P_THETA 9 /* p_theta */
 
-/* Parameter indices in p (default value in the comment). */
-#define BALL_TURNTABLE_HAMILTON_P_M 0 /* m = 1.0 */
-#define BALL_TURNTABLE_HAMILTON_P_A 1 /* a = 0.1 */
-#define BALL_TURNTABLE_HAMILTON_P_MU 2 /* mu = 0.6666666666666666 */
-#define BALL_TURNTABLE_HAMILTON_P_G 3 /* g = 9.81 */
-#define BALL_TURNTABLE_HAMILTON_P_EPS 4 /* eps = 0.05 */
-#define BALL_TURNTABLE_HAMILTON_P_OMEGA 5 /* Omega = 0.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define BALL_TURNTABLE_HAMILTON_P_M 0 /* m = 1.0 [kg]: ball mass */
+#define BALL_TURNTABLE_HAMILTON_P_A 1 /* a = 0.1 [m]: ball radius */
+#define BALL_TURNTABLE_HAMILTON_P_MU 2 /* mu = 0.6666666666666666: J = mu m a**2 (2/3: the hollow ball of Example 2.22) */
+#define BALL_TURNTABLE_HAMILTON_P_G 3 /* g = 9.81 [m/s^2] */
+#define BALL_TURNTABLE_HAMILTON_P_EPS 4 /* eps = 0.05 [rad]: incline angle */
+#define BALL_TURNTABLE_HAMILTON_P_OMEGA 5 /* Omega = 0.0 [rad/s]: turntable angular velocity about k */
 
 /* Multiplier indices in z (after the BALL_TURNTABLE_HAMILTON_NS speed derivatives). */
 #define BALL_TURNTABLE_HAMILTON_Z_LAMBDA_ROLL_I 10 /* lambda_roll_i */
@@ -71,7 +93,7 @@ extern "C" {
 #define BALL_TURNTABLE_HAMILTON_DEFAULT_PARAMETERS { 1.0, 0.1, 0.6666666666666666, 9.81, 0.05, 0.0 }
 
 /* Copy the default parameters into p[BALL_TURNTABLE_HAMILTON_NP]. */
-static inline void ball_turntable_hamilton_default_parameters(double *p)
+BALL_TURNTABLE_HAMILTON_API void ball_turntable_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.1;
@@ -86,7 +108,7 @@ static inline void ball_turntable_hamilton_default_parameters(double *p)
  * BALL_TURNTABLE_HAMILTON_NZ x BALL_TURNTABLE_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[BALL_TURNTABLE_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int ball_turntable_hamilton_lu_factor(double *A, int *piv)
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = BALL_TURNTABLE_HAMILTON_NZ;
@@ -113,7 +135,7 @@ static inline int ball_turntable_hamilton_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[BALL_TURNTABLE_HAMILTON_MASS_SIZE] and piv[BALL_TURNTABLE_HAMILTON_NZ] of
  * ball_turntable_hamilton_lu_factor; b[BALL_TURNTABLE_HAMILTON_NZ] becomes z. */
-static inline void ball_turntable_hamilton_lu_solve(const double *LU, const int *piv, double *b)
+BALL_TURNTABLE_HAMILTON_API void ball_turntable_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = BALL_TURNTABLE_HAMILTON_NZ;
@@ -130,7 +152,7 @@ static inline void ball_turntable_hamilton_lu_solve(const double *LU, const int 
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[BALL_TURNTABLE_HAMILTON_MASS_SIZE], row-major
  * BALL_TURNTABLE_HAMILTON_NZ x BALL_TURNTABLE_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int ball_turntable_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -165,12 +187,12 @@ static inline int ball_turntable_hamilton_mass_matrix(double t, const double *x,
     return 0;
 }
 
-static inline int ball_turntable_hamilton_solve(double t, const double *x, const double *p, const double *u,
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z);
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[BALL_TURNTABLE_HAMILTON_NZ]. Its second block uses
  * z[0..4], which it solves for first. Returns 0, or 1 if M is singular. */
-static inline int ball_turntable_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     double _dx[BALL_TURNTABLE_HAMILTON_NX], _z[BALL_TURNTABLE_HAMILTON_NZ];
     if (ball_turntable_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
@@ -202,7 +224,7 @@ static inline int ball_turntable_hamilton_forcing(double t, const double *x, con
 
 /* dx/dt and the unknowns z of M z = F, solved in two stages.
  * Writes dxdt[BALL_TURNTABLE_HAMILTON_NX] and z[BALL_TURNTABLE_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int ball_turntable_hamilton_solve(double t, const double *x, const double *p, const double *u,
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ];
@@ -379,7 +401,7 @@ static inline int ball_turntable_hamilton_solve(double t, const double *x, const
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[BALL_TURNTABLE_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int ball_turntable_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[BALL_TURNTABLE_HAMILTON_NZ];
     return ball_turntable_hamilton_solve(t, x, p, u, dxdt, z);
@@ -387,7 +409,7 @@ static inline int ball_turntable_hamilton_rhs(double t, const double *x, const d
 
 /* Outputs y(x, t, p, u): writes y[BALL_TURNTABLE_HAMILTON_NY] (names at the BALL_TURNTABLE_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int ball_turntable_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[BALL_TURNTABLE_HAMILTON_NX], _z[BALL_TURNTABLE_HAMILTON_NZ];
     if (ball_turntable_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

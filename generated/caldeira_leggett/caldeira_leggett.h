@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define CALDEIRA_LEGGETT_EOMGEN_VERSION "0.1.0"
+#define CALDEIRA_LEGGETT_SOURCE_SHA256 "5efed43076598d1d2ffd6acf392cecdd2ea754410afa45d97fb7a1a232e02708"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define CALDEIRA_LEGGETT_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; CALDEIRA_LEGGETT_API may also be defined beforehand to any declaration prefix. */
+#ifndef CALDEIRA_LEGGETT_API
+#ifdef CALDEIRA_LEGGETT_IMPLEMENTATION
+#if defined(_WIN32)
+#define CALDEIRA_LEGGETT_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define CALDEIRA_LEGGETT_API __attribute__((visibility("default")))
+#else
+#define CALDEIRA_LEGGETT_API
+#endif
+#else
+#define CALDEIRA_LEGGETT_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -531,10 +553,10 @@ extern "C" {
 #define CALDEIRA_LEGGETT_X_B_DOT_249 500 /* b_dot[249] */
 #define CALDEIRA_LEGGETT_X_B_DOT_250 501 /* b_dot[250] */
 
-/* Parameter indices in p (default value in the comment). */
-#define CALDEIRA_LEGGETT_P_OMEGA 0 /* Omega = 1.0 */
-#define CALDEIRA_LEGGETT_P_GAMMA 1 /* gamma = 0.1 */
-#define CALDEIRA_LEGGETT_P_OMEGA_C 2 /* omega_c = 20.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define CALDEIRA_LEGGETT_P_OMEGA 0 /* Omega = 1.0 [rad/s]: primary oscillator frequency */
+#define CALDEIRA_LEGGETT_P_GAMMA 1 /* gamma = 0.1: bath coupling */
+#define CALDEIRA_LEGGETT_P_OMEGA_C 2 /* omega_c = 20.0 [rad/s]: bath cut-off frequency */
 
 /* Output indices in y. */
 #define CALDEIRA_LEGGETT_Y_ENERGY 0 /* energy */
@@ -543,7 +565,7 @@ extern "C" {
 #define CALDEIRA_LEGGETT_DEFAULT_PARAMETERS { 1.0, 0.1, 20.0 }
 
 /* Copy the default parameters into p[CALDEIRA_LEGGETT_NP]. */
-static inline void caldeira_leggett_default_parameters(double *p)
+CALDEIRA_LEGGETT_API void caldeira_leggett_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.1;
@@ -553,7 +575,7 @@ static inline void caldeira_leggett_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[CALDEIRA_LEGGETT_MASS_SIZE], row-major
  * CALDEIRA_LEGGETT_NZ x CALDEIRA_LEGGETT_NZ, both triangles. Returns 0. */
-static inline int caldeira_leggett_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+CALDEIRA_LEGGETT_API int caldeira_leggett_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -814,7 +836,7 @@ static inline int caldeira_leggett_mass_matrix(double t, const double *x, const 
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[CALDEIRA_LEGGETT_NZ]. Returns 0. */
-static inline int caldeira_leggett_forcing(double t, const double *x, const double *p, const double *u, double *F)
+CALDEIRA_LEGGETT_API int caldeira_leggett_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (p[1]*p[1]);
@@ -1325,7 +1347,7 @@ static inline int caldeira_leggett_forcing(double t, const double *x, const doub
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[CALDEIRA_LEGGETT_NX] and z[CALDEIRA_LEGGETT_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int caldeira_leggett_solve(double t, const double *x, const double *p, const double *u,
+CALDEIRA_LEGGETT_API int caldeira_leggett_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[CALDEIRA_LEGGETT_NZ];
@@ -2348,14 +2370,14 @@ static inline int caldeira_leggett_solve(double t, const double *x, const double
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[CALDEIRA_LEGGETT_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int caldeira_leggett_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+CALDEIRA_LEGGETT_API int caldeira_leggett_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return caldeira_leggett_solve(t, x, p, u, dxdt, dxdt + CALDEIRA_LEGGETT_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[CALDEIRA_LEGGETT_NY] (names at the CALDEIRA_LEGGETT_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int caldeira_leggett_outputs(double t, const double *x, const double *p, const double *u, double *y)
+CALDEIRA_LEGGETT_API int caldeira_leggett_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (p[1]*p[1]);

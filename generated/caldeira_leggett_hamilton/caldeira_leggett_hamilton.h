@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define CALDEIRA_LEGGETT_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define CALDEIRA_LEGGETT_HAMILTON_SOURCE_SHA256 "5efed43076598d1d2ffd6acf392cecdd2ea754410afa45d97fb7a1a232e02708"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define CALDEIRA_LEGGETT_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; CALDEIRA_LEGGETT_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef CALDEIRA_LEGGETT_HAMILTON_API
+#ifdef CALDEIRA_LEGGETT_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define CALDEIRA_LEGGETT_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define CALDEIRA_LEGGETT_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define CALDEIRA_LEGGETT_HAMILTON_API
+#endif
+#else
+#define CALDEIRA_LEGGETT_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -531,10 +553,10 @@ extern "C" {
 #define CALDEIRA_LEGGETT_HAMILTON_X_P_B_249 500 /* p_b[249] */
 #define CALDEIRA_LEGGETT_HAMILTON_X_P_B_250 501 /* p_b[250] */
 
-/* Parameter indices in p (default value in the comment). */
-#define CALDEIRA_LEGGETT_HAMILTON_P_OMEGA 0 /* Omega = 1.0 */
-#define CALDEIRA_LEGGETT_HAMILTON_P_GAMMA 1 /* gamma = 0.1 */
-#define CALDEIRA_LEGGETT_HAMILTON_P_OMEGA_C 2 /* omega_c = 20.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define CALDEIRA_LEGGETT_HAMILTON_P_OMEGA 0 /* Omega = 1.0 [rad/s]: primary oscillator frequency */
+#define CALDEIRA_LEGGETT_HAMILTON_P_GAMMA 1 /* gamma = 0.1: bath coupling */
+#define CALDEIRA_LEGGETT_HAMILTON_P_OMEGA_C 2 /* omega_c = 20.0 [rad/s]: bath cut-off frequency */
 
 /* Output indices in y. */
 #define CALDEIRA_LEGGETT_HAMILTON_Y_ENERGY 0 /* energy */
@@ -544,7 +566,7 @@ extern "C" {
 #define CALDEIRA_LEGGETT_HAMILTON_DEFAULT_PARAMETERS { 1.0, 0.1, 20.0 }
 
 /* Copy the default parameters into p[CALDEIRA_LEGGETT_HAMILTON_NP]. */
-static inline void caldeira_leggett_hamilton_default_parameters(double *p)
+CALDEIRA_LEGGETT_HAMILTON_API void caldeira_leggett_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.1;
@@ -554,7 +576,7 @@ static inline void caldeira_leggett_hamilton_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[CALDEIRA_LEGGETT_HAMILTON_MASS_SIZE], row-major
  * CALDEIRA_LEGGETT_HAMILTON_NZ x CALDEIRA_LEGGETT_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int caldeira_leggett_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+CALDEIRA_LEGGETT_HAMILTON_API int caldeira_leggett_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -815,7 +837,7 @@ static inline int caldeira_leggett_hamilton_mass_matrix(double t, const double *
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[CALDEIRA_LEGGETT_HAMILTON_NZ]. Returns 0. */
-static inline int caldeira_leggett_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+CALDEIRA_LEGGETT_HAMILTON_API int caldeira_leggett_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[251];
@@ -1074,7 +1096,7 @@ static inline int caldeira_leggett_hamilton_forcing(double t, const double *x, c
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[CALDEIRA_LEGGETT_HAMILTON_NX] and z[CALDEIRA_LEGGETT_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int caldeira_leggett_hamilton_solve(double t, const double *x, const double *p, const double *u,
+CALDEIRA_LEGGETT_HAMILTON_API int caldeira_leggett_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[CALDEIRA_LEGGETT_HAMILTON_NZ];
@@ -2347,7 +2369,7 @@ static inline int caldeira_leggett_hamilton_solve(double t, const double *x, con
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[CALDEIRA_LEGGETT_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int caldeira_leggett_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+CALDEIRA_LEGGETT_HAMILTON_API int caldeira_leggett_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[CALDEIRA_LEGGETT_HAMILTON_NZ];
     return caldeira_leggett_hamilton_solve(t, x, p, u, dxdt, z);
@@ -2355,7 +2377,7 @@ static inline int caldeira_leggett_hamilton_rhs(double t, const double *x, const
 
 /* Outputs y(x, t, p, u): writes y[CALDEIRA_LEGGETT_HAMILTON_NY] (names at the CALDEIRA_LEGGETT_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int caldeira_leggett_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+CALDEIRA_LEGGETT_HAMILTON_API int caldeira_leggett_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[CALDEIRA_LEGGETT_HAMILTON_NX], _z[CALDEIRA_LEGGETT_HAMILTON_NZ];
     if (caldeira_leggett_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

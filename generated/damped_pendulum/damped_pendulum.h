@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define DAMPED_PENDULUM_EOMGEN_VERSION "0.1.0"
+#define DAMPED_PENDULUM_SOURCE_SHA256 "b18751ab0a45950cf70e7cef54750e7f890bfef6e8ca18da87ec6188ab0d6ba1"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define DAMPED_PENDULUM_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; DAMPED_PENDULUM_API may also be defined beforehand to any declaration prefix. */
+#ifndef DAMPED_PENDULUM_API
+#ifdef DAMPED_PENDULUM_IMPLEMENTATION
+#if defined(_WIN32)
+#define DAMPED_PENDULUM_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define DAMPED_PENDULUM_API __attribute__((visibility("default")))
+#else
+#define DAMPED_PENDULUM_API
+#endif
+#else
+#define DAMPED_PENDULUM_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -31,11 +53,11 @@ extern "C" {
 #define DAMPED_PENDULUM_X_THETA 0 /* theta */
 #define DAMPED_PENDULUM_X_THETA_DOT 1 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define DAMPED_PENDULUM_P_M 0 /* m = 1.0 */
-#define DAMPED_PENDULUM_P_L 1 /* l = 1.0 */
-#define DAMPED_PENDULUM_P_G 2 /* g = 9.81 */
-#define DAMPED_PENDULUM_P_C 3 /* c = 0.2 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define DAMPED_PENDULUM_P_M 0 /* m = 1.0 [kg]: bob mass */
+#define DAMPED_PENDULUM_P_L 1 /* l = 1.0 [m]: rod length */
+#define DAMPED_PENDULUM_P_G 2 /* g = 9.81 [m/s^2]: gravitational acceleration */
+#define DAMPED_PENDULUM_P_C 3 /* c = 0.2 [N m s]: damping coefficient */
 
 /* Output indices in y. */
 #define DAMPED_PENDULUM_Y_ENERGY 0 /* energy */
@@ -45,7 +67,7 @@ extern "C" {
 #define DAMPED_PENDULUM_DEFAULT_PARAMETERS { 1.0, 1.0, 9.81, 0.2 }
 
 /* Copy the default parameters into p[DAMPED_PENDULUM_NP]. */
-static inline void damped_pendulum_default_parameters(double *p)
+DAMPED_PENDULUM_API void damped_pendulum_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 1.0;
@@ -56,7 +78,7 @@ static inline void damped_pendulum_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[DAMPED_PENDULUM_MASS_SIZE], row-major
  * DAMPED_PENDULUM_NZ x DAMPED_PENDULUM_NZ, both triangles. Returns 0. */
-static inline int damped_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+DAMPED_PENDULUM_API int damped_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -66,7 +88,7 @@ static inline int damped_pendulum_mass_matrix(double t, const double *x, const d
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[DAMPED_PENDULUM_NZ]. Returns 0. */
-static inline int damped_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
+DAMPED_PENDULUM_API int damped_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = -p[3]*x[1] - p[2]*p[1]*p[0]*sin(x[0]);
@@ -75,7 +97,7 @@ static inline int damped_pendulum_forcing(double t, const double *x, const doubl
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[DAMPED_PENDULUM_NX] and z[DAMPED_PENDULUM_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int damped_pendulum_solve(double t, const double *x, const double *p, const double *u,
+DAMPED_PENDULUM_API int damped_pendulum_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[DAMPED_PENDULUM_NZ];
@@ -95,14 +117,14 @@ static inline int damped_pendulum_solve(double t, const double *x, const double 
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[DAMPED_PENDULUM_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int damped_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+DAMPED_PENDULUM_API int damped_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return damped_pendulum_solve(t, x, p, u, dxdt, dxdt + DAMPED_PENDULUM_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[DAMPED_PENDULUM_NY] (names at the DAMPED_PENDULUM_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int damped_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
+DAMPED_PENDULUM_API int damped_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (x[1]*x[1]);

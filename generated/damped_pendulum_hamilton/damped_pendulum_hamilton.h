@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define DAMPED_PENDULUM_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define DAMPED_PENDULUM_HAMILTON_SOURCE_SHA256 "b18751ab0a45950cf70e7cef54750e7f890bfef6e8ca18da87ec6188ab0d6ba1"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define DAMPED_PENDULUM_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; DAMPED_PENDULUM_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef DAMPED_PENDULUM_HAMILTON_API
+#ifdef DAMPED_PENDULUM_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define DAMPED_PENDULUM_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define DAMPED_PENDULUM_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define DAMPED_PENDULUM_HAMILTON_API
+#endif
+#else
+#define DAMPED_PENDULUM_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -31,11 +53,11 @@ extern "C" {
 #define DAMPED_PENDULUM_HAMILTON_X_THETA 0 /* theta */
 #define DAMPED_PENDULUM_HAMILTON_X_P_THETA 1 /* p_theta */
 
-/* Parameter indices in p (default value in the comment). */
-#define DAMPED_PENDULUM_HAMILTON_P_M 0 /* m = 1.0 */
-#define DAMPED_PENDULUM_HAMILTON_P_L 1 /* l = 1.0 */
-#define DAMPED_PENDULUM_HAMILTON_P_G 2 /* g = 9.81 */
-#define DAMPED_PENDULUM_HAMILTON_P_C 3 /* c = 0.2 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define DAMPED_PENDULUM_HAMILTON_P_M 0 /* m = 1.0 [kg]: bob mass */
+#define DAMPED_PENDULUM_HAMILTON_P_L 1 /* l = 1.0 [m]: rod length */
+#define DAMPED_PENDULUM_HAMILTON_P_G 2 /* g = 9.81 [m/s^2]: gravitational acceleration */
+#define DAMPED_PENDULUM_HAMILTON_P_C 3 /* c = 0.2 [N m s]: damping coefficient */
 
 /* Output indices in y. */
 #define DAMPED_PENDULUM_HAMILTON_Y_ENERGY 0 /* energy */
@@ -46,7 +68,7 @@ extern "C" {
 #define DAMPED_PENDULUM_HAMILTON_DEFAULT_PARAMETERS { 1.0, 1.0, 9.81, 0.2 }
 
 /* Copy the default parameters into p[DAMPED_PENDULUM_HAMILTON_NP]. */
-static inline void damped_pendulum_hamilton_default_parameters(double *p)
+DAMPED_PENDULUM_HAMILTON_API void damped_pendulum_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 1.0;
@@ -57,7 +79,7 @@ static inline void damped_pendulum_hamilton_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[DAMPED_PENDULUM_HAMILTON_MASS_SIZE], row-major
  * DAMPED_PENDULUM_HAMILTON_NZ x DAMPED_PENDULUM_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int damped_pendulum_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -67,7 +89,7 @@ static inline int damped_pendulum_hamilton_mass_matrix(double t, const double *x
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[DAMPED_PENDULUM_HAMILTON_NZ]. Returns 0. */
-static inline int damped_pendulum_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[1];
@@ -76,7 +98,7 @@ static inline int damped_pendulum_hamilton_forcing(double t, const double *x, co
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[DAMPED_PENDULUM_HAMILTON_NX] and z[DAMPED_PENDULUM_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int damped_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
+DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[DAMPED_PENDULUM_HAMILTON_NZ];
@@ -96,7 +118,7 @@ static inline int damped_pendulum_hamilton_solve(double t, const double *x, cons
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[DAMPED_PENDULUM_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int damped_pendulum_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[DAMPED_PENDULUM_HAMILTON_NZ];
     return damped_pendulum_hamilton_solve(t, x, p, u, dxdt, z);
@@ -104,7 +126,7 @@ static inline int damped_pendulum_hamilton_rhs(double t, const double *x, const 
 
 /* Outputs y(x, t, p, u): writes y[DAMPED_PENDULUM_HAMILTON_NY] (names at the DAMPED_PENDULUM_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int damped_pendulum_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[DAMPED_PENDULUM_HAMILTON_NX], _z[DAMPED_PENDULUM_HAMILTON_NZ];
     if (damped_pendulum_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define EXAMPLE_2_18_EOMGEN_VERSION "0.1.0"
+#define EXAMPLE_2_18_SOURCE_SHA256 "fde93933ed89288242a09b2bad51b7b3807f8a706b7ad46b1bbd33dbc7cebf5e"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define EXAMPLE_2_18_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; EXAMPLE_2_18_API may also be defined beforehand to any declaration prefix. */
+#ifndef EXAMPLE_2_18_API
+#ifdef EXAMPLE_2_18_IMPLEMENTATION
+#if defined(_WIN32)
+#define EXAMPLE_2_18_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define EXAMPLE_2_18_API __attribute__((visibility("default")))
+#else
+#define EXAMPLE_2_18_API
+#endif
+#else
+#define EXAMPLE_2_18_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -31,7 +53,7 @@ extern "C" {
 #define EXAMPLE_2_18_X_X 0 /* x */
 #define EXAMPLE_2_18_X_Y 1 /* y */
 
-/* Parameter indices in p (default value in the comment). */
+/* Parameter indices in p (default value, [units] and description in the comment). */
 
 /* Output indices in y. */
 
@@ -39,14 +61,14 @@ extern "C" {
 #define EXAMPLE_2_18_DEFAULT_PARAMETERS { 0.0 }
 
 /* Copy the default parameters into p[EXAMPLE_2_18_NP]. */
-static inline void example_2_18_default_parameters(double *p)
+EXAMPLE_2_18_API void example_2_18_default_parameters(double *p)
 {
     (void)p;
 }
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[EXAMPLE_2_18_MASS_SIZE], row-major
  * EXAMPLE_2_18_NZ x EXAMPLE_2_18_NZ, both triangles. Returns 0. */
-static inline int example_2_18_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+EXAMPLE_2_18_API int example_2_18_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -55,7 +77,7 @@ static inline int example_2_18_mass_matrix(double t, const double *x, const doub
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[EXAMPLE_2_18_NZ]. Returns 0. */
-static inline int example_2_18_forcing(double t, const double *x, const double *p, const double *u, double *F)
+EXAMPLE_2_18_API int example_2_18_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u; (void)F;
     return 0;
@@ -63,7 +85,7 @@ static inline int example_2_18_forcing(double t, const double *x, const double *
 
 /* dx/dt = f(t, x, p, u) of a first-order system: writes dxdt[EXAMPLE_2_18_NX]. Nothing is
  * solved: z[EXAMPLE_2_18_NZ] is empty (NZ = 0, so z may be NULL). Returns 0. */
-static inline int example_2_18_solve(double t, const double *x, const double *p, const double *u,
+EXAMPLE_2_18_API int example_2_18_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     (void)t; (void)x; (void)p; (void)u; (void)z;
@@ -76,14 +98,14 @@ static inline int example_2_18_solve(double t, const double *x, const double *p,
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[EXAMPLE_2_18_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int example_2_18_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+EXAMPLE_2_18_API int example_2_18_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return example_2_18_solve(t, x, p, u, dxdt, dxdt + EXAMPLE_2_18_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[EXAMPLE_2_18_NY] (names at the EXAMPLE_2_18_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int example_2_18_outputs(double t, const double *x, const double *p, const double *u, double *y)
+EXAMPLE_2_18_API int example_2_18_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u; (void)y;
     return 0;

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define FREE_PARTICLE_POLAR_EOMGEN_VERSION "0.1.0"
+#define FREE_PARTICLE_POLAR_SOURCE_SHA256 "850ba438fa8bd989ece1eda9a3a2779651bee0e6a2195973a24745058c9d9f74"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define FREE_PARTICLE_POLAR_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; FREE_PARTICLE_POLAR_API may also be defined beforehand to any declaration prefix. */
+#ifndef FREE_PARTICLE_POLAR_API
+#ifdef FREE_PARTICLE_POLAR_IMPLEMENTATION
+#if defined(_WIN32)
+#define FREE_PARTICLE_POLAR_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define FREE_PARTICLE_POLAR_API __attribute__((visibility("default")))
+#else
+#define FREE_PARTICLE_POLAR_API
+#endif
+#else
+#define FREE_PARTICLE_POLAR_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,8 +55,8 @@ extern "C" {
 #define FREE_PARTICLE_POLAR_X_R_DOT 2 /* r_dot */
 #define FREE_PARTICLE_POLAR_X_THETA_DOT 3 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define FREE_PARTICLE_POLAR_P_M 0 /* m = 1.5 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define FREE_PARTICLE_POLAR_P_M 0 /* m = 1.5 [kg]: particle mass */
 
 /* Output indices in y. */
 #define FREE_PARTICLE_POLAR_Y_ENERGY 0 /* energy */
@@ -46,7 +68,7 @@ extern "C" {
 #define FREE_PARTICLE_POLAR_DEFAULT_PARAMETERS { 1.5 }
 
 /* Copy the default parameters into p[FREE_PARTICLE_POLAR_NP]. */
-static inline void free_particle_polar_default_parameters(double *p)
+FREE_PARTICLE_POLAR_API void free_particle_polar_default_parameters(double *p)
 {
     p[0] = 1.5;
     (void)p;
@@ -54,7 +76,7 @@ static inline void free_particle_polar_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[FREE_PARTICLE_POLAR_MASS_SIZE], row-major
  * FREE_PARTICLE_POLAR_NZ x FREE_PARTICLE_POLAR_NZ, both triangles. Returns 0. */
-static inline int free_particle_polar_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+FREE_PARTICLE_POLAR_API int free_particle_polar_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -65,7 +87,7 @@ static inline int free_particle_polar_mass_matrix(double t, const double *x, con
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[FREE_PARTICLE_POLAR_NZ]. Returns 0. */
-static inline int free_particle_polar_forcing(double t, const double *x, const double *p, const double *u, double *F)
+FREE_PARTICLE_POLAR_API int free_particle_polar_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[0]*x[0];
@@ -76,7 +98,7 @@ static inline int free_particle_polar_forcing(double t, const double *x, const d
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[FREE_PARTICLE_POLAR_NX] and z[FREE_PARTICLE_POLAR_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int free_particle_polar_solve(double t, const double *x, const double *p, const double *u,
+FREE_PARTICLE_POLAR_API int free_particle_polar_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[FREE_PARTICLE_POLAR_NZ];
@@ -100,14 +122,14 @@ static inline int free_particle_polar_solve(double t, const double *x, const dou
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[FREE_PARTICLE_POLAR_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int free_particle_polar_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+FREE_PARTICLE_POLAR_API int free_particle_polar_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return free_particle_polar_solve(t, x, p, u, dxdt, dxdt + FREE_PARTICLE_POLAR_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[FREE_PARTICLE_POLAR_NY] (names at the FREE_PARTICLE_POLAR_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int free_particle_polar_outputs(double t, const double *x, const double *p, const double *u, double *y)
+FREE_PARTICLE_POLAR_API int free_particle_polar_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (x[2]*x[2]);

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define HARMONIC_OSCILLATOR_EOMGEN_VERSION "0.1.0"
+#define HARMONIC_OSCILLATOR_SOURCE_SHA256 "651b3d2e3e385907c0068b36989c7a0fed6f65a9b3185ca853ab470cfd149e41"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define HARMONIC_OSCILLATOR_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; HARMONIC_OSCILLATOR_API may also be defined beforehand to any declaration prefix. */
+#ifndef HARMONIC_OSCILLATOR_API
+#ifdef HARMONIC_OSCILLATOR_IMPLEMENTATION
+#if defined(_WIN32)
+#define HARMONIC_OSCILLATOR_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define HARMONIC_OSCILLATOR_API __attribute__((visibility("default")))
+#else
+#define HARMONIC_OSCILLATOR_API
+#endif
+#else
+#define HARMONIC_OSCILLATOR_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -31,10 +53,10 @@ extern "C" {
 #define HARMONIC_OSCILLATOR_X_Q 0 /* q */
 #define HARMONIC_OSCILLATOR_X_Q_DOT 1 /* q_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define HARMONIC_OSCILLATOR_P_M 0 /* m = 2.0 */
-#define HARMONIC_OSCILLATOR_P_K 1 /* k = 8.0 */
-#define HARMONIC_OSCILLATOR_P_A 2 /* A = 0.5 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define HARMONIC_OSCILLATOR_P_M 0 /* m = 2.0 [kg]: mass */
+#define HARMONIC_OSCILLATOR_P_K 1 /* k = 8.0 [N/m]: spring stiffness */
+#define HARMONIC_OSCILLATOR_P_A 2 /* A = 0.5 [m]: amplitude used by the checks */
 
 /* Output indices in y. */
 #define HARMONIC_OSCILLATOR_Y_ENERGY 0 /* energy */
@@ -44,7 +66,7 @@ extern "C" {
 #define HARMONIC_OSCILLATOR_DEFAULT_PARAMETERS { 2.0, 8.0, 0.5 }
 
 /* Copy the default parameters into p[HARMONIC_OSCILLATOR_NP]. */
-static inline void harmonic_oscillator_default_parameters(double *p)
+HARMONIC_OSCILLATOR_API void harmonic_oscillator_default_parameters(double *p)
 {
     p[0] = 2.0;
     p[1] = 8.0;
@@ -54,7 +76,7 @@ static inline void harmonic_oscillator_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[HARMONIC_OSCILLATOR_MASS_SIZE], row-major
  * HARMONIC_OSCILLATOR_NZ x HARMONIC_OSCILLATOR_NZ, both triangles. Returns 0. */
-static inline int harmonic_oscillator_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+HARMONIC_OSCILLATOR_API int harmonic_oscillator_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -64,7 +86,7 @@ static inline int harmonic_oscillator_mass_matrix(double t, const double *x, con
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[HARMONIC_OSCILLATOR_NZ]. Returns 0. */
-static inline int harmonic_oscillator_forcing(double t, const double *x, const double *p, const double *u, double *F)
+HARMONIC_OSCILLATOR_API int harmonic_oscillator_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = -p[1]*x[0];
@@ -73,7 +95,7 @@ static inline int harmonic_oscillator_forcing(double t, const double *x, const d
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[HARMONIC_OSCILLATOR_NX] and z[HARMONIC_OSCILLATOR_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int harmonic_oscillator_solve(double t, const double *x, const double *p, const double *u,
+HARMONIC_OSCILLATOR_API int harmonic_oscillator_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[HARMONIC_OSCILLATOR_NZ];
@@ -93,14 +115,14 @@ static inline int harmonic_oscillator_solve(double t, const double *x, const dou
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[HARMONIC_OSCILLATOR_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int harmonic_oscillator_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+HARMONIC_OSCILLATOR_API int harmonic_oscillator_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return harmonic_oscillator_solve(t, x, p, u, dxdt, dxdt + HARMONIC_OSCILLATOR_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[HARMONIC_OSCILLATOR_NY] (names at the HARMONIC_OSCILLATOR_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int harmonic_oscillator_outputs(double t, const double *x, const double *p, const double *u, double *y)
+HARMONIC_OSCILLATOR_API int harmonic_oscillator_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     y[0] = 0.5*p[1]*(x[0]*x[0]) + 0.5*p[0]*(x[1]*x[1]);

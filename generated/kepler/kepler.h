@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define KEPLER_EOMGEN_VERSION "0.1.0"
+#define KEPLER_SOURCE_SHA256 "68c6aae970b6337bad4a3e5ed954bbe2fbd3031c5d98b1ae5c2098472ba3bd7f"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define KEPLER_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; KEPLER_API may also be defined beforehand to any declaration prefix. */
+#ifndef KEPLER_API
+#ifdef KEPLER_IMPLEMENTATION
+#if defined(_WIN32)
+#define KEPLER_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define KEPLER_API __attribute__((visibility("default")))
+#else
+#define KEPLER_API
+#endif
+#else
+#define KEPLER_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,8 +55,8 @@ extern "C" {
 #define KEPLER_X_R_DOT 2 /* r_dot */
 #define KEPLER_X_THETA_DOT 3 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define KEPLER_P_KAPPA 0 /* kappa = 1.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define KEPLER_P_KAPPA 0 /* kappa = 1.0 [m^3/s^2]: field strength */
 
 /* Output indices in y. */
 #define KEPLER_Y_ENERGY 0 /* energy */
@@ -46,7 +68,7 @@ extern "C" {
 #define KEPLER_DEFAULT_PARAMETERS { 1.0 }
 
 /* Copy the default parameters into p[KEPLER_NP]. */
-static inline void kepler_default_parameters(double *p)
+KEPLER_API void kepler_default_parameters(double *p)
 {
     p[0] = 1.0;
     (void)p;
@@ -54,7 +76,7 @@ static inline void kepler_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[KEPLER_MASS_SIZE], row-major
  * KEPLER_NZ x KEPLER_NZ, both triangles. Returns 0. */
-static inline int kepler_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+KEPLER_API int kepler_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -65,7 +87,7 @@ static inline int kepler_mass_matrix(double t, const double *x, const double *p,
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[KEPLER_NZ]. Returns 0. */
-static inline int kepler_forcing(double t, const double *x, const double *p, const double *u, double *F)
+KEPLER_API int kepler_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[0]*(x[3]*x[3]) - p[0]/(x[0]*x[0]);
@@ -75,7 +97,7 @@ static inline int kepler_forcing(double t, const double *x, const double *p, con
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[KEPLER_NX] and z[KEPLER_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int kepler_solve(double t, const double *x, const double *p, const double *u,
+KEPLER_API int kepler_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[KEPLER_NZ];
@@ -99,14 +121,14 @@ static inline int kepler_solve(double t, const double *x, const double *p, const
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[KEPLER_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int kepler_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+KEPLER_API int kepler_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return kepler_solve(t, x, p, u, dxdt, dxdt + KEPLER_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[KEPLER_NY] (names at the KEPLER_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int kepler_outputs(double t, const double *x, const double *p, const double *u, double *y)
+KEPLER_API int kepler_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (x[0]*x[0]);

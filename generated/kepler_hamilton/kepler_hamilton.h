@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define KEPLER_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define KEPLER_HAMILTON_SOURCE_SHA256 "68c6aae970b6337bad4a3e5ed954bbe2fbd3031c5d98b1ae5c2098472ba3bd7f"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define KEPLER_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; KEPLER_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef KEPLER_HAMILTON_API
+#ifdef KEPLER_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define KEPLER_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define KEPLER_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define KEPLER_HAMILTON_API
+#endif
+#else
+#define KEPLER_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,8 +55,8 @@ extern "C" {
 #define KEPLER_HAMILTON_X_P_R 2 /* p_r */
 #define KEPLER_HAMILTON_X_P_THETA 3 /* p_theta */
 
-/* Parameter indices in p (default value in the comment). */
-#define KEPLER_HAMILTON_P_KAPPA 0 /* kappa = 1.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define KEPLER_HAMILTON_P_KAPPA 0 /* kappa = 1.0 [m^3/s^2]: field strength */
 
 /* Output indices in y. */
 #define KEPLER_HAMILTON_Y_ENERGY 0 /* energy */
@@ -47,7 +69,7 @@ extern "C" {
 #define KEPLER_HAMILTON_DEFAULT_PARAMETERS { 1.0 }
 
 /* Copy the default parameters into p[KEPLER_HAMILTON_NP]. */
-static inline void kepler_hamilton_default_parameters(double *p)
+KEPLER_HAMILTON_API void kepler_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
     (void)p;
@@ -55,7 +77,7 @@ static inline void kepler_hamilton_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[KEPLER_HAMILTON_MASS_SIZE], row-major
  * KEPLER_HAMILTON_NZ x KEPLER_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int kepler_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+KEPLER_HAMILTON_API int kepler_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -66,7 +88,7 @@ static inline int kepler_hamilton_mass_matrix(double t, const double *x, const d
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[KEPLER_HAMILTON_NZ]. Returns 0. */
-static inline int kepler_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+KEPLER_HAMILTON_API int kepler_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[2];
@@ -76,7 +98,7 @@ static inline int kepler_hamilton_forcing(double t, const double *x, const doubl
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[KEPLER_HAMILTON_NX] and z[KEPLER_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int kepler_hamilton_solve(double t, const double *x, const double *p, const double *u,
+KEPLER_HAMILTON_API int kepler_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[KEPLER_HAMILTON_NZ];
@@ -100,7 +122,7 @@ static inline int kepler_hamilton_solve(double t, const double *x, const double 
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[KEPLER_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int kepler_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+KEPLER_HAMILTON_API int kepler_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[KEPLER_HAMILTON_NZ];
     return kepler_hamilton_solve(t, x, p, u, dxdt, z);
@@ -108,7 +130,7 @@ static inline int kepler_hamilton_rhs(double t, const double *x, const double *p
 
 /* Outputs y(x, t, p, u): writes y[KEPLER_HAMILTON_NY] (names at the KEPLER_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int kepler_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+KEPLER_HAMILTON_API int kepler_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[KEPLER_HAMILTON_NX], _z[KEPLER_HAMILTON_NZ];
     if (kepler_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define MASS_CHAIN_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define MASS_CHAIN_HAMILTON_SOURCE_SHA256 "32b7702b3657412f55d7aca297900e3ddbaf4e5c47f52b57bb5e9d358c272469"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define MASS_CHAIN_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; MASS_CHAIN_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef MASS_CHAIN_HAMILTON_API
+#ifdef MASS_CHAIN_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define MASS_CHAIN_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define MASS_CHAIN_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define MASS_CHAIN_HAMILTON_API
+#endif
+#else
+#define MASS_CHAIN_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -53,9 +75,9 @@ extern "C" {
 #define MASS_CHAIN_HAMILTON_X_P_Q_11 22 /* p_q[11] */
 #define MASS_CHAIN_HAMILTON_X_P_Q_12 23 /* p_q[12] */
 
-/* Parameter indices in p (default value in the comment). */
-#define MASS_CHAIN_HAMILTON_P_M 0 /* m = 0.5 */
-#define MASS_CHAIN_HAMILTON_P_K 1 /* k = 30.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define MASS_CHAIN_HAMILTON_P_M 0 /* m = 0.5 [kg]: each mass */
+#define MASS_CHAIN_HAMILTON_P_K 1 /* k = 30.0 [N/m]: each spring */
 
 /* Output indices in y. */
 #define MASS_CHAIN_HAMILTON_Y_ENERGY 0 /* energy */
@@ -65,7 +87,7 @@ extern "C" {
 #define MASS_CHAIN_HAMILTON_DEFAULT_PARAMETERS { 0.5, 30.0 }
 
 /* Copy the default parameters into p[MASS_CHAIN_HAMILTON_NP]. */
-static inline void mass_chain_hamilton_default_parameters(double *p)
+MASS_CHAIN_HAMILTON_API void mass_chain_hamilton_default_parameters(double *p)
 {
     p[0] = 0.5;
     p[1] = 30.0;
@@ -74,7 +96,7 @@ static inline void mass_chain_hamilton_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[MASS_CHAIN_HAMILTON_MASS_SIZE], row-major
  * MASS_CHAIN_HAMILTON_NZ x MASS_CHAIN_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int mass_chain_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+MASS_CHAIN_HAMILTON_API int mass_chain_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -95,7 +117,7 @@ static inline int mass_chain_hamilton_mass_matrix(double t, const double *x, con
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[MASS_CHAIN_HAMILTON_NZ]. Returns 0. */
-static inline int mass_chain_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+MASS_CHAIN_HAMILTON_API int mass_chain_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[12];
@@ -115,7 +137,7 @@ static inline int mass_chain_hamilton_forcing(double t, const double *x, const d
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[MASS_CHAIN_HAMILTON_NX] and z[MASS_CHAIN_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int mass_chain_hamilton_solve(double t, const double *x, const double *p, const double *u,
+MASS_CHAIN_HAMILTON_API int mass_chain_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[MASS_CHAIN_HAMILTON_NZ];
@@ -191,7 +213,7 @@ static inline int mass_chain_hamilton_solve(double t, const double *x, const dou
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[MASS_CHAIN_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int mass_chain_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+MASS_CHAIN_HAMILTON_API int mass_chain_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[MASS_CHAIN_HAMILTON_NZ];
     return mass_chain_hamilton_solve(t, x, p, u, dxdt, z);
@@ -199,7 +221,7 @@ static inline int mass_chain_hamilton_rhs(double t, const double *x, const doubl
 
 /* Outputs y(x, t, p, u): writes y[MASS_CHAIN_HAMILTON_NY] (names at the MASS_CHAIN_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int mass_chain_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+MASS_CHAIN_HAMILTON_API int mass_chain_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[MASS_CHAIN_HAMILTON_NX], _z[MASS_CHAIN_HAMILTON_NZ];
     if (mass_chain_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define N_LINK_PENDULUM_EOMGEN_VERSION "0.1.0"
+#define N_LINK_PENDULUM_SOURCE_SHA256 "0029b0df887505967e861155b96ecc0f7f24cb5edf5d3057f542ab5891aa5039"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define N_LINK_PENDULUM_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; N_LINK_PENDULUM_API may also be defined beforehand to any declaration prefix. */
+#ifndef N_LINK_PENDULUM_API
+#ifdef N_LINK_PENDULUM_IMPLEMENTATION
+#if defined(_WIN32)
+#define N_LINK_PENDULUM_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define N_LINK_PENDULUM_API __attribute__((visibility("default")))
+#else
+#define N_LINK_PENDULUM_API
+#endif
+#else
+#define N_LINK_PENDULUM_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -35,10 +57,10 @@ extern "C" {
 #define N_LINK_PENDULUM_X_THETA_DOT_2 4 /* theta_dot[2] */
 #define N_LINK_PENDULUM_X_THETA_DOT_3 5 /* theta_dot[3] */
 
-/* Parameter indices in p (default value in the comment). */
-#define N_LINK_PENDULUM_P_M 0 /* m = 1.0 */
-#define N_LINK_PENDULUM_P_L 1 /* l = 1.0 */
-#define N_LINK_PENDULUM_P_G 2 /* g = 9.81 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define N_LINK_PENDULUM_P_M 0 /* m = 1.0 [kg]: mass of each bob */
+#define N_LINK_PENDULUM_P_L 1 /* l = 1.0 [m]: length of each rod */
+#define N_LINK_PENDULUM_P_G 2 /* g = 9.81 [m/s^2]: gravitational acceleration */
 
 /* Output indices in y. */
 #define N_LINK_PENDULUM_Y_ENERGY 0 /* energy */
@@ -47,7 +69,7 @@ extern "C" {
 #define N_LINK_PENDULUM_DEFAULT_PARAMETERS { 1.0, 1.0, 9.81 }
 
 /* Copy the default parameters into p[N_LINK_PENDULUM_NP]. */
-static inline void n_link_pendulum_default_parameters(double *p)
+N_LINK_PENDULUM_API void n_link_pendulum_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 1.0;
@@ -59,7 +81,7 @@ static inline void n_link_pendulum_default_parameters(double *p)
  * N_LINK_PENDULUM_NZ x N_LINK_PENDULUM_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[N_LINK_PENDULUM_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int n_link_pendulum_lu_factor(double *A, int *piv)
+N_LINK_PENDULUM_API int n_link_pendulum_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = N_LINK_PENDULUM_NZ;
@@ -86,7 +108,7 @@ static inline int n_link_pendulum_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[N_LINK_PENDULUM_MASS_SIZE] and piv[N_LINK_PENDULUM_NZ] of
  * n_link_pendulum_lu_factor; b[N_LINK_PENDULUM_NZ] becomes z. */
-static inline void n_link_pendulum_lu_solve(const double *LU, const int *piv, double *b)
+N_LINK_PENDULUM_API void n_link_pendulum_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = N_LINK_PENDULUM_NZ;
@@ -103,7 +125,7 @@ static inline void n_link_pendulum_lu_solve(const double *LU, const int *piv, do
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[N_LINK_PENDULUM_MASS_SIZE], row-major
  * N_LINK_PENDULUM_NZ x N_LINK_PENDULUM_NZ, both triangles. Returns 0. */
-static inline int n_link_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+N_LINK_PENDULUM_API int n_link_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -130,7 +152,7 @@ static inline int n_link_pendulum_mass_matrix(double t, const double *x, const d
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[N_LINK_PENDULUM_NZ]. Returns 0. */
-static inline int n_link_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
+N_LINK_PENDULUM_API int n_link_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = sin(x[0]);
@@ -156,7 +178,7 @@ static inline int n_link_pendulum_forcing(double t, const double *x, const doubl
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[N_LINK_PENDULUM_NX] and z[N_LINK_PENDULUM_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int n_link_pendulum_solve(double t, const double *x, const double *p, const double *u,
+N_LINK_PENDULUM_API int n_link_pendulum_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[N_LINK_PENDULUM_NZ * N_LINK_PENDULUM_NZ];
@@ -240,14 +262,14 @@ static inline int n_link_pendulum_solve(double t, const double *x, const double 
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[N_LINK_PENDULUM_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int n_link_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+N_LINK_PENDULUM_API int n_link_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return n_link_pendulum_solve(t, x, p, u, dxdt, dxdt + N_LINK_PENDULUM_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[N_LINK_PENDULUM_NY] (names at the N_LINK_PENDULUM_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int n_link_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
+N_LINK_PENDULUM_API int n_link_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = cos(x[0]);

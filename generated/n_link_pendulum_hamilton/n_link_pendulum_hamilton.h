@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define N_LINK_PENDULUM_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define N_LINK_PENDULUM_HAMILTON_SOURCE_SHA256 "0029b0df887505967e861155b96ecc0f7f24cb5edf5d3057f542ab5891aa5039"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define N_LINK_PENDULUM_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; N_LINK_PENDULUM_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef N_LINK_PENDULUM_HAMILTON_API
+#ifdef N_LINK_PENDULUM_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define N_LINK_PENDULUM_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define N_LINK_PENDULUM_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define N_LINK_PENDULUM_HAMILTON_API
+#endif
+#else
+#define N_LINK_PENDULUM_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -35,10 +57,10 @@ extern "C" {
 #define N_LINK_PENDULUM_HAMILTON_X_P_THETA_2 4 /* p_theta[2] */
 #define N_LINK_PENDULUM_HAMILTON_X_P_THETA_3 5 /* p_theta[3] */
 
-/* Parameter indices in p (default value in the comment). */
-#define N_LINK_PENDULUM_HAMILTON_P_M 0 /* m = 1.0 */
-#define N_LINK_PENDULUM_HAMILTON_P_L 1 /* l = 1.0 */
-#define N_LINK_PENDULUM_HAMILTON_P_G 2 /* g = 9.81 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define N_LINK_PENDULUM_HAMILTON_P_M 0 /* m = 1.0 [kg]: mass of each bob */
+#define N_LINK_PENDULUM_HAMILTON_P_L 1 /* l = 1.0 [m]: length of each rod */
+#define N_LINK_PENDULUM_HAMILTON_P_G 2 /* g = 9.81 [m/s^2]: gravitational acceleration */
 
 /* Output indices in y. */
 #define N_LINK_PENDULUM_HAMILTON_Y_ENERGY 0 /* energy */
@@ -48,7 +70,7 @@ extern "C" {
 #define N_LINK_PENDULUM_HAMILTON_DEFAULT_PARAMETERS { 1.0, 1.0, 9.81 }
 
 /* Copy the default parameters into p[N_LINK_PENDULUM_HAMILTON_NP]. */
-static inline void n_link_pendulum_hamilton_default_parameters(double *p)
+N_LINK_PENDULUM_HAMILTON_API void n_link_pendulum_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 1.0;
@@ -60,7 +82,7 @@ static inline void n_link_pendulum_hamilton_default_parameters(double *p)
  * N_LINK_PENDULUM_HAMILTON_NZ x N_LINK_PENDULUM_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[N_LINK_PENDULUM_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int n_link_pendulum_hamilton_lu_factor(double *A, int *piv)
+N_LINK_PENDULUM_HAMILTON_API int n_link_pendulum_hamilton_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = N_LINK_PENDULUM_HAMILTON_NZ;
@@ -87,7 +109,7 @@ static inline int n_link_pendulum_hamilton_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[N_LINK_PENDULUM_HAMILTON_MASS_SIZE] and piv[N_LINK_PENDULUM_HAMILTON_NZ] of
  * n_link_pendulum_hamilton_lu_factor; b[N_LINK_PENDULUM_HAMILTON_NZ] becomes z. */
-static inline void n_link_pendulum_hamilton_lu_solve(const double *LU, const int *piv, double *b)
+N_LINK_PENDULUM_HAMILTON_API void n_link_pendulum_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = N_LINK_PENDULUM_HAMILTON_NZ;
@@ -104,7 +126,7 @@ static inline void n_link_pendulum_hamilton_lu_solve(const double *LU, const int
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[N_LINK_PENDULUM_HAMILTON_MASS_SIZE], row-major
  * N_LINK_PENDULUM_HAMILTON_NZ x N_LINK_PENDULUM_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int n_link_pendulum_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+N_LINK_PENDULUM_HAMILTON_API int n_link_pendulum_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -131,7 +153,7 @@ static inline int n_link_pendulum_hamilton_mass_matrix(double t, const double *x
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[N_LINK_PENDULUM_HAMILTON_NZ]. Returns 0. */
-static inline int n_link_pendulum_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+N_LINK_PENDULUM_HAMILTON_API int n_link_pendulum_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[3];
@@ -142,7 +164,7 @@ static inline int n_link_pendulum_hamilton_forcing(double t, const double *x, co
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[N_LINK_PENDULUM_HAMILTON_NX] and z[N_LINK_PENDULUM_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int n_link_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
+N_LINK_PENDULUM_HAMILTON_API int n_link_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[N_LINK_PENDULUM_HAMILTON_NZ * N_LINK_PENDULUM_HAMILTON_NZ];
@@ -233,7 +255,7 @@ static inline int n_link_pendulum_hamilton_solve(double t, const double *x, cons
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[N_LINK_PENDULUM_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int n_link_pendulum_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+N_LINK_PENDULUM_HAMILTON_API int n_link_pendulum_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[N_LINK_PENDULUM_HAMILTON_NZ];
     return n_link_pendulum_hamilton_solve(t, x, p, u, dxdt, z);
@@ -241,7 +263,7 @@ static inline int n_link_pendulum_hamilton_rhs(double t, const double *x, const 
 
 /* Outputs y(x, t, p, u): writes y[N_LINK_PENDULUM_HAMILTON_NY] (names at the N_LINK_PENDULUM_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int n_link_pendulum_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+N_LINK_PENDULUM_HAMILTON_API int n_link_pendulum_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[N_LINK_PENDULUM_HAMILTON_NX], _z[N_LINK_PENDULUM_HAMILTON_NZ];
     if (n_link_pendulum_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define PENDULUM_DRIVEN_PIVOT_EOMGEN_VERSION "0.1.0"
+#define PENDULUM_DRIVEN_PIVOT_SOURCE_SHA256 "e857d4304962fe115a7e6c0a540b03ad081285e63825e584fc8dc39aafef1518"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define PENDULUM_DRIVEN_PIVOT_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; PENDULUM_DRIVEN_PIVOT_API may also be defined beforehand to any declaration prefix. */
+#ifndef PENDULUM_DRIVEN_PIVOT_API
+#ifdef PENDULUM_DRIVEN_PIVOT_IMPLEMENTATION
+#if defined(_WIN32)
+#define PENDULUM_DRIVEN_PIVOT_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define PENDULUM_DRIVEN_PIVOT_API __attribute__((visibility("default")))
+#else
+#define PENDULUM_DRIVEN_PIVOT_API
+#endif
+#else
+#define PENDULUM_DRIVEN_PIVOT_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -31,12 +53,12 @@ extern "C" {
 #define PENDULUM_DRIVEN_PIVOT_X_THETA 0 /* theta */
 #define PENDULUM_DRIVEN_PIVOT_X_THETA_DOT 1 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define PENDULUM_DRIVEN_PIVOT_P_M 0 /* m = 1.0 */
-#define PENDULUM_DRIVEN_PIVOT_P_L 1 /* l = 0.8 */
-#define PENDULUM_DRIVEN_PIVOT_P_G 2 /* g = 9.81 */
-#define PENDULUM_DRIVEN_PIVOT_P_A 3 /* A = 0.1 */
-#define PENDULUM_DRIVEN_PIVOT_P_W 4 /* w = 5.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define PENDULUM_DRIVEN_PIVOT_P_M 0 /* m = 1.0 [kg]: bob mass */
+#define PENDULUM_DRIVEN_PIVOT_P_L 1 /* l = 0.8 [m]: rod length */
+#define PENDULUM_DRIVEN_PIVOT_P_G 2 /* g = 9.81 [m/s^2]: gravitational acceleration */
+#define PENDULUM_DRIVEN_PIVOT_P_A 3 /* A = 0.1 [m]: pivot amplitude */
+#define PENDULUM_DRIVEN_PIVOT_P_W 4 /* w = 5.0 [rad/s]: pivot angular frequency */
 
 /* Output indices in y. */
 #define PENDULUM_DRIVEN_PIVOT_Y_ENERGY 0 /* energy */
@@ -46,7 +68,7 @@ extern "C" {
 #define PENDULUM_DRIVEN_PIVOT_DEFAULT_PARAMETERS { 1.0, 0.8, 9.81, 0.1, 5.0 }
 
 /* Copy the default parameters into p[PENDULUM_DRIVEN_PIVOT_NP]. */
-static inline void pendulum_driven_pivot_default_parameters(double *p)
+PENDULUM_DRIVEN_PIVOT_API void pendulum_driven_pivot_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.8;
@@ -58,7 +80,7 @@ static inline void pendulum_driven_pivot_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[PENDULUM_DRIVEN_PIVOT_MASS_SIZE], row-major
  * PENDULUM_DRIVEN_PIVOT_NZ x PENDULUM_DRIVEN_PIVOT_NZ, both triangles. Returns 0. */
-static inline int pendulum_driven_pivot_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -68,7 +90,7 @@ static inline int pendulum_driven_pivot_mass_matrix(double t, const double *x, c
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[PENDULUM_DRIVEN_PIVOT_NZ]. Returns 0. */
-static inline int pendulum_driven_pivot_forcing(double t, const double *x, const double *p, const double *u, double *F)
+PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[1]*p[0];
@@ -78,7 +100,7 @@ static inline int pendulum_driven_pivot_forcing(double t, const double *x, const
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[PENDULUM_DRIVEN_PIVOT_NX] and z[PENDULUM_DRIVEN_PIVOT_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int pendulum_driven_pivot_solve(double t, const double *x, const double *p, const double *u,
+PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[PENDULUM_DRIVEN_PIVOT_NZ];
@@ -99,14 +121,14 @@ static inline int pendulum_driven_pivot_solve(double t, const double *x, const d
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[PENDULUM_DRIVEN_PIVOT_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int pendulum_driven_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return pendulum_driven_pivot_solve(t, x, p, u, dxdt, dxdt + PENDULUM_DRIVEN_PIVOT_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[PENDULUM_DRIVEN_PIVOT_NY] (names at the PENDULUM_DRIVEN_PIVOT_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int pendulum_driven_pivot_outputs(double t, const double *x, const double *p, const double *u, double *y)
+PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[PENDULUM_DRIVEN_PIVOT_NX], _z[PENDULUM_DRIVEN_PIVOT_NZ];
     if (pendulum_driven_pivot_solve(t, x, p, u, _dx, _z) != 0) return 1;

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define PENDULUM_FREE_PIVOT_EOMGEN_VERSION "0.1.0"
+#define PENDULUM_FREE_PIVOT_SOURCE_SHA256 "3e9431f7952df05df07bb4349c88cdc5a06a2086d21187e00e4fa27b268ec6e1"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define PENDULUM_FREE_PIVOT_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; PENDULUM_FREE_PIVOT_API may also be defined beforehand to any declaration prefix. */
+#ifndef PENDULUM_FREE_PIVOT_API
+#ifdef PENDULUM_FREE_PIVOT_IMPLEMENTATION
+#if defined(_WIN32)
+#define PENDULUM_FREE_PIVOT_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define PENDULUM_FREE_PIVOT_API __attribute__((visibility("default")))
+#else
+#define PENDULUM_FREE_PIVOT_API
+#endif
+#else
+#define PENDULUM_FREE_PIVOT_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,11 +55,11 @@ extern "C" {
 #define PENDULUM_FREE_PIVOT_X_XP_DOT 2 /* xP_dot */
 #define PENDULUM_FREE_PIVOT_X_THETA_DOT 3 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define PENDULUM_FREE_PIVOT_P_M 0 /* m = 1.0 */
-#define PENDULUM_FREE_PIVOT_P_MP 1 /* mP = 0.5 */
-#define PENDULUM_FREE_PIVOT_P_L 2 /* l = 0.8 */
-#define PENDULUM_FREE_PIVOT_P_G 3 /* g = 9.81 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define PENDULUM_FREE_PIVOT_P_M 0 /* m = 1.0 [kg]: bob mass */
+#define PENDULUM_FREE_PIVOT_P_MP 1 /* mP = 0.5 [kg]: mass of the pivot carriage */
+#define PENDULUM_FREE_PIVOT_P_L 2 /* l = 0.8 [m]: rod length */
+#define PENDULUM_FREE_PIVOT_P_G 3 /* g = 9.81 [m/s^2]: gravitational acceleration */
 
 /* Output indices in y. */
 #define PENDULUM_FREE_PIVOT_Y_ENERGY 0 /* energy */
@@ -47,7 +69,7 @@ extern "C" {
 #define PENDULUM_FREE_PIVOT_DEFAULT_PARAMETERS { 1.0, 0.5, 0.8, 9.81 }
 
 /* Copy the default parameters into p[PENDULUM_FREE_PIVOT_NP]. */
-static inline void pendulum_free_pivot_default_parameters(double *p)
+PENDULUM_FREE_PIVOT_API void pendulum_free_pivot_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.5;
@@ -60,7 +82,7 @@ static inline void pendulum_free_pivot_default_parameters(double *p)
  * PENDULUM_FREE_PIVOT_NZ x PENDULUM_FREE_PIVOT_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[PENDULUM_FREE_PIVOT_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int pendulum_free_pivot_lu_factor(double *A, int *piv)
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = PENDULUM_FREE_PIVOT_NZ;
@@ -87,7 +109,7 @@ static inline int pendulum_free_pivot_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[PENDULUM_FREE_PIVOT_MASS_SIZE] and piv[PENDULUM_FREE_PIVOT_NZ] of
  * pendulum_free_pivot_lu_factor; b[PENDULUM_FREE_PIVOT_NZ] becomes z. */
-static inline void pendulum_free_pivot_lu_solve(const double *LU, const int *piv, double *b)
+PENDULUM_FREE_PIVOT_API void pendulum_free_pivot_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = PENDULUM_FREE_PIVOT_NZ;
@@ -104,7 +126,7 @@ static inline void pendulum_free_pivot_lu_solve(const double *LU, const int *piv
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[PENDULUM_FREE_PIVOT_MASS_SIZE], row-major
  * PENDULUM_FREE_PIVOT_NZ x PENDULUM_FREE_PIVOT_NZ, both triangles. Returns 0. */
-static inline int pendulum_free_pivot_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -120,7 +142,7 @@ static inline int pendulum_free_pivot_mass_matrix(double t, const double *x, con
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[PENDULUM_FREE_PIVOT_NZ]. Returns 0. */
-static inline int pendulum_free_pivot_forcing(double t, const double *x, const double *p, const double *u, double *F)
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[2]*p[0]*sin(x[1]);
@@ -131,7 +153,7 @@ static inline int pendulum_free_pivot_forcing(double t, const double *x, const d
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[PENDULUM_FREE_PIVOT_NX] and z[PENDULUM_FREE_PIVOT_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int pendulum_free_pivot_solve(double t, const double *x, const double *p, const double *u,
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ];
@@ -182,14 +204,14 @@ static inline int pendulum_free_pivot_solve(double t, const double *x, const dou
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[PENDULUM_FREE_PIVOT_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int pendulum_free_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return pendulum_free_pivot_solve(t, x, p, u, dxdt, dxdt + PENDULUM_FREE_PIVOT_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[PENDULUM_FREE_PIVOT_NY] (names at the PENDULUM_FREE_PIVOT_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int pendulum_free_pivot_outputs(double t, const double *x, const double *p, const double *u, double *y)
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (x[2]*x[2]);

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define PENDULUM_FREE_PIVOT_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define PENDULUM_FREE_PIVOT_HAMILTON_SOURCE_SHA256 "3e9431f7952df05df07bb4349c88cdc5a06a2086d21187e00e4fa27b268ec6e1"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define PENDULUM_FREE_PIVOT_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; PENDULUM_FREE_PIVOT_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef PENDULUM_FREE_PIVOT_HAMILTON_API
+#ifdef PENDULUM_FREE_PIVOT_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define PENDULUM_FREE_PIVOT_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define PENDULUM_FREE_PIVOT_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define PENDULUM_FREE_PIVOT_HAMILTON_API
+#endif
+#else
+#define PENDULUM_FREE_PIVOT_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,11 +55,11 @@ extern "C" {
 #define PENDULUM_FREE_PIVOT_HAMILTON_X_P_XP 2 /* p_xP */
 #define PENDULUM_FREE_PIVOT_HAMILTON_X_P_THETA 3 /* p_theta */
 
-/* Parameter indices in p (default value in the comment). */
-#define PENDULUM_FREE_PIVOT_HAMILTON_P_M 0 /* m = 1.0 */
-#define PENDULUM_FREE_PIVOT_HAMILTON_P_MP 1 /* mP = 0.5 */
-#define PENDULUM_FREE_PIVOT_HAMILTON_P_L 2 /* l = 0.8 */
-#define PENDULUM_FREE_PIVOT_HAMILTON_P_G 3 /* g = 9.81 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define PENDULUM_FREE_PIVOT_HAMILTON_P_M 0 /* m = 1.0 [kg]: bob mass */
+#define PENDULUM_FREE_PIVOT_HAMILTON_P_MP 1 /* mP = 0.5 [kg]: mass of the pivot carriage */
+#define PENDULUM_FREE_PIVOT_HAMILTON_P_L 2 /* l = 0.8 [m]: rod length */
+#define PENDULUM_FREE_PIVOT_HAMILTON_P_G 3 /* g = 9.81 [m/s^2]: gravitational acceleration */
 
 /* Output indices in y. */
 #define PENDULUM_FREE_PIVOT_HAMILTON_Y_ENERGY 0 /* energy */
@@ -48,7 +70,7 @@ extern "C" {
 #define PENDULUM_FREE_PIVOT_HAMILTON_DEFAULT_PARAMETERS { 1.0, 0.5, 0.8, 9.81 }
 
 /* Copy the default parameters into p[PENDULUM_FREE_PIVOT_HAMILTON_NP]. */
-static inline void pendulum_free_pivot_hamilton_default_parameters(double *p)
+PENDULUM_FREE_PIVOT_HAMILTON_API void pendulum_free_pivot_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.5;
@@ -61,7 +83,7 @@ static inline void pendulum_free_pivot_hamilton_default_parameters(double *p)
  * PENDULUM_FREE_PIVOT_HAMILTON_NZ x PENDULUM_FREE_PIVOT_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[PENDULUM_FREE_PIVOT_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int pendulum_free_pivot_hamilton_lu_factor(double *A, int *piv)
+PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = PENDULUM_FREE_PIVOT_HAMILTON_NZ;
@@ -88,7 +110,7 @@ static inline int pendulum_free_pivot_hamilton_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[PENDULUM_FREE_PIVOT_HAMILTON_MASS_SIZE] and piv[PENDULUM_FREE_PIVOT_HAMILTON_NZ] of
  * pendulum_free_pivot_hamilton_lu_factor; b[PENDULUM_FREE_PIVOT_HAMILTON_NZ] becomes z. */
-static inline void pendulum_free_pivot_hamilton_lu_solve(const double *LU, const int *piv, double *b)
+PENDULUM_FREE_PIVOT_HAMILTON_API void pendulum_free_pivot_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = PENDULUM_FREE_PIVOT_HAMILTON_NZ;
@@ -105,7 +127,7 @@ static inline void pendulum_free_pivot_hamilton_lu_solve(const double *LU, const
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[PENDULUM_FREE_PIVOT_HAMILTON_MASS_SIZE], row-major
  * PENDULUM_FREE_PIVOT_HAMILTON_NZ x PENDULUM_FREE_PIVOT_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int pendulum_free_pivot_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -121,7 +143,7 @@ static inline int pendulum_free_pivot_hamilton_mass_matrix(double t, const doubl
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[PENDULUM_FREE_PIVOT_HAMILTON_NZ]. Returns 0. */
-static inline int pendulum_free_pivot_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[2];
@@ -131,7 +153,7 @@ static inline int pendulum_free_pivot_hamilton_forcing(double t, const double *x
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[PENDULUM_FREE_PIVOT_HAMILTON_NX] and z[PENDULUM_FREE_PIVOT_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int pendulum_free_pivot_hamilton_solve(double t, const double *x, const double *p, const double *u,
+PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[PENDULUM_FREE_PIVOT_HAMILTON_NZ * PENDULUM_FREE_PIVOT_HAMILTON_NZ];
@@ -182,7 +204,7 @@ static inline int pendulum_free_pivot_hamilton_solve(double t, const double *x, 
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[PENDULUM_FREE_PIVOT_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int pendulum_free_pivot_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[PENDULUM_FREE_PIVOT_HAMILTON_NZ];
     return pendulum_free_pivot_hamilton_solve(t, x, p, u, dxdt, z);
@@ -190,7 +212,7 @@ static inline int pendulum_free_pivot_hamilton_rhs(double t, const double *x, co
 
 /* Outputs y(x, t, p, u): writes y[PENDULUM_FREE_PIVOT_HAMILTON_NY] (names at the PENDULUM_FREE_PIVOT_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int pendulum_free_pivot_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[PENDULUM_FREE_PIVOT_HAMILTON_NX], _z[PENDULUM_FREE_PIVOT_HAMILTON_NZ];
     if (pendulum_free_pivot_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

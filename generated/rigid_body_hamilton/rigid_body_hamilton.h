@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define RIGID_BODY_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define RIGID_BODY_HAMILTON_SOURCE_SHA256 "f4971a86989fbe82523a594b39fdc14120186b9c5c31417cae52f822580410cf"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define RIGID_BODY_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; RIGID_BODY_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef RIGID_BODY_HAMILTON_API
+#ifdef RIGID_BODY_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define RIGID_BODY_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define RIGID_BODY_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define RIGID_BODY_HAMILTON_API
+#endif
+#else
+#define RIGID_BODY_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -41,21 +63,21 @@ extern "C" {
 #define RIGID_BODY_HAMILTON_X_P_MU 10 /* p_mu */
 #define RIGID_BODY_HAMILTON_X_P_PHI 11 /* p_phi */
 
-/* Parameter indices in p (default value in the comment). */
-#define RIGID_BODY_HAMILTON_P_M 0 /* m = 2.0 */
-#define RIGID_BODY_HAMILTON_P_G 1 /* g = 9.81 */
-#define RIGID_BODY_HAMILTON_P_JXX 2 /* Jxx = 0.3 */
-#define RIGID_BODY_HAMILTON_P_JYY 3 /* Jyy = 0.5 */
-#define RIGID_BODY_HAMILTON_P_JZZ 4 /* Jzz = 0.6 */
-#define RIGID_BODY_HAMILTON_P_JXY 5 /* Jxy = 0.02 */
-#define RIGID_BODY_HAMILTON_P_JYZ 6 /* Jyz = 0.03 */
-#define RIGID_BODY_HAMILTON_P_JXZ 7 /* Jxz = 0.05 */
-#define RIGID_BODY_HAMILTON_P_U0 8 /* u0 = 1.0 */
-#define RIGID_BODY_HAMILTON_P_V0 9 /* v0 = -0.5 */
-#define RIGID_BODY_HAMILTON_P_W0 10 /* w0 = 3.0 */
-#define RIGID_BODY_HAMILTON_P_P0 11 /* p0 = 0.4 */
-#define RIGID_BODY_HAMILTON_P_Q0 12 /* q0 = -0.3 */
-#define RIGID_BODY_HAMILTON_P_R0 13 /* r0 = 0.6 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define RIGID_BODY_HAMILTON_P_M 0 /* m = 2.0 [kg]: mass */
+#define RIGID_BODY_HAMILTON_P_G 1 /* g = 9.81 [m/s^2]: gravity */
+#define RIGID_BODY_HAMILTON_P_JXX 2 /* Jxx = 0.3 [kg m^2]: body-axis inertia */
+#define RIGID_BODY_HAMILTON_P_JYY 3 /* Jyy = 0.5 [kg m^2] */
+#define RIGID_BODY_HAMILTON_P_JZZ 4 /* Jzz = 0.6 [kg m^2] */
+#define RIGID_BODY_HAMILTON_P_JXY 5 /* Jxy = 0.02 [kg m^2]: products of inertia */
+#define RIGID_BODY_HAMILTON_P_JYZ 6 /* Jyz = 0.03 [kg m^2] */
+#define RIGID_BODY_HAMILTON_P_JXZ 7 /* Jxz = 0.05 [kg m^2] */
+#define RIGID_BODY_HAMILTON_P_U0 8 /* u0 = 1.0 [m/s]: initial velocity in body axes */
+#define RIGID_BODY_HAMILTON_P_V0 9 /* v0 = -0.5 [m/s] */
+#define RIGID_BODY_HAMILTON_P_W0 10 /* w0 = 3.0 [m/s] */
+#define RIGID_BODY_HAMILTON_P_P0 11 /* p0 = 0.4 [rad/s]: initial angular velocity in body axes */
+#define RIGID_BODY_HAMILTON_P_Q0 12 /* q0 = -0.3 [rad/s] */
+#define RIGID_BODY_HAMILTON_P_R0 13 /* r0 = 0.6 [rad/s] */
 
 /* Output indices in y. */
 #define RIGID_BODY_HAMILTON_Y_ENERGY 0 /* energy */
@@ -67,7 +89,7 @@ extern "C" {
 #define RIGID_BODY_HAMILTON_DEFAULT_PARAMETERS { 2.0, 9.81, 0.3, 0.5, 0.6, 0.02, 0.03, 0.05, 1.0, -0.5, 3.0, 0.4, -0.3, 0.6 }
 
 /* Copy the default parameters into p[RIGID_BODY_HAMILTON_NP]. */
-static inline void rigid_body_hamilton_default_parameters(double *p)
+RIGID_BODY_HAMILTON_API void rigid_body_hamilton_default_parameters(double *p)
 {
     p[0] = 2.0;
     p[1] = 9.81;
@@ -90,7 +112,7 @@ static inline void rigid_body_hamilton_default_parameters(double *p)
  * RIGID_BODY_HAMILTON_NZ x RIGID_BODY_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[RIGID_BODY_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int rigid_body_hamilton_lu_factor(double *A, int *piv)
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = RIGID_BODY_HAMILTON_NZ;
@@ -117,7 +139,7 @@ static inline int rigid_body_hamilton_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[RIGID_BODY_HAMILTON_MASS_SIZE] and piv[RIGID_BODY_HAMILTON_NZ] of
  * rigid_body_hamilton_lu_factor; b[RIGID_BODY_HAMILTON_NZ] becomes z. */
-static inline void rigid_body_hamilton_lu_solve(const double *LU, const int *piv, double *b)
+RIGID_BODY_HAMILTON_API void rigid_body_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = RIGID_BODY_HAMILTON_NZ;
@@ -134,7 +156,7 @@ static inline void rigid_body_hamilton_lu_solve(const double *LU, const int *piv
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[RIGID_BODY_HAMILTON_MASS_SIZE], row-major
  * RIGID_BODY_HAMILTON_NZ x RIGID_BODY_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int rigid_body_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -169,7 +191,7 @@ static inline int rigid_body_hamilton_mass_matrix(double t, const double *x, con
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[RIGID_BODY_HAMILTON_NZ]. Returns 0. */
-static inline int rigid_body_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[6];
@@ -183,7 +205,7 @@ static inline int rigid_body_hamilton_forcing(double t, const double *x, const d
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[RIGID_BODY_HAMILTON_NX] and z[RIGID_BODY_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int rigid_body_hamilton_solve(double t, const double *x, const double *p, const double *u,
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[RIGID_BODY_HAMILTON_NZ * RIGID_BODY_HAMILTON_NZ];
@@ -311,7 +333,7 @@ static inline int rigid_body_hamilton_solve(double t, const double *x, const dou
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[RIGID_BODY_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int rigid_body_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[RIGID_BODY_HAMILTON_NZ];
     return rigid_body_hamilton_solve(t, x, p, u, dxdt, z);
@@ -319,7 +341,7 @@ static inline int rigid_body_hamilton_rhs(double t, const double *x, const doubl
 
 /* Outputs y(x, t, p, u): writes y[RIGID_BODY_HAMILTON_NY] (names at the RIGID_BODY_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int rigid_body_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[RIGID_BODY_HAMILTON_NX], _z[RIGID_BODY_HAMILTON_NZ];
     if (rigid_body_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

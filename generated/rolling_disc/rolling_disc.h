@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define ROLLING_DISC_EOMGEN_VERSION "0.1.0"
+#define ROLLING_DISC_SOURCE_SHA256 "fa3726a9e351b76076a524e7ac61aa33d396f6daab218b96a58e3e34e6cbe7a8"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define ROLLING_DISC_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; ROLLING_DISC_API may also be defined beforehand to any declaration prefix. */
+#ifndef ROLLING_DISC_API
+#ifdef ROLLING_DISC_IMPLEMENTATION
+#if defined(_WIN32)
+#define ROLLING_DISC_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define ROLLING_DISC_API __attribute__((visibility("default")))
+#else
+#define ROLLING_DISC_API
+#endif
+#else
+#define ROLLING_DISC_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -41,13 +63,13 @@ extern "C" {
 #define ROLLING_DISC_X_PHI_DOT 10 /* phi_dot */
 #define ROLLING_DISC_X_THETA_DOT 11 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define ROLLING_DISC_P_M 0 /* m = 1.0 */
-#define ROLLING_DISC_P_R 1 /* R = 0.025 */
-#define ROLLING_DISC_P_G 2 /* g = 9.81 */
-#define ROLLING_DISC_P_PHI0 3 /* phi0 = 2.356194490192345 */
-#define ROLLING_DISC_P_RC 4 /* rC = 0.5 */
-#define ROLLING_DISC_P_KB 5 /* kb = 0.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define ROLLING_DISC_P_M 0 /* m = 1.0 [kg]: disc mass */
+#define ROLLING_DISC_P_R 1 /* R = 0.025 [m]: disc radius (Example 2.25) */
+#define ROLLING_DISC_P_G 2 /* g = 9.81 [m/s^2]: gravitational acceleration */
+#define ROLLING_DISC_P_PHI0 3 /* phi0 = 2.356194490192345 [rad]: steady roll angle of a check (3 pi/4) */
+#define ROLLING_DISC_P_RC 4 /* rC = 0.5 [m]: steady radius of the contact point's circle (checks) */
+#define ROLLING_DISC_P_KB 5 /* kb = 0.0 [1/s]: Baumgarte gains alpha = beta of the multiplier form (0: none) */
 
 /* Multiplier indices in z (after the ROLLING_DISC_NS speed derivatives). */
 #define ROLLING_DISC_Z_LAMBDA_CONTACT 6 /* lambda_contact */
@@ -77,7 +99,7 @@ extern "C" {
 #define ROLLING_DISC_DEFAULT_PARAMETERS { 1.0, 0.025, 9.81, 2.356194490192345, 0.5, 0.0 }
 
 /* Copy the default parameters into p[ROLLING_DISC_NP]. */
-static inline void rolling_disc_default_parameters(double *p)
+ROLLING_DISC_API void rolling_disc_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.025;
@@ -92,7 +114,7 @@ static inline void rolling_disc_default_parameters(double *p)
  * ROLLING_DISC_NZ x ROLLING_DISC_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[ROLLING_DISC_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int rolling_disc_lu_factor(double *A, int *piv)
+ROLLING_DISC_API int rolling_disc_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = ROLLING_DISC_NZ;
@@ -119,7 +141,7 @@ static inline int rolling_disc_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[ROLLING_DISC_MASS_SIZE] and piv[ROLLING_DISC_NZ] of
  * rolling_disc_lu_factor; b[ROLLING_DISC_NZ] becomes z. */
-static inline void rolling_disc_lu_solve(const double *LU, const int *piv, double *b)
+ROLLING_DISC_API void rolling_disc_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = ROLLING_DISC_NZ;
@@ -136,7 +158,7 @@ static inline void rolling_disc_lu_solve(const double *LU, const int *piv, doubl
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[ROLLING_DISC_MASS_SIZE], row-major
  * ROLLING_DISC_NZ x ROLLING_DISC_NZ, both triangles. Returns 0. */
-static inline int rolling_disc_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+ROLLING_DISC_API int rolling_disc_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -176,7 +198,7 @@ static inline int rolling_disc_mass_matrix(double t, const double *x, const doub
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[ROLLING_DISC_NZ]. Returns 0. */
-static inline int rolling_disc_forcing(double t, const double *x, const double *p, const double *u, double *F)
+ROLLING_DISC_API int rolling_disc_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = sin(x[4]);
@@ -215,7 +237,7 @@ static inline int rolling_disc_forcing(double t, const double *x, const double *
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[ROLLING_DISC_NX] and z[ROLLING_DISC_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int rolling_disc_solve(double t, const double *x, const double *p, const double *u,
+ROLLING_DISC_API int rolling_disc_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[ROLLING_DISC_NZ * ROLLING_DISC_NZ];
@@ -397,7 +419,7 @@ static inline int rolling_disc_solve(double t, const double *x, const double *p,
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[ROLLING_DISC_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int rolling_disc_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+ROLLING_DISC_API int rolling_disc_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[ROLLING_DISC_NZ];
     return rolling_disc_solve(t, x, p, u, dxdt, z);
@@ -405,7 +427,7 @@ static inline int rolling_disc_rhs(double t, const double *x, const double *p, c
 
 /* Outputs y(x, t, p, u): writes y[ROLLING_DISC_NY] (names at the ROLLING_DISC_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int rolling_disc_outputs(double t, const double *x, const double *p, const double *u, double *y)
+ROLLING_DISC_API int rolling_disc_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[ROLLING_DISC_NX], _z[ROLLING_DISC_NZ];
     if (rolling_disc_solve(t, x, p, u, _dx, _z) != 0) return 1;

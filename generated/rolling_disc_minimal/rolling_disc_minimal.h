@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define ROLLING_DISC_MINIMAL_EOMGEN_VERSION "0.1.0"
+#define ROLLING_DISC_MINIMAL_SOURCE_SHA256 "fa3726a9e351b76076a524e7ac61aa33d396f6daab218b96a58e3e34e6cbe7a8"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define ROLLING_DISC_MINIMAL_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; ROLLING_DISC_MINIMAL_API may also be defined beforehand to any declaration prefix. */
+#ifndef ROLLING_DISC_MINIMAL_API
+#ifdef ROLLING_DISC_MINIMAL_IMPLEMENTATION
+#if defined(_WIN32)
+#define ROLLING_DISC_MINIMAL_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define ROLLING_DISC_MINIMAL_API __attribute__((visibility("default")))
+#else
+#define ROLLING_DISC_MINIMAL_API
+#endif
+#else
+#define ROLLING_DISC_MINIMAL_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -38,13 +60,13 @@ extern "C" {
 #define ROLLING_DISC_MINIMAL_X_PHI_DOT 7 /* phi_dot */
 #define ROLLING_DISC_MINIMAL_X_THETA_DOT 8 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define ROLLING_DISC_MINIMAL_P_M 0 /* m = 1.0 */
-#define ROLLING_DISC_MINIMAL_P_R 1 /* R = 0.025 */
-#define ROLLING_DISC_MINIMAL_P_G 2 /* g = 9.81 */
-#define ROLLING_DISC_MINIMAL_P_PHI0 3 /* phi0 = 2.356194490192345 */
-#define ROLLING_DISC_MINIMAL_P_RC 4 /* rC = 0.5 */
-#define ROLLING_DISC_MINIMAL_P_KB 5 /* kb = 0.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define ROLLING_DISC_MINIMAL_P_M 0 /* m = 1.0 [kg]: disc mass */
+#define ROLLING_DISC_MINIMAL_P_R 1 /* R = 0.025 [m]: disc radius (Example 2.25) */
+#define ROLLING_DISC_MINIMAL_P_G 2 /* g = 9.81 [m/s^2]: gravitational acceleration */
+#define ROLLING_DISC_MINIMAL_P_PHI0 3 /* phi0 = 2.356194490192345 [rad]: steady roll angle of a check (3 pi/4) */
+#define ROLLING_DISC_MINIMAL_P_RC 4 /* rC = 0.5 [m]: steady radius of the contact point's circle (checks) */
+#define ROLLING_DISC_MINIMAL_P_KB 5 /* kb = 0.0 [1/s]: Baumgarte gains alpha = beta of the multiplier form (0: none) */
 
 /* Output indices in y. */
 #define ROLLING_DISC_MINIMAL_Y_ENERGY 0 /* energy */
@@ -63,7 +85,7 @@ extern "C" {
 #define ROLLING_DISC_MINIMAL_DEFAULT_PARAMETERS { 1.0, 0.025, 9.81, 2.356194490192345, 0.5, 0.0 }
 
 /* Copy the default parameters into p[ROLLING_DISC_MINIMAL_NP]. */
-static inline void rolling_disc_minimal_default_parameters(double *p)
+ROLLING_DISC_MINIMAL_API void rolling_disc_minimal_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.025;
@@ -78,7 +100,7 @@ static inline void rolling_disc_minimal_default_parameters(double *p)
  * ROLLING_DISC_MINIMAL_NZ x ROLLING_DISC_MINIMAL_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[ROLLING_DISC_MINIMAL_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int rolling_disc_minimal_lu_factor(double *A, int *piv)
+ROLLING_DISC_MINIMAL_API int rolling_disc_minimal_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = ROLLING_DISC_MINIMAL_NZ;
@@ -105,7 +127,7 @@ static inline int rolling_disc_minimal_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[ROLLING_DISC_MINIMAL_MASS_SIZE] and piv[ROLLING_DISC_MINIMAL_NZ] of
  * rolling_disc_minimal_lu_factor; b[ROLLING_DISC_MINIMAL_NZ] becomes z. */
-static inline void rolling_disc_minimal_lu_solve(const double *LU, const int *piv, double *b)
+ROLLING_DISC_MINIMAL_API void rolling_disc_minimal_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = ROLLING_DISC_MINIMAL_NZ;
@@ -122,7 +144,7 @@ static inline void rolling_disc_minimal_lu_solve(const double *LU, const int *pi
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[ROLLING_DISC_MINIMAL_MASS_SIZE], row-major
  * ROLLING_DISC_MINIMAL_NZ x ROLLING_DISC_MINIMAL_NZ, both triangles. Returns 0. */
-static inline int rolling_disc_minimal_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+ROLLING_DISC_MINIMAL_API int rolling_disc_minimal_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -143,7 +165,7 @@ static inline int rolling_disc_minimal_mass_matrix(double t, const double *x, co
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[ROLLING_DISC_MINIMAL_NZ]. Returns 0. */
-static inline int rolling_disc_minimal_forcing(double t, const double *x, const double *p, const double *u, double *F)
+ROLLING_DISC_MINIMAL_API int rolling_disc_minimal_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (p[1]*p[1])*sin(x[4]);
@@ -159,7 +181,7 @@ static inline int rolling_disc_minimal_forcing(double t, const double *x, const 
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[ROLLING_DISC_MINIMAL_NX] and z[ROLLING_DISC_MINIMAL_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int rolling_disc_minimal_solve(double t, const double *x, const double *p, const double *u,
+ROLLING_DISC_MINIMAL_API int rolling_disc_minimal_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[ROLLING_DISC_MINIMAL_NZ * ROLLING_DISC_MINIMAL_NZ];
@@ -232,14 +254,14 @@ static inline int rolling_disc_minimal_solve(double t, const double *x, const do
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[ROLLING_DISC_MINIMAL_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int rolling_disc_minimal_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+ROLLING_DISC_MINIMAL_API int rolling_disc_minimal_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return rolling_disc_minimal_solve(t, x, p, u, dxdt, dxdt + ROLLING_DISC_MINIMAL_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[ROLLING_DISC_MINIMAL_NY] (names at the ROLLING_DISC_MINIMAL_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int rolling_disc_minimal_outputs(double t, const double *x, const double *p, const double *u, double *y)
+ROLLING_DISC_MINIMAL_API int rolling_disc_minimal_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[ROLLING_DISC_MINIMAL_NX], _z[ROLLING_DISC_MINIMAL_NZ];
     if (rolling_disc_minimal_solve(t, x, p, u, _dx, _z) != 0) return 1;

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define SLEIGH_EOMGEN_VERSION "0.1.0"
+#define SLEIGH_SOURCE_SHA256 "eda02a9b309de802e53400920f444b53cecc06981f1b29dc57125e808bf46f2e"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define SLEIGH_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; SLEIGH_API may also be defined beforehand to any declaration prefix. */
+#ifndef SLEIGH_API
+#ifdef SLEIGH_IMPLEMENTATION
+#if defined(_WIN32)
+#define SLEIGH_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define SLEIGH_API __attribute__((visibility("default")))
+#else
+#define SLEIGH_API
+#endif
+#else
+#define SLEIGH_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -35,12 +57,12 @@ extern "C" {
 #define SLEIGH_X_Y_DOT 4 /* y_dot */
 #define SLEIGH_X_PSI_DOT 5 /* psi_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define SLEIGH_P_M 0 /* m = 1.0 */
-#define SLEIGH_P_J 1 /* J = 0.1 */
-#define SLEIGH_P_L 2 /* l = 0.1 */
-#define SLEIGH_P_E 3 /* E = 2.0 */
-#define SLEIGH_P_U0 4 /* u0 = 1.99 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define SLEIGH_P_M 0 /* m = 1.0 [kg]: sleigh mass */
+#define SLEIGH_P_J 1 /* J = 0.1 [kg m^2]: polar moment of inertia about G */
+#define SLEIGH_P_L 2 /* l = 0.1 [m]: distance from the skate C to G */
+#define SLEIGH_P_E 3 /* E = 2.0 [J]: energy of the runs */
+#define SLEIGH_P_U0 4 /* u0 = 1.99 [m/s]: initial skate speed */
 
 /* Multiplier indices in z (after the SLEIGH_NS speed derivatives). */
 #define SLEIGH_Z_LAMBDA_SKATE 3 /* lambda_skate */
@@ -63,7 +85,7 @@ extern "C" {
 #define SLEIGH_DEFAULT_PARAMETERS { 1.0, 0.1, 0.1, 2.0, 1.99 }
 
 /* Copy the default parameters into p[SLEIGH_NP]. */
-static inline void sleigh_default_parameters(double *p)
+SLEIGH_API void sleigh_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.1;
@@ -77,7 +99,7 @@ static inline void sleigh_default_parameters(double *p)
  * SLEIGH_NZ x SLEIGH_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[SLEIGH_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int sleigh_lu_factor(double *A, int *piv)
+SLEIGH_API int sleigh_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = SLEIGH_NZ;
@@ -104,7 +126,7 @@ static inline int sleigh_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[SLEIGH_MASS_SIZE] and piv[SLEIGH_NZ] of
  * sleigh_lu_factor; b[SLEIGH_NZ] becomes z. */
-static inline void sleigh_lu_solve(const double *LU, const int *piv, double *b)
+SLEIGH_API void sleigh_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = SLEIGH_NZ;
@@ -121,7 +143,7 @@ static inline void sleigh_lu_solve(const double *LU, const int *piv, double *b)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[SLEIGH_MASS_SIZE], row-major
  * SLEIGH_NZ x SLEIGH_NZ, both triangles. Returns 0. */
-static inline int sleigh_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+SLEIGH_API int sleigh_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -140,7 +162,7 @@ static inline int sleigh_mass_matrix(double t, const double *x, const double *p,
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[SLEIGH_NZ]. Returns 0. */
-static inline int sleigh_forcing(double t, const double *x, const double *p, const double *u, double *F)
+SLEIGH_API int sleigh_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = 0;
@@ -152,7 +174,7 @@ static inline int sleigh_forcing(double t, const double *x, const double *p, con
 
 /* dx/dt and the unknowns z of M z = F, solved by sparse LDL' (LU with partial pivoting if a pivot has the wrong sign).
  * Writes dxdt[SLEIGH_NX] and z[SLEIGH_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int sleigh_solve(double t, const double *x, const double *p, const double *u,
+SLEIGH_API int sleigh_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[SLEIGH_NZ * SLEIGH_NZ];
@@ -226,7 +248,7 @@ static inline int sleigh_solve(double t, const double *x, const double *p, const
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SLEIGH_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int sleigh_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+SLEIGH_API int sleigh_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[SLEIGH_NZ];
     return sleigh_solve(t, x, p, u, dxdt, z);
@@ -234,7 +256,7 @@ static inline int sleigh_rhs(double t, const double *x, const double *p, const d
 
 /* Outputs y(x, t, p, u): writes y[SLEIGH_NY] (names at the SLEIGH_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int sleigh_outputs(double t, const double *x, const double *p, const double *u, double *y)
+SLEIGH_API int sleigh_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[SLEIGH_NX], _z[SLEIGH_NZ];
     if (sleigh_solve(t, x, p, u, _dx, _z) != 0) return 1;

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define SLEIGH_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define SLEIGH_HAMILTON_SOURCE_SHA256 "eda02a9b309de802e53400920f444b53cecc06981f1b29dc57125e808bf46f2e"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define SLEIGH_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; SLEIGH_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef SLEIGH_HAMILTON_API
+#ifdef SLEIGH_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define SLEIGH_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define SLEIGH_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define SLEIGH_HAMILTON_API
+#endif
+#else
+#define SLEIGH_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -35,12 +57,12 @@ extern "C" {
 #define SLEIGH_HAMILTON_X_P_Y 4 /* p_y */
 #define SLEIGH_HAMILTON_X_P_PSI 5 /* p_psi */
 
-/* Parameter indices in p (default value in the comment). */
-#define SLEIGH_HAMILTON_P_M 0 /* m = 1.0 */
-#define SLEIGH_HAMILTON_P_J 1 /* J = 0.1 */
-#define SLEIGH_HAMILTON_P_L 2 /* l = 0.1 */
-#define SLEIGH_HAMILTON_P_E 3 /* E = 2.0 */
-#define SLEIGH_HAMILTON_P_U0 4 /* u0 = 1.99 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define SLEIGH_HAMILTON_P_M 0 /* m = 1.0 [kg]: sleigh mass */
+#define SLEIGH_HAMILTON_P_J 1 /* J = 0.1 [kg m^2]: polar moment of inertia about G */
+#define SLEIGH_HAMILTON_P_L 2 /* l = 0.1 [m]: distance from the skate C to G */
+#define SLEIGH_HAMILTON_P_E 3 /* E = 2.0 [J]: energy of the runs */
+#define SLEIGH_HAMILTON_P_U0 4 /* u0 = 1.99 [m/s]: initial skate speed */
 
 /* Multiplier indices in z (after the SLEIGH_HAMILTON_NS speed derivatives). */
 #define SLEIGH_HAMILTON_Z_LAMBDA_SKATE 6 /* lambda_skate */
@@ -64,7 +86,7 @@ extern "C" {
 #define SLEIGH_HAMILTON_DEFAULT_PARAMETERS { 1.0, 0.1, 0.1, 2.0, 1.99 }
 
 /* Copy the default parameters into p[SLEIGH_HAMILTON_NP]. */
-static inline void sleigh_hamilton_default_parameters(double *p)
+SLEIGH_HAMILTON_API void sleigh_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.1;
@@ -78,7 +100,7 @@ static inline void sleigh_hamilton_default_parameters(double *p)
  * SLEIGH_HAMILTON_NZ x SLEIGH_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[SLEIGH_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int sleigh_hamilton_lu_factor(double *A, int *piv)
+SLEIGH_HAMILTON_API int sleigh_hamilton_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = SLEIGH_HAMILTON_NZ;
@@ -105,7 +127,7 @@ static inline int sleigh_hamilton_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[SLEIGH_HAMILTON_MASS_SIZE] and piv[SLEIGH_HAMILTON_NZ] of
  * sleigh_hamilton_lu_factor; b[SLEIGH_HAMILTON_NZ] becomes z. */
-static inline void sleigh_hamilton_lu_solve(const double *LU, const int *piv, double *b)
+SLEIGH_HAMILTON_API void sleigh_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = SLEIGH_HAMILTON_NZ;
@@ -122,7 +144,7 @@ static inline void sleigh_hamilton_lu_solve(const double *LU, const int *piv, do
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[SLEIGH_HAMILTON_MASS_SIZE], row-major
  * SLEIGH_HAMILTON_NZ x SLEIGH_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int sleigh_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+SLEIGH_HAMILTON_API int sleigh_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -143,12 +165,12 @@ static inline int sleigh_hamilton_mass_matrix(double t, const double *x, const d
     return 0;
 }
 
-static inline int sleigh_hamilton_solve(double t, const double *x, const double *p, const double *u,
+SLEIGH_HAMILTON_API int sleigh_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z);
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[SLEIGH_HAMILTON_NZ]. Its second block uses
  * z[0..2], which it solves for first. Returns 0, or 1 if M is singular. */
-static inline int sleigh_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+SLEIGH_HAMILTON_API int sleigh_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     double _dx[SLEIGH_HAMILTON_NX], _z[SLEIGH_HAMILTON_NZ];
     if (sleigh_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
@@ -165,7 +187,7 @@ static inline int sleigh_hamilton_forcing(double t, const double *x, const doubl
 
 /* dx/dt and the unknowns z of M z = F, solved in two stages.
  * Writes dxdt[SLEIGH_HAMILTON_NX] and z[SLEIGH_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int sleigh_hamilton_solve(double t, const double *x, const double *p, const double *u,
+SLEIGH_HAMILTON_API int sleigh_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _mat[SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ];
@@ -263,7 +285,7 @@ static inline int sleigh_hamilton_solve(double t, const double *x, const double 
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SLEIGH_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int sleigh_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+SLEIGH_HAMILTON_API int sleigh_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[SLEIGH_HAMILTON_NZ];
     return sleigh_hamilton_solve(t, x, p, u, dxdt, z);
@@ -271,7 +293,7 @@ static inline int sleigh_hamilton_rhs(double t, const double *x, const double *p
 
 /* Outputs y(x, t, p, u): writes y[SLEIGH_HAMILTON_NY] (names at the SLEIGH_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int sleigh_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+SLEIGH_HAMILTON_API int sleigh_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[SLEIGH_HAMILTON_NX], _z[SLEIGH_HAMILTON_NZ];
     if (sleigh_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

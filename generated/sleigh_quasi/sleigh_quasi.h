@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define SLEIGH_QUASI_EOMGEN_VERSION "0.1.0"
+#define SLEIGH_QUASI_SOURCE_SHA256 "eda02a9b309de802e53400920f444b53cecc06981f1b29dc57125e808bf46f2e"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define SLEIGH_QUASI_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; SLEIGH_QUASI_API may also be defined beforehand to any declaration prefix. */
+#ifndef SLEIGH_QUASI_API
+#ifdef SLEIGH_QUASI_IMPLEMENTATION
+#if defined(_WIN32)
+#define SLEIGH_QUASI_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define SLEIGH_QUASI_API __attribute__((visibility("default")))
+#else
+#define SLEIGH_QUASI_API
+#endif
+#else
+#define SLEIGH_QUASI_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -34,12 +56,12 @@ extern "C" {
 #define SLEIGH_QUASI_X_U 3 /* u */
 #define SLEIGH_QUASI_X_OMEGA 4 /* omega */
 
-/* Parameter indices in p (default value in the comment). */
-#define SLEIGH_QUASI_P_M 0 /* m = 1.0 */
-#define SLEIGH_QUASI_P_J 1 /* J = 0.1 */
-#define SLEIGH_QUASI_P_L 2 /* l = 0.1 */
-#define SLEIGH_QUASI_P_E 3 /* E = 2.0 */
-#define SLEIGH_QUASI_P_U0 4 /* u0 = 1.99 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define SLEIGH_QUASI_P_M 0 /* m = 1.0 [kg]: sleigh mass */
+#define SLEIGH_QUASI_P_J 1 /* J = 0.1 [kg m^2]: polar moment of inertia about G */
+#define SLEIGH_QUASI_P_L 2 /* l = 0.1 [m]: distance from the skate C to G */
+#define SLEIGH_QUASI_P_E 3 /* E = 2.0 [J]: energy of the runs */
+#define SLEIGH_QUASI_P_U0 4 /* u0 = 1.99 [m/s]: initial skate speed */
 
 /* Output indices in y. */
 #define SLEIGH_QUASI_Y_ENERGY 0 /* energy */
@@ -56,7 +78,7 @@ extern "C" {
 #define SLEIGH_QUASI_DEFAULT_PARAMETERS { 1.0, 0.1, 0.1, 2.0, 1.99 }
 
 /* Copy the default parameters into p[SLEIGH_QUASI_NP]. */
-static inline void sleigh_quasi_default_parameters(double *p)
+SLEIGH_QUASI_API void sleigh_quasi_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 0.1;
@@ -68,7 +90,7 @@ static inline void sleigh_quasi_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[SLEIGH_QUASI_MASS_SIZE], row-major
  * SLEIGH_QUASI_NZ x SLEIGH_QUASI_NZ, both triangles. Returns 0. */
-static inline int sleigh_quasi_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+SLEIGH_QUASI_API int sleigh_quasi_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -79,7 +101,7 @@ static inline int sleigh_quasi_mass_matrix(double t, const double *x, const doub
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[SLEIGH_QUASI_NZ]. Returns 0. */
-static inline int sleigh_quasi_forcing(double t, const double *x, const double *p, const double *u, double *F)
+SLEIGH_QUASI_API int sleigh_quasi_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[2]*p[0];
@@ -90,7 +112,7 @@ static inline int sleigh_quasi_forcing(double t, const double *x, const double *
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[SLEIGH_QUASI_NX] and z[SLEIGH_QUASI_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int sleigh_quasi_solve(double t, const double *x, const double *p, const double *u,
+SLEIGH_QUASI_API int sleigh_quasi_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[SLEIGH_QUASI_NZ];
@@ -117,14 +139,14 @@ static inline int sleigh_quasi_solve(double t, const double *x, const double *p,
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SLEIGH_QUASI_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int sleigh_quasi_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+SLEIGH_QUASI_API int sleigh_quasi_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return sleigh_quasi_solve(t, x, p, u, dxdt, dxdt + SLEIGH_QUASI_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[SLEIGH_QUASI_NY] (names at the SLEIGH_QUASI_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int sleigh_quasi_outputs(double t, const double *x, const double *p, const double *u, double *y)
+SLEIGH_QUASI_API int sleigh_quasi_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[SLEIGH_QUASI_NX], _z[SLEIGH_QUASI_NZ];
     if (sleigh_quasi_solve(t, x, p, u, _dx, _z) != 0) return 1;

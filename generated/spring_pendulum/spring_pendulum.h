@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define SPRING_PENDULUM_EOMGEN_VERSION "0.1.0"
+#define SPRING_PENDULUM_SOURCE_SHA256 "9d5cc85dc2d78ced98bebda62821c4017ca8925b40e5aec4b67dd0f152949a9e"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define SPRING_PENDULUM_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; SPRING_PENDULUM_API may also be defined beforehand to any declaration prefix. */
+#ifndef SPRING_PENDULUM_API
+#ifdef SPRING_PENDULUM_IMPLEMENTATION
+#if defined(_WIN32)
+#define SPRING_PENDULUM_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define SPRING_PENDULUM_API __attribute__((visibility("default")))
+#else
+#define SPRING_PENDULUM_API
+#endif
+#else
+#define SPRING_PENDULUM_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,11 +55,11 @@ extern "C" {
 #define SPRING_PENDULUM_X_R_DOT 2 /* r_dot */
 #define SPRING_PENDULUM_X_THETA_DOT 3 /* theta_dot */
 
-/* Parameter indices in p (default value in the comment). */
-#define SPRING_PENDULUM_P_M 0 /* m = 1.0 */
-#define SPRING_PENDULUM_P_K 1 /* k = 40.0 */
-#define SPRING_PENDULUM_P_R0 2 /* r0 = 1.0 */
-#define SPRING_PENDULUM_P_G 3 /* g = 9.81 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define SPRING_PENDULUM_P_M 0 /* m = 1.0 [kg]: bob mass */
+#define SPRING_PENDULUM_P_K 1 /* k = 40.0 [N/m]: spring stiffness */
+#define SPRING_PENDULUM_P_R0 2 /* r0 = 1.0 [m]: relaxed spring length */
+#define SPRING_PENDULUM_P_G 3 /* g = 9.81 [m/s^2]: gravitational acceleration */
 
 /* Output indices in y. */
 #define SPRING_PENDULUM_Y_ENERGY 0 /* energy */
@@ -48,7 +70,7 @@ extern "C" {
 #define SPRING_PENDULUM_DEFAULT_PARAMETERS { 1.0, 40.0, 1.0, 9.81 }
 
 /* Copy the default parameters into p[SPRING_PENDULUM_NP]. */
-static inline void spring_pendulum_default_parameters(double *p)
+SPRING_PENDULUM_API void spring_pendulum_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 40.0;
@@ -59,7 +81,7 @@ static inline void spring_pendulum_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[SPRING_PENDULUM_MASS_SIZE], row-major
  * SPRING_PENDULUM_NZ x SPRING_PENDULUM_NZ, both triangles. Returns 0. */
-static inline int spring_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+SPRING_PENDULUM_API int spring_pendulum_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -70,7 +92,7 @@ static inline int spring_pendulum_mass_matrix(double t, const double *x, const d
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[SPRING_PENDULUM_NZ]. Returns 0. */
-static inline int spring_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
+SPRING_PENDULUM_API int spring_pendulum_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[0]*x[0];
@@ -83,7 +105,7 @@ static inline int spring_pendulum_forcing(double t, const double *x, const doubl
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[SPRING_PENDULUM_NX] and z[SPRING_PENDULUM_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int spring_pendulum_solve(double t, const double *x, const double *p, const double *u,
+SPRING_PENDULUM_API int spring_pendulum_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[SPRING_PENDULUM_NZ];
@@ -110,14 +132,14 @@ static inline int spring_pendulum_solve(double t, const double *x, const double 
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SPRING_PENDULUM_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int spring_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+SPRING_PENDULUM_API int spring_pendulum_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return spring_pendulum_solve(t, x, p, u, dxdt, dxdt + SPRING_PENDULUM_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[SPRING_PENDULUM_NY] (names at the SPRING_PENDULUM_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int spring_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
+SPRING_PENDULUM_API int spring_pendulum_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (x[2]*x[2]);

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define SPRING_PENDULUM_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define SPRING_PENDULUM_HAMILTON_SOURCE_SHA256 "9d5cc85dc2d78ced98bebda62821c4017ca8925b40e5aec4b67dd0f152949a9e"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define SPRING_PENDULUM_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; SPRING_PENDULUM_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef SPRING_PENDULUM_HAMILTON_API
+#ifdef SPRING_PENDULUM_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define SPRING_PENDULUM_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define SPRING_PENDULUM_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define SPRING_PENDULUM_HAMILTON_API
+#endif
+#else
+#define SPRING_PENDULUM_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,11 +55,11 @@ extern "C" {
 #define SPRING_PENDULUM_HAMILTON_X_P_R 2 /* p_r */
 #define SPRING_PENDULUM_HAMILTON_X_P_THETA 3 /* p_theta */
 
-/* Parameter indices in p (default value in the comment). */
-#define SPRING_PENDULUM_HAMILTON_P_M 0 /* m = 1.0 */
-#define SPRING_PENDULUM_HAMILTON_P_K 1 /* k = 40.0 */
-#define SPRING_PENDULUM_HAMILTON_P_R0 2 /* r0 = 1.0 */
-#define SPRING_PENDULUM_HAMILTON_P_G 3 /* g = 9.81 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define SPRING_PENDULUM_HAMILTON_P_M 0 /* m = 1.0 [kg]: bob mass */
+#define SPRING_PENDULUM_HAMILTON_P_K 1 /* k = 40.0 [N/m]: spring stiffness */
+#define SPRING_PENDULUM_HAMILTON_P_R0 2 /* r0 = 1.0 [m]: relaxed spring length */
+#define SPRING_PENDULUM_HAMILTON_P_G 3 /* g = 9.81 [m/s^2]: gravitational acceleration */
 
 /* Output indices in y. */
 #define SPRING_PENDULUM_HAMILTON_Y_ENERGY 0 /* energy */
@@ -49,7 +71,7 @@ extern "C" {
 #define SPRING_PENDULUM_HAMILTON_DEFAULT_PARAMETERS { 1.0, 40.0, 1.0, 9.81 }
 
 /* Copy the default parameters into p[SPRING_PENDULUM_HAMILTON_NP]. */
-static inline void spring_pendulum_hamilton_default_parameters(double *p)
+SPRING_PENDULUM_HAMILTON_API void spring_pendulum_hamilton_default_parameters(double *p)
 {
     p[0] = 1.0;
     p[1] = 40.0;
@@ -60,7 +82,7 @@ static inline void spring_pendulum_hamilton_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[SPRING_PENDULUM_HAMILTON_MASS_SIZE], row-major
  * SPRING_PENDULUM_HAMILTON_NZ x SPRING_PENDULUM_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int spring_pendulum_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+SPRING_PENDULUM_HAMILTON_API int spring_pendulum_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -71,7 +93,7 @@ static inline int spring_pendulum_hamilton_mass_matrix(double t, const double *x
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[SPRING_PENDULUM_HAMILTON_NZ]. Returns 0. */
-static inline int spring_pendulum_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+SPRING_PENDULUM_HAMILTON_API int spring_pendulum_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[2];
@@ -81,7 +103,7 @@ static inline int spring_pendulum_hamilton_forcing(double t, const double *x, co
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[SPRING_PENDULUM_HAMILTON_NX] and z[SPRING_PENDULUM_HAMILTON_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int spring_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
+SPRING_PENDULUM_HAMILTON_API int spring_pendulum_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[SPRING_PENDULUM_HAMILTON_NZ];
@@ -108,7 +130,7 @@ static inline int spring_pendulum_hamilton_solve(double t, const double *x, cons
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[SPRING_PENDULUM_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int spring_pendulum_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+SPRING_PENDULUM_HAMILTON_API int spring_pendulum_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[SPRING_PENDULUM_HAMILTON_NZ];
     return spring_pendulum_hamilton_solve(t, x, p, u, dxdt, z);
@@ -116,7 +138,7 @@ static inline int spring_pendulum_hamilton_rhs(double t, const double *x, const 
 
 /* Outputs y(x, t, p, u): writes y[SPRING_PENDULUM_HAMILTON_NY] (names at the SPRING_PENDULUM_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int spring_pendulum_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+SPRING_PENDULUM_HAMILTON_API int spring_pendulum_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[SPRING_PENDULUM_HAMILTON_NX], _z[SPRING_PENDULUM_HAMILTON_NZ];
     if (spring_pendulum_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define TRANSMISSION_LINE_EOMGEN_VERSION "0.1.0"
+#define TRANSMISSION_LINE_SOURCE_SHA256 "9b974bc178d802576a15741a55f8b9c84701f23360d17916ae8fbeaeea69c910"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define TRANSMISSION_LINE_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; TRANSMISSION_LINE_API may also be defined beforehand to any declaration prefix. */
+#ifndef TRANSMISSION_LINE_API
+#ifdef TRANSMISSION_LINE_IMPLEMENTATION
+#if defined(_WIN32)
+#define TRANSMISSION_LINE_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define TRANSMISSION_LINE_API __attribute__((visibility("default")))
+#else
+#define TRANSMISSION_LINE_API
+#endif
+#else
+#define TRANSMISSION_LINE_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -1031,9 +1053,9 @@ extern "C" {
 #define TRANSMISSION_LINE_X_Q_DOT_499 1000 /* q_dot[499] */
 #define TRANSMISSION_LINE_X_Q_DOT_500 1001 /* q_dot[500] */
 
-/* Parameter indices in p (default value in the comment). */
-#define TRANSMISSION_LINE_P_K 0 /* k = 1600.0 */
-#define TRANSMISSION_LINE_P_M 1 /* m = 4.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define TRANSMISSION_LINE_P_K 0 /* k = 1600.0 [N/m]: spring stiffness */
+#define TRANSMISSION_LINE_P_M 1 /* m = 4.0 [kg]: lumped mass */
 
 /* Input channel indices in u. */
 #define TRANSMISSION_LINE_U_F 0 /* F */
@@ -1046,7 +1068,7 @@ extern "C" {
 #define TRANSMISSION_LINE_DEFAULT_PARAMETERS { 1600.0, 4.0 }
 
 /* Copy the default parameters into p[TRANSMISSION_LINE_NP]. */
-static inline void transmission_line_default_parameters(double *p)
+TRANSMISSION_LINE_API void transmission_line_default_parameters(double *p)
 {
     p[0] = 1600.0;
     p[1] = 4.0;
@@ -1055,7 +1077,7 @@ static inline void transmission_line_default_parameters(double *p)
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[TRANSMISSION_LINE_MASS_SIZE], row-major
  * TRANSMISSION_LINE_NZ x TRANSMISSION_LINE_NZ, both triangles. Returns 0. */
-static inline int transmission_line_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+TRANSMISSION_LINE_API int transmission_line_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -1565,7 +1587,7 @@ static inline int transmission_line_mass_matrix(double t, const double *x, const
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[TRANSMISSION_LINE_NZ]. Returns 0. */
-static inline int transmission_line_forcing(double t, const double *x, const double *p, const double *u, double *F)
+TRANSMISSION_LINE_API int transmission_line_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[0]*x[1];
@@ -2575,7 +2597,7 @@ static inline int transmission_line_forcing(double t, const double *x, const dou
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[TRANSMISSION_LINE_NX] and z[TRANSMISSION_LINE_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int transmission_line_solve(double t, const double *x, const double *p, const double *u,
+TRANSMISSION_LINE_API int transmission_line_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[TRANSMISSION_LINE_NZ];
@@ -4596,14 +4618,14 @@ static inline int transmission_line_solve(double t, const double *x, const doubl
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[TRANSMISSION_LINE_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int transmission_line_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+TRANSMISSION_LINE_API int transmission_line_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return transmission_line_solve(t, x, p, u, dxdt, dxdt + TRANSMISSION_LINE_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[TRANSMISSION_LINE_NY] (names at the TRANSMISSION_LINE_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int transmission_line_outputs(double t, const double *x, const double *p, const double *u, double *y)
+TRANSMISSION_LINE_API int transmission_line_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = 0.5*p[0];

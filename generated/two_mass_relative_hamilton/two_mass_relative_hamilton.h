@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define TWO_MASS_RELATIVE_HAMILTON_EOMGEN_VERSION "0.1.0"
+#define TWO_MASS_RELATIVE_HAMILTON_SOURCE_SHA256 "e76e1987ed96f11c6e104090dd856d256872066e69cf1038bf0a912f3793d376"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define TWO_MASS_RELATIVE_HAMILTON_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; TWO_MASS_RELATIVE_HAMILTON_API may also be defined beforehand to any declaration prefix. */
+#ifndef TWO_MASS_RELATIVE_HAMILTON_API
+#ifdef TWO_MASS_RELATIVE_HAMILTON_IMPLEMENTATION
+#if defined(_WIN32)
+#define TWO_MASS_RELATIVE_HAMILTON_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define TWO_MASS_RELATIVE_HAMILTON_API __attribute__((visibility("default")))
+#else
+#define TWO_MASS_RELATIVE_HAMILTON_API
+#endif
+#else
+#define TWO_MASS_RELATIVE_HAMILTON_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,11 +55,11 @@ extern "C" {
 #define TWO_MASS_RELATIVE_HAMILTON_X_P_X1 2 /* p_x1 */
 #define TWO_MASS_RELATIVE_HAMILTON_X_P_D 3 /* p_d */
 
-/* Parameter indices in p (default value in the comment). */
-#define TWO_MASS_RELATIVE_HAMILTON_P_M1 0 /* m1 = 2.0 */
-#define TWO_MASS_RELATIVE_HAMILTON_P_M2 1 /* m2 = 0.5 */
-#define TWO_MASS_RELATIVE_HAMILTON_P_K1 2 /* k1 = 30.0 */
-#define TWO_MASS_RELATIVE_HAMILTON_P_K2 3 /* k2 = 12.0 */
+/* Parameter indices in p (default value, [units] and description in the comment). */
+#define TWO_MASS_RELATIVE_HAMILTON_P_M1 0 /* m1 = 2.0 [kg] */
+#define TWO_MASS_RELATIVE_HAMILTON_P_M2 1 /* m2 = 0.5 [kg] */
+#define TWO_MASS_RELATIVE_HAMILTON_P_K1 2 /* k1 = 30.0 [N/m]: spring from the wall to mass 1 */
+#define TWO_MASS_RELATIVE_HAMILTON_P_K2 3 /* k2 = 12.0 [N/m]: spring between the masses */
 
 /* Output indices in y. */
 #define TWO_MASS_RELATIVE_HAMILTON_Y_ENERGY 0 /* energy */
@@ -48,7 +70,7 @@ extern "C" {
 #define TWO_MASS_RELATIVE_HAMILTON_DEFAULT_PARAMETERS { 2.0, 0.5, 30.0, 12.0 }
 
 /* Copy the default parameters into p[TWO_MASS_RELATIVE_HAMILTON_NP]. */
-static inline void two_mass_relative_hamilton_default_parameters(double *p)
+TWO_MASS_RELATIVE_HAMILTON_API void two_mass_relative_hamilton_default_parameters(double *p)
 {
     p[0] = 2.0;
     p[1] = 0.5;
@@ -61,7 +83,7 @@ static inline void two_mass_relative_hamilton_default_parameters(double *p)
  * TWO_MASS_RELATIVE_HAMILTON_NZ x TWO_MASS_RELATIVE_HAMILTON_NZ) becomes L (unit lower, below the diagonal) and U;
  * piv[TWO_MASS_RELATIVE_HAMILTON_NZ] receives in piv[k] the row swapped with row k.
  * Returns 1 if A is singular (a zero or non-finite pivot), 0 otherwise. */
-static inline int two_mass_relative_hamilton_lu_factor(double *A, int *piv)
+TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_lu_factor(double *A, int *piv)
 {
     int i, j, k;
     const int n = TWO_MASS_RELATIVE_HAMILTON_NZ;
@@ -88,7 +110,7 @@ static inline int two_mass_relative_hamilton_lu_factor(double *A, int *piv)
 
 /* Solve (LU) z = b in place with the factors LU[TWO_MASS_RELATIVE_HAMILTON_MASS_SIZE] and piv[TWO_MASS_RELATIVE_HAMILTON_NZ] of
  * two_mass_relative_hamilton_lu_factor; b[TWO_MASS_RELATIVE_HAMILTON_NZ] becomes z. */
-static inline void two_mass_relative_hamilton_lu_solve(const double *LU, const int *piv, double *b)
+TWO_MASS_RELATIVE_HAMILTON_API void two_mass_relative_hamilton_lu_solve(const double *LU, const int *piv, double *b)
 {
     int i, j;
     const int n = TWO_MASS_RELATIVE_HAMILTON_NZ;
@@ -105,7 +127,7 @@ static inline void two_mass_relative_hamilton_lu_solve(const double *LU, const i
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[TWO_MASS_RELATIVE_HAMILTON_MASS_SIZE], row-major
  * TWO_MASS_RELATIVE_HAMILTON_NZ x TWO_MASS_RELATIVE_HAMILTON_NZ, both triangles. Returns 0. */
-static inline int two_mass_relative_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -121,7 +143,7 @@ static inline int two_mass_relative_hamilton_mass_matrix(double t, const double 
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[TWO_MASS_RELATIVE_HAMILTON_NZ]. Returns 0. */
-static inline int two_mass_relative_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
+TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = x[2];
@@ -132,7 +154,7 @@ static inline int two_mass_relative_hamilton_forcing(double t, const double *x, 
 /* M depends on the parameters only: factor it once per parameter set with
  * two_mass_relative_hamilton_mass_factor, then call two_mass_relative_hamilton_rhs_factored at every step.
  * Writes lu[TWO_MASS_RELATIVE_HAMILTON_MASS_SIZE] and piv[TWO_MASS_RELATIVE_HAMILTON_NZ]. Returns 0, or 1 if M is singular. */
-static inline int two_mass_relative_hamilton_mass_factor(const double *p, double *lu, int *piv)
+TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_mass_factor(const double *p, double *lu, int *piv)
 {
     two_mass_relative_hamilton_mass_matrix(0.0, 0, p, 0, lu);
     return two_mass_relative_hamilton_lu_factor(lu, piv);
@@ -140,7 +162,7 @@ static inline int two_mass_relative_hamilton_mass_factor(const double *p, double
 
 /* dx/dt and the unknowns z with M factored in advance by two_mass_relative_hamilton_mass_factor (lu, piv):
  * writes dxdt[TWO_MASS_RELATIVE_HAMILTON_NX] and z[TWO_MASS_RELATIVE_HAMILTON_NZ]. Returns 0. */
-static inline int two_mass_relative_hamilton_solve_factored(double t, const double *x, const double *p, const double *u,
+TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_solve_factored(double t, const double *x, const double *p, const double *u,
                                             const double *lu, const int *piv, double *dxdt, double *z)
 {
     (void)t; (void)x; (void)p; (void)u;
@@ -157,7 +179,7 @@ static inline int two_mass_relative_hamilton_solve_factored(double t, const doub
 
 /* Right-hand side with M factored in advance by two_mass_relative_hamilton_mass_factor (lu, piv):
  * writes dxdt[TWO_MASS_RELATIVE_HAMILTON_NX]. Returns 0. */
-static inline int two_mass_relative_hamilton_rhs_factored(double t, const double *x, const double *p, const double *u,
+TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_rhs_factored(double t, const double *x, const double *p, const double *u,
                                            const double *lu, const int *piv, double *dxdt)
 {
     double z[TWO_MASS_RELATIVE_HAMILTON_NZ];
@@ -166,7 +188,7 @@ static inline int two_mass_relative_hamilton_rhs_factored(double t, const double
 
 /* dx/dt and the unknowns z, factoring the constant M on every call: writes dxdt[TWO_MASS_RELATIVE_HAMILTON_NX]
  * and z[TWO_MASS_RELATIVE_HAMILTON_NZ]. Returns 0, or 1 if M is singular. */
-static inline int two_mass_relative_hamilton_solve(double t, const double *x, const double *p, const double *u,
+TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double lu[TWO_MASS_RELATIVE_HAMILTON_NZ * TWO_MASS_RELATIVE_HAMILTON_NZ];
@@ -177,7 +199,7 @@ static inline int two_mass_relative_hamilton_solve(double t, const double *x, co
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[TWO_MASS_RELATIVE_HAMILTON_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int two_mass_relative_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     double z[TWO_MASS_RELATIVE_HAMILTON_NZ];
     return two_mass_relative_hamilton_solve(t, x, p, u, dxdt, z);
@@ -185,7 +207,7 @@ static inline int two_mass_relative_hamilton_rhs(double t, const double *x, cons
 
 /* Outputs y(x, t, p, u): writes y[TWO_MASS_RELATIVE_HAMILTON_NY] (names at the TWO_MASS_RELATIVE_HAMILTON_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int two_mass_relative_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
+TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     double _dx[TWO_MASS_RELATIVE_HAMILTON_NX], _z[TWO_MASS_RELATIVE_HAMILTON_NZ];
     if (two_mass_relative_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;

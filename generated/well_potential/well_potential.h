@@ -6,6 +6,28 @@
 
 #include <math.h>
 
+/* eomgen's version and the SHA-256 of the system file this header was derived from. */
+#define WELL_POTENTIAL_EOMGEN_VERSION "0.1.0"
+#define WELL_POTENTIAL_SOURCE_SHA256 "725a77df48eaad367c77a7a5d8c0890178ccd34da721bd97c3e1527da411e561"
+
+/* The functions below are static inline, so the header can be included in any number of
+ * translation units. Define WELL_POTENTIAL_IMPLEMENTATION before including it in one C file to
+ * get external definitions instead, exported from a shared library for ctypes, Julia, Rust,
+ * MATLAB or an FMU; WELL_POTENTIAL_API may also be defined beforehand to any declaration prefix. */
+#ifndef WELL_POTENTIAL_API
+#ifdef WELL_POTENTIAL_IMPLEMENTATION
+#if defined(_WIN32)
+#define WELL_POTENTIAL_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define WELL_POTENTIAL_API __attribute__((visibility("default")))
+#else
+#define WELL_POTENTIAL_API
+#endif
+#else
+#define WELL_POTENTIAL_API static inline
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -31,7 +53,7 @@ extern "C" {
 #define WELL_POTENTIAL_X_X 0 /* x */
 #define WELL_POTENTIAL_X_X_DOT 1 /* x_dot */
 
-/* Parameter indices in p (default value in the comment). */
+/* Parameter indices in p (default value, [units] and description in the comment). */
 
 /* Output indices in y. */
 #define WELL_POTENTIAL_Y_ENERGY 0 /* energy */
@@ -40,14 +62,14 @@ extern "C" {
 #define WELL_POTENTIAL_DEFAULT_PARAMETERS { 0.0 }
 
 /* Copy the default parameters into p[WELL_POTENTIAL_NP]. */
-static inline void well_potential_default_parameters(double *p)
+WELL_POTENTIAL_API void well_potential_default_parameters(double *p)
 {
     (void)p;
 }
 
 /* Mass matrix M(x, t, p) of M z = F: writes M[WELL_POTENTIAL_MASS_SIZE], row-major
  * WELL_POTENTIAL_NZ x WELL_POTENTIAL_NZ, both triangles. Returns 0. */
-static inline int well_potential_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
+WELL_POTENTIAL_API int well_potential_mass_matrix(double t, const double *x, const double *p, const double *u, double *M)
 {
     int i;
     (void)t; (void)x; (void)p; (void)u;
@@ -57,7 +79,7 @@ static inline int well_potential_mass_matrix(double t, const double *x, const do
 }
 
 /* Forcing F(x, t, p, u) of M z = F: writes F[WELL_POTENTIAL_NZ]. Returns 0. */
-static inline int well_potential_forcing(double t, const double *x, const double *p, const double *u, double *F)
+WELL_POTENTIAL_API int well_potential_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
     F[0] = -2*(x[0]*x[0]*x[0]) + 3*pow(x[0], 5);
@@ -66,7 +88,7 @@ static inline int well_potential_forcing(double t, const double *x, const double
 
 /* dx/dt and the unknowns z of M z = F, solved by division (M is diagonal).
  * Writes dxdt[WELL_POTENTIAL_NX] and z[WELL_POTENTIAL_NZ]. Returns 0, or 1 if M is singular at x. */
-static inline int well_potential_solve(double t, const double *x, const double *p, const double *u,
+WELL_POTENTIAL_API int well_potential_solve(double t, const double *x, const double *p, const double *u,
                                    double *dxdt, double *z)
 {
     double _m[WELL_POTENTIAL_NZ];
@@ -86,14 +108,14 @@ static inline int well_potential_solve(double t, const double *x, const double *
 
 /* Right-hand side dx/dt = f(t, x, p, u): writes dxdt[WELL_POTENTIAL_NX]. Returns 0, or 1 if M is
  * singular at x. */
-static inline int well_potential_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
+WELL_POTENTIAL_API int well_potential_rhs(double t, const double *x, const double *p, const double *u, double *dxdt)
 {
     return well_potential_solve(t, x, p, u, dxdt, dxdt + WELL_POTENTIAL_NQ); /* z is the tail of dxdt */
 }
 
 /* Outputs y(x, t, p, u): writes y[WELL_POTENTIAL_NY] (names at the WELL_POTENTIAL_Y_ macros).
  * Returns 0, or 1 if the unknowns they need cannot be solved for. */
-static inline int well_potential_outputs(double t, const double *x, const double *p, const double *u, double *y)
+WELL_POTENTIAL_API int well_potential_outputs(double t, const double *x, const double *p, const double *u, double *y)
 {
     (void)t; (void)x; (void)p; (void)u;
     y[0] = 0.5*(x[0]*x[0]*x[0]*x[0]) + 0.5*(x[1]*x[1]) - 0.5*pow(x[0], 6);

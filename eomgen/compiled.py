@@ -1,0 +1,365 @@
+"""The compiled Python entry: an emitted C header built into a shared library, cached by the
+header's hash, and called through ctypes, one state at a time or a batch per C call.
+
+The header is compiled with <NAME>_IMPLEMENTATION defined, so its functions are exported
+definitions (see docs/emitted-code.md); a small wrapper adds one batch loop over them.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import threading
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from eomgen.check.native import COMPILER_HINT, build_folder, compile_library, owned_file
+from eomgen.emit.render import render
+from eomgen.equations import Equations
+from eomgen.errors import SpecError
+
+BATCH = """#define {upper}_IMPLEMENTATION
+#include "{header}"
+#if defined(_WIN32)
+#define EOMGEN_EXPORT __declspec(dllexport)
+#else
+#define EOMGEN_EXPORT __attribute__((visibility("default")))
+#endif
+/* Evaluate function `which` at `count` states: x is count x NX; t, p and u step by t_step,
+ * p_step and u_step per state (0: one value for all). out is count x width. Returns the number
+ * of states where the function failed (M singular), and the first of them in *first. */
+EOMGEN_EXPORT long eomgen_batch(int which, long count, const double *t, long t_step,
+                                const double *x, const double *p, long p_step,
+                                const double *u, long u_step, double *out, long *first)
+{{
+    long k, failed = 0;
+    const long width = which == 0 ? {upper}_NX : which == 1 ? {upper}_NY
+                     : which == 2 ? {upper}_NZ * {upper}_NZ : which == 3 ? {upper}_NZ
+                     : {upper}_NX + {upper}_NZ;
+    *first = -1;
+    for (k = 0; k < count; ++k) {{
+        const double tk = t[k * t_step];
+        const double *xk = x + k * {upper}_NX;
+        const double *pk = p + k * p_step;
+        const double *uk = u + k * u_step;
+        double *ok = out + k * width;
+        int s = which == 0 ? {lower}_rhs(tk, xk, pk, uk, ok)
+              : which == 1 ? {lower}_outputs(tk, xk, pk, uk, ok)
+              : which == 2 ? {lower}_mass_matrix(tk, xk, pk, uk, ok)
+              : which == 3 ? {lower}_forcing(tk, xk, pk, uk, ok)
+              : {lower}_solve(tk, xk, pk, uk, ok, ok + {upper}_NX);
+        if (s != 0) {{
+            if (failed == 0) *first = k;
+            ++failed;
+        }}
+    }}
+    return failed;
+}}
+"""
+FUNCTIONS = ("rhs", "outputs", "mass_matrix", "forcing", "solve")
+
+
+@dataclass(frozen=True)
+class Shape:
+    """What a compiled header computes: its name, sizes, default parameters and the names of
+    its states, parameters, input channels and outputs (as in the NumPy module)."""
+
+    name: str
+    nx: int
+    nz: int
+    defaults: tuple[float, ...]
+    state_names: tuple[str, ...]
+    parameter_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+
+    @staticmethod
+    def of(eqs: Equations) -> Shape:
+        return Shape(
+            eqs.name,
+            eqs.nx,
+            eqs.nz,
+            tuple(eqs.parameter_defaults),
+            eqs.state_names,
+            tuple(p.name for p in eqs.parameters),
+            tuple(c.name for c in eqs.channels),
+            tuple(eqs.outputs),
+        )
+
+    @staticmethod
+    def of_module(module: Any) -> Shape:
+        """The shape of the header emitted beside a NumPy module, from the module's constants."""
+        return Shape(
+            module.NAME,
+            module.NX,
+            module.NZ,
+            tuple(float(v) for v in module.DEFAULT_PARAMETERS),
+            tuple(module.STATE_NAMES),
+            tuple(module.PARAMETER_NAMES),
+            tuple(module.INPUT_NAMES),
+            tuple(module.OUTPUT_NAMES),
+        )
+
+    @property
+    def np(self) -> int:
+        return len(self.parameter_names)
+
+    @property
+    def nu(self) -> int:
+        return len(self.input_names)
+
+    @property
+    def ny(self) -> int:
+        return len(self.output_names)
+
+    def width(self, function: str) -> int:
+        """Doubles `function` writes per state."""
+        return {
+            "rhs": self.nx,
+            "outputs": self.ny,
+            "mass_matrix": self.nz * self.nz,
+            "forcing": self.nz,
+            "solve": self.nx + self.nz,
+        }[function]
+
+
+class _Buffers(threading.local):
+    """One thread's argument and result arrays for single-state calls, and the ctypes
+    arguments that point at them (built once: converting on every call costs more than the
+    call itself)."""
+
+    def __init__(self, shape: Shape) -> None:
+        self.x = np.zeros(shape.nx)
+        self.p = np.zeros(max(shape.np, 1))
+        self.u = np.zeros(max(shape.nu, 1))
+        self.out = np.zeros(max(shape.nx + shape.nz, shape.ny, shape.nz * shape.nz, 1))
+        self.defaults = np.zeros(max(shape.np, 1))
+        self.defaults[: shape.np] = shape.defaults
+        self.t = ctypes.c_double(0.0)
+        x, p, u, out, defaults = (
+            ctypes.c_void_p(a.ctypes.data)
+            for a in (self.x, self.p, self.u, self.out, self.defaults)
+        )
+        z = ctypes.c_void_p(self.out.ctypes.data + 8 * shape.nx)  # solve writes z after dx/dt
+        self.with_defaults = (self.t, x, defaults, u, out)
+        self.with_p = (self.t, x, p, u, out)
+        self.z = (z,)
+
+
+class CompiledModel:
+    """The emitted C functions of one system in a shared library.
+
+    rhs, outputs, mass_matrix, forcing and solve evaluate one state x of shape (NX,) and
+    return new arrays; p defaults to the file's parameters and u to zeros. The *_batch
+    variants take X of shape (k, NX), t as a number or k times, p of shape (NP,) or (k, NP)
+    and u of shape (NU,) or (k, NU), in one C call. A singular M raises
+    numpy.linalg.LinAlgError (naming the first failing row in a batch), as the NumPy module
+    does. Calls from several threads at once are safe.
+    """
+
+    def __init__(self, header: Path, shape: Shape) -> None:
+        self.shape = shape
+        self.header = header
+        source = BATCH.format(upper=shape.name.upper(), lower=shape.name, header=header.name)
+        digest = hashlib.sha256(header.read_bytes() + source.encode()).hexdigest()[:16]
+        self.library = build_folder() / f"{shape.name}-{digest}.so"
+        self._lib = _load(header, source, self.library)
+        self._batch = self._lib.eomgen_batch
+        self._batch.restype = ctypes.c_long
+        self._batch.argtypes = [ctypes.c_int, ctypes.c_long, ctypes.c_void_p, ctypes.c_long]
+        self._batch.argtypes += [ctypes.c_void_p] * 2 + [ctypes.c_long, ctypes.c_void_p]
+        self._batch.argtypes += [ctypes.c_long, ctypes.c_void_p, ctypes.c_void_p]
+        self._single = {name: self._function(name) for name in FUNCTIONS}
+        self._local = _Buffers(shape)  # a threading.local: __init__ runs again in each thread
+
+    def _function(self, name: str) -> Any:
+        function = getattr(self._lib, f"{self.shape.name}_{name}")
+        function.restype = ctypes.c_int  # arguments: the prebuilt ctypes objects of _Buffers
+        return function
+
+    # -- one state -----------------------------------------------------------------------
+
+    def rhs(self, t: float, x: Any, p: Any = None, u: Any = None) -> np.ndarray:
+        """dx/dt at one state, shape (NX,)."""
+        return self._one("rhs", t, x, p, u)
+
+    def outputs(self, t: float, x: Any, p: Any = None, u: Any = None) -> np.ndarray:
+        """The outputs y at one state, shape (NY,), in the order of shape.output_names."""
+        return self._one("outputs", t, x, p, u)
+
+    def mass_matrix(self, t: float, x: Any, p: Any = None, u: Any = None) -> np.ndarray:
+        """M of M z = F at one state, shape (NZ, NZ)."""
+        return self._one("mass_matrix", t, x, p, u).reshape(self.shape.nz, self.shape.nz)
+
+    def forcing(self, t: float, x: Any, p: Any = None, u: Any = None) -> np.ndarray:
+        """F of M z = F at one state, shape (NZ,)."""
+        return self._one("forcing", t, x, p, u)
+
+    def solve(self, t: float, x: Any, p: Any = None, u: Any = None) -> np.ndarray:
+        """dx/dt and the unknowns z (speed derivatives, then multipliers), shape (NX + NZ,)."""
+        return self._one("solve", t, x, p, u)
+
+    def _one(self, function: str, t: float, x: Any, p: Any, u: Any) -> np.ndarray:
+        shape, buf = self.shape, self._local
+        _fill(buf.x, x, "x", shape.nx)
+        if p is None:
+            args = buf.with_defaults
+        else:
+            _fill(buf.p[: shape.np], p, "p", shape.np)
+            args = buf.with_p
+        if u is not None:
+            _fill(buf.u[: shape.nu], u, "u", shape.nu)
+        elif shape.nu:
+            buf.u[:] = 0.0
+        buf.t.value = t
+        status = (
+            self._single[function](*args, *buf.z)
+            if function == "solve"
+            else (self._single[function](*args))
+        )
+        if status != 0:
+            raise np.linalg.LinAlgError(f"singular mass matrix at t = {t:.6g}")
+        return buf.out[: shape.width(function)].copy()
+
+    # -- many states in one call -----------------------------------------------------------
+
+    def rhs_batch(self, t: Any, x: Any, p: Any = None, u: Any = None) -> np.ndarray:
+        """dx/dt at each row of x, shape (k, NX)."""
+        return self.batch("rhs", t, x, p, u)
+
+    def outputs_batch(self, t: Any, x: Any, p: Any = None, u: Any = None) -> np.ndarray:
+        """The outputs at each row of x, shape (k, NY)."""
+        return self.batch("outputs", t, x, p, u)
+
+    def solve_batch(self, t: Any, x: Any, p: Any = None, u: Any = None) -> np.ndarray:
+        """dx/dt and z at each row of x, shape (k, NX + NZ)."""
+        return self.batch("solve", t, x, p, u)
+
+    def batch(self, function: str, t: Any, x: Any, p: Any = None, u: Any = None) -> np.ndarray:
+        """`function` (one of FUNCTIONS) at each row of x; raises LinAlgError if M is singular
+        at some row."""
+        values, failed, first = self.evaluate(function, t, x, p, u)
+        if failed:
+            raise np.linalg.LinAlgError(
+                f"singular mass matrix at {failed} of {values.shape[0]} states, "
+                f"the first at row {first}"
+            )
+        return values
+
+    def evaluate(
+        self, function: str, t: Any, x: Any, p: Any = None, u: Any = None
+    ) -> tuple[np.ndarray, int, int]:
+        """`function` at each row of x, shape (k, width), the number of rows where it failed
+        and the first of them (-1 if none); failed rows hold what the C left there."""
+        shape = self.shape
+        states = _rows(x, "x", shape.nx)
+        count = states.shape[0]
+        times, t_step = _per_row(t, "t", count, None)
+        params, p_step = _per_row(
+            np.asarray(shape.defaults, dtype=float) if p is None else p, "p", count, shape.np
+        )
+        inputs, u_step = _per_row(np.zeros(shape.nu) if u is None else u, "u", count, shape.nu)
+        out = np.zeros((count, shape.width(function)))
+        first = ctypes.c_long(-1)
+        failed = self._batch(
+            FUNCTIONS.index(function),
+            count,
+            times.ctypes.data,
+            t_step,
+            states.ctypes.data,
+            params.ctypes.data,
+            p_step,
+            inputs.ctypes.data,
+            u_step,
+            out.ctypes.data,
+            ctypes.addressof(first),
+        )
+        return out, int(failed), int(first.value)
+
+    def rhs_function(
+        self, p: np.ndarray | None = None
+    ) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
+        """rhs(t, x, u) with the parameters p fixed, for an integrator."""
+        params = None if p is None else np.array(p, dtype=float)
+        rhs = self.rhs
+        return lambda t, x, u: rhs(t, x, params, u)
+
+
+def compile_equations(eqs: Equations) -> CompiledModel:
+    """Emit the C header of `eqs` into the private build folder and compile it (once: the
+    library is cached by the header's hash)."""
+    text = render(eqs, ("c",))[f"{eqs.name}.h"]
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    header = build_folder() / f"{eqs.name}-{digest}.h"
+    if not owned_file(header) or header.read_text(encoding="utf-8") != text:
+        partial = header.with_suffix(f".{os.getpid()}.h")
+        partial.write_text(text, encoding="utf-8")
+        os.replace(partial, header)
+    return CompiledModel(header, Shape.of(eqs))
+
+
+def _load(header: Path, source: str, library: Path) -> ctypes.CDLL:
+    """The library built from `source`, compiled first unless this user's cache has it; a
+    damaged cached copy is rebuilt once."""
+    if not owned_file(library):
+        compile_library(header, source, library)
+    try:
+        return ctypes.CDLL(str(library))
+    except OSError:  # a damaged library in our own cache (a full disk, an interrupted copy)
+        compile_library(header, source, library)
+        try:
+            return ctypes.CDLL(str(library))
+        except OSError as exc:
+            raise SpecError(
+                None, f"cannot load the compiled {library.name}: {exc}", COMPILER_HINT
+            ) from None
+
+
+def _fill(buffer: np.ndarray, value: Any, name: str, size: int) -> None:
+    """Copy one argument vector of `size` reals into `buffer`, refusing any other shape."""
+    if type(value) is not np.ndarray or value.dtype != np.float64:
+        value = _real(value, name)
+    if value.shape != (size,):
+        raise ValueError(f"{name} must have shape ({size},), got {value.shape}")
+    buffer[:] = value
+
+
+def _real(value: Any, name: str) -> np.ndarray:
+    """`value` as an array of floats, refusing complex numbers and non-numbers by name."""
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"{name} must be an array of real numbers: {error}") from None
+    if array.dtype.kind not in "fiu":
+        raise (ValueError if array.dtype.kind == "c" else TypeError)(
+            f"{name} must hold real numbers, got dtype {array.dtype}"
+        )
+    return np.asarray(array, dtype=float, order="C")
+
+
+def _rows(value: Any, name: str, size: int) -> np.ndarray:
+    """A (k, size) C-contiguous float array."""
+    array = _real(value, name)
+    if array.ndim != 2 or array.shape[1] != size:
+        raise ValueError(f"{name} must have shape (k, {size}), got {array.shape}")
+    return array
+
+
+def _per_row(value: Any, name: str, count: int, size: int | None) -> tuple[np.ndarray, int]:
+    """One value for every row (step 0) or one per row (step = its size), as a float array
+    of at least one element (a pointer to it is always valid)."""
+    array = _real(value, name)
+    width = 1 if size is None else size
+    one: Sequence[int] = () if size is None else (size,)
+    if array.shape == tuple(one):
+        flat = array.reshape(-1) if array.size else np.zeros(1)
+        return flat, 0
+    if array.shape == (count, *one):
+        return (array if array.size else np.zeros(1)), width
+    expected = f"() or ({count},)" if size is None else f"({size},) or ({count}, {size})"
+    raise ValueError(f"{name} must have shape {expected}, got {array.shape}")
