@@ -20,11 +20,13 @@ from collections.abc import Sequence
 from eomgen.cli_commands import analyse_command, check_command, derive_command
 from eomgen.cli_linear import linearize_command, sweep_command
 from eomgen.cli_parser import parser
+from eomgen.cli_simulate import simulate_command
 from eomgen.emit.files import shown
 
 COMMANDS = {
     "derive": derive_command,
     "check": check_command,
+    "simulate": simulate_command,
     "analyse": analyse_command,
     "linearize": linearize_command,
     "sweep": sweep_command,

@@ -4,11 +4,13 @@ they share with eomgen.cli_linear."""
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
 
 from eomgen.api import System, generated_files, load
+from eomgen.check.runs import ATOL, RTOL, Tolerances
 from eomgen.derive import DEFAULT_FORMS, applicable_forms, code_name
 from eomgen.emit.files import check_writable, shown, stale_files, write_atomically
 from eomgen.emit.render import TARGETS, banner_form
@@ -34,6 +36,24 @@ def overrides(settings: list[str], option: str = "--set") -> dict[str, float]:
             raise SpecError(None, f"{option} gives '{name}' twice", "give each parameter once")
         result[name] = number
     return result
+
+
+EPS = 2.220446049250313e-16
+
+
+def tolerances(args: argparse.Namespace) -> Tolerances:
+    """--rtol, --atol and --method, checked: SciPy silently raises an rtol below 100 eps."""
+    rtol = RTOL if args.rtol is None else args.rtol
+    atol = ATOL if args.atol is None else args.atol
+    if not (math.isfinite(rtol) and 100 * EPS <= rtol < 1.0):
+        raise SpecError(
+            None,
+            f"--rtol must lie in [{100 * EPS:.3g}, 1), got {rtol:g}",
+            "1e-10 (the default) resolves every closed form of the seed systems",
+        )
+    if not (math.isfinite(atol) and atol >= 0.0):
+        raise SpecError(None, f"--atol must be a number >= 0, got {atol:g}", "e.g. 1e-12")
+    return Tolerances(rtol, atol, args.method)
 
 
 def progress(quiet: bool, message: str) -> None:
@@ -150,8 +170,8 @@ def check_command(args: argparse.Namespace) -> int:
 
     if args.plot is not None:
         check_writable(args.plot, "--plot", folder=True)
-    settings = overrides(args.set)
-    systems = [load(path, settings) for path in args.files]
+    settings = tolerances(args)
+    systems = [load(path, overrides(args.set)) for path in args.files]
     owners: dict[str, tuple[System, str]] = {}
     if args.plot is not None:
         for system in systems:
@@ -160,7 +180,7 @@ def check_command(args: argparse.Namespace) -> int:
     pictures: dict[Path, bytes] = {}
     for system in systems:
         progress(False, f"checking {system.name} ...")
-        results += check_system(system, args.form, args.plot, pictures)
+        results += check_system(system, args.form, args.plot, pictures, settings)
     if pictures:
         write_atomically(pictures, "--plot", inputs=args.files)
         for system in systems:

@@ -10,6 +10,7 @@ from typing import Any, NoReturn
 
 from eomgen.derive import FORMS
 from eomgen.emit.render import TARGETS
+from eomgen.spec.checks import METHODS
 from eomgen.version import __version__
 
 DESCRIPTION = """\
@@ -120,6 +121,7 @@ def parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="override a parameter's value, e.g. --set n=100 (repeatable)",
     )
+    _integration_options(check)
     check.add_argument(
         "--plot",
         metavar="DIR",
@@ -154,8 +156,98 @@ def parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="override a parameter's value, e.g. --set n=4 (repeatable)",
     )
+    _simulate_parser(sub)
     _linear_parsers(sub)
     return parser
+
+
+def _integration_options(command: argparse.ArgumentParser) -> None:
+    """--rtol, --atol and --method, shared by check and simulate."""
+    command.add_argument(
+        "--rtol",
+        type=float,
+        default=None,
+        metavar="R",
+        help="relative tolerance of the integrator (default: 1e-10)",
+    )
+    command.add_argument(
+        "--atol",
+        type=float,
+        default=None,
+        metavar="A",
+        help="absolute tolerance per state (default: 1e-12; scaled by M_ii for momenta)",
+    )
+    command.add_argument(
+        "--method",
+        choices=list(METHODS),
+        default=None,
+        help="SciPy solve_ivp method (default: the run's `method`, else DOP853); Radau, BDF "
+        "or LSODA for stiff systems",
+    )
+
+
+def _simulate_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    simulate = sub.add_parser(
+        "simulate",
+        help="integrate one run and write its trajectory",
+        description="Derive a system, compile its C, integrate one run (a run of the file's "
+        "checks, by default the first; without runs, 10 s from rest at q = 0) and write the "
+        "trajectory: t, the states, input channels, outputs and multipliers, one named column "
+        "each. Without -o, print a summary of every column. A progress bar is shown on a "
+        "terminal once a run takes more than a second.",
+    )
+    simulate.add_argument("file", metavar="FILE", help="system YAML file")
+    simulate.add_argument("--run", metavar="NAME", default=None, help="which run of the file")
+    simulate.add_argument(
+        "--form",
+        default=None,
+        choices=sorted(FORMS),
+        help="formulation to integrate (default: as for derive)",
+    )
+    simulate.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value in the whole file (repeatable)",
+    )
+    simulate.add_argument(
+        "--initial",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="initial value of a coordinate, speed q_dot or quasi-velocity, a number or an "
+        "expression of the parameters, over the run's own (repeatable)",
+    )
+    simulate.add_argument(
+        "--input",
+        action="append",
+        default=[],
+        metavar="NAME=EXPR",
+        help="an input channel as an expression of t and the parameters, over the run's own "
+        "(repeatable)",
+    )
+    simulate.add_argument(
+        "--t-end", type=float, default=None, metavar="T", help="end time (default: the run's)"
+    )
+    simulate.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        metavar="N",
+        help="equally spaced samples written, from dense output (default: the run's, at least "
+        "1001)",
+    )
+    _integration_options(simulate)
+    simulate.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        metavar="OUT.csv|OUT.npz",
+        help="write the trajectory: a CSV table (two comment lines, then a header of column "
+        "names) or a NumPy archive (data, columns, units)",
+    )
 
 
 AT_HELP = (

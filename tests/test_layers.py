@@ -21,8 +21,16 @@ LAYERS = [
     ("eomgen.derive",),
     ("eomgen.emit",),
     ("eomgen.check", "eomgen.compiled", "eomgen.linear", "eomgen.analysis", "eomgen.system"),
+    ("eomgen.simulation",),
     ("eomgen.api",),
-    ("eomgen.cli", "eomgen.cli_parser", "eomgen.cli_commands", "eomgen.cli_linear", "eomgen"),
+    (
+        "eomgen.cli",
+        "eomgen.cli_parser",
+        "eomgen.cli_commands",
+        "eomgen.cli_linear",
+        "eomgen.cli_simulate",
+        "eomgen",
+    ),
 ]
 PACKAGE_ROOT = "eomgen"  # the package's __init__ only: a new module must be placed in a layer
 

@@ -12,7 +12,7 @@ import sympy
 from eomgen.check.context import Context
 from eomgen.check.evaluate import evaluate
 from eomgen.check.results import Result, Trajectory
-from eomgen.check.runs import integrate
+from eomgen.check.runs import DEFAULT_TOLERANCES, Tolerances, integrate
 from eomgen.derive import FORMS
 from eomgen.errors import SpecError
 from eomgen.system import System
@@ -112,7 +112,9 @@ def symbolic_agreement(
     return results
 
 
-def form_agreement(system: System, folder: Path) -> list[Result]:
+def form_agreement(
+    system: System, folder: Path, tolerances: Tolerances = DEFAULT_TOLERANCES
+) -> list[Result]:
     """agree_forms: every listed formulation gives the same q(t) from the same initial motion."""
     checks = system.spec.checks
     if not checks.agree_forms:
@@ -129,7 +131,7 @@ def form_agreement(system: System, folder: Path) -> list[Result]:
     ]
     results = []
     for run in checks.runs:
-        runs = [integrate(c, run) for c in checkers]
+        runs = [integrate(c, run, tolerances) for c in checkers]
         reference = runs[0].x[:, : checkers[0].eqs.nq]
         for other, traj in zip(checkers[1:], runs[1:]):
             error = float(np.max(np.abs(traj.x[:, : other.eqs.nq] - reference)))

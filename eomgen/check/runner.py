@@ -35,8 +35,10 @@ __all__ = [
 class Checker(Context):
     """Holds the emitted modules of one system while its checks run."""
 
-    def integrate(self, run: Run) -> Trajectory:
-        return runs.integrate(self, run)
+    def integrate(
+        self, run: Run, tolerances: runs.Tolerances = runs.DEFAULT_TOLERANCES
+    ) -> Trajectory:
+        return runs.integrate(self, run, tolerances)
 
     def run_results(self, traj: Trajectory) -> list[Result]:
         return expectations.run_results(self, traj)
@@ -61,10 +63,12 @@ def check_system(
     form: str | None = None,
     plot_dir: Path | None = None,
     pictures: dict[Path, bytes] | None = None,
+    tolerances: runs.Tolerances = runs.DEFAULT_TOLERANCES,
 ) -> list[Result]:
-    """Every check of one system, in scratch folders that are removed afterwards. With
-    `plot_dir`, a picture of each run in plot_dir/<name>/ (eomgen.check.plot): written at the
-    end, all or none, or added to `pictures` for the caller to write with others."""
+    """Every check of one system, in scratch folders that are removed afterwards, its runs
+    integrated with `tolerances`. With `plot_dir`, a picture of each run in plot_dir/<name>/
+    (eomgen.check.plot): written at the end, all or none, or added to `pictures` for the
+    caller to write with others."""
     eqs = system.derive(form)
     drawn: dict[Path, bytes] = {}
     with tempfile.TemporaryDirectory(prefix="eomgen-check-") as folder:
@@ -72,7 +76,7 @@ def check_system(
         for run in system.spec.checks.runs:  # a bad `plot` entry fails with or without --plot
             for src in (s for pair in run.plot for s in pair):
                 checker.parse(src)
-        trajectories = [checker.integrate(run) for run in system.spec.checks.runs]
+        trajectories = [checker.integrate(run, tolerances) for run in system.spec.checks.runs]
         if plot_dir is not None:
             from eomgen.check.plot import render_run  # matplotlib loads only when asked for
 
@@ -84,7 +88,7 @@ def check_system(
             results += checker.run_results(traj)
         results += checker.accelerations()
         results += checker.modes()
-        results += agreement.form_agreement(system, Path(folder))
+        results += agreement.form_agreement(system, Path(folder), tolerances)
     if pictures is not None:
         pictures.update(drawn)
     elif drawn:

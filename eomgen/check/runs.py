@@ -1,10 +1,11 @@
 """One run of `checks.runs`: its parameters, initial state and channel inputs, and its
-integration (the C right-hand side through ctypes, with SciPy's DOP853 or the run's
-`method`, at rtol 1e-10, atol 1e-12)."""
+integration (the compiled C right-hand side, eomgen.compiled, with SciPy's DOP853 or the run's
+`method`, at rtol 1e-10 and atol 1e-12 unless the caller gives Tolerances)."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -22,14 +23,34 @@ from eomgen.spec.schema import Run
 RTOL, ATOL = 1e-10, 1e-12
 MAX_SAMPLES = 10_000_000  # samples of one run: its arrays take about (NX + NZ + NY) × 8 bytes each
 MAX_RHS_CALLS = 5_000_000  # right-hand-side calls of one run (the slipping ball needs 1.4 million)
+PROGRESS_CALLS = 500  # right-hand-side calls between two progress reports
 
 
 class _TooManyCalls(Exception):
     """The integrator called the right-hand side more than MAX_RHS_CALLS times."""
 
 
-def integrate(ctx: Context, run: Run) -> Trajectory:
-    """Integrate one run and sample it at `run.samples` equally spaced times."""
+@dataclass(frozen=True)
+class Tolerances:
+    """How a run is integrated: solve_ivp's rtol, the base atol (scaled per state by
+    absolute_tolerance) and the method (None: the run's own `method`)."""
+
+    rtol: float = RTOL
+    atol: float = ATOL
+    method: str | None = None
+
+
+DEFAULT_TOLERANCES = Tolerances()
+
+
+def integrate(
+    ctx: Context,
+    run: Run,
+    tolerances: Tolerances = DEFAULT_TOLERANCES,
+    progress: Callable[[float], None] | None = None,
+) -> Trajectory:
+    """Integrate one run and sample it at `run.samples` equally spaced times; `progress`, if
+    given, is told the time reached every PROGRESS_CALLS right-hand-side calls."""
     eqs = ctx.eqs
     if run.samples > MAX_SAMPLES:
         raise SpecError(
@@ -50,6 +71,8 @@ def integrate(ctx: Context, run: Run) -> Trajectory:
         calls += 1
         if calls > MAX_RHS_CALLS:
             raise _TooManyCalls(t)
+        if progress is not None and calls % PROGRESS_CALLS == 0:
+            progress(t)
         return native_rhs(t, x, channel(t))
 
     t_eval = np.linspace(0.0, run.t_end, run.samples)
@@ -58,9 +81,9 @@ def integrate(ctx: Context, run: Run) -> Trajectory:
             f,
             (0.0, run.t_end),
             x0,
-            method=run.method,
-            rtol=RTOL,
-            atol=absolute_tolerance(ctx, x0, p),
+            method=tolerances.method or run.method,
+            rtol=tolerances.rtol,
+            atol=absolute_tolerance(ctx, x0, p, tolerances.atol),
             t_eval=t_eval,
         )
     except np.linalg.LinAlgError as exc:
@@ -89,20 +112,21 @@ def integrate(ctx: Context, run: Run) -> Trajectory:
         if eqs.channels
         else np.zeros((len(sol.t), 0))
     )
-    z = ctx.module.solve(sol.t, x, p, u if eqs.channels else None)[1]
-    y = ctx.module.outputs(sol.t, x, p, u if eqs.channels else None)
+    z = ctx.native.solve_batch(sol.t, x, p, u)[:, eqs.nx :]
+    y = ctx.native.outputs_batch(sol.t, x, p, u)
     return Trajectory(run, p, sol.t, x, z, y, u)
 
 
-def absolute_tolerance(ctx: Context, x0: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """ATOL per state. A momentum p_i = M_ij q̇_j gets ATOL M_ii (M at x0): the error in
-    q̇ = M⁻¹(p − b) is then about ATOL, as in the Lagrange form, instead of ATOL/M_ii
+def absolute_tolerance(
+    ctx: Context, x0: np.ndarray, p: np.ndarray, base: float = ATOL
+) -> np.ndarray:
+    """`base` (ATOL) per state. A momentum p_i = M_ij q̇_j gets ATOL M_ii (M at x0): the error
+    in q̇ = M⁻¹(p − b) is then about ATOL, as in the Lagrange form, instead of ATOL/M_ii
     (a thin disc's inertia 1.5e-4 kg m² turns ATOL on p into 7e-9 rad/s on its spin)."""
     eqs = ctx.eqs
-    atol = np.full(eqs.nx, ATOL)
+    atol = np.full(eqs.nx, base)
     if eqs.rates:  # the speeds of the hamilton form are momenta
-        channels = np.zeros(len(eqs.channels)) if eqs.channels else None
-        mass = np.asarray(ctx.module.mass_matrix(0.0, x0, p, channels))
+        mass = ctx.native.mass_matrix(0.0, x0, p)
         scale = np.abs(np.diag(mass)[: eqs.ns])
         atol[eqs.nq :] *= np.where(scale > 0.0, scale, 1.0)  # an indefinite M may have 0
     return atol

@@ -1,0 +1,183 @@
+"""`eomgen simulate`: the written trajectory against closed forms, its columns and files, the
+integration options (shared with `eomgen check`), the progress bar and bad input."""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import FIRST_ORDER, REPO, SYSTEMS
+
+import eomgen
+from eomgen.check.runs import Tolerances
+from eomgen.cli import main
+from eomgen.cli_simulate import Progress
+from eomgen.simulation import adjusted_run, choose_run, simulate
+
+SLEIGH = str(REPO / "systems" / "sleigh.yaml")
+OSCILLATOR = str(REPO / "systems" / "harmonic_oscillator.yaml")
+
+
+def _csv(path: Path) -> tuple[list[str], list[str], np.ndarray]:
+    lines = path.read_text(encoding="utf-8").splitlines()
+    assert lines[0].startswith("# eomgen simulate: system ")
+    units = lines[1].removeprefix("# units: ").split(",")
+    return lines[2].split(","), units, np.loadtxt(path, delimiter=",", skiprows=3, ndmin=2)
+
+
+def test_sleigh_trajectory_follows_the_tanh_law(tmp_path: Path) -> None:
+    """(2.220) and the constraint: the written speed is U (u0 + U tanh rt)/(U + u0 tanh rt)."""
+    out = tmp_path / "sleigh.csv"
+    assert main(["simulate", SLEIGH, "-o", str(out)]) == 0
+    names, units, data = _csv(out)
+    assert names[:7] == ["t", "x", "y", "psi", "x_dot", "y_dot", "psi_dot"]
+    assert units[0] == "s" and len(units) == len(names) == data.shape[1]
+    assert "multiplier:lambda_skate" in names  # an output of the same name comes first
+    m, J, l, E, u0 = 1.0, 0.1, 0.1, 2.0, 1.99
+    U, r = math.sqrt(2 * E / m), l * math.sqrt(2 * m * E) / (J + m * l**2)
+    t = data[:, 0]
+    assert t[-1] == 3.5 and len(t) == 1001
+    speed = U * (u0 + U * np.tanh(r * t)) / (U + u0 * np.tanh(r * t))
+    assert np.max(np.abs(data[:, names.index("speed")] - speed)) < 1e-8
+    assert np.max(np.abs(data[:, names.index("residual_skate")])) < 1e-9
+    assert np.max(np.abs(data[:, names.index("energy")] - E)) < 1e-9
+    multiplier = data[:, names.index("multiplier:lambda_skate")]
+    assert np.array_equal(multiplier, data[:, names.index("lambda_skate")])
+
+
+def test_run_choice_initial_values_and_npz(tmp_path: Path) -> None:
+    """The second run's parameters (k = 50, A = 2), an --initial over its own and --t-end:
+    q = A sin(w t) + q0 cos(w t), written as .npz with the same numbers the CSV has."""
+    run = "stiffer spring, larger amplitude"
+    common = ["--run", run, "--initial", "q=0.25", "--t-end", "3", "--samples", "301"]
+    npz, csv = tmp_path / "o.npz", tmp_path / "o.csv"
+    assert main(["simulate", OSCILLATOR, *common, "-o", str(npz)]) == 0
+    assert main(["simulate", OSCILLATOR, *common, "-o", str(csv)]) == 0
+    archive = np.load(npz)
+    names, _, data = _csv(csv)
+    assert list(archive["columns"]) == names and np.array_equal(archive["data"], data)
+    assert str(archive["title"]).startswith("eomgen simulate: system harmonic_oscillator")
+    w = math.sqrt(50 / 2.0)
+    t = data[:, 0]
+    q = 2 * np.sin(w * t) + 0.25 * np.cos(w * t)
+    assert np.max(np.abs(data[:, names.index("q")] - q)) < 1e-8
+
+
+def test_summary_is_printed_without_output(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", OSCILLATOR, "--t-end", "3"]) == 0  # q = sin(2t)/2
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("eomgen simulate: system harmonic_oscillator, lagrange form")
+    row = next(line for line in out if line.startswith("| q "))
+    first, _, low, high = (float(v) for v in row.split("|")[2:6])
+    assert first == 0.0 and high == pytest.approx(0.5, rel=1e-5)
+    assert low == pytest.approx(-0.5, rel=1e-5)  # at 3 pi / 4, between samples 0.003 apart
+
+
+def test_tolerances_and_method_reach_the_integrator() -> None:
+    system = eomgen.load(OSCILLATOR)
+    run = adjusted_run(choose_run(system, None), [], [], 20.0, 2001)
+    loose = simulate(system, run, None, Tolerances(rtol=1e-4, atol=1e-6))
+    tight = simulate(system, run, None, Tolerances(method="Radau"))
+    w, t = 2.0, loose.column("t")
+    exact = 0.5 * np.sin(w * t)
+    loose_error = np.max(np.abs(loose.column("q") - exact))
+    tight_error = np.max(np.abs(tight.column("q") - exact))
+    assert tight.method == "Radau" and tight_error < 1e-8
+    assert 1e-6 < loose_error < 1e-2  # the loose tolerance is really used
+
+
+def test_check_takes_the_integration_options(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", OSCILLATOR, "--rtol", "1e-10", "--method", "Radau"]) == 0
+    assert main(["check", OSCILLATOR, "--rtol", "1e-5", "--atol", "1e-5"]) == 1  # 1e-9 checks fail
+    capsys.readouterr()
+
+
+def test_a_file_without_runs_starts_from_rest(tmp_path: Path) -> None:
+    path = tmp_path / "free.yaml"
+    path.write_text(
+        "name: drop\nparameters: {g: 9.81}\ncoordinates: [z]\n"
+        "kinetic: z_dot**2/2\npotential: g*z\n",
+        encoding="utf-8",
+    )
+    out = tmp_path / "drop.csv"
+    assert main(["simulate", str(path), "--t-end", "2", "-o", str(out)]) == 0
+    names, _, data = _csv(out)
+    t = data[:, 0]
+    assert np.max(np.abs(data[:, names.index("z")] + 9.81 * t**2 / 2)) < 1e-9
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--initial", "theta=1"], "<--initial>:1:7: error: 'theta' in initial is not"),
+        (["--initial", "q=1", "--initial", "q_dot=sqrt(-k)"], "<--initial>:2:7: error: "),
+        (["--initial", "q"], "--initial expects NAME=VALUE"),
+        (["--initial", "q=sqrt(A-1)"], "<--initial>:1:3: error: initial value q = sqrt(A-1)"),
+        (["--input", "F=1"], "<--input>:1:3: error: 'F' is not an input channel"),
+        (["--run", "nope"], "has no run named 'nope'"),
+        (["--t-end", "-1"], "--t-end must be a positive number"),
+        (["--t-end", "nan"], "--t-end must be a positive number"),
+        (["--samples", "1"], "--samples must be between 2"),
+        (["--rtol", "1e-20"], "--rtol must lie in"),
+        (["--atol", "-1"], "--atol must be a number >= 0"),
+        (["--set", "k=0", "--initial", "q_dot=1/k"], "error: initial value q_dot = 1/k"),
+        (["-o", "out.txt"], "must end in .csv or .npz"),
+    ],
+)
+def test_bad_input_is_one_located_line(
+    argv: list[str], words: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    with pytest.MonkeyPatch.context() as patch:
+        patch.chdir(tmp_path)
+        assert main(["simulate", OSCILLATOR, *argv]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err and "internal error" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_output_that_cannot_be_written_is_refused_first(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "file").write_text("x", encoding="utf-8")
+    target = tmp_path / "file" / "out.csv"  # a folder that is a file
+    assert main(["simulate", OSCILLATOR, "-o", str(target)]) == 2
+    assert "error: -o" in capsys.readouterr().err
+    assert (tmp_path / "file").read_text(encoding="utf-8") == "x"
+
+
+def test_progress_bar_only_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    screen = io.StringIO()
+    screen.isatty = lambda: True  # type: ignore[method-assign]
+    monkeypatch.setattr("sys.stderr", screen)
+    clock = iter([0.0, 0.5, 1.5, 1.55, 1.7])
+    monkeypatch.setattr("time.monotonic", lambda: next(clock))
+    bar = Progress("simulating x", 10.0)  # starts at 0.0
+    bar(1.0)  # 0.5 s: too early
+    bar(5.0)  # 1.5 s: drawn
+    bar(6.0)  # 1.55 s: within STEP of the last
+    bar(7.0)  # 1.7 s: drawn
+    bar.close()
+    text = screen.getvalue()
+    assert text.count("\r") == 3 and "t = 5 of 10 s" in text and " 70%" in text
+    assert "t = 1 of" not in text and "t = 6 of" not in text and text.endswith("\r\033[K")
+    quiet = io.StringIO()
+    monkeypatch.setattr("sys.stderr", quiet)
+    monkeypatch.setattr("time.monotonic", lambda: 100.0)
+    Progress("x", 1.0)(0.5)
+    assert quiet.getvalue() == ""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", SYSTEMS + FIRST_ORDER, ids=[p.stem for p in SYSTEMS + FIRST_ORDER])
+def test_every_system_simulates(path: Path) -> None:
+    """Every file of systems/ runs its first run (or rest) for a short time, with finite
+    numbers in every column."""
+    overrides = {"n": 3} if path.stem in ("transmission_line", "caldeira_leggett") else None
+    system = eomgen.load(path, overrides)
+    run = adjusted_run(choose_run(system, None), [], [], 0.2, 21)
+    result = simulate(system, run)
+    assert result.data.shape == (21, len(result.columns))
+    assert np.all(np.isfinite(result.data))
