@@ -230,7 +230,7 @@ def declared_names(spec: Spec) -> None:
                 raise SpecError(
                     decl.location,
                     f"name '{name}' is declared twice",
-                    f"it is also {other} (line {where.line}); every name must be unique",
+                    f"it is also {other} ({where.brief()}); every name must be unique",
                 )
             label = f"{what} of coordinate" if pattern != "{}" else "coordinate"
             declared[name] = (decl.location, f"{label} '{decl.name}'")

@@ -77,7 +77,7 @@ def check_emitted_names(spec: Spec, coordinates: Sequence[CoordinateName]) -> No
 
 
 def _refuse(later: Emitted, first: Emitted, clash: str, hint: str) -> None:
-    where = f" (line {first.location.line})" if first.location else ""
+    where = f" ({first.location.brief()})" if first.location else ""
     raise SpecError(later.location, f"{later.what} and {first.what}{where} {clash}", hint)
 
 

@@ -17,6 +17,10 @@ class Location:
         """The location `columns` characters further along the same line."""
         return Location(self.path, self.line, self.column + columns)
 
+    def brief(self) -> str:
+        """This place as a message names it beside another one: `line 3`."""
+        return f"line {self.line}"
+
     def __str__(self) -> str:
         return f"{self.path}:{self.line}:{self.column}"
 

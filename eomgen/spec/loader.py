@@ -13,6 +13,7 @@ from eomgen.errors import Location, SpecError
 from eomgen.spec.body_decls import read_bodies, read_vector
 from eomgen.spec.checks import read_checks
 from eomgen.spec.limits import MAX_FILE_BYTES
+from eomgen.spec.pynodes import MAPPING, read_mapping
 from eomgen.spec.readers import (
     as_mapping,
     as_scalar,
@@ -40,6 +41,7 @@ from eomgen.spec.sections import (
 )
 from eomgen.spec.yamlnodes import Mapping, Node, read_yaml
 
+STRING = "<string>"  # the `path` of YAML text given as a string, as Python's compile() has it
 TOP_KEYS = {
     "name": True,
     "description": False,
@@ -77,9 +79,10 @@ def load_spec(path: str | Path) -> Spec:
         with open(path, "rb") as handle:
             raw = handle.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
-        raise SpecError(
-            None, f"cannot read '{shown}': {exc.strerror}", "give the path of a system file"
-        ) from None
+        hint = "give the path of a system file"
+        if "\n" in str(path):
+            hint += "; for YAML text use eomgen.loads(text)"
+        raise SpecError(None, f"cannot read '{shown}': {exc.strerror}", hint) from None
     if len(raw) > MAX_FILE_BYTES:
         raise SpecError(
             Location(shown, 1, 1),
@@ -100,6 +103,26 @@ def load_spec(path: str | Path) -> Spec:
         ) from None
     root = read_yaml(shown, text)
     return _spec(shown, hashlib.sha256(raw).hexdigest(), as_mapping(root, "the system file"))
+
+
+def text_spec(text: str) -> Spec:
+    """Validate the YAML `text` of a system file; its places are `<string>:line:col`."""
+    raw = text.encode("utf-8", "surrogatepass")  # a lone surrogate is refused where it is
+    if len(raw) > MAX_FILE_BYTES:
+        raise SpecError(
+            Location(STRING, 1, 1),
+            f"the text is longer than {MAX_FILE_BYTES // 1024} KiB",
+            "a system file is a few KiB: describe repeated parts with families and sums",
+        )
+    root = read_yaml(STRING, text)
+    return _spec(STRING, hashlib.sha256(raw).hexdigest(), as_mapping(root, "the system"))
+
+
+def mapping_spec(value: object) -> Spec:
+    """Validate a system given as a Python mapping (see eomgen.spec.pynodes); its places are
+    key paths such as `<mapping>:parameters.m`."""
+    root, digest = read_mapping(value)
+    return _spec(MAPPING, digest, as_mapping(root, "the system"))
 
 
 def _display_path(path: Path) -> str:

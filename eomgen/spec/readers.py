@@ -185,7 +185,7 @@ def state_sources(node: Node | None, what: str, each: str) -> dict[str, Source]:
             raise SpecError(
                 src.location,
                 f"{each} '{short(name)}' is given twice",
-                f"it was already given at line {seen[name].location.line}; "
+                f"it was already given at {seen[name].location.brief()}; "
                 "spaces in a key do not make it another name",
             )
         seen[name] = src
