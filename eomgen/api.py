@@ -1,27 +1,62 @@
-"""The Python API the CLI is a thin layer over: load → derive → emit."""
+"""The Python API the CLI is a thin layer over: load → derive → emit, and the emitted NumPy
+module loaded back.
+
+A system is read from a file (`load`), from YAML text (`loads`) or from a Python mapping
+(`load_mapping`), as json.load/json.loads and tomllib.load/tomllib.loads tell a file from
+text: by the function, never by guessing from the argument. Each validates alike and raises
+SpecError naming where the mistake is: `path:line:col`, `<string>:line:col`, or a key path
+such as `<mapping>:parameters.m` (docs/python-api.md).
+"""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from pathlib import Path
 
 from eomgen.analysis.conservation import parse_integrals
+from eomgen.check.modules import load_module
 from eomgen.derive import FORMS
 from eomgen.derive.hamilton import hamiltonian
 from eomgen.emit.files import write_atomically
 from eomgen.emit.render import generated_files
 from eomgen.equations import Equations
 from eomgen.model import build_model
-from eomgen.spec.loader import load_spec
+from eomgen.spec.loader import load_spec, mapping_spec, text_spec
+from eomgen.spec.schema import Spec
 from eomgen.system import System
 
 
-def load(path: str | Path, overrides: Mapping[str, float] | None = None) -> System:
-    """Read, validate and build the system in `path`; raises SpecError on bad input.
+def load(path: str | os.PathLike[str], overrides: Mapping[str, float] | None = None) -> System:
+    """Read, validate and build the system file at `path`; raises SpecError on bad input.
 
     `overrides` replaces parameter values, e.g. load("systems/n_link_pendulum.yaml", {"N": 8}).
     """
-    spec = load_spec(path)
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(
+            f"eomgen.load takes a path, not {type(path).__name__}: use eomgen.loads for YAML "
+            "text and eomgen.load_mapping for a dict"
+        )
+    return _system(load_spec(Path(path)), overrides)
+
+
+def loads(text: str, overrides: Mapping[str, float] | None = None) -> System:
+    """The system whose YAML is `text`, as `load` reads a file; errors name `<string>:line:col`."""
+    if not isinstance(text, str):
+        raise TypeError(f"eomgen.loads takes YAML text (a str), not {type(text).__name__}")
+    return _system(text_spec(text), overrides)
+
+
+def load_mapping(
+    mapping: Mapping[str, object], overrides: Mapping[str, float] | None = None
+) -> System:
+    """The system a dict describes, e.g. yaml.safe_load's result or one written in Python: the
+    same keys and values as a system file, validated alike. Errors name a key path such as
+    `<mapping>:parameters.m` (`<mapping>:kinetic:7` for a character of a string)."""
+    return _system(mapping_spec(mapping), overrides)
+
+
+def _system(spec: Spec, overrides: Mapping[str, float] | None) -> System:
     model = build_model(spec, overrides)
     if spec.analysis.integrals:  # checked on load, so `derive` reports a bad one too
         parse_integrals(model, None)
@@ -36,4 +71,14 @@ def generate(eqs: Equations, target: str, out_dir: str | Path) -> list[Path]:
     return sorted(files)
 
 
-__all__ = ["FORMS", "System", "generate", "generated_files", "hamiltonian", "load"]
+__all__ = [
+    "FORMS",
+    "System",
+    "generate",
+    "generated_files",
+    "hamiltonian",
+    "load",
+    "load_mapping",
+    "load_module",
+    "loads",
+]

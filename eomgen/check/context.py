@@ -3,16 +3,15 @@ every check (eomgen.check.runner.Checker builds on it)."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import numpy as np
 import sympy
 
 from eomgen.check.evaluate import constant, evaluate
+from eomgen.check.modules import load_module
 from eomgen.check.native import NativeModel
 from eomgen.emit.files import write_atomically
 from eomgen.emit.render import generated_files
@@ -30,7 +29,7 @@ class Context:
     def __init__(self, system: System, eqs: Equations, folder: Path) -> None:
         self.system, self.eqs = system, eqs
         write_atomically(generated_files(eqs, folder))
-        self.module = _import(folder / eqs.name / f"{eqs.name}.py", eqs.name)
+        self.module = load_module(folder / eqs.name / f"{eqs.name}.py")
         self.native = NativeModel(
             folder / eqs.name / f"{eqs.name}.h",
             eqs.name,
@@ -119,10 +118,3 @@ def fixed_value(
         )
     return value
 
-
-def _import(path: Path, name: str) -> ModuleType:
-    spec = importlib.util.spec_from_file_location(f"eomgen_generated_{name}", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module

@@ -16,7 +16,8 @@ import numpy as np
 import sympy
 
 from eomgen.check import agreement, expectations, runs, symbolic
-from eomgen.check.context import Context, _import
+from eomgen.check.context import Context
+from eomgen.check.modules import load_module as _import
 from eomgen.check.results import Result, Trajectory, window_mask
 from eomgen.emit.files import write_atomically
 from eomgen.spec.schema import Run
