@@ -4,9 +4,34 @@ import eomgen
 system = eomgen.load("systems/spring_pendulum.yaml")
 eqs = system.derive()              # Equations: M q_ddot = F, outputs, ...
 eomgen.generate(eqs, "c", "generated")  # writes generated/spring_pendulum/spring_pendulum.h
+
+The functions of eomgen.api are attributes of the package, imported on first use (PEP 562):
+`import eomgen` itself loads neither SymPy nor NumPy, so the `eomgen` command answers
+`--help` and `--version` at once. docs/python-api.md documents them.
 """
 
-from eomgen.api import System, generate, load
+from __future__ import annotations
+
+import typing
+
 from eomgen.version import __version__
 
-__all__ = ["System", "__version__", "generate", "load"]
+# a new function of eomgen.api is added to this list and to the import below
+__all__ = ["System", "__version__", "generate", "load", "load_mapping", "load_module", "loads"]
+
+if typing.TYPE_CHECKING:  # what type checkers see: the names themselves, and no others
+    from eomgen.api import System, generate, load, load_mapping, load_module, loads
+else:
+
+    def __getattr__(name: str) -> object:
+        """A function (or System) of eomgen.api, imported when first asked for, then kept."""
+        if name not in __all__:
+            raise AttributeError(f"module 'eomgen' has no attribute '{name}'")
+        from eomgen import api
+
+        value = getattr(api, name)
+        globals()[name] = value
+        return value
+
+    def __dir__() -> list[str]:
+        return sorted({*globals(), *__all__})

@@ -1,6 +1,7 @@
 """Command line: `eomgen derive`, `check`, `analyse`, `linearize` and `sweep`, a thin layer over
 eomgen.api (the parser is in eomgen.cli_parser, the commands in eomgen.cli_commands and
-eomgen.cli_linear).
+eomgen.cli_linear, imported only once the arguments are parsed: `eomgen --help` and
+`eomgen --version` answer without loading SymPy).
 
 Every user mistake ends as one `file:line:col: error: ...` line and a hint with exit code 2;
 an interrupt exits 130 and a closed output pipe (`eomgen analyse ... | head -1`) 141, both
@@ -9,25 +10,39 @@ without a traceback; only a bug in eomgen gives exit 3.
 
 from __future__ import annotations
 
+import argparse
 import contextlib
+import importlib
 import io
 import os
 import sys
 import traceback
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import cast
 
-from eomgen.cli_commands import analyse_command, check_command, derive_command
-from eomgen.cli_linear import linearize_command, sweep_command
 from eomgen.cli_parser import parser
 from eomgen.emit.files import shown
 
-COMMANDS = {
-    "derive": derive_command,
-    "check": check_command,
-    "analyse": analyse_command,
-    "linearize": linearize_command,
-    "sweep": sweep_command,
+Command = Callable[[argparse.Namespace], int]
+
+
+def _deferred(module: str, function: str) -> Command:
+    """The command `module.function`, imported when it runs rather than here: the command
+    modules load SymPy and the whole package, which `--help` and `--version` do not need."""
+
+    def run(args: argparse.Namespace) -> int:
+        return cast(Command, getattr(importlib.import_module(module), function))(args)
+
+    return run
+
+
+COMMANDS: dict[str, Command] = {
+    "derive": _deferred("eomgen.cli_commands", "derive_command"),
+    "check": _deferred("eomgen.cli_commands", "check_command"),
+    "analyse": _deferred("eomgen.cli_commands", "analyse_command"),
+    "linearize": _deferred("eomgen.cli_linear", "linearize_command"),
+    "sweep": _deferred("eomgen.cli_linear", "sweep_command"),
 }
 
 

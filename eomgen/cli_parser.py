@@ -1,5 +1,6 @@
 """The argument parser of the `eomgen` command line (the commands are in eomgen.cli_commands
-and eomgen.cli_linear)."""
+and eomgen.cli_linear). It imports only light modules, so that `--help` and `--version`
+answer without loading SymPy."""
 
 from __future__ import annotations
 
@@ -8,8 +9,8 @@ import re
 from pathlib import Path
 from typing import Any, NoReturn
 
-from eomgen.derive import FORMS
-from eomgen.emit.render import TARGETS
+from eomgen.choices import FORM_NAMES as FORMS
+from eomgen.choices import TARGET_NAMES as TARGETS
 from eomgen.version import __version__
 
 DESCRIPTION = """\

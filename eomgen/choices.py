@@ -1,0 +1,16 @@
+"""The names of the formulations and targets, for the command line's parser: importing this
+costs nothing, so `eomgen --help` answers without loading SymPy. eomgen.derive.FORMS and
+eomgen.emit.render.TARGETS are the implementations; tests/test_api_library.py checks that
+the names here are theirs."""
+
+from __future__ import annotations
+
+FORM_NAMES: tuple[str, ...] = (
+    "lagrange",
+    "multipliers",
+    "minimal",
+    "quasi",
+    "hamilton",
+    "first_order",
+)
+TARGET_NAMES: tuple[str, ...] = ("c", "numpy")
