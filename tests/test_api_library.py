@@ -91,6 +91,7 @@ TEXT_ERRORS = [
     ("  m: 1.0", "  m: 1.0\n  m: 2.0", "<string>:4:3", "duplicate key"),
     ("kinetic: m/2*x_dot**2", "kinetic: >\n  m/2*x_dot**2\n  + z", "<string>:8:5", "'z'"),
     ("m: 1.0", "m: 1.0\x07", "<string>:3:9", "U+0007"),
+    ("m: 1.0", "m: '\ud800'", "<string>:3:7", "U+D800"),
     ("k: {value: 4.0}", "k: {value: 4.0, unit: N/m}", "<string>:4:19", "unknown key 'unit'"),
 ]
 
@@ -186,12 +187,15 @@ def test_errors_in_a_mapping_name_its_key_path(change: Any, where: str, said: st
     assert str(error.location) == where and said in error.message, str(error)
 
 
-@pytest.mark.parametrize("key", [True, 1, None, 2.5, ("m",)])
-def test_a_key_that_is_not_a_string_is_refused_where_it_is(key: Any) -> None:
+@pytest.mark.parametrize(
+    ("key", "shown"),
+    [(True, "True"), (1, "1"), (None, "None"), (2.5, "2.5"), (("m",), "<tuple>")],
+)
+def test_a_key_that_is_not_a_string_is_refused_where_it_is(key: Any, shown: str) -> None:
     mapping = yaml.safe_load(OSCILLATOR)
     mapping["parameters"][key] = 1.0
     error = _error(eomgen.load_mapping, mapping)
-    assert str(error.location).startswith("<mapping>:parameters[")
+    assert str(error.location) == f"<mapping>:parameters[{shown}]"
     assert "not a string" in error.message and "eomgen.loads" in error.hint
 
 

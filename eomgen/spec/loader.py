@@ -1,5 +1,6 @@
 """Validate located YAML nodes into a `Spec`: every key, type and name is checked here
-(the sections are read by eomgen.spec.sections, .body_decls and .checks)."""
+(the sections are read by eomgen.spec.sections, .body_decls and .checks). The nodes come
+from a file, from YAML text, or from a Python mapping (eomgen.spec.pynodes)."""
 
 from __future__ import annotations
 

@@ -5,9 +5,9 @@ A mapping has no lines: a place in it is the path of keys and list indices that 
 shown as `<mapping>:checks.runs[0].t_end`, and for a character inside a string as
 `<mapping>:kinetic:7` (the 7th character of the string). The same limits hold as for a file:
 at most MAX_DEPTH levels, MAX_YAML_NODES values (a part referred to twice counts twice) and
-MAX_FILE_BYTES of text in its strings and numbers. Only what YAML itself produces is read:
-mappings (dicts) with string keys, lists (or tuples), strings, ints, finite floats, booleans and None;
-anything else, and a container that contains itself, is refused where it is.
+MAX_FILE_BYTES of text in its keys, strings and numbers. Only what YAML itself produces is
+read: mappings (dicts) with string keys, lists (or tuples), strings, ints, finite floats,
+booleans and None; anything else, and a container that contains itself, is refused where it is.
 """
 
 from __future__ import annotations
@@ -58,15 +58,16 @@ def _step(keys: str, key: str | int) -> str:
     return f"{keys}[{short(repr(key))}]"
 
 
-def _described(value: object) -> str:
-    """A value that is not text, as a message shows it: itself if it is short, else its type."""
+def _described(value: object, other: str = "a value of type {}") -> str:
+    """A value that is not text, as a message shows it: itself if it is short, else its type
+    put into `other`."""
     if (
         value is None
         or type(value) in (bool, float)
         or (type(value) is int and value.bit_length() < 64)
     ):
         return repr(value)
-    return f"a value of type {type(value).__name__}"
+    return other.format(type(value).__name__)
 
 
 class _Reader:
@@ -183,7 +184,7 @@ class _Reader:
         for key, item in pairs:
             if not isinstance(key, str):
                 raise SpecError(
-                    dataclasses.replace(where, keys=f"{keys}[{_described(key)}]"),
+                    dataclasses.replace(where, keys=f"{keys}[{_described(key, '<{}>')}]"),
                     f"the key {_described(key)} is not a string",
                     "keys are names: yaml.safe_load reads yes/no/on/off as booleans and digits "
                     "as numbers, so quote such a key, or pass the YAML text to eomgen.loads",
