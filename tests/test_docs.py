@@ -1,5 +1,6 @@
 """Every complete system file printed in the docs (a YAML block starting with `name:`) passes
-`eomgen check` as printed, so the documentation cannot drift from the tool."""
+`eomgen check` as printed, and every Python example of docs/python-api.md runs, so the
+documentation cannot drift from the tool."""
 
 from __future__ import annotations
 
@@ -49,3 +50,21 @@ def test_quoted_header_excerpt_is_in_the_golden_header(name: str, excerpt: str) 
     """A C excerpt introduced by "From `NAME.h`:" is a verbatim run of lines of that header."""
     header = (REPO / "generated" / name / f"{name}.h").read_text(encoding="utf-8")
     assert excerpt in header, f"docs/emitted-code.md quotes {name}.h out of date"
+
+
+API_PAGE = REPO / "docs" / "python-api.md"
+SNIPPETS = re.findall(r"```python\n(.*?)```", API_PAGE.read_text(encoding="utf-8"), re.S)
+
+
+def test_the_api_page_has_examples() -> None:
+    assert len(SNIPPETS) >= 8
+
+
+@pytest.mark.parametrize(
+    "n", range(len(SNIPPETS)), ids=[f"python-api.md#{n}" for n in range(len(SNIPPETS))]
+)
+def test_python_api_example_runs(n: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each example runs alone, as printed, from the repository's top folder (it writes only
+    into temporary folders); its asserts are the test."""
+    monkeypatch.chdir(REPO)
+    exec(compile(SNIPPETS[n], f"docs/python-api.md#{n}", "exec"), {"__name__": "example"})
