@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from eomgen.check.context import _import
+from eomgen.check.modules import load_module as _import
 from eomgen.compiled import CompiledModel, Shape
 
 REPO = Path(__file__).resolve().parents[1]

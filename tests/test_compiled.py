@@ -17,7 +17,7 @@ import pytest
 from conftest import REPO
 
 import eomgen
-from eomgen.check.context import _import
+from eomgen.check.modules import load_module as _import
 from eomgen.check.native import compiler
 from eomgen.compiled import CompiledModel
 from eomgen.emit.render import generated_files

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from eomgen.choices import METHODS
 from eomgen.errors import SpecError
 from eomgen.spec.limits import MAX_AGREEMENT_STATES, MAX_SAMPLES
 from eomgen.spec.readers import (
@@ -109,7 +110,6 @@ RUN_KEYS = {
     "agree_tol": False,
 }
 
-METHODS = ("DOP853", "LSODA", "Radau", "BDF")  # solve_ivp methods a run may choose
 
 
 def _run(node: Node, position: int) -> Run:
