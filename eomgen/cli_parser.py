@@ -160,8 +160,9 @@ def parser() -> argparse.ArgumentParser:
 
 AT_HELP = (
     "operating point value, e.g. --at phi=pi/2 (repeatable): a coordinate, speed q_dot, "
-    "quasi-velocity or state of the linearised form, as a number or an expression of the "
-    "parameters; unnamed states are 0, dependent speeds follow from the constraints"
+    "quasi-velocity, state of the linearised form or input channel (--at tau=m*g*l*sin(0.5) "
+    "holds a pendulum at 0.5), as a number or an expression of the parameters; unnamed states "
+    "and channels are 0, dependent speeds follow from the constraints"
 )
 
 

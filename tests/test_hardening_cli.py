@@ -438,12 +438,15 @@ def test_a_closed_pipe_is_quiet(tmp_path: Path) -> None:
     assert b"Traceback" not in err and b"Error" not in err, err
 
 
-def test_at_of_an_input_channel_stays_a_clear_error(
+def test_at_of_an_input_channel_that_holds_no_equilibrium_is_a_clear_error(
     car: tuple[eomgen.System, Path], capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """At rest only Fx = 0 balances the car: Fx = 100 accelerates it at 100/m."""
     _, folder = car
     assert main(["linearize", str(folder / "car.yaml"), "--at", "Fx=100"]) == 2
-    assert "'Fx' is an input channel of car" in located(capsys.readouterr().err)
+    err = capsys.readouterr().err
+    assert "with Fx = 100: s_dot' = 0.0666667 at the operating point" in located(err)
+    assert "hint: these inputs hold the state: --at Fx=0.0" in err
 
 
 def test_a_large_speed_is_not_on_the_kink(car: tuple[eomgen.System, Path]) -> None:

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 import sympy
 
 from eomgen.errors import SpecError
+from eomgen.linear.default import default_point
 from eomgen.linear.equilibria import fixed_points, potential, potential_equilibria, trim_states
 from eomgen.linear.linearize import (
     FirstOrder,
@@ -27,15 +28,12 @@ from eomgen.linear.linearize import (
 from eomgen.linear.point import (
     OperatingPoint,
     base_form,
-    default_point,
     linearize_point,
     operating_point,
     parameter_values,
-    require_steady,
-    steadiness,
-    steady_motion,
 )
 from eomgen.linear.report import first_order_report, linear_report
+from eomgen.linear.steady import holding_inputs, require_steady, steadiness, steady_motion
 from eomgen.system import System
 
 
@@ -90,6 +88,7 @@ __all__ = [
     "eigenvalues",
     "hamiltonian_defect",
     "hamiltonian_matrix",
+    "holding_inputs",
     "linear_report_of",
     "linearize",
     "linearize_point",

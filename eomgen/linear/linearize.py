@@ -174,6 +174,15 @@ def solve_mass(mass: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return np.asarray(np.linalg.solve(mass, rhs))
 
 
+def input_sensitivity(
+    eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray, t: float = 0.0
+) -> np.ndarray:
+    """∂ṡ/∂u = M⁻¹ ∂F/∂u at one state and input (the lower block of B), with no kink check:
+    at a kink of abs or sign it is the mean of the one-sided derivatives."""
+    got = _compiled(eqs).arrays(t, x, p, u, np.zeros(eqs.ns))
+    return solve_mass(got["M"], got["Fu"])
+
+
 def kinematics(
     eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
 ) -> np.ndarray:

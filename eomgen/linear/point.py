@@ -1,49 +1,40 @@
-"""Operating points: parsed from NAME=EXPR pairs, completed through the constraints, checked
-to be an equilibrium or a steady motion, found as steady motions, or chosen by the default rule.
-
-A steady motion (relative equilibrium) of a system with cyclic coordinates has every speed
-derivative zero while the coordinates that move (q̇ ≠ 0) are ones the dynamics do not depend
-on; it is found by fixing some states (e.g. the cyclic velocities) and solving for others.
-"""
+"""Operating points: parsed from NAME=EXPR pairs naming states and input channels, completed
+through the constraints, and linearised (the steadiness check is eomgen.linear.steady, the
+default point eomgen.linear.default)."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
 import sympy
 
 from eomgen.derive.lagrange import speed_name
 from eomgen.equations import Equations
 from eomgen.errors import Location, SpecError
-from eomgen.linear.equilibria import compile_numeric, potential_equilibria
 from eomgen.linear.kinks import kink_location
-from eomgen.linear.linearize import (
-    KinkError,
-    Linearization,
-    kinematics,
-    linearize,
-    speed_derivatives,
-)
+from eomgen.linear.linearize import KinkError, Linearization, kinematics, linearize
 from eomgen.spec.expressions import Scope, parse_expression
 from eomgen.system import System
-
-SHIFTS = (0.37, 1.1)  # moving coordinates and time are advanced by these to test steadiness
-SINGULAR_THERE = "the mass matrix is singular there"
 
 
 @dataclass(frozen=True)
 class OperatingPoint:
-    """A state of the Equations (x, in their order), the parameter values and the time."""
+    """A state of the Equations (x, in their order), the parameter values, the values of the
+    input channels (in the order of Equations.channels) and the time. `held` names the
+    channels the point was given with, `where` is the place to report a point that is no
+    equilibrium (the first of those channels' values on the command line)."""
 
     state: np.ndarray
     parameters: np.ndarray
+    inputs: np.ndarray
     t: float = 0.0
     origin: str = ""
     steady: bool = True  # False only for the fallback of default_point
+    held: tuple[str, ...] = ()
+    where: Location | None = None
 
 
 def base_form(system: System) -> str:
@@ -93,19 +84,23 @@ def operating_point(
     where: Location | None = None,
     locations: Mapping[str, Location] | None = None,
 ) -> OperatingPoint:
-    """x₀ from NAME=EXPR pairs naming coordinates, speeds q̇, quasi-velocities or the states of
-    `eqs` (unnamed ones are 0); dependent speeds follow from the constraints, and a given one
-    that disagrees with them is refused, as is a violated holonomic constraint."""
+    """x₀ and u₀ from NAME=EXPR pairs naming coordinates, speeds q̇, quasi-velocities, the
+    states of `eqs` or input channels (unnamed ones are 0); dependent speeds follow from the
+    constraints, and a given one that disagrees with them is refused, as is a violated
+    holonomic constraint. An explicit input u(t) is refused: the file fixes its value."""
     model = system.model
     scope = parameter_scope(system, extra or {})
     coords = model.coordinates
     q_names = [c.name for c in coords]
     qd_names = [speed_name(c.name) for c in coords]
     v_names = [v.name for v in model.constraints.quasi]
+    channels = [c.name for c in eqs.channels]
     number: dict[str, float] = {}
+    placed: dict[str, Location] = {}
     floats = {k: sympy.Float(v) for k, v in values.items()}
     for name, text in at.items():
         location = (locations or {}).get(name, where)
+        placed[name.replace(" ", "")] = location or _where(f"{name}=")
         expr = parse_expression(text, location or _where(f"{name}="), scope)
         value = sympy.sympify(expr).xreplace(floats)
         if not value.is_number:
@@ -115,20 +110,25 @@ def operating_point(
                 "use numbers and parameters",
             )
         number[name.replace(" ", "")] = _real(name, text, value, location, values)
-    unknown = [n for n in number if n not in {*q_names, *qd_names, *v_names, *eqs.state_names}]
-    if unknown and unknown[0] in {c.name for c in eqs.channels}:
+    known = {*q_names, *qd_names, *v_names, *eqs.state_names, *channels}
+    unknown = [n for n in number if n not in known]
+    explicit = {s.name: e for s, e in model.explicit_inputs.items()}
+    if unknown and unknown[0] in explicit:
+        name = unknown[0]
+        base = next(i.name for i in system.spec.inputs if name in (i.name, *_rates(i.name)))
         raise SpecError(
-            where,
-            f"'{unknown[0]}' is an input channel of {system.name}: the operating point is a "
-            "state, linearised about zero inputs",
-            "give states with --at; B and D of the report describe the inputs",
+            placed[name],
+            f"'{name}' is fixed by the explicit input '{base}' of {system.name}: "
+            f"{name} = {explicit[name]} at every time",
+            f"declare {base} {{channel: true}} to give its value with --at",
         )
     if unknown:
-        known = [*eqs.state_names, *(n for n in qd_names if n not in eqs.state_names)]
+        names = [*eqs.state_names, *(n for n in qd_names if n not in eqs.state_names), *channels]
         raise SpecError(
             where,
-            f"'{unknown[0]}' is not a coordinate, speed or quasi-velocity of {system.name}",
-            f"known: {', '.join(known[:12])}{' ...' if len(known) > 12 else ''}",
+            f"'{unknown[0]}' is not a coordinate, speed, quasi-velocity or input channel of "
+            f"{system.name}",
+            f"known: {', '.join(names[:12])}{' ...' if len(names) > 12 else ''}",
         )
     point: dict[sympy.Symbol, float] = {**values, model.t: 0.0}
     point.update({c.q: number.get(c.name, 0.0) for c in coords})
@@ -148,7 +148,8 @@ def operating_point(
         if name in number and name not in q_names and name not in qd_names:
             x0[k] = number[name]
     p = np.array([values[s] for s in eqs.parameters], dtype=float)
-    full = kinematics(eqs, x0, p)
+    u = np.array([number.get(n, 0.0) for n in channels], dtype=float)
+    full = kinematics(eqs, x0, p, u)
     for name, value in given_qd.items():
         implied = full[qd_names.index(name)]
         if abs(implied - value) > 1e-9 * max(1.0, abs(value)):
@@ -168,7 +169,15 @@ def operating_point(
                     f"the operating point violates constraint '{con.name}' (f = {drift:.3g})",
                     "give coordinates that satisfy the holonomic constraints",
                 )
-    return OperatingPoint(x0, p, 0.0, origin)
+    held = tuple(n for n in number if n in channels)
+    return OperatingPoint(
+        x0, p, u, 0.0, origin, held=held, where=placed[held[0]] if held else where
+    )
+
+
+def _rates(name: str) -> tuple[str, str]:
+    """The derivatives an explicit input u brings: u_dot and u_ddot."""
+    return f"{name}_dot", f"{name}_ddot"
 
 
 def _real(
@@ -195,243 +204,11 @@ def _real(
     )
 
 
-def steadiness(eqs: Equations, point: OperatingPoint) -> str | None:
-    """None if `point` is an equilibrium or a steady motion, else what is wrong.
-
-    Steady: ṡ = 0, and it stays 0 when the moving coordinates (and the time, if the equations
-    depend on it) are advanced by SHIFTS; a coordinate that starts to move at an advanced state
-    (e.g. y of a disc rolling in a circle once psi has turned) joins the moving ones."""
-    x, p = point.state, point.parameters
-    timed = any(
-        eqs.t in e.free_symbols for e in (*eqs.forcing, *eqs.kinematics, *eqs.mass.values())
-    )
-    speeds = x[eqs.nq :]
-    tol = 1e-8 * max(1.0, float(np.dot(speeds, speeds)))
-    moving: set[int] = set()
-    grown = True
-    while grown:
-        grown = False
-        for shift in (0.0, *SHIFTS):
-            y = x.copy()
-            y[sorted(moving)] += shift
-            t = point.t + (shift if timed else 0.0)
-            try:
-                sdot = speed_derivatives(eqs, y, p, t=t)
-            except np.linalg.LinAlgError:
-                return SINGULAR_THERE
-            worst = int(np.argmax(np.abs(sdot))) if sdot.size else 0
-            if sdot.size and abs(sdot[worst]) > tol:
-                name = eqs.speed_names[worst] + "'"
-                if shift == 0.0:
-                    return f"{name} = {sdot[worst]:.6g} at the operating point: not an equilibrium"
-                moved = ", ".join(eqs.coordinate_names[j] for j in sorted(moving))
-                return (
-                    f"{name} = {sdot[worst]:.6g} once {'t and ' if timed else ''}the moving "
-                    f"coordinates ({moved}) advance by {shift}: the motion is not steady"
-                )
-            rates = kinematics(eqs, y, p, t=t)
-            new = {j for j in range(eqs.nq) if abs(rates[j]) > 1e-12 * max(1.0, abs(x[j]))}
-            if new - moving:
-                moving |= new
-                grown = True
-                break
-    return None
-
-
-def require_steady(eqs: Equations, point: OperatingPoint) -> None:
-    """Refuse to linearise about a state that is neither an equilibrium nor a steady motion."""
-    problem = steadiness(eqs, point)
-    if problem:
-        raise SpecError(
-            None,
-            f"cannot linearise {eqs.name} about this operating point: {problem}",
-            "give --at values of an equilibrium or steady motion (the report lists equilibria)",
-        )
-
-
-def default_point(system: System, eqs: Equations, overrides: Mapping[str, float]) -> OperatingPoint:
-    """The rule, first success wins: (1) the first run's initial state, with its parameters;
-    (2) the first run's coordinates at rest; (3) the rest state x = 0; (4) the first stable
-    equilibrium of Theorem 2.1, else the first; (5) the steady motion with the first run's
-    cyclic velocities, its other speeds 0 and its other coordinates solved for; then (3)-(4)
-    with the parameters of each run that sets some. A candidate where M is singular, or that
-    cannot be formed (a first run whose initial values are not real with these parameters),
-    is skipped. If none is steady (a falling body), the first candidate with a regular M is
-    returned with steady=False: a point of a trajectory, not a trim; if there is none, the
-    error lists what was tried."""
-    tried: list[str] = []
-    fallback: tuple[OperatingPoint, str] | None = None
-    for point in _candidates(system, eqs, overrides, tried):
-        problem = steadiness(eqs, point)
-        if problem is None:
-            return point
-        tried.append(f"{point.origin}: {problem}")
-        if fallback is None and problem != SINGULAR_THERE:
-            fallback = point, problem
-    if fallback is None:  # every candidate has a singular M (a spherical pendulum at its poles)
-        raise SpecError(
-            system.spec.name_location or system.spec.location,
-            f"{system.name}: no candidate operating point of the default rule can be "
-            f"linearised; tried {'; '.join(tried)}",
-            "give a point with --at where the mass matrix is regular, e.g. a steady motion",
-        )
-    point, problem = fallback
-    return replace(point, origin=f"{point.origin}; not steady: {problem}", steady=False)
-
-
-def _candidates(
-    system: System, eqs: Equations, overrides: Mapping[str, float], tried: list[str]
-) -> Iterator[OperatingPoint]:
-    runs = system.spec.checks.runs
-    values = parameter_values(system, overrides)
-    p = np.array([values[s] for s in eqs.parameters], dtype=float)
-    first: OperatingPoint | None = None
-    if runs:
-        settings = _run_values(system, 0, overrides)
-        initial = {k: v.text for k, v in runs[0].initial.items()}
-        origin = _label(f"first run '{runs[0].name}'", settings)
-        try:
-            first = operating_point(
-                system,
-                eqs,
-                initial,
-                parameter_values(system, settings),
-                origin=origin,
-                where=runs[0].location,
-                locations={k: v.location for k, v in runs[0].initial.items()},
-            )
-        except SpecError as exc:
-            tried.append(f"{origin}: {exc.message}")
-    if first is not None:
-        yield first
-        at_rest = first.state.copy()
-        at_rest[eqs.nq :] = 0.0
-        yield OperatingPoint(
-            at_rest, first.parameters, 0.0, f"coordinates of run '{runs[0].name}', at rest"
-        )
-    yield from _rest_and_equilibria(system, eqs, values, p, dict(overrides))
-    if first is not None:
-        cyclic = _cyclic(eqs, first)
-        if cyclic:
-            assert runs
-            start = first.state.copy()
-            speeds = [k for k in range(eqs.ns) if eqs.nq + k not in cyclic]
-            start[[eqs.nq + k for k in speeds]] = 0.0
-            free = [eqs.state_names[j] for j in range(eqs.nq) if j not in cyclic]
-            holonomic = [
-                c.position for c in system.model.constraints.constraints if c.position is not None
-            ]
-            seed = OperatingPoint(start, first.parameters, 0.0)
-            fixed = ", ".join(eqs.state_names[j] for j in sorted(cyclic) if j >= eqs.nq)
-            origin = f"steady motion with {fixed} of run '{runs[0].name}'"
-            try:
-                found = steady_motion(eqs, seed, free, holonomic)
-            except np.linalg.LinAlgError:
-                tried.append(f"{origin}: the search met a singular mass matrix")
-            else:
-                yield OperatingPoint(found.state, found.parameters, 0.0, origin)
-    for k, run in enumerate(runs):
-        if run.parameters:
-            settings = _run_values(system, k, overrides)
-            run_values = parameter_values(system, settings)
-            run_p = np.array([run_values[s] for s in eqs.parameters], dtype=float)
-            yield from _rest_and_equilibria(system, eqs, run_values, run_p, settings)
-
-
-def _rest_and_equilibria(
-    system: System,
-    eqs: Equations,
-    values: Mapping[sympy.Symbol, float],
-    p: np.ndarray,
-    settings: Mapping[str, float],
-) -> Iterator[OperatingPoint]:
-    yield OperatingPoint(np.zeros(eqs.nx), p, 0.0, _label("rest", settings))
-    found = sorted(potential_equilibria(system, values), key=lambda e: e.stable is not True)
-    for eq in found[:1]:
-        x = np.concatenate([eq.coordinates, np.zeros(eqs.ns)])
-        yield OperatingPoint(x, p, 0.0, _label("equilibrium of Theorem 2.1", settings))
-
-
-def _cyclic(eqs: Equations, point: OperatingPoint) -> set[int]:
-    """Coordinates the speed derivatives do not depend on (tested at two shifted states), with
-    their velocities (the speeds named <coordinate>_dot) when those are states."""
-    try:
-        base = speed_derivatives(eqs, point.state, point.parameters)
-    except np.linalg.LinAlgError:
-        return set()
-    result: set[int] = set()
-    for j in range(eqs.nq):
-        same = True
-        for shift in SHIFTS:
-            y = point.state.copy()
-            y[j] += shift
-            try:
-                same &= bool(
-                    np.allclose(
-                        speed_derivatives(eqs, y, point.parameters), base, rtol=1e-12, atol=1e-12
-                    )
-                )
-            except np.linalg.LinAlgError:
-                same = False
-        if same:
-            result.add(j)
-            velocity = speed_name(eqs.coordinate_names[j])
-            if velocity in eqs.speed_names:
-                result.add(eqs.nq + eqs.speed_names.index(velocity))
-    return result
-
-
-def _label(what: str, settings: Mapping[str, float]) -> str:
-    extra = ", ".join(f"{k} = {v:g}" for k, v in settings.items())
-    return f"{what} ({extra})" if extra else what
-
-
-def _run_values(system: System, k: int, overrides: Mapping[str, float]) -> dict[str, float]:
-    """A run's parameter settings as numbers (they may use other parameters and lets)."""
-    run = system.spec.checks.runs[k]
-    values = parameter_values(system, overrides)
-    scope = parameter_scope(system, {})
-    result = dict(overrides)
-    for name, src in run.parameters.items():
-        expr = parse_expression(src.text, src.location, scope).xreplace(values)
-        result[name] = float(sympy.N(expr))
-    return result
-
-
-def steady_motion(
-    eqs: Equations,
-    point: OperatingPoint,
-    unknowns: Sequence[str],
-    holonomic: Sequence[sympy.Expr] = (),
-) -> OperatingPoint:
-    """Solve ṡ = 0 (and the holonomic constraints `holonomic`, as expressions of the states) for
-    the states named in `unknowns`, the others fixed at `point` (e.g. the cyclic velocities),
-    starting from `point`; the result is checked with `steadiness`."""
-    index = [eqs.state_names.index(n) for n in unknowns]
-    constraint = compile_numeric((*eqs.states, *eqs.parameters), list(holonomic))
-
-    def residual(free: np.ndarray) -> np.ndarray:
-        x = point.state.copy()
-        x[index] = free
-        sdot = speed_derivatives(eqs, x, point.parameters, t=point.t)
-        held = np.asarray(constraint(np.concatenate([x, point.parameters])), dtype=float)
-        return np.concatenate([sdot, held.ravel()])
-
-    sol = scipy.optimize.least_squares(
-        residual, point.state[index], xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm"
-    )
-    x = point.state.copy()
-    x[index] = sol.x
-    return OperatingPoint(
-        x, point.parameters, point.t, f"steady motion solved for {', '.join(unknowns)}"
-    )
-
-
 def linearize_point(system: System, eqs: Equations, point: OperatingPoint) -> Linearization:
     """A, B, C, D of `eqs` at `point`; a located error where a force or output written with
     abs or sign has no derivative there, or where M is singular."""
     try:
-        lin = linearize(eqs, point.state, point.parameters, t=point.t)
+        lin = linearize(eqs, point.state, point.parameters, point.inputs, t=point.t)
     except KinkError as exc:
         location, what = kink_location(system.model, exc.kink)
         kind = "abs" if exc.kink.kind is sympy.Abs else "sign"

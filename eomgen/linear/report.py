@@ -59,6 +59,9 @@ def linear_report(
             f"{s.name} = {number(v)}" for s, v in zip(eqs.parameters, point.parameters)
         )
         lines += ["", f"Parameters: {params}."]
+    if np.any(point.inputs):  # a held point; a report about zero inputs does not list them
+        inputs = ", ".join(f"{s.name} = {number(v)}" for s, v in zip(eqs.channels, point.inputs))
+        lines += ["", f"Inputs: {inputs}."]
     lines += [""]
     if point.steady:
         lines += [

@@ -9,22 +9,17 @@ positive; it is located between two steps by bisection.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import sympy
 
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
+from eomgen.linear.default import default_point
 from eomgen.linear.linearize import eigenvalues, tolerance
-from eomgen.linear.point import (
-    OperatingPoint,
-    default_point,
-    linearize_point,
-    operating_point,
-    parameter_values,
-    require_steady,
-)
+from eomgen.linear.point import OperatingPoint, linearize_point, operating_point, parameter_values
+from eomgen.linear.steady import require_steady
 from eomgen.system import System
 
 BISECTIONS = 60
@@ -78,7 +73,7 @@ class Sweeper:
             if not point.steady:
                 raise SpecError(None, f"{self.system.name}: {point.origin}", "give --at values")
         p = np.array([values[s] for s in self.eqs.parameters], dtype=float)
-        point = OperatingPoint(point.state, p, point.t, point.origin)
+        point = replace(point, parameters=p)
         require_steady(self.eqs, point)
         return point
 
