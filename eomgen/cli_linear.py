@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
 from eomgen.api import load
 from eomgen.cli_commands import overrides, progress
@@ -30,41 +31,40 @@ def points(items: list[str]) -> dict[str, str]:
 
 
 def linearize_command(args: argparse.Namespace) -> int:
-    from eomgen.linear import (
-        base_form,
-        default_point,
-        linear_report_of,
-        linearize_point,
-        operating_point,
-        parameter_values,
-    )
+    from eomgen.linear import linear_document_of, linear_report_of, linear_result
+    from eomgen.linear.document import dumps
 
     if args.output is not None:
         check_writable(args.output, "-o", inputs=[args.file])
     system = load(args.file, overrides(args.set))  # overrides become the defaults (also N)
-    settings: dict[str, float] = {}
     at = points(args.at)
-    text = linear_report_of(system, at, settings)
+    if args.matrices and system.model.first_order:
+        raise SpecError(
+            None,
+            f"--matrices: {system.name} is a first-order system, linearised at each fixed point",
+            "drop --matrices: the report lists every fixed point with the eigenvalues of ∂f/∂x",
+        )
+    text = dumps(linear_document_of(system, at)) if args.json else linear_report_of(system, at)
     if args.matrices:
         import numpy as np
 
-        eqs = system.derive(base_form(system))
-        values = parameter_values(system, settings)
-        point = (
-            operating_point(system, eqs, at, values) if at else default_point(system, eqs, settings)
-        )
-        lin = linearize_point(system, eqs, point)
+        _, _, lin = linear_result(system, at)
         with np.printoptions(precision=6, linewidth=100, suppress=True):
             for name in ("a", "b", "c", "d"):
                 text += (
                     f"\n{name.upper()} = {np.array2string(getattr(lin, name), separator=', ')}\n"
                 )
-    if args.output is None:
+    _emit(text, args.output)
+    return 0
+
+
+def _emit(text: str, output: Path | None) -> None:
+    """Print `text`, or write it to `output` atomically."""
+    if output is None:
         print(text, end="" if text.endswith("\n") else "\n", flush=True)
     else:
-        write_atomically({args.output: text}, "-o")
-        progress(False, f"wrote {args.output}")
-    return 0
+        write_atomically({output: text}, "-o")
+        progress(False, f"wrote {output}")
 
 
 def sweep_command(args: argparse.Namespace) -> int:
@@ -82,6 +82,8 @@ def sweep_command(args: argparse.Namespace) -> int:
     for option, value in (("--from", args.start), ("--to", args.stop)):
         if not math.isfinite(value):
             raise SpecError(None, f"{option} must be a finite number, got {value}", "e.g. --from 0")
+    if args.output is not None:
+        check_writable(args.output, "-o", inputs=[args.file])
     if args.plot is not None:
         check_writable(args.plot, "--plot", inputs=[args.file])
         if args.plot.suffix.lower() != ".png":
@@ -101,7 +103,12 @@ def sweep_command(args: argparse.Namespace) -> int:
     eqs = system.derive(base_form(system))
     sweeper = Sweeper(system, eqs, args.param, points(args.at), {})
     result = sweeper.run(args.start, args.stop, args.steps)
-    print(sweep_table(result), flush=True)
+    if args.json:
+        from eomgen.linear.document import dumps, sweep_document
+
+        _emit(dumps(sweep_document(system, eqs, result)), args.output)
+    else:
+        _emit(sweep_table(result), args.output)
     if args.plot is not None:
         from eomgen.linear.plot import plot_sweep
 

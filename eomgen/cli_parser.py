@@ -166,6 +166,13 @@ AT_HELP = (
 )
 
 
+JSON_HELP = (
+    "print a JSON document instead of the Markdown report, for scripts: the operating point "
+    "(states and inputs by name), the parameters, A, B, C, D, the eigenvalues {re, im} and the "
+    "stability verdict, every number to full double precision (docs/linearisation.md)"
+)
+
+
 def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     linear = sub.add_parser(
         "linearize",
@@ -187,16 +194,18 @@ def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[ty
         metavar="NAME=VALUE",
         help="override a parameter's value, e.g. --param g=9.81 (repeatable)",
     )
-    linear.add_argument(
+    shape = linear.add_mutually_exclusive_group()
+    shape.add_argument(
         "--matrices", action="store_true", help="also print A, B, C and D as NumPy arrays"
     )
+    shape.add_argument("--json", action="store_true", help=JSON_HELP)
     linear.add_argument(
         "-o",
         "--output",
         type=Path,
         default=None,
-        metavar="FILE.md",
-        help="write the report to FILE.md instead of printing it",
+        metavar="FILE",
+        help="write the report (or with --json the JSON) to FILE instead of printing it",
     )
     sweep = sub.add_parser(
         "sweep",
@@ -219,6 +228,20 @@ def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[ty
         default=[],
         metavar="NAME=VALUE",
         help="override another parameter's value (repeatable)",
+    )
+    sweep.add_argument(
+        "--json",
+        action="store_true",
+        help="print a JSON document instead of the table: each step as in `linearize --json`, "
+        "and the boundaries",
+    )
+    sweep.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write the table (or with --json the JSON) to FILE instead of printing it",
     )
     sweep.add_argument(
         "--plot",

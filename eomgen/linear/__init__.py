@@ -7,12 +7,21 @@ print(linear_report_of(eomgen.load("systems/rolling_disc.yaml")))
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import sympy
 
+from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.default import default_point
-from eomgen.linear.equilibria import fixed_points, potential, potential_equilibria, trim_states
+from eomgen.linear.document import fixed_points_document, linearization_document
+from eomgen.linear.equilibria import (
+    FixedPoint,
+    fixed_points,
+    potential,
+    potential_equilibria,
+    trim_states,
+)
 from eomgen.linear.linearize import (
     FirstOrder,
     Linearization,
@@ -37,32 +46,53 @@ from eomgen.linear.steady import holding_inputs, require_steady, steadiness, ste
 from eomgen.system import System
 
 
+def linear_result(
+    system: System,
+    at: Mapping[str, str] | None = None,
+    overrides: Mapping[str, float] | None = None,
+) -> tuple[Equations, OperatingPoint, Linearization]:
+    """The Equations linearised (base_form), the operating point and A, B, C, D there: the
+    --at point (state and input channels; checked first, refused if it is not an equilibrium
+    or steady motion) or, without `at`, the default point of default_point."""
+    eqs = system.derive(base_form(system))
+    settings = dict(overrides or {})
+    if at:
+        point = operating_point(system, eqs, at, parameter_values(system, settings))
+        require_steady(eqs, point)
+    else:
+        point = default_point(system, eqs, settings)
+    return eqs, point, linearize_point(system, eqs, point)
+
+
 def linear_report_of(
     system: System,
     at: Mapping[str, str] | None = None,
     overrides: Mapping[str, float] | None = None,
 ) -> str:
-    """The `eomgen linearize` report: about the --at point (checked first; refused if it is not
-    an equilibrium or steady motion) or, without `at`, the default point of default_point. A
-    first-order file (ẋ = f(x)) reports its fixed points instead."""
+    """The `eomgen linearize` report about the point of linear_result. A first-order file
+    (ẋ = f(x)) reports its fixed points instead."""
     if system.model.first_order:
-        return _first_order_report(system, at or {})
-    eqs = system.derive(base_form(system))
-    settings = dict(overrides or {})
-    values = parameter_values(system, settings)
-    if at:
-        point = operating_point(system, eqs, at, values)
-        require_steady(eqs, point)
-    else:
-        point = default_point(system, eqs, settings)
-    lin = linearize_point(system, eqs, point)
+        return first_order_report(system.model.name, *_fixed_points(system, at or {}))
+    eqs, point, lin = linear_result(system, at, overrides)
     at_values = dict(zip(eqs.parameters, point.parameters))
     return linear_report(
         eqs, point, lin, potential_equilibria(system, at_values), potential(system) is not None
     )
 
 
-def _first_order_report(system: System, at: Mapping[str, str]) -> str:
+def linear_document_of(
+    system: System,
+    at: Mapping[str, str] | None = None,
+    overrides: Mapping[str, float] | None = None,
+) -> dict[str, Any]:
+    """The `eomgen linearize --json` document (eomgen.linear.document) about the point of
+    linear_result, or of the fixed points of a first-order file."""
+    if system.model.first_order:
+        return fixed_points_document(system.model.name, *_fixed_points(system, at or {}))
+    return linearization_document(system, *linear_result(system, at, overrides))
+
+
+def _fixed_points(system: System, at: Mapping[str, str]) -> tuple[list[str], list[FixedPoint]]:
     model = system.model
     if at:
         raise SpecError(
@@ -75,8 +105,7 @@ def _first_order_report(system: System, at: Mapping[str, str]) -> str:
     rates = tuple(
         f.xreplace(model.explicit_inputs).xreplace(defaults) for f in model.first_order.values()
     )
-    names = [c.name for c in model.coordinates]
-    return first_order_report(model.name, names, fixed_points(FirstOrder(states, rates)))
+    return [c.name for c in model.coordinates], fixed_points(FirstOrder(states, rates))
 
 
 __all__ = [
@@ -89,7 +118,9 @@ __all__ = [
     "hamiltonian_defect",
     "hamiltonian_matrix",
     "holding_inputs",
+    "linear_document_of",
     "linear_report_of",
+    "linear_result",
     "linearize",
     "linearize_point",
     "operating_point",

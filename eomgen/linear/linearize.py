@@ -280,12 +280,25 @@ def tolerance(a: np.ndarray) -> float:
     return max(1e-9, 1e-7 * float(np.max(np.sum(np.abs(balanced), axis=1))))
 
 
-def verdict(values: np.ndarray, tol: float) -> str:
-    """Lyapunov's indirect method: any Re λ > tol is unstable; all Re λ < −tol asymptotically
-    stable; otherwise the linearisation alone does not decide."""
+STABILITY = ("unstable", "asymptotically stable", "marginal")
+
+
+def stability(values: np.ndarray, tol: float) -> str:
+    """Lyapunov's indirect method, one of STABILITY: any Re λ > tol is unstable; all
+    Re λ < −tol asymptotically stable; otherwise marginal (the linearisation does not decide)."""
     if np.any(values.real > tol):
-        return "unstable (an eigenvalue has a positive real part)"
+        return "unstable"
     if np.all(values.real < -tol):
+        return "asymptotically stable"
+    return "marginal"
+
+
+def verdict(values: np.ndarray, tol: float) -> str:
+    """The verdict of `stability` in words."""
+    kind = stability(values, tol)
+    if kind == "unstable":
+        return "unstable (an eigenvalue has a positive real part)"
+    if kind == "asymptotically stable":
         return "asymptotically stable (every eigenvalue has a negative real part)"
     on_axis = int(np.sum(np.abs(values.real) <= tol))
     return (

@@ -79,6 +79,8 @@ def require_steady(eqs: Equations, point: OperatingPoint) -> None:
     if not problem:
         return
     hint = "give --at values of an equilibrium or steady motion (the report lists equilibria)"
+    if problem == SINGULAR_THERE:
+        hint = "give a point with --at where the mass matrix is regular"
     names = [c.name for c in eqs.channels]
     held = ""
     if point.held:

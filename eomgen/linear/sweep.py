@@ -17,7 +17,7 @@ import sympy
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.default import default_point
-from eomgen.linear.linearize import eigenvalues, tolerance
+from eomgen.linear.linearize import Linearization, eigenvalues, tolerance
 from eomgen.linear.point import OperatingPoint, linearize_point, operating_point, parameter_values
 from eomgen.linear.steady import require_steady
 from eomgen.system import System
@@ -33,6 +33,8 @@ class Sweep:
     tolerances: np.ndarray  # per step: real parts below count as zero
     unstable: np.ndarray  # bool per step: some Re λ > tolerance
     boundaries: tuple[float, ...]  # where `unstable` changes, refined by bisection
+    points: tuple[OperatingPoint, ...]  # per step
+    linearizations: tuple[Linearization, ...]  # per step; eigenvalues[k] are those of its A
 
 
 class Sweeper:
@@ -77,10 +79,14 @@ class Sweeper:
         require_steady(self.eqs, point)
         return point
 
+    def linearization(self, value: float) -> tuple[OperatingPoint, Linearization]:
+        """The operating point at `value` and A, B, C, D there."""
+        point = self.point(value)
+        return point, linearize_point(self.system, self.eqs, point)
+
     def eigenvalues(self, value: float) -> tuple[np.ndarray, float]:
         """λ at `value` and the tolerance below which a real part counts as zero."""
-        point = self.point(value)
-        a = linearize_point(self.system, self.eqs, point).a
+        a = self.linearization(value)[1].a
         return eigenvalues(a), tolerance(a)
 
     def unstable(self, value: float) -> bool:
@@ -89,15 +95,17 @@ class Sweeper:
 
     def run(self, start: float, stop: float, steps: int) -> Sweep:
         grid = np.linspace(start, stop, steps)
-        found = [self.eigenvalues(v) for v in grid]
-        eig = np.array([values for values, _ in found])
-        tols = np.array([tol for _, tol in found])
+        found = [self.linearization(v) for v in grid]
+        eig = np.array([lin.eigenvalues for _, lin in found])
+        tols = np.array([tolerance(lin.a) for _, lin in found])
         unstable = np.array([bool(np.any(row.real > tol)) for row, tol in zip(eig, tols)])
         boundaries = []
         for k in range(steps - 1):
             if unstable[k] != unstable[k + 1]:
                 boundaries.append(self.boundary(grid[k], grid[k + 1], bool(unstable[k])))
-        return Sweep(self.name, grid, eig, tols, unstable, tuple(boundaries))
+        points = tuple(point for point, _ in found)
+        lins = tuple(lin for _, lin in found)
+        return Sweep(self.name, grid, eig, tols, unstable, tuple(boundaries), points, lins)
 
     def boundary(self, low: float, high: float, low_unstable: bool) -> float:
         for _ in range(BISECTIONS):
