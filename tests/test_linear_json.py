@@ -47,18 +47,24 @@ def _error(args: list[str], capsys: pytest.CaptureFixture[str]) -> str:
     return "\n".join(lines)
 
 
+def _bits(values: Any, like: np.ndarray) -> bytes:
+    """The bytes of `values` as doubles shaped like `like`: equal bytes are the same doubles,
+    down to the sign of a zero."""
+    return np.asarray(values, dtype=np.float64).reshape(like.shape).tobytes()
+
+
 def _same(entry: dict[str, Any], eqs: eomgen.Equations, point: Any, lin: Any) -> None:
-    """A JSON entry holds exactly the numbers of the Python API (== on doubles, no tolerance)."""
+    """A JSON entry holds exactly the numbers of the Python API, bit for bit."""
     for key in ("A", "B", "C", "D"):
-        got = np.array(entry[key], dtype=float).reshape(getattr(lin, key.lower()).shape)
-        assert np.array_equal(got, getattr(lin, key.lower())), key
+        expected = getattr(lin, key.lower())
+        assert _bits(entry[key], expected) == expected.tobytes(), key
     values = eigenvalues(lin.a)
-    assert [e["re"] for e in entry["eigenvalues"]] == values.real.tolist()
-    assert [e["im"] for e in entry["eigenvalues"]] == values.imag.tolist()
+    assert _bits([e["re"] for e in entry["eigenvalues"]], values.real) == values.real.tobytes()
+    assert _bits([e["im"] for e in entry["eigenvalues"]], values.imag) == values.imag.tobytes()
     state = entry["operating_point"]["state"]
     assert list(state) == list(eqs.state_names)
-    assert list(state.values()) == point.state.tolist()
-    assert list(entry["parameters"].values()) == point.parameters.tolist()
+    assert _bits(list(state.values()), point.state) == point.state.tobytes()
+    assert _bits(list(entry["parameters"].values()), point.parameters) == point.parameters.tobytes()
     assert list(entry["parameters"]) == [s.name for s in eqs.parameters]
 
 
