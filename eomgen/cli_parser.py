@@ -253,8 +253,16 @@ def _simulate_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[t
 
 AT_HELP = (
     "operating point value, e.g. --at phi=pi/2 (repeatable): a coordinate, speed q_dot, "
-    "quasi-velocity or state of the linearised form, as a number or an expression of the "
-    "parameters; unnamed states are 0, dependent speeds follow from the constraints"
+    "quasi-velocity, state of the linearised form or input channel (--at tau=m*g*l*sin(0.5) "
+    "holds a pendulum at 0.5), as a number or an expression of the parameters; unnamed states "
+    "and channels are 0, dependent speeds follow from the constraints"
+)
+
+
+JSON_HELP = (
+    "print a JSON document instead of the Markdown report, for scripts: the operating point "
+    "(states and inputs by name), the parameters, A, B, C, D, the eigenvalues {re, im} and the "
+    "stability verdict, every number to full double precision (docs/linearisation.md)"
 )
 
 
@@ -279,16 +287,18 @@ def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[ty
         metavar="NAME=VALUE",
         help="override a parameter's value, e.g. --param g=9.81 (repeatable)",
     )
-    linear.add_argument(
+    shape = linear.add_mutually_exclusive_group()
+    shape.add_argument(
         "--matrices", action="store_true", help="also print A, B, C and D as NumPy arrays"
     )
+    shape.add_argument("--json", action="store_true", help=JSON_HELP)
     linear.add_argument(
         "-o",
         "--output",
         type=Path,
         default=None,
-        metavar="FILE.md",
-        help="write the report to FILE.md instead of printing it",
+        metavar="FILE",
+        help="write the report (or with --json the JSON) to FILE instead of printing it",
     )
     sweep = sub.add_parser(
         "sweep",
@@ -311,6 +321,20 @@ def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[ty
         default=[],
         metavar="NAME=VALUE",
         help="override another parameter's value (repeatable)",
+    )
+    sweep.add_argument(
+        "--json",
+        action="store_true",
+        help="print a JSON document instead of the table: each step as in `linearize --json`, "
+        "and the boundaries",
+    )
+    sweep.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write the table (or with --json the JSON) to FILE instead of printing it",
     )
     sweep.add_argument(
         "--plot",

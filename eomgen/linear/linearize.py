@@ -174,6 +174,15 @@ def solve_mass(mass: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return np.asarray(np.linalg.solve(mass, rhs))
 
 
+def input_sensitivity(
+    eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray, t: float = 0.0
+) -> np.ndarray:
+    """∂ṡ/∂u = M⁻¹ ∂F/∂u at one state and input (the lower block of B), with no kink check:
+    at a kink of abs or sign it is the mean of the one-sided derivatives."""
+    got = _compiled(eqs).arrays(t, x, p, u, np.zeros(eqs.ns))
+    return solve_mass(got["M"], got["Fu"])
+
+
 def kinematics(
     eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
 ) -> np.ndarray:
@@ -271,12 +280,25 @@ def tolerance(a: np.ndarray) -> float:
     return max(1e-9, 1e-7 * float(np.max(np.sum(np.abs(balanced), axis=1))))
 
 
-def verdict(values: np.ndarray, tol: float) -> str:
-    """Lyapunov's indirect method: any Re λ > tol is unstable; all Re λ < −tol asymptotically
-    stable; otherwise the linearisation alone does not decide."""
+STABILITY = ("unstable", "asymptotically stable", "marginal")
+
+
+def stability(values: np.ndarray, tol: float) -> str:
+    """Lyapunov's indirect method, one of STABILITY: any Re λ > tol is unstable; all
+    Re λ < −tol asymptotically stable; otherwise marginal (the linearisation does not decide)."""
     if np.any(values.real > tol):
-        return "unstable (an eigenvalue has a positive real part)"
+        return "unstable"
     if np.all(values.real < -tol):
+        return "asymptotically stable"
+    return "marginal"
+
+
+def verdict(values: np.ndarray, tol: float) -> str:
+    """The verdict of `stability` in words."""
+    kind = stability(values, tol)
+    if kind == "unstable":
+        return "unstable (an eigenvalue has a positive real part)"
+    if kind == "asymptotically stable":
         return "asymptotically stable (every eigenvalue has a negative real part)"
     on_axis = int(np.sum(np.abs(values.real) <= tol))
     return (
