@@ -58,7 +58,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # `python benchmarks/run.py` puts benchmarks/ first, not the root
     sys.path.insert(0, str(ROOT))
 
-from benchmarks import ctiming, disc, hamilton, linear, peers  # noqa: E402
+from benchmarks import compiled, ctiming, disc, hamilton, linear, peers  # noqa: E402
 
 PENDULUM = ROOT / "systems" / "n_link_pendulum.yaml"
 MASS_CHAIN = ROOT / "systems" / "mass_chain.yaml"
@@ -259,6 +259,14 @@ def bench_pendulum(n: int, out_dir: Path, repeats: int, ncalls: int) -> Json:
         rec["numpy_max_err"] = max_err(single, peers.pendulum_rhs_numpy(x))
         rows = range(0, BATCH, BATCH // 8)
         rec["numpy_batch_max_err"] = max(
+            max_err(out[i], peers.pendulum_rhs_numpy(batch[i])) for i in rows
+        )
+        entry, single, out = compiled.compiled_timings(
+            Path(rec["header"]), module, x, batch, ncalls
+        )
+        rec["compiled"] = entry
+        rec["compiled_max_err"] = max_err(single, peers.pendulum_rhs_numpy(x))
+        rec["compiled_batch_max_err"] = max(
             max_err(out[i], peers.pendulum_rhs_numpy(batch[i])) for i in rows
         )
         return rec
@@ -995,6 +1003,28 @@ def targets(doc: Json) -> list[Json]:
             "result": _judge(None if r5 is None else r5 >= 10),
         }
     )
+    entry = _get(doc, "pendulum", "8", "compiled", "single_call_us")
+    r7 = _ratio(cy, entry)
+    rows.append(
+        {
+            "id": 7,
+            "target": "N=8: one state from Python, PyDy-cython µs/call / eomgen.compile µs/call > 1",
+            "measured": r7,
+            "detail": f"{_num(cy, '.2f')} µs / {_num(entry, '.2f')} µs",
+            "result": _judge(None if r7 is None else r7 > 1),
+        }
+    )
+    entry_batch = _get(doc, "pendulum", "8", "compiled", "batch_ns_per_state")
+    r8 = _ratio(batch, entry_batch)
+    rows.append(
+        {
+            "id": 8,
+            "target": "N=8: batch, NumPy ns/state / eomgen.compile rhs_batch ns/state >= 1",
+            "measured": r8,
+            "detail": f"{_num(batch, '.0f')} ns / {_num(entry_batch, '.0f')} ns",
+            "result": _judge(None if r8 is None else r8 >= 1),
+        }
+    )
     line = _get(doc, "line", "derive_emit_s")
     rows.append(
         {
@@ -1005,7 +1035,7 @@ def targets(doc: Json) -> list[Json]:
             "result": _judge(None if line is None else line < 60),
         }
     )
-    thresholds = {1: 10.0, 2: 1.0, 3: 1.1, 4: 1.0, 5: 10.0, 6: 60.0}
+    thresholds = {1: 10.0, 2: 1.0, 3: 1.1, 4: 1.0, 5: 10.0, 6: 60.0, 7: 1.0, 8: 1.0}
     for row in rows:
         row["threshold"] = thresholds[row["id"]]
         m = row["measured"]
@@ -1058,7 +1088,8 @@ def problems(doc: Json) -> list[str]:
 
     ran = doc["meta"]["sections"]
     for n, rec in doc["pendulum"].items():
-        check(f"A pendulum N={n}", rec, ("numpy_max_err", "numpy_batch_max_err"))
+        errors = ("numpy_max_err", "numpy_batch_max_err", "compiled_max_err", "compiled_batch_max_err")
+        check(f"A pendulum N={n}", rec, errors)
         if rec.get("ok"):
             check(f"A pendulum N={n} C", rec.get("c"), ("max_abs_err",))
     for n, rec in doc["chain"].items():
@@ -1477,6 +1508,8 @@ def report(doc: Json) -> str:
                     _num(c["casadi_over_eomgen"], ".2f"),
                     _num(_get(doc, "pendulum", str(n), "numpy", "single_call_us"), ".1f"),
                     _num(_get(doc, "pendulum", str(n), "numpy", "batch_ns_per_state"), ".0f"),
+                    _num(_get(doc, "pendulum", str(n), "compiled", "single_call_us"), ".2f"),
+                    _num(_get(doc, "pendulum", str(n), "compiled", "batch_ns_per_state"), ".0f"),
                     _num(peer(doc, "pydy_lambdify", n, "call_us"), ".1f"),
                     _num(peer(doc, "pydy_cython", n, "call_us"), ".1f"),
                 ]
@@ -1492,6 +1525,8 @@ def report(doc: Json) -> str:
                     "CasADi / eomgen",
                     "eomgen NumPy µs/call",
                     "eomgen NumPy batched ns/state",
+                    "eomgen.compile µs/call",
+                    "eomgen.compile batch ns/state",
                     "PyDy lambdify µs/call",
                     "PyDy cython µs/call",
                 ),
