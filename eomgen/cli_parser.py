@@ -21,6 +21,7 @@ header and a NumPy module for them.
   eomgen derive systems/spring_pendulum.yaml      # -> generated/spring_pendulum/
   eomgen derive --check systems/*.yaml            # exit 1 if generated/ is stale
   eomgen check systems/spring_pendulum.yaml       # integrate and compare with the checks
+  eomgen simulate systems/sleigh.yaml -o s.csv    # one run's trajectory, every column named
   eomgen linearize systems/sleigh.yaml --at u=2   # A, B, C, D, eigenvalues, stability
   eomgen sweep systems/rolling_disc.yaml --at phi=pi/2 --at z=-R --at theta_dot=theta0_dot \\
       --param theta0_dot --from 5 --to 20 --steps 31 --plot disc.png
