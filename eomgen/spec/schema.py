@@ -31,12 +31,14 @@ class Parameter:
 
 @dataclass(frozen=True)
 class CoordinateDecl:
-    """`theta` (scalar, first = last = None) or `q[first..last]` (a family)."""
+    """`theta` (scalar, first = last = None) or `q[first..last]` (a family), with the units of
+    the coordinate (of every element of a family) if given: `psi: {units: rad}`."""
 
     name: str
     first: Source | None
     last: Source | None
     location: Location
+    units: str = ""  # "" when not given; its speed has units/s
 
 
 @dataclass(frozen=True)

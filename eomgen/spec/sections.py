@@ -4,7 +4,7 @@ constraints and their companions."""
 from __future__ import annotations
 
 from eomgen.errors import SpecError
-from eomgen.names import identifier_problem
+from eomgen.names import identifier_problem, short
 from eomgen.spec.limits import MAX_CONSTRAINTS
 from eomgen.spec.readers import (
     as_mapping,
@@ -28,7 +28,7 @@ from eomgen.spec.schema import (
     Parameter,
     Source,
 )
-from eomgen.spec.yamlnodes import Mapping, Node, Sequence
+from eomgen.spec.yamlnodes import Mapping, Node, Scalar, Sequence
 
 CONSTRAINT_KINDS = ("holonomic", "nonholonomic", "quasi")
 
@@ -64,6 +64,8 @@ def read_parameters(node: Node | None) -> list[Parameter]:
 
 
 def read_coordinates(top: Mapping) -> list[CoordinateDecl]:
+    """`coordinates`: a list whose items are a name, a family `q[1..n]`, or either of them
+    with its units as a one-entry mapping, `psi: {units: rad}` (docs/spec.md)."""
     node = top.get("coordinates")
     if not isinstance(node, Sequence) or not node.items:
         loc = node.location if node is not None else top.location
@@ -72,7 +74,10 @@ def read_coordinates(top: Mapping) -> list[CoordinateDecl]:
         )
     result = []
     for item in node.items:
-        scalar = as_scalar(item, "coordinates")
+        if isinstance(item, Mapping):
+            scalar, units = _with_units(item)
+        else:
+            scalar, units = as_scalar(item, "coordinates"), ""
         family = _family(scalar.text)
         loc = scalar.text_location
         if family:
@@ -82,11 +87,41 @@ def read_coordinates(top: Mapping) -> list[CoordinateDecl]:
                 offset, message, hint = problem
                 raise SpecError(loc.shifted(at + offset), message, hint)
             bounds = (Source(first, loc.shifted(first_at)), Source(last, loc.shifted(last_at)))
-            result.append(CoordinateDecl(name, *bounds, loc.shifted(at)))
+            result.append(CoordinateDecl(name, *bounds, loc.shifted(at), units))
         else:
             identifier(scalar)
-            result.append(CoordinateDecl(scalar.text, None, None, loc))
+            result.append(CoordinateDecl(scalar.text, None, None, loc, units))
     return result
+
+
+def _with_units(item: Mapping) -> tuple[Scalar, str]:
+    """One `name: {units: TEXT}` item of `coordinates`: the name's node and the units, one
+    line of text such as `m`, `rad` or `kg m^2`."""
+    if len(item.entries) != 1:
+        raise SpecError(
+            item.location,
+            "an item of 'coordinates' with units names one coordinate",
+            "write one item per coordinate: coordinates: [x, {psi: {units: rad}}]",
+        )
+    ((key, (key_node, value)),) = item.entries.items()
+    where = f"coordinates.{short(key)}"
+    if not isinstance(value, Mapping):
+        raise SpecError(
+            value.location,
+            f"'{where}' must be a mapping {{units: ...}}",
+            f"write {short(key)}: {{units: rad}}, or the bare name without a colon",
+        )
+    check_keys(value, {"units": True}, where)
+    units = as_scalar(value.get("units"), f"{where}.units")
+    text = units.text.strip()
+    if len(text.splitlines()) != 1:  # empty, or broken over lines
+        raise SpecError(
+            units.location,
+            f"the units of coordinate '{short(key)}' must be one line of text, "
+            f"got {short(units.text)!r}",
+            "e.g. units: m, units: rad or units: kg m^2",
+        )
+    return key_node, text
 
 
 def _family(text: str) -> tuple[tuple[str, int], ...] | None:
