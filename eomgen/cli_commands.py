@@ -150,6 +150,8 @@ def check_command(args: argparse.Namespace) -> int:
 
     if args.plot is not None:
         check_writable(args.plot, "--plot", folder=True)
+    elif args.degrees:
+        raise SpecError(None, "--degrees changes only the pictures", "add --plot DIR")
     settings = overrides(args.set)
     systems = [load(path, settings) for path in args.files]
     owners: dict[str, tuple[System, str]] = {}
@@ -160,7 +162,7 @@ def check_command(args: argparse.Namespace) -> int:
     pictures: dict[Path, bytes] = {}
     for system in systems:
         progress(False, f"checking {system.name} ...")
-        results += check_system(system, args.form, args.plot, pictures)
+        results += check_system(system, args.form, args.plot, pictures, args.degrees)
     if pictures:
         write_atomically(pictures, "--plot", inputs=args.files)
         for system in systems:

@@ -125,8 +125,15 @@ def parser() -> argparse.ArgumentParser:
         metavar="DIR",
         type=Path,
         default=None,
-        help="also draw each run into DIR/<system>/<k>-<run>.png: the run's `plot` paths, each "
-        "expected quantity against its closed form, and the errors against their tolerances",
+        help="also draw each run into DIR/<system>/<k>-<run>.png: its `plot` paths (else its "
+        "coordinates) and every check of the run (expectations with their errors, bounds, the "
+        "drift of conserved quantities, decreasing ones, agree_forms) beside its tolerance",
+    )
+    check.add_argument(
+        "--degrees",
+        action="store_true",
+        help="with --plot: draw quantities in rad, rad/s and rad/s^2 in degrees (errors and "
+        "tolerances stay in the file's units)",
     )
     analyse = sub.add_parser(
         "analyse",

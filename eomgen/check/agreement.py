@@ -11,7 +11,7 @@ import sympy
 
 from eomgen.check.context import Context
 from eomgen.check.evaluate import evaluate
-from eomgen.check.results import Result, Trajectory
+from eomgen.check.results import FormRuns, Result, Trajectory
 from eomgen.check.runs import integrate
 from eomgen.derive import FORMS
 from eomgen.errors import SpecError
@@ -112,8 +112,9 @@ def symbolic_agreement(
     return results
 
 
-def form_agreement(system: System, folder: Path) -> list[Result]:
-    """agree_forms: every listed formulation gives the same q(t) from the same initial motion."""
+def form_runs(system: System, folder: Path, dense: bool = False) -> list[FormRuns]:
+    """agree_forms: every run integrated in every listed formulation (none if not listed);
+    `dense` keeps the continuous solutions, for the pictures."""
     checks = system.spec.checks
     if not checks.agree_forms:
         return []
@@ -124,19 +125,29 @@ def form_agreement(system: System, folder: Path) -> list[Result]:
             f"unknown form '{unknown[0]}' in agree_forms",
             f"forms: {', '.join(FORMS)}",
         )
-    checkers = [
-        Context(system, system.derive(f), folder / f"agree-{f}") for f in checks.agree_forms
-    ]
+    result = []
+    for form in checks.agree_forms:
+        ctx = Context(system, system.derive(form), folder / f"agree-{form}")
+        runs = tuple(integrate(ctx, run, dense) for run in checks.runs)
+        result.append(FormRuns(ctx.eqs.form, ctx.eqs.nq, runs))
+    return result
+
+
+def form_agreement(system: System, forms: list[FormRuns]) -> list[Result]:
+    """agree_forms: every listed formulation gives the same q(t) from the same initial motion
+    as the first one."""
+    if not forms:
+        return []
+    checks, first = system.spec.checks, forms[0]
     results = []
-    for run in checks.runs:
-        runs = [integrate(c, run) for c in checkers]
-        reference = runs[0].x[:, : checkers[0].eqs.nq]
-        for other, traj in zip(checkers[1:], runs[1:]):
-            error = float(np.max(np.abs(traj.x[:, : other.eqs.nq] - reference)))
+    for k, run in enumerate(checks.runs):
+        reference = first.trajectories[k].x[:, : first.nq]
+        for other in forms[1:]:
+            error = float(np.max(np.abs(other.trajectories[k].x[:, : other.nq] - reference)))
             results.append(
                 Result(
                     system.name,
-                    f"{run.name}: q(t) of {other.eqs.form} = {checkers[0].eqs.form}",
+                    f"{run.name}: q(t) of {other.form} = {first.form}",
                     error,
                     checks.agree_tol if run.agree_tol is None else run.agree_tol,
                 )

@@ -1,8 +1,9 @@
-"""What one check produces (Result), the samples of one run (Trajectory), and the small text
-helpers of the check table."""
+"""What one check produces (Result), the samples of one run (Trajectory) and of every run in
+each form of agree_forms (FormRuns), and the small text helpers of the check table."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,7 +26,9 @@ class Result:
 
 @dataclass
 class Trajectory:
-    """Samples of one run: times, states, accelerations, outputs and channel inputs."""
+    """Samples of one run: times, states, accelerations, outputs and channel inputs, and the
+    integrator's continuous solution x(t) between them (SciPy's OdeSolution: times -> states
+    by column), which the pictures sample more finely than the checks."""
 
     run: Run
     parameters: np.ndarray
@@ -34,6 +37,16 @@ class Trajectory:
     z: np.ndarray  # the unknowns of M z = F: speed derivatives, then multipliers
     y: np.ndarray
     u: np.ndarray
+    solution: Callable[[np.ndarray], np.ndarray] | None = None  # None: samples only
+
+
+@dataclass(frozen=True)
+class FormRuns:
+    """One formulation's trajectories of every run, as `agree_forms` compares them."""
+
+    form: str
+    nq: int  # q(t) is x[:, :nq]; the coordinates are the same in every form
+    trajectories: tuple[Trajectory, ...]
 
 
 def window_mask(exp: Expectation, traj: Trajectory) -> np.ndarray:

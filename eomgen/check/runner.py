@@ -35,8 +35,8 @@ __all__ = [
 class Checker(Context):
     """Holds the emitted modules of one system while its checks run."""
 
-    def integrate(self, run: Run) -> Trajectory:
-        return runs.integrate(self, run)
+    def integrate(self, run: Run, dense: bool = False) -> Trajectory:
+        return runs.integrate(self, run, dense)
 
     def run_results(self, traj: Trajectory) -> list[Result]:
         return expectations.run_results(self, traj)
@@ -61,30 +61,35 @@ def check_system(
     form: str | None = None,
     plot_dir: Path | None = None,
     pictures: dict[Path, bytes] | None = None,
+    degrees: bool = False,
 ) -> list[Result]:
     """Every check of one system, in scratch folders that are removed afterwards. With
-    `plot_dir`, a picture of each run in plot_dir/<name>/ (eomgen.check.plot): written at the
-    end, all or none, or added to `pictures` for the caller to write with others."""
+    `plot_dir`, a picture of each run in plot_dir/<name>/ (eomgen.check.plot; `degrees`: angles
+    in degrees): written at the end, all or none, or added to `pictures` for the caller to
+    write with others."""
     eqs = system.derive(form)
     drawn: dict[Path, bytes] = {}
+    dense = plot_dir is not None
     with tempfile.TemporaryDirectory(prefix="eomgen-check-") as folder:
         checker = Checker(system, eqs, Path(folder) / eqs.form)
         for run in system.spec.checks.runs:  # a bad `plot` entry fails with or without --plot
             for src in (s for pair in run.plot for s in pair):
                 checker.parse(src)
-        trajectories = [checker.integrate(run) for run in system.spec.checks.runs]
-        if plot_dir is not None:
-            from eomgen.check.plot import render_run  # matplotlib loads only when asked for
-
-            for traj in trajectories:
-                target, image, _ = render_run(checker, traj, plot_dir)
-                drawn[target] = image
+        trajectories = [checker.integrate(run, dense) for run in system.spec.checks.runs]
         results = checker.agreement(trajectories)
         for traj in trajectories:
             results += checker.run_results(traj)
         results += checker.accelerations()
         results += checker.modes()
-        results += agreement.form_agreement(system, Path(folder))
+        forms = agreement.form_runs(system, Path(folder), dense)
+        results += agreement.form_agreement(system, forms)
+        if plot_dir is not None:
+            from eomgen.check.plot import render_run  # matplotlib loads only when asked for
+
+            for k, traj in enumerate(trajectories):
+                others = [(f.form, f.trajectories[k]) for f in forms]
+                target, image, _ = render_run(checker, traj, plot_dir, others, degrees)
+                drawn[target] = image
     if pictures is not None:
         pictures.update(drawn)
     elif drawn:

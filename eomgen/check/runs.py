@@ -28,8 +28,11 @@ class _TooManyCalls(Exception):
     """The integrator called the right-hand side more than MAX_RHS_CALLS times."""
 
 
-def integrate(ctx: Context, run: Run) -> Trajectory:
-    """Integrate one run and sample it at `run.samples` equally spaced times."""
+def integrate(ctx: Context, run: Run, dense: bool = False) -> Trajectory:
+    """Integrate one run and sample it at `run.samples` equally spaced times; `dense` also
+    keeps the continuous solution, for the pictures only: it holds an interpolant per step
+    (checking the slipping ball, whose first run takes 370 000 steps, peaks at 620 MB with
+    them and 160 MB without)."""
     eqs = ctx.eqs
     if run.samples > MAX_SAMPLES:
         raise SpecError(
@@ -62,6 +65,7 @@ def integrate(ctx: Context, run: Run) -> Trajectory:
             rtol=RTOL,
             atol=absolute_tolerance(ctx, x0, p),
             t_eval=t_eval,
+            dense_output=dense,
         )
     except FloatingPointError as exc:
         raise SpecError(
@@ -91,7 +95,7 @@ def integrate(ctx: Context, run: Run) -> Trajectory:
     )
     z = ctx.module.solve(sol.t, x, p, u if eqs.channels else None)[1]
     y = ctx.module.outputs(sol.t, x, p, u if eqs.channels else None)
-    return Trajectory(run, p, sol.t, x, z, y, u)
+    return Trajectory(run, p, sol.t, x, z, y, u, sol.sol)
 
 
 def absolute_tolerance(ctx: Context, x0: np.ndarray, p: np.ndarray) -> np.ndarray:
