@@ -12,7 +12,7 @@ parameters:
   l: {value: 0.1, units: m, description: distance from the skate C to G}
   E: {value: 2.0, units: J, description: energy of the runs}
   u0: {value: 1.99, units: m/s, description: initial skate speed}
-coordinates: [x, y, psi]
+coordinates: [{x: {units: m}}, {y: {units: m}}, {psi: {units: rad}}]   # G and the yaw
 kinetic: m/2*(x_dot**2 + y_dot**2) + J/2*psi_dot**2          # (2.208)
 quasi_velocities:         # velocities of the skate C in body axes, (2.74) at C
   u: x_dot*cos(psi) + y_dot*sin(psi)
