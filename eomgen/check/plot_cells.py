@@ -42,7 +42,8 @@ from eomgen.spec.schema import Bound, Expectation, Source
 MAX_LINES = 6  # coordinates drawn in one panel
 LEGEND_COLUMNS = 4
 NAME_WIDTH = 28  # a longer quantity is called Q in its panel and written out in the caption
-FORM_STYLES: tuple[LineStyleType, ...] = ("-", "--", ":", "-.", (0, (5, 2, 1, 2)))
+FORM_STYLES: tuple[LineStyleType, ...] = ("-", "--", ":", "-.", (0, (8, 3)))
+STYLE_NAMES = ("solid", "dashed", "dotted", "dash-dotted", "long-dashed")
 SPLIT = {"height_ratios": (3, 2)}  # a value above, what is compared with a tolerance below
 
 
@@ -183,7 +184,8 @@ class Panels:
                 color="black",
                 label=f"nearest the bound: {gap} {where}, t = {number(float(t[k]))} s",
             )
-            low, high = float(np.nanmin(fine)), float(np.nanmax(fine))
+            finite = fine[np.isfinite(fine)]
+            low, high = (float(finite.min()), float(finite.max())) if len(finite) else (0.0, 1.0)
             pad = 0.08 * (high - low) or 0.05 * max(abs(high), 1.0)
             ax.fill_between(
                 self.fine.t, fine[:, 1], high + pad, color=EXCLUDED, alpha=0.12, label="excluded"
@@ -299,8 +301,8 @@ class Panels:
             error_axis(bottom, self.others[0][1].t, series, tol, "max |Δq|", units, FORM_STYLES[1:])
 
         lines = [
-            f"each form integrated from the same initial motion; {forms[0]} solid, then "
-            + ", ".join(f"{f} {_style_name(s)}" for f, s in zip(forms[1:], FORM_STYLES[1:])),
+            f"each form integrated from the same initial motion; {forms[0]} {STYLE_NAMES[0]}, then "
+            + ", ".join(f"{f} {s}" for f, s in zip(forms[1:], cycle(STYLE_NAMES[1:]))),
             f"Δq = q − q({forms[0]}), the largest over the {nq} coordinates, at the "
             f"{self.run.samples} samples",
         ]
@@ -356,7 +358,3 @@ def _coordinates(traj: Trajectory, t: np.ndarray, nq: int) -> tuple[np.ndarray, 
     if traj.solution is None:
         return traj.t, traj.x[:, :nq]
     return t, np.asarray(traj.solution(t))[:nq].T
-
-
-def _style_name(style: object) -> str:
-    return {"--": "dashed", ":": "dotted", "-.": "dash-dotted"}.get(str(style), "dash-dot-dotted")
