@@ -170,6 +170,8 @@ def check_command(args: argparse.Namespace) -> int:
 
     if args.plot is not None:
         check_writable(args.plot, "--plot", folder=True)
+    elif args.degrees:
+        raise SpecError(None, "--degrees changes only the pictures", "add --plot DIR")
     settings = tolerances(args)
     systems = [load(path, overrides(args.set)) for path in args.files]
     owners: dict[str, tuple[System, str]] = {}
@@ -180,7 +182,7 @@ def check_command(args: argparse.Namespace) -> int:
     pictures: dict[Path, bytes] = {}
     for system in systems:
         progress(False, f"checking {system.name} ...")
-        results += check_system(system, args.form, args.plot, pictures, settings)
+        results += check_system(system, args.form, args.plot, pictures, settings, args.degrees)
     if pictures:
         write_atomically(pictures, "--plot", inputs=args.files)
         for system in systems:

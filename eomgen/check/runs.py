@@ -48,9 +48,13 @@ def integrate(
     run: Run,
     tolerances: Tolerances = DEFAULT_TOLERANCES,
     progress: Callable[[float], None] | None = None,
+    dense: bool = False,
 ) -> Trajectory:
     """Integrate one run and sample it at `run.samples` equally spaced times; `progress`, if
-    given, is told the time reached every PROGRESS_CALLS right-hand-side calls."""
+    given, is told the time reached every PROGRESS_CALLS right-hand-side calls. `dense` also
+    keeps the continuous solution, for the pictures only: it holds an interpolant per step
+    (checking the slipping ball, whose first run takes 370 000 steps, peaks at 620 MB with
+    them and 160 MB without)."""
     eqs = ctx.eqs
     if run.samples > MAX_SAMPLES:
         raise SpecError(
@@ -85,6 +89,7 @@ def integrate(
             rtol=tolerances.rtol,
             atol=absolute_tolerance(ctx, x0, p, tolerances.atol),
             t_eval=t_eval,
+            dense_output=dense,
         )
     except np.linalg.LinAlgError as exc:
         raise SpecError(
@@ -114,7 +119,7 @@ def integrate(
     )
     z = ctx.native.solve_batch(sol.t, x, p, u)[:, eqs.nx :]
     y = ctx.native.outputs_batch(sol.t, x, p, u)
-    return Trajectory(run, p, sol.t, x, z, y, u)
+    return Trajectory(run, p, sol.t, x, z, y, u, sol.sol)
 
 
 def absolute_tolerance(
