@@ -257,6 +257,19 @@ def _simulate_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[t
         help="write the trajectory: a CSV table (two comment lines, then a header of column "
         "names) or a NumPy archive (data, columns, units)",
     )
+    simulate.add_argument(
+        "--plot",
+        metavar="DIR",
+        type=Path,
+        default=None,
+        help="also draw the trajectory into DIR/<system>/simulate-<run>.png: coordinates, "
+        "speeds, inputs, outputs and multipliers against t, with the file's units",
+    )
+    simulate.add_argument(
+        "--degrees",
+        action="store_true",
+        help="draw quantities in rad, rad/s or rad/s^2 in degrees (with --plot)",
+    )
 
 
 AT_HELP = (

@@ -5,9 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
 from eomgen.api import load
+from eomgen.check.plot import slug
 from eomgen.cli_commands import overrides, tolerances
+from eomgen.derive import code_name
 from eomgen.emit.files import check_writable, shown, write_atomically
 from eomgen.errors import SpecError
 from eomgen.simulation import adjusted_run, choose_run, csv_text, npz_bytes, simulate, summary
@@ -55,6 +58,10 @@ def simulate_command(args: argparse.Namespace) -> int:
                 "a .csv table for spreadsheets and pandas, an .npz archive for NumPy",
             )
         check_writable(args.output, "-o", inputs=[args.file])
+    if args.plot is not None:
+        check_writable(args.plot, "--plot", folder=True)
+    elif args.degrees:
+        raise SpecError(None, "--degrees changes only the picture", "add --plot DIR")
     settings = tolerances(args)
     system = load(args.file, overrides(args.set))
     run = adjusted_run(
@@ -65,15 +72,19 @@ def simulate_command(args: argparse.Namespace) -> int:
         result = simulate(system, run, args.form, settings, bar)
     finally:
         bar.close()
+    files: dict[Path, str | bytes] = {}
+    if args.output is not None:
+        npz = args.output.suffix.lower() == ".npz"
+        files[args.output] = npz_bytes(result) if npz else csv_text(result)
+    if args.plot is not None:
+        from eomgen.simulation_plot import render  # matplotlib loads only when asked for
+
+        folder = code_name(system.model, args.form)
+        picture = args.plot / folder / f"simulate-{slug(run.name)}.png"
+        files[picture] = render(result, args.degrees)[0]
+    write_atomically(files, "-o" if args.output else "--plot", inputs=[args.file])
     if args.output is None:
         sys.stdout.write(summary(result))
-        return 0
-    content = npz_bytes(result) if args.output.suffix.lower() == ".npz" else csv_text(result)
-    write_atomically({args.output: content}, "-o", inputs=[args.file])
-    print(
-        shown(
-            f"wrote {len(result.data)} samples of {len(result.columns)} columns to {args.output}"
-        ),
-        file=sys.stderr,
-    )
+    for path in files:
+        print(shown(f"wrote {path}"), file=sys.stderr)
     return 0

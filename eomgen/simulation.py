@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from eomgen.check.context import Context
+from eomgen.check.plot_units import Units
 from eomgen.check.runs import DEFAULT_TOLERANCES, Tolerances, integrate
 from eomgen.errors import Location, SpecError
 from eomgen.spec.limits import MAX_SAMPLES
@@ -24,6 +25,7 @@ from eomgen.system import System
 DEFAULT_T_END = 10.0  # s, for a file without runs
 DEFAULT_SAMPLES = 1001  # samples of a run that has no `samples` of its own
 SUMMARY_COLUMNS = 16  # columns the summary shows before it says how many more there are
+KINDS = ("time", "coordinate", "speed", "input", "output", "multiplier")
 
 
 @dataclass(frozen=True)
@@ -38,6 +40,7 @@ class Simulation:
     method: str
     columns: tuple[str, ...]
     units: tuple[str, ...]
+    kinds: tuple[str, ...]  # of each column: one of KINDS
     data: np.ndarray
     seconds: float  # wall time of the integration and sampling
 
@@ -135,7 +138,10 @@ def simulate(
     for name in eqs.multiplier_names:  # the sleigh's output lambda_skate is also its multiplier
         names.append(f"multiplier:{name}" if name in names else name)
     blocks.append(multipliers)
-    units = ["s"] + [""] * (len(names) - 1)
+    known = Units(system)
+    units = [known.of(name) for name in names]  # coordinates and their rates, t; "" otherwise
+    counts = (1, eqs.nq, eqs.nx - eqs.nq, len(eqs.channels), len(eqs.outputs), eqs.nz - eqs.ns)
+    kinds = [kind for kind, count in zip(KINDS, counts) for _ in range(count)]
     return Simulation(
         system.name,
         eqs.form,
@@ -144,6 +150,7 @@ def simulate(
         tolerances.method or run.method,
         tuple(names),
         tuple(units),
+        tuple(kinds),
         np.hstack(blocks),
         seconds,
     )
@@ -166,13 +173,15 @@ def csv_text(sim: Simulation) -> str:
 
 
 def npz_bytes(sim: Simulation) -> bytes:
-    """A NumPy .npz archive: `data` (samples × columns), `columns`, `units` and `title`."""
+    """A NumPy .npz archive: `data` (samples × columns), `columns`, `units`, `kinds` (time,
+    coordinate, speed, input, output or multiplier) and `title`."""
     out = io.BytesIO()
     np.savez(
         out,
         data=sim.data,
         columns=np.array(sim.columns),
         units=np.array(sim.units),
+        kinds=np.array(sim.kinds),
         title=np.array(_title(sim)),
     )
     return out.getvalue()

@@ -7,7 +7,7 @@ parameters:
   m: {value: 2.0, units: kg, description: mass}
   k: {value: 8.0, units: N/m, description: spring stiffness}
   A: {value: 0.5, units: m, description: amplitude used by the checks}
-coordinates: [q]
+coordinates: [{q: {units: m}}]
 kinetic: m/2*q_dot**2
 potential: k/2*q**2
 outputs:

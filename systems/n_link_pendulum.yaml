@@ -8,7 +8,7 @@ parameters:
   m: {value: 1.0, units: kg, description: mass of each bob}
   l: {value: 1.0, units: m, description: length of each rod}
   g: {value: 9.81, units: m/s^2, description: gravitational acceleration}
-coordinates: ["theta[1..N]"]
+coordinates: [{"theta[1..N]": {units: rad}}]
 kinetic: >
   sum(m/2*(sum(l*cos(theta[j])*theta_dot[j], j, 1, i)**2
          + sum(l*sin(theta[j])*theta_dot[j], j, 1, i)**2), i, 1, N)

@@ -15,7 +15,7 @@ parameters:
   phi0: {value: 2.356194490192345, units: rad, description: steady roll angle of a check (3 pi/4)}
   rC: {value: 0.5, units: m, description: steady radius of the contact point's circle (checks)}
   kb: {value: 0.0, units: 1/s, description: "Baumgarte gains alpha = beta of the multiplier form (0: none)"}
-coordinates: [x, y, z, psi, phi, theta]
+coordinates: [{x: {units: m}}, {y: {units: m}}, {z: {units: m}}, {psi: {units: rad}}, {phi: {units: rad}}, {theta: {units: rad}}]
 gravity: [0, 0, g]
 bodies:
   disc:

@@ -8,7 +8,7 @@ parameters:
   k: {value: 40.0, units: N/m, description: spring stiffness}
   r0: {value: 1.0, units: m, description: relaxed spring length}
   g: {value: 9.81, units: m/s^2, description: gravitational acceleration}
-coordinates: [r, theta]
+coordinates: [{r: {units: m}}, {theta: {units: rad}}]
 kinetic: m/2*(r_dot**2 + (r0 + r)**2*theta_dot**2)      # footnote 5
 potential: k/2*r**2 - m*g*(r0 + r)*cos(theta)
 outputs:

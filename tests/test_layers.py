@@ -21,7 +21,7 @@ LAYERS = [
     ("eomgen.derive",),
     ("eomgen.emit",),
     ("eomgen.check", "eomgen.compiled", "eomgen.linear", "eomgen.analysis", "eomgen.system"),
-    ("eomgen.simulation",),
+    ("eomgen.simulation", "eomgen.simulation_plot"),
     ("eomgen.api",),
     (
         "eomgen.cli",

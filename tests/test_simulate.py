@@ -34,7 +34,9 @@ def test_sleigh_trajectory_follows_the_tanh_law(tmp_path: Path) -> None:
     assert main(["simulate", SLEIGH, "-o", str(out)]) == 0
     names, units, data = _csv(out)
     assert names[:7] == ["t", "x", "y", "psi", "x_dot", "y_dot", "psi_dot"]
-    assert units[0] == "s" and len(units) == len(names) == data.shape[1]
+    assert len(units) == len(names) == data.shape[1]
+    assert units[:7] == ["s", "m", "m", "rad", "m/s", "m/s", "rad/s"]  # the file's units
+    assert set(units[7:]) == {""}  # outputs and multipliers: not stated, so not guessed
     assert "multiplier:lambda_skate" in names  # an output of the same name comes first
     m, J, l, E, u0 = 1.0, 0.1, 0.1, 2.0, 1.99
     U, r = math.sqrt(2 * E / m), l * math.sqrt(2 * m * E) / (J + m * l**2)
@@ -181,3 +183,31 @@ def test_every_system_simulates(path: Path) -> None:
     result = simulate(system, run)
     assert result.data.shape == (21, len(result.columns))
     assert np.all(np.isfinite(result.data))
+
+
+def test_plot_panels_group_columns_by_kind_and_units(tmp_path: Path) -> None:
+    from eomgen.simulation_plot import panels
+
+    system = eomgen.load(SLEIGH)
+    sim = simulate(system, adjusted_run(choose_run(system, None), [], [], 1.0, 101))
+    chosen = panels(sim)
+    titles = [title for title, _ in chosen]
+    assert titles[:4] == ["coordinates", "coordinates", "speeds", "speeds"]
+    assert [[sim.columns[k] for k in members] for _, members in chosen[:4]] == [
+        ["x", "y"],
+        ["psi"],
+        ["x_dot", "y_dot"],
+        ["psi_dot"],
+    ]
+    drawn = sorted(k for _, members in chosen for k in members)
+    assert drawn == list(range(1, len(sim.columns)))  # every column but t, once
+    assert all(len(members) <= 6 for _, members in chosen)
+    out = tmp_path / "plots"
+    assert main(["simulate", SLEIGH, "--t-end", "1", "--plot", str(out), "--degrees"]) == 0
+    picture = out / "sleigh" / "simulate-u0-+1.99.png"
+    assert picture.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+
+
+def test_degrees_without_plot_is_refused(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", SLEIGH, "--degrees"]) == 2
+    assert "--degrees changes only the picture" in capsys.readouterr().err

@@ -58,7 +58,7 @@ def render_run(
     """The picture of one run (see plot_run) as PNG bytes, with its path and panel titles."""
     fig, panels = figure(ctx, traj, others, degrees)
     position = ctx.system.spec.checks.runs.index(traj.run) + 1  # run names need not be unique
-    target = folder / ctx.name() / f"{position}-{_slug(traj.run.name)}.png"
+    target = folder / ctx.name() / f"{position}-{slug(traj.run.name)}.png"
     image = io.BytesIO()
     fig.savefig(image, format="png", dpi=DPI)
     return target, image.getvalue(), [title for title, _ in panels]
@@ -89,6 +89,6 @@ def figure(
     return fig, [(cell.title, part) for cell, part in zip(cells, parts)]
 
 
-def _slug(name: str) -> str:
+def slug(name: str) -> str:
     """A run name as a file name: 'u0 = -1.99' becomes 'u0--1.99'."""
     return re.sub(r"[^A-Za-z0-9.+-]+", "-", name).strip("-") or "run"
