@@ -1,5 +1,6 @@
 """The argument parser of the `eomgen` command line (the commands are in eomgen.cli_commands
-and eomgen.cli_linear)."""
+and eomgen.cli_linear). It imports only light modules, so that `--help` and `--version`
+answer without loading SymPy."""
 
 from __future__ import annotations
 
@@ -8,8 +9,9 @@ import re
 from pathlib import Path
 from typing import Any, NoReturn
 
-from eomgen.derive import FORMS
-from eomgen.emit.render import TARGETS
+from eomgen.choices import FORM_NAMES as FORMS
+from eomgen.choices import METHODS
+from eomgen.choices import TARGET_NAMES as TARGETS
 from eomgen.version import __version__
 
 DESCRIPTION = """\
@@ -19,6 +21,7 @@ header and a NumPy module for them.
   eomgen derive systems/spring_pendulum.yaml      # -> generated/spring_pendulum/
   eomgen derive --check systems/*.yaml            # exit 1 if generated/ is stale
   eomgen check systems/spring_pendulum.yaml       # integrate and compare with the checks
+  eomgen simulate systems/sleigh.yaml -o s.csv    # one run's trajectory, every column named
   eomgen linearize systems/sleigh.yaml --at u=2   # A, B, C, D, eigenvalues, stability
   eomgen sweep systems/rolling_disc.yaml --at phi=pi/2 --at z=-R --at theta_dot=theta0_dot \\
       --param theta0_dot --from 5 --to 20 --steps 31 --plot disc.png
@@ -120,13 +123,21 @@ def parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="override a parameter's value, e.g. --set n=100 (repeatable)",
     )
+    _integration_options(check)
     check.add_argument(
         "--plot",
         metavar="DIR",
         type=Path,
         default=None,
-        help="also draw each run into DIR/<system>/<k>-<run>.png: the run's `plot` paths, each "
-        "expected quantity against its closed form, and the errors against their tolerances",
+        help="also draw each run into DIR/<system>/<k>-<run>.png: its `plot` paths (else its "
+        "coordinates) and every check of the run (expectations with their errors, bounds, the "
+        "drift of conserved quantities, decreasing ones, agree_forms) beside its tolerance",
+    )
+    check.add_argument(
+        "--degrees",
+        action="store_true",
+        help="with --plot: draw quantities in rad, rad/s and rad/s^2 in degrees (errors and "
+        "tolerances stay in the file's units)",
     )
     analyse = sub.add_parser(
         "analyse",
@@ -154,14 +165,125 @@ def parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="override a parameter's value, e.g. --set n=4 (repeatable)",
     )
+    _simulate_parser(sub)
     _linear_parsers(sub)
     return parser
 
 
+def _integration_options(command: argparse.ArgumentParser) -> None:
+    """--rtol, --atol and --method, shared by check and simulate."""
+    command.add_argument(
+        "--rtol",
+        type=float,
+        default=None,
+        metavar="R",
+        help="relative tolerance of the integrator (default: 1e-10)",
+    )
+    command.add_argument(
+        "--atol",
+        type=float,
+        default=None,
+        metavar="A",
+        help="absolute tolerance per state (default: 1e-12; scaled by M_ii for momenta)",
+    )
+    command.add_argument(
+        "--method",
+        choices=list(METHODS),
+        default=None,
+        help="SciPy solve_ivp method (default: the run's `method`, else DOP853); Radau, BDF "
+        "or LSODA for stiff systems",
+    )
+
+
+def _simulate_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    simulate = sub.add_parser(
+        "simulate",
+        help="integrate one run and write its trajectory",
+        description="Derive a system, compile its C, integrate one run (a run of the file's "
+        "checks, by default the first; without runs, 10 s from rest at q = 0) and write the "
+        "trajectory: t, the states, input channels, outputs and multipliers, one named column "
+        "each. Without -o, print a summary of every column. A progress bar is shown on a "
+        "terminal once a run takes more than a second.",
+    )
+    simulate.add_argument("file", metavar="FILE", help="system YAML file")
+    simulate.add_argument("--run", metavar="NAME", default=None, help="which run of the file")
+    simulate.add_argument(
+        "--form",
+        default=None,
+        choices=sorted(FORMS),
+        help="formulation to integrate (default: as for derive)",
+    )
+    simulate.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter's value in the whole file (repeatable)",
+    )
+    simulate.add_argument(
+        "--initial",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="initial value of a coordinate, speed q_dot or quasi-velocity, a number or an "
+        "expression of the parameters, over the run's own (repeatable)",
+    )
+    simulate.add_argument(
+        "--input",
+        action="append",
+        default=[],
+        metavar="NAME=EXPR",
+        help="an input channel as an expression of t and the parameters, over the run's own "
+        "(repeatable)",
+    )
+    simulate.add_argument(
+        "--t-end", type=float, default=None, metavar="T", help="end time (default: the run's)"
+    )
+    simulate.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        metavar="N",
+        help="equally spaced samples written, from dense output (default: the run's, at least "
+        "1001)",
+    )
+    _integration_options(simulate)
+    simulate.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        metavar="OUT.csv|OUT.npz",
+        help="write the trajectory: a CSV table (two comment lines, then a header of column "
+        "names) or a NumPy archive (data, columns, units)",
+    )
+    simulate.add_argument(
+        "--plot",
+        metavar="DIR",
+        type=Path,
+        default=None,
+        help="also draw the trajectory into DIR/<system>/simulate-<run>.png: coordinates, "
+        "speeds, inputs, outputs and multipliers against t, with the file's units",
+    )
+    simulate.add_argument(
+        "--degrees",
+        action="store_true",
+        help="draw quantities in rad, rad/s or rad/s^2 in degrees (with --plot)",
+    )
+
+
 AT_HELP = (
     "operating point value, e.g. --at phi=pi/2 (repeatable): a coordinate, speed q_dot, "
-    "quasi-velocity or state of the linearised form, as a number or an expression of the "
-    "parameters; unnamed states are 0, dependent speeds follow from the constraints"
+    "quasi-velocity, state of the linearised form or input channel (--at tau=m*g*l*sin(0.5) "
+    "holds a pendulum at 0.5), as a number or an expression of the parameters; unnamed states "
+    "and channels are 0, dependent speeds follow from the constraints"
+)
+
+
+JSON_HELP = (
+    "print a JSON document instead of the Markdown report, for scripts: the operating point "
+    "(states and inputs by name), the parameters, A, B, C, D, the eigenvalues {re, im} and the "
+    "stability verdict, every number to full double precision (docs/linearisation.md)"
 )
 
 
@@ -186,16 +308,18 @@ def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[ty
         metavar="NAME=VALUE",
         help="override a parameter's value, e.g. --param g=9.81 (repeatable)",
     )
-    linear.add_argument(
+    shape = linear.add_mutually_exclusive_group()
+    shape.add_argument(
         "--matrices", action="store_true", help="also print A, B, C and D as NumPy arrays"
     )
+    shape.add_argument("--json", action="store_true", help=JSON_HELP)
     linear.add_argument(
         "-o",
         "--output",
         type=Path,
         default=None,
-        metavar="FILE.md",
-        help="write the report to FILE.md instead of printing it",
+        metavar="FILE",
+        help="write the report (or with --json the JSON) to FILE instead of printing it",
     )
     sweep = sub.add_parser(
         "sweep",
@@ -218,6 +342,20 @@ def _linear_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[ty
         default=[],
         metavar="NAME=VALUE",
         help="override another parameter's value (repeatable)",
+    )
+    sweep.add_argument(
+        "--json",
+        action="store_true",
+        help="print a JSON document instead of the table: each step as in `linearize --json`, "
+        "and the boundaries",
+    )
+    sweep.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write the table (or with --json the JSON) to FILE instead of printing it",
     )
     sweep.add_argument(
         "--plot",

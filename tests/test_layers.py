@@ -12,7 +12,7 @@ from conftest import REPO
 PACKAGE = REPO / "eomgen"
 # lowest first; the Equations IR sits below the formulations that produce it
 LAYERS = [
-    ("eomgen.errors", "eomgen.version", "eomgen.names"),
+    ("eomgen.errors", "eomgen.version", "eomgen.names", "eomgen.choices"),
     ("eomgen.spec",),
     ("eomgen.emitted_names", "eomgen.declarations"),  # a spec's declared and emitted names
     ("eomgen.kinematics", "eomgen.inertia", "eomgen.derive.engine"),  # engine: SymPy <-> SymEngine
@@ -20,9 +20,17 @@ LAYERS = [
     ("eomgen.equations",),
     ("eomgen.derive",),
     ("eomgen.emit",),
-    ("eomgen.check", "eomgen.linear", "eomgen.analysis", "eomgen.system"),
+    ("eomgen.check", "eomgen.compiled", "eomgen.linear", "eomgen.analysis", "eomgen.system"),
+    ("eomgen.simulation", "eomgen.simulation_plot"),
     ("eomgen.api",),
-    ("eomgen.cli", "eomgen.cli_parser", "eomgen.cli_commands", "eomgen.cli_linear", "eomgen"),
+    (
+        "eomgen.cli",
+        "eomgen.cli_parser",
+        "eomgen.cli_commands",
+        "eomgen.cli_linear",
+        "eomgen.cli_simulate",
+        "eomgen",
+    ),
 ]
 PACKAGE_ROOT = "eomgen"  # the package's __init__ only: a new module must be placed in a layer
 

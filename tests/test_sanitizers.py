@@ -44,7 +44,7 @@ CONSTANT_M = {"well_potential", "well_potential_hamilton"}  # M = 1: never singu
 # the functions whose status is compared with NumPy's
 CHECKED = {"mass_matrix", "forcing", "solve", "rhs", "outputs", "matrices"}
 CHECKED |= {"jacobian_x", "jacobian_u", "jacobian_p"}
-FUNCTION = re.compile(r"static inline (?:int|void) (\w+)\([^)]*\)\s*\{")
+FUNCTION = re.compile(r"[A-Z0-9_]+_API (?:int|void) (\w+)\([^)]*\)\s*\{")
 
 # What the driver does with each function of a header; {n} is the lower-case name, {N} upper.
 CALLS = {

@@ -11,8 +11,8 @@ import sympy
 
 from eomgen.check.context import Context
 from eomgen.check.evaluate import evaluate
-from eomgen.check.results import Result, Trajectory
-from eomgen.check.runs import integrate
+from eomgen.check.results import FormRuns, Result, Trajectory
+from eomgen.check.runs import DEFAULT_TOLERANCES, Tolerances, integrate
 from eomgen.derive import FORMS
 from eomgen.errors import SpecError
 from eomgen.system import System
@@ -52,14 +52,14 @@ def agreement(ctx: Context, trajectories: list[Trajectory]) -> list[Result]:
     for function in functions:
         reference = np.asarray(getattr(ctx.module, function)(t, x, p, channels))
         reference = reference.reshape(len(x), -1)
-        native, status = ctx.native(function, t, x, p, u)
+        native, status, _ = ctx.native.evaluate(function, t, x, p, u)
         scale = np.maximum(np.max(np.abs(reference), axis=1), np.finfo(float).tiny)
         errors = np.max(np.abs(native - reference), axis=1) / scale
         allowed = (
             solved if function in ("rhs", "outputs") else np.full(len(x), checks.agreement_tol)
         )
         worst = int(np.argmax(errors / allowed))
-        note = "" if status == 0 else f"C returned status {status}"
+        note = "" if status == 0 else f"M singular in C at {status} states"
         if status == 0 and allowed[worst] > checks.agreement_tol:
             note = f"cond(M) = {allowed[worst] / (SOLVE_SLACK * EPS):.2g} at the worst state"
         results.append(
@@ -112,8 +112,11 @@ def symbolic_agreement(
     return results
 
 
-def form_agreement(system: System, folder: Path) -> list[Result]:
-    """agree_forms: every listed formulation gives the same q(t) from the same initial motion."""
+def form_runs(
+    system: System, folder: Path, dense: bool = False, tolerances: Tolerances = DEFAULT_TOLERANCES
+) -> list[FormRuns]:
+    """agree_forms: every run integrated in every listed formulation (none if not listed),
+    with `tolerances`; `dense` keeps the continuous solutions, for the pictures."""
     checks = system.spec.checks
     if not checks.agree_forms:
         return []
@@ -124,19 +127,29 @@ def form_agreement(system: System, folder: Path) -> list[Result]:
             f"unknown form '{unknown[0]}' in agree_forms",
             f"forms: {', '.join(FORMS)}",
         )
-    checkers = [
-        Context(system, system.derive(f), folder / f"agree-{f}") for f in checks.agree_forms
-    ]
+    result = []
+    for form in checks.agree_forms:
+        ctx = Context(system, system.derive(form), folder / f"agree-{form}")
+        runs = tuple(integrate(ctx, run, tolerances, dense=dense) for run in checks.runs)
+        result.append(FormRuns(ctx.eqs.form, ctx.eqs.nq, runs))
+    return result
+
+
+def form_agreement(system: System, forms: list[FormRuns]) -> list[Result]:
+    """agree_forms: every listed formulation gives the same q(t) from the same initial motion
+    as the first one."""
+    if not forms:
+        return []
+    checks, first = system.spec.checks, forms[0]
     results = []
-    for run in checks.runs:
-        runs = [integrate(c, run) for c in checkers]
-        reference = runs[0].x[:, : checkers[0].eqs.nq]
-        for other, traj in zip(checkers[1:], runs[1:]):
-            error = float(np.max(np.abs(traj.x[:, : other.eqs.nq] - reference)))
+    for k, run in enumerate(checks.runs):
+        reference = first.trajectories[k].x[:, : first.nq]
+        for other in forms[1:]:
+            error = float(np.max(np.abs(other.trajectories[k].x[:, : other.nq] - reference)))
             results.append(
                 Result(
                     system.name,
-                    f"{run.name}: q(t) of {other.eqs.form} = {checkers[0].eqs.form}",
+                    f"{run.name}: q(t) of {other.form} = {first.form}",
                     error,
                     checks.agree_tol if run.agree_tol is None else run.agree_tol,
                 )
