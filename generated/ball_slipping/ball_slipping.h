@@ -306,6 +306,388 @@ BALL_SLIPPING_API int ball_slipping_outputs(double t, const double *x, const dou
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: BALL_SLIPPING_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define BALL_SLIPPING_JAC_X_NNZ 48
+#define BALL_SLIPPING_JAC_U_NNZ 0
+#define BALL_SLIPPING_JAC_P_NNZ 30
+
+/* Pattern of d(dx/dt)/dx: rows[BALL_SLIPPING_JAC_X_NNZ], cols[BALL_SLIPPING_JAC_X_NNZ], row_start[BALL_SLIPPING_NX + 1]. */
+static const int ball_slipping_jac_x_rows[BALL_SLIPPING_JAC_X_NNZ] = {
+    0, 1, 2, 3, 4, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 7, 7, 7,
+    8, 8, 8, 8, 8, 8, 8, 8, 8, 9, 9, 9, 9, 9, 9, 9, 9, 9
+};
+static const int ball_slipping_jac_x_cols[BALL_SLIPPING_JAC_X_NNZ] = {
+    5, 6, 7, 8, 9, 0, 1, 2, 3, 5, 6, 8, 9, 0, 1, 2, 3, 5, 6, 8, 9, 0, 1, 2, 3, 5, 6, 7, 8, 9,
+    0, 1, 2, 3, 5, 6, 7, 8, 9, 0, 1, 2, 3, 5, 6, 7, 8, 9
+};
+static const int ball_slipping_jac_x_row_start[BALL_SLIPPING_NX + 1] = {
+    0, 1, 2, 3, 4, 5, 13, 21, 30, 39, 48
+};
+
+/* Pattern of d(dx/dt)/du: rows[BALL_SLIPPING_JAC_U_NNZ], cols[BALL_SLIPPING_JAC_U_NNZ], row_start[BALL_SLIPPING_NX + 1]. */
+static const int ball_slipping_jac_u_rows[1] = {
+    0
+};
+static const int ball_slipping_jac_u_cols[1] = {
+    0
+};
+static const int ball_slipping_jac_u_row_start[BALL_SLIPPING_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[BALL_SLIPPING_JAC_P_NNZ], cols[BALL_SLIPPING_JAC_P_NNZ], row_start[BALL_SLIPPING_NX + 1]. */
+static const int ball_slipping_jac_p_rows[BALL_SLIPPING_JAC_P_NNZ] = {
+    5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8, 8, 9, 9, 9, 9, 9, 9
+};
+static const int ball_slipping_jac_p_cols[BALL_SLIPPING_JAC_P_NNZ] = {
+    0, 1, 3, 4, 5, 6, 7, 0, 1, 5, 6, 7, 0, 1, 2, 5, 6, 7, 0, 1, 2, 5, 6, 7, 0, 1, 2, 5, 6, 7
+};
+static const int ball_slipping_jac_p_row_start[BALL_SLIPPING_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 7, 12, 18, 24, 30
+};
+
+/* What the Jacobians share at one state: z[BALL_SLIPPING_NZ] of M z = F (by ball_slipping_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[BALL_SLIPPING_MASS_SIZE] and D in
+ * _d[BALL_SLIPPING_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[BALL_SLIPPING_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[5]) at that z. Returns 0, or 1 if M is singular at x. */
+BALL_SLIPPING_API int ball_slipping_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                    double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[BALL_SLIPPING_NX];
+    int i, j;
+    if (ball_slipping_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < BALL_SLIPPING_NZ * BALL_SLIPPING_NZ; ++i) _mat[i] = 0.0;
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
+    _mat[0] = p[0];
+    _mat[6] = p[0];
+    _mat[12] = _w0;
+    _mat[14] = _w0*cos(x[3]);
+    _mat[18] = _w0;
+    _mat[24] = _w0;
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    rz[3] = 1;
+    rz[4] = 1;
+    for (i = 0; i < BALL_SLIPPING_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_NZ + j] = _mat[j * BALL_SLIPPING_NZ + i];
+    *ldl = 0;
+    {
+        double _w[BALL_SLIPPING_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[6];
+            _d[2] = _mat[12];
+            _d[3] = _mat[18];
+            _d[4] = _mat[24];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[2];
+            _w[4] = _mat[22]; _mat[22] *= _r;
+            _d[4] -= _mat[22] * _w[4];
+            if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < BALL_SLIPPING_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_NZ + j] = _mat[j * BALL_SLIPPING_NZ + i];
+    }
+    return ball_slipping_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * ball_slipping_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+BALL_SLIPPING_API void ball_slipping_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                     const double *rz, double *b, int count, const int *pos, const int *row,
+                                                     double *values)
+{
+    static const int rz_start[BALL_SLIPPING_NX + 1] = {
+        0, 0, 0, 0, 0, 0, 1, 2, 3, 4, 5
+    };
+    static const int rz_cols[5] = {
+        0, 1, 2, 3, 4
+    };
+    int e, k;
+    if (ldl) {
+        b[4] -= _mat[22] * b[2];
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[2] /= _d[2];
+        b[3] /= _d[3];
+        b[4] /= _d[4];
+        b[2] = b[2] - _mat[22] * b[4];
+    } else {
+        ball_slipping_lu_solve(_mat, piv, b);
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[BALL_SLIPPING_JAC_X_NNZ], the entries at rows
+ * ball_slipping_jac_x_rows and columns ball_slipping_jac_x_cols (153
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_SLIPPING_API int ball_slipping_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_SLIPPING_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 4, 8, 12, 17, 17, 21, 25, 27, 32, 37
+    };
+    static const int g_rows[37] = {
+        0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 2, 3, 4, 0, 1, 3, 4, 0, 1, 3, 4, 3, 4, 0, 1,
+        2, 3, 4, 0, 1, 2, 3, 4
+    };
+    static const int fed_start[BALL_SLIPPING_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 5, 10, 15, 20, 20, 25, 30, 33, 38, 43
+    };
+    static const int fed_pos[43] = {
+        5, 13, 21, 30, 39, 6, 14, 22, 31, 40, 7, 15, 23, 32, 41, 8, 16, 24, 33, 42, 9, 17, 25,
+        34, 43, 10, 18, 26, 35, 44, 27, 36, 45, 11, 19, 28, 37, 46, 12, 20, 29, 38, 47
+    };
+    static const int fed_rows[43] = {
+        5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8,
+        9, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9
+    };
+    double _z[BALL_SLIPPING_NZ], _d[BALL_SLIPPING_NZ], _b[BALL_SLIPPING_NZ], _g[37], _rz[5];
+    double _mat[BALL_SLIPPING_NZ * BALL_SLIPPING_NZ];
+    int _piv[BALL_SLIPPING_NZ], _ldl, i;
+    int j, e;
+    if (ball_slipping_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_SLIPPING_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[2]);
+    const double _w1 = cos(x[2]);
+    const double _w2 = sin(x[3]);
+    const double _w3 = _w2*x[9];
+    const double _w4 = _w0*x[8] - _w1*_w3;
+    const double _w5 = x[5] + p[5]*x[1];
+    const double _w6 = _w5 + _w4*p[1];
+    const double _w7 = -x[6] + p[5]*x[0];
+    const double _w8 = -_w7;
+    const double _w9 = (_w5*_w5) + (_w8*_w8) + (p[7]*p[7]);
+    const double _w10 = p[6]/pow(_w9, 1.5);
+    const double _w11 = _w10*_w8;
+    const double _w12 = _w11*_w6;
+    const double _w13 = pow(_w9, -0.5);
+    const double _w14 = p[6]*_w13;
+    const double _w15 = p[5]*_w14;
+    const double _w16 = -_w15;
+    const double _w17 = p[1]*(_w0*_w3 + _w1*x[8]);
+    const double _w18 = -_w17 - _w7;
+    const double _w19 = _w11*_w18;
+    const double _w20 = _w15*p[1];
+    const double _w21 = _w0*_w5;
+    const double _w22 = _w1*_w8;
+    const double _w23 = p[1]*(_w21 - _w22 + p[1]*x[8]);
+    const double _w24 = _w11*_w23;
+    const double _w25 = _w0*_w20;
+    const double _w26 = _w0*_w8 + _w1*_w5;
+    const double _w27 = _w26 - _w3*p[1];
+    const double _w28 = _w2*_w27*p[1];
+    const double _w29 = _w11*_w28;
+    const double _w30 = _w10*_w5;
+    const double _w31 = _w30*_w6;
+    const double _w32 = _w18*_w30;
+    const double _w33 = _w23*_w30;
+    const double _w34 = _w28*_w30;
+    const double _w35 = _w14*p[1];
+    const double _w36 = _w1*_w35;
+    const double _w37 = cos(x[3]);
+    const double _w38 = _w37*x[9];
+    const double _w39 = _w0*_w35;
+    const double _w40 = (p[1]*p[1]);
+    const double _w41 = _w40*p[0]*p[2];
+    const double _w42 = _w2*_w41;
+    const double _w43 = _w38*_w41;
+    const double _w44 = _w14*_w40;
+    const double _w45 = -_w14;
+    const double _w46 = -_w39;
+    const double _w47 = _w3*_w41;
+    const double _w48 = _w42*x[8];
+    const double _w49 = _w42*x[7];
+    values[0] = 1;
+    values[1] = 1;
+    values[2] = 1;
+    values[3] = 1;
+    values[4] = 1;
+    _g[0] = -p[5]*_w12;
+    _g[1] = -_w16 - p[5]*_w19;
+    _g[2] = -p[5]*_w24 - _w1*_w20;
+    _g[3] = p[5]*_w29 - _w2*_w25;
+    _g[4] = _w16 + p[5]*_w31;
+    _g[5] = p[5]*_w32;
+    _g[6] = -_w25 + p[5]*_w33;
+    _g[7] = -p[5]*_w34 + p[6]*p[5]*_w1*_w13*_w2*p[1];
+    _g[8] = -_w14*_w17;
+    _g[9] = -_w35*_w4;
+    _g[10] = -_w26*_w35;
+    _g[11] = _w2*_w35*(_w22 - _w21);
+    _g[12] = _w36*_w38;
+    _g[13] = _w38*_w39;
+    _g[14] = _w42*_z[4] + _w43*x[8];
+    _g[15] = -_w43*x[7];
+    _g[16] = _w42*_z[2] + _w27*_w35*_w37 - _w3*_w37*_w44 + _w37*_w41*x[8]*x[7];
+    _g[17] = _w31 + _w45;
+    _g[18] = _w32;
+    _g[19] = _w33 + _w46;
+    _g[20] = -_w34 + p[6]*_w1*_w13*_w2*p[1];
+    _g[21] = _w12;
+    _g[22] = _w19 + _w45;
+    _g[23] = _w24 + _w36;
+    _g[24] = -_w29 + p[6]*_w0*_w13*_w2*p[1];
+    _g[25] = -_w47;
+    _g[26] = _w48;
+    _g[27] = _w46;
+    _g[28] = _w36;
+    _g[29] = _w47;
+    _g[30] = -_w44;
+    _g[31] = _w49;
+    _g[32] = _w2*_w36;
+    _g[33] = _w2*_w39;
+    _g[34] = _w48;
+    _g[35] = -_w49;
+    _g[36] = -_w44*(_w2*_w2);
+    for (i = 0; i < BALL_SLIPPING_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_SLIPPING_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_slipping_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                      fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_SLIPPING_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[BALL_SLIPPING_JAC_U_NNZ], the entries at rows
+ * ball_slipping_jac_u_rows and columns ball_slipping_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+BALL_SLIPPING_API int ball_slipping_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[BALL_SLIPPING_JAC_P_NNZ], the entries at rows
+ * ball_slipping_jac_p_rows and columns ball_slipping_jac_p_cols (197
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_SLIPPING_API int ball_slipping_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_SLIPPING_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 5, 10, 13, 14, 15, 19, 23, 27
+    };
+    static const int g_rows[27] = {
+        0, 1, 2, 3, 4, 0, 1, 2, 3, 4, 2, 3, 4, 0, 0, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 3, 4
+    };
+    static const int fed_start[BALL_SLIPPING_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 5, 10, 13, 14, 15, 20, 25, 30
+    };
+    static const int fed_pos[30] = {
+        0, 7, 12, 18, 24, 1, 8, 13, 19, 25, 14, 20, 26, 2, 3, 4, 9, 15, 21, 27, 5, 10, 16, 22,
+        28, 6, 11, 17, 23, 29
+    };
+    static const int fed_rows[30] = {
+        5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 7, 8, 9, 5, 5, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8,
+        9
+    };
+    double _z[BALL_SLIPPING_NZ], _d[BALL_SLIPPING_NZ], _b[BALL_SLIPPING_NZ], _g[27], _rz[5];
+    double _mat[BALL_SLIPPING_NZ * BALL_SLIPPING_NZ];
+    int _piv[BALL_SLIPPING_NZ], _ldl, i;
+    int j, e;
+    if (ball_slipping_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_SLIPPING_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(p[4]);
+    const double _w1 = (p[1]*p[1]);
+    const double _w2 = _w1*p[2];
+    const double _w3 = _w2*_z[2];
+    const double _w4 = cos(x[3]);
+    const double _w5 = _w2*_z[4];
+    const double _w6 = sin(x[3]);
+    const double _w7 = _w6*x[9];
+    const double _w8 = sin(x[2]);
+    const double _w9 = cos(x[2]);
+    const double _w10 = _w8*x[8] - _w7*_w9;
+    const double _w11 = x[5] + p[5]*x[1];
+    const double _w12 = -x[6] + p[5]*x[0];
+    const double _w13 = -_w12;
+    const double _w14 = (_w11*_w11) + (_w13*_w13) + (p[7]*p[7]);
+    const double _w15 = pow(_w14, -0.5);
+    const double _w16 = p[6]*_w15;
+    const double _w17 = _w7*_w8 + _w9*x[8];
+    const double _w18 = 2*p[0]*p[2];
+    const double _w19 = _w18*p[1];
+    const double _w20 = _w19*_z[2];
+    const double _w21 = _w19*_z[4];
+    const double _w22 = _w7*p[1];
+    const double _w23 = p[1]*x[8];
+    const double _w24 = _w23 + _w11*_w8 - _w13*_w9;
+    const double _w25 = _w16*p[1];
+    const double _w26 = -_w22 + _w11*_w9 + _w13*_w8;
+    const double _w27 = _w1*p[0];
+    const double _w28 = _w27*_z[2];
+    const double _w29 = _w27*_z[4];
+    const double _w30 = -2*_w13*x[0] + 2*_w11*x[1];
+    const double _w31 = _w11 + _w10*p[1];
+    const double _w32 = pow(_w14, -1.5);
+    const double _w33 = -_w12 - _w17*p[1];
+    const double _w34 = p[6]*_w32;
+    const double _w35 = 0.5*_w30*_w34;
+    const double _w36 = _w24*p[1];
+    const double _w37 = _w26*_w6;
+    const double _w38 = _w37*p[1];
+    const double _w39 = _w15*p[1];
+    const double _w40 = _w34*p[7];
+    _g[0] = -_z[0] - _w0*p[3];
+    _g[1] = -_z[1];
+    _g[2] = -_w3 - _w4*_w5 + _w1*_w6*p[2]*x[8]*x[9];
+    _g[3] = -_w2*_z[3] - _w2*_w7*x[7];
+    _g[4] = -_w5 - _w3*_w4 + _w1*_w6*p[2]*x[8]*x[7];
+    _g[5] = -_w10*_w16;
+    _g[6] = _w16*_w17;
+    _g[7] = -_w20 - _w21*_w4 + 2*_w6*p[1]*p[0]*p[2]*x[8]*x[9];
+    _g[8] = -_w16*_w23 - _w16*_w24 - _w19*_z[3] - _w18*_w22*x[7];
+    _g[9] = -_w21 - _w20*_w4 - _w25*x[9]*(_w6*_w6) + p[6]*_w15*_w26*_w6 + 2*_w6*p[1]*p[0]*p[2]*x[8]*x[7];
+    _g[10] = -_w28 - _w29*_w4 + _w1*_w6*p[0]*x[8]*x[9];
+    _g[11] = -_w27*_z[3] - _w27*_w7*x[7];
+    _g[12] = -_w29 - _w28*_w4 + _w1*_w6*p[0]*x[8]*x[7];
+    _g[13] = -_w0*p[0];
+    _g[14] = -p[3]*p[0]*cos(p[4]);
+    _g[15] = -_w16*x[1] + 0.5*p[6]*_w30*_w31*_w32;
+    _g[16] = _w16*x[0] + _w33*_w35;
+    _g[17] = _w35*_w36 - _w25*(_w8*x[1] + _w9*x[0]);
+    _g[18] = -_w35*_w38 + p[6]*_w15*_w6*p[1]*(_w9*x[1] - _w8*x[0]);
+    _g[19] = -_w15*_w31;
+    _g[20] = -_w15*_w33;
+    _g[21] = -_w24*_w39;
+    _g[22] = _w37*_w39;
+    _g[23] = _w31*_w40;
+    _g[24] = _w33*_w40;
+    _g[25] = _w36*_w40;
+    _g[26] = -_w38*_w40;
+    for (i = 0; i < BALL_SLIPPING_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_SLIPPING_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_slipping_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                      fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_SLIPPING_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -8,7 +8,8 @@ states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t
 together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
 not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
 message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
-never an exception; a singular M raises numpy.linalg.LinAlgError.
+never an exception; a singular M raises numpy.linalg.LinAlgError. (to_dense, which makes
+matrices of the values of the sparse Jacobians jacobian_x, _u and _p, takes those values.)
 """
 
 import numpy
@@ -30,6 +31,26 @@ NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
+JAC_X_NNZ = 48  # entries of d(dx/dt)/dx, at rows JAC_X_ROWS and columns JAC_X_COLS
+JAC_X_ROWS = numpy.array([
+    0, 1, 2, 3, 4, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 7, 7, 7,
+    8, 8, 8, 8, 8, 8, 8, 8, 8, 9, 9, 9, 9, 9, 9, 9, 9, 9,
+], dtype=numpy.intp)
+JAC_X_COLS = numpy.array([
+    5, 6, 7, 8, 9, 0, 1, 2, 3, 5, 6, 8, 9, 0, 1, 2, 3, 5, 6, 8, 9, 0, 1, 2, 3, 5, 6, 7, 8, 9,
+    0, 1, 2, 3, 5, 6, 7, 8, 9, 0, 1, 2, 3, 5, 6, 7, 8, 9,
+], dtype=numpy.intp)
+JAC_U_NNZ = 0  # entries of d(dx/dt)/du, at rows JAC_U_ROWS and columns JAC_U_COLS
+JAC_U_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_U_COLS = numpy.array([], dtype=numpy.intp)
+JAC_P_NNZ = 30  # entries of d(dx/dt)/dp, at rows JAC_P_ROWS and columns JAC_P_COLS
+JAC_P_ROWS = numpy.array([
+    5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8, 8, 9, 9, 9, 9, 9, 9,
+], dtype=numpy.intp)
+JAC_P_COLS = numpy.array([
+    0, 1, 3, 4, 5, 6, 7, 0, 1, 5, 6, 7, 0, 1, 2, 5, 6, 7, 0, 1, 2, 5, 6, 7, 0, 1, 2, 5, 6, 7,
+], dtype=numpy.intp)
+
 
 
 _FLOAT = numpy.dtype(float)
@@ -386,3 +407,391 @@ def _outputs(t, x, p, u):
     y[..., 4] = numpy.sqrt(((_w17 + _w15*_p1)*(_w17 + _w15*_p1)) + ((-_w18 - _w14*_p1)*(-_w18 - _w14*_p1)))/numpy.sqrt(_w19 + (_p7*_p7))
     y[..., 5] = _w4*(_w19 - (_p5*_p5)*((_x0*_x0) + (_x1*_x1))) + _w8*(_w10 - 2*_p5*_w16)
     return y
+
+
+def to_dense(values, rows, cols, columns):
+    """The matrices, shape (..., NX, columns), of sparse values of shape (..., nnz) whose entry
+    k sits at row rows[k] and column cols[k]: to_dense(jacobian_x(t, x), JAC_X_ROWS, JAC_X_COLS,
+    NX), and likewise with JAC_U_* and NU, JAC_P_* and NP."""
+    values = numpy.asarray(values)
+    dense = numpy.zeros(values.shape[:-1] + (NX, columns))
+    dense[..., rows, cols] = values
+    return dense
+
+
+def jacobian_x(t, x, p=None, u=None):
+    """d(dx/dt)/dx at each state: the values, shape (..., JAC_X_NNZ), of the entries at
+    rows JAC_X_ROWS and columns JAC_X_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_x, _JAC_X, *_arguments(t, x, p, u))
+
+
+def _jacobian_x(t, x, p, u, _z):
+    """d(dx/dt)/dx at the unknowns _z held fixed, and G = dF/dx - (dM/dx) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (37,))
+    _w0 = numpy.sin(_x2)
+    _w1 = numpy.cos(_x2)
+    _w2 = numpy.sin(_x3)
+    _w3 = _w2*_x9
+    _w4 = _w0*_x8 - _w1*_w3
+    _w5 = _x5 + _p5*_x1
+    _w6 = _w5 + _w4*_p1
+    _w7 = -_x6 + _p5*_x0
+    _w8 = -_w7
+    _w9 = (_w5*_w5) + (_w8*_w8) + (_p7*_p7)
+    _w10 = _p6/_w9**1.5
+    _w11 = _w10*_w8
+    _w12 = _w11*_w6
+    _w13 = 1/numpy.sqrt(_w9)
+    _w14 = _p6*_w13
+    _w15 = _p5*_w14
+    _w16 = -_w15
+    _w17 = _p1*(_w0*_w3 + _w1*_x8)
+    _w18 = -_w17 - _w7
+    _w19 = _w11*_w18
+    _w20 = _w15*_p1
+    _w21 = _w0*_w5
+    _w22 = _w1*_w8
+    _w23 = _p1*(_w21 - _w22 + _p1*_x8)
+    _w24 = _w11*_w23
+    _w25 = _w0*_w20
+    _w26 = _w0*_w8 + _w1*_w5
+    _w27 = _w26 - _w3*_p1
+    _w28 = _w2*_w27*_p1
+    _w29 = _w11*_w28
+    _w30 = _w10*_w5
+    _w31 = _w30*_w6
+    _w32 = _w18*_w30
+    _w33 = _w23*_w30
+    _w34 = _w28*_w30
+    _w35 = _w14*_p1
+    _w36 = _w1*_w35
+    _w37 = numpy.cos(_x3)
+    _w38 = _w37*_x9
+    _w39 = _w0*_w35
+    _w40 = (_p1*_p1)
+    _w41 = _w40*_p0*_p2
+    _w42 = _w2*_w41
+    _w43 = _w38*_w41
+    _w44 = _w14*_w40
+    _w45 = -_w14
+    _w46 = -_w39
+    _w47 = _w3*_w41
+    _w48 = _w42*_x8
+    _w49 = _w42*_x7
+    values[..., 0] = 1
+    values[..., 1] = 1
+    values[..., 2] = 1
+    values[..., 3] = 1
+    values[..., 4] = 1
+    g[..., 0] = -_p5*_w12
+    g[..., 1] = -_w16 - _p5*_w19
+    g[..., 2] = -_p5*_w24 - _w1*_w20
+    g[..., 3] = _p5*_w29 - _w2*_w25
+    g[..., 4] = _w16 + _p5*_w31
+    g[..., 5] = _p5*_w32
+    g[..., 6] = -_w25 + _p5*_w33
+    g[..., 7] = -_p5*_w34 + _p6*_p5*_w1*_w13*_w2*_p1
+    g[..., 8] = -_w14*_w17
+    g[..., 9] = -_w35*_w4
+    g[..., 10] = -_w26*_w35
+    g[..., 11] = _w2*_w35*(_w22 - _w21)
+    g[..., 12] = _w36*_w38
+    g[..., 13] = _w38*_w39
+    g[..., 14] = _w42*_z4 + _w43*_x8
+    g[..., 15] = -_w43*_x7
+    g[..., 16] = _w42*_z2 + _w27*_w35*_w37 - _w3*_w37*_w44 + _w37*_w41*_x8*_x7
+    g[..., 17] = _w31 + _w45
+    g[..., 18] = _w32
+    g[..., 19] = _w33 + _w46
+    g[..., 20] = -_w34 + _p6*_w1*_w13*_w2*_p1
+    g[..., 21] = _w12
+    g[..., 22] = _w19 + _w45
+    g[..., 23] = _w24 + _w36
+    g[..., 24] = -_w29 + _p6*_w0*_w13*_w2*_p1
+    g[..., 25] = -_w47
+    g[..., 26] = _w48
+    g[..., 27] = _w46
+    g[..., 28] = _w36
+    g[..., 29] = _w47
+    g[..., 30] = -_w44
+    g[..., 31] = _w49
+    g[..., 32] = _w2*_w36
+    g[..., 33] = _w2*_w39
+    g[..., 34] = _w48
+    g[..., 35] = -_w49
+    g[..., 36] = -_w44*(_w2*_w2)
+    return values, g
+
+
+def jacobian_u(t, x, p=None, u=None):
+    """d(dx/dt)/du at each state: the values, shape (..., JAC_U_NNZ), of the entries at
+    rows JAC_U_ROWS and columns JAC_U_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))
+
+
+def jacobian_p(t, x, p=None, u=None):
+    """d(dx/dt)/dp at each state: the values, shape (..., JAC_P_NNZ), of the entries at
+    rows JAC_P_ROWS and columns JAC_P_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_p, _JAC_P, *_arguments(t, x, p, u))
+
+
+def _jacobian_p(t, x, p, u, _z):
+    """d(dx/dt)/dp at the unknowns _z held fixed, and G = dF/dp - (dM/dp) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (27,))
+    _w0 = numpy.sin(_p4)
+    _w1 = (_p1*_p1)
+    _w2 = _w1*_p2
+    _w3 = _w2*_z2
+    _w4 = numpy.cos(_x3)
+    _w5 = _w2*_z4
+    _w6 = numpy.sin(_x3)
+    _w7 = _w6*_x9
+    _w8 = numpy.sin(_x2)
+    _w9 = numpy.cos(_x2)
+    _w10 = _w8*_x8 - _w7*_w9
+    _w11 = _x5 + _p5*_x1
+    _w12 = -_x6 + _p5*_x0
+    _w13 = -_w12
+    _w14 = (_w11*_w11) + (_w13*_w13) + (_p7*_p7)
+    _w15 = 1/numpy.sqrt(_w14)
+    _w16 = _p6*_w15
+    _w17 = _w7*_w8 + _w9*_x8
+    _w18 = 2*_p0*_p2
+    _w19 = _w18*_p1
+    _w20 = _w19*_z2
+    _w21 = _w19*_z4
+    _w22 = _w7*_p1
+    _w23 = _p1*_x8
+    _w24 = _w23 + _w11*_w8 - _w13*_w9
+    _w25 = _w16*_p1
+    _w26 = -_w22 + _w11*_w9 + _w13*_w8
+    _w27 = _w1*_p0
+    _w28 = _w27*_z2
+    _w29 = _w27*_z4
+    _w30 = -2*_w13*_x0 + 2*_w11*_x1
+    _w31 = _w11 + _w10*_p1
+    _w32 = _w14**(-1.5)
+    _w33 = -_w12 - _w17*_p1
+    _w34 = _p6*_w32
+    _w35 = 0.5*_w30*_w34
+    _w36 = _w24*_p1
+    _w37 = _w26*_w6
+    _w38 = _w37*_p1
+    _w39 = _w15*_p1
+    _w40 = _w34*_p7
+    g[..., 0] = -_z0 - _w0*_p3
+    g[..., 1] = -_z1
+    g[..., 2] = -_w3 - _w4*_w5 + _w1*_w6*_p2*_x8*_x9
+    g[..., 3] = -_w2*_z3 - _w2*_w7*_x7
+    g[..., 4] = -_w5 - _w3*_w4 + _w1*_w6*_p2*_x8*_x7
+    g[..., 5] = -_w10*_w16
+    g[..., 6] = _w16*_w17
+    g[..., 7] = -_w20 - _w21*_w4 + 2*_w6*_p1*_p0*_p2*_x8*_x9
+    g[..., 8] = -_w16*_w23 - _w16*_w24 - _w19*_z3 - _w18*_w22*_x7
+    g[..., 9] = -_w21 - _w20*_w4 - _w25*_x9*(_w6*_w6) + _p6*_w15*_w26*_w6 + 2*_w6*_p1*_p0*_p2*_x8*_x7
+    g[..., 10] = -_w28 - _w29*_w4 + _w1*_w6*_p0*_x8*_x9
+    g[..., 11] = -_w27*_z3 - _w27*_w7*_x7
+    g[..., 12] = -_w29 - _w28*_w4 + _w1*_w6*_p0*_x8*_x7
+    g[..., 13] = -_w0*_p0
+    g[..., 14] = -_p3*_p0*numpy.cos(_p4)
+    g[..., 15] = -_w16*_x1 + 0.5*_p6*_w30*_w31*_w32
+    g[..., 16] = _w16*_x0 + _w33*_w35
+    g[..., 17] = _w35*_w36 - _w25*(_w8*_x1 + _w9*_x0)
+    g[..., 18] = -_w35*_w38 + _p6*_w15*_w6*_p1*(_w9*_x1 - _w8*_x0)
+    g[..., 19] = -_w15*_w31
+    g[..., 20] = -_w15*_w33
+    g[..., 21] = -_w24*_w39
+    g[..., 22] = _w37*_w39
+    g[..., 23] = _w31*_w40
+    g[..., 24] = _w33*_w40
+    g[..., 25] = _w36*_w40
+    g[..., 26] = -_w38*_w40
+    return values, g
+
+
+def _index(values):
+    """An array of indices, for the tables below."""
+    return numpy.array(values, dtype=numpy.intp)
+
+
+# M's connected blocks, grouped by size, the first stage's first: (stage, size, count, the
+# cells of M's upper triangle that fill them, their places in the count blocks of size²).
+_JAC_BLOCKS = (
+    (0, 1, 3, _index([0, 1, 4]), _index([0, 1, 2])),
+    (0, 2, 1, _index([2, 3, 3, 5]), _index([0, 1, 2, 3])),
+)
+
+# The tables of each Jacobian: for each group of _JAC_BLOCKS, the width of its right-hand
+# sides, where entries of G go in them (g_from, g_to) and where Y's entries come from
+# (y_from, y_to); then the products dF/dz Y that G gains (the second stage of a two-stage
+# form) and d(dx/dt)/dz Y that the values gain, as (to, start, left, right) of _add_products;
+# and the number of entries of Y.
+_JAC_X = (
+    (
+        (9, _index([0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 15, 17, 18, 19, 21, 22, 23, 25, 27, 28, 30, 32, 33,
+        35]), _index([0, 9, 18, 1, 10, 19, 2, 11, 20, 3, 12, 21, 4, 13, 22, 5, 14, 23, 24, 6, 15, 25, 7, 16,
+        26]), _index([0, 1, 2, 3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14, 15, 16, 18, 19, 20, 21, 22, 23, 24, 25,
+        26]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 25, 26, 27, 28, 29, 30, 31, 32,
+        33])),
+        (9, _index([3, 7, 11, 14, 16, 20, 24, 26, 29, 31, 34, 36]), _index([9, 10, 11, 3, 12, 13, 14, 15, 7, 16, 8, 17]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]), _index([16, 17, 18, 19, 20, 21, 22, 23, 24, 34, 35, 36, 37, 38, 39, 40, 41, 42])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27,
+        28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42]), _index([0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2, 2, 3, 3, 3, 3,
+        3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42])),
+    43,
+)
+
+_JAC_P = (
+    (
+        (7, _index([0, 1, 3, 5, 6, 8, 11, 13, 14, 15, 16, 17, 19, 20, 21, 23, 24, 25]), _index([0, 7, 14, 1, 8, 15, 16, 2, 3, 4, 9, 17, 5, 10, 18, 6, 11, 19]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 14, 15, 16, 17, 18, 19]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 18, 19, 20, 21, 22, 23])),
+        (6, _index([2, 4, 7, 9, 10, 12, 18, 22, 26]), _index([0, 6, 1, 7, 2, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([12, 13, 14, 15, 16, 17, 24, 25, 26, 27, 28, 29])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29]), _index([0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 3, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4,
+        4]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29])),
+    30,
+)
+
+
+def _jacobian(parts, tables, t, x, p, u):
+    """The values of one Jacobian, shape (..., nnz). parts() gives d(dx/dt)/dw at fixed z and
+    G = dF/dw - (dM/dw) z; M Y = G is solved block by block of M (for the second stage of a
+    two-stage form, after G has gained dF/dz times the Y of the first), and the values gain
+    d(dx/dt)/dz Y. A state without a finite z gets NaN values. tables: see _JAC_X."""
+    solves, coupling, rates, ny = tables
+    z = _solve(t, x, p, u)[1]
+    m, rz, fz = _jacobian_common(t, x, p, u, z)
+    values, g = parts(t, x, p, u, z)
+    batch = values.shape[:-1]
+    y = numpy.zeros(batch + (ny,))
+    stage = 0
+    for (block_stage, size, count, m_from, m_to), (width, g_from, g_to, y_from, y_to) in zip(
+        _JAC_BLOCKS, solves
+    ):
+        if block_stage != stage:
+            stage = block_stage
+            _add_products(g, fz, y, coupling)
+        if not width:
+            continue
+        a = numpy.zeros(batch + (count * size * size,))
+        a[..., m_to] = m[..., m_from]
+        a = a.reshape(batch + (count, size, size))
+        b = numpy.zeros(batch + (count * size * width,))
+        b[..., g_to] = g[..., g_from]
+        b = b.reshape(batch + (count, size, width))
+        solved = b / a if size == 1 else _linsolve(a, b)
+        y[..., y_to] = solved.reshape(batch + (count * size * width,))[..., y_from]
+    _add_products(values, rz, y, rates)
+    unsolved = ~numpy.isfinite(z).all(axis=-1)  # NaN or Inf in z (or M): the C header returns 1
+    if unsolved.any():
+        values[unsolved] = numpy.nan
+    return values
+
+
+def _add_products(target, left, y, table):
+    """target[..., to] += the sums of left[..., l] * y[..., r] over the runs that begin at start,
+    for (to, start, l, r) = table."""
+    to, start, l, r = table
+    if len(to):
+        target[..., to] += numpy.add.reduceat(left[..., l] * y[..., r], start, axis=-1)
+
+
+def _jacobian_common(t, x, p, u, _z):
+    """M's upper triangle (row by row), d(dx/dt)/dz and dF/dz, at the solved z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    m = numpy.empty(x.shape[:-1] + (6,))
+    rz = numpy.empty(x.shape[:-1] + (5,))
+    fz = numpy.empty(x.shape[:-1] + (0,))
+    _w0 = _p0*_p2*(_p1*_p1)
+    m[..., 0] = _p0
+    m[..., 1] = _p0
+    m[..., 2] = _w0
+    m[..., 3] = _w0*numpy.cos(_x3)
+    m[..., 4] = _w0
+    m[..., 5] = _w0
+    rz[..., 0] = 1
+    rz[..., 1] = 1
+    rz[..., 2] = 1
+    rz[..., 3] = 1
+    rz[..., 4] = 1
+    return m, rz, fz

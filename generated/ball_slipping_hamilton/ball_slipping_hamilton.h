@@ -304,6 +304,396 @@ BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_outputs(double t, const do
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: BALL_SLIPPING_HAMILTON_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define BALL_SLIPPING_HAMILTON_JAC_X_NNZ 44
+#define BALL_SLIPPING_HAMILTON_JAC_U_NNZ 0
+#define BALL_SLIPPING_HAMILTON_JAC_P_NNZ 37
+
+/* Pattern of d(dx/dt)/dx: rows[BALL_SLIPPING_HAMILTON_JAC_X_NNZ], cols[BALL_SLIPPING_HAMILTON_JAC_X_NNZ], row_start[BALL_SLIPPING_HAMILTON_NX + 1]. */
+static const int ball_slipping_hamilton_jac_x_rows[BALL_SLIPPING_HAMILTON_JAC_X_NNZ] = {
+    0, 1, 2, 2, 2, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 6, 6, 8, 8, 8,
+    8, 8, 8, 8, 8, 8, 9, 9, 9, 9, 9, 9, 9, 9
+};
+static const int ball_slipping_hamilton_jac_x_cols[BALL_SLIPPING_HAMILTON_JAC_X_NNZ] = {
+    5, 6, 3, 7, 9, 8, 3, 7, 9, 0, 1, 2, 3, 5, 6, 7, 8, 9, 0, 1, 2, 3, 5, 6, 7, 8, 9, 0, 1, 2,
+    3, 5, 6, 7, 8, 9, 0, 1, 2, 3, 5, 6, 7, 9
+};
+static const int ball_slipping_hamilton_jac_x_row_start[BALL_SLIPPING_HAMILTON_NX + 1] = {
+    0, 1, 2, 5, 6, 9, 18, 27, 27, 36, 44
+};
+
+/* Pattern of d(dx/dt)/du: rows[BALL_SLIPPING_HAMILTON_JAC_U_NNZ], cols[BALL_SLIPPING_HAMILTON_JAC_U_NNZ], row_start[BALL_SLIPPING_HAMILTON_NX + 1]. */
+static const int ball_slipping_hamilton_jac_u_rows[1] = {
+    0
+};
+static const int ball_slipping_hamilton_jac_u_cols[1] = {
+    0
+};
+static const int ball_slipping_hamilton_jac_u_row_start[BALL_SLIPPING_HAMILTON_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[BALL_SLIPPING_HAMILTON_JAC_P_NNZ], cols[BALL_SLIPPING_HAMILTON_JAC_P_NNZ], row_start[BALL_SLIPPING_HAMILTON_NX + 1]. */
+static const int ball_slipping_hamilton_jac_p_rows[BALL_SLIPPING_HAMILTON_JAC_P_NNZ] = {
+    0, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8, 8,
+    8, 9, 9, 9, 9, 9, 9
+};
+static const int ball_slipping_hamilton_jac_p_cols[BALL_SLIPPING_HAMILTON_JAC_P_NNZ] = {
+    0, 0, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 5, 6, 7, 0, 1, 2, 5, 6,
+    7, 0, 1, 2, 5, 6, 7
+};
+static const int ball_slipping_hamilton_jac_p_row_start[BALL_SLIPPING_HAMILTON_NX + 1] = {
+    0, 1, 2, 5, 8, 11, 19, 25, 25, 31, 37
+};
+
+/* What the Jacobians share at one state: z[BALL_SLIPPING_HAMILTON_NZ] of M z = F (by ball_slipping_hamilton_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[BALL_SLIPPING_HAMILTON_MASS_SIZE] and D in
+ * _d[BALL_SLIPPING_HAMILTON_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[BALL_SLIPPING_HAMILTON_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[21]) at that z. Returns 0, or 1 if M is singular at x. */
+BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                                      double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[BALL_SLIPPING_HAMILTON_NX];
+    int i, j;
+    if (ball_slipping_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ * BALL_SLIPPING_HAMILTON_NZ; ++i) _mat[i] = 0.0;
+    const double _w0 = (p[1]*p[1]);
+    const double _w1 = _w0*p[0]*p[2];
+    const double _w2 = z[0] + p[5]*x[1];
+    const double _w3 = -z[1] + p[5]*x[0];
+    const double _w4 = -_w3;
+    const double _w5 = (_w2*_w2) + (_w4*_w4) + (p[7]*p[7]);
+    const double _w6 = pow(_w5, -0.5);
+    const double _w7 = p[6]*_w6;
+    const double _w8 = -_w7;
+    const double _w9 = sin(x[2]);
+    const double _w10 = cos(x[2]);
+    const double _w11 = sin(x[3]);
+    const double _w12 = _w11*z[4];
+    const double _w13 = p[6]/pow(_w5, 1.5);
+    const double _w14 = _w13*(_w2 + p[1]*(_w9*z[3] - _w10*_w12));
+    const double _w15 = _w7*p[1];
+    const double _w16 = _w15*_w9;
+    const double _w17 = -_w16;
+    const double _w18 = _w10*_w15;
+    const double _w19 = _w13*(-_w3 - p[1]*(_w10*z[3] + _w12*_w9));
+    const double _w20 = _w13*p[1];
+    const double _w21 = _w20*(_w2*_w9 + p[1]*z[3] - _w10*_w4);
+    const double _w22 = _w0*_w7;
+    const double _w23 = _w11*_w20*(_w10*_w2 + _w4*_w9 - _w12*p[1]);
+    _mat[0] = p[0];
+    _mat[6] = p[0];
+    _mat[12] = _w1;
+    _mat[14] = _w1*cos(x[3]);
+    _mat[18] = _w1;
+    _mat[24] = _w1;
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    rz[3] = 1;
+    rz[4] = 1;
+    rz[5] = _w8 + _w14*_w2;
+    rz[6] = _w14*_w4;
+    rz[7] = _w17;
+    rz[8] = _w11*_w18;
+    rz[9] = _w19*_w2;
+    rz[10] = _w8 + _w19*_w4;
+    rz[11] = _w18;
+    rz[12] = _w11*_w16;
+    rz[13] = _w17 + _w2*_w21;
+    rz[14] = _w18 + _w21*_w4;
+    rz[15] = -_w1*_w12;
+    rz[16] = -_w22;
+    rz[17] = -_w1*_w11*z[2];
+    rz[18] = -_w2*_w23 + p[6]*_w10*_w11*_w6*p[1];
+    rz[19] = -_w23*_w4 + p[6]*_w11*_w6*_w9*p[1];
+    rz[20] = -_w22*(_w11*_w11);
+    for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_HAMILTON_NZ + j] = _mat[j * BALL_SLIPPING_HAMILTON_NZ + i];
+    *ldl = 0;
+    {
+        double _w[BALL_SLIPPING_HAMILTON_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[6];
+            _d[2] = _mat[12];
+            _d[3] = _mat[18];
+            _d[4] = _mat[24];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[2];
+            _w[4] = _mat[22]; _mat[22] *= _r;
+            _d[4] -= _mat[22] * _w[4];
+            if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_HAMILTON_NZ + j] = _mat[j * BALL_SLIPPING_HAMILTON_NZ + i];
+    }
+    return ball_slipping_hamilton_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * ball_slipping_hamilton_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+BALL_SLIPPING_HAMILTON_API void ball_slipping_hamilton_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                                       const double *rz, double *b, int count, const int *pos, const int *row,
+                                                                       double *values)
+{
+    static const int rz_start[BALL_SLIPPING_HAMILTON_NX + 1] = {
+        0, 1, 2, 3, 4, 5, 9, 13, 13, 18, 21
+    };
+    static const int rz_cols[21] = {
+        0, 1, 2, 3, 4, 0, 1, 3, 4, 0, 1, 3, 4, 0, 1, 2, 3, 4, 0, 1, 4
+    };
+    int e, k;
+    if (ldl) {
+        b[4] -= _mat[22] * b[2];
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[2] /= _d[2];
+        b[3] /= _d[3];
+        b[4] /= _d[4];
+        b[2] = b[2] - _mat[22] * b[4];
+    } else {
+        ball_slipping_hamilton_lu_solve(_mat, piv, b);
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[BALL_SLIPPING_HAMILTON_JAC_X_NNZ], the entries at rows
+ * ball_slipping_hamilton_jac_x_rows and columns ball_slipping_hamilton_jac_x_cols (201
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_SLIPPING_HAMILTON_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 0, 0, 2, 2, 3, 4, 5, 6, 7
+    };
+    static const int g_rows[7] = {
+        2, 4, 0, 1, 2, 3, 4
+    };
+    static const int fed_start[BALL_SLIPPING_HAMILTON_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 0, 0, 6, 6, 11, 16, 22, 26, 32
+    };
+    static const int fed_pos[32] = {
+        2, 6, 12, 21, 30, 39, 0, 13, 22, 31, 40, 1, 14, 23, 32, 41, 3, 7, 15, 24, 33, 42, 5,
+        16, 25, 34, 4, 8, 17, 26, 35, 43
+    };
+    static const int fed_rows[32] = {
+        2, 4, 5, 6, 8, 9, 0, 5, 6, 8, 9, 1, 5, 6, 8, 9, 2, 4, 5, 6, 8, 9, 3, 5, 6, 8, 2, 4, 5,
+        6, 8, 9
+    };
+    double _z[BALL_SLIPPING_HAMILTON_NZ], _d[BALL_SLIPPING_HAMILTON_NZ], _b[BALL_SLIPPING_HAMILTON_NZ], _g[7], _rz[21];
+    double _mat[BALL_SLIPPING_HAMILTON_NZ * BALL_SLIPPING_HAMILTON_NZ];
+    int _piv[BALL_SLIPPING_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (ball_slipping_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_SLIPPING_HAMILTON_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = -_z[1] + p[5]*x[0];
+    const double _w1 = -_w0;
+    const double _w2 = sin(x[2]);
+    const double _w3 = cos(x[2]);
+    const double _w4 = sin(x[3]);
+    const double _w5 = _w4*_z[4];
+    const double _w6 = _w2*_z[3] - _w3*_w5;
+    const double _w7 = _z[0] + p[5]*x[1];
+    const double _w8 = (_w1*_w1) + (_w7*_w7) + (p[7]*p[7]);
+    const double _w9 = p[6]*p[5]/pow(_w8, 1.5);
+    const double _w10 = _w9*(_w7 + _w6*p[1]);
+    const double _w11 = pow(_w8, -0.5);
+    const double _w12 = p[6]*_w11;
+    const double _w13 = p[5]*_w12;
+    const double _w14 = -_w13;
+    const double _w15 = p[1]*(_w2*_w5 + _w3*_z[3]);
+    const double _w16 = cos(x[3]);
+    const double _w17 = _w12*p[1];
+    const double _w18 = _w16*_w17*_z[4];
+    const double _w19 = _w9*(-_w0 - _w15);
+    const double _w20 = _w13*p[1];
+    const double _w21 = _w2*_w7;
+    const double _w22 = _w1*_w3;
+    const double _w23 = _w9*p[1];
+    const double _w24 = _w23*(_w21 - _w22 + p[1]*_z[3]);
+    const double _w25 = _w2*_w20;
+    const double _w26 = _w1*_w2 + _w3*_w7;
+    const double _w27 = (p[1]*p[1]);
+    const double _w28 = p[0]*p[2];
+    const double _w29 = _w27*_w28*_z[2];
+    const double _w30 = _w26 - _w5*p[1];
+    const double _w31 = _w23*_w30*_w4;
+    const double _w32 = _w27*_w5;
+    values[9] = -_w1*_w10;
+    values[10] = _w14 + _w10*_w7;
+    values[11] = -_w12*_w15;
+    values[12] = _w18*_w3;
+    values[18] = -_w14 - _w1*_w19;
+    values[19] = _w19*_w7;
+    values[20] = -_w17*_w6;
+    values[21] = _w18*_w2;
+    values[27] = -_w1*_w24 - _w20*_w3;
+    values[28] = -_w25 + _w24*_w7;
+    values[29] = -_w17*_w26;
+    values[30] = -_w16*_w29*_z[4];
+    values[36] = _w1*_w31 - _w25*_w4;
+    values[37] = -_w31*_w7 + p[6]*p[5]*_w11*_w3*_w4*p[1];
+    values[38] = _w17*_w4*(_w22 - _w21);
+    values[39] = -_w12*_w16*_w32 + p[6]*_w11*_w16*_w30*p[1];
+    _g[0] = _w28*_w32;
+    _g[1] = _w29*_w4;
+    _g[2] = 1;
+    _g[3] = 1;
+    _g[4] = 1;
+    _g[5] = 1;
+    _g[6] = 1;
+    for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_SLIPPING_HAMILTON_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_slipping_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                               fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[BALL_SLIPPING_HAMILTON_JAC_U_NNZ], the entries at rows
+ * ball_slipping_hamilton_jac_u_rows and columns ball_slipping_hamilton_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[BALL_SLIPPING_HAMILTON_JAC_P_NNZ], the entries at rows
+ * ball_slipping_hamilton_jac_p_rows and columns ball_slipping_hamilton_jac_p_cols (253
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_SLIPPING_HAMILTON_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 5, 8, 11, 11, 11, 11, 11, 11
+    };
+    static const int g_rows[11] = {
+        0, 1, 2, 3, 4, 2, 3, 4, 2, 3, 4
+    };
+    static const int fed_start[BALL_SLIPPING_HAMILTON_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 9, 16, 23, 23, 23, 23, 23, 23
+    };
+    static const int fed_pos[23] = {
+        0, 1, 2, 5, 8, 11, 19, 25, 31, 3, 6, 9, 12, 20, 26, 32, 4, 7, 10, 13, 21, 27, 33
+    };
+    static const int fed_rows[23] = {
+        0, 1, 2, 3, 4, 5, 6, 8, 9, 2, 3, 4, 5, 6, 8, 9, 2, 3, 4, 5, 6, 8, 9
+    };
+    double _z[BALL_SLIPPING_HAMILTON_NZ], _d[BALL_SLIPPING_HAMILTON_NZ], _b[BALL_SLIPPING_HAMILTON_NZ], _g[11], _rz[21];
+    double _mat[BALL_SLIPPING_HAMILTON_NZ * BALL_SLIPPING_HAMILTON_NZ];
+    int _piv[BALL_SLIPPING_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (ball_slipping_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_SLIPPING_HAMILTON_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(p[4]);
+    const double _w1 = sin(x[2]);
+    const double _w2 = cos(x[2]);
+    const double _w3 = sin(x[3]);
+    const double _w4 = _w3*_z[4];
+    const double _w5 = _w1*_z[3] - _w2*_w4;
+    const double _w6 = _z[0] + p[5]*x[1];
+    const double _w7 = -_z[1];
+    const double _w8 = _w7 + p[5]*x[0];
+    const double _w9 = -_w8;
+    const double _w10 = (_w6*_w6) + (_w9*_w9) + (p[7]*p[7]);
+    const double _w11 = pow(_w10, -0.5);
+    const double _w12 = p[6]*_w11;
+    const double _w13 = -2*_w9*x[0] + 2*_w6*x[1];
+    const double _w14 = _w6 + _w5*p[1];
+    const double _w15 = pow(_w10, -1.5);
+    const double _w16 = p[6]*_w15;
+    const double _w17 = _w16*p[7];
+    const double _w18 = _w1*_w4 + _w2*_z[3];
+    const double _w19 = -_w8 - _w18*p[1];
+    const double _w20 = 0.5*_w13*_w16;
+    const double _w21 = (p[1]*p[1]);
+    const double _w22 = _w21*p[2];
+    const double _w23 = _w22*_z[2];
+    const double _w24 = _w4*p[1];
+    const double _w25 = 2*p[0]*p[2];
+    const double _w26 = p[1]*_z[3];
+    const double _w27 = _w26 + _w1*_w6 - _w2*_w9;
+    const double _w28 = _w21*p[0];
+    const double _w29 = _w28*_z[2];
+    const double _w30 = _w12*p[1];
+    const double _w31 = _w27*p[1];
+    const double _w32 = _w11*p[1];
+    const double _w33 = -_w24 + _w1*_w9 + _w2*_w6;
+    const double _w34 = _w3*_w33;
+    const double _w35 = _w34*p[1];
+    const double _w36 = cos(x[3]);
+    const double _w37 = _w22*_z[4];
+    const double _w38 = _w25*p[1];
+    const double _w39 = _w38*_z[2];
+    const double _w40 = _w38*_z[4];
+    const double _w41 = _w28*_z[4];
+    values[11] = -_w0*p[3];
+    values[12] = -_w12*_w5;
+    values[14] = -_w0*p[0];
+    values[15] = -p[3]*p[0]*cos(p[4]);
+    values[16] = -_w12*x[1] + 0.5*p[6]*_w13*_w14*_w15;
+    values[17] = -_w11*_w14;
+    values[18] = _w14*_w17;
+    values[20] = _w12*_w18;
+    values[22] = _w12*x[0] + _w19*_w20;
+    values[23] = -_w11*_w19;
+    values[24] = _w17*_w19;
+    values[25] = -_w23*_w4;
+    values[26] = -_w12*_w26 - _w12*_w27 - _w24*_w25*_z[2];
+    values[27] = -_w29*_w4;
+    values[28] = _w20*_w31 - _w30*(_w1*x[1] + _w2*x[0]);
+    values[29] = -_w27*_w32;
+    values[30] = _w17*_w31;
+    values[32] = -_w30*_z[4]*(_w3*_w3) + p[6]*_w11*_w3*_w33;
+    values[34] = -_w20*_w35 + p[6]*_w11*_w3*p[1]*(_w2*x[1] - _w1*x[0]);
+    values[35] = _w32*_w34;
+    values[36] = -_w17*_w35;
+    _g[0] = -_z[0];
+    _g[1] = _w7;
+    _g[2] = -_w23 - _w36*_w37;
+    _g[3] = -_w22*_z[3];
+    _g[4] = -_w37 - _w23*_w36;
+    _g[5] = -_w39 - _w36*_w40;
+    _g[6] = -_w25*_w26;
+    _g[7] = -_w40 - _w36*_w39;
+    _g[8] = -_w29 - _w36*_w41;
+    _g[9] = -_w28*_z[3];
+    _g[10] = -_w41 - _w29*_w36;
+    for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_SLIPPING_HAMILTON_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_slipping_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                               fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

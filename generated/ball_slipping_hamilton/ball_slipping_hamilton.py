@@ -8,7 +8,8 @@ states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t
 together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
 not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
 message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
-never an exception; a singular M raises numpy.linalg.LinAlgError.
+never an exception; a singular M raises numpy.linalg.LinAlgError. (to_dense, which makes
+matrices of the values of the sparse Jacobians jacobian_x, _u and _p, takes those values.)
 """
 
 import numpy
@@ -30,6 +31,28 @@ NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
+JAC_X_NNZ = 44  # entries of d(dx/dt)/dx, at rows JAC_X_ROWS and columns JAC_X_COLS
+JAC_X_ROWS = numpy.array([
+    0, 1, 2, 2, 2, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 6, 6, 8, 8, 8,
+    8, 8, 8, 8, 8, 8, 9, 9, 9, 9, 9, 9, 9, 9,
+], dtype=numpy.intp)
+JAC_X_COLS = numpy.array([
+    5, 6, 3, 7, 9, 8, 3, 7, 9, 0, 1, 2, 3, 5, 6, 7, 8, 9, 0, 1, 2, 3, 5, 6, 7, 8, 9, 0, 1, 2,
+    3, 5, 6, 7, 8, 9, 0, 1, 2, 3, 5, 6, 7, 9,
+], dtype=numpy.intp)
+JAC_U_NNZ = 0  # entries of d(dx/dt)/du, at rows JAC_U_ROWS and columns JAC_U_COLS
+JAC_U_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_U_COLS = numpy.array([], dtype=numpy.intp)
+JAC_P_NNZ = 37  # entries of d(dx/dt)/dp, at rows JAC_P_ROWS and columns JAC_P_COLS
+JAC_P_ROWS = numpy.array([
+    0, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8, 8,
+    8, 9, 9, 9, 9, 9, 9,
+], dtype=numpy.intp)
+JAC_P_COLS = numpy.array([
+    0, 0, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 5, 6, 7, 0, 1, 2, 5, 6,
+    7, 0, 1, 2, 5, 6, 7,
+], dtype=numpy.intp)
+
 
 
 _FLOAT = numpy.dtype(float)
@@ -391,3 +414,394 @@ def _outputs(t, x, p, u):
     y[..., 5] = _w7*(_w20 - (_p5*_p5)*((_x0*_x0) + (_x1*_x1))) + _w8*(_w10 - 2*_p5*_w17)
     y[..., 6] = _w11 + _x8*_z3 + _x7*_z2 + _x9*_z4 + _x5*_z0 + _x6*_z1
     return y
+
+
+def to_dense(values, rows, cols, columns):
+    """The matrices, shape (..., NX, columns), of sparse values of shape (..., nnz) whose entry
+    k sits at row rows[k] and column cols[k]: to_dense(jacobian_x(t, x), JAC_X_ROWS, JAC_X_COLS,
+    NX), and likewise with JAC_U_* and NU, JAC_P_* and NP."""
+    values = numpy.asarray(values)
+    dense = numpy.zeros(values.shape[:-1] + (NX, columns))
+    dense[..., rows, cols] = values
+    return dense
+
+
+def jacobian_x(t, x, p=None, u=None):
+    """d(dx/dt)/dx at each state: the values, shape (..., JAC_X_NNZ), of the entries at
+    rows JAC_X_ROWS and columns JAC_X_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_x, _JAC_X, *_arguments(t, x, p, u))
+
+
+def _jacobian_x(t, x, p, u, _z):
+    """d(dx/dt)/dx at the unknowns _z held fixed, and G = dF/dx - (dM/dx) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (7,))
+    _w0 = -_z1 + _p5*_x0
+    _w1 = -_w0
+    _w2 = numpy.sin(_x2)
+    _w3 = numpy.cos(_x2)
+    _w4 = numpy.sin(_x3)
+    _w5 = _w4*_z4
+    _w6 = _w2*_z3 - _w3*_w5
+    _w7 = _z0 + _p5*_x1
+    _w8 = (_w1*_w1) + (_w7*_w7) + (_p7*_p7)
+    _w9 = _p6*_p5/_w8**1.5
+    _w10 = _w9*(_w7 + _w6*_p1)
+    _w11 = 1/numpy.sqrt(_w8)
+    _w12 = _p6*_w11
+    _w13 = _p5*_w12
+    _w14 = -_w13
+    _w15 = _p1*(_w2*_w5 + _w3*_z3)
+    _w16 = numpy.cos(_x3)
+    _w17 = _w12*_p1
+    _w18 = _w16*_w17*_z4
+    _w19 = _w9*(-_w0 - _w15)
+    _w20 = _w13*_p1
+    _w21 = _w2*_w7
+    _w22 = _w1*_w3
+    _w23 = _w9*_p1
+    _w24 = _w23*(_w21 - _w22 + _p1*_z3)
+    _w25 = _w2*_w20
+    _w26 = _w1*_w2 + _w3*_w7
+    _w27 = (_p1*_p1)
+    _w28 = _p0*_p2
+    _w29 = _w27*_w28*_z2
+    _w30 = _w26 - _w5*_p1
+    _w31 = _w23*_w30*_w4
+    _w32 = _w27*_w5
+    values[..., 9] = -_w1*_w10
+    values[..., 10] = _w14 + _w10*_w7
+    values[..., 11] = -_w12*_w15
+    values[..., 12] = _w18*_w3
+    values[..., 18] = -_w14 - _w1*_w19
+    values[..., 19] = _w19*_w7
+    values[..., 20] = -_w17*_w6
+    values[..., 21] = _w18*_w2
+    values[..., 27] = -_w1*_w24 - _w20*_w3
+    values[..., 28] = -_w25 + _w24*_w7
+    values[..., 29] = -_w17*_w26
+    values[..., 30] = -_w16*_w29*_z4
+    values[..., 36] = _w1*_w31 - _w25*_w4
+    values[..., 37] = -_w31*_w7 + _p6*_p5*_w11*_w3*_w4*_p1
+    values[..., 38] = _w17*_w4*(_w22 - _w21)
+    values[..., 39] = -_w12*_w16*_w32 + _p6*_w11*_w16*_w30*_p1
+    g[..., 0] = _w28*_w32
+    g[..., 1] = _w29*_w4
+    g[..., 2] = 1
+    g[..., 3] = 1
+    g[..., 4] = 1
+    g[..., 5] = 1
+    g[..., 6] = 1
+    return values, g
+
+
+def jacobian_u(t, x, p=None, u=None):
+    """d(dx/dt)/du at each state: the values, shape (..., JAC_U_NNZ), of the entries at
+    rows JAC_U_ROWS and columns JAC_U_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))
+
+
+def jacobian_p(t, x, p=None, u=None):
+    """d(dx/dt)/dp at each state: the values, shape (..., JAC_P_NNZ), of the entries at
+    rows JAC_P_ROWS and columns JAC_P_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_p, _JAC_P, *_arguments(t, x, p, u))
+
+
+def _jacobian_p(t, x, p, u, _z):
+    """d(dx/dt)/dp at the unknowns _z held fixed, and G = dF/dp - (dM/dp) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (11,))
+    _w0 = numpy.sin(_p4)
+    _w1 = numpy.sin(_x2)
+    _w2 = numpy.cos(_x2)
+    _w3 = numpy.sin(_x3)
+    _w4 = _w3*_z4
+    _w5 = _w1*_z3 - _w2*_w4
+    _w6 = _z0 + _p5*_x1
+    _w7 = -_z1
+    _w8 = _w7 + _p5*_x0
+    _w9 = -_w8
+    _w10 = (_w6*_w6) + (_w9*_w9) + (_p7*_p7)
+    _w11 = 1/numpy.sqrt(_w10)
+    _w12 = _p6*_w11
+    _w13 = -2*_w9*_x0 + 2*_w6*_x1
+    _w14 = _w6 + _w5*_p1
+    _w15 = _w10**(-1.5)
+    _w16 = _p6*_w15
+    _w17 = _w16*_p7
+    _w18 = _w1*_w4 + _w2*_z3
+    _w19 = -_w8 - _w18*_p1
+    _w20 = 0.5*_w13*_w16
+    _w21 = (_p1*_p1)
+    _w22 = _w21*_p2
+    _w23 = _w22*_z2
+    _w24 = _w4*_p1
+    _w25 = 2*_p0*_p2
+    _w26 = _p1*_z3
+    _w27 = _w26 + _w1*_w6 - _w2*_w9
+    _w28 = _w21*_p0
+    _w29 = _w28*_z2
+    _w30 = _w12*_p1
+    _w31 = _w27*_p1
+    _w32 = _w11*_p1
+    _w33 = -_w24 + _w1*_w9 + _w2*_w6
+    _w34 = _w3*_w33
+    _w35 = _w34*_p1
+    _w36 = numpy.cos(_x3)
+    _w37 = _w22*_z4
+    _w38 = _w25*_p1
+    _w39 = _w38*_z2
+    _w40 = _w38*_z4
+    _w41 = _w28*_z4
+    values[..., 11] = -_w0*_p3
+    values[..., 12] = -_w12*_w5
+    values[..., 14] = -_w0*_p0
+    values[..., 15] = -_p3*_p0*numpy.cos(_p4)
+    values[..., 16] = -_w12*_x1 + 0.5*_p6*_w13*_w14*_w15
+    values[..., 17] = -_w11*_w14
+    values[..., 18] = _w14*_w17
+    values[..., 20] = _w12*_w18
+    values[..., 22] = _w12*_x0 + _w19*_w20
+    values[..., 23] = -_w11*_w19
+    values[..., 24] = _w17*_w19
+    values[..., 25] = -_w23*_w4
+    values[..., 26] = -_w12*_w26 - _w12*_w27 - _w24*_w25*_z2
+    values[..., 27] = -_w29*_w4
+    values[..., 28] = _w20*_w31 - _w30*(_w1*_x1 + _w2*_x0)
+    values[..., 29] = -_w27*_w32
+    values[..., 30] = _w17*_w31
+    values[..., 32] = -_w30*_z4*(_w3*_w3) + _p6*_w11*_w3*_w33
+    values[..., 34] = -_w20*_w35 + _p6*_w11*_w3*_p1*(_w2*_x1 - _w1*_x0)
+    values[..., 35] = _w32*_w34
+    values[..., 36] = -_w17*_w35
+    g[..., 0] = -_z0
+    g[..., 1] = _w7
+    g[..., 2] = -_w23 - _w36*_w37
+    g[..., 3] = -_w22*_z3
+    g[..., 4] = -_w37 - _w23*_w36
+    g[..., 5] = -_w39 - _w36*_w40
+    g[..., 6] = -_w25*_w26
+    g[..., 7] = -_w40 - _w36*_w39
+    g[..., 8] = -_w29 - _w36*_w41
+    g[..., 9] = -_w28*_z3
+    g[..., 10] = -_w41 - _w29*_w36
+    return values, g
+
+
+def _index(values):
+    """An array of indices, for the tables below."""
+    return numpy.array(values, dtype=numpy.intp)
+
+
+# M's connected blocks, grouped by size, the first stage's first: (stage, size, count, the
+# cells of M's upper triangle that fill them, their places in the count blocks of size²).
+_JAC_BLOCKS = (
+    (0, 1, 3, _index([0, 1, 4]), _index([0, 1, 2])),
+    (0, 2, 1, _index([2, 3, 3, 5]), _index([0, 1, 2, 3])),
+)
+
+# The tables of each Jacobian: for each group of _JAC_BLOCKS, the width of its right-hand
+# sides, where entries of G go in them (g_from, g_to) and where Y's entries come from
+# (y_from, y_to); then the products dF/dz Y that G gains (the second stage of a two-stage
+# form) and d(dx/dt)/dz Y that the values gain, as (to, start, left, right) of _add_products;
+# and the number of entries of Y.
+_JAC_X = (
+    (
+        (1, _index([2, 3, 5]), _index([0, 1, 2]), _index([0, 1, 2]), _index([0, 1, 5])),
+        (3, _index([0, 1, 4, 6]), _index([0, 3, 1, 5]), _index([0, 1, 2, 3, 4, 5]), _index([2, 3, 4, 6, 7, 8])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 13, 14, 15, 16, 17, 21, 22, 23, 24, 25, 26, 30, 31, 32,
+        33, 34, 35, 39, 40, 41, 42, 43]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 23, 24,
+        25, 27, 28, 30, 31, 32, 33, 34]), _index([0, 1, 2, 2, 2, 3, 4, 4, 4, 8, 5, 6, 8, 7, 8, 12, 9, 10, 12, 11, 12, 15, 17, 13, 14, 15,
+        17, 16, 15, 17, 20, 18, 19, 20, 20]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 6, 0, 1, 7, 5, 8, 6, 0, 1, 7, 5, 8, 2, 6, 0, 1, 3, 7, 5, 4,
+        8, 6, 0, 1, 7, 8])),
+    9,
+)
+
+_JAC_P = (
+    (
+        (3, _index([0, 1, 3, 6, 9]), _index([0, 3, 6, 7, 8]), _index([0, 3, 6, 7, 8]), _index([0, 1, 5, 6, 7])),
+        (3, _index([2, 4, 5, 7, 8, 10]), _index([0, 3, 1, 4, 2, 5]), _index([0, 1, 2, 3, 4, 5]), _index([2, 3, 4, 8, 9, 10])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 19, 20, 21, 25, 26, 27, 31, 32, 33]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 17, 19, 23, 25, 27, 32, 35, 38, 41, 42]), _index([0, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5, 6, 7, 8, 7, 8, 7, 8, 9, 10, 11, 12, 11, 12, 11, 12,
+        13, 14, 15, 16, 17, 15, 16, 17, 15, 16, 17, 18, 19, 20, 20, 20]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 0, 1, 5, 8, 6, 9, 7, 10, 0, 1, 5, 8, 6, 9, 7, 10, 0,
+        1, 2, 5, 8, 3, 6, 9, 4, 7, 10, 0, 1, 8, 9, 10])),
+    11,
+)
+
+
+def _jacobian(parts, tables, t, x, p, u):
+    """The values of one Jacobian, shape (..., nnz). parts() gives d(dx/dt)/dw at fixed z and
+    G = dF/dw - (dM/dw) z; M Y = G is solved block by block of M (for the second stage of a
+    two-stage form, after G has gained dF/dz times the Y of the first), and the values gain
+    d(dx/dt)/dz Y. A state without a finite z gets NaN values. tables: see _JAC_X."""
+    solves, coupling, rates, ny = tables
+    z = _solve(t, x, p, u)[1]
+    m, rz, fz = _jacobian_common(t, x, p, u, z)
+    values, g = parts(t, x, p, u, z)
+    batch = values.shape[:-1]
+    y = numpy.zeros(batch + (ny,))
+    stage = 0
+    for (block_stage, size, count, m_from, m_to), (width, g_from, g_to, y_from, y_to) in zip(
+        _JAC_BLOCKS, solves
+    ):
+        if block_stage != stage:
+            stage = block_stage
+            _add_products(g, fz, y, coupling)
+        if not width:
+            continue
+        a = numpy.zeros(batch + (count * size * size,))
+        a[..., m_to] = m[..., m_from]
+        a = a.reshape(batch + (count, size, size))
+        b = numpy.zeros(batch + (count * size * width,))
+        b[..., g_to] = g[..., g_from]
+        b = b.reshape(batch + (count, size, width))
+        solved = b / a if size == 1 else _linsolve(a, b)
+        y[..., y_to] = solved.reshape(batch + (count * size * width,))[..., y_from]
+    _add_products(values, rz, y, rates)
+    unsolved = ~numpy.isfinite(z).all(axis=-1)  # NaN or Inf in z (or M): the C header returns 1
+    if unsolved.any():
+        values[unsolved] = numpy.nan
+    return values
+
+
+def _add_products(target, left, y, table):
+    """target[..., to] += the sums of left[..., l] * y[..., r] over the runs that begin at start,
+    for (to, start, l, r) = table."""
+    to, start, l, r = table
+    if len(to):
+        target[..., to] += numpy.add.reduceat(left[..., l] * y[..., r], start, axis=-1)
+
+
+def _jacobian_common(t, x, p, u, _z):
+    """M's upper triangle (row by row), d(dx/dt)/dz and dF/dz, at the solved z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    m = numpy.empty(x.shape[:-1] + (6,))
+    rz = numpy.empty(x.shape[:-1] + (21,))
+    fz = numpy.empty(x.shape[:-1] + (0,))
+    _w0 = (_p1*_p1)
+    _w1 = _w0*_p0*_p2
+    _w2 = _z0 + _p5*_x1
+    _w3 = -_z1 + _p5*_x0
+    _w4 = -_w3
+    _w5 = (_w2*_w2) + (_w4*_w4) + (_p7*_p7)
+    _w6 = 1/numpy.sqrt(_w5)
+    _w7 = _p6*_w6
+    _w8 = -_w7
+    _w9 = numpy.sin(_x2)
+    _w10 = numpy.cos(_x2)
+    _w11 = numpy.sin(_x3)
+    _w12 = _w11*_z4
+    _w13 = _p6/_w5**1.5
+    _w14 = _w13*(_w2 + _p1*(_w9*_z3 - _w10*_w12))
+    _w15 = _w7*_p1
+    _w16 = _w15*_w9
+    _w17 = -_w16
+    _w18 = _w10*_w15
+    _w19 = _w13*(-_w3 - _p1*(_w10*_z3 + _w12*_w9))
+    _w20 = _w13*_p1
+    _w21 = _w20*(_w2*_w9 + _p1*_z3 - _w10*_w4)
+    _w22 = _w0*_w7
+    _w23 = _w11*_w20*(_w10*_w2 + _w4*_w9 - _w12*_p1)
+    m[..., 0] = _p0
+    m[..., 1] = _p0
+    m[..., 2] = _w1
+    m[..., 3] = _w1*numpy.cos(_x3)
+    m[..., 4] = _w1
+    m[..., 5] = _w1
+    rz[..., 0] = 1
+    rz[..., 1] = 1
+    rz[..., 2] = 1
+    rz[..., 3] = 1
+    rz[..., 4] = 1
+    rz[..., 5] = _w8 + _w14*_w2
+    rz[..., 6] = _w14*_w4
+    rz[..., 7] = _w17
+    rz[..., 8] = _w11*_w18
+    rz[..., 9] = _w19*_w2
+    rz[..., 10] = _w8 + _w19*_w4
+    rz[..., 11] = _w18
+    rz[..., 12] = _w11*_w16
+    rz[..., 13] = _w17 + _w2*_w21
+    rz[..., 14] = _w18 + _w21*_w4
+    rz[..., 15] = -_w1*_w12
+    rz[..., 16] = -_w22
+    rz[..., 17] = -_w1*_w11*_z2
+    rz[..., 18] = -_w2*_w23 + _p6*_w10*_w11*_w6*_p1
+    rz[..., 19] = -_w23*_w4 + _p6*_w11*_w6*_w9*_p1
+    rz[..., 20] = -_w22*(_w11*_w11)
+    return m, rz, fz

@@ -384,6 +384,363 @@ BALL_TURNTABLE_API int ball_turntable_outputs(double t, const double *x, const d
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: BALL_TURNTABLE_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define BALL_TURNTABLE_JAC_X_NNZ 40
+#define BALL_TURNTABLE_JAC_U_NNZ 0
+#define BALL_TURNTABLE_JAC_P_NNZ 30
+
+/* Pattern of d(dx/dt)/dx: rows[BALL_TURNTABLE_JAC_X_NNZ], cols[BALL_TURNTABLE_JAC_X_NNZ], row_start[BALL_TURNTABLE_NX + 1]. */
+static const int ball_turntable_jac_x_rows[BALL_TURNTABLE_JAC_X_NNZ] = {
+    0, 1, 2, 3, 4, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 7, 8, 8, 8, 8,
+    8, 8, 8, 9, 9, 9, 9, 9, 9, 9
+};
+static const int ball_turntable_jac_x_cols[BALL_TURNTABLE_JAC_X_NNZ] = {
+    5, 6, 7, 8, 9, 2, 3, 5, 6, 7, 8, 9, 2, 3, 5, 6, 7, 8, 9, 2, 3, 5, 6, 7, 8, 9, 2, 3, 5, 6,
+    7, 8, 9, 2, 3, 5, 6, 7, 8, 9
+};
+static const int ball_turntable_jac_x_row_start[BALL_TURNTABLE_NX + 1] = {
+    0, 1, 2, 3, 4, 5, 12, 19, 26, 33, 40
+};
+
+/* Pattern of d(dx/dt)/du: rows[BALL_TURNTABLE_JAC_U_NNZ], cols[BALL_TURNTABLE_JAC_U_NNZ], row_start[BALL_TURNTABLE_NX + 1]. */
+static const int ball_turntable_jac_u_rows[1] = {
+    0
+};
+static const int ball_turntable_jac_u_cols[1] = {
+    0
+};
+static const int ball_turntable_jac_u_row_start[BALL_TURNTABLE_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[BALL_TURNTABLE_JAC_P_NNZ], cols[BALL_TURNTABLE_JAC_P_NNZ], row_start[BALL_TURNTABLE_NX + 1]. */
+static const int ball_turntable_jac_p_rows[BALL_TURNTABLE_JAC_P_NNZ] = {
+    5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8, 8, 9, 9, 9, 9, 9, 9
+};
+static const int ball_turntable_jac_p_cols[BALL_TURNTABLE_JAC_P_NNZ] = {
+    0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5
+};
+static const int ball_turntable_jac_p_row_start[BALL_TURNTABLE_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 6, 12, 18, 24, 30
+};
+
+/* What the Jacobians share at one state: z[BALL_TURNTABLE_NZ] of M z = F (by ball_turntable_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[BALL_TURNTABLE_MASS_SIZE] and D in
+ * _d[BALL_TURNTABLE_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[BALL_TURNTABLE_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[5]) at that z. Returns 0, or 1 if M is singular at x. */
+BALL_TURNTABLE_API int ball_turntable_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                      double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[BALL_TURNTABLE_NX];
+    int i, j;
+    if (ball_turntable_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ; ++i) _mat[i] = 0.0;
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
+    const double _w1 = p[1]*sin(x[2]);
+    const double _w2 = p[1]*cos(x[2]);
+    const double _w3 = sin(x[3]);
+    _mat[0] = p[0];
+    _mat[5] = 1;
+    _mat[8] = p[0];
+    _mat[13] = 1;
+    _mat[16] = _w0;
+    _mat[18] = _w0*cos(x[3]);
+    _mat[24] = _w0;
+    _mat[26] = _w1;
+    _mat[27] = -_w2;
+    _mat[32] = _w0;
+    _mat[33] = -_w2*_w3;
+    _mat[34] = -_w1*_w3;
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    rz[3] = 1;
+    rz[4] = 1;
+    for (i = 0; i < BALL_TURNTABLE_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_NZ + j] = _mat[j * BALL_TURNTABLE_NZ + i];
+    *ldl = 0;
+    {
+        double _w[BALL_TURNTABLE_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[8];
+            _d[2] = _mat[16];
+            _d[3] = _mat[24];
+            _d[4] = _mat[32];
+            _d[5] = _mat[40];
+            _d[6] = _mat[48];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[0];
+            _w[5] = _mat[35]; _mat[35] *= _r;
+            _d[5] -= _mat[35] * _w[5];
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[1];
+            _w[6] = _mat[43]; _mat[43] *= _r;
+            _d[6] -= _mat[43] * _w[6];
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[2];
+            _w[4] = _mat[30]; _mat[30] *= _r;
+            _d[4] -= _mat[30] * _w[4];
+            if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[3];
+            _w[5] = _mat[38]; _mat[38] *= _r;
+            _w[6] = _mat[45]; _mat[45] *= _r;
+            _d[5] -= _mat[38] * _w[5];
+            _mat[47] -= _mat[45] * _w[5];
+            _d[6] -= _mat[45] * _w[6];
+            if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[4];
+            _w[5] = _mat[39]; _mat[39] *= _r;
+            _w[6] = _mat[46]; _mat[46] *= _r;
+            _d[5] -= _mat[39] * _w[5];
+            _mat[47] -= _mat[46] * _w[5];
+            _d[6] -= _mat[46] * _w[6];
+            if (!(_d[5] < 0.0 && _d[5] > -1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[5];
+            _w[6] = _mat[47]; _mat[47] *= _r;
+            _d[6] -= _mat[47] * _w[6];
+            if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < BALL_TURNTABLE_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_NZ + j] = _mat[j * BALL_TURNTABLE_NZ + i];
+    }
+    return ball_turntable_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * ball_turntable_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+BALL_TURNTABLE_API void ball_turntable_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                       const double *rz, double *b, int count, const int *pos, const int *row,
+                                                       double *values)
+{
+    static const int rz_start[BALL_TURNTABLE_NX + 1] = {
+        0, 0, 0, 0, 0, 0, 1, 2, 3, 4, 5
+    };
+    static const int rz_cols[5] = {
+        0, 1, 2, 3, 4
+    };
+    int e, k;
+    if (ldl) {
+        b[5] -= _mat[35] * b[0];
+        b[6] -= _mat[43] * b[1];
+        b[4] -= _mat[30] * b[2];
+        b[5] -= _mat[38] * b[3];
+        b[6] -= _mat[45] * b[3];
+        b[5] -= _mat[39] * b[4];
+        b[6] -= _mat[46] * b[4];
+        b[6] -= _mat[47] * b[5];
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[2] /= _d[2];
+        b[3] /= _d[3];
+        b[4] /= _d[4];
+        b[5] /= _d[5];
+        b[6] /= _d[6];
+        b[5] = b[5] - _mat[47] * b[6];
+        b[4] = b[4] - _mat[39] * b[5] - _mat[46] * b[6];
+        b[3] = b[3] - _mat[38] * b[5] - _mat[45] * b[6];
+        b[2] = b[2] - _mat[30] * b[4];
+        b[1] = b[1] - _mat[43] * b[6];
+        b[0] = b[0] - _mat[35] * b[5];
+    } else {
+        ball_turntable_lu_solve(_mat, piv, b);
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[BALL_TURNTABLE_JAC_X_NNZ], the entries at rows
+ * ball_turntable_jac_x_rows and columns ball_turntable_jac_x_cols (121
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_TURNTABLE_API int ball_turntable_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_TURNTABLE_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 0, 4, 9, 9, 10, 11, 15, 19, 23
+    };
+    static const int g_rows[23] = {
+        3, 4, 5, 6, 2, 3, 4, 5, 6, 6, 5, 3, 4, 5, 6, 2, 4, 5, 6, 2, 3, 5, 6
+    };
+    static const int fed_start[BALL_TURNTABLE_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 0, 5, 10, 10, 15, 20, 25, 30, 35
+    };
+    static const int fed_pos[35] = {
+        5, 12, 19, 26, 33, 6, 13, 20, 27, 34, 7, 14, 21, 28, 35, 8, 15, 22, 29, 36, 9, 16, 23,
+        30, 37, 10, 17, 24, 31, 38, 11, 18, 25, 32, 39
+    };
+    static const int fed_rows[35] = {
+        5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8,
+        9, 5, 6, 7, 8, 9
+    };
+    double _z[BALL_TURNTABLE_NZ], _d[BALL_TURNTABLE_NZ], _b[BALL_TURNTABLE_NZ], _g[23], _rz[5];
+    double _mat[BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ];
+    int _piv[BALL_TURNTABLE_NZ], _ldl, i;
+    int j, e;
+    if (ball_turntable_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_TURNTABLE_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = cos(x[2]);
+    const double _w1 = _w0*p[1];
+    const double _w2 = _w1*_z[5];
+    const double _w3 = sin(x[2]);
+    const double _w4 = _w3*p[1];
+    const double _w5 = _w4*_z[6];
+    const double _w6 = sin(x[3]);
+    const double _w7 = _w4*_w6;
+    const double _w8 = _w4*x[8];
+    const double _w9 = cos(x[3]);
+    const double _w10 = _w9*x[9];
+    const double _w11 = _w1*x[7];
+    const double _w12 = _w11*_w6;
+    const double _w13 = _w1*x[8];
+    const double _w14 = _w4*x[7];
+    const double _w15 = _w14*_w6;
+    const double _w16 = p[0]*p[2]*(p[1]*p[1]);
+    const double _w17 = _w16*_w6;
+    const double _w18 = _w10*_w16;
+    const double _w19 = _w6*x[9];
+    const double _w20 = _w17*x[9];
+    const double _w21 = _w17*x[8];
+    const double _w22 = _w17*x[7];
+    values[0] = 1;
+    values[1] = 1;
+    values[2] = 1;
+    values[3] = 1;
+    values[4] = 1;
+    _g[0] = -_w2 - _w5;
+    _g[1] = -_w7*_z[5] + _w0*_w6*p[1]*_z[6];
+    _g[2] = -_w1*_z[3] - _w10*_w8 - _w12*x[9] - _w7*_z[4] + _w3*p[1]*x[8]*x[7];
+    _g[3] = -_w13*x[7] - _w15*x[9] - _w4*_z[3] + _w0*_w6*p[1]*_z[4] + _w0*_w9*p[1]*x[8]*x[9];
+    _g[4] = _w17*_z[4] + _w18*x[8];
+    _g[5] = -_w18*x[7];
+    _g[6] = _w17*_z[2] + _w2*_w9 + _w5*_w9 + _w16*_w9*x[8]*x[7];
+    _g[7] = -_w10*_w14 - _w13*_w19 + _w0*_w9*p[1]*_z[4];
+    _g[8] = _w10*_w11 - _w19*_w8 + _w4*_w9*_z[4];
+    _g[9] = p[5];
+    _g[10] = -p[5];
+    _g[11] = -_w20;
+    _g[12] = _w21;
+    _g[13] = -_w13 - _w7*x[9];
+    _g[14] = -_w8 + _w0*_w6*p[1]*x[9];
+    _g[15] = _w20;
+    _g[16] = _w22;
+    _g[17] = -_w11 + _w0*_w9*p[1]*x[9];
+    _g[18] = -_w14 + _w3*_w9*p[1]*x[9];
+    _g[19] = _w21;
+    _g[20] = -_w22;
+    _g[21] = -_w15 + _w13*_w9;
+    _g[22] = _w12 + _w8*_w9;
+    for (i = 0; i < BALL_TURNTABLE_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_TURNTABLE_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_turntable_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                       fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_TURNTABLE_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[BALL_TURNTABLE_JAC_U_NNZ], the entries at rows
+ * ball_turntable_jac_u_rows and columns ball_turntable_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+BALL_TURNTABLE_API int ball_turntable_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[BALL_TURNTABLE_JAC_P_NNZ], the entries at rows
+ * ball_turntable_jac_p_rows and columns ball_turntable_jac_p_cols (133
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_TURNTABLE_API int ball_turntable_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_TURNTABLE_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 5, 10, 13, 14, 15, 17
+    };
+    static const int g_rows[17] = {
+        0, 1, 2, 3, 4, 2, 3, 4, 5, 6, 2, 3, 4, 0, 0, 5, 6
+    };
+    static const int fed_start[BALL_TURNTABLE_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 5, 10, 15, 20, 25, 30
+    };
+    static const int fed_pos[30] = {
+        0, 6, 12, 18, 24, 1, 7, 13, 19, 25, 2, 8, 14, 20, 26, 3, 9, 15, 21, 27, 4, 10, 16, 22,
+        28, 5, 11, 17, 23, 29
+    };
+    static const int fed_rows[30] = {
+        5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8, 9, 5, 6, 7, 8,
+        9
+    };
+    double _z[BALL_TURNTABLE_NZ], _d[BALL_TURNTABLE_NZ], _b[BALL_TURNTABLE_NZ], _g[17], _rz[5];
+    double _mat[BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ];
+    int _piv[BALL_TURNTABLE_NZ], _ldl, i;
+    int j, e;
+    if (ball_turntable_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_TURNTABLE_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(p[4]);
+    const double _w1 = (p[1]*p[1]);
+    const double _w2 = _w1*p[2];
+    const double _w3 = _w2*_z[2];
+    const double _w4 = cos(x[3]);
+    const double _w5 = _w2*_z[4];
+    const double _w6 = sin(x[3]);
+    const double _w7 = x[7]*x[9];
+    const double _w8 = 2*p[1]*p[0]*p[2];
+    const double _w9 = _w8*_z[2];
+    const double _w10 = _w8*_z[4];
+    const double _w11 = sin(x[2]);
+    const double _w12 = cos(x[2]);
+    const double _w13 = _w6*_w8;
+    const double _w14 = _w12*_w6;
+    const double _w15 = _w11*_w6;
+    const double _w16 = x[8]*x[7];
+    const double _w17 = _w1*p[0];
+    const double _w18 = _w17*_z[2];
+    const double _w19 = _w17*_z[4];
+    _g[0] = -_z[0] - _w0*p[3];
+    _g[1] = -_z[1];
+    _g[2] = -_w3 - _w4*_w5 + _w1*_w6*p[2]*x[8]*x[9];
+    _g[3] = -_w2*_z[3] - _w2*_w6*_w7;
+    _g[4] = -_w5 - _w3*_w4 + _w1*_w6*p[2]*x[8]*x[7];
+    _g[5] = -_w9 - _w10*_w4 + 2*_w6*p[1]*p[0]*p[2]*x[8]*x[9];
+    _g[6] = _w12*_z[6] - _w11*_z[5] - _w13*_w7 - _w8*_z[3];
+    _g[7] = -_w10 + _w13*_w16 + _w14*_z[5] + _w15*_z[6] - _w4*_w9;
+    _g[8] = -_w11*_z[3] - _w12*_w16 - _w15*_w7 + _w12*_w6*_z[4] + _w12*_w4*x[8]*x[9];
+    _g[9] = _w12*_z[3] + _w14*_w7 + _w15*_z[4] - _w11*_w16 + _w11*_w4*x[8]*x[9];
+    _g[10] = -_w18 - _w19*_w4 + _w1*_w6*p[0]*x[8]*x[9];
+    _g[11] = -_w17*_z[3] - _w17*_w6*_w7;
+    _g[12] = -_w19 - _w18*_w4 + _w1*_w6*p[0]*x[8]*x[7];
+    _g[13] = -_w0*p[0];
+    _g[14] = -p[3]*p[0]*cos(p[4]);
+    _g[15] = -x[6];
+    _g[16] = x[5];
+    for (i = 0; i < BALL_TURNTABLE_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_TURNTABLE_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_turntable_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                       fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_TURNTABLE_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -455,6 +455,469 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_outputs(double t, const 
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: BALL_TURNTABLE_HAMILTON_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define BALL_TURNTABLE_HAMILTON_JAC_X_NNZ 37
+#define BALL_TURNTABLE_HAMILTON_JAC_U_NNZ 0
+#define BALL_TURNTABLE_HAMILTON_JAC_P_NNZ 35
+
+/* Pattern of d(dx/dt)/dx: rows[BALL_TURNTABLE_HAMILTON_JAC_X_NNZ], cols[BALL_TURNTABLE_HAMILTON_JAC_X_NNZ], row_start[BALL_TURNTABLE_HAMILTON_NX + 1]. */
+static const int ball_turntable_hamilton_jac_x_rows[BALL_TURNTABLE_HAMILTON_JAC_X_NNZ] = {
+    0, 1, 2, 2, 2, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8, 8, 8, 8,
+    9, 9, 9, 9, 9, 9, 9
+};
+static const int ball_turntable_hamilton_jac_x_cols[BALL_TURNTABLE_HAMILTON_JAC_X_NNZ] = {
+    5, 6, 3, 7, 9, 8, 3, 7, 9, 2, 3, 5, 6, 7, 8, 9, 2, 3, 5, 6, 7, 8, 9, 2, 3, 5, 6, 7, 8, 9,
+    2, 3, 5, 6, 7, 8, 9
+};
+static const int ball_turntable_hamilton_jac_x_row_start[BALL_TURNTABLE_HAMILTON_NX + 1] = {
+    0, 1, 2, 5, 6, 9, 16, 23, 23, 30, 37
+};
+
+/* Pattern of d(dx/dt)/du: rows[BALL_TURNTABLE_HAMILTON_JAC_U_NNZ], cols[BALL_TURNTABLE_HAMILTON_JAC_U_NNZ], row_start[BALL_TURNTABLE_HAMILTON_NX + 1]. */
+static const int ball_turntable_hamilton_jac_u_rows[1] = {
+    0
+};
+static const int ball_turntable_hamilton_jac_u_cols[1] = {
+    0
+};
+static const int ball_turntable_hamilton_jac_u_row_start[BALL_TURNTABLE_HAMILTON_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[BALL_TURNTABLE_HAMILTON_JAC_P_NNZ], cols[BALL_TURNTABLE_HAMILTON_JAC_P_NNZ], row_start[BALL_TURNTABLE_HAMILTON_NX + 1]. */
+static const int ball_turntable_hamilton_jac_p_rows[BALL_TURNTABLE_HAMILTON_JAC_P_NNZ] = {
+    0, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8, 8, 8, 9,
+    9, 9, 9, 9, 9
+};
+static const int ball_turntable_hamilton_jac_p_cols[BALL_TURNTABLE_HAMILTON_JAC_P_NNZ] = {
+    0, 0, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5, 0,
+    1, 2, 3, 4, 5
+};
+static const int ball_turntable_hamilton_jac_p_row_start[BALL_TURNTABLE_HAMILTON_NX + 1] = {
+    0, 1, 2, 5, 8, 11, 17, 23, 23, 29, 35
+};
+
+/* What the Jacobians share at one state: z[BALL_TURNTABLE_HAMILTON_NZ] of M z = F (by ball_turntable_hamilton_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[BALL_TURNTABLE_HAMILTON_MASS_SIZE] and D in
+ * _d[BALL_TURNTABLE_HAMILTON_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[BALL_TURNTABLE_HAMILTON_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[13]) and of dF/dz (fz[14], the second block's forcing
+ * by the unknowns of the first) at that z. Returns 0, or 1 if M is singular at x. */
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                                        double *_mat, int *piv, int *ldl, double *_d, double *rz, double *fz)
+{
+    double _dx[BALL_TURNTABLE_HAMILTON_NX];
+    int i, j;
+    if (ball_turntable_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ; ++i) _mat[i] = 0.0;
+    const double _w0 = p[0]*p[2]*(p[1]*p[1]);
+    const double _w1 = cos(x[3]);
+    const double _w2 = _w0*_w1;
+    const double _w3 = sin(x[2]);
+    const double _w4 = _w3*p[1];
+    const double _w5 = cos(x[2]);
+    const double _w6 = _w5*p[1];
+    const double _w7 = sin(x[3]);
+    const double _w8 = _w6*_w7;
+    const double _w9 = _w4*_w7;
+    const double _w10 = _w0*_w7;
+    const double _w11 = _w10*z[4];
+    const double _w12 = -_w11;
+    const double _w13 = _w10*z[2];
+    const double _w14 = -_w13;
+    const double _w15 = _w10*z[3];
+    const double _w16 = _w6*z[3];
+    const double _w17 = _w4*z[3];
+    _mat[0] = p[0];
+    _mat[13] = p[0];
+    _mat[26] = _w0;
+    _mat[28] = _w2;
+    _mat[39] = _w0;
+    _mat[52] = _w0;
+    _mat[65] = p[0];
+    _mat[70] = 1;
+    _mat[78] = p[0];
+    _mat[83] = 1;
+    _mat[91] = _w0;
+    _mat[93] = _w2;
+    _mat[104] = _w0;
+    _mat[106] = _w4;
+    _mat[107] = -_w6;
+    _mat[117] = _w0;
+    _mat[118] = -_w8;
+    _mat[119] = -_w9;
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    rz[3] = 1;
+    rz[4] = 1;
+    rz[5] = -1;
+    rz[6] = -1;
+    rz[7] = _w12;
+    rz[8] = _w14;
+    rz[9] = -_w4;
+    rz[10] = _w6;
+    rz[11] = _w8;
+    rz[12] = _w9;
+    fz[0] = _w11;
+    fz[1] = _w15;
+    fz[2] = _w12;
+    fz[3] = _w14;
+    fz[4] = _w15;
+    fz[5] = _w13;
+    fz[6] = -p[5];
+    fz[7] = -_w16 - _w9*z[4];
+    fz[8] = -_w6*z[2] + _w1*_w5*p[1]*z[4];
+    fz[9] = _w1*_w16 - _w9*z[2];
+    fz[10] = p[5];
+    fz[11] = -_w17 + _w5*_w7*p[1]*z[4];
+    fz[12] = -_w4*z[2] + _w1*_w3*p[1]*z[4];
+    fz[13] = _w1*_w17 + _w8*z[2];
+    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _mat[j * BALL_TURNTABLE_HAMILTON_NZ + i];
+    *ldl = 0;
+    {
+        double _w[BALL_TURNTABLE_HAMILTON_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[13];
+            _d[2] = _mat[26];
+            _d[3] = _mat[39];
+            _d[4] = _mat[52];
+            _d[5] = _mat[65];
+            _d[6] = _mat[78];
+            _d[7] = _mat[91];
+            _d[8] = _mat[104];
+            _d[9] = _mat[117];
+            _d[10] = _mat[130];
+            _d[11] = _mat[143];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[2];
+            _w[4] = _mat[50]; _mat[50] *= _r;
+            _d[4] -= _mat[50] * _w[4];
+            if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[5];
+            _w[10] = _mat[125]; _mat[125] *= _r;
+            _d[10] -= _mat[125] * _w[10];
+            if (!(_d[6] > 0.0 && _d[6] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[6];
+            _w[11] = _mat[138]; _mat[138] *= _r;
+            _d[11] -= _mat[138] * _w[11];
+            if (!(_d[7] > 0.0 && _d[7] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[7];
+            _w[9] = _mat[115]; _mat[115] *= _r;
+            _d[9] -= _mat[115] * _w[9];
+            if (!(_d[8] > 0.0 && _d[8] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[8];
+            _w[10] = _mat[128]; _mat[128] *= _r;
+            _w[11] = _mat[140]; _mat[140] *= _r;
+            _d[10] -= _mat[128] * _w[10];
+            _mat[142] -= _mat[140] * _w[10];
+            _d[11] -= _mat[140] * _w[11];
+            if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[9];
+            _w[10] = _mat[129]; _mat[129] *= _r;
+            _w[11] = _mat[141]; _mat[141] *= _r;
+            _d[10] -= _mat[129] * _w[10];
+            _mat[142] -= _mat[141] * _w[10];
+            _d[11] -= _mat[141] * _w[11];
+            if (!(_d[10] < 0.0 && _d[10] > -1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[10];
+            _w[11] = _mat[142]; _mat[142] *= _r;
+            _d[11] -= _mat[142] * _w[11];
+            if (!(_d[11] < 0.0 && _d[11] > -1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _mat[j * BALL_TURNTABLE_HAMILTON_NZ + i];
+    }
+    return ball_turntable_hamilton_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * ball_turntable_hamilton_jacobian_factor, b a column of G (the first block, then the second, whose b is
+ * completed by dF/dz times the y of the first), and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+BALL_TURNTABLE_HAMILTON_API void ball_turntable_hamilton_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                                         const double *rz, const double *fz, double *b, int count, const int *pos, const int *row,
+                                                                         double *values)
+{
+    static const int rz_start[BALL_TURNTABLE_HAMILTON_NX + 1] = {
+        0, 1, 2, 3, 4, 5, 6, 7, 7, 11, 13
+    };
+    static const int rz_cols[13] = {
+        0, 1, 2, 3, 4, 10, 11, 2, 4, 10, 11, 10, 11
+    };
+    static const int fz_start[BALL_TURNTABLE_HAMILTON_NZ - 5 + 1] = {
+        0, 0, 0, 2, 4, 6, 10, 14
+    };
+    static const int fz_cols[14] = {
+        3, 4, 2, 4, 2, 3, 1, 2, 3, 4, 0, 2, 3, 4
+    };
+    double _s[BALL_TURNTABLE_HAMILTON_NZ];
+    int i;
+    int e, k;
+    if (ldl) {
+        b[4] -= _mat[50] * b[2];
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[2] /= _d[2];
+        b[3] /= _d[3];
+        b[4] /= _d[4];
+        b[2] = b[2] - _mat[50] * b[4];
+    } else {
+        for (i = 5; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) { _s[i] = b[i]; b[i] = 0.0; }
+        ball_turntable_hamilton_lu_solve(_mat, piv, b);
+        for (i = 5; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) b[i] = _s[i];
+    }
+    for (i = 5; i < BALL_TURNTABLE_HAMILTON_NZ; ++i)
+        for (k = fz_start[i - 5]; k < fz_start[i - 5 + 1]; ++k) b[i] += fz[k] * b[fz_cols[k]];
+    if (ldl) {
+        b[10] -= _mat[125] * b[5];
+        b[11] -= _mat[138] * b[6];
+        b[9] -= _mat[115] * b[7];
+        b[10] -= _mat[128] * b[8];
+        b[11] -= _mat[140] * b[8];
+        b[10] -= _mat[129] * b[9];
+        b[11] -= _mat[141] * b[9];
+        b[11] -= _mat[142] * b[10];
+        b[5] /= _d[5];
+        b[6] /= _d[6];
+        b[7] /= _d[7];
+        b[8] /= _d[8];
+        b[9] /= _d[9];
+        b[10] /= _d[10];
+        b[11] /= _d[11];
+        b[10] = b[10] - _mat[142] * b[11];
+        b[9] = b[9] - _mat[129] * b[10] - _mat[141] * b[11];
+        b[8] = b[8] - _mat[128] * b[10] - _mat[140] * b[11];
+        b[7] = b[7] - _mat[115] * b[9];
+        b[6] = b[6] - _mat[138] * b[11];
+        b[5] = b[5] - _mat[125] * b[10];
+    } else {
+        for (i = 0; i < 5; ++i) { _s[i] = b[i]; b[i] = 0.0; }
+        ball_turntable_hamilton_lu_solve(_mat, piv, b);
+        for (i = 0; i < 5; ++i) b[i] = _s[i];
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[BALL_TURNTABLE_HAMILTON_JAC_X_NNZ], the entries at rows
+ * ball_turntable_hamilton_jac_x_rows and columns ball_turntable_hamilton_jac_x_cols (129
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_TURNTABLE_HAMILTON_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 0, 4, 11, 11, 12, 13, 14, 15, 16
+    };
+    static const int g_rows[16] = {
+        8, 9, 10, 11, 2, 4, 7, 8, 9, 10, 11, 0, 1, 2, 3, 4
+    };
+    static const int fed_start[BALL_TURNTABLE_HAMILTON_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 0, 4, 10, 10, 15, 20, 26, 31, 37
+    };
+    static const int fed_pos[37] = {
+        9, 16, 23, 30, 2, 6, 10, 17, 24, 31, 0, 11, 18, 25, 32, 1, 12, 19, 26, 33, 3, 7, 13,
+        20, 27, 34, 5, 14, 21, 28, 35, 4, 8, 15, 22, 29, 36
+    };
+    static const int fed_rows[37] = {
+        5, 6, 8, 9, 2, 4, 5, 6, 8, 9, 0, 5, 6, 8, 9, 1, 5, 6, 8, 9, 2, 4, 5, 6, 8, 9, 3, 5, 6,
+        8, 9, 2, 4, 5, 6, 8, 9
+    };
+    double _z[BALL_TURNTABLE_HAMILTON_NZ], _d[BALL_TURNTABLE_HAMILTON_NZ], _b[BALL_TURNTABLE_HAMILTON_NZ], _g[16], _rz[13], _fz[14];
+    double _mat[BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ];
+    int _piv[BALL_TURNTABLE_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (ball_turntable_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz, _fz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_TURNTABLE_HAMILTON_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = cos(x[2]);
+    const double _w1 = _w0*p[1];
+    const double _w2 = _w1*_z[10];
+    const double _w3 = sin(x[2]);
+    const double _w4 = _w3*p[1];
+    const double _w5 = _w4*_z[11];
+    const double _w6 = -_w2 - _w5;
+    const double _w7 = p[0]*p[2]*(p[1]*p[1]);
+    const double _w8 = cos(x[3]);
+    const double _w9 = _z[2]*_z[4];
+    const double _w10 = _w8*_w9;
+    const double _w11 = -_w10*_w7;
+    const double _w12 = sin(x[3]);
+    const double _w13 = _w12*_w4;
+    const double _w14 = -_w13*_z[10] + _w0*_w12*p[1]*_z[11];
+    const double _w15 = _w2*_w8 + _w5*_w8;
+    const double _w16 = _z[3]*_z[4];
+    const double _w17 = _w16*_w8;
+    const double _w18 = _w1*_w12;
+    const double _w19 = _z[3]*_z[2];
+    const double _w20 = _w12*_w7;
+    values[23] = _w6;
+    values[24] = _w11;
+    values[30] = _w14;
+    values[31] = _w15;
+    _g[0] = _w6;
+    _g[1] = _w14;
+    _g[2] = -_w1*_z[8] - _w13*_z[9] - _w17*_w4 - _w18*_w9 + _w3*p[1]*_z[3]*_z[2];
+    _g[3] = -_w1*_w19 - _w13*_w9 - _w4*_z[8] + _w0*_w12*p[1]*_z[9] + _w0*_w8*p[1]*_z[3]*_z[4];
+    _g[4] = _w20*_z[4];
+    _g[5] = _w20*_z[2];
+    _g[6] = _w17*_w7 + _w20*_z[9];
+    _g[7] = _w11;
+    _g[8] = _w15 + _w20*_z[7] + _w19*_w7*_w8;
+    _g[9] = -_w10*_w4 - _w16*_w18 + _w0*_w8*p[1]*_z[9];
+    _g[10] = _w1*_w10 - _w13*_w16 + _w4*_w8*_z[9];
+    _g[11] = 1;
+    _g[12] = 1;
+    _g[13] = 1;
+    _g[14] = 1;
+    _g[15] = 1;
+    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_TURNTABLE_HAMILTON_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_turntable_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _fz, _b, fed_start[j + 1] - fed_start[j],
+                                                fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[BALL_TURNTABLE_HAMILTON_JAC_U_NNZ], the entries at rows
+ * ball_turntable_hamilton_jac_u_rows and columns ball_turntable_hamilton_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[BALL_TURNTABLE_HAMILTON_JAC_P_NNZ], the entries at rows
+ * ball_turntable_hamilton_jac_p_rows and columns ball_turntable_hamilton_jac_p_cols (204
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_TURNTABLE_HAMILTON_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 10, 18, 24, 25, 26, 28
+    };
+    static const int g_rows[28] = {
+        0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 2, 3, 4, 7, 8, 9, 10, 11, 2, 3, 4, 7, 8, 9, 5, 5, 10, 11
+    };
+    static const int fed_start[BALL_TURNTABLE_HAMILTON_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 9, 16, 23, 27, 31, 35
+    };
+    static const int fed_pos[35] = {
+        0, 1, 2, 5, 8, 11, 17, 23, 29, 3, 6, 9, 12, 18, 24, 30, 4, 7, 10, 13, 19, 25, 31, 14,
+        20, 26, 32, 15, 21, 27, 33, 16, 22, 28, 34
+    };
+    static const int fed_rows[35] = {
+        0, 1, 2, 3, 4, 5, 6, 8, 9, 2, 3, 4, 5, 6, 8, 9, 2, 3, 4, 5, 6, 8, 9, 5, 6, 8, 9, 5, 6,
+        8, 9, 5, 6, 8, 9
+    };
+    double _z[BALL_TURNTABLE_HAMILTON_NZ], _d[BALL_TURNTABLE_HAMILTON_NZ], _b[BALL_TURNTABLE_HAMILTON_NZ], _g[28], _rz[13], _fz[14];
+    double _mat[BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ];
+    int _piv[BALL_TURNTABLE_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (ball_turntable_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz, _fz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_TURNTABLE_HAMILTON_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(p[4]);
+    const double _w1 = _w0*p[3];
+    const double _w2 = -_w0*p[0];
+    const double _w3 = -p[3]*p[0]*cos(p[4]);
+    const double _w4 = (p[1]*p[1]);
+    const double _w5 = _w4*p[2];
+    const double _w6 = _w5*_z[2];
+    const double _w7 = sin(x[3]);
+    const double _w8 = _w7*_z[4];
+    const double _w9 = _w6*_w8;
+    const double _w10 = sin(x[2]);
+    const double _w11 = cos(x[2]);
+    const double _w12 = _z[2]*_z[4];
+    const double _w13 = 2*p[1]*p[0]*p[2];
+    const double _w14 = _w10*_z[10] - _w11*_z[11] + _w12*_w13*_w7;
+    const double _w15 = _w4*p[0];
+    const double _w16 = _w15*_z[2];
+    const double _w17 = _w16*_w8;
+    const double _w18 = _w11*_w7;
+    const double _w19 = _w10*_w7;
+    const double _w20 = _w18*_z[10] + _w19*_z[11];
+    const double _w21 = -_z[1];
+    const double _w22 = cos(x[3]);
+    const double _w23 = _w5*_z[4];
+    const double _w24 = _w5*_z[7];
+    const double _w25 = _w5*_z[9];
+    const double _w26 = _w13*_z[2];
+    const double _w27 = _w22*_z[4];
+    const double _w28 = _w13*_z[7];
+    const double _w29 = _w13*_z[9];
+    const double _w30 = _z[3]*_z[2];
+    const double _w31 = _w15*_z[4];
+    const double _w32 = _w15*_z[7];
+    const double _w33 = _w15*_z[9];
+    values[11] = -_w1;
+    values[14] = _w2;
+    values[15] = _w3;
+    values[23] = -_w9;
+    values[24] = -_w14;
+    values[25] = -_w17;
+    values[30] = _w20;
+    _g[0] = -_z[0];
+    _g[1] = _w21;
+    _g[2] = -_w6 - _w22*_w23;
+    _g[3] = -_w5*_z[3];
+    _g[4] = -_w23 - _w22*_w6;
+    _g[5] = -_w1 - _z[5];
+    _g[6] = -_z[6];
+    _g[7] = -_w24 - _w22*_w25 + _w4*_w7*p[2]*_z[3]*_z[4];
+    _g[8] = -_w9 - _w5*_z[8];
+    _g[9] = -_w25 - _w22*_w24 + _w4*_w7*p[2]*_z[3]*_z[2];
+    _g[10] = -_w26 - _w13*_w27;
+    _g[11] = -_w13*_z[3];
+    _g[12] = -_w13*_z[4] - _w22*_w26;
+    _g[13] = -_w28 - _w22*_w29 + 2*_w7*p[1]*p[0]*p[2]*_z[3]*_z[4];
+    _g[14] = -_w14 - _w13*_z[8];
+    _g[15] = _w20 - _w29 - _w22*_w28 + _w13*_w30*_w7;
+    _g[16] = -_w10*_z[8] - _w11*_w30 - _w12*_w19 + _w11*_w7*_z[9] + _w11*_w22*_z[3]*_z[4];
+    _g[17] = _w11*_z[8] + _w12*_w18 + _w19*_z[9] - _w10*_w30 + _w10*_w27*_z[3];
+    _g[18] = -_w16 - _w22*_w31;
+    _g[19] = -_w15*_z[3];
+    _g[20] = -_w31 - _w16*_w22;
+    _g[21] = -_w32 - _w22*_w33 + _w4*_w7*p[0]*_z[3]*_z[4];
+    _g[22] = -_w17 - _w15*_z[8];
+    _g[23] = -_w33 - _w22*_w32 + _w4*_w7*p[0]*_z[3]*_z[2];
+    _g[24] = _w2;
+    _g[25] = _w3;
+    _g[26] = _w21;
+    _g[27] = _z[0];
+    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_TURNTABLE_HAMILTON_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_turntable_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _fz, _b, fed_start[j + 1] - fed_start[j],
+                                                fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -8,7 +8,8 @@ states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t
 together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
 not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
 message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
-never an exception; a singular M raises numpy.linalg.LinAlgError.
+never an exception; a singular M raises numpy.linalg.LinAlgError. (to_dense, which makes
+matrices of the values of the sparse Jacobians jacobian_x, _u and _p, takes those values.)
 """
 
 import numpy
@@ -30,6 +31,28 @@ NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
+JAC_X_NNZ = 37  # entries of d(dx/dt)/dx, at rows JAC_X_ROWS and columns JAC_X_COLS
+JAC_X_ROWS = numpy.array([
+    0, 1, 2, 2, 2, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8, 8, 8, 8,
+    9, 9, 9, 9, 9, 9, 9,
+], dtype=numpy.intp)
+JAC_X_COLS = numpy.array([
+    5, 6, 3, 7, 9, 8, 3, 7, 9, 2, 3, 5, 6, 7, 8, 9, 2, 3, 5, 6, 7, 8, 9, 2, 3, 5, 6, 7, 8, 9,
+    2, 3, 5, 6, 7, 8, 9,
+], dtype=numpy.intp)
+JAC_U_NNZ = 0  # entries of d(dx/dt)/du, at rows JAC_U_ROWS and columns JAC_U_COLS
+JAC_U_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_U_COLS = numpy.array([], dtype=numpy.intp)
+JAC_P_NNZ = 35  # entries of d(dx/dt)/dp, at rows JAC_P_ROWS and columns JAC_P_COLS
+JAC_P_ROWS = numpy.array([
+    0, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8, 8, 8, 9,
+    9, 9, 9, 9, 9,
+], dtype=numpy.intp)
+JAC_P_COLS = numpy.array([
+    0, 0, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5, 0,
+    1, 2, 3, 4, 5,
+], dtype=numpy.intp)
+
 
 
 _FLOAT = numpy.dtype(float)
@@ -579,3 +602,422 @@ def _outputs(t, x, p, u):
     y[..., 12] = _w15*_w23*_z11 + _w12*_w15*_p1*_z10
     y[..., 13] = _w11 + _x8*_z3 + _x7*_z2 + _x9*_z4 + _x5*_z0 + _x6*_z1
     return y
+
+
+def to_dense(values, rows, cols, columns):
+    """The matrices, shape (..., NX, columns), of sparse values of shape (..., nnz) whose entry
+    k sits at row rows[k] and column cols[k]: to_dense(jacobian_x(t, x), JAC_X_ROWS, JAC_X_COLS,
+    NX), and likewise with JAC_U_* and NU, JAC_P_* and NP."""
+    values = numpy.asarray(values)
+    dense = numpy.zeros(values.shape[:-1] + (NX, columns))
+    dense[..., rows, cols] = values
+    return dense
+
+
+def jacobian_x(t, x, p=None, u=None):
+    """d(dx/dt)/dx at each state: the values, shape (..., JAC_X_NNZ), of the entries at
+    rows JAC_X_ROWS and columns JAC_X_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_x, _JAC_X, *_arguments(t, x, p, u))
+
+
+def _jacobian_x(t, x, p, u, _z):
+    """d(dx/dt)/dx at the unknowns _z held fixed, and G = dF/dx - (dM/dx) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _z6 = _z[..., 6]
+    _z7 = _z[..., 7]
+    _z8 = _z[..., 8]
+    _z9 = _z[..., 9]
+    _z10 = _z[..., 10]
+    _z11 = _z[..., 11]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (32,))
+    _w0 = numpy.cos(_x2)
+    _w1 = _w0*_p1
+    _w2 = _w1*_z10
+    _w3 = numpy.sin(_x2)
+    _w4 = _w3*_p1
+    _w5 = _w4*_z11
+    _w6 = -_w2 - _w5
+    _w7 = _p0*_p2*(_p1*_p1)
+    _w8 = numpy.cos(_x3)
+    _w9 = _z2*_z4
+    _w10 = _w8*_w9
+    _w11 = -_w10*_w7
+    _w12 = numpy.sin(_x3)
+    _w13 = _w12*_w4
+    _w14 = -_w13*_z10 + _w0*_w12*_p1*_z11
+    _w15 = _w2*_w8 + _w5*_w8
+    _w16 = _z3*_z4
+    _w17 = _w16*_w8
+    _w18 = _w1*_w12
+    _w19 = _z3*_z2
+    _w20 = _w12*_w7
+    values[..., 23] = _w6
+    values[..., 24] = _w11
+    values[..., 30] = _w14
+    values[..., 31] = _w15
+    g[..., 0] = _w6
+    g[..., 1] = _w14
+    g[..., 2] = -_w1*_z8 - _w13*_z9 - _w17*_w4 - _w18*_w9 + _w3*_p1*_z3*_z2
+    g[..., 3] = -_w1*_w19 - _w13*_w9 - _w4*_z8 + _w0*_w12*_p1*_z9 + _w0*_w8*_p1*_z3*_z4
+    g[..., 4] = _w20*_z4
+    g[..., 5] = _w20*_z2
+    g[..., 6] = _w17*_w7 + _w20*_z9
+    g[..., 7] = _w11
+    g[..., 8] = _w15 + _w20*_z7 + _w19*_w7*_w8
+    g[..., 9] = -_w10*_w4 - _w16*_w18 + _w0*_w8*_p1*_z9
+    g[..., 10] = _w1*_w10 - _w13*_w16 + _w4*_w8*_z9
+    g[..., 11] = 1
+    g[..., 12] = 1
+    g[..., 13] = 1
+    g[..., 14] = 1
+    g[..., 15] = 1
+    return values, g
+
+
+def jacobian_u(t, x, p=None, u=None):
+    """d(dx/dt)/du at each state: the values, shape (..., JAC_U_NNZ), of the entries at
+    rows JAC_U_ROWS and columns JAC_U_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))
+
+
+def jacobian_p(t, x, p=None, u=None):
+    """d(dx/dt)/dp at each state: the values, shape (..., JAC_P_NNZ), of the entries at
+    rows JAC_P_ROWS and columns JAC_P_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_p, _JAC_P, *_arguments(t, x, p, u))
+
+
+def _jacobian_p(t, x, p, u, _z):
+    """d(dx/dt)/dp at the unknowns _z held fixed, and G = dF/dp - (dM/dp) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _z6 = _z[..., 6]
+    _z7 = _z[..., 7]
+    _z8 = _z[..., 8]
+    _z9 = _z[..., 9]
+    _z10 = _z[..., 10]
+    _z11 = _z[..., 11]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (32,))
+    _w0 = numpy.sin(_p4)
+    _w1 = _w0*_p3
+    _w2 = -_w0*_p0
+    _w3 = -_p3*_p0*numpy.cos(_p4)
+    _w4 = (_p1*_p1)
+    _w5 = _w4*_p2
+    _w6 = _w5*_z2
+    _w7 = numpy.sin(_x3)
+    _w8 = _w7*_z4
+    _w9 = _w6*_w8
+    _w10 = numpy.sin(_x2)
+    _w11 = numpy.cos(_x2)
+    _w12 = _z2*_z4
+    _w13 = 2*_p1*_p0*_p2
+    _w14 = _w10*_z10 - _w11*_z11 + _w12*_w13*_w7
+    _w15 = _w4*_p0
+    _w16 = _w15*_z2
+    _w17 = _w16*_w8
+    _w18 = _w11*_w7
+    _w19 = _w10*_w7
+    _w20 = _w18*_z10 + _w19*_z11
+    _w21 = -_z1
+    _w22 = numpy.cos(_x3)
+    _w23 = _w5*_z4
+    _w24 = _w5*_z7
+    _w25 = _w5*_z9
+    _w26 = _w13*_z2
+    _w27 = _w22*_z4
+    _w28 = _w13*_z7
+    _w29 = _w13*_z9
+    _w30 = _z3*_z2
+    _w31 = _w15*_z4
+    _w32 = _w15*_z7
+    _w33 = _w15*_z9
+    values[..., 11] = -_w1
+    values[..., 14] = _w2
+    values[..., 15] = _w3
+    values[..., 23] = -_w9
+    values[..., 24] = -_w14
+    values[..., 25] = -_w17
+    values[..., 30] = _w20
+    g[..., 0] = -_z0
+    g[..., 1] = _w21
+    g[..., 2] = -_w6 - _w22*_w23
+    g[..., 3] = -_w5*_z3
+    g[..., 4] = -_w23 - _w22*_w6
+    g[..., 5] = -_w1 - _z5
+    g[..., 6] = -_z6
+    g[..., 7] = -_w24 - _w22*_w25 + _w4*_w7*_p2*_z3*_z4
+    g[..., 8] = -_w9 - _w5*_z8
+    g[..., 9] = -_w25 - _w22*_w24 + _w4*_w7*_p2*_z3*_z2
+    g[..., 10] = -_w26 - _w13*_w27
+    g[..., 11] = -_w13*_z3
+    g[..., 12] = -_w13*_z4 - _w22*_w26
+    g[..., 13] = -_w28 - _w22*_w29 + 2*_w7*_p1*_p0*_p2*_z3*_z4
+    g[..., 14] = -_w14 - _w13*_z8
+    g[..., 15] = _w20 - _w29 - _w22*_w28 + _w13*_w30*_w7
+    g[..., 16] = -_w10*_z8 - _w11*_w30 - _w12*_w19 + _w11*_w7*_z9 + _w11*_w22*_z3*_z4
+    g[..., 17] = _w11*_z8 + _w12*_w18 + _w19*_z9 - _w10*_w30 + _w10*_w27*_z3
+    g[..., 18] = -_w16 - _w22*_w31
+    g[..., 19] = -_w15*_z3
+    g[..., 20] = -_w31 - _w16*_w22
+    g[..., 21] = -_w32 - _w22*_w33 + _w4*_w7*_p0*_z3*_z4
+    g[..., 22] = -_w17 - _w15*_z8
+    g[..., 23] = -_w33 - _w22*_w32 + _w4*_w7*_p0*_z3*_z2
+    g[..., 24] = _w2
+    g[..., 25] = _w3
+    g[..., 26] = _w21
+    g[..., 27] = _z0
+    return values, g
+
+
+def _index(values):
+    """An array of indices, for the tables below."""
+    return numpy.array(values, dtype=numpy.intp)
+
+
+# M's connected blocks, grouped by size, the first stage's first: (stage, size, count, the
+# cells of M's upper triangle that fill them, their places in the count blocks of size²).
+_JAC_BLOCKS = (
+    (0, 1, 3, _index([0, 1, 4]), _index([0, 1, 2])),
+    (0, 2, 1, _index([2, 3, 3, 5]), _index([0, 1, 2, 3])),
+    (1, 7, 1, _index([6, 7, 8, 9, 10, 11, 12, 13, 14, 11, 15, 16, 17, 7, 13, 16, 9, 14, 17]), _index([0, 5, 8, 13, 16, 18, 24, 26, 27, 30, 32, 33, 34, 35, 38, 39, 43, 45, 46])),
+)
+
+# The tables of each Jacobian: for each group of _JAC_BLOCKS, the width of its right-hand
+# sides, where entries of G go in them (g_from, g_to) and where Y's entries come from
+# (y_from, y_to); then the products dF/dz Y that G gains (the second stage of a two-stage
+# form) and d(dx/dt)/dz Y that the values gain, as (to, start, left, right) of _add_products;
+# and the number of entries of Y.
+_JAC_X = (
+    (
+        (1, _index([11, 12, 14]), _index([0, 1, 2]), _index([0, 1, 2]), _index([0, 1, 5])),
+        (3, _index([4, 5, 13, 15]), _index([0, 3, 1, 5]), _index([0, 1, 2, 3, 4, 5]), _index([2, 3, 4, 6, 7, 8])),
+        (7, _index([0, 1, 2, 3, 6, 7, 8, 9, 10, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30,
+        31]), _index([21, 28, 35, 42, 15, 22, 29, 36, 43, 44, 38, 18, 25, 32, 39, 46, 19, 33, 40, 47, 20, 27,
+        34, 41, 48]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45,
+        46, 47, 48]), _index([9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30,
+        31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52,
+        53, 54, 55, 56, 57])),
+    ),
+    (_index([6, 7, 8, 9, 10, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31]), _index([0, 1, 3, 4, 6, 8, 9, 10, 11, 13, 14, 16, 18, 19, 20, 21, 22, 23, 25, 26, 28]), _index([1, 2, 3, 4, 7, 9, 11, 13, 10, 6, 1, 2, 3, 4, 7, 9, 11, 13, 0, 5, 8, 12, 1, 2, 3, 4, 7,
+        9, 11, 13]), _index([6, 2, 6, 2, 2, 6, 2, 6, 0, 1, 7, 3, 7, 3, 3, 7, 3, 7, 5, 5, 5, 5, 8, 4, 8, 4, 4, 8, 4,
+        8])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        25, 29, 31, 33, 37, 39, 43, 45, 47, 49, 51, 53, 55]), _index([0, 1, 2, 2, 2, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 9, 10, 7, 8, 9,
+        10, 9, 10, 9, 10, 7, 8, 9, 10, 9, 10, 7, 8, 9, 10, 11, 12, 11, 12, 11, 12, 11, 12, 11,
+        12, 11, 12, 11, 12]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 44,
+        51, 2, 6, 45, 52, 46, 53, 47, 54, 3, 7, 48, 55, 49, 56, 4, 8, 50, 57, 44, 51, 45, 52,
+        46, 53, 47, 54, 48, 55, 49, 56, 50, 57])),
+    58,
+)
+
+_JAC_P = (
+    (
+        (3, _index([0, 1, 3, 11, 19]), _index([0, 3, 6, 7, 8]), _index([0, 3, 6, 7, 8]), _index([0, 1, 5, 6, 7])),
+        (3, _index([2, 4, 10, 12, 18, 20]), _index([0, 3, 1, 4, 2, 5]), _index([0, 1, 2, 3, 4, 5]), _index([2, 3, 4, 8, 9, 10])),
+        (6, _index([5, 6, 7, 8, 9, 13, 14, 15, 16, 17, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31]), _index([0, 6, 12, 18, 24, 13, 19, 25, 31, 37, 14, 20, 26, 3, 4, 35, 41, 30, 36, 32, 38]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41]), _index([11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32,
+        33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52])),
+    ),
+    (_index([7, 8, 9, 13, 14, 15, 16, 17, 21, 22, 23, 28, 29, 30, 31]), _index([0, 2, 4, 6, 8, 10, 12, 15, 18, 20, 22, 24, 28, 32, 35]), _index([0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5, 7, 8, 9, 11, 12, 13, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9,
+        10, 11, 12, 13, 7, 8, 9, 11, 12, 13]), _index([5, 8, 2, 8, 2, 5, 6, 9, 3, 9, 3, 6, 3, 6, 9, 3, 6, 9, 7, 10, 4, 10, 4, 7, 1, 2, 5, 8,
+        0, 2, 5, 8, 4, 7, 10, 4, 7, 10])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        27, 31, 35, 37, 39, 41, 43, 45, 47, 49, 51]), _index([0, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 7, 8, 9, 10, 7, 8,
+        9, 10, 7, 8, 9, 10, 9, 10, 9, 10, 9, 10, 11, 12, 11, 12, 11, 12, 11, 12, 11, 12, 11,
+        12]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 2, 8,
+        41, 47, 3, 9, 42, 48, 4, 10, 43, 49, 44, 50, 45, 51, 46, 52, 41, 47, 42, 48, 43, 49,
+        44, 50, 45, 51, 46, 52])),
+    53,
+)
+
+
+def _jacobian(parts, tables, t, x, p, u):
+    """The values of one Jacobian, shape (..., nnz). parts() gives d(dx/dt)/dw at fixed z and
+    G = dF/dw - (dM/dw) z; M Y = G is solved block by block of M (for the second stage of a
+    two-stage form, after G has gained dF/dz times the Y of the first), and the values gain
+    d(dx/dt)/dz Y. A state without a finite z gets NaN values. tables: see _JAC_X."""
+    solves, coupling, rates, ny = tables
+    z = _solve(t, x, p, u)[1]
+    m, rz, fz = _jacobian_common(t, x, p, u, z)
+    values, g = parts(t, x, p, u, z)
+    batch = values.shape[:-1]
+    y = numpy.zeros(batch + (ny,))
+    stage = 0
+    for (block_stage, size, count, m_from, m_to), (width, g_from, g_to, y_from, y_to) in zip(
+        _JAC_BLOCKS, solves
+    ):
+        if block_stage != stage:
+            stage = block_stage
+            _add_products(g, fz, y, coupling)
+        if not width:
+            continue
+        a = numpy.zeros(batch + (count * size * size,))
+        a[..., m_to] = m[..., m_from]
+        a = a.reshape(batch + (count, size, size))
+        b = numpy.zeros(batch + (count * size * width,))
+        b[..., g_to] = g[..., g_from]
+        b = b.reshape(batch + (count, size, width))
+        solved = b / a if size == 1 else _linsolve(a, b)
+        y[..., y_to] = solved.reshape(batch + (count * size * width,))[..., y_from]
+    _add_products(values, rz, y, rates)
+    unsolved = ~numpy.isfinite(z).all(axis=-1)  # NaN or Inf in z (or M): the C header returns 1
+    if unsolved.any():
+        values[unsolved] = numpy.nan
+    return values
+
+
+def _add_products(target, left, y, table):
+    """target[..., to] += the sums of left[..., l] * y[..., r] over the runs that begin at start,
+    for (to, start, l, r) = table."""
+    to, start, l, r = table
+    if len(to):
+        target[..., to] += numpy.add.reduceat(left[..., l] * y[..., r], start, axis=-1)
+
+
+def _jacobian_common(t, x, p, u, _z):
+    """M's upper triangle (row by row), d(dx/dt)/dz and dF/dz, at the solved z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _z6 = _z[..., 6]
+    _z7 = _z[..., 7]
+    _z8 = _z[..., 8]
+    _z9 = _z[..., 9]
+    _z10 = _z[..., 10]
+    _z11 = _z[..., 11]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    m = numpy.empty(x.shape[:-1] + (18,))
+    rz = numpy.empty(x.shape[:-1] + (13,))
+    fz = numpy.empty(x.shape[:-1] + (14,))
+    _w0 = _p0*_p2*(_p1*_p1)
+    _w1 = numpy.cos(_x3)
+    _w2 = _w0*_w1
+    _w3 = numpy.sin(_x2)
+    _w4 = _w3*_p1
+    _w5 = numpy.cos(_x2)
+    _w6 = _w5*_p1
+    _w7 = numpy.sin(_x3)
+    _w8 = _w6*_w7
+    _w9 = _w4*_w7
+    _w10 = _w0*_w7
+    _w11 = _w10*_z4
+    _w12 = -_w11
+    _w13 = _w10*_z2
+    _w14 = -_w13
+    _w15 = _w10*_z3
+    _w16 = _w6*_z3
+    _w17 = _w4*_z3
+    m[..., 0] = _p0
+    m[..., 1] = _p0
+    m[..., 2] = _w0
+    m[..., 3] = _w2
+    m[..., 4] = _w0
+    m[..., 5] = _w0
+    m[..., 6] = _p0
+    m[..., 7] = 1
+    m[..., 8] = _p0
+    m[..., 9] = 1
+    m[..., 10] = _w0
+    m[..., 11] = _w2
+    m[..., 12] = _w0
+    m[..., 13] = _w4
+    m[..., 14] = -_w6
+    m[..., 15] = _w0
+    m[..., 16] = -_w8
+    m[..., 17] = -_w9
+    rz[..., 0] = 1
+    rz[..., 1] = 1
+    rz[..., 2] = 1
+    rz[..., 3] = 1
+    rz[..., 4] = 1
+    rz[..., 5] = -1
+    rz[..., 6] = -1
+    rz[..., 7] = _w12
+    rz[..., 8] = _w14
+    rz[..., 9] = -_w4
+    rz[..., 10] = _w6
+    rz[..., 11] = _w8
+    rz[..., 12] = _w9
+    fz[..., 0] = _w11
+    fz[..., 1] = _w15
+    fz[..., 2] = _w12
+    fz[..., 3] = _w14
+    fz[..., 4] = _w15
+    fz[..., 5] = _w13
+    fz[..., 6] = -_p5
+    fz[..., 7] = -_w16 - _w9*_z4
+    fz[..., 8] = -_w6*_z2 + _w1*_w5*_p1*_z4
+    fz[..., 9] = _w1*_w16 - _w9*_z2
+    fz[..., 10] = _p5
+    fz[..., 11] = -_w17 + _w5*_w7*_p1*_z4
+    fz[..., 12] = -_w4*_z2 + _w1*_w3*_p1*_z4
+    fz[..., 13] = _w1*_w17 + _w8*_z2
+    return m, rz, fz

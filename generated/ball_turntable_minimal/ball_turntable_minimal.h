@@ -315,6 +315,330 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_outputs(double t, const do
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: BALL_TURNTABLE_MINIMAL_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define BALL_TURNTABLE_MINIMAL_JAC_X_NNZ 33
+#define BALL_TURNTABLE_MINIMAL_JAC_U_NNZ 0
+#define BALL_TURNTABLE_MINIMAL_JAC_P_NNZ 22
+
+/* Pattern of d(dx/dt)/dx: rows[BALL_TURNTABLE_MINIMAL_JAC_X_NNZ], cols[BALL_TURNTABLE_MINIMAL_JAC_X_NNZ], row_start[BALL_TURNTABLE_MINIMAL_NX + 1]. */
+static const int ball_turntable_minimal_jac_x_rows[BALL_TURNTABLE_MINIMAL_JAC_X_NNZ] = {
+    0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 2, 3, 4, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 7, 7, 7, 7,
+    7, 7, 7
+};
+static const int ball_turntable_minimal_jac_x_cols[BALL_TURNTABLE_MINIMAL_JAC_X_NNZ] = {
+    1, 2, 3, 6, 7, 0, 2, 3, 6, 7, 5, 6, 7, 0, 1, 2, 3, 5, 6, 7, 0, 1, 2, 3, 5, 7, 0, 1, 2, 3,
+    5, 6, 7
+};
+static const int ball_turntable_minimal_jac_x_row_start[BALL_TURNTABLE_MINIMAL_NX + 1] = {
+    0, 5, 10, 11, 12, 13, 20, 26, 33
+};
+
+/* Pattern of d(dx/dt)/du: rows[BALL_TURNTABLE_MINIMAL_JAC_U_NNZ], cols[BALL_TURNTABLE_MINIMAL_JAC_U_NNZ], row_start[BALL_TURNTABLE_MINIMAL_NX + 1]. */
+static const int ball_turntable_minimal_jac_u_rows[1] = {
+    0
+};
+static const int ball_turntable_minimal_jac_u_cols[1] = {
+    0
+};
+static const int ball_turntable_minimal_jac_u_row_start[BALL_TURNTABLE_MINIMAL_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[BALL_TURNTABLE_MINIMAL_JAC_P_NNZ], cols[BALL_TURNTABLE_MINIMAL_JAC_P_NNZ], row_start[BALL_TURNTABLE_MINIMAL_NX + 1]. */
+static const int ball_turntable_minimal_jac_p_rows[BALL_TURNTABLE_MINIMAL_JAC_P_NNZ] = {
+    0, 0, 1, 1, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7
+};
+static const int ball_turntable_minimal_jac_p_cols[BALL_TURNTABLE_MINIMAL_JAC_P_NNZ] = {
+    1, 5, 1, 5, 0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5
+};
+static const int ball_turntable_minimal_jac_p_row_start[BALL_TURNTABLE_MINIMAL_NX + 1] = {
+    0, 2, 4, 4, 4, 4, 10, 16, 22
+};
+
+/* What the Jacobians share at one state: z[BALL_TURNTABLE_MINIMAL_NZ] of M z = F (by ball_turntable_minimal_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[BALL_TURNTABLE_MINIMAL_MASS_SIZE] and D in
+ * _d[BALL_TURNTABLE_MINIMAL_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[BALL_TURNTABLE_MINIMAL_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[3]) at that z. Returns 0, or 1 if M is singular at x. */
+BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                                      double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[BALL_TURNTABLE_MINIMAL_NX];
+    int i, j;
+    if (ball_turntable_minimal_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ; ++i) _mat[i] = 0.0;
+    const double _w0 = p[0]*(p[1]*p[1]);
+    const double _w1 = _w0*p[2];
+    _mat[0] = _w1;
+    _mat[2] = _w1*cos(x[3]);
+    _mat[4] = _w0 + _w1;
+    _mat[8] = _w1 + _w0*((sin(x[3]))*(sin(x[3])));
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _mat[j * BALL_TURNTABLE_MINIMAL_NZ + i];
+    *ldl = 0;
+    {
+        double _w[BALL_TURNTABLE_MINIMAL_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[4];
+            _d[2] = _mat[8];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[0];
+            _w[2] = _mat[6]; _mat[6] *= _r;
+            _d[2] -= _mat[6] * _w[2];
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _mat[j * BALL_TURNTABLE_MINIMAL_NZ + i];
+    }
+    return ball_turntable_minimal_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * ball_turntable_minimal_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+BALL_TURNTABLE_MINIMAL_API void ball_turntable_minimal_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                                       const double *rz, double *b, int count, const int *pos, const int *row,
+                                                                       double *values)
+{
+    static const int rz_start[BALL_TURNTABLE_MINIMAL_NX + 1] = {
+        0, 0, 0, 0, 0, 0, 1, 2, 3
+    };
+    static const int rz_cols[3] = {
+        0, 1, 2
+    };
+    int e, k;
+    if (ldl) {
+        b[2] -= _mat[6] * b[0];
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[2] /= _d[2];
+        b[0] = b[0] - _mat[6] * b[2];
+    } else {
+        ball_turntable_minimal_lu_solve(_mat, piv, b);
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[BALL_TURNTABLE_MINIMAL_JAC_X_NNZ], the entries at rows
+ * ball_turntable_minimal_jac_x_rows and columns ball_turntable_minimal_jac_x_cols (111
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_TURNTABLE_MINIMAL_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 2, 4, 6, 9, 9, 11, 13, 16
+    };
+    static const int g_rows[16] = {
+        1, 2, 1, 2, 1, 2, 0, 1, 2, 1, 2, 0, 2, 0, 1, 2
+    };
+    static const int fed_start[BALL_TURNTABLE_MINIMAL_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 3, 6, 9, 12, 12, 15, 17, 20
+    };
+    static const int fed_pos[20] = {
+        13, 20, 26, 14, 21, 27, 15, 22, 28, 16, 23, 29, 17, 24, 30, 18, 31, 19, 25, 32
+    };
+    static const int fed_rows[20] = {
+        5, 6, 7, 5, 6, 7, 5, 6, 7, 5, 6, 7, 5, 6, 7, 5, 7, 5, 6, 7
+    };
+    double _z[BALL_TURNTABLE_MINIMAL_NZ], _d[BALL_TURNTABLE_MINIMAL_NZ], _b[BALL_TURNTABLE_MINIMAL_NZ], _g[16], _rz[3];
+    double _mat[BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ];
+    int _piv[BALL_TURNTABLE_MINIMAL_NZ], _ldl, i;
+    int j, e;
+    if (ball_turntable_minimal_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_TURNTABLE_MINIMAL_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = cos(x[2]);
+    const double _w1 = _w0*p[1];
+    const double _w2 = sin(x[3]);
+    const double _w3 = p[1]*sin(x[2]);
+    const double _w4 = _w2*_w3;
+    const double _w5 = cos(x[3]);
+    const double _w6 = _w5*x[7];
+    const double _w7 = _w1*_w2;
+    const double _w8 = p[0]*(p[5]*p[5]);
+    const double _w9 = _w3*_w8;
+    const double _w10 = _w7*_w8;
+    const double _w11 = _w1*_w8;
+    const double _w12 = _w4*_w8;
+    const double _w13 = _w11*x[0];
+    const double _w14 = _w9*x[1];
+    const double _w15 = sin(p[4]);
+    const double _w16 = _w15*p[3]*p[0];
+    const double _w17 = p[0]*(p[1]*p[1]);
+    const double _w18 = _w17*_w2;
+    const double _w19 = _w18*p[2];
+    const double _w20 = _w17*_w5;
+    const double _w21 = _w20*p[2];
+    const double _w22 = x[6]*x[7];
+    const double _w23 = p[5]*_w20;
+    const double _w24 = _w20 + _w21;
+    const double _w25 = _w17*_w22;
+    const double _w26 = _w2*_w20;
+    const double _w27 = _w18 + _w19;
+    const double _w28 = -_w27;
+    const double _w29 = p[5]*_w18;
+    values[0] = -p[5];
+    values[1] = -_w1*x[6] - _w4*x[7];
+    values[2] = _w1*_w6;
+    values[3] = -_w3;
+    values[4] = _w7;
+    values[5] = p[5];
+    values[6] = -_w3*x[6] + _w0*_w2*p[1]*x[7];
+    values[7] = _w3*_w6;
+    values[8] = _w1;
+    values[9] = _w4;
+    values[10] = 1;
+    values[11] = 1;
+    values[12] = 1;
+    _g[0] = -_w9;
+    _g[1] = _w10;
+    _g[2] = _w11;
+    _g[3] = _w12;
+    _g[4] = -_w13 - _w14 + _w0*_w15*p[1]*p[3]*p[0];
+    _g[5] = _w10*x[1] + _w16*_w4 - _w12*x[0];
+    _g[6] = _w19*_z[2] + _w21*_w22;
+    _g[7] = -_w23*x[7] - _w24*x[5]*x[7];
+    _g[8] = _w13*_w5 + _w14*_w5 + _w19*_z[0] + _w23*x[6] + _w25*(_w2*_w2) - _w25*(_w5*_w5) - 2*_w26*_z[2] + _w24*x[6]*x[5] - _w1*_w16*_w5;
+    _g[9] = _w28*x[7];
+    _g[10] = _w27*x[6];
+    _g[11] = _w19*x[7];
+    _g[12] = _w29 + _w27*x[5] - _w26*x[7];
+    _g[13] = _w19*x[6];
+    _g[14] = -_w29 + _w28*x[5];
+    _g[15] = -_w26*x[6];
+    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_TURNTABLE_MINIMAL_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_turntable_minimal_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                               fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[BALL_TURNTABLE_MINIMAL_JAC_U_NNZ], the entries at rows
+ * ball_turntable_minimal_jac_u_rows and columns ball_turntable_minimal_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[BALL_TURNTABLE_MINIMAL_JAC_P_NNZ], the entries at rows
+ * ball_turntable_minimal_jac_p_rows and columns ball_turntable_minimal_jac_p_cols (193
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[BALL_TURNTABLE_MINIMAL_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 3, 6, 9, 11, 13, 15
+    };
+    static const int g_rows[15] = {
+        0, 1, 2, 0, 1, 2, 0, 1, 2, 1, 2, 1, 2, 1, 2
+    };
+    static const int fed_start[BALL_TURNTABLE_MINIMAL_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 3, 6, 9, 12, 15, 18
+    };
+    static const int fed_pos[18] = {
+        4, 10, 16, 5, 11, 17, 6, 12, 18, 7, 13, 19, 8, 14, 20, 9, 15, 21
+    };
+    static const int fed_rows[18] = {
+        5, 6, 7, 5, 6, 7, 5, 6, 7, 5, 6, 7, 5, 6, 7, 5, 6, 7
+    };
+    double _z[BALL_TURNTABLE_MINIMAL_NZ], _d[BALL_TURNTABLE_MINIMAL_NZ], _b[BALL_TURNTABLE_MINIMAL_NZ], _g[15], _rz[3];
+    double _mat[BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ];
+    int _piv[BALL_TURNTABLE_MINIMAL_NZ], _ldl, i;
+    int j, e;
+    if (ball_turntable_minimal_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < BALL_TURNTABLE_MINIMAL_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[2]);
+    const double _w1 = sin(x[3]);
+    const double _w2 = cos(x[2]);
+    const double _w3 = _w1*x[7];
+    const double _w4 = (p[1]*p[1]);
+    const double _w5 = _w4*p[2];
+    const double _w6 = _w5*_z[0];
+    const double _w7 = cos(x[3]);
+    const double _w8 = _w7*_z[2];
+    const double _w9 = _w1*_w4;
+    const double _w10 = p[5]*_w9;
+    const double _w11 = _w0*p[1];
+    const double _w12 = (p[5]*p[5]);
+    const double _w13 = _w12*x[0];
+    const double _w14 = sin(p[4]);
+    const double _w15 = _w9 + _w1*_w5;
+    const double _w16 = _w1*_w2*p[1];
+    const double _w17 = _w1*_w12*x[1];
+    const double _w18 = _w14*p[3];
+    const double _w19 = (_w1*_w1);
+    const double _w20 = x[6]*x[5];
+    const double _w21 = p[1]*p[0];
+    const double _w22 = 2*_w21;
+    const double _w23 = _w22*p[2];
+    const double _w24 = _w23*_z[0];
+    const double _w25 = _w0*p[0];
+    const double _w26 = p[5]*_w22;
+    const double _w27 = _w1*_w22;
+    const double _w28 = _w27 + _w1*_w23;
+    const double _w29 = p[5]*_w27;
+    const double _w30 = _w1*_w2*p[0];
+    const double _w31 = _w4*p[0];
+    const double _w32 = _w31*_z[0];
+    const double _w33 = _w31*_z[2];
+    const double _w34 = _w9*p[0];
+    const double _w35 = _w14*_w21;
+    const double _w36 = _w1*_w2;
+    const double _w37 = _w21*p[3]*cos(p[4]);
+    values[0] = -_w0*x[6] + _w1*_w2*x[7];
+    values[1] = -x[1];
+    values[2] = _w0*_w3 + _w2*x[6];
+    values[3] = x[0];
+    _g[0] = -_w6 - _w5*_w8 + _w1*_w4*p[2]*x[6]*x[7];
+    _g[1] = -_w10*x[7] - _w11*_w13 - _z[1]*(_w4 + _w5) - _w15*x[5]*x[7] + _w0*_w14*p[1]*p[3] + _w12*_w2*p[1]*x[1];
+    _g[2] = _w10*x[6] + _w11*_w17 + _w13*_w16 + _w15*_w20 - _w16*_w18 - _w6*_w7 - _z[2]*(_w5 + _w19*_w4) - _w7*_w9*x[6]*x[7];
+    _g[3] = -_w24 - _w23*_w8 + 2*_w1*p[1]*p[0]*p[2]*x[6]*x[7];
+    _g[4] = -_w13*_w25 - _w26*_w3 - _z[1]*(_w22 + _w23) - _w28*x[5]*x[7] + _w0*_w14*p[3]*p[0] + _w12*_w2*p[0]*x[1];
+    _g[5] = _w13*_w30 + _w17*_w25 + _w20*_w28 + _w29*x[6] - _w18*_w30 - _w24*_w7 - _z[2]*(_w23 + _w19*_w22) - _w22*_w3*_w7*x[6];
+    _g[6] = -_w32 - _w33*_w7 + _w1*_w4*p[0]*x[6]*x[7];
+    _g[7] = -_w31*_z[1] - _w34*x[5]*x[7];
+    _g[8] = -_w33 - _w32*_w7 + _w1*_w4*p[0]*x[6]*x[5];
+    _g[9] = _w0*_w35;
+    _g[10] = -_w35*_w36;
+    _g[11] = _w0*_w37;
+    _g[12] = -_w36*_w37;
+    _g[13] = -_w34*x[7] - _w0*_w26*x[0] + 2*p[5]*_w2*p[1]*p[0]*x[1];
+    _g[14] = _w34*x[6] + _w0*_w29*x[1] + _w2*_w29*x[0];
+    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < BALL_TURNTABLE_MINIMAL_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        ball_turntable_minimal_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                               fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

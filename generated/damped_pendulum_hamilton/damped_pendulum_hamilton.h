@@ -140,6 +140,177 @@ DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_outputs(double t, cons
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: DAMPED_PENDULUM_HAMILTON_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define DAMPED_PENDULUM_HAMILTON_JAC_X_NNZ 3
+#define DAMPED_PENDULUM_HAMILTON_JAC_U_NNZ 0
+#define DAMPED_PENDULUM_HAMILTON_JAC_P_NNZ 6
+
+/* Pattern of d(dx/dt)/dx: rows[DAMPED_PENDULUM_HAMILTON_JAC_X_NNZ], cols[DAMPED_PENDULUM_HAMILTON_JAC_X_NNZ], row_start[DAMPED_PENDULUM_HAMILTON_NX + 1]. */
+static const int damped_pendulum_hamilton_jac_x_rows[DAMPED_PENDULUM_HAMILTON_JAC_X_NNZ] = {
+    0, 1, 1
+};
+static const int damped_pendulum_hamilton_jac_x_cols[DAMPED_PENDULUM_HAMILTON_JAC_X_NNZ] = {
+    1, 0, 1
+};
+static const int damped_pendulum_hamilton_jac_x_row_start[DAMPED_PENDULUM_HAMILTON_NX + 1] = {
+    0, 1, 3
+};
+
+/* Pattern of d(dx/dt)/du: rows[DAMPED_PENDULUM_HAMILTON_JAC_U_NNZ], cols[DAMPED_PENDULUM_HAMILTON_JAC_U_NNZ], row_start[DAMPED_PENDULUM_HAMILTON_NX + 1]. */
+static const int damped_pendulum_hamilton_jac_u_rows[1] = {
+    0
+};
+static const int damped_pendulum_hamilton_jac_u_cols[1] = {
+    0
+};
+static const int damped_pendulum_hamilton_jac_u_row_start[DAMPED_PENDULUM_HAMILTON_NX + 1] = {
+    0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[DAMPED_PENDULUM_HAMILTON_JAC_P_NNZ], cols[DAMPED_PENDULUM_HAMILTON_JAC_P_NNZ], row_start[DAMPED_PENDULUM_HAMILTON_NX + 1]. */
+static const int damped_pendulum_hamilton_jac_p_rows[DAMPED_PENDULUM_HAMILTON_JAC_P_NNZ] = {
+    0, 0, 1, 1, 1, 1
+};
+static const int damped_pendulum_hamilton_jac_p_cols[DAMPED_PENDULUM_HAMILTON_JAC_P_NNZ] = {
+    0, 1, 0, 1, 2, 3
+};
+static const int damped_pendulum_hamilton_jac_p_row_start[DAMPED_PENDULUM_HAMILTON_NX + 1] = {
+    0, 2, 6
+};
+
+/* What the Jacobians share at one state: z[DAMPED_PENDULUM_HAMILTON_NZ] of M z = F (by damped_pendulum_hamilton_solve), the
+ * factors of M as the rhs makes them (its diagonal in _d[DAMPED_PENDULUM_HAMILTON_NZ]),
+ * and the non-zeros of d(dx/dt)/dz (rz[2]) at that z. Returns 0, or 1 if M is singular at x. */
+DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                                          double *_d, double *rz)
+{
+    double _dx[DAMPED_PENDULUM_HAMILTON_NX];
+    if (damped_pendulum_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
+    _d[0] = p[0]*(p[1]*p[1]);
+    rz[0] = 1;
+    rz[1] = -p[3];
+    return 0;
+}
+
+/* One column y of dz/dw for the Jacobians: b holds y = G[:, j] / diag(M) already, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+DAMPED_PENDULUM_HAMILTON_API void damped_pendulum_hamilton_jacobian_column(const double *rz, double *b, int count, const int *pos, const int *row,
+                                                                           double *values)
+{
+    static const int rz_start[DAMPED_PENDULUM_HAMILTON_NX + 1] = {
+        0, 1, 2
+    };
+    static const int rz_cols[2] = {
+        0, 0
+    };
+    int e, k;
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[DAMPED_PENDULUM_HAMILTON_JAC_X_NNZ], the entries at rows
+ * damped_pendulum_hamilton_jac_x_rows and columns damped_pendulum_hamilton_jac_x_cols (8
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[DAMPED_PENDULUM_HAMILTON_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 1
+    };
+    static const int g_rows[1] = {
+        0
+    };
+    static const int fed_start[DAMPED_PENDULUM_HAMILTON_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 2
+    };
+    static const int fed_pos[2] = {
+        0, 2
+    };
+    static const int fed_rows[2] = {
+        0, 1
+    };
+    double _z[DAMPED_PENDULUM_HAMILTON_NZ], _d[DAMPED_PENDULUM_HAMILTON_NZ], _b[DAMPED_PENDULUM_HAMILTON_NZ], _g[1], _rz[2];
+    int j, e;
+    if (damped_pendulum_hamilton_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < DAMPED_PENDULUM_HAMILTON_JAC_X_NNZ; ++e) values[e] = 0.0;
+    values[1] = -p[2]*p[1]*p[0]*cos(x[0]);
+    _g[0] = 1;
+    for (e = 0; e < DAMPED_PENDULUM_HAMILTON_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < DAMPED_PENDULUM_HAMILTON_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        damped_pendulum_hamilton_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                                                 fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[DAMPED_PENDULUM_HAMILTON_JAC_U_NNZ], the entries at rows
+ * damped_pendulum_hamilton_jac_u_rows and columns damped_pendulum_hamilton_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[DAMPED_PENDULUM_HAMILTON_JAC_P_NNZ], the entries at rows
+ * damped_pendulum_hamilton_jac_p_rows and columns damped_pendulum_hamilton_jac_p_cols (19
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+DAMPED_PENDULUM_HAMILTON_API int damped_pendulum_hamilton_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[DAMPED_PENDULUM_HAMILTON_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 1, 2, 2, 2
+    };
+    static const int g_rows[2] = {
+        0, 0
+    };
+    static const int fed_start[DAMPED_PENDULUM_HAMILTON_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 2, 4, 4, 4
+    };
+    static const int fed_pos[4] = {
+        0, 2, 1, 3
+    };
+    static const int fed_rows[4] = {
+        0, 1, 0, 1
+    };
+    double _z[DAMPED_PENDULUM_HAMILTON_NZ], _d[DAMPED_PENDULUM_HAMILTON_NZ], _b[DAMPED_PENDULUM_HAMILTON_NZ], _g[2], _rz[2];
+    int j, e;
+    if (damped_pendulum_hamilton_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < DAMPED_PENDULUM_HAMILTON_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[0]);
+    const double _w1 = _w0*p[2];
+    const double _w2 = p[1]*p[0];
+    values[2] = -_w1*p[1];
+    values[3] = -_w1*p[0];
+    values[4] = -_w0*_w2;
+    values[5] = -_z[0];
+    _g[0] = -_z[0]*(p[1]*p[1]);
+    _g[1] = -2*_w2*_z[0];
+    for (e = 0; e < DAMPED_PENDULUM_HAMILTON_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < DAMPED_PENDULUM_HAMILTON_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        damped_pendulum_hamilton_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                                                 fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

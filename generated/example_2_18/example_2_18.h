@@ -111,6 +111,83 @@ EXAMPLE_2_18_API int example_2_18_outputs(double t, const double *x, const doubl
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: EXAMPLE_2_18_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define EXAMPLE_2_18_JAC_X_NNZ 4
+#define EXAMPLE_2_18_JAC_U_NNZ 0
+#define EXAMPLE_2_18_JAC_P_NNZ 0
+
+/* Pattern of d(dx/dt)/dx: rows[EXAMPLE_2_18_JAC_X_NNZ], cols[EXAMPLE_2_18_JAC_X_NNZ], row_start[EXAMPLE_2_18_NX + 1]. */
+static const int example_2_18_jac_x_rows[EXAMPLE_2_18_JAC_X_NNZ] = {
+    0, 0, 1, 1
+};
+static const int example_2_18_jac_x_cols[EXAMPLE_2_18_JAC_X_NNZ] = {
+    0, 1, 0, 1
+};
+static const int example_2_18_jac_x_row_start[EXAMPLE_2_18_NX + 1] = {
+    0, 2, 4
+};
+
+/* Pattern of d(dx/dt)/du: rows[EXAMPLE_2_18_JAC_U_NNZ], cols[EXAMPLE_2_18_JAC_U_NNZ], row_start[EXAMPLE_2_18_NX + 1]. */
+static const int example_2_18_jac_u_rows[1] = {
+    0
+};
+static const int example_2_18_jac_u_cols[1] = {
+    0
+};
+static const int example_2_18_jac_u_row_start[EXAMPLE_2_18_NX + 1] = {
+    0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[EXAMPLE_2_18_JAC_P_NNZ], cols[EXAMPLE_2_18_JAC_P_NNZ], row_start[EXAMPLE_2_18_NX + 1]. */
+static const int example_2_18_jac_p_rows[1] = {
+    0
+};
+static const int example_2_18_jac_p_cols[1] = {
+    0
+};
+static const int example_2_18_jac_p_row_start[EXAMPLE_2_18_NX + 1] = {
+    0, 0, 0
+};
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[EXAMPLE_2_18_JAC_X_NNZ], the entries at rows
+ * example_2_18_jac_x_rows and columns example_2_18_jac_x_cols (4 operations after CSE).
+ * Returns 0. */
+EXAMPLE_2_18_API int example_2_18_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u;
+    const double _w0 = sin(x[0]);
+    const double _w1 = sin(x[1]);
+    values[0] = 2*_w0;
+    values[1] = _w1;
+    values[2] = _w0;
+    values[3] = 2*_w1;
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[EXAMPLE_2_18_JAC_U_NNZ], the entries at rows
+ * example_2_18_jac_u_rows and columns example_2_18_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+EXAMPLE_2_18_API int example_2_18_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[EXAMPLE_2_18_JAC_P_NNZ], the entries at rows
+ * example_2_18_jac_p_rows and columns example_2_18_jac_p_cols (none: nothing is written).
+ * Returns 0. */
+EXAMPLE_2_18_API int example_2_18_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -8,7 +8,8 @@ states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t
 together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
 not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
 message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
-never an exception; a singular M raises numpy.linalg.LinAlgError.
+never an exception; a singular M raises numpy.linalg.LinAlgError. (to_dense, which makes
+matrices of the values of the sparse Jacobians jacobian_x, _u and _p, takes those values.)
 """
 
 import numpy
@@ -30,6 +31,20 @@ NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
+JAC_X_NNZ = 4  # entries of d(dx/dt)/dx, at rows JAC_X_ROWS and columns JAC_X_COLS
+JAC_X_ROWS = numpy.array([
+    0, 0, 1, 1,
+], dtype=numpy.intp)
+JAC_X_COLS = numpy.array([
+    0, 1, 0, 1,
+], dtype=numpy.intp)
+JAC_U_NNZ = 0  # entries of d(dx/dt)/du, at rows JAC_U_ROWS and columns JAC_U_COLS
+JAC_U_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_U_COLS = numpy.array([], dtype=numpy.intp)
+JAC_P_NNZ = 0  # entries of d(dx/dt)/dp, at rows JAC_P_ROWS and columns JAC_P_COLS
+JAC_P_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_P_COLS = numpy.array([], dtype=numpy.intp)
+
 
 
 _FLOAT = numpy.dtype(float)
@@ -190,3 +205,48 @@ def _outputs(t, x, p, u):
     _x1 = x[..., 1]
     y = numpy.empty(x.shape[:-1] + (NY,))
     return y
+
+
+def to_dense(values, rows, cols, columns):
+    """The matrices, shape (..., NX, columns), of sparse values of shape (..., nnz) whose entry
+    k sits at row rows[k] and column cols[k]: to_dense(jacobian_x(t, x), JAC_X_ROWS, JAC_X_COLS,
+    NX), and likewise with JAC_U_* and NU, JAC_P_* and NP."""
+    values = numpy.asarray(values)
+    dense = numpy.zeros(values.shape[:-1] + (NX, columns))
+    dense[..., rows, cols] = values
+    return dense
+
+
+def jacobian_x(t, x, p=None, u=None):
+    """d(dx/dt)/dx at each state: the values, shape (..., JAC_X_NNZ), of the entries at
+    rows JAC_X_ROWS and columns JAC_X_COLS (by row, then column; see to_dense)."""
+    return _jacobian_x(*_arguments(t, x, p, u))
+
+
+def _jacobian_x(t, x, p, u):
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
+    _w0 = numpy.sin(_x0)
+    _w1 = numpy.sin(_x1)
+    values[..., 0] = 2*_w0
+    values[..., 1] = _w1
+    values[..., 2] = _w0
+    values[..., 3] = 2*_w1
+    return values
+
+
+def jacobian_u(t, x, p=None, u=None):
+    """d(dx/dt)/du at each state: the values, shape (..., JAC_U_NNZ), of the entries at
+    rows JAC_U_ROWS and columns JAC_U_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))
+
+
+def jacobian_p(t, x, p=None, u=None):
+    """d(dx/dt)/dp at each state: the values, shape (..., JAC_P_NNZ), of the entries at
+    rows JAC_P_ROWS and columns JAC_P_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))

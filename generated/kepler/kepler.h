@@ -145,6 +145,177 @@ KEPLER_API int kepler_outputs(double t, const double *x, const double *p, const 
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: KEPLER_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define KEPLER_JAC_X_NNZ 7
+#define KEPLER_JAC_U_NNZ 0
+#define KEPLER_JAC_P_NNZ 1
+
+/* Pattern of d(dx/dt)/dx: rows[KEPLER_JAC_X_NNZ], cols[KEPLER_JAC_X_NNZ], row_start[KEPLER_NX + 1]. */
+static const int kepler_jac_x_rows[KEPLER_JAC_X_NNZ] = {
+    0, 1, 2, 2, 3, 3, 3
+};
+static const int kepler_jac_x_cols[KEPLER_JAC_X_NNZ] = {
+    2, 3, 0, 3, 0, 2, 3
+};
+static const int kepler_jac_x_row_start[KEPLER_NX + 1] = {
+    0, 1, 2, 4, 7
+};
+
+/* Pattern of d(dx/dt)/du: rows[KEPLER_JAC_U_NNZ], cols[KEPLER_JAC_U_NNZ], row_start[KEPLER_NX + 1]. */
+static const int kepler_jac_u_rows[1] = {
+    0
+};
+static const int kepler_jac_u_cols[1] = {
+    0
+};
+static const int kepler_jac_u_row_start[KEPLER_NX + 1] = {
+    0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[KEPLER_JAC_P_NNZ], cols[KEPLER_JAC_P_NNZ], row_start[KEPLER_NX + 1]. */
+static const int kepler_jac_p_rows[KEPLER_JAC_P_NNZ] = {
+    2
+};
+static const int kepler_jac_p_cols[KEPLER_JAC_P_NNZ] = {
+    0
+};
+static const int kepler_jac_p_row_start[KEPLER_NX + 1] = {
+    0, 0, 0, 1, 1
+};
+
+/* What the Jacobians share at one state: z[KEPLER_NZ] of M z = F (by kepler_solve), the
+ * factors of M as the rhs makes them (its diagonal in _d[KEPLER_NZ]),
+ * and the non-zeros of d(dx/dt)/dz (rz[2]) at that z. Returns 0, or 1 if M is singular at x. */
+KEPLER_API int kepler_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                      double *_d, double *rz)
+{
+    double _dx[KEPLER_NX];
+    if (kepler_solve(t, x, p, u, _dx, z) != 0) return 1;
+    _d[0] = 1;
+    _d[1] = (x[0]*x[0]);
+    rz[0] = 1;
+    rz[1] = 1;
+    return 0;
+}
+
+/* One column y of dz/dw for the Jacobians: b holds y = G[:, j] / diag(M) already, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+KEPLER_API void kepler_jacobian_column(const double *rz, double *b, int count, const int *pos, const int *row,
+                                       double *values)
+{
+    static const int rz_start[KEPLER_NX + 1] = {
+        0, 0, 0, 1, 2
+    };
+    static const int rz_cols[2] = {
+        0, 1
+    };
+    int e, k;
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[KEPLER_JAC_X_NNZ], the entries at rows
+ * kepler_jac_x_rows and columns kepler_jac_x_cols (16
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+KEPLER_API int kepler_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[KEPLER_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 2, 2, 3, 5
+    };
+    static const int g_rows[5] = {
+        0, 1, 1, 0, 1
+    };
+    static const int fed_start[KEPLER_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 2, 2, 3, 5
+    };
+    static const int fed_pos[5] = {
+        2, 4, 5, 3, 6
+    };
+    static const int fed_rows[5] = {
+        2, 3, 3, 2, 3
+    };
+    double _z[KEPLER_NZ], _d[KEPLER_NZ], _b[KEPLER_NZ], _g[5], _rz[2];
+    int j, e;
+    if (kepler_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < KEPLER_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = 2*x[0];
+    const double _w1 = _w0*x[3];
+    values[0] = 1;
+    values[1] = 1;
+    _g[0] = (x[3]*x[3]) + 2*p[0]/(x[0]*x[0]*x[0]);
+    _g[1] = -_w0*_z[1] - 2*x[2]*x[3];
+    _g[2] = -_w1;
+    _g[3] = _w1;
+    _g[4] = -_w0*x[2];
+    for (e = 0; e < KEPLER_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < KEPLER_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        kepler_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                               fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[KEPLER_JAC_U_NNZ], the entries at rows
+ * kepler_jac_u_rows and columns kepler_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+KEPLER_API int kepler_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[KEPLER_JAC_P_NNZ], the entries at rows
+ * kepler_jac_p_rows and columns kepler_jac_p_cols (4
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+KEPLER_API int kepler_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[KEPLER_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 1
+    };
+    static const int g_rows[1] = {
+        0
+    };
+    static const int fed_start[KEPLER_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 1
+    };
+    static const int fed_pos[1] = {
+        0
+    };
+    static const int fed_rows[1] = {
+        2
+    };
+    double _z[KEPLER_NZ], _d[KEPLER_NZ], _b[KEPLER_NZ], _g[1], _rz[2];
+    int j, e;
+    if (kepler_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < KEPLER_JAC_P_NNZ; ++e) values[e] = 0.0;
+    _g[0] = -1/(x[0]*x[0]);
+    for (e = 0; e < KEPLER_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < KEPLER_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        kepler_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                               fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

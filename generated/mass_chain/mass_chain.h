@@ -230,6 +230,267 @@ MASS_CHAIN_API int mass_chain_outputs(double t, const double *x, const double *p
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: MASS_CHAIN_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define MASS_CHAIN_JAC_X_NNZ 46
+#define MASS_CHAIN_JAC_U_NNZ 0
+#define MASS_CHAIN_JAC_P_NNZ 24
+
+/* Pattern of d(dx/dt)/dx: rows[MASS_CHAIN_JAC_X_NNZ], cols[MASS_CHAIN_JAC_X_NNZ], row_start[MASS_CHAIN_NX + 1]. */
+static const int mass_chain_jac_x_rows[MASS_CHAIN_JAC_X_NNZ] = {
+    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 12, 13, 13, 13, 14, 14, 14, 15, 15, 15, 16, 16,
+    16, 17, 17, 17, 18, 18, 18, 19, 19, 19, 20, 20, 20, 21, 21, 21, 22, 22, 22, 23, 23
+};
+static const int mass_chain_jac_x_cols[MASS_CHAIN_JAC_X_NNZ] = {
+    12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 0, 1, 0, 1, 2, 1, 2, 3, 2, 3, 4, 3, 4, 5,
+    4, 5, 6, 5, 6, 7, 6, 7, 8, 7, 8, 9, 8, 9, 10, 9, 10, 11, 10, 11
+};
+static const int mass_chain_jac_x_row_start[MASS_CHAIN_NX + 1] = {
+    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 17, 20, 23, 26, 29, 32, 35, 38, 41, 44, 46
+};
+
+/* Pattern of d(dx/dt)/du: rows[MASS_CHAIN_JAC_U_NNZ], cols[MASS_CHAIN_JAC_U_NNZ], row_start[MASS_CHAIN_NX + 1]. */
+static const int mass_chain_jac_u_rows[1] = {
+    0
+};
+static const int mass_chain_jac_u_cols[1] = {
+    0
+};
+static const int mass_chain_jac_u_row_start[MASS_CHAIN_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[MASS_CHAIN_JAC_P_NNZ], cols[MASS_CHAIN_JAC_P_NNZ], row_start[MASS_CHAIN_NX + 1]. */
+static const int mass_chain_jac_p_rows[MASS_CHAIN_JAC_P_NNZ] = {
+    12, 12, 13, 13, 14, 14, 15, 15, 16, 16, 17, 17, 18, 18, 19, 19, 20, 20, 21, 21, 22, 22, 23,
+    23
+};
+static const int mass_chain_jac_p_cols[MASS_CHAIN_JAC_P_NNZ] = {
+    0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1
+};
+static const int mass_chain_jac_p_row_start[MASS_CHAIN_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24
+};
+
+/* What the Jacobians share at one state: z[MASS_CHAIN_NZ] of M z = F (by mass_chain_solve), the
+ * factors of M as the rhs makes them (its diagonal in _d[MASS_CHAIN_NZ]),
+ * and the non-zeros of d(dx/dt)/dz (rz[12]) at that z. Returns 0, or 1 if M is singular at x. */
+MASS_CHAIN_API int mass_chain_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                              double *_d, double *rz)
+{
+    double _dx[MASS_CHAIN_NX];
+    if (mass_chain_solve(t, x, p, u, _dx, z) != 0) return 1;
+    _d[0] = p[0];
+    _d[1] = p[0];
+    _d[2] = p[0];
+    _d[3] = p[0];
+    _d[4] = p[0];
+    _d[5] = p[0];
+    _d[6] = p[0];
+    _d[7] = p[0];
+    _d[8] = p[0];
+    _d[9] = p[0];
+    _d[10] = p[0];
+    _d[11] = p[0];
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    rz[3] = 1;
+    rz[4] = 1;
+    rz[5] = 1;
+    rz[6] = 1;
+    rz[7] = 1;
+    rz[8] = 1;
+    rz[9] = 1;
+    rz[10] = 1;
+    rz[11] = 1;
+    return 0;
+}
+
+/* One column y of dz/dw for the Jacobians: b holds y = G[:, j] / diag(M) already, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+MASS_CHAIN_API void mass_chain_jacobian_column(const double *rz, double *b, int count, const int *pos, const int *row,
+                                               double *values)
+{
+    static const int rz_start[MASS_CHAIN_NX + 1] = {
+        0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12
+    };
+    static const int rz_cols[12] = {
+        0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11
+    };
+    int e, k;
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[MASS_CHAIN_JAC_X_NNZ], the entries at rows
+ * mass_chain_jac_x_rows and columns mass_chain_jac_x_cols (2
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+MASS_CHAIN_API int mass_chain_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[MASS_CHAIN_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 32, 34, 34, 34, 34, 34, 34, 34, 34, 34, 34, 34,
+        34, 34
+    };
+    static const int g_rows[34] = {
+        0, 1, 0, 1, 2, 1, 2, 3, 2, 3, 4, 3, 4, 5, 4, 5, 6, 5, 6, 7, 6, 7, 8, 7, 8, 9, 8, 9, 10,
+        9, 10, 11, 10, 11
+    };
+    static const int fed_start[MASS_CHAIN_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 32, 34, 34, 34, 34, 34, 34, 34, 34, 34, 34, 34,
+        34, 34
+    };
+    static const int fed_pos[34] = {
+        12, 14, 13, 15, 17, 16, 18, 20, 19, 21, 23, 22, 24, 26, 25, 27, 29, 28, 30, 32, 31, 33,
+        35, 34, 36, 38, 37, 39, 41, 40, 42, 44, 43, 45
+    };
+    static const int fed_rows[34] = {
+        12, 13, 12, 13, 14, 13, 14, 15, 14, 15, 16, 15, 16, 17, 16, 17, 18, 17, 18, 19, 18, 19,
+        20, 19, 20, 21, 20, 21, 22, 21, 22, 23, 22, 23
+    };
+    double _z[MASS_CHAIN_NZ], _d[MASS_CHAIN_NZ], _b[MASS_CHAIN_NZ], _g[34], _rz[12];
+    int j, e;
+    if (mass_chain_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < MASS_CHAIN_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = -2*p[1];
+    values[0] = 1;
+    values[1] = 1;
+    values[2] = 1;
+    values[3] = 1;
+    values[4] = 1;
+    values[5] = 1;
+    values[6] = 1;
+    values[7] = 1;
+    values[8] = 1;
+    values[9] = 1;
+    values[10] = 1;
+    values[11] = 1;
+    _g[0] = _w0;
+    _g[1] = p[1];
+    _g[2] = p[1];
+    _g[3] = _w0;
+    _g[4] = p[1];
+    _g[5] = p[1];
+    _g[6] = _w0;
+    _g[7] = p[1];
+    _g[8] = p[1];
+    _g[9] = _w0;
+    _g[10] = p[1];
+    _g[11] = p[1];
+    _g[12] = _w0;
+    _g[13] = p[1];
+    _g[14] = p[1];
+    _g[15] = _w0;
+    _g[16] = p[1];
+    _g[17] = p[1];
+    _g[18] = _w0;
+    _g[19] = p[1];
+    _g[20] = p[1];
+    _g[21] = _w0;
+    _g[22] = p[1];
+    _g[23] = p[1];
+    _g[24] = _w0;
+    _g[25] = p[1];
+    _g[26] = p[1];
+    _g[27] = _w0;
+    _g[28] = p[1];
+    _g[29] = p[1];
+    _g[30] = _w0;
+    _g[31] = p[1];
+    _g[32] = p[1];
+    _g[33] = _w0;
+    for (e = 0; e < MASS_CHAIN_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < MASS_CHAIN_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        mass_chain_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                                   fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[MASS_CHAIN_JAC_U_NNZ], the entries at rows
+ * mass_chain_jac_u_rows and columns mass_chain_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+MASS_CHAIN_API int mass_chain_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[MASS_CHAIN_JAC_P_NNZ], the entries at rows
+ * mass_chain_jac_p_rows and columns mass_chain_jac_p_cols (46
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+MASS_CHAIN_API int mass_chain_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[MASS_CHAIN_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 12, 24
+    };
+    static const int g_rows[24] = {
+        0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11
+    };
+    static const int fed_start[MASS_CHAIN_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 12, 24
+    };
+    static const int fed_pos[24] = {
+        0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23
+    };
+    static const int fed_rows[24] = {
+        12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21,
+        22, 23
+    };
+    double _z[MASS_CHAIN_NZ], _d[MASS_CHAIN_NZ], _b[MASS_CHAIN_NZ], _g[24], _rz[12];
+    int j, e;
+    if (mass_chain_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < MASS_CHAIN_JAC_P_NNZ; ++e) values[e] = 0.0;
+    _g[0] = -_z[0];
+    _g[1] = -_z[1];
+    _g[2] = -_z[2];
+    _g[3] = -_z[3];
+    _g[4] = -_z[4];
+    _g[5] = -_z[5];
+    _g[6] = -_z[6];
+    _g[7] = -_z[7];
+    _g[8] = -_z[8];
+    _g[9] = -_z[9];
+    _g[10] = -_z[10];
+    _g[11] = -_z[11];
+    _g[12] = x[1] - 2*x[0];
+    _g[13] = x[0] + x[2] - 2*x[1];
+    _g[14] = x[1] + x[3] - 2*x[2];
+    _g[15] = x[2] + x[4] - 2*x[3];
+    _g[16] = x[3] + x[5] - 2*x[4];
+    _g[17] = x[4] + x[6] - 2*x[5];
+    _g[18] = x[5] + x[7] - 2*x[6];
+    _g[19] = x[6] + x[8] - 2*x[7];
+    _g[20] = x[9] + x[7] - 2*x[8];
+    _g[21] = x[10] + x[8] - 2*x[9];
+    _g[22] = x[9] + x[11] - 2*x[10];
+    _g[23] = x[10] - 2*x[11];
+    for (e = 0; e < MASS_CHAIN_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < MASS_CHAIN_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        mass_chain_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                                   fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -8,7 +8,8 @@ states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t
 together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
 not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
 message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
-never an exception; a singular M raises numpy.linalg.LinAlgError.
+never an exception; a singular M raises numpy.linalg.LinAlgError. (to_dense, which makes
+matrices of the values of the sparse Jacobians jacobian_x, _u and _p, takes those values.)
 """
 
 import numpy
@@ -30,6 +31,26 @@ NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
+JAC_X_NNZ = 46  # entries of d(dx/dt)/dx, at rows JAC_X_ROWS and columns JAC_X_COLS
+JAC_X_ROWS = numpy.array([
+    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 12, 13, 13, 13, 14, 14, 14, 15, 15, 15, 16, 16,
+    16, 17, 17, 17, 18, 18, 18, 19, 19, 19, 20, 20, 20, 21, 21, 21, 22, 22, 22, 23, 23,
+], dtype=numpy.intp)
+JAC_X_COLS = numpy.array([
+    12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 0, 1, 0, 1, 2, 1, 2, 3, 2, 3, 4, 3, 4, 5,
+    4, 5, 6, 5, 6, 7, 6, 7, 8, 7, 8, 9, 8, 9, 10, 9, 10, 11, 10, 11,
+], dtype=numpy.intp)
+JAC_U_NNZ = 0  # entries of d(dx/dt)/du, at rows JAC_U_ROWS and columns JAC_U_COLS
+JAC_U_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_U_COLS = numpy.array([], dtype=numpy.intp)
+JAC_P_NNZ = 24  # entries of d(dx/dt)/dp, at rows JAC_P_ROWS and columns JAC_P_COLS
+JAC_P_ROWS = numpy.array([
+    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+], dtype=numpy.intp)
+JAC_P_COLS = numpy.array([
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1,
+], dtype=numpy.intp)
+
 
 
 _FLOAT = numpy.dtype(float)
@@ -418,3 +439,344 @@ def _outputs(t, x, p, u):
     y[..., 0] = _w1 + _w10 + _w11 + _w12 + _w15 + _w2 + _w3 + _w4 + _w5 + _w6 + _w7 + _w8 + _w9
     y[..., 1] = _w15 - _w1 - _w10 - _w11 - _w12 - _w2 - _w3 - _w4 - _w5 - _w6 - _w7 - _w8 - _w9 + _x21*_z9 + _x22*_z10 + _x23*_z11 + _x12*_z0 + _x13*_z1 + _x14*_z2 + _x15*_z3 + _x16*_z4 + _x17*_z5 + _x18*_z6 + _x19*_z7 + _x20*_z8
     return y
+
+
+def to_dense(values, rows, cols, columns):
+    """The matrices, shape (..., NX, columns), of sparse values of shape (..., nnz) whose entry
+    k sits at row rows[k] and column cols[k]: to_dense(jacobian_x(t, x), JAC_X_ROWS, JAC_X_COLS,
+    NX), and likewise with JAC_U_* and NU, JAC_P_* and NP."""
+    values = numpy.asarray(values)
+    dense = numpy.zeros(values.shape[:-1] + (NX, columns))
+    dense[..., rows, cols] = values
+    return dense
+
+
+def jacobian_x(t, x, p=None, u=None):
+    """d(dx/dt)/dx at each state: the values, shape (..., JAC_X_NNZ), of the entries at
+    rows JAC_X_ROWS and columns JAC_X_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_x, _JAC_X, *_arguments(t, x, p, u))
+
+
+def _jacobian_x(t, x, p, u, _z):
+    """d(dx/dt)/dx at the unknowns _z held fixed, and G = dF/dx - (dM/dx) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _z6 = _z[..., 6]
+    _z7 = _z[..., 7]
+    _z8 = _z[..., 8]
+    _z9 = _z[..., 9]
+    _z10 = _z[..., 10]
+    _z11 = _z[..., 11]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _x12 = x[..., 12]
+    _x13 = x[..., 13]
+    _x14 = x[..., 14]
+    _x15 = x[..., 15]
+    _x16 = x[..., 16]
+    _x17 = x[..., 17]
+    _x18 = x[..., 18]
+    _x19 = x[..., 19]
+    _x20 = x[..., 20]
+    _x21 = x[..., 21]
+    _x22 = x[..., 22]
+    _x23 = x[..., 23]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (12,))
+    _w0 = -2*_p1
+    values[..., 12] = _w0
+    values[..., 13] = _p1
+    values[..., 14] = _p1
+    values[..., 15] = _w0
+    values[..., 16] = _p1
+    values[..., 17] = _p1
+    values[..., 18] = _w0
+    values[..., 19] = _p1
+    values[..., 20] = _p1
+    values[..., 21] = _w0
+    values[..., 22] = _p1
+    values[..., 23] = _p1
+    values[..., 24] = _w0
+    values[..., 25] = _p1
+    values[..., 26] = _p1
+    values[..., 27] = _w0
+    values[..., 28] = _p1
+    values[..., 29] = _p1
+    values[..., 30] = _w0
+    values[..., 31] = _p1
+    values[..., 32] = _p1
+    values[..., 33] = _w0
+    values[..., 34] = _p1
+    values[..., 35] = _p1
+    values[..., 36] = _w0
+    values[..., 37] = _p1
+    values[..., 38] = _p1
+    values[..., 39] = _w0
+    values[..., 40] = _p1
+    values[..., 41] = _p1
+    values[..., 42] = _w0
+    values[..., 43] = _p1
+    values[..., 44] = _p1
+    values[..., 45] = _w0
+    g[..., 0] = 1
+    g[..., 1] = 1
+    g[..., 2] = 1
+    g[..., 3] = 1
+    g[..., 4] = 1
+    g[..., 5] = 1
+    g[..., 6] = 1
+    g[..., 7] = 1
+    g[..., 8] = 1
+    g[..., 9] = 1
+    g[..., 10] = 1
+    g[..., 11] = 1
+    return values, g
+
+
+def jacobian_u(t, x, p=None, u=None):
+    """d(dx/dt)/du at each state: the values, shape (..., JAC_U_NNZ), of the entries at
+    rows JAC_U_ROWS and columns JAC_U_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))
+
+
+def jacobian_p(t, x, p=None, u=None):
+    """d(dx/dt)/dp at each state: the values, shape (..., JAC_P_NNZ), of the entries at
+    rows JAC_P_ROWS and columns JAC_P_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_p, _JAC_P, *_arguments(t, x, p, u))
+
+
+def _jacobian_p(t, x, p, u, _z):
+    """d(dx/dt)/dp at the unknowns _z held fixed, and G = dF/dp - (dM/dp) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _z6 = _z[..., 6]
+    _z7 = _z[..., 7]
+    _z8 = _z[..., 8]
+    _z9 = _z[..., 9]
+    _z10 = _z[..., 10]
+    _z11 = _z[..., 11]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _x12 = x[..., 12]
+    _x13 = x[..., 13]
+    _x14 = x[..., 14]
+    _x15 = x[..., 15]
+    _x16 = x[..., 16]
+    _x17 = x[..., 17]
+    _x18 = x[..., 18]
+    _x19 = x[..., 19]
+    _x20 = x[..., 20]
+    _x21 = x[..., 21]
+    _x22 = x[..., 22]
+    _x23 = x[..., 23]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (12,))
+    values[..., 12] = _x1 - 2*_x0
+    values[..., 13] = _x0 + _x2 - 2*_x1
+    values[..., 14] = _x1 + _x3 - 2*_x2
+    values[..., 15] = _x2 + _x4 - 2*_x3
+    values[..., 16] = _x3 + _x5 - 2*_x4
+    values[..., 17] = _x4 + _x6 - 2*_x5
+    values[..., 18] = _x5 + _x7 - 2*_x6
+    values[..., 19] = _x6 + _x8 - 2*_x7
+    values[..., 20] = _x9 + _x7 - 2*_x8
+    values[..., 21] = _x10 + _x8 - 2*_x9
+    values[..., 22] = _x9 + _x11 - 2*_x10
+    values[..., 23] = _x10 - 2*_x11
+    g[..., 0] = -_z0
+    g[..., 1] = -_z1
+    g[..., 2] = -_z2
+    g[..., 3] = -_z3
+    g[..., 4] = -_z4
+    g[..., 5] = -_z5
+    g[..., 6] = -_z6
+    g[..., 7] = -_z7
+    g[..., 8] = -_z8
+    g[..., 9] = -_z9
+    g[..., 10] = -_z10
+    g[..., 11] = -_z11
+    return values, g
+
+
+def _index(values):
+    """An array of indices, for the tables below."""
+    return numpy.array(values, dtype=numpy.intp)
+
+
+# M's connected blocks, grouped by size, the first stage's first: (stage, size, count, the
+# cells of M's upper triangle that fill them, their places in the count blocks of size²).
+_JAC_BLOCKS = (
+    (0, 1, 12, _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11])),
+)
+
+# The tables of each Jacobian: for each group of _JAC_BLOCKS, the width of its right-hand
+# sides, where entries of G go in them (g_from, g_to) and where Y's entries come from
+# (y_from, y_to); then the products dF/dz Y that G gains (the second stage of a two-stage
+# form) and d(dx/dt)/dz Y that the values gain, as (to, start, left, right) of _add_products;
+# and the number of entries of Y.
+_JAC_X = (
+    (
+        (1, _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11])),
+    12,
+)
+
+_JAC_P = (
+    (
+        (1, _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11])),
+    12,
+)
+
+
+def _jacobian(parts, tables, t, x, p, u):
+    """The values of one Jacobian, shape (..., nnz). parts() gives d(dx/dt)/dw at fixed z and
+    G = dF/dw - (dM/dw) z; M Y = G is solved block by block of M (for the second stage of a
+    two-stage form, after G has gained dF/dz times the Y of the first), and the values gain
+    d(dx/dt)/dz Y. A state without a finite z gets NaN values. tables: see _JAC_X."""
+    solves, coupling, rates, ny = tables
+    z = _solve(t, x, p, u)[1]
+    m, rz, fz = _jacobian_common(t, x, p, u, z)
+    values, g = parts(t, x, p, u, z)
+    batch = values.shape[:-1]
+    y = numpy.zeros(batch + (ny,))
+    stage = 0
+    for (block_stage, size, count, m_from, m_to), (width, g_from, g_to, y_from, y_to) in zip(
+        _JAC_BLOCKS, solves
+    ):
+        if block_stage != stage:
+            stage = block_stage
+            _add_products(g, fz, y, coupling)
+        if not width:
+            continue
+        a = numpy.zeros(batch + (count * size * size,))
+        a[..., m_to] = m[..., m_from]
+        a = a.reshape(batch + (count, size, size))
+        b = numpy.zeros(batch + (count * size * width,))
+        b[..., g_to] = g[..., g_from]
+        b = b.reshape(batch + (count, size, width))
+        solved = b / a
+        y[..., y_to] = solved.reshape(batch + (count * size * width,))[..., y_from]
+    _add_products(values, rz, y, rates)
+    unsolved = ~numpy.isfinite(z).all(axis=-1)  # NaN or Inf in z (or M): the C header returns 1
+    if unsolved.any():
+        values[unsolved] = numpy.nan
+    return values
+
+
+def _add_products(target, left, y, table):
+    """target[..., to] += the sums of left[..., l] * y[..., r] over the runs that begin at start,
+    for (to, start, l, r) = table."""
+    to, start, l, r = table
+    if len(to):
+        target[..., to] += numpy.add.reduceat(left[..., l] * y[..., r], start, axis=-1)
+
+
+def _jacobian_common(t, x, p, u, _z):
+    """M's upper triangle (row by row), d(dx/dt)/dz and dF/dz, at the solved z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _z6 = _z[..., 6]
+    _z7 = _z[..., 7]
+    _z8 = _z[..., 8]
+    _z9 = _z[..., 9]
+    _z10 = _z[..., 10]
+    _z11 = _z[..., 11]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _x12 = x[..., 12]
+    _x13 = x[..., 13]
+    _x14 = x[..., 14]
+    _x15 = x[..., 15]
+    _x16 = x[..., 16]
+    _x17 = x[..., 17]
+    _x18 = x[..., 18]
+    _x19 = x[..., 19]
+    _x20 = x[..., 20]
+    _x21 = x[..., 21]
+    _x22 = x[..., 22]
+    _x23 = x[..., 23]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    m = numpy.empty(x.shape[:-1] + (12,))
+    rz = numpy.empty(x.shape[:-1] + (12,))
+    fz = numpy.empty(x.shape[:-1] + (0,))
+    m[..., 0] = _p0
+    m[..., 1] = _p0
+    m[..., 2] = _p0
+    m[..., 3] = _p0
+    m[..., 4] = _p0
+    m[..., 5] = _p0
+    m[..., 6] = _p0
+    m[..., 7] = _p0
+    m[..., 8] = _p0
+    m[..., 9] = _p0
+    m[..., 10] = _p0
+    m[..., 11] = _p0
+    rz[..., 0] = 1
+    rz[..., 1] = 1
+    rz[..., 2] = 1
+    rz[..., 3] = 1
+    rz[..., 4] = 1
+    rz[..., 5] = 1
+    rz[..., 6] = 1
+    rz[..., 7] = 1
+    rz[..., 8] = 1
+    rz[..., 9] = 1
+    rz[..., 10] = 1
+    rz[..., 11] = 1
+    return m, rz, fz

@@ -147,6 +147,182 @@ PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_outputs(double t, const doub
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: PENDULUM_DRIVEN_PIVOT_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define PENDULUM_DRIVEN_PIVOT_JAC_X_NNZ 2
+#define PENDULUM_DRIVEN_PIVOT_JAC_U_NNZ 0
+#define PENDULUM_DRIVEN_PIVOT_JAC_P_NNZ 5
+
+/* Pattern of d(dx/dt)/dx: rows[PENDULUM_DRIVEN_PIVOT_JAC_X_NNZ], cols[PENDULUM_DRIVEN_PIVOT_JAC_X_NNZ], row_start[PENDULUM_DRIVEN_PIVOT_NX + 1]. */
+static const int pendulum_driven_pivot_jac_x_rows[PENDULUM_DRIVEN_PIVOT_JAC_X_NNZ] = {
+    0, 1
+};
+static const int pendulum_driven_pivot_jac_x_cols[PENDULUM_DRIVEN_PIVOT_JAC_X_NNZ] = {
+    1, 0
+};
+static const int pendulum_driven_pivot_jac_x_row_start[PENDULUM_DRIVEN_PIVOT_NX + 1] = {
+    0, 1, 2
+};
+
+/* Pattern of d(dx/dt)/du: rows[PENDULUM_DRIVEN_PIVOT_JAC_U_NNZ], cols[PENDULUM_DRIVEN_PIVOT_JAC_U_NNZ], row_start[PENDULUM_DRIVEN_PIVOT_NX + 1]. */
+static const int pendulum_driven_pivot_jac_u_rows[1] = {
+    0
+};
+static const int pendulum_driven_pivot_jac_u_cols[1] = {
+    0
+};
+static const int pendulum_driven_pivot_jac_u_row_start[PENDULUM_DRIVEN_PIVOT_NX + 1] = {
+    0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[PENDULUM_DRIVEN_PIVOT_JAC_P_NNZ], cols[PENDULUM_DRIVEN_PIVOT_JAC_P_NNZ], row_start[PENDULUM_DRIVEN_PIVOT_NX + 1]. */
+static const int pendulum_driven_pivot_jac_p_rows[PENDULUM_DRIVEN_PIVOT_JAC_P_NNZ] = {
+    1, 1, 1, 1, 1
+};
+static const int pendulum_driven_pivot_jac_p_cols[PENDULUM_DRIVEN_PIVOT_JAC_P_NNZ] = {
+    0, 1, 2, 3, 4
+};
+static const int pendulum_driven_pivot_jac_p_row_start[PENDULUM_DRIVEN_PIVOT_NX + 1] = {
+    0, 0, 5
+};
+
+/* What the Jacobians share at one state: z[PENDULUM_DRIVEN_PIVOT_NZ] of M z = F (by pendulum_driven_pivot_solve), the
+ * factors of M as the rhs makes them (its diagonal in _d[PENDULUM_DRIVEN_PIVOT_NZ]),
+ * and the non-zeros of d(dx/dt)/dz (rz[1]) at that z. Returns 0, or 1 if M is singular at x. */
+PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                                    double *_d, double *rz)
+{
+    double _dx[PENDULUM_DRIVEN_PIVOT_NX];
+    if (pendulum_driven_pivot_solve(t, x, p, u, _dx, z) != 0) return 1;
+    _d[0] = p[0]*(p[1]*p[1]);
+    rz[0] = 1;
+    return 0;
+}
+
+/* One column y of dz/dw for the Jacobians: b holds y = G[:, j] / diag(M) already, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+PENDULUM_DRIVEN_PIVOT_API void pendulum_driven_pivot_jacobian_column(const double *rz, double *b, int count, const int *pos, const int *row,
+                                                                     double *values)
+{
+    static const int rz_start[PENDULUM_DRIVEN_PIVOT_NX + 1] = {
+        0, 0, 1
+    };
+    static const int rz_cols[1] = {
+        0
+    };
+    int e, k;
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[PENDULUM_DRIVEN_PIVOT_JAC_X_NNZ], the entries at rows
+ * pendulum_driven_pivot_jac_x_rows and columns pendulum_driven_pivot_jac_x_cols (16
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[PENDULUM_DRIVEN_PIVOT_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 1, 1
+    };
+    static const int g_rows[1] = {
+        0
+    };
+    static const int fed_start[PENDULUM_DRIVEN_PIVOT_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 1, 1
+    };
+    static const int fed_pos[1] = {
+        1
+    };
+    static const int fed_rows[1] = {
+        1
+    };
+    double _z[PENDULUM_DRIVEN_PIVOT_NZ], _d[PENDULUM_DRIVEN_PIVOT_NZ], _b[PENDULUM_DRIVEN_PIVOT_NZ], _g[1], _rz[1];
+    int j, e;
+    if (pendulum_driven_pivot_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < PENDULUM_DRIVEN_PIVOT_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = p[1]*p[0];
+    values[0] = 1;
+    _g[0] = -_w0*p[2]*cos(x[0]) - p[3]*_w0*(p[4]*p[4])*sin(x[0])*sin(t*p[4]);
+    for (e = 0; e < PENDULUM_DRIVEN_PIVOT_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < PENDULUM_DRIVEN_PIVOT_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        pendulum_driven_pivot_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                                              fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[PENDULUM_DRIVEN_PIVOT_JAC_U_NNZ], the entries at rows
+ * pendulum_driven_pivot_jac_u_rows and columns pendulum_driven_pivot_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[PENDULUM_DRIVEN_PIVOT_JAC_P_NNZ], the entries at rows
+ * pendulum_driven_pivot_jac_p_rows and columns pendulum_driven_pivot_jac_p_cols (42
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[PENDULUM_DRIVEN_PIVOT_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 1, 2, 3, 4, 5
+    };
+    static const int g_rows[5] = {
+        0, 0, 0, 0, 0
+    };
+    static const int fed_start[PENDULUM_DRIVEN_PIVOT_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 1, 2, 3, 4, 5
+    };
+    static const int fed_pos[5] = {
+        0, 1, 2, 3, 4
+    };
+    static const int fed_rows[5] = {
+        1, 1, 1, 1, 1
+    };
+    double _z[PENDULUM_DRIVEN_PIVOT_NZ], _d[PENDULUM_DRIVEN_PIVOT_NZ], _b[PENDULUM_DRIVEN_PIVOT_NZ], _g[5], _rz[1];
+    int j, e;
+    if (pendulum_driven_pivot_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < PENDULUM_DRIVEN_PIVOT_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[0]);
+    const double _w1 = _w0*p[2];
+    const double _w2 = cos(x[0]);
+    const double _w3 = (p[4]*p[4]);
+    const double _w4 = t*p[4];
+    const double _w5 = sin(_w4);
+    const double _w6 = p[1]*p[0];
+    const double _w7 = 2*_w6;
+    const double _w8 = p[3]*_w2;
+    _g[0] = -_w1*p[1] - _z[0]*(p[1]*p[1]) + p[3]*_w2*_w3*_w5*p[1];
+    _g[1] = -_w1*p[0] - _w7*_z[0] + p[3]*_w2*_w3*_w5*p[0];
+    _g[2] = -_w0*_w6;
+    _g[3] = _w2*_w3*_w5*_w6;
+    _g[4] = _w5*_w7*_w8*p[4] + _w3*_w6*_w8*t*cos(_w4);
+    for (e = 0; e < PENDULUM_DRIVEN_PIVOT_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < PENDULUM_DRIVEN_PIVOT_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        pendulum_driven_pivot_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                                              fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -240,6 +240,247 @@ PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_outputs(do
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_X_NNZ 4
+#define PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_U_NNZ 0
+#define PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_P_NNZ 9
+
+/* Pattern of d(dx/dt)/dx: rows[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_X_NNZ], cols[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_X_NNZ], row_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX + 1]. */
+static const int pendulum_driven_pivot_hamilton_jac_x_rows[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_X_NNZ] = {
+    0, 0, 1, 1
+};
+static const int pendulum_driven_pivot_hamilton_jac_x_cols[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_X_NNZ] = {
+    0, 1, 0, 1
+};
+static const int pendulum_driven_pivot_hamilton_jac_x_row_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX + 1] = {
+    0, 2, 4
+};
+
+/* Pattern of d(dx/dt)/du: rows[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_U_NNZ], cols[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_U_NNZ], row_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX + 1]. */
+static const int pendulum_driven_pivot_hamilton_jac_u_rows[1] = {
+    0
+};
+static const int pendulum_driven_pivot_hamilton_jac_u_cols[1] = {
+    0
+};
+static const int pendulum_driven_pivot_hamilton_jac_u_row_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX + 1] = {
+    0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_P_NNZ], cols[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_P_NNZ], row_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX + 1]. */
+static const int pendulum_driven_pivot_hamilton_jac_p_rows[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_P_NNZ] = {
+    0, 0, 0, 0, 1, 1, 1, 1, 1
+};
+static const int pendulum_driven_pivot_hamilton_jac_p_cols[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_P_NNZ] = {
+    0, 1, 3, 4, 0, 1, 2, 3, 4
+};
+static const int pendulum_driven_pivot_hamilton_jac_p_row_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX + 1] = {
+    0, 4, 9
+};
+
+/* What the Jacobians share at one state: z[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ] of M z = F (by pendulum_driven_pivot_hamilton_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[PENDULUM_DRIVEN_PIVOT_HAMILTON_MASS_SIZE] and D in
+ * _d[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[2]) at that z. Returns 0, or 1 if M is singular at x. */
+PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                                                      double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX];
+    int i, j;
+    if (pendulum_driven_pivot_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _mat[i] = 0.0;
+    const double _w0 = p[0]*(p[1]*p[1]);
+    _mat[0] = _w0;
+    _mat[3] = _w0;
+    rz[0] = 1;
+    rz[1] = -p[3]*p[1]*p[0]*p[4]*cos(t*p[4])*sin(x[0]);
+    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
+    *ldl = 0;
+    {
+        double _w[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[3];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
+    }
+    return pendulum_driven_pivot_hamilton_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * pendulum_driven_pivot_hamilton_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+PENDULUM_DRIVEN_PIVOT_HAMILTON_API void pendulum_driven_pivot_hamilton_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                                                       const double *rz, double *b, int count, const int *pos, const int *row,
+                                                                                       double *values)
+{
+    static const int rz_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX + 1] = {
+        0, 1, 2
+    };
+    static const int rz_cols[2] = {
+        0, 0
+    };
+    int e, k;
+    if (ldl) {
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+    } else {
+        pendulum_driven_pivot_hamilton_lu_solve(_mat, piv, b);
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_X_NNZ], the entries at rows
+ * pendulum_driven_pivot_hamilton_jac_x_rows and columns pendulum_driven_pivot_hamilton_jac_x_cols (33
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 2, 3
+    };
+    static const int g_rows[3] = {
+        0, 1, 0
+    };
+    static const int fed_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 2, 4
+    };
+    static const int fed_pos[4] = {
+        0, 2, 1, 3
+    };
+    static const int fed_rows[4] = {
+        0, 1, 0, 1
+    };
+    double _z[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _d[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _b[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _g[3], _rz[2];
+    double _mat[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ];
+    int _piv[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (pendulum_driven_pivot_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = p[1]*p[0];
+    const double _w1 = _w0*cos(x[0]);
+    const double _w2 = _w1*p[2];
+    const double _w3 = t*p[4];
+    const double _w4 = p[4]*cos(_w3);
+    const double _w5 = p[3]*_w0*sin(x[0]);
+    values[2] = -_w2 - p[3]*_w1*_w4*_z[0];
+    _g[0] = _w4*_w5;
+    _g[1] = -_w2 - _w5*(p[4]*p[4])*sin(_w3);
+    _g[2] = 1;
+    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < PENDULUM_DRIVEN_PIVOT_HAMILTON_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        pendulum_driven_pivot_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                                       fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_U_NNZ], the entries at rows
+ * pendulum_driven_pivot_hamilton_jac_u_rows and columns pendulum_driven_pivot_hamilton_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_P_NNZ], the entries at rows
+ * pendulum_driven_pivot_hamilton_jac_p_rows and columns pendulum_driven_pivot_hamilton_jac_p_cols (83
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 2, 4, 5, 7, 9
+    };
+    static const int g_rows[9] = {
+        0, 1, 0, 1, 1, 0, 1, 0, 1
+    };
+    static const int fed_start[PENDULUM_DRIVEN_PIVOT_HAMILTON_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 2, 4, 4, 6, 8
+    };
+    static const int fed_pos[8] = {
+        0, 4, 1, 5, 2, 7, 3, 8
+    };
+    static const int fed_rows[8] = {
+        0, 1, 0, 1, 0, 1, 0, 1
+    };
+    double _z[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _d[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _b[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _g[9], _rz[2];
+    double _mat[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ];
+    int _piv[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (pendulum_driven_pivot_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < PENDULUM_DRIVEN_PIVOT_HAMILTON_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[0]);
+    const double _w1 = _w0*p[2];
+    const double _w2 = _w1*p[1];
+    const double _w3 = t*p[4];
+    const double _w4 = cos(_w3);
+    const double _w5 = _w4*p[4];
+    const double _w6 = _w5*_z[0];
+    const double _w7 = p[3]*_w0*_w6;
+    const double _w8 = _w1*p[0];
+    const double _w9 = p[1]*p[0];
+    const double _w10 = _w0*_w9;
+    const double _w11 = -_w10;
+    const double _w12 = p[3]*_w10*_z[0];
+    const double _w13 = sin(_w3);
+    const double _w14 = _w13*_w3;
+    const double _w15 = (p[1]*p[1]);
+    const double _w16 = cos(x[0]);
+    const double _w17 = p[3]*_w16;
+    const double _w18 = (p[4]*p[4]);
+    const double _w19 = 2*_w9;
+    const double _w20 = _w16*_w9;
+    const double _w21 = _w17*_w9;
+    const double _w22 = _w21*_w4;
+    values[4] = -_w2 - _w7*p[1];
+    values[5] = -_w8 - _w7*p[0];
+    values[6] = _w11;
+    values[7] = -_w10*_w6;
+    values[8] = _w12*_w14 - _w12*_w4;
+    _g[0] = -_w15*_z[0] - _w17*_w5*p[1];
+    _g[1] = -_w2 - _w15*_z[1] + p[3]*_w13*_w16*_w18*p[1];
+    _g[2] = -_w19*_z[0] - _w17*_w5*p[0];
+    _g[3] = -_w8 - _w19*_z[1] + p[3]*_w13*_w16*_w18*p[0];
+    _g[4] = _w11;
+    _g[5] = -_w20*_w5;
+    _g[6] = _w13*_w18*_w20;
+    _g[7] = -_w22 + _w14*_w21;
+    _g[8] = _w18*_w22*t + _w13*_w17*_w19*p[4];
+    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < PENDULUM_DRIVEN_PIVOT_HAMILTON_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        pendulum_driven_pivot_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                                       fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

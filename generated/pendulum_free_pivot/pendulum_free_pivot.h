@@ -227,6 +227,225 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_outputs(double t, const double *
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: PENDULUM_FREE_PIVOT_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define PENDULUM_FREE_PIVOT_JAC_X_NNZ 6
+#define PENDULUM_FREE_PIVOT_JAC_U_NNZ 0
+#define PENDULUM_FREE_PIVOT_JAC_P_NNZ 8
+
+/* Pattern of d(dx/dt)/dx: rows[PENDULUM_FREE_PIVOT_JAC_X_NNZ], cols[PENDULUM_FREE_PIVOT_JAC_X_NNZ], row_start[PENDULUM_FREE_PIVOT_NX + 1]. */
+static const int pendulum_free_pivot_jac_x_rows[PENDULUM_FREE_PIVOT_JAC_X_NNZ] = {
+    0, 1, 2, 2, 3, 3
+};
+static const int pendulum_free_pivot_jac_x_cols[PENDULUM_FREE_PIVOT_JAC_X_NNZ] = {
+    2, 3, 1, 3, 1, 3
+};
+static const int pendulum_free_pivot_jac_x_row_start[PENDULUM_FREE_PIVOT_NX + 1] = {
+    0, 1, 2, 4, 6
+};
+
+/* Pattern of d(dx/dt)/du: rows[PENDULUM_FREE_PIVOT_JAC_U_NNZ], cols[PENDULUM_FREE_PIVOT_JAC_U_NNZ], row_start[PENDULUM_FREE_PIVOT_NX + 1]. */
+static const int pendulum_free_pivot_jac_u_rows[1] = {
+    0
+};
+static const int pendulum_free_pivot_jac_u_cols[1] = {
+    0
+};
+static const int pendulum_free_pivot_jac_u_row_start[PENDULUM_FREE_PIVOT_NX + 1] = {
+    0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[PENDULUM_FREE_PIVOT_JAC_P_NNZ], cols[PENDULUM_FREE_PIVOT_JAC_P_NNZ], row_start[PENDULUM_FREE_PIVOT_NX + 1]. */
+static const int pendulum_free_pivot_jac_p_rows[PENDULUM_FREE_PIVOT_JAC_P_NNZ] = {
+    2, 2, 2, 2, 3, 3, 3, 3
+};
+static const int pendulum_free_pivot_jac_p_cols[PENDULUM_FREE_PIVOT_JAC_P_NNZ] = {
+    0, 1, 2, 3, 0, 1, 2, 3
+};
+static const int pendulum_free_pivot_jac_p_row_start[PENDULUM_FREE_PIVOT_NX + 1] = {
+    0, 0, 0, 4, 8
+};
+
+/* What the Jacobians share at one state: z[PENDULUM_FREE_PIVOT_NZ] of M z = F (by pendulum_free_pivot_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[PENDULUM_FREE_PIVOT_MASS_SIZE] and D in
+ * _d[PENDULUM_FREE_PIVOT_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[PENDULUM_FREE_PIVOT_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[2]) at that z. Returns 0, or 1 if M is singular at x. */
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                                double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[PENDULUM_FREE_PIVOT_NX];
+    int i, j;
+    if (pendulum_free_pivot_solve(t, x, p, u, _dx, z) != 0) return 1;
+    _mat[0] = p[0] + p[1];
+    _mat[1] = p[2]*p[0]*cos(x[1]);
+    _mat[3] = p[0]*(p[2]*p[2]);
+    rz[0] = 1;
+    rz[1] = 1;
+    for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_NZ + i];
+    *ldl = 0;
+    {
+        double _w[PENDULUM_FREE_PIVOT_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[3];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[0];
+            _w[1] = _mat[2]; _mat[2] *= _r;
+            _d[1] -= _mat[2] * _w[1];
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_NZ + i];
+    }
+    return pendulum_free_pivot_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * pendulum_free_pivot_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+PENDULUM_FREE_PIVOT_API void pendulum_free_pivot_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                                 const double *rz, double *b, int count, const int *pos, const int *row,
+                                                                 double *values)
+{
+    static const int rz_start[PENDULUM_FREE_PIVOT_NX + 1] = {
+        0, 0, 0, 1, 2
+    };
+    static const int rz_cols[2] = {
+        0, 1
+    };
+    int e, k;
+    if (ldl) {
+        b[1] -= _mat[2] * b[0];
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[0] = b[0] - _mat[2] * b[1];
+    } else {
+        pendulum_free_pivot_lu_solve(_mat, piv, b);
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[PENDULUM_FREE_PIVOT_JAC_X_NNZ], the entries at rows
+ * pendulum_free_pivot_jac_x_rows and columns pendulum_free_pivot_jac_x_cols (22
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[PENDULUM_FREE_PIVOT_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 2, 2, 3
+    };
+    static const int g_rows[3] = {
+        0, 1, 0
+    };
+    static const int fed_start[PENDULUM_FREE_PIVOT_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 2, 2, 4
+    };
+    static const int fed_pos[4] = {
+        2, 4, 3, 5
+    };
+    static const int fed_rows[4] = {
+        2, 3, 2, 3
+    };
+    double _z[PENDULUM_FREE_PIVOT_NZ], _d[PENDULUM_FREE_PIVOT_NZ], _b[PENDULUM_FREE_PIVOT_NZ], _g[3], _rz[2];
+    double _mat[PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ];
+    int _piv[PENDULUM_FREE_PIVOT_NZ], _ldl, i;
+    int j, e;
+    if (pendulum_free_pivot_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < PENDULUM_FREE_PIVOT_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[1]);
+    const double _w1 = p[2]*p[0];
+    const double _w2 = _w0*_w1;
+    const double _w3 = _w1*cos(x[1]);
+    values[0] = 1;
+    values[1] = 1;
+    _g[0] = _w2*_z[1] + _w3*(x[3]*x[3]);
+    _g[1] = -_w3*p[3] + _w0*p[2]*p[0]*_z[0];
+    _g[2] = 2*_w2*x[3];
+    for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < PENDULUM_FREE_PIVOT_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        pendulum_free_pivot_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                            fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[PENDULUM_FREE_PIVOT_JAC_U_NNZ], the entries at rows
+ * pendulum_free_pivot_jac_u_rows and columns pendulum_free_pivot_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[PENDULUM_FREE_PIVOT_JAC_P_NNZ], the entries at rows
+ * pendulum_free_pivot_jac_p_rows and columns pendulum_free_pivot_jac_p_cols (40
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[PENDULUM_FREE_PIVOT_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 2, 3, 5, 6
+    };
+    static const int g_rows[6] = {
+        0, 1, 0, 0, 1, 1
+    };
+    static const int fed_start[PENDULUM_FREE_PIVOT_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 2, 4, 6, 8
+    };
+    static const int fed_pos[8] = {
+        0, 4, 1, 5, 2, 6, 3, 7
+    };
+    static const int fed_rows[8] = {
+        2, 3, 2, 3, 2, 3, 2, 3
+    };
+    double _z[PENDULUM_FREE_PIVOT_NZ], _d[PENDULUM_FREE_PIVOT_NZ], _b[PENDULUM_FREE_PIVOT_NZ], _g[6], _rz[2];
+    double _mat[PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ];
+    int _piv[PENDULUM_FREE_PIVOT_NZ], _ldl, i;
+    int j, e;
+    if (pendulum_free_pivot_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < PENDULUM_FREE_PIVOT_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = cos(x[1]);
+    const double _w1 = _w0*p[2];
+    const double _w2 = sin(x[1]);
+    const double _w3 = (x[3]*x[3]);
+    const double _w4 = _w2*p[2];
+    const double _w5 = _w0*p[0];
+    _g[0] = -_z[0] - _w1*_z[1] + _w2*_w3*p[2];
+    _g[1] = -_w1*_z[0] - _w4*p[3] - _z[1]*(p[2]*p[2]);
+    _g[2] = -_z[0];
+    _g[3] = -_w5*_z[1] + _w2*_w3*p[0];
+    _g[4] = -_w5*_z[0] - _w2*p[3]*p[0] - 2*p[2]*p[0]*_z[1];
+    _g[5] = -_w4*p[0];
+    for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < PENDULUM_FREE_PIVOT_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        pendulum_free_pivot_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                            fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -422,6 +422,442 @@ RIGID_BODY_API int rigid_body_outputs(double t, const double *x, const double *p
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: RIGID_BODY_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define RIGID_BODY_JAC_X_NNZ 21
+#define RIGID_BODY_JAC_U_NNZ 0
+#define RIGID_BODY_JAC_P_NNZ 22
+
+/* Pattern of d(dx/dt)/dx: rows[RIGID_BODY_JAC_X_NNZ], cols[RIGID_BODY_JAC_X_NNZ], row_start[RIGID_BODY_NX + 1]. */
+static const int rigid_body_jac_x_rows[RIGID_BODY_JAC_X_NNZ] = {
+    0, 1, 2, 3, 4, 5, 9, 9, 9, 9, 9, 10, 10, 10, 10, 10, 11, 11, 11, 11, 11
+};
+static const int rigid_body_jac_x_cols[RIGID_BODY_JAC_X_NNZ] = {
+    6, 7, 8, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11
+};
+static const int rigid_body_jac_x_row_start[RIGID_BODY_NX + 1] = {
+    0, 1, 2, 3, 4, 5, 6, 6, 6, 6, 11, 16, 21
+};
+
+/* Pattern of d(dx/dt)/du: rows[RIGID_BODY_JAC_U_NNZ], cols[RIGID_BODY_JAC_U_NNZ], row_start[RIGID_BODY_NX + 1]. */
+static const int rigid_body_jac_u_rows[1] = {
+    0
+};
+static const int rigid_body_jac_u_cols[1] = {
+    0
+};
+static const int rigid_body_jac_u_row_start[RIGID_BODY_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[RIGID_BODY_JAC_P_NNZ], cols[RIGID_BODY_JAC_P_NNZ], row_start[RIGID_BODY_NX + 1]. */
+static const int rigid_body_jac_p_rows[RIGID_BODY_JAC_P_NNZ] = {
+    6, 7, 8, 8, 9, 9, 9, 9, 9, 9, 10, 10, 10, 10, 10, 10, 11, 11, 11, 11, 11, 11
+};
+static const int rigid_body_jac_p_cols[RIGID_BODY_JAC_P_NNZ] = {
+    0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7
+};
+static const int rigid_body_jac_p_row_start[RIGID_BODY_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 1, 2, 4, 10, 16, 22
+};
+
+/* What the Jacobians share at one state: z[RIGID_BODY_NZ] of M z = F (by rigid_body_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[RIGID_BODY_MASS_SIZE] and D in
+ * _d[RIGID_BODY_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[RIGID_BODY_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[6]) at that z. Returns 0, or 1 if M is singular at x. */
+RIGID_BODY_API int rigid_body_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                              double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[RIGID_BODY_NX];
+    int i, j;
+    if (rigid_body_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < RIGID_BODY_NZ * RIGID_BODY_NZ; ++i) _mat[i] = 0.0;
+    const double _w0 = sin(x[4]);
+    const double _w1 = cos(x[4]);
+    const double _w2 = sin(x[5]);
+    const double _w3 = _w1*_w2;
+    const double _w4 = p[5]*_w3;
+    const double _w5 = 2*_w0;
+    const double _w6 = cos(x[5]);
+    const double _w7 = p[7]*_w1*_w6;
+    const double _w8 = (_w2*_w2);
+    const double _w9 = (_w1*_w1);
+    const double _w10 = (_w6*_w6);
+    const double _w11 = 2*p[6]*_w2*_w6;
+    const double _w12 = p[5]*_w6;
+    _mat[0] = p[0];
+    _mat[7] = p[0];
+    _mat[14] = p[0];
+    _mat[21] = p[2]*(_w0*_w0) + _w11*_w9 - _w4*_w5 - _w5*_w7 + p[3]*_w8*_w9 + p[4]*_w10*_w9;
+    _mat[22] = -p[6]*_w1 - _w0*_w12 + p[7]*_w0*_w2 - p[4]*_w3*_w6 + 2*p[6]*_w1*_w10 + p[3]*_w1*_w2*_w6;
+    _mat[23] = _w4 + _w7 - p[2]*_w0;
+    _mat[28] = -_w11 + p[3]*_w10 + p[4]*_w8;
+    _mat[29] = _w12 - p[7]*_w2;
+    _mat[35] = p[2];
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    rz[3] = 1;
+    rz[4] = 1;
+    rz[5] = 1;
+    for (i = 0; i < RIGID_BODY_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_NZ + j] = _mat[j * RIGID_BODY_NZ + i];
+    *ldl = 0;
+    {
+        double _w[RIGID_BODY_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[7];
+            _d[2] = _mat[14];
+            _d[3] = _mat[21];
+            _d[4] = _mat[28];
+            _d[5] = _mat[35];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[3];
+            _w[4] = _mat[27]; _mat[27] *= _r;
+            _w[5] = _mat[33]; _mat[33] *= _r;
+            _d[4] -= _mat[27] * _w[4];
+            _mat[34] -= _mat[33] * _w[4];
+            _d[5] -= _mat[33] * _w[5];
+            if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[4];
+            _w[5] = _mat[34]; _mat[34] *= _r;
+            _d[5] -= _mat[34] * _w[5];
+            if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < RIGID_BODY_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_NZ + j] = _mat[j * RIGID_BODY_NZ + i];
+    }
+    return rigid_body_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * rigid_body_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+RIGID_BODY_API void rigid_body_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                               const double *rz, double *b, int count, const int *pos, const int *row,
+                                               double *values)
+{
+    static const int rz_start[RIGID_BODY_NX + 1] = {
+        0, 0, 0, 0, 0, 0, 0, 1, 2, 3, 4, 5, 6
+    };
+    static const int rz_cols[6] = {
+        0, 1, 2, 3, 4, 5
+    };
+    int e, k;
+    if (ldl) {
+        b[4] -= _mat[27] * b[3];
+        b[5] -= _mat[33] * b[3];
+        b[5] -= _mat[34] * b[4];
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[2] /= _d[2];
+        b[3] /= _d[3];
+        b[4] /= _d[4];
+        b[5] /= _d[5];
+        b[4] = b[4] - _mat[34] * b[5];
+        b[3] = b[3] - _mat[27] * b[4] - _mat[33] * b[5];
+    } else {
+        rigid_body_lu_solve(_mat, piv, b);
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[RIGID_BODY_JAC_X_NNZ], the entries at rows
+ * rigid_body_jac_x_rows and columns rigid_body_jac_x_cols (509
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+RIGID_BODY_API int rigid_body_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[RIGID_BODY_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 0, 0, 0, 3, 6, 6, 6, 6, 9, 12, 14
+    };
+    static const int g_rows[14] = {
+        3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4
+    };
+    static const int fed_start[RIGID_BODY_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 0, 0, 0, 3, 6, 6, 6, 6, 9, 12, 15
+    };
+    static const int fed_pos[15] = {
+        6, 11, 16, 7, 12, 17, 8, 13, 18, 9, 14, 19, 10, 15, 20
+    };
+    static const int fed_rows[15] = {
+        9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11
+    };
+    double _z[RIGID_BODY_NZ], _d[RIGID_BODY_NZ], _b[RIGID_BODY_NZ], _g[14], _rz[6];
+    double _mat[RIGID_BODY_NZ * RIGID_BODY_NZ];
+    int _piv[RIGID_BODY_NZ], _ldl, i;
+    int j, e;
+    if (rigid_body_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < RIGID_BODY_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = (x[11]*x[11]);
+    const double _w1 = sin(x[4]);
+    const double _w2 = cos(x[5]);
+    const double _w3 = p[5]*_w2;
+    const double _w4 = _w1*_w3;
+    const double _w5 = sin(x[5]);
+    const double _w6 = p[7]*_w5;
+    const double _w7 = _w4 - _w1*_w6;
+    const double _w8 = cos(x[4]);
+    const double _w9 = p[2]*_w8;
+    const double _w10 = p[5]*_w5;
+    const double _w11 = _w1*_w10;
+    const double _w12 = p[7]*_w2;
+    const double _w13 = _w1*_w12;
+    const double _w14 = _w11 + _w13;
+    const double _w15 = -_w14 - _w9;
+    const double _w16 = (_w2*_w2);
+    const double _w17 = p[6]*_w1;
+    const double _w18 = _w16*_w17;
+    const double _w19 = 2*_w18;
+    const double _w20 = _w2*_w5;
+    const double _w21 = p[3]*_w20;
+    const double _w22 = p[4]*_w20;
+    const double _w23 = _w3*_w8 - _w6*_w8;
+    const double _w24 = _w23 + _w1*_w21 - _w1*_w22;
+    const double _w25 = -_w19 - _w24 + p[6]*_w1;
+    const double _w26 = (x[10]*x[10]);
+    const double _w27 = (_w5*_w5);
+    const double _w28 = p[6]*_w27;
+    const double _w29 = _w28*_w8;
+    const double _w30 = _w22*_w8;
+    const double _w31 = p[2]*_w1;
+    const double _w32 = p[3]*_w27;
+    const double _w33 = _w1*_w32;
+    const double _w34 = p[4]*_w16;
+    const double _w35 = _w1*_w34;
+    const double _w36 = _w17*_w20;
+    const double _w37 = 4*_w36;
+    const double _w38 = _w33 + _w35 + _w37 - p[3]*_w1*_w16 - p[4]*_w1*_w27;
+    const double _w39 = x[10]*x[11];
+    const double _w40 = (_w1*_w1);
+    const double _w41 = (_w8*_w8);
+    const double _w42 = _w10*_w41;
+    const double _w43 = _w12*_w41;
+    const double _w44 = _w33*_w8;
+    const double _w45 = _w35*_w8;
+    const double _w46 = 2*_w42 + 2*_w43 + 2*_w44 + 2*_w45 + _w37*_w8 - 2*p[2]*_w1*_w8 - 2*p[5]*_w40*_w5 - 2*p[7]*_w2*_w40;
+    const double _w47 = _w3*_w40;
+    const double _w48 = _w41*_w6;
+    const double _w49 = _w17*_w27;
+    const double _w50 = 4*_w30;
+    const double _w51 = -2*_w47 - 2*_w48 - _w1*_w50 - 4*_w49*_w8 + 2*p[5]*_w2*_w41 + 2*p[7]*_w40*_w5 + 4*p[6]*_w1*_w16*_w8 + 4*p[3]*_w1*_w2*_w5*_w8;
+    const double _w52 = x[11]*x[9];
+    const double _w53 = p[6]*_w20;
+    const double _w54 = 4*_w53;
+    const double _w55 = -_w41*_w54;
+    const double _w56 = p[2]*_w41;
+    const double _w57 = _w32*_w40;
+    const double _w58 = _w34*_w40;
+    const double _w59 = _w11*_w8;
+    const double _w60 = _w13*_w8;
+    const double _w61 = -2*p[3]*_w27*_w41 - 2*p[4]*_w16*_w41;
+    const double _w62 = x[10]*x[9];
+    const double _w63 = _w10*_w8;
+    const double _w64 = _w12*_w8;
+    const double _w65 = _w38 - _w31 + 2*_w63 + 2*_w64;
+    const double _w66 = (x[9]*x[9]);
+    const double _w67 = 2*_w53;
+    const double _w68 = -_w32*_w41 - _w34*_w41;
+    const double _w69 = 2*_w8;
+    const double _w70 = _w21*_w8;
+    const double _w71 = 2*_w1;
+    const double _w72 = _w66*(_w47 + _w48 + _w30*_w71 + _w49*_w69 - _w19*_w8 - _w3*_w41 - _w40*_w6 - _w70*_w71);
+    const double _w73 = _w63 + _w64;
+    const double _w74 = 4*_w29;
+    const double _w75 = p[6]*_w16;
+    const double _w76 = p[3]*_w16;
+    const double _w77 = _w76*_w8;
+    const double _w78 = p[4]*_w27;
+    const double _w79 = _w78*_w8;
+    const double _w80 = _w32*_w8;
+    const double _w81 = _w34*_w8;
+    const double _w82 = _w54*_w8;
+    const double _w83 = _w77 + _w79 - _w80 - _w81 - _w82;
+    const double _w84 = _w14 + _w83;
+    const double _w85 = 2*_w4;
+    const double _w86 = _w8*_w85 + 2*_w22*_w41 + 2*_w28*_w41 - 2*p[6]*_w16*_w41 - 2*p[7]*_w1*_w5*_w8 - 2*p[3]*_w2*_w41*_w5;
+    const double _w87 = _w10 + _w12;
+    const double _w88 = -_w87;
+    const double _w89 = 2*_w21 + 2*_w75 - 2*p[6]*_w27 - 2*p[4]*_w2*_w5;
+    const double _w90 = _w50 + _w74 + _w85 - 4*p[6]*_w16*_w8 - 2*p[7]*_w1*_w5 - 4*p[3]*_w2*_w5*_w8;
+    const double _w91 = _w83 + _w9 + 2*_w11 + 2*_w13;
+    const double _w92 = -_w91;
+    const double _w93 = 2*x[9];
+    const double _w94 = _w80 + _w81 + _w82 + _w9 - _w77 - _w79;
+    const double _w95 = 2*x[10];
+    const double _w96 = 2*x[11];
+    values[0] = 1;
+    values[1] = 1;
+    values[2] = 1;
+    values[3] = 1;
+    values[4] = 1;
+    values[5] = 1;
+    _g[0] = _w0*_w7 + _w26*(-_w29 - _w30 - _w7 + p[6]*_w16*_w8 + p[3]*_w2*_w5*_w8) + _w39*(-_w31 - _w38) + _w46*_z[3] + _w51*_w52 + _w62*(-_w55 - _w61 - 8*_w59 - 8*_w60 - 2*_w56 - 2*_w57 - 2*_w58 - _w40*_w54 + 2*p[2]*_w40) - _w15*_z[5] - _w25*_z[4];
+    _g[1] = _w66*(_w56 + _w57 + _w58 + _w68 + 4*_w59 + 4*_w60 + _w40*_w67 - p[2]*_w40 - _w41*_w67) - _w25*_z[3] - _w52*_w65;
+    _g[2] = _w72 + _w62*_w65 - _w15*_z[3];
+    _g[3] = _w0*_w73 + _w26*(-_w38 - _w73) + _w39*(-_w50 - _w74 + 4*_w70 + 4*_w75*_w8) + _w51*_w62 + _w52*(-_w61 - 2*_w59 - 2*_w60 - 2*_w41*_w76 - 2*_w41*_w78 + 8*p[6]*_w2*_w41*_w5) + _w86*_z[3] - _w23*_z[5] - _w84*_z[4];
+    _g[4] = _w72 + _w0*(_w3 - _w6) + _w39*(-8*_w53 - 2*_w32 - 2*_w34 + 2*p[3]*_w16 + 2*p[4]*_w27) + _w89*_z[4] - _w52*_w90 - _w84*_z[3] - _w88*_z[5];
+    _g[5] = _w26*(_w32 + _w34 + _w54 - _w76 - _w78) + _w62*_w90 + _w66*(_w55 + _w59 + _w60 + _w68 + _w41*_w76 + _w41*_w78) - _w23*_z[3] - _w88*_z[4];
+    _g[6] = _w46*x[10] + _w86*x[11];
+    _g[7] = _w92*x[11] + _w93*(-_w42 - _w43 - _w44 - _w45 - _w36*_w69 + p[2]*_w1*_w8 + p[5]*_w40*_w5 + p[7]*_w2*_w40);
+    _g[8] = _w91*x[10] + _w93*(-_w22*_w41 - _w28*_w41 - _w4*_w8 + p[6]*_w16*_w41 + p[7]*_w1*_w5*_w8 + p[3]*_w2*_w41*_w5);
+    _g[9] = _w46*x[9] + _w94*x[11] + _w95*(_w18 + _w24 - _w49);
+    _g[10] = _w89*x[11];
+    _g[11] = _w91*x[9] + _w95*(-_w21 - _w75 + p[6]*_w27 + p[4]*_w2*_w5);
+    _g[12] = _w86*x[9] + _w94*x[10] - _w23*_w96;
+    _g[13] = _w87*_w96 + _w89*x[10] + _w92*x[9];
+    for (i = 0; i < RIGID_BODY_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < RIGID_BODY_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        rigid_body_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                   fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < RIGID_BODY_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[RIGID_BODY_JAC_U_NNZ], the entries at rows
+ * rigid_body_jac_u_rows and columns rigid_body_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+RIGID_BODY_API int rigid_body_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[RIGID_BODY_JAC_P_NNZ], the entries at rows
+ * rigid_body_jac_p_rows and columns rigid_body_jac_p_cols (283
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+RIGID_BODY_API int rigid_body_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[RIGID_BODY_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 3, 4, 7, 10, 13, 16, 19, 22, 22, 22, 22, 22, 22, 22
+    };
+    static const int g_rows[22] = {
+        0, 1, 2, 2, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5
+    };
+    static const int fed_start[RIGID_BODY_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 3, 4, 7, 10, 13, 16, 19, 22, 22, 22, 22, 22, 22, 22
+    };
+    static const int fed_pos[22] = {
+        0, 1, 2, 3, 4, 10, 16, 5, 11, 17, 6, 12, 18, 7, 13, 19, 8, 14, 20, 9, 15, 21
+    };
+    static const int fed_rows[22] = {
+        6, 7, 8, 8, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11
+    };
+    double _z[RIGID_BODY_NZ], _d[RIGID_BODY_NZ], _b[RIGID_BODY_NZ], _g[22], _rz[6];
+    double _mat[RIGID_BODY_NZ * RIGID_BODY_NZ];
+    int _piv[RIGID_BODY_NZ], _ldl, i;
+    int j, e;
+    if (rigid_body_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < RIGID_BODY_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[4]);
+    const double _w1 = cos(x[4]);
+    const double _w2 = _w1*x[11];
+    const double _w3 = _w2*x[10];
+    const double _w4 = (_w0*_w0);
+    const double _w5 = x[10]*x[9];
+    const double _w6 = _w1*_w5;
+    const double _w7 = 2*_w0;
+    const double _w8 = _w2*x[9];
+    const double _w9 = (x[9]*x[9]);
+    const double _w10 = _w0*_z[3];
+    const double _w11 = sin(x[5]);
+    const double _w12 = (_w11*_w11);
+    const double _w13 = (_w1*_w1);
+    const double _w14 = _w12*_w13;
+    const double _w15 = _w1*_w12;
+    const double _w16 = cos(x[5]);
+    const double _w17 = (_w16*_w16);
+    const double _w18 = _w1*_w17;
+    const double _w19 = _w15 - _w18;
+    const double _w20 = _w16*_z[4];
+    const double _w21 = _w1*_w11;
+    const double _w22 = (x[10]*x[10]);
+    const double _w23 = _w16*_w22;
+    const double _w24 = _w11*_w23;
+    const double _w25 = _w11*_w13;
+    const double _w26 = 2*_w25;
+    const double _w27 = x[11]*x[9];
+    const double _w28 = _w20*_w21 - _w0*_w24 + _w16*_w26*_w27;
+    const double _w29 = x[10]*x[11];
+    const double _w30 = 2*_w11;
+    const double _w31 = _w16*_w29*_w30;
+    const double _w32 = _w21*_z[3];
+    const double _w33 = _w16*_w32;
+    const double _w34 = _w0*_w9;
+    const double _w35 = _w16*_w25*_w9;
+    const double _w36 = -_w19;
+    const double _w37 = 2*_w18;
+    const double _w38 = _w11*_z[5];
+    const double _w39 = (x[11]*x[11]);
+    const double _w40 = _w16*_w39;
+    const double _w41 = _w16*_w7;
+    const double _w42 = _w11*_w4;
+    const double _w43 = _w16*_z[5];
+    const double _w44 = _w0*_w30;
+    const double _w45 = _w1*_w34;
+    const double _w46 = _w16*_w45;
+    const double _w47 = 4*_w11*_w16;
+    const double _w48 = _w16*_z[3];
+    const double _w49 = _w47*_w6;
+    const double _w50 = _w37 - _w1;
+    const double _w51 = 2*_w12;
+    const double _w52 = _w11*_z[4];
+    const double _w53 = _w16*_w4;
+    _g[0] = -_z[0];
+    _g[1] = -_z[1];
+    _g[2] = -p[1] - _z[2];
+    _g[3] = -p[0];
+    _g[4] = _w3 + _w0*_z[5] - _w4*_z[3] - _w6*_w7;
+    _g[5] = -_w8 + _w0*_w1*_w9;
+    _g[6] = _w10 + _w6 - _z[5];
+    _g[7] = -_w28 - _w14*_z[3] + _w19*x[10]*x[11] + 2*_w0*_w1*_w12*x[10]*x[9];
+    _g[8] = _w31 - _w33 - _w15*_w34 - _w17*_z[4] + _w19*x[11]*x[9];
+    _g[9] = _w35 - _w24 + _w36*_w5;
+    _g[10] = _w28 + _w0*_w37*_w5 + _w36*x[10]*x[11] - _w13*_w17*_z[3];
+    _g[11] = _w33 - _w31 - _w12*_z[4] - _w18*_w34 + _w36*x[11]*x[9];
+    _g[12] = _w24 - _w35 + _w19*_w5;
+    _g[13] = _w0*_w20 + _w1*_w23 + _w41*_w8 + _w5*(-2*_w42 + 2*_w11*_w13) - _w1*_w38 - _w1*_w40 + 2*_w10*_w21;
+    _g[14] = -_w43 + _w10*_w16 + _w11*_w39 + _w9*(_w42 - _w25) - _w27*_w44;
+    _g[15] = -_w20 - _w32 - _w46 + 2*_w0*_w11*x[10]*x[9];
+    _g[16] = _w0*_w49 + _w22*(_w0*_w17 - _w0*_w12) + _w27*(_w13*_w51 - 2*_w13*_w17) + _w3*_w47 - _w26*_w48 - _w50*_z[4];
+    _g[17] = _w20*_w30 + _w29*(-_w51 + 2*_w17) + _w47*_w8 - _w30*_w46 - _w50*_z[3];
+    _g[18] = -_w49 + _w22*(_w12 - _w17) + _w9*(-_w14 + _w13*_w17);
+    _g[19] = -_w0*_w52 - _w1*_w43 - _w21*_w22 - _w44*_w8 + _w1*_w11*_w39 + x[10]*x[9]*(-2*_w53 + 2*_w13*_w16) + 2*_w0*_w1*_w16*_z[3];
+    _g[20] = _w38 + _w40 + _w9*(_w53 - _w13*_w16) - _w10*_w11 - _w27*_w41;
+    _g[21] = _w52 + _w11*_w45 + _w41*_w5 - _w1*_w48;
+    for (i = 0; i < RIGID_BODY_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < RIGID_BODY_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        rigid_body_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                   fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < RIGID_BODY_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

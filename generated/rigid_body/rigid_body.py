@@ -8,7 +8,8 @@ states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t
 together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
 not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
 message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
-never an exception; a singular M raises numpy.linalg.LinAlgError.
+never an exception; a singular M raises numpy.linalg.LinAlgError. (to_dense, which makes
+matrices of the values of the sparse Jacobians jacobian_x, _u and _p, takes those values.)
 """
 
 import numpy
@@ -30,6 +31,24 @@ NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
+JAC_X_NNZ = 21  # entries of d(dx/dt)/dx, at rows JAC_X_ROWS and columns JAC_X_COLS
+JAC_X_ROWS = numpy.array([
+    0, 1, 2, 3, 4, 5, 9, 9, 9, 9, 9, 10, 10, 10, 10, 10, 11, 11, 11, 11, 11,
+], dtype=numpy.intp)
+JAC_X_COLS = numpy.array([
+    6, 7, 8, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11,
+], dtype=numpy.intp)
+JAC_U_NNZ = 0  # entries of d(dx/dt)/du, at rows JAC_U_ROWS and columns JAC_U_COLS
+JAC_U_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_U_COLS = numpy.array([], dtype=numpy.intp)
+JAC_P_NNZ = 22  # entries of d(dx/dt)/dp, at rows JAC_P_ROWS and columns JAC_P_COLS
+JAC_P_ROWS = numpy.array([
+    6, 7, 8, 8, 9, 9, 9, 9, 9, 9, 10, 10, 10, 10, 10, 10, 11, 11, 11, 11, 11, 11,
+], dtype=numpy.intp)
+JAC_P_COLS = numpy.array([
+    0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7,
+], dtype=numpy.intp)
+
 
 
 _FLOAT = numpy.dtype(float)
@@ -536,3 +555,455 @@ def _outputs(t, x, p, u):
     y[..., 1] = (_w14*_w14) + ((_w12 + _w15 + _w17)*(_w12 + _w15 + _w17)) + ((_w16 + _w18 + _w19)*(_w16 + _w18 + _w19))
     y[..., 2] = _x4
     return y
+
+
+def to_dense(values, rows, cols, columns):
+    """The matrices, shape (..., NX, columns), of sparse values of shape (..., nnz) whose entry
+    k sits at row rows[k] and column cols[k]: to_dense(jacobian_x(t, x), JAC_X_ROWS, JAC_X_COLS,
+    NX), and likewise with JAC_U_* and NU, JAC_P_* and NP."""
+    values = numpy.asarray(values)
+    dense = numpy.zeros(values.shape[:-1] + (NX, columns))
+    dense[..., rows, cols] = values
+    return dense
+
+
+def jacobian_x(t, x, p=None, u=None):
+    """d(dx/dt)/dx at each state: the values, shape (..., JAC_X_NNZ), of the entries at
+    rows JAC_X_ROWS and columns JAC_X_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_x, _JAC_X, *_arguments(t, x, p, u))
+
+
+def _jacobian_x(t, x, p, u, _z):
+    """d(dx/dt)/dx at the unknowns _z held fixed, and G = dF/dx - (dM/dx) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    _p8 = p[..., 8]
+    _p9 = p[..., 9]
+    _p10 = p[..., 10]
+    _p11 = p[..., 11]
+    _p12 = p[..., 12]
+    _p13 = p[..., 13]
+    values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (14,))
+    _w0 = (_x11*_x11)
+    _w1 = numpy.sin(_x4)
+    _w2 = numpy.cos(_x5)
+    _w3 = _p5*_w2
+    _w4 = _w1*_w3
+    _w5 = numpy.sin(_x5)
+    _w6 = _p7*_w5
+    _w7 = _w4 - _w1*_w6
+    _w8 = numpy.cos(_x4)
+    _w9 = _p2*_w8
+    _w10 = _p5*_w5
+    _w11 = _w1*_w10
+    _w12 = _p7*_w2
+    _w13 = _w1*_w12
+    _w14 = _w11 + _w13
+    _w15 = -_w14 - _w9
+    _w16 = (_w2*_w2)
+    _w17 = _p6*_w1
+    _w18 = _w16*_w17
+    _w19 = 2*_w18
+    _w20 = _w2*_w5
+    _w21 = _p3*_w20
+    _w22 = _p4*_w20
+    _w23 = _w3*_w8 - _w6*_w8
+    _w24 = _w23 + _w1*_w21 - _w1*_w22
+    _w25 = -_w19 - _w24 + _p6*_w1
+    _w26 = (_x10*_x10)
+    _w27 = (_w5*_w5)
+    _w28 = _p6*_w27
+    _w29 = _w28*_w8
+    _w30 = _w22*_w8
+    _w31 = _p2*_w1
+    _w32 = _p3*_w27
+    _w33 = _w1*_w32
+    _w34 = _p4*_w16
+    _w35 = _w1*_w34
+    _w36 = _w17*_w20
+    _w37 = 4*_w36
+    _w38 = _w33 + _w35 + _w37 - _p3*_w1*_w16 - _p4*_w1*_w27
+    _w39 = _x10*_x11
+    _w40 = (_w1*_w1)
+    _w41 = (_w8*_w8)
+    _w42 = _w10*_w41
+    _w43 = _w12*_w41
+    _w44 = _w33*_w8
+    _w45 = _w35*_w8
+    _w46 = 2*_w42 + 2*_w43 + 2*_w44 + 2*_w45 + _w37*_w8 - 2*_p2*_w1*_w8 - 2*_p5*_w40*_w5 - 2*_p7*_w2*_w40
+    _w47 = _w3*_w40
+    _w48 = _w41*_w6
+    _w49 = _w17*_w27
+    _w50 = 4*_w30
+    _w51 = -2*_w47 - 2*_w48 - _w1*_w50 - 4*_w49*_w8 + 2*_p5*_w2*_w41 + 2*_p7*_w40*_w5 + 4*_p6*_w1*_w16*_w8 + 4*_p3*_w1*_w2*_w5*_w8
+    _w52 = _x11*_x9
+    _w53 = _p6*_w20
+    _w54 = 4*_w53
+    _w55 = -_w41*_w54
+    _w56 = _p2*_w41
+    _w57 = _w32*_w40
+    _w58 = _w34*_w40
+    _w59 = _w11*_w8
+    _w60 = _w13*_w8
+    _w61 = -2*_p3*_w27*_w41 - 2*_p4*_w16*_w41
+    _w62 = _x10*_x9
+    _w63 = _w10*_w8
+    _w64 = _w12*_w8
+    _w65 = _w38 - _w31 + 2*_w63 + 2*_w64
+    _w66 = (_x9*_x9)
+    _w67 = 2*_w53
+    _w68 = -_w32*_w41 - _w34*_w41
+    _w69 = 2*_w8
+    _w70 = _w21*_w8
+    _w71 = 2*_w1
+    _w72 = _w66*(_w47 + _w48 + _w30*_w71 + _w49*_w69 - _w19*_w8 - _w3*_w41 - _w40*_w6 - _w70*_w71)
+    _w73 = _w63 + _w64
+    _w74 = 4*_w29
+    _w75 = _p6*_w16
+    _w76 = _p3*_w16
+    _w77 = _w76*_w8
+    _w78 = _p4*_w27
+    _w79 = _w78*_w8
+    _w80 = _w32*_w8
+    _w81 = _w34*_w8
+    _w82 = _w54*_w8
+    _w83 = _w77 + _w79 - _w80 - _w81 - _w82
+    _w84 = _w14 + _w83
+    _w85 = 2*_w4
+    _w86 = _w8*_w85 + 2*_w22*_w41 + 2*_w28*_w41 - 2*_p6*_w16*_w41 - 2*_p7*_w1*_w5*_w8 - 2*_p3*_w2*_w41*_w5
+    _w87 = _w10 + _w12
+    _w88 = -_w87
+    _w89 = 2*_w21 + 2*_w75 - 2*_p6*_w27 - 2*_p4*_w2*_w5
+    _w90 = _w50 + _w74 + _w85 - 4*_p6*_w16*_w8 - 2*_p7*_w1*_w5 - 4*_p3*_w2*_w5*_w8
+    _w91 = _w83 + _w9 + 2*_w11 + 2*_w13
+    _w92 = -_w91
+    _w93 = 2*_x9
+    _w94 = _w80 + _w81 + _w82 + _w9 - _w77 - _w79
+    _w95 = 2*_x10
+    _w96 = 2*_x11
+    values[..., 0] = 1
+    values[..., 1] = 1
+    values[..., 2] = 1
+    values[..., 3] = 1
+    values[..., 4] = 1
+    values[..., 5] = 1
+    g[..., 0] = _w0*_w7 + _w26*(-_w29 - _w30 - _w7 + _p6*_w16*_w8 + _p3*_w2*_w5*_w8) + _w39*(-_w31 - _w38) + _w46*_z3 + _w51*_w52 + _w62*(-_w55 - _w61 - 8*_w59 - 8*_w60 - 2*_w56 - 2*_w57 - 2*_w58 - _w40*_w54 + 2*_p2*_w40) - _w15*_z5 - _w25*_z4
+    g[..., 1] = _w66*(_w56 + _w57 + _w58 + _w68 + 4*_w59 + 4*_w60 + _w40*_w67 - _p2*_w40 - _w41*_w67) - _w25*_z3 - _w52*_w65
+    g[..., 2] = _w72 + _w62*_w65 - _w15*_z3
+    g[..., 3] = _w0*_w73 + _w26*(-_w38 - _w73) + _w39*(-_w50 - _w74 + 4*_w70 + 4*_w75*_w8) + _w51*_w62 + _w52*(-_w61 - 2*_w59 - 2*_w60 - 2*_w41*_w76 - 2*_w41*_w78 + 8*_p6*_w2*_w41*_w5) + _w86*_z3 - _w23*_z5 - _w84*_z4
+    g[..., 4] = _w72 + _w0*(_w3 - _w6) + _w39*(-8*_w53 - 2*_w32 - 2*_w34 + 2*_p3*_w16 + 2*_p4*_w27) + _w89*_z4 - _w52*_w90 - _w84*_z3 - _w88*_z5
+    g[..., 5] = _w26*(_w32 + _w34 + _w54 - _w76 - _w78) + _w62*_w90 + _w66*(_w55 + _w59 + _w60 + _w68 + _w41*_w76 + _w41*_w78) - _w23*_z3 - _w88*_z4
+    g[..., 6] = _w46*_x10 + _w86*_x11
+    g[..., 7] = _w92*_x11 + _w93*(-_w42 - _w43 - _w44 - _w45 - _w36*_w69 + _p2*_w1*_w8 + _p5*_w40*_w5 + _p7*_w2*_w40)
+    g[..., 8] = _w91*_x10 + _w93*(-_w22*_w41 - _w28*_w41 - _w4*_w8 + _p6*_w16*_w41 + _p7*_w1*_w5*_w8 + _p3*_w2*_w41*_w5)
+    g[..., 9] = _w46*_x9 + _w94*_x11 + _w95*(_w18 + _w24 - _w49)
+    g[..., 10] = _w89*_x11
+    g[..., 11] = _w91*_x9 + _w95*(-_w21 - _w75 + _p6*_w27 + _p4*_w2*_w5)
+    g[..., 12] = _w86*_x9 + _w94*_x10 - _w23*_w96
+    g[..., 13] = _w87*_w96 + _w89*_x10 + _w92*_x9
+    return values, g
+
+
+def jacobian_u(t, x, p=None, u=None):
+    """d(dx/dt)/du at each state: the values, shape (..., JAC_U_NNZ), of the entries at
+    rows JAC_U_ROWS and columns JAC_U_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))
+
+
+def jacobian_p(t, x, p=None, u=None):
+    """d(dx/dt)/dp at each state: the values, shape (..., JAC_P_NNZ), of the entries at
+    rows JAC_P_ROWS and columns JAC_P_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_p, _JAC_P, *_arguments(t, x, p, u))
+
+
+def _jacobian_p(t, x, p, u, _z):
+    """d(dx/dt)/dp at the unknowns _z held fixed, and G = dF/dp - (dM/dp) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    _p8 = p[..., 8]
+    _p9 = p[..., 9]
+    _p10 = p[..., 10]
+    _p11 = p[..., 11]
+    _p12 = p[..., 12]
+    _p13 = p[..., 13]
+    values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (22,))
+    _w0 = numpy.sin(_x4)
+    _w1 = numpy.cos(_x4)
+    _w2 = _w1*_x11
+    _w3 = _w2*_x10
+    _w4 = (_w0*_w0)
+    _w5 = _x10*_x9
+    _w6 = _w1*_w5
+    _w7 = 2*_w0
+    _w8 = _w2*_x9
+    _w9 = (_x9*_x9)
+    _w10 = _w0*_z3
+    _w11 = numpy.sin(_x5)
+    _w12 = (_w11*_w11)
+    _w13 = (_w1*_w1)
+    _w14 = _w12*_w13
+    _w15 = _w1*_w12
+    _w16 = numpy.cos(_x5)
+    _w17 = (_w16*_w16)
+    _w18 = _w1*_w17
+    _w19 = _w15 - _w18
+    _w20 = _w16*_z4
+    _w21 = _w1*_w11
+    _w22 = (_x10*_x10)
+    _w23 = _w16*_w22
+    _w24 = _w11*_w23
+    _w25 = _w11*_w13
+    _w26 = 2*_w25
+    _w27 = _x11*_x9
+    _w28 = _w20*_w21 - _w0*_w24 + _w16*_w26*_w27
+    _w29 = _x10*_x11
+    _w30 = 2*_w11
+    _w31 = _w16*_w29*_w30
+    _w32 = _w21*_z3
+    _w33 = _w16*_w32
+    _w34 = _w0*_w9
+    _w35 = _w16*_w25*_w9
+    _w36 = -_w19
+    _w37 = 2*_w18
+    _w38 = _w11*_z5
+    _w39 = (_x11*_x11)
+    _w40 = _w16*_w39
+    _w41 = _w16*_w7
+    _w42 = _w11*_w4
+    _w43 = _w16*_z5
+    _w44 = _w0*_w30
+    _w45 = _w1*_w34
+    _w46 = _w16*_w45
+    _w47 = 4*_w11*_w16
+    _w48 = _w16*_z3
+    _w49 = _w47*_w6
+    _w50 = _w37 - _w1
+    _w51 = 2*_w12
+    _w52 = _w11*_z4
+    _w53 = _w16*_w4
+    g[..., 0] = -_z0
+    g[..., 1] = -_z1
+    g[..., 2] = -_p1 - _z2
+    g[..., 3] = -_p0
+    g[..., 4] = _w3 + _w0*_z5 - _w4*_z3 - _w6*_w7
+    g[..., 5] = -_w8 + _w0*_w1*_w9
+    g[..., 6] = _w10 + _w6 - _z5
+    g[..., 7] = -_w28 - _w14*_z3 + _w19*_x10*_x11 + 2*_w0*_w1*_w12*_x10*_x9
+    g[..., 8] = _w31 - _w33 - _w15*_w34 - _w17*_z4 + _w19*_x11*_x9
+    g[..., 9] = _w35 - _w24 + _w36*_w5
+    g[..., 10] = _w28 + _w0*_w37*_w5 + _w36*_x10*_x11 - _w13*_w17*_z3
+    g[..., 11] = _w33 - _w31 - _w12*_z4 - _w18*_w34 + _w36*_x11*_x9
+    g[..., 12] = _w24 - _w35 + _w19*_w5
+    g[..., 13] = _w0*_w20 + _w1*_w23 + _w41*_w8 + _w5*(-2*_w42 + 2*_w11*_w13) - _w1*_w38 - _w1*_w40 + 2*_w10*_w21
+    g[..., 14] = -_w43 + _w10*_w16 + _w11*_w39 + _w9*(_w42 - _w25) - _w27*_w44
+    g[..., 15] = -_w20 - _w32 - _w46 + 2*_w0*_w11*_x10*_x9
+    g[..., 16] = _w0*_w49 + _w22*(_w0*_w17 - _w0*_w12) + _w27*(_w13*_w51 - 2*_w13*_w17) + _w3*_w47 - _w26*_w48 - _w50*_z4
+    g[..., 17] = _w20*_w30 + _w29*(-_w51 + 2*_w17) + _w47*_w8 - _w30*_w46 - _w50*_z3
+    g[..., 18] = -_w49 + _w22*(_w12 - _w17) + _w9*(-_w14 + _w13*_w17)
+    g[..., 19] = -_w0*_w52 - _w1*_w43 - _w21*_w22 - _w44*_w8 + _w1*_w11*_w39 + _x10*_x9*(-2*_w53 + 2*_w13*_w16) + 2*_w0*_w1*_w16*_z3
+    g[..., 20] = _w38 + _w40 + _w9*(_w53 - _w13*_w16) - _w10*_w11 - _w27*_w41
+    g[..., 21] = _w52 + _w11*_w45 + _w41*_w5 - _w1*_w48
+    return values, g
+
+
+def _index(values):
+    """An array of indices, for the tables below."""
+    return numpy.array(values, dtype=numpy.intp)
+
+
+# M's connected blocks, grouped by size, the first stage's first: (stage, size, count, the
+# cells of M's upper triangle that fill them, their places in the count blocks of size²).
+_JAC_BLOCKS = (
+    (0, 1, 3, _index([0, 1, 2]), _index([0, 1, 2])),
+    (0, 3, 1, _index([3, 4, 5, 4, 6, 7, 5, 7, 8]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8])),
+)
+
+# The tables of each Jacobian: for each group of _JAC_BLOCKS, the width of its right-hand
+# sides, where entries of G go in them (g_from, g_to) and where Y's entries come from
+# (y_from, y_to); then the products dF/dz Y that G gains (the second stage of a two-stage
+# form) and d(dx/dt)/dz Y that the values gain, as (to, start, left, right) of _add_products;
+# and the number of entries of Y.
+_JAC_X = (
+    (
+        (0, _index([]), _index([]), _index([]), _index([])),
+        (5, _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13]), _index([0, 5, 10, 1, 6, 11, 2, 7, 12, 3, 8, 13, 4, 9]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14]), _index([3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14])),
+    15,
+)
+
+_JAC_P = (
+    (
+        (2, _index([0, 1, 2, 3]), _index([0, 2, 4, 5]), _index([0, 2, 4, 5]), _index([0, 1, 2, 3])),
+        (6, _index([4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]), _index([0, 6, 12, 1, 7, 13, 2, 8, 14, 3, 9, 15, 4, 10, 16, 5, 11, 17]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]), _index([4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]), _index([0, 1, 2, 2, 3, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21])),
+    22,
+)
+
+
+def _jacobian(parts, tables, t, x, p, u):
+    """The values of one Jacobian, shape (..., nnz). parts() gives d(dx/dt)/dw at fixed z and
+    G = dF/dw - (dM/dw) z; M Y = G is solved block by block of M (for the second stage of a
+    two-stage form, after G has gained dF/dz times the Y of the first), and the values gain
+    d(dx/dt)/dz Y. A state without a finite z gets NaN values. tables: see _JAC_X."""
+    solves, coupling, rates, ny = tables
+    z = _solve(t, x, p, u)[1]
+    m, rz, fz = _jacobian_common(t, x, p, u, z)
+    values, g = parts(t, x, p, u, z)
+    batch = values.shape[:-1]
+    y = numpy.zeros(batch + (ny,))
+    stage = 0
+    for (block_stage, size, count, m_from, m_to), (width, g_from, g_to, y_from, y_to) in zip(
+        _JAC_BLOCKS, solves
+    ):
+        if block_stage != stage:
+            stage = block_stage
+            _add_products(g, fz, y, coupling)
+        if not width:
+            continue
+        a = numpy.zeros(batch + (count * size * size,))
+        a[..., m_to] = m[..., m_from]
+        a = a.reshape(batch + (count, size, size))
+        b = numpy.zeros(batch + (count * size * width,))
+        b[..., g_to] = g[..., g_from]
+        b = b.reshape(batch + (count, size, width))
+        solved = b / a if size == 1 else _linsolve(a, b)
+        y[..., y_to] = solved.reshape(batch + (count * size * width,))[..., y_from]
+    _add_products(values, rz, y, rates)
+    unsolved = ~numpy.isfinite(z).all(axis=-1)  # NaN or Inf in z (or M): the C header returns 1
+    if unsolved.any():
+        values[unsolved] = numpy.nan
+    return values
+
+
+def _add_products(target, left, y, table):
+    """target[..., to] += the sums of left[..., l] * y[..., r] over the runs that begin at start,
+    for (to, start, l, r) = table."""
+    to, start, l, r = table
+    if len(to):
+        target[..., to] += numpy.add.reduceat(left[..., l] * y[..., r], start, axis=-1)
+
+
+def _jacobian_common(t, x, p, u, _z):
+    """M's upper triangle (row by row), d(dx/dt)/dz and dF/dz, at the solved z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    _p8 = p[..., 8]
+    _p9 = p[..., 9]
+    _p10 = p[..., 10]
+    _p11 = p[..., 11]
+    _p12 = p[..., 12]
+    _p13 = p[..., 13]
+    m = numpy.empty(x.shape[:-1] + (9,))
+    rz = numpy.empty(x.shape[:-1] + (6,))
+    fz = numpy.empty(x.shape[:-1] + (0,))
+    _w0 = numpy.sin(_x4)
+    _w1 = numpy.cos(_x4)
+    _w2 = numpy.sin(_x5)
+    _w3 = _w1*_w2
+    _w4 = _p5*_w3
+    _w5 = 2*_w0
+    _w6 = numpy.cos(_x5)
+    _w7 = _p7*_w1*_w6
+    _w8 = (_w2*_w2)
+    _w9 = (_w1*_w1)
+    _w10 = (_w6*_w6)
+    _w11 = 2*_p6*_w2*_w6
+    _w12 = _p5*_w6
+    m[..., 0] = _p0
+    m[..., 1] = _p0
+    m[..., 2] = _p0
+    m[..., 3] = _p2*(_w0*_w0) + _w11*_w9 - _w4*_w5 - _w5*_w7 + _p3*_w8*_w9 + _p4*_w10*_w9
+    m[..., 4] = -_p6*_w1 - _w0*_w12 + _p7*_w0*_w2 - _p4*_w3*_w6 + 2*_p6*_w1*_w10 + _p3*_w1*_w2*_w6
+    m[..., 5] = _w4 + _w7 - _p2*_w0
+    m[..., 6] = -_w11 + _p3*_w10 + _p4*_w8
+    m[..., 7] = _w12 - _p7*_w2
+    m[..., 8] = _p2
+    rz[..., 0] = 1
+    rz[..., 1] = 1
+    rz[..., 2] = 1
+    rz[..., 3] = 1
+    rz[..., 4] = 1
+    rz[..., 5] = 1
+    return m, rz, fz

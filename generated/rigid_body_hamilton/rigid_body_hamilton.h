@@ -376,6 +376,420 @@ RIGID_BODY_HAMILTON_API int rigid_body_hamilton_outputs(double t, const double *
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: RIGID_BODY_HAMILTON_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define RIGID_BODY_HAMILTON_JAC_X_NNZ 28
+#define RIGID_BODY_HAMILTON_JAC_U_NNZ 0
+#define RIGID_BODY_HAMILTON_JAC_P_NNZ 35
+
+/* Pattern of d(dx/dt)/dx: rows[RIGID_BODY_HAMILTON_JAC_X_NNZ], cols[RIGID_BODY_HAMILTON_JAC_X_NNZ], row_start[RIGID_BODY_HAMILTON_NX + 1]. */
+static const int rigid_body_hamilton_jac_x_rows[RIGID_BODY_HAMILTON_JAC_X_NNZ] = {
+    0, 1, 2, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 10, 10, 10, 10, 10, 11, 11, 11, 11,
+    11
+};
+static const int rigid_body_hamilton_jac_x_cols[RIGID_BODY_HAMILTON_JAC_X_NNZ] = {
+    6, 7, 8, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10,
+    11
+};
+static const int rigid_body_hamilton_jac_x_row_start[RIGID_BODY_HAMILTON_NX + 1] = {
+    0, 1, 2, 3, 8, 13, 18, 18, 18, 18, 18, 23, 28
+};
+
+/* Pattern of d(dx/dt)/du: rows[RIGID_BODY_HAMILTON_JAC_U_NNZ], cols[RIGID_BODY_HAMILTON_JAC_U_NNZ], row_start[RIGID_BODY_HAMILTON_NX + 1]. */
+static const int rigid_body_hamilton_jac_u_rows[1] = {
+    0
+};
+static const int rigid_body_hamilton_jac_u_cols[1] = {
+    0
+};
+static const int rigid_body_hamilton_jac_u_row_start[RIGID_BODY_HAMILTON_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[RIGID_BODY_HAMILTON_JAC_P_NNZ], cols[RIGID_BODY_HAMILTON_JAC_P_NNZ], row_start[RIGID_BODY_HAMILTON_NX + 1]. */
+static const int rigid_body_hamilton_jac_p_rows[RIGID_BODY_HAMILTON_JAC_P_NNZ] = {
+    0, 1, 2, 3, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 8, 8, 10, 10, 10, 10, 10,
+    10, 11, 11, 11, 11, 11, 11
+};
+static const int rigid_body_hamilton_jac_p_cols[RIGID_BODY_HAMILTON_JAC_P_NNZ] = {
+    0, 0, 0, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7, 2,
+    3, 4, 5, 6, 7
+};
+static const int rigid_body_hamilton_jac_p_row_start[RIGID_BODY_HAMILTON_NX + 1] = {
+    0, 1, 2, 3, 9, 15, 21, 21, 21, 23, 23, 29, 35
+};
+
+/* What the Jacobians share at one state: z[RIGID_BODY_HAMILTON_NZ] of M z = F (by rigid_body_hamilton_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[RIGID_BODY_HAMILTON_MASS_SIZE] and D in
+ * _d[RIGID_BODY_HAMILTON_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[RIGID_BODY_HAMILTON_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[12]) at that z. Returns 0, or 1 if M is singular at x. */
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                                double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[RIGID_BODY_HAMILTON_NX];
+    int i, j;
+    if (rigid_body_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < RIGID_BODY_HAMILTON_NZ * RIGID_BODY_HAMILTON_NZ; ++i) _mat[i] = 0.0;
+    const double _w0 = sin(x[4]);
+    const double _w1 = (_w0*_w0);
+    const double _w2 = cos(x[4]);
+    const double _w3 = sin(x[5]);
+    const double _w4 = p[5]*_w3;
+    const double _w5 = _w2*_w4;
+    const double _w6 = 2*_w0;
+    const double _w7 = cos(x[5]);
+    const double _w8 = p[7]*_w7;
+    const double _w9 = _w2*_w8;
+    const double _w10 = (_w2*_w2);
+    const double _w11 = (_w3*_w3);
+    const double _w12 = p[3]*_w11;
+    const double _w13 = (_w7*_w7);
+    const double _w14 = p[4]*_w13;
+    const double _w15 = _w3*_w7;
+    const double _w16 = 2*p[6]*_w15;
+    const double _w17 = p[6]*_w2;
+    const double _w18 = p[5]*_w7;
+    const double _w19 = _w0*_w18;
+    const double _w20 = p[4]*_w15;
+    const double _w21 = p[3]*_w13;
+    const double _w22 = p[4]*_w11;
+    const double _w23 = p[7]*_w3;
+    const double _w24 = _w0*_w4 + _w0*_w8;
+    const double _w25 = -_w24 - p[2]*_w2;
+    const double _w26 = p[6]*_w13;
+    const double _w27 = p[3]*_w15;
+    const double _w28 = _w18*_w2 - _w2*_w23;
+    const double _w29 = -_w28 - _w0*_w26 - _w0*_w27 + p[6]*_w0*_w11 + p[4]*_w0*_w3*_w7;
+    const double _w30 = _w12*_w2;
+    const double _w31 = _w14*_w2;
+    const double _w32 = 2*z[3];
+    const double _w33 = _w24 - _w30 - _w31 + _w2*_w21 + _w2*_w22 - 4*_w15*_w17;
+    const double _w34 = -_w4 - _w8;
+    _mat[0] = p[0];
+    _mat[7] = p[0];
+    _mat[14] = p[0];
+    _mat[21] = p[2]*_w1 + _w10*_w12 + _w10*_w14 + _w10*_w16 - _w5*_w6 - _w6*_w9;
+    _mat[22] = -_w17 - _w19 - _w2*_w20 + p[7]*_w0*_w3 + 2*p[6]*_w13*_w2 + p[3]*_w2*_w3*_w7;
+    _mat[23] = _w5 + _w9 - p[2]*_w0;
+    _mat[28] = _w21 + _w22 - _w16;
+    _mat[29] = _w18 - _w23;
+    _mat[35] = p[2];
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    rz[3] = 1;
+    rz[4] = 1;
+    rz[5] = 1;
+    rz[6] = _w25*z[5] + _w29*z[4] + _w32*(-_w0*_w30 - _w0*_w31 - _w10*_w4 - _w10*_w8 + p[2]*_w0*_w2 + p[5]*_w1*_w3 + p[7]*_w1*_w7 - 2*_w0*_w15*_w17);
+    rz[7] = _w29*z[3];
+    rz[8] = _w25*z[3];
+    rz[9] = _w28*z[5] + _w32*(-_w10*_w20 - _w19*_w2 + p[6]*_w10*_w13 - p[6]*_w10*_w11 + p[7]*_w0*_w2*_w3 + p[3]*_w10*_w3*_w7) + _w33*z[4];
+    rz[10] = _w33*z[3] + _w34*z[5] + 2*z[4]*(-_w26 - _w27 + p[6]*_w11 + p[4]*_w3*_w7);
+    rz[11] = _w28*z[3] + _w34*z[4];
+    for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_HAMILTON_NZ + j] = _mat[j * RIGID_BODY_HAMILTON_NZ + i];
+    *ldl = 0;
+    {
+        double _w[RIGID_BODY_HAMILTON_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[7];
+            _d[2] = _mat[14];
+            _d[3] = _mat[21];
+            _d[4] = _mat[28];
+            _d[5] = _mat[35];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[3];
+            _w[4] = _mat[27]; _mat[27] *= _r;
+            _w[5] = _mat[33]; _mat[33] *= _r;
+            _d[4] -= _mat[27] * _w[4];
+            _mat[34] -= _mat[33] * _w[4];
+            _d[5] -= _mat[33] * _w[5];
+            if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[4];
+            _w[5] = _mat[34]; _mat[34] *= _r;
+            _d[5] -= _mat[34] * _w[5];
+            if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_HAMILTON_NZ + j] = _mat[j * RIGID_BODY_HAMILTON_NZ + i];
+    }
+    return rigid_body_hamilton_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * rigid_body_hamilton_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+RIGID_BODY_HAMILTON_API void rigid_body_hamilton_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                                 const double *rz, double *b, int count, const int *pos, const int *row,
+                                                                 double *values)
+{
+    static const int rz_start[RIGID_BODY_HAMILTON_NX + 1] = {
+        0, 1, 2, 3, 4, 5, 6, 6, 6, 6, 6, 9, 12
+    };
+    static const int rz_cols[12] = {
+        0, 1, 2, 3, 4, 5, 3, 4, 5, 3, 4, 5
+    };
+    int e, k;
+    if (ldl) {
+        b[4] -= _mat[27] * b[3];
+        b[5] -= _mat[33] * b[3];
+        b[5] -= _mat[34] * b[4];
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[2] /= _d[2];
+        b[3] /= _d[3];
+        b[4] /= _d[4];
+        b[5] /= _d[5];
+        b[4] = b[4] - _mat[34] * b[5];
+        b[3] = b[3] - _mat[27] * b[4] - _mat[33] * b[5];
+    } else {
+        rigid_body_hamilton_lu_solve(_mat, piv, b);
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[RIGID_BODY_HAMILTON_JAC_X_NNZ], the entries at rows
+ * rigid_body_hamilton_jac_x_rows and columns rigid_body_hamilton_jac_x_cols (406
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[RIGID_BODY_HAMILTON_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 0, 0, 0, 3, 6, 7, 8, 9, 10, 11, 12
+    };
+    static const int g_rows[12] = {
+        3, 4, 5, 3, 4, 5, 0, 1, 2, 3, 4, 5
+    };
+    static const int fed_start[RIGID_BODY_HAMILTON_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 0, 0, 0, 5, 10, 11, 12, 13, 18, 23, 28
+    };
+    static const int fed_pos[28] = {
+        3, 8, 13, 18, 23, 4, 9, 14, 19, 24, 0, 1, 2, 5, 10, 15, 20, 25, 6, 11, 16, 21, 26, 7,
+        12, 17, 22, 27
+    };
+    static const int fed_rows[28] = {
+        3, 4, 5, 10, 11, 3, 4, 5, 10, 11, 0, 1, 2, 3, 4, 5, 10, 11, 3, 4, 5, 10, 11, 3, 4, 5,
+        10, 11
+    };
+    double _z[RIGID_BODY_HAMILTON_NZ], _d[RIGID_BODY_HAMILTON_NZ], _b[RIGID_BODY_HAMILTON_NZ], _g[12], _rz[12];
+    double _mat[RIGID_BODY_HAMILTON_NZ * RIGID_BODY_HAMILTON_NZ];
+    int _piv[RIGID_BODY_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (rigid_body_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < RIGID_BODY_HAMILTON_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[4]);
+    const double _w1 = cos(x[4]);
+    const double _w2 = sin(x[5]);
+    const double _w3 = p[5]*_w2;
+    const double _w4 = _w1*_w3;
+    const double _w5 = cos(x[5]);
+    const double _w6 = p[7]*_w5;
+    const double _w7 = _w1*_w6;
+    const double _w8 = _w4 + _w7;
+    const double _w9 = _z[5]*_z[3];
+    const double _w10 = (_w2*_w2);
+    const double _w11 = p[6]*_w1;
+    const double _w12 = _w10*_w11;
+    const double _w13 = (_w5*_w5);
+    const double _w14 = _w11*_w13;
+    const double _w15 = _w2*_w5;
+    const double _w16 = _w1*_w15;
+    const double _w17 = p[4]*_w16;
+    const double _w18 = p[3]*_w16;
+    const double _w19 = p[5]*_w5;
+    const double _w20 = _w0*_w19;
+    const double _w21 = p[7]*_w2;
+    const double _w22 = _w20 - _w0*_w21;
+    const double _w23 = _z[4]*_z[3];
+    const double _w24 = (_z[3]*_z[3]);
+    const double _w25 = (_w1*_w1);
+    const double _w26 = (_w0*_w0);
+    const double _w27 = p[3]*_w10;
+    const double _w28 = p[4]*_w13;
+    const double _w29 = 2*p[6];
+    const double _w30 = _w15*_w29;
+    const double _w31 = _w0*_w4;
+    const double _w32 = _w0*_w7;
+    const double _w33 = -_w25*_w27 - _w25*_w28;
+    const double _w34 = _w0*_w27;
+    const double _w35 = _w0*_w28;
+    const double _w36 = p[3]*_w13;
+    const double _w37 = p[4]*_w10;
+    const double _w38 = p[6]*_w0;
+    const double _w39 = 4*_w15;
+    const double _w40 = 2*_w38;
+    const double _w41 = _w13*_w40;
+    const double _w42 = 2*_w0;
+    const double _w43 = _w23*(_w34 + _w35 + _w8 + _w38*_w39 - _w0*_w36 - _w0*_w37) + _w24*(_w17*_w42 + _w19*_w26 + _w21*_w25 - _w1*_w41 - _w18*_w42 - _w19*_w25 - _w21*_w26 + _w1*_w10*_w40) - _w22*_w9;
+    const double _w44 = p[6]*_w39;
+    const double _w45 = _w0*_w3 + _w0*_w6;
+    const double _w46 = -_w45 - p[2]*_w1;
+    const double _w47 = _w1*_w19 - _w1*_w21;
+    const double _w48 = -_w41 - _w47 + p[6]*_w0 - p[3]*_w0*_w15 + p[4]*_w0*_w2*_w5;
+    const double _w49 = 2*_w25;
+    const double _w50 = 2*_w1;
+    const double _w51 = _w45 + _w1*_w36 + _w1*_w37 - _w1*_w27 - _w1*_w28 - _w11*_w39;
+    const double _w52 = -_w3 - _w6;
+    values[18] = _w23*(_w12 + _w17 + _w22 - _w14 - _w18) + _w24*(_w33 + 4*_w31 + 4*_w32 + p[2]*_w25 + _w26*_w27 + _w26*_w28 + _w26*_w30 - p[2]*_w26 - _w25*_w30) + _w9*(-_w8 + p[2]*_w0);
+    values[19] = _w43;
+    values[23] = _w43;
+    values[24] = _w23*(_w22 - 4*_w14 - 4*_w18 + 4*_w12 + 4*_w17) + _w24*(_w31 + _w32 + _w33 + _w25*_w36 + _w25*_w37 - _w25*_w44) + (_z[4]*_z[4])*(_w27 + _w28 + _w44 - _w36 - _w37) - _w8*_w9 + _z[4]*_z[5]*(-_w19 + p[7]*_w2);
+    _g[0] = -_w46*_z[5] - _w48*_z[4] - _z[3]*(-_w3*_w49 - _w34*_w50 - _w35*_w50 - _w49*_w6 - 4*_w16*_w38 + 2*p[2]*_w0*_w1 + 2*p[5]*_w2*_w26 + 2*p[7]*_w26*_w5);
+    _g[1] = -_w48*_z[3];
+    _g[2] = -_w46*_z[3];
+    _g[3] = -_w47*_z[5] - _w51*_z[4] - _z[3]*(-_w20*_w50 - p[4]*_w15*_w49 - _w10*_w25*_w29 + 2*p[6]*_w13*_w25 + 2*p[7]*_w0*_w1*_w2 + 2*p[3]*_w2*_w25*_w5);
+    _g[4] = -_w51*_z[3] - _w52*_z[5] - _z[4]*(-_w13*_w29 - 2*p[3]*_w15 + 2*p[6]*_w10 + 2*p[4]*_w2*_w5);
+    _g[5] = -_w47*_z[3] - _w52*_z[4];
+    _g[6] = 1;
+    _g[7] = 1;
+    _g[8] = 1;
+    _g[9] = 1;
+    _g[10] = 1;
+    _g[11] = 1;
+    for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < RIGID_BODY_HAMILTON_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        rigid_body_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                            fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[RIGID_BODY_HAMILTON_JAC_U_NNZ], the entries at rows
+ * rigid_body_hamilton_jac_u_rows and columns rigid_body_hamilton_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[RIGID_BODY_HAMILTON_JAC_P_NNZ], the entries at rows
+ * rigid_body_hamilton_jac_p_rows and columns rigid_body_hamilton_jac_p_cols (313
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+RIGID_BODY_HAMILTON_API int rigid_body_hamilton_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[RIGID_BODY_HAMILTON_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 3, 3, 5, 7, 9, 12, 14, 17, 17, 17, 17, 17, 17, 17
+    };
+    static const int g_rows[17] = {
+        0, 1, 2, 3, 5, 3, 4, 3, 4, 3, 4, 5, 3, 4, 3, 4, 5
+    };
+    static const int fed_start[RIGID_BODY_HAMILTON_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 3, 3, 8, 13, 18, 23, 28, 33, 33, 33, 33, 33, 33, 33
+    };
+    static const int fed_pos[33] = {
+        0, 1, 2, 3, 9, 15, 23, 29, 4, 10, 16, 24, 30, 5, 11, 17, 25, 31, 6, 12, 18, 26, 32, 7,
+        13, 19, 27, 33, 8, 14, 20, 28, 34
+    };
+    static const int fed_rows[33] = {
+        0, 1, 2, 3, 4, 5, 10, 11, 3, 4, 5, 10, 11, 3, 4, 5, 10, 11, 3, 4, 5, 10, 11, 3, 4, 5,
+        10, 11, 3, 4, 5, 10, 11
+    };
+    double _z[RIGID_BODY_HAMILTON_NZ], _d[RIGID_BODY_HAMILTON_NZ], _b[RIGID_BODY_HAMILTON_NZ], _g[17], _rz[12];
+    double _mat[RIGID_BODY_HAMILTON_NZ * RIGID_BODY_HAMILTON_NZ];
+    int _piv[RIGID_BODY_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (rigid_body_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < RIGID_BODY_HAMILTON_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = cos(x[4]);
+    const double _w1 = _w0*_z[3];
+    const double _w2 = sin(x[4]);
+    const double _w3 = (_z[3]*_z[3]);
+    const double _w4 = cos(x[5]);
+    const double _w5 = _w4*_z[4];
+    const double _w6 = sin(x[5]);
+    const double _w7 = _w2*_w6*_z[3];
+    const double _w8 = _w5*_w7;
+    const double _w9 = (_w6*_w6);
+    const double _w10 = _w2*_w9;
+    const double _w11 = _w0*_w3;
+    const double _w12 = (_w4*_w4);
+    const double _w13 = _w12*_w2;
+    const double _w14 = _w2*_z[5];
+    const double _w15 = _w14*_z[3];
+    const double _w16 = (_w2*_w2);
+    const double _w17 = (_w0*_w0);
+    const double _w18 = _w17*_w6;
+    const double _w19 = _w11*_w2;
+    const double _w20 = _w4*_w6;
+    const double _w21 = _z[4]*_z[3];
+    const double _w22 = _w6*_z[4];
+    const double _w23 = (_z[4]*_z[4]);
+    const double _w24 = _w20*_w23;
+    const double _w25 = _w18*_w4;
+    const double _w26 = _w25*_w3;
+    const double _w27 = _w0*_w9 - _w0*_w12;
+    const double _w28 = _w6*_z[5];
+    const double _w29 = _w1*_w6;
+    const double _w30 = _w17*_w9;
+    const double _w31 = _w4*_z[5];
+    const double _w32 = _w5*_w6;
+    const double _w33 = _w0*_w32;
+    const double _w34 = _w1*_w20;
+    const double _w35 = -_w0 + 2*_w0*_w12;
+    values[21] = -p[1];
+    values[22] = -p[0];
+    values[23] = -_w1*_z[5] + _w0*_w2*_w3;
+    values[24] = -_w8 - _w10*_w11;
+    values[25] = _w8 - _w11*_w13;
+    values[26] = _w3*(-_w18 + _w16*_w6) - _w1*_w5 - _w15*_w6;
+    values[27] = _w21*(_w10 - _w13) - 2*_w19*_w20;
+    values[28] = _w1*_w22 + _w3*(_w16*_w4 - _w17*_w4) - _w15*_w4;
+    values[30] = _w26 - _w24 - _w21*_w27;
+    values[31] = _w24 - _w26 + _w21*_w27;
+    values[32] = -_w19*_w4 - _w28*_z[4] + _w0*_w4*_z[5]*_z[3] + _w2*_w6*_z[4]*_z[3];
+    values[33] = _w23*(_w9 - _w12) + _w3*(-_w30 + _w12*_w17) - 4*_w29*_w5;
+    values[34] = -_w1*_w28 - _w31*_z[4] + _w0*_w2*_w3*_w6 + _w2*_w4*_z[4]*_z[3];
+    _g[0] = -_z[0];
+    _g[1] = -_z[1];
+    _g[2] = -_z[2];
+    _g[3] = _w14 - _w16*_z[3];
+    _g[4] = -_z[5] + _w2*_z[3];
+    _g[5] = -_w33 - _w30*_z[3];
+    _g[6] = -_w34 - _w12*_z[4];
+    _g[7] = _w33 - _w12*_w17*_z[3];
+    _g[8] = _w34 - _w9*_z[4];
+    _g[9] = _w2*_w5 - _w0*_w28 + 2*_w0*_w7;
+    _g[10] = -_w31 + _w2*_w4*_z[3];
+    _g[11] = -_w29 - _w5;
+    _g[12] = -_w35*_z[4] - 2*_w25*_z[3];
+    _g[13] = 2*_w32 - _w35*_z[3];
+    _g[14] = -_w0*_w31 - _w2*_w22 + 2*_w0*_w2*_w4*_z[3];
+    _g[15] = _w28 - _w7;
+    _g[16] = _w22 - _w1*_w4;
+    for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < RIGID_BODY_HAMILTON_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        rigid_body_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                            fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -8,7 +8,8 @@ states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t
 together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
 not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
 message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
-never an exception; a singular M raises numpy.linalg.LinAlgError.
+never an exception; a singular M raises numpy.linalg.LinAlgError. (to_dense, which makes
+matrices of the values of the sparse Jacobians jacobian_x, _u and _p, takes those values.)
 """
 
 import numpy
@@ -30,6 +31,28 @@ NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
+JAC_X_NNZ = 28  # entries of d(dx/dt)/dx, at rows JAC_X_ROWS and columns JAC_X_COLS
+JAC_X_ROWS = numpy.array([
+    0, 1, 2, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 10, 10, 10, 10, 10, 11, 11, 11, 11,
+    11,
+], dtype=numpy.intp)
+JAC_X_COLS = numpy.array([
+    6, 7, 8, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10, 11, 4, 5, 9, 10,
+    11,
+], dtype=numpy.intp)
+JAC_U_NNZ = 0  # entries of d(dx/dt)/du, at rows JAC_U_ROWS and columns JAC_U_COLS
+JAC_U_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_U_COLS = numpy.array([], dtype=numpy.intp)
+JAC_P_NNZ = 35  # entries of d(dx/dt)/dp, at rows JAC_P_ROWS and columns JAC_P_COLS
+JAC_P_ROWS = numpy.array([
+    0, 1, 2, 3, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 8, 8, 10, 10, 10, 10, 10,
+    10, 11, 11, 11, 11, 11, 11,
+], dtype=numpy.intp)
+JAC_P_COLS = numpy.array([
+    0, 0, 0, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7, 2,
+    3, 4, 5, 6, 7,
+], dtype=numpy.intp)
+
 
 
 _FLOAT = numpy.dtype(float)
@@ -499,3 +522,435 @@ def _outputs(t, x, p, u):
     y[..., 2] = _x4
     y[..., 3] = -_w22 + _z4*_x10 + _x11*_z5 + _x9*_z3 + _x6*_z0 + _x7*_z1 + _x8*_z2
     return y
+
+
+def to_dense(values, rows, cols, columns):
+    """The matrices, shape (..., NX, columns), of sparse values of shape (..., nnz) whose entry
+    k sits at row rows[k] and column cols[k]: to_dense(jacobian_x(t, x), JAC_X_ROWS, JAC_X_COLS,
+    NX), and likewise with JAC_U_* and NU, JAC_P_* and NP."""
+    values = numpy.asarray(values)
+    dense = numpy.zeros(values.shape[:-1] + (NX, columns))
+    dense[..., rows, cols] = values
+    return dense
+
+
+def jacobian_x(t, x, p=None, u=None):
+    """d(dx/dt)/dx at each state: the values, shape (..., JAC_X_NNZ), of the entries at
+    rows JAC_X_ROWS and columns JAC_X_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_x, _JAC_X, *_arguments(t, x, p, u))
+
+
+def _jacobian_x(t, x, p, u, _z):
+    """d(dx/dt)/dx at the unknowns _z held fixed, and G = dF/dx - (dM/dx) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    _p8 = p[..., 8]
+    _p9 = p[..., 9]
+    _p10 = p[..., 10]
+    _p11 = p[..., 11]
+    _p12 = p[..., 12]
+    _p13 = p[..., 13]
+    values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (12,))
+    _w0 = numpy.sin(_x4)
+    _w1 = numpy.cos(_x4)
+    _w2 = numpy.sin(_x5)
+    _w3 = _p5*_w2
+    _w4 = _w1*_w3
+    _w5 = numpy.cos(_x5)
+    _w6 = _p7*_w5
+    _w7 = _w1*_w6
+    _w8 = _w4 + _w7
+    _w9 = _z5*_z3
+    _w10 = (_w2*_w2)
+    _w11 = _p6*_w1
+    _w12 = _w10*_w11
+    _w13 = (_w5*_w5)
+    _w14 = _w11*_w13
+    _w15 = _w2*_w5
+    _w16 = _w1*_w15
+    _w17 = _p4*_w16
+    _w18 = _p3*_w16
+    _w19 = _p5*_w5
+    _w20 = _w0*_w19
+    _w21 = _p7*_w2
+    _w22 = _w20 - _w0*_w21
+    _w23 = _z4*_z3
+    _w24 = (_z3*_z3)
+    _w25 = (_w1*_w1)
+    _w26 = (_w0*_w0)
+    _w27 = _p3*_w10
+    _w28 = _p4*_w13
+    _w29 = 2*_p6
+    _w30 = _w15*_w29
+    _w31 = _w0*_w4
+    _w32 = _w0*_w7
+    _w33 = -_w25*_w27 - _w25*_w28
+    _w34 = _w0*_w27
+    _w35 = _w0*_w28
+    _w36 = _p3*_w13
+    _w37 = _p4*_w10
+    _w38 = _p6*_w0
+    _w39 = 4*_w15
+    _w40 = 2*_w38
+    _w41 = _w13*_w40
+    _w42 = 2*_w0
+    _w43 = _w23*(_w34 + _w35 + _w8 + _w38*_w39 - _w0*_w36 - _w0*_w37) + _w24*(_w17*_w42 + _w19*_w26 + _w21*_w25 - _w1*_w41 - _w18*_w42 - _w19*_w25 - _w21*_w26 + _w1*_w10*_w40) - _w22*_w9
+    _w44 = _p6*_w39
+    _w45 = _w0*_w3 + _w0*_w6
+    _w46 = -_w45 - _p2*_w1
+    _w47 = _w1*_w19 - _w1*_w21
+    _w48 = -_w41 - _w47 + _p6*_w0 - _p3*_w0*_w15 + _p4*_w0*_w2*_w5
+    _w49 = 2*_w25
+    _w50 = 2*_w1
+    _w51 = _w45 + _w1*_w36 + _w1*_w37 - _w1*_w27 - _w1*_w28 - _w11*_w39
+    _w52 = -_w3 - _w6
+    values[..., 18] = _w23*(_w12 + _w17 + _w22 - _w14 - _w18) + _w24*(_w33 + 4*_w31 + 4*_w32 + _p2*_w25 + _w26*_w27 + _w26*_w28 + _w26*_w30 - _p2*_w26 - _w25*_w30) + _w9*(-_w8 + _p2*_w0)
+    values[..., 19] = _w43
+    values[..., 23] = _w43
+    values[..., 24] = _w23*(_w22 - 4*_w14 - 4*_w18 + 4*_w12 + 4*_w17) + _w24*(_w31 + _w32 + _w33 + _w25*_w36 + _w25*_w37 - _w25*_w44) + (_z4*_z4)*(_w27 + _w28 + _w44 - _w36 - _w37) - _w8*_w9 + _z4*_z5*(-_w19 + _p7*_w2)
+    g[..., 0] = -_w46*_z5 - _w48*_z4 - _z3*(-_w3*_w49 - _w34*_w50 - _w35*_w50 - _w49*_w6 - 4*_w16*_w38 + 2*_p2*_w0*_w1 + 2*_p5*_w2*_w26 + 2*_p7*_w26*_w5)
+    g[..., 1] = -_w48*_z3
+    g[..., 2] = -_w46*_z3
+    g[..., 3] = -_w47*_z5 - _w51*_z4 - _z3*(-_w20*_w50 - _p4*_w15*_w49 - _w10*_w25*_w29 + 2*_p6*_w13*_w25 + 2*_p7*_w0*_w1*_w2 + 2*_p3*_w2*_w25*_w5)
+    g[..., 4] = -_w51*_z3 - _w52*_z5 - _z4*(-_w13*_w29 - 2*_p3*_w15 + 2*_p6*_w10 + 2*_p4*_w2*_w5)
+    g[..., 5] = -_w47*_z3 - _w52*_z4
+    g[..., 6] = 1
+    g[..., 7] = 1
+    g[..., 8] = 1
+    g[..., 9] = 1
+    g[..., 10] = 1
+    g[..., 11] = 1
+    return values, g
+
+
+def jacobian_u(t, x, p=None, u=None):
+    """d(dx/dt)/du at each state: the values, shape (..., JAC_U_NNZ), of the entries at
+    rows JAC_U_ROWS and columns JAC_U_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))
+
+
+def jacobian_p(t, x, p=None, u=None):
+    """d(dx/dt)/dp at each state: the values, shape (..., JAC_P_NNZ), of the entries at
+    rows JAC_P_ROWS and columns JAC_P_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_p, _JAC_P, *_arguments(t, x, p, u))
+
+
+def _jacobian_p(t, x, p, u, _z):
+    """d(dx/dt)/dp at the unknowns _z held fixed, and G = dF/dp - (dM/dp) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    _p8 = p[..., 8]
+    _p9 = p[..., 9]
+    _p10 = p[..., 10]
+    _p11 = p[..., 11]
+    _p12 = p[..., 12]
+    _p13 = p[..., 13]
+    values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (17,))
+    _w0 = numpy.cos(_x4)
+    _w1 = _w0*_z3
+    _w2 = numpy.sin(_x4)
+    _w3 = (_z3*_z3)
+    _w4 = numpy.cos(_x5)
+    _w5 = _w4*_z4
+    _w6 = numpy.sin(_x5)
+    _w7 = _w2*_w6*_z3
+    _w8 = _w5*_w7
+    _w9 = (_w6*_w6)
+    _w10 = _w2*_w9
+    _w11 = _w0*_w3
+    _w12 = (_w4*_w4)
+    _w13 = _w12*_w2
+    _w14 = _w2*_z5
+    _w15 = _w14*_z3
+    _w16 = (_w2*_w2)
+    _w17 = (_w0*_w0)
+    _w18 = _w17*_w6
+    _w19 = _w11*_w2
+    _w20 = _w4*_w6
+    _w21 = _z4*_z3
+    _w22 = _w6*_z4
+    _w23 = (_z4*_z4)
+    _w24 = _w20*_w23
+    _w25 = _w18*_w4
+    _w26 = _w25*_w3
+    _w27 = _w0*_w9 - _w0*_w12
+    _w28 = _w6*_z5
+    _w29 = _w1*_w6
+    _w30 = _w17*_w9
+    _w31 = _w4*_z5
+    _w32 = _w5*_w6
+    _w33 = _w0*_w32
+    _w34 = _w1*_w20
+    _w35 = -_w0 + 2*_w0*_w12
+    values[..., 21] = -_p1
+    values[..., 22] = -_p0
+    values[..., 23] = -_w1*_z5 + _w0*_w2*_w3
+    values[..., 24] = -_w8 - _w10*_w11
+    values[..., 25] = _w8 - _w11*_w13
+    values[..., 26] = _w3*(-_w18 + _w16*_w6) - _w1*_w5 - _w15*_w6
+    values[..., 27] = _w21*(_w10 - _w13) - 2*_w19*_w20
+    values[..., 28] = _w1*_w22 + _w3*(_w16*_w4 - _w17*_w4) - _w15*_w4
+    values[..., 30] = _w26 - _w24 - _w21*_w27
+    values[..., 31] = _w24 - _w26 + _w21*_w27
+    values[..., 32] = -_w19*_w4 - _w28*_z4 + _w0*_w4*_z5*_z3 + _w2*_w6*_z4*_z3
+    values[..., 33] = _w23*(_w9 - _w12) + _w3*(-_w30 + _w12*_w17) - 4*_w29*_w5
+    values[..., 34] = -_w1*_w28 - _w31*_z4 + _w0*_w2*_w3*_w6 + _w2*_w4*_z4*_z3
+    g[..., 0] = -_z0
+    g[..., 1] = -_z1
+    g[..., 2] = -_z2
+    g[..., 3] = _w14 - _w16*_z3
+    g[..., 4] = -_z5 + _w2*_z3
+    g[..., 5] = -_w33 - _w30*_z3
+    g[..., 6] = -_w34 - _w12*_z4
+    g[..., 7] = _w33 - _w12*_w17*_z3
+    g[..., 8] = _w34 - _w9*_z4
+    g[..., 9] = _w2*_w5 - _w0*_w28 + 2*_w0*_w7
+    g[..., 10] = -_w31 + _w2*_w4*_z3
+    g[..., 11] = -_w29 - _w5
+    g[..., 12] = -_w35*_z4 - 2*_w25*_z3
+    g[..., 13] = 2*_w32 - _w35*_z3
+    g[..., 14] = -_w0*_w31 - _w2*_w22 + 2*_w0*_w2*_w4*_z3
+    g[..., 15] = _w28 - _w7
+    g[..., 16] = _w22 - _w1*_w4
+    return values, g
+
+
+def _index(values):
+    """An array of indices, for the tables below."""
+    return numpy.array(values, dtype=numpy.intp)
+
+
+# M's connected blocks, grouped by size, the first stage's first: (stage, size, count, the
+# cells of M's upper triangle that fill them, their places in the count blocks of size²).
+_JAC_BLOCKS = (
+    (0, 1, 3, _index([0, 1, 2]), _index([0, 1, 2])),
+    (0, 3, 1, _index([3, 4, 5, 4, 6, 7, 5, 7, 8]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8])),
+)
+
+# The tables of each Jacobian: for each group of _JAC_BLOCKS, the width of its right-hand
+# sides, where entries of G go in them (g_from, g_to) and where Y's entries come from
+# (y_from, y_to); then the products dF/dz Y that G gains (the second stage of a two-stage
+# form) and d(dx/dt)/dz Y that the values gain, as (to, start, left, right) of _add_products;
+# and the number of entries of Y.
+_JAC_X = (
+    (
+        (1, _index([6, 7, 8]), _index([0, 1, 2]), _index([0, 1, 2]), _index([0, 1, 2])),
+        (5, _index([0, 1, 2, 3, 4, 5, 9, 10, 11]), _index([0, 5, 10, 1, 6, 11, 2, 8, 14]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14]), _index([3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25, 26, 27]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 21, 24, 27, 30, 33,
+        36, 39, 42, 45]), _index([0, 1, 2, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 6, 7, 8, 6, 7, 8, 6, 7, 8, 6, 7,
+        8, 6, 7, 8, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 3, 8, 13, 4, 9, 14, 5,
+        10, 15, 6, 11, 16, 7, 12, 17, 3, 8, 13, 4, 9, 14, 5, 10, 15, 6, 11, 16, 7, 12, 17])),
+    18,
+)
+
+_JAC_P = (
+    (
+        (1, _index([0, 1, 2]), _index([0, 1, 2]), _index([0, 1, 2]), _index([0, 1, 2])),
+        (6, _index([3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]), _index([0, 12, 1, 7, 2, 8, 3, 9, 15, 4, 10, 5, 11, 17]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]), _index([3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 23, 24, 25,
+        26, 27, 28, 29, 30, 31, 32, 33, 34]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 24, 27,
+        30, 33, 36, 39, 42, 45, 48, 51, 54]), _index([0, 1, 2, 3, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 6, 7, 8, 6, 7, 8, 6, 7,
+        8, 6, 7, 8, 6, 7, 8, 6, 7, 8, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9,
+        10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 3, 9, 15, 4,
+        10, 16, 5, 11, 17, 6, 12, 18, 7, 13, 19, 8, 14, 20, 3, 9, 15, 4, 10, 16, 5, 11, 17, 6,
+        12, 18, 7, 13, 19, 8, 14, 20])),
+    21,
+)
+
+
+def _jacobian(parts, tables, t, x, p, u):
+    """The values of one Jacobian, shape (..., nnz). parts() gives d(dx/dt)/dw at fixed z and
+    G = dF/dw - (dM/dw) z; M Y = G is solved block by block of M (for the second stage of a
+    two-stage form, after G has gained dF/dz times the Y of the first), and the values gain
+    d(dx/dt)/dz Y. A state without a finite z gets NaN values. tables: see _JAC_X."""
+    solves, coupling, rates, ny = tables
+    z = _solve(t, x, p, u)[1]
+    m, rz, fz = _jacobian_common(t, x, p, u, z)
+    values, g = parts(t, x, p, u, z)
+    batch = values.shape[:-1]
+    y = numpy.zeros(batch + (ny,))
+    stage = 0
+    for (block_stage, size, count, m_from, m_to), (width, g_from, g_to, y_from, y_to) in zip(
+        _JAC_BLOCKS, solves
+    ):
+        if block_stage != stage:
+            stage = block_stage
+            _add_products(g, fz, y, coupling)
+        if not width:
+            continue
+        a = numpy.zeros(batch + (count * size * size,))
+        a[..., m_to] = m[..., m_from]
+        a = a.reshape(batch + (count, size, size))
+        b = numpy.zeros(batch + (count * size * width,))
+        b[..., g_to] = g[..., g_from]
+        b = b.reshape(batch + (count, size, width))
+        solved = b / a if size == 1 else _linsolve(a, b)
+        y[..., y_to] = solved.reshape(batch + (count * size * width,))[..., y_from]
+    _add_products(values, rz, y, rates)
+    unsolved = ~numpy.isfinite(z).all(axis=-1)  # NaN or Inf in z (or M): the C header returns 1
+    if unsolved.any():
+        values[unsolved] = numpy.nan
+    return values
+
+
+def _add_products(target, left, y, table):
+    """target[..., to] += the sums of left[..., l] * y[..., r] over the runs that begin at start,
+    for (to, start, l, r) = table."""
+    to, start, l, r = table
+    if len(to):
+        target[..., to] += numpy.add.reduceat(left[..., l] * y[..., r], start, axis=-1)
+
+
+def _jacobian_common(t, x, p, u, _z):
+    """M's upper triangle (row by row), d(dx/dt)/dz and dF/dz, at the solved z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    _p8 = p[..., 8]
+    _p9 = p[..., 9]
+    _p10 = p[..., 10]
+    _p11 = p[..., 11]
+    _p12 = p[..., 12]
+    _p13 = p[..., 13]
+    m = numpy.empty(x.shape[:-1] + (9,))
+    rz = numpy.empty(x.shape[:-1] + (12,))
+    fz = numpy.empty(x.shape[:-1] + (0,))
+    _w0 = numpy.sin(_x4)
+    _w1 = (_w0*_w0)
+    _w2 = numpy.cos(_x4)
+    _w3 = numpy.sin(_x5)
+    _w4 = _p5*_w3
+    _w5 = _w2*_w4
+    _w6 = 2*_w0
+    _w7 = numpy.cos(_x5)
+    _w8 = _p7*_w7
+    _w9 = _w2*_w8
+    _w10 = (_w2*_w2)
+    _w11 = (_w3*_w3)
+    _w12 = _p3*_w11
+    _w13 = (_w7*_w7)
+    _w14 = _p4*_w13
+    _w15 = _w3*_w7
+    _w16 = 2*_p6*_w15
+    _w17 = _p6*_w2
+    _w18 = _p5*_w7
+    _w19 = _w0*_w18
+    _w20 = _p4*_w15
+    _w21 = _p3*_w13
+    _w22 = _p4*_w11
+    _w23 = _p7*_w3
+    _w24 = _w0*_w4 + _w0*_w8
+    _w25 = -_w24 - _p2*_w2
+    _w26 = _p6*_w13
+    _w27 = _p3*_w15
+    _w28 = _w18*_w2 - _w2*_w23
+    _w29 = -_w28 - _w0*_w26 - _w0*_w27 + _p6*_w0*_w11 + _p4*_w0*_w3*_w7
+    _w30 = _w12*_w2
+    _w31 = _w14*_w2
+    _w32 = 2*_z3
+    _w33 = _w24 - _w30 - _w31 + _w2*_w21 + _w2*_w22 - 4*_w15*_w17
+    _w34 = -_w4 - _w8
+    m[..., 0] = _p0
+    m[..., 1] = _p0
+    m[..., 2] = _p0
+    m[..., 3] = _p2*_w1 + _w10*_w12 + _w10*_w14 + _w10*_w16 - _w5*_w6 - _w6*_w9
+    m[..., 4] = -_w17 - _w19 - _w2*_w20 + _p7*_w0*_w3 + 2*_p6*_w13*_w2 + _p3*_w2*_w3*_w7
+    m[..., 5] = _w5 + _w9 - _p2*_w0
+    m[..., 6] = _w21 + _w22 - _w16
+    m[..., 7] = _w18 - _w23
+    m[..., 8] = _p2
+    rz[..., 0] = 1
+    rz[..., 1] = 1
+    rz[..., 2] = 1
+    rz[..., 3] = 1
+    rz[..., 4] = 1
+    rz[..., 5] = 1
+    rz[..., 6] = _w25*_z5 + _w29*_z4 + _w32*(-_w0*_w30 - _w0*_w31 - _w10*_w4 - _w10*_w8 + _p2*_w0*_w2 + _p5*_w1*_w3 + _p7*_w1*_w7 - 2*_w0*_w15*_w17)
+    rz[..., 7] = _w29*_z3
+    rz[..., 8] = _w25*_z3
+    rz[..., 9] = _w28*_z5 + _w32*(-_w10*_w20 - _w19*_w2 + _p6*_w10*_w13 - _p6*_w10*_w11 + _p7*_w0*_w2*_w3 + _p3*_w10*_w3*_w7) + _w33*_z4
+    rz[..., 10] = _w33*_z3 + _w34*_z5 + 2*_z4*(-_w26 - _w27 + _p6*_w11 + _p4*_w3*_w7)
+    rz[..., 11] = _w28*_z3 + _w34*_z4
+    return m, rz, fz

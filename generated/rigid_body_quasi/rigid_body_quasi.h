@@ -299,6 +299,345 @@ RIGID_BODY_QUASI_API int rigid_body_quasi_outputs(double t, const double *x, con
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: RIGID_BODY_QUASI_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define RIGID_BODY_QUASI_JAC_X_NNZ 55
+#define RIGID_BODY_QUASI_JAC_U_NNZ 0
+#define RIGID_BODY_QUASI_JAC_P_NNZ 24
+
+/* Pattern of d(dx/dt)/dx: rows[RIGID_BODY_QUASI_JAC_X_NNZ], cols[RIGID_BODY_QUASI_JAC_X_NNZ], row_start[RIGID_BODY_QUASI_NX + 1]. */
+static const int rigid_body_quasi_jac_x_rows[RIGID_BODY_QUASI_JAC_X_NNZ] = {
+    0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 6,
+    6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8, 8, 9, 9, 9, 10, 10, 10, 11, 11, 11
+};
+static const int rigid_body_quasi_jac_x_cols[RIGID_BODY_QUASI_JAC_X_NNZ] = {
+    3, 4, 5, 6, 7, 8, 3, 4, 5, 6, 7, 8, 4, 5, 6, 7, 8, 4, 5, 10, 11, 5, 10, 11, 4, 5, 9, 10,
+    11, 4, 7, 8, 10, 11, 4, 5, 6, 8, 9, 11, 4, 5, 6, 7, 9, 10, 9, 10, 11, 9, 10, 11, 9, 10, 11
+};
+static const int rigid_body_quasi_jac_x_row_start[RIGID_BODY_QUASI_NX + 1] = {
+    0, 6, 12, 17, 21, 24, 29, 34, 40, 46, 49, 52, 55
+};
+
+/* Pattern of d(dx/dt)/du: rows[RIGID_BODY_QUASI_JAC_U_NNZ], cols[RIGID_BODY_QUASI_JAC_U_NNZ], row_start[RIGID_BODY_QUASI_NX + 1]. */
+static const int rigid_body_quasi_jac_u_rows[1] = {
+    0
+};
+static const int rigid_body_quasi_jac_u_cols[1] = {
+    0
+};
+static const int rigid_body_quasi_jac_u_row_start[RIGID_BODY_QUASI_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[RIGID_BODY_QUASI_JAC_P_NNZ], cols[RIGID_BODY_QUASI_JAC_P_NNZ], row_start[RIGID_BODY_QUASI_NX + 1]. */
+static const int rigid_body_quasi_jac_p_rows[RIGID_BODY_QUASI_JAC_P_NNZ] = {
+    6, 6, 7, 7, 8, 8, 9, 9, 9, 9, 9, 9, 10, 10, 10, 10, 10, 10, 11, 11, 11, 11, 11, 11
+};
+static const int rigid_body_quasi_jac_p_cols[RIGID_BODY_QUASI_JAC_P_NNZ] = {
+    0, 1, 0, 1, 0, 1, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7
+};
+static const int rigid_body_quasi_jac_p_row_start[RIGID_BODY_QUASI_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0, 2, 4, 6, 12, 18, 24
+};
+
+/* What the Jacobians share at one state: z[RIGID_BODY_QUASI_NZ] of M z = F (by rigid_body_quasi_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[RIGID_BODY_QUASI_MASS_SIZE] and D in
+ * _d[RIGID_BODY_QUASI_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[RIGID_BODY_QUASI_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[6]) at that z. Returns 0, or 1 if M is singular at x. */
+RIGID_BODY_QUASI_API int rigid_body_quasi_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                          double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[RIGID_BODY_QUASI_NX];
+    int i, j;
+    if (rigid_body_quasi_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < RIGID_BODY_QUASI_NZ * RIGID_BODY_QUASI_NZ; ++i) _mat[i] = 0.0;
+    _mat[0] = p[0];
+    _mat[7] = p[0];
+    _mat[14] = p[0];
+    _mat[21] = p[2];
+    _mat[22] = p[5];
+    _mat[23] = p[7];
+    _mat[28] = p[3];
+    _mat[29] = p[6];
+    _mat[35] = p[4];
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    rz[3] = 1;
+    rz[4] = 1;
+    rz[5] = 1;
+    for (i = 0; i < RIGID_BODY_QUASI_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_QUASI_NZ + j] = _mat[j * RIGID_BODY_QUASI_NZ + i];
+    *ldl = 0;
+    (void)_d;
+    return rigid_body_quasi_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * rigid_body_quasi_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+RIGID_BODY_QUASI_API void rigid_body_quasi_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                           const double *rz, double *b, int count, const int *pos, const int *row,
+                                                           double *values)
+{
+    static const int rz_start[RIGID_BODY_QUASI_NX + 1] = {
+        0, 0, 0, 0, 0, 0, 0, 1, 2, 3, 4, 5, 6
+    };
+    static const int rz_cols[6] = {
+        0, 1, 2, 3, 4, 5
+    };
+    int e, k;
+    (void)ldl; (void)_d;
+    rigid_body_quasi_lu_solve(_mat, piv, b);
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[RIGID_BODY_QUASI_JAC_X_NNZ], the entries at rows
+ * rigid_body_quasi_jac_x_rows and columns rigid_body_quasi_jac_x_cols (156
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+RIGID_BODY_QUASI_API int rigid_body_quasi_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[RIGID_BODY_QUASI_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 0, 0, 0, 3, 5, 7, 9, 11, 16, 21, 26
+    };
+    static const int g_rows[26] = {
+        0, 1, 2, 1, 2, 1, 2, 0, 2, 0, 1, 1, 2, 3, 4, 5, 0, 2, 3, 4, 5, 0, 1, 3, 4, 5
+    };
+    static const int fed_start[RIGID_BODY_QUASI_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 0, 0, 0, 3, 5, 7, 9, 11, 16, 21, 26
+    };
+    static const int fed_pos[26] = {
+        29, 34, 40, 35, 41, 36, 42, 30, 43, 31, 37, 38, 44, 46, 49, 52, 32, 45, 47, 50, 53, 33,
+        39, 48, 51, 54
+    };
+    static const int fed_rows[26] = {
+        6, 7, 8, 7, 8, 7, 8, 6, 8, 6, 7, 7, 8, 9, 10, 11, 6, 8, 9, 10, 11, 6, 7, 9, 10, 11
+    };
+    double _z[RIGID_BODY_QUASI_NZ], _d[RIGID_BODY_QUASI_NZ], _b[RIGID_BODY_QUASI_NZ], _g[26], _rz[6];
+    double _mat[RIGID_BODY_QUASI_NZ * RIGID_BODY_QUASI_NZ];
+    int _piv[RIGID_BODY_QUASI_NZ], _ldl, i;
+    int j, e;
+    if (rigid_body_quasi_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < RIGID_BODY_QUASI_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[3]);
+    const double _w1 = cos(x[4]);
+    const double _w2 = _w0*_w1;
+    const double _w3 = sin(x[5]);
+    const double _w4 = cos(x[3]);
+    const double _w5 = sin(x[4]);
+    const double _w6 = cos(x[5]);
+    const double _w7 = _w0*_w6;
+    const double _w8 = _w5*_w7 - _w3*_w4;
+    const double _w9 = _w4*_w6;
+    const double _w10 = _w0*_w3;
+    const double _w11 = _w9 + _w10*_w5;
+    const double _w12 = -_w11;
+    const double _w13 = _w5*x[6];
+    const double _w14 = _w3*_w4;
+    const double _w15 = _w1*x[7];
+    const double _w16 = _w1*x[8];
+    const double _w17 = _w10 + _w5*_w9;
+    const double _w18 = _w14*_w5 - _w0*_w6;
+    const double _w19 = _w1*_w4;
+    const double _w20 = _w3*_w5;
+    const double _w21 = _w5*_w6;
+    const double _w22 = _w1*_w6;
+    const double _w23 = _w1*_w3;
+    const double _w24 = _w3*x[10];
+    const double _w25 = (1.0/(_w1*_w1));
+    const double _w26 = _w25*_w5;
+    const double _w27 = _w6*x[11];
+    const double _w28 = 1.0/_w1;
+    const double _w29 = _w28*_w6;
+    const double _w30 = _w29*x[10];
+    const double _w31 = _w28*_w3;
+    const double _w32 = _w31*x[11];
+    const double _w33 = _w24 + _w27;
+    const double _w34 = _w25*(_w5*_w5);
+    const double _w35 = p[1]*p[0];
+    const double _w36 = p[0]*x[11];
+    const double _w37 = p[0]*x[10];
+    const double _w38 = p[0]*x[9];
+    const double _w39 = p[0]*x[8];
+    const double _w40 = p[0]*x[7];
+    const double _w41 = p[5]*x[11];
+    const double _w42 = p[7]*x[10];
+    const double _w43 = p[6]*x[10];
+    const double _w44 = p[7]*x[9];
+    const double _w45 = -p[4];
+    const double _w46 = -p[2] - _w45;
+    const double _w47 = p[6]*x[11];
+    const double _w48 = p[5]*x[9];
+    const double _w49 = p[2] - p[3];
+    const double _w50 = p[0]*x[6];
+    const double _w51 = p[3] + _w45;
+    const double _w52 = -p[6]*x[9];
+    const double _w53 = p[7]*x[11];
+    const double _w54 = p[5]*x[10];
+    values[0] = _w12*x[7] - _w2*x[6] - _w8*x[8];
+    values[1] = _w14*_w15 + _w16*_w9 - _w13*_w4;
+    values[2] = _w17*x[7] - _w18*x[8];
+    values[3] = _w19;
+    values[4] = _w18;
+    values[5] = _w17;
+    values[6] = _w17*x[8] + _w18*x[7] + _w19*x[6];
+    values[7] = _w10*_w15 + _w16*_w7 - _w0*_w13;
+    values[8] = _w12*x[8] + _w8*x[7];
+    values[9] = _w2;
+    values[10] = _w11;
+    values[11] = _w8;
+    values[12] = -_w1*x[6] - _w20*x[7] - _w21*x[8];
+    values[13] = _w22*x[7] - _w23*x[8];
+    values[14] = -_w5;
+    values[15] = _w23;
+    values[16] = _w22;
+    values[17] = _w24*_w26 + _w26*_w27;
+    values[18] = _w30 - _w32;
+    values[19] = _w31;
+    values[20] = _w29;
+    values[21] = -_w33;
+    values[22] = _w6;
+    values[23] = -_w3;
+    values[24] = _w33 + _w24*_w34 + _w27*_w34;
+    values[25] = _w30*_w5 - _w32*_w5;
+    values[26] = 1;
+    values[27] = _w31*_w5;
+    values[28] = _w29*_w5;
+    _g[0] = _w1*_w35;
+    _g[1] = _w20*_w35;
+    _g[2] = _w21*_w35;
+    _g[3] = -_w22*_w35;
+    _g[4] = _w23*_w35;
+    _g[5] = -_w36;
+    _g[6] = _w37;
+    _g[7] = _w36;
+    _g[8] = -_w38;
+    _g[9] = -_w37;
+    _g[10] = _w38;
+    _g[11] = _w39;
+    _g[12] = -_w40;
+    _g[13] = _w41 - _w42;
+    _g[14] = _w43 + 2*_w44 + _w46*x[11];
+    _g[15] = -_w47 - 2*_w48 + _w49*x[10];
+    _g[16] = -_w39;
+    _g[17] = _w50;
+    _g[18] = -_w44 - 2*_w43 + _w51*x[11];
+    _g[19] = -_w41 - _w52;
+    _g[20] = _w53 + 2*_w54 + _w49*x[9];
+    _g[21] = _w40;
+    _g[22] = -_w50;
+    _g[23] = _w48 + 2*_w47 + _w51*x[10];
+    _g[24] = -_w54 - 2*_w53 + _w46*x[9];
+    _g[25] = _w42 + _w52;
+    for (i = 0; i < RIGID_BODY_QUASI_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < RIGID_BODY_QUASI_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        rigid_body_quasi_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                         fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < RIGID_BODY_QUASI_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[RIGID_BODY_QUASI_JAC_U_NNZ], the entries at rows
+ * rigid_body_quasi_jac_u_rows and columns rigid_body_quasi_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+RIGID_BODY_QUASI_API int rigid_body_quasi_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[RIGID_BODY_QUASI_JAC_P_NNZ], the entries at rows
+ * rigid_body_quasi_jac_p_rows and columns rigid_body_quasi_jac_p_cols (56
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+RIGID_BODY_QUASI_API int rigid_body_quasi_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[RIGID_BODY_QUASI_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 3, 6, 9, 12, 15, 18, 21, 24, 24, 24, 24, 24, 24, 24
+    };
+    static const int g_rows[24] = {
+        0, 1, 2, 0, 1, 2, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5
+    };
+    static const int fed_start[RIGID_BODY_QUASI_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 3, 6, 9, 12, 15, 18, 21, 24, 24, 24, 24, 24, 24, 24
+    };
+    static const int fed_pos[24] = {
+        0, 2, 4, 1, 3, 5, 6, 12, 18, 7, 13, 19, 8, 14, 20, 9, 15, 21, 10, 16, 22, 11, 17, 23
+    };
+    static const int fed_rows[24] = {
+        6, 7, 8, 6, 7, 8, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11, 9, 10, 11
+    };
+    double _z[RIGID_BODY_QUASI_NZ], _d[RIGID_BODY_QUASI_NZ], _b[RIGID_BODY_QUASI_NZ], _g[24], _rz[6];
+    double _mat[RIGID_BODY_QUASI_NZ * RIGID_BODY_QUASI_NZ];
+    int _piv[RIGID_BODY_QUASI_NZ], _ldl, i;
+    int j, e;
+    if (rigid_body_quasi_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < RIGID_BODY_QUASI_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[4]);
+    const double _w1 = sin(x[5]);
+    const double _w2 = cos(x[4]);
+    const double _w3 = _w2*p[1];
+    const double _w4 = cos(x[5]);
+    const double _w5 = _w2*p[0];
+    const double _w6 = x[9]*x[11];
+    const double _w7 = x[9]*x[10];
+    const double _w8 = x[10]*x[11];
+    const double _w9 = -_z[4];
+    const double _w10 = -_w8;
+    const double _w11 = -_z[5];
+    const double _w12 = (x[9]*x[9]);
+    const double _w13 = (x[10]*x[10]);
+    const double _w14 = -(x[11]*x[11]);
+    _g[0] = -_z[0] + _w0*p[1] + x[11]*x[7] - x[10]*x[8];
+    _g[1] = -_z[1] + x[9]*x[8] - _w1*_w3 - x[11]*x[6];
+    _g[2] = -_z[2] + x[10]*x[6] - _w3*_w4 - x[9]*x[7];
+    _g[3] = _w0*p[0];
+    _g[4] = -_w1*_w5;
+    _g[5] = -_w4*_w5;
+    _g[6] = -_z[3];
+    _g[7] = -_w6;
+    _g[8] = _w7;
+    _g[9] = _w8;
+    _g[10] = _w9;
+    _g[11] = -_w7;
+    _g[12] = _w10;
+    _g[13] = _w6;
+    _g[14] = _w11;
+    _g[15] = _w6 + _w9;
+    _g[16] = -_w8 - _z[3];
+    _g[17] = _w13 - _w12;
+    _g[18] = -_w13 - _w14;
+    _g[19] = _w11 + _w7;
+    _g[20] = -_w6 - _z[4];
+    _g[21] = -_w7 - _z[5];
+    _g[22] = _w12 + _w14;
+    _g[23] = -_w10 - _z[3];
+    for (i = 0; i < RIGID_BODY_QUASI_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < RIGID_BODY_QUASI_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        rigid_body_quasi_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                         fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < RIGID_BODY_QUASI_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

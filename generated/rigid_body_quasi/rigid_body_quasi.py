@@ -8,7 +8,8 @@ states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t
 together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
 not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
 message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
-never an exception; a singular M raises numpy.linalg.LinAlgError.
+never an exception; a singular M raises numpy.linalg.LinAlgError. (to_dense, which makes
+matrices of the values of the sparse Jacobians jacobian_x, _u and _p, takes those values.)
 """
 
 import numpy
@@ -30,6 +31,26 @@ NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
+JAC_X_NNZ = 55  # entries of d(dx/dt)/dx, at rows JAC_X_ROWS and columns JAC_X_COLS
+JAC_X_ROWS = numpy.array([
+    0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 6,
+    6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8, 8, 9, 9, 9, 10, 10, 10, 11, 11, 11,
+], dtype=numpy.intp)
+JAC_X_COLS = numpy.array([
+    3, 4, 5, 6, 7, 8, 3, 4, 5, 6, 7, 8, 4, 5, 6, 7, 8, 4, 5, 10, 11, 5, 10, 11, 4, 5, 9, 10,
+    11, 4, 7, 8, 10, 11, 4, 5, 6, 8, 9, 11, 4, 5, 6, 7, 9, 10, 9, 10, 11, 9, 10, 11, 9, 10, 11,
+], dtype=numpy.intp)
+JAC_U_NNZ = 0  # entries of d(dx/dt)/du, at rows JAC_U_ROWS and columns JAC_U_COLS
+JAC_U_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_U_COLS = numpy.array([], dtype=numpy.intp)
+JAC_P_NNZ = 24  # entries of d(dx/dt)/dp, at rows JAC_P_ROWS and columns JAC_P_COLS
+JAC_P_ROWS = numpy.array([
+    6, 6, 7, 7, 8, 8, 9, 9, 9, 9, 9, 9, 10, 10, 10, 10, 10, 10, 11, 11, 11, 11, 11, 11,
+], dtype=numpy.intp)
+JAC_P_COLS = numpy.array([
+    0, 1, 0, 1, 0, 1, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7,
+], dtype=numpy.intp)
+
 
 
 _FLOAT = numpy.dtype(float)
@@ -387,3 +408,401 @@ def _outputs(t, x, p, u):
     y[..., 1] = ((_w0 + _w1 + _p2*_x9)*(_w0 + _w1 + _p2*_x9)) + ((_w2 + _p5*_x9 + _p3*_x10)*(_w2 + _p5*_x9 + _p3*_x10)) + ((_p7*_x9 + _p6*_x10 + _p4*_x11)*(_p7*_x9 + _p6*_x10 + _p4*_x11))
     y[..., 2] = _x4
     return y
+
+
+def to_dense(values, rows, cols, columns):
+    """The matrices, shape (..., NX, columns), of sparse values of shape (..., nnz) whose entry
+    k sits at row rows[k] and column cols[k]: to_dense(jacobian_x(t, x), JAC_X_ROWS, JAC_X_COLS,
+    NX), and likewise with JAC_U_* and NU, JAC_P_* and NP."""
+    values = numpy.asarray(values)
+    dense = numpy.zeros(values.shape[:-1] + (NX, columns))
+    dense[..., rows, cols] = values
+    return dense
+
+
+def jacobian_x(t, x, p=None, u=None):
+    """d(dx/dt)/dx at each state: the values, shape (..., JAC_X_NNZ), of the entries at
+    rows JAC_X_ROWS and columns JAC_X_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_x, _JAC_X, *_arguments(t, x, p, u))
+
+
+def _jacobian_x(t, x, p, u, _z):
+    """d(dx/dt)/dx at the unknowns _z held fixed, and G = dF/dx - (dM/dx) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    _p8 = p[..., 8]
+    _p9 = p[..., 9]
+    _p10 = p[..., 10]
+    _p11 = p[..., 11]
+    _p12 = p[..., 12]
+    _p13 = p[..., 13]
+    values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (26,))
+    _w0 = numpy.sin(_x3)
+    _w1 = numpy.cos(_x4)
+    _w2 = _w0*_w1
+    _w3 = numpy.sin(_x5)
+    _w4 = numpy.cos(_x3)
+    _w5 = numpy.sin(_x4)
+    _w6 = numpy.cos(_x5)
+    _w7 = _w0*_w6
+    _w8 = _w5*_w7 - _w3*_w4
+    _w9 = _w4*_w6
+    _w10 = _w0*_w3
+    _w11 = _w9 + _w10*_w5
+    _w12 = -_w11
+    _w13 = _w5*_x6
+    _w14 = _w3*_w4
+    _w15 = _w1*_x7
+    _w16 = _w1*_x8
+    _w17 = _w10 + _w5*_w9
+    _w18 = _w14*_w5 - _w0*_w6
+    _w19 = _w1*_w4
+    _w20 = _w3*_w5
+    _w21 = _w5*_w6
+    _w22 = _w1*_w6
+    _w23 = _w1*_w3
+    _w24 = _w3*_x10
+    _w25 = (1.0/(_w1*_w1))
+    _w26 = _w25*_w5
+    _w27 = _w6*_x11
+    _w28 = _w1**(-1.0)
+    _w29 = _w28*_w6
+    _w30 = _w29*_x10
+    _w31 = _w28*_w3
+    _w32 = _w31*_x11
+    _w33 = _w24 + _w27
+    _w34 = _w25*(_w5*_w5)
+    _w35 = _p1*_p0
+    _w36 = _p0*_x11
+    _w37 = _p0*_x10
+    _w38 = _p0*_x9
+    _w39 = _p0*_x8
+    _w40 = _p0*_x7
+    _w41 = _p5*_x11
+    _w42 = _p7*_x10
+    _w43 = _p6*_x10
+    _w44 = _p7*_x9
+    _w45 = -_p4
+    _w46 = -_p2 - _w45
+    _w47 = _p6*_x11
+    _w48 = _p5*_x9
+    _w49 = _p2 - _p3
+    _w50 = _p0*_x6
+    _w51 = _p3 + _w45
+    _w52 = -_p6*_x9
+    _w53 = _p7*_x11
+    _w54 = _p5*_x10
+    values[..., 0] = _w12*_x7 - _w2*_x6 - _w8*_x8
+    values[..., 1] = _w14*_w15 + _w16*_w9 - _w13*_w4
+    values[..., 2] = _w17*_x7 - _w18*_x8
+    values[..., 3] = _w19
+    values[..., 4] = _w18
+    values[..., 5] = _w17
+    values[..., 6] = _w17*_x8 + _w18*_x7 + _w19*_x6
+    values[..., 7] = _w10*_w15 + _w16*_w7 - _w0*_w13
+    values[..., 8] = _w12*_x8 + _w8*_x7
+    values[..., 9] = _w2
+    values[..., 10] = _w11
+    values[..., 11] = _w8
+    values[..., 12] = -_w1*_x6 - _w20*_x7 - _w21*_x8
+    values[..., 13] = _w22*_x7 - _w23*_x8
+    values[..., 14] = -_w5
+    values[..., 15] = _w23
+    values[..., 16] = _w22
+    values[..., 17] = _w24*_w26 + _w26*_w27
+    values[..., 18] = _w30 - _w32
+    values[..., 19] = _w31
+    values[..., 20] = _w29
+    values[..., 21] = -_w33
+    values[..., 22] = _w6
+    values[..., 23] = -_w3
+    values[..., 24] = _w33 + _w24*_w34 + _w27*_w34
+    values[..., 25] = _w30*_w5 - _w32*_w5
+    values[..., 26] = 1
+    values[..., 27] = _w31*_w5
+    values[..., 28] = _w29*_w5
+    g[..., 0] = _w1*_w35
+    g[..., 1] = _w20*_w35
+    g[..., 2] = _w21*_w35
+    g[..., 3] = -_w22*_w35
+    g[..., 4] = _w23*_w35
+    g[..., 5] = -_w36
+    g[..., 6] = _w37
+    g[..., 7] = _w36
+    g[..., 8] = -_w38
+    g[..., 9] = -_w37
+    g[..., 10] = _w38
+    g[..., 11] = _w39
+    g[..., 12] = -_w40
+    g[..., 13] = _w41 - _w42
+    g[..., 14] = _w43 + 2*_w44 + _w46*_x11
+    g[..., 15] = -_w47 - 2*_w48 + _w49*_x10
+    g[..., 16] = -_w39
+    g[..., 17] = _w50
+    g[..., 18] = -_w44 - 2*_w43 + _w51*_x11
+    g[..., 19] = -_w41 - _w52
+    g[..., 20] = _w53 + 2*_w54 + _w49*_x9
+    g[..., 21] = _w40
+    g[..., 22] = -_w50
+    g[..., 23] = _w48 + 2*_w47 + _w51*_x10
+    g[..., 24] = -_w54 - 2*_w53 + _w46*_x9
+    g[..., 25] = _w42 + _w52
+    return values, g
+
+
+def jacobian_u(t, x, p=None, u=None):
+    """d(dx/dt)/du at each state: the values, shape (..., JAC_U_NNZ), of the entries at
+    rows JAC_U_ROWS and columns JAC_U_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))
+
+
+def jacobian_p(t, x, p=None, u=None):
+    """d(dx/dt)/dp at each state: the values, shape (..., JAC_P_NNZ), of the entries at
+    rows JAC_P_ROWS and columns JAC_P_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_p, _JAC_P, *_arguments(t, x, p, u))
+
+
+def _jacobian_p(t, x, p, u, _z):
+    """d(dx/dt)/dp at the unknowns _z held fixed, and G = dF/dp - (dM/dp) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    _p8 = p[..., 8]
+    _p9 = p[..., 9]
+    _p10 = p[..., 10]
+    _p11 = p[..., 11]
+    _p12 = p[..., 12]
+    _p13 = p[..., 13]
+    values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (24,))
+    _w0 = numpy.sin(_x4)
+    _w1 = numpy.sin(_x5)
+    _w2 = numpy.cos(_x4)
+    _w3 = _w2*_p1
+    _w4 = numpy.cos(_x5)
+    _w5 = _w2*_p0
+    _w6 = _x9*_x11
+    _w7 = _x9*_x10
+    _w8 = _x10*_x11
+    _w9 = -_z4
+    _w10 = -_w8
+    _w11 = -_z5
+    _w12 = (_x9*_x9)
+    _w13 = (_x10*_x10)
+    _w14 = -(_x11*_x11)
+    g[..., 0] = -_z0 + _w0*_p1 + _x11*_x7 - _x10*_x8
+    g[..., 1] = -_z1 + _x9*_x8 - _w1*_w3 - _x11*_x6
+    g[..., 2] = -_z2 + _x10*_x6 - _w3*_w4 - _x9*_x7
+    g[..., 3] = _w0*_p0
+    g[..., 4] = -_w1*_w5
+    g[..., 5] = -_w4*_w5
+    g[..., 6] = -_z3
+    g[..., 7] = -_w6
+    g[..., 8] = _w7
+    g[..., 9] = _w8
+    g[..., 10] = _w9
+    g[..., 11] = -_w7
+    g[..., 12] = _w10
+    g[..., 13] = _w6
+    g[..., 14] = _w11
+    g[..., 15] = _w6 + _w9
+    g[..., 16] = -_w8 - _z3
+    g[..., 17] = _w13 - _w12
+    g[..., 18] = -_w13 - _w14
+    g[..., 19] = _w11 + _w7
+    g[..., 20] = -_w6 - _z4
+    g[..., 21] = -_w7 - _z5
+    g[..., 22] = _w12 + _w14
+    g[..., 23] = -_w10 - _z3
+    return values, g
+
+
+def _index(values):
+    """An array of indices, for the tables below."""
+    return numpy.array(values, dtype=numpy.intp)
+
+
+# M's connected blocks, grouped by size, the first stage's first: (stage, size, count, the
+# cells of M's upper triangle that fill them, their places in the count blocks of size²).
+_JAC_BLOCKS = (
+    (0, 1, 3, _index([0, 1, 2]), _index([0, 1, 2])),
+    (0, 3, 1, _index([3, 4, 5, 4, 6, 7, 5, 7, 8]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8])),
+)
+
+# The tables of each Jacobian: for each group of _JAC_BLOCKS, the width of its right-hand
+# sides, where entries of G go in them (g_from, g_to) and where Y's entries come from
+# (y_from, y_to); then the products dF/dz Y that G gains (the second stage of a two-stage
+# form) and d(dx/dt)/dz Y that the values gain, as (to, start, left, right) of _add_products;
+# and the number of entries of Y.
+_JAC_X = (
+    (
+        (6, _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 16, 17, 21, 22]), _index([0, 6, 12, 7, 13, 8, 14, 1, 15, 2, 9, 10, 16, 3, 17, 4, 11]), _index([0, 1, 2, 3, 4, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16])),
+        (3, _index([13, 14, 15, 18, 19, 20, 23, 24, 25]), _index([0, 3, 6, 1, 4, 7, 2, 5, 8]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8]), _index([17, 18, 19, 20, 21, 22, 23, 24, 25])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50,
+        51, 52, 53, 54]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25]), _index([0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+        24, 25])),
+    26,
+)
+
+_JAC_P = (
+    (
+        (2, _index([0, 1, 2, 3, 4, 5]), _index([0, 2, 4, 1, 3, 5]), _index([0, 1, 2, 3, 4, 5]), _index([0, 1, 2, 3, 4, 5])),
+        (6, _index([6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23]), _index([0, 6, 12, 1, 7, 13, 2, 8, 14, 3, 9, 15, 4, 10, 16, 5, 11, 17]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]), _index([6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23])),
+    ),
+    (_index([]), _index([]), _index([]), _index([])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23]), _index([0, 0, 1, 1, 2, 2, 3, 3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23])),
+    24,
+)
+
+
+def _jacobian(parts, tables, t, x, p, u):
+    """The values of one Jacobian, shape (..., nnz). parts() gives d(dx/dt)/dw at fixed z and
+    G = dF/dw - (dM/dw) z; M Y = G is solved block by block of M (for the second stage of a
+    two-stage form, after G has gained dF/dz times the Y of the first), and the values gain
+    d(dx/dt)/dz Y. A state without a finite z gets NaN values. tables: see _JAC_X."""
+    solves, coupling, rates, ny = tables
+    z = _solve(t, x, p, u)[1]
+    m, rz, fz = _jacobian_common(t, x, p, u, z)
+    values, g = parts(t, x, p, u, z)
+    batch = values.shape[:-1]
+    y = numpy.zeros(batch + (ny,))
+    stage = 0
+    for (block_stage, size, count, m_from, m_to), (width, g_from, g_to, y_from, y_to) in zip(
+        _JAC_BLOCKS, solves
+    ):
+        if block_stage != stage:
+            stage = block_stage
+            _add_products(g, fz, y, coupling)
+        if not width:
+            continue
+        a = numpy.zeros(batch + (count * size * size,))
+        a[..., m_to] = m[..., m_from]
+        a = a.reshape(batch + (count, size, size))
+        b = numpy.zeros(batch + (count * size * width,))
+        b[..., g_to] = g[..., g_from]
+        b = b.reshape(batch + (count, size, width))
+        solved = b / a if size == 1 else _linsolve(a, b)
+        y[..., y_to] = solved.reshape(batch + (count * size * width,))[..., y_from]
+    _add_products(values, rz, y, rates)
+    unsolved = ~numpy.isfinite(z).all(axis=-1)  # NaN or Inf in z (or M): the C header returns 1
+    if unsolved.any():
+        values[unsolved] = numpy.nan
+    return values
+
+
+def _add_products(target, left, y, table):
+    """target[..., to] += the sums of left[..., l] * y[..., r] over the runs that begin at start,
+    for (to, start, l, r) = table."""
+    to, start, l, r = table
+    if len(to):
+        target[..., to] += numpy.add.reduceat(left[..., l] * y[..., r], start, axis=-1)
+
+
+def _jacobian_common(t, x, p, u, _z):
+    """M's upper triangle (row by row), d(dx/dt)/dz and dF/dz, at the solved z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _x6 = x[..., 6]
+    _x7 = x[..., 7]
+    _x8 = x[..., 8]
+    _x9 = x[..., 9]
+    _x10 = x[..., 10]
+    _x11 = x[..., 11]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    _p5 = p[..., 5]
+    _p6 = p[..., 6]
+    _p7 = p[..., 7]
+    _p8 = p[..., 8]
+    _p9 = p[..., 9]
+    _p10 = p[..., 10]
+    _p11 = p[..., 11]
+    _p12 = p[..., 12]
+    _p13 = p[..., 13]
+    m = numpy.empty(x.shape[:-1] + (9,))
+    rz = numpy.empty(x.shape[:-1] + (6,))
+    fz = numpy.empty(x.shape[:-1] + (0,))
+    m[..., 0] = _p0
+    m[..., 1] = _p0
+    m[..., 2] = _p0
+    m[..., 3] = _p2
+    m[..., 4] = _p5
+    m[..., 5] = _p7
+    m[..., 6] = _p3
+    m[..., 7] = _p6
+    m[..., 8] = _p4
+    rz[..., 0] = 1
+    rz[..., 1] = 1
+    rz[..., 2] = 1
+    rz[..., 3] = 1
+    rz[..., 4] = 1
+    rz[..., 5] = 1
+    return m, rz, fz

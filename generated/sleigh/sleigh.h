@@ -282,6 +282,243 @@ SLEIGH_API int sleigh_outputs(double t, const double *x, const double *p, const 
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: SLEIGH_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define SLEIGH_JAC_X_NNZ 15
+#define SLEIGH_JAC_U_NNZ 0
+#define SLEIGH_JAC_P_NNZ 9
+
+/* Pattern of d(dx/dt)/dx: rows[SLEIGH_JAC_X_NNZ], cols[SLEIGH_JAC_X_NNZ], row_start[SLEIGH_NX + 1]. */
+static const int sleigh_jac_x_rows[SLEIGH_JAC_X_NNZ] = {
+    0, 1, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5
+};
+static const int sleigh_jac_x_cols[SLEIGH_JAC_X_NNZ] = {
+    3, 4, 5, 2, 3, 4, 5, 2, 3, 4, 5, 2, 3, 4, 5
+};
+static const int sleigh_jac_x_row_start[SLEIGH_NX + 1] = {
+    0, 1, 2, 3, 7, 11, 15
+};
+
+/* Pattern of d(dx/dt)/du: rows[SLEIGH_JAC_U_NNZ], cols[SLEIGH_JAC_U_NNZ], row_start[SLEIGH_NX + 1]. */
+static const int sleigh_jac_u_rows[1] = {
+    0
+};
+static const int sleigh_jac_u_cols[1] = {
+    0
+};
+static const int sleigh_jac_u_row_start[SLEIGH_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[SLEIGH_JAC_P_NNZ], cols[SLEIGH_JAC_P_NNZ], row_start[SLEIGH_NX + 1]. */
+static const int sleigh_jac_p_rows[SLEIGH_JAC_P_NNZ] = {
+    3, 3, 3, 4, 4, 4, 5, 5, 5
+};
+static const int sleigh_jac_p_cols[SLEIGH_JAC_P_NNZ] = {
+    0, 1, 2, 0, 1, 2, 0, 1, 2
+};
+static const int sleigh_jac_p_row_start[SLEIGH_NX + 1] = {
+    0, 0, 0, 0, 3, 6, 9
+};
+
+/* What the Jacobians share at one state: z[SLEIGH_NZ] of M z = F (by sleigh_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[SLEIGH_MASS_SIZE] and D in
+ * _d[SLEIGH_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[SLEIGH_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[3]) at that z. Returns 0, or 1 if M is singular at x. */
+SLEIGH_API int sleigh_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                      double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[SLEIGH_NX];
+    int i, j;
+    if (sleigh_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < SLEIGH_NZ * SLEIGH_NZ; ++i) _mat[i] = 0.0;
+    _mat[0] = p[0];
+    _mat[3] = -sin(x[2]);
+    _mat[5] = p[0];
+    _mat[7] = cos(x[2]);
+    _mat[10] = p[1];
+    _mat[11] = -p[2];
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    for (i = 0; i < SLEIGH_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * SLEIGH_NZ + j] = _mat[j * SLEIGH_NZ + i];
+    *ldl = 0;
+    {
+        double _w[SLEIGH_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[5];
+            _d[2] = _mat[10];
+            _d[3] = _mat[15];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[0];
+            _w[3] = _mat[12]; _mat[12] *= _r;
+            _d[3] -= _mat[12] * _w[3];
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[1];
+            _w[3] = _mat[13]; _mat[13] *= _r;
+            _d[3] -= _mat[13] * _w[3];
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[2];
+            _w[3] = _mat[14]; _mat[14] *= _r;
+            _d[3] -= _mat[14] * _w[3];
+            if (!(_d[3] < 0.0 && _d[3] > -1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < SLEIGH_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * SLEIGH_NZ + j] = _mat[j * SLEIGH_NZ + i];
+    }
+    return sleigh_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * sleigh_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+SLEIGH_API void sleigh_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                       const double *rz, double *b, int count, const int *pos, const int *row,
+                                       double *values)
+{
+    static const int rz_start[SLEIGH_NX + 1] = {
+        0, 0, 0, 0, 1, 2, 3
+    };
+    static const int rz_cols[3] = {
+        0, 1, 2
+    };
+    int e, k;
+    if (ldl) {
+        b[3] -= _mat[12] * b[0];
+        b[3] -= _mat[13] * b[1];
+        b[3] -= _mat[14] * b[2];
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[2] /= _d[2];
+        b[3] /= _d[3];
+        b[2] = b[2] - _mat[14] * b[3];
+        b[1] = b[1] - _mat[13] * b[3];
+        b[0] = b[0] - _mat[12] * b[3];
+    } else {
+        sleigh_lu_solve(_mat, piv, b);
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[SLEIGH_JAC_X_NNZ], the entries at rows
+ * sleigh_jac_x_rows and columns sleigh_jac_x_cols (20
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+SLEIGH_API int sleigh_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[SLEIGH_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 0, 3, 4, 5, 6
+    };
+    static const int g_rows[6] = {
+        0, 1, 3, 3, 3, 3
+    };
+    static const int fed_start[SLEIGH_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 0, 3, 6, 9, 12
+    };
+    static const int fed_pos[12] = {
+        3, 7, 11, 4, 8, 12, 5, 9, 13, 6, 10, 14
+    };
+    static const int fed_rows[12] = {
+        3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5
+    };
+    double _z[SLEIGH_NZ], _d[SLEIGH_NZ], _b[SLEIGH_NZ], _g[6], _rz[3];
+    double _mat[SLEIGH_NZ * SLEIGH_NZ];
+    int _piv[SLEIGH_NZ], _ldl, i;
+    int j, e;
+    if (sleigh_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < SLEIGH_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = cos(x[2]);
+    const double _w1 = sin(x[2]);
+    const double _w2 = _w0*x[5];
+    const double _w3 = _w1*x[5];
+    values[0] = 1;
+    values[1] = 1;
+    values[2] = 1;
+    _g[0] = _w0*_z[3];
+    _g[1] = _w1*_z[3];
+    _g[2] = _w0*_z[0] + _w1*_z[1] + _w2*x[4] - _w3*x[3];
+    _g[3] = _w2;
+    _g[4] = _w3;
+    _g[5] = _w0*x[3] + _w1*x[4];
+    for (i = 0; i < SLEIGH_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < SLEIGH_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        sleigh_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                               fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < SLEIGH_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[SLEIGH_JAC_U_NNZ], the entries at rows
+ * sleigh_jac_u_rows and columns sleigh_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+SLEIGH_API int sleigh_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[SLEIGH_JAC_P_NNZ], the entries at rows
+ * sleigh_jac_p_rows and columns sleigh_jac_p_cols (7
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+SLEIGH_API int sleigh_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[SLEIGH_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 2, 3, 5, 5, 5
+    };
+    static const int g_rows[5] = {
+        0, 1, 2, 2, 3
+    };
+    static const int fed_start[SLEIGH_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 3, 6, 9, 9, 9
+    };
+    static const int fed_pos[9] = {
+        0, 3, 6, 1, 4, 7, 2, 5, 8
+    };
+    static const int fed_rows[9] = {
+        3, 4, 5, 3, 4, 5, 3, 4, 5
+    };
+    double _z[SLEIGH_NZ], _d[SLEIGH_NZ], _b[SLEIGH_NZ], _g[5], _rz[3];
+    double _mat[SLEIGH_NZ * SLEIGH_NZ];
+    int _piv[SLEIGH_NZ], _ldl, i;
+    int j, e;
+    if (sleigh_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < SLEIGH_JAC_P_NNZ; ++e) values[e] = 0.0;
+    _g[0] = -_z[0];
+    _g[1] = -_z[1];
+    _g[2] = -_z[2];
+    _g[3] = _z[3];
+    _g[4] = _z[2];
+    for (i = 0; i < SLEIGH_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < SLEIGH_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        sleigh_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                               fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < SLEIGH_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -322,6 +322,286 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_outputs(double t, const double *x, const
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: SLEIGH_HAMILTON_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define SLEIGH_HAMILTON_JAC_X_NNZ 15
+#define SLEIGH_HAMILTON_JAC_U_NNZ 0
+#define SLEIGH_HAMILTON_JAC_P_NNZ 12
+
+/* Pattern of d(dx/dt)/dx: rows[SLEIGH_HAMILTON_JAC_X_NNZ], cols[SLEIGH_HAMILTON_JAC_X_NNZ], row_start[SLEIGH_HAMILTON_NX + 1]. */
+static const int sleigh_hamilton_jac_x_rows[SLEIGH_HAMILTON_JAC_X_NNZ] = {
+    0, 1, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5
+};
+static const int sleigh_hamilton_jac_x_cols[SLEIGH_HAMILTON_JAC_X_NNZ] = {
+    3, 4, 5, 2, 3, 4, 5, 2, 3, 4, 5, 2, 3, 4, 5
+};
+static const int sleigh_hamilton_jac_x_row_start[SLEIGH_HAMILTON_NX + 1] = {
+    0, 1, 2, 3, 7, 11, 15
+};
+
+/* Pattern of d(dx/dt)/du: rows[SLEIGH_HAMILTON_JAC_U_NNZ], cols[SLEIGH_HAMILTON_JAC_U_NNZ], row_start[SLEIGH_HAMILTON_NX + 1]. */
+static const int sleigh_hamilton_jac_u_rows[1] = {
+    0
+};
+static const int sleigh_hamilton_jac_u_cols[1] = {
+    0
+};
+static const int sleigh_hamilton_jac_u_row_start[SLEIGH_HAMILTON_NX + 1] = {
+    0, 0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[SLEIGH_HAMILTON_JAC_P_NNZ], cols[SLEIGH_HAMILTON_JAC_P_NNZ], row_start[SLEIGH_HAMILTON_NX + 1]. */
+static const int sleigh_hamilton_jac_p_rows[SLEIGH_HAMILTON_JAC_P_NNZ] = {
+    0, 1, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5
+};
+static const int sleigh_hamilton_jac_p_cols[SLEIGH_HAMILTON_JAC_P_NNZ] = {
+    0, 0, 1, 0, 1, 2, 0, 1, 2, 0, 1, 2
+};
+static const int sleigh_hamilton_jac_p_row_start[SLEIGH_HAMILTON_NX + 1] = {
+    0, 1, 2, 3, 6, 9, 12
+};
+
+/* What the Jacobians share at one state: z[SLEIGH_HAMILTON_NZ] of M z = F (by sleigh_hamilton_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[SLEIGH_HAMILTON_MASS_SIZE] and D in
+ * _d[SLEIGH_HAMILTON_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[SLEIGH_HAMILTON_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[6]) and of dF/dz (fz[3], the second block's forcing
+ * by the unknowns of the first) at that z. Returns 0, or 1 if M is singular at x. */
+SLEIGH_HAMILTON_API int sleigh_hamilton_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                        double *_mat, int *piv, int *ldl, double *_d, double *rz, double *fz)
+{
+    double _dx[SLEIGH_HAMILTON_NX];
+    int i, j;
+    if (sleigh_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
+    for (i = 0; i < SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ; ++i) _mat[i] = 0.0;
+    const double _w0 = sin(x[2]);
+    const double _w1 = cos(x[2]);
+    _mat[0] = p[0];
+    _mat[8] = p[0];
+    _mat[16] = p[1];
+    _mat[24] = p[0];
+    _mat[27] = -_w0;
+    _mat[32] = p[0];
+    _mat[34] = _w1;
+    _mat[40] = p[1];
+    _mat[41] = -p[2];
+    rz[0] = 1;
+    rz[1] = 1;
+    rz[2] = 1;
+    rz[3] = _w0;
+    rz[4] = -_w1;
+    rz[5] = p[2];
+    fz[0] = _w1*z[2];
+    fz[1] = _w0*z[2];
+    fz[2] = _w0*z[1] + _w1*z[0];
+    for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * SLEIGH_HAMILTON_NZ + j] = _mat[j * SLEIGH_HAMILTON_NZ + i];
+    *ldl = 0;
+    {
+        double _w[SLEIGH_HAMILTON_NZ], _r = 0.0;
+        int _ok = 1;
+        do {
+            _d[0] = _mat[0];
+            _d[1] = _mat[8];
+            _d[2] = _mat[16];
+            _d[3] = _mat[24];
+            _d[4] = _mat[32];
+            _d[5] = _mat[40];
+            _d[6] = _mat[48];
+            if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
+            if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[3];
+            _w[6] = _mat[45]; _mat[45] *= _r;
+            _d[6] -= _mat[45] * _w[6];
+            if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[4];
+            _w[6] = _mat[46]; _mat[46] *= _r;
+            _d[6] -= _mat[46] * _w[6];
+            if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
+            _r = 1.0 / _d[5];
+            _w[6] = _mat[47]; _mat[47] *= _r;
+            _d[6] -= _mat[47] * _w[6];
+            if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
+        } while (0);
+        (void)_w; (void)_r;
+        if (_ok) { *ldl = 1; return 0; }
+        for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
+            for (j = 0; j < i; ++j) _mat[i * SLEIGH_HAMILTON_NZ + j] = _mat[j * SLEIGH_HAMILTON_NZ + i];
+    }
+    return sleigh_hamilton_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * sleigh_hamilton_jacobian_factor, b a column of G (the first block, then the second, whose b is
+ * completed by dF/dz times the y of the first), and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+SLEIGH_HAMILTON_API void sleigh_hamilton_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                         const double *rz, const double *fz, double *b, int count, const int *pos, const int *row,
+                                                         double *values)
+{
+    static const int rz_start[SLEIGH_HAMILTON_NX + 1] = {
+        0, 1, 2, 3, 4, 5, 6
+    };
+    static const int rz_cols[6] = {
+        0, 1, 2, 6, 6, 6
+    };
+    static const int fz_start[SLEIGH_HAMILTON_NZ - 3 + 1] = {
+        0, 0, 0, 0, 3
+    };
+    static const int fz_cols[3] = {
+        0, 1, 2
+    };
+    double _s[SLEIGH_HAMILTON_NZ];
+    int i;
+    int e, k;
+    if (ldl) {
+        b[0] /= _d[0];
+        b[1] /= _d[1];
+        b[2] /= _d[2];
+    } else {
+        for (i = 3; i < SLEIGH_HAMILTON_NZ; ++i) { _s[i] = b[i]; b[i] = 0.0; }
+        sleigh_hamilton_lu_solve(_mat, piv, b);
+        for (i = 3; i < SLEIGH_HAMILTON_NZ; ++i) b[i] = _s[i];
+    }
+    for (i = 3; i < SLEIGH_HAMILTON_NZ; ++i)
+        for (k = fz_start[i - 3]; k < fz_start[i - 3 + 1]; ++k) b[i] += fz[k] * b[fz_cols[k]];
+    if (ldl) {
+        b[6] -= _mat[45] * b[3];
+        b[6] -= _mat[46] * b[4];
+        b[6] -= _mat[47] * b[5];
+        b[3] /= _d[3];
+        b[4] /= _d[4];
+        b[5] /= _d[5];
+        b[6] /= _d[6];
+        b[5] = b[5] - _mat[47] * b[6];
+        b[4] = b[4] - _mat[46] * b[6];
+        b[3] = b[3] - _mat[45] * b[6];
+    } else {
+        for (i = 0; i < 3; ++i) { _s[i] = b[i]; b[i] = 0.0; }
+        sleigh_hamilton_lu_solve(_mat, piv, b);
+        for (i = 0; i < 3; ++i) b[i] = _s[i];
+    }
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[SLEIGH_HAMILTON_JAC_X_NNZ], the entries at rows
+ * sleigh_hamilton_jac_x_rows and columns sleigh_hamilton_jac_x_cols (23
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+SLEIGH_HAMILTON_API int sleigh_hamilton_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[SLEIGH_HAMILTON_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 0, 3, 4, 5, 6
+    };
+    static const int g_rows[6] = {
+        3, 4, 6, 0, 1, 2
+    };
+    static const int fed_start[SLEIGH_HAMILTON_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 0, 3, 7, 11, 15
+    };
+    static const int fed_pos[15] = {
+        3, 7, 11, 0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14
+    };
+    static const int fed_rows[15] = {
+        3, 4, 5, 0, 3, 4, 5, 1, 3, 4, 5, 2, 3, 4, 5
+    };
+    double _z[SLEIGH_HAMILTON_NZ], _d[SLEIGH_HAMILTON_NZ], _b[SLEIGH_HAMILTON_NZ], _g[6], _rz[6], _fz[3];
+    double _mat[SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ];
+    int _piv[SLEIGH_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (sleigh_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz, _fz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < SLEIGH_HAMILTON_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = cos(x[2]);
+    const double _w1 = _w0*_z[6];
+    const double _w2 = sin(x[2]);
+    const double _w3 = _w2*_z[6];
+    values[3] = _w1;
+    values[7] = _w3;
+    _g[0] = _w1;
+    _g[1] = _w3;
+    _g[2] = _w0*_z[3] + _w2*_z[4] + _w0*_z[2]*_z[1] - _w2*_z[2]*_z[0];
+    _g[3] = 1;
+    _g[4] = 1;
+    _g[5] = 1;
+    for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < SLEIGH_HAMILTON_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        sleigh_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _fz, _b, fed_start[j + 1] - fed_start[j],
+                                        fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[SLEIGH_HAMILTON_JAC_U_NNZ], the entries at rows
+ * sleigh_hamilton_jac_u_rows and columns sleigh_hamilton_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+SLEIGH_HAMILTON_API int sleigh_hamilton_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[SLEIGH_HAMILTON_JAC_P_NNZ], the entries at rows
+ * sleigh_hamilton_jac_p_rows and columns sleigh_hamilton_jac_p_cols (16
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+SLEIGH_HAMILTON_API int sleigh_hamilton_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[SLEIGH_HAMILTON_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 4, 6, 8, 8, 8
+    };
+    static const int g_rows[8] = {
+        0, 1, 3, 4, 2, 5, 5, 6
+    };
+    static const int fed_start[SLEIGH_HAMILTON_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 5, 9, 12, 12, 12
+    };
+    static const int fed_pos[12] = {
+        0, 1, 3, 6, 9, 2, 4, 7, 10, 5, 8, 11
+    };
+    static const int fed_rows[12] = {
+        0, 1, 3, 4, 5, 2, 3, 4, 5, 3, 4, 5
+    };
+    double _z[SLEIGH_HAMILTON_NZ], _d[SLEIGH_HAMILTON_NZ], _b[SLEIGH_HAMILTON_NZ], _g[8], _rz[6], _fz[3];
+    double _mat[SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ];
+    int _piv[SLEIGH_HAMILTON_NZ], _ldl, i;
+    int j, e;
+    if (sleigh_hamilton_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz, _fz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < SLEIGH_HAMILTON_JAC_P_NNZ; ++e) values[e] = 0.0;
+    values[11] = _z[6];
+    _g[0] = -_z[0];
+    _g[1] = -_z[1];
+    _g[2] = -_z[3];
+    _g[3] = -_z[4];
+    _g[4] = -_z[2];
+    _g[5] = -_z[5];
+    _g[6] = _z[6];
+    _g[7] = _z[5];
+    for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < SLEIGH_HAMILTON_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        sleigh_hamilton_jacobian_column(_mat, _piv, _ldl, _d, _rz, _fz, _b, fed_start[j + 1] - fed_start[j],
+                                        fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

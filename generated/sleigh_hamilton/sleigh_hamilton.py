@@ -8,7 +8,8 @@ states at once: the batch shape is that of x[..., 0], p[..., 0], u[..., 0] and t
 together. Arrays and lists of real numbers are accepted; a wrong last axis, batch shapes that do
 not broadcast, complex numbers (ValueError) or any other dtype (TypeError) are refused with a
 message naming the argument. NaN or Inf in a state give NaN (or Inf) in that state's results,
-never an exception; a singular M raises numpy.linalg.LinAlgError.
+never an exception; a singular M raises numpy.linalg.LinAlgError. (to_dense, which makes
+matrices of the values of the sparse Jacobians jacobian_x, _u and _p, takes those values.)
 """
 
 import numpy
@@ -30,6 +31,24 @@ NP = len(PARAMETER_NAMES)
 NU = len(INPUT_NAMES)
 NY = len(OUTPUT_NAMES)
 CHUNK = 2048  # states per block of a batched solve: its temporaries stay in the CPU cache
+JAC_X_NNZ = 15  # entries of d(dx/dt)/dx, at rows JAC_X_ROWS and columns JAC_X_COLS
+JAC_X_ROWS = numpy.array([
+    0, 1, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5,
+], dtype=numpy.intp)
+JAC_X_COLS = numpy.array([
+    3, 4, 5, 2, 3, 4, 5, 2, 3, 4, 5, 2, 3, 4, 5,
+], dtype=numpy.intp)
+JAC_U_NNZ = 0  # entries of d(dx/dt)/du, at rows JAC_U_ROWS and columns JAC_U_COLS
+JAC_U_ROWS = numpy.array([], dtype=numpy.intp)
+JAC_U_COLS = numpy.array([], dtype=numpy.intp)
+JAC_P_NNZ = 12  # entries of d(dx/dt)/dp, at rows JAC_P_ROWS and columns JAC_P_COLS
+JAC_P_ROWS = numpy.array([
+    0, 1, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5,
+], dtype=numpy.intp)
+JAC_P_COLS = numpy.array([
+    0, 0, 1, 0, 1, 2, 0, 1, 2, 0, 1, 2,
+], dtype=numpy.intp)
+
 
 
 _FLOAT = numpy.dtype(float)
@@ -390,3 +409,233 @@ def _outputs(t, x, p, u):
     y[..., 11] = _p2*_z6
     y[..., 12] = _w4 - _w3 + _x5*_z2 + _x3*_z0 + _x4*_z1
     return y
+
+
+def to_dense(values, rows, cols, columns):
+    """The matrices, shape (..., NX, columns), of sparse values of shape (..., nnz) whose entry
+    k sits at row rows[k] and column cols[k]: to_dense(jacobian_x(t, x), JAC_X_ROWS, JAC_X_COLS,
+    NX), and likewise with JAC_U_* and NU, JAC_P_* and NP."""
+    values = numpy.asarray(values)
+    dense = numpy.zeros(values.shape[:-1] + (NX, columns))
+    dense[..., rows, cols] = values
+    return dense
+
+
+def jacobian_x(t, x, p=None, u=None):
+    """d(dx/dt)/dx at each state: the values, shape (..., JAC_X_NNZ), of the entries at
+    rows JAC_X_ROWS and columns JAC_X_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_x, _JAC_X, *_arguments(t, x, p, u))
+
+
+def _jacobian_x(t, x, p, u, _z):
+    """d(dx/dt)/dx at the unknowns _z held fixed, and G = dF/dx - (dM/dx) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _z6 = _z[..., 6]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (9,))
+    _w0 = numpy.cos(_x2)
+    _w1 = _w0*_z6
+    _w2 = numpy.sin(_x2)
+    _w3 = _w2*_z6
+    values[..., 3] = _w1
+    values[..., 7] = _w3
+    g[..., 0] = _w1
+    g[..., 1] = _w3
+    g[..., 2] = _w0*_z3 + _w2*_z4 + _w0*_z2*_z1 - _w2*_z2*_z0
+    g[..., 3] = 1
+    g[..., 4] = 1
+    g[..., 5] = 1
+    return values, g
+
+
+def jacobian_u(t, x, p=None, u=None):
+    """d(dx/dt)/du at each state: the values, shape (..., JAC_U_NNZ), of the entries at
+    rows JAC_U_ROWS and columns JAC_U_COLS (by row, then column; see to_dense): there are
+    none here, and the values have shape (..., 0)."""
+    x = _arguments(t, x, p, u)[1]
+    return numpy.zeros(x.shape[:-1] + (0,))
+
+
+def jacobian_p(t, x, p=None, u=None):
+    """d(dx/dt)/dp at each state: the values, shape (..., JAC_P_NNZ), of the entries at
+    rows JAC_P_ROWS and columns JAC_P_COLS (by row, then column; see to_dense); raises
+    numpy.linalg.LinAlgError if M is singular."""
+    return _jacobian(_jacobian_p, _JAC_P, *_arguments(t, x, p, u))
+
+
+def _jacobian_p(t, x, p, u, _z):
+    """d(dx/dt)/dp at the unknowns _z held fixed, and G = dF/dp - (dM/dp) z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _z6 = _z[..., 6]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
+    g = numpy.zeros(x.shape[:-1] + (10,))
+    values[..., 11] = _z6
+    g[..., 0] = -_z0
+    g[..., 1] = -_z1
+    g[..., 2] = -_z3
+    g[..., 3] = -_z4
+    g[..., 4] = -_z2
+    g[..., 5] = -_z5
+    g[..., 6] = _z6
+    g[..., 7] = _z5
+    return values, g
+
+
+def _index(values):
+    """An array of indices, for the tables below."""
+    return numpy.array(values, dtype=numpy.intp)
+
+
+# M's connected blocks, grouped by size, the first stage's first: (stage, size, count, the
+# cells of M's upper triangle that fill them, their places in the count blocks of size²).
+_JAC_BLOCKS = (
+    (0, 1, 3, _index([0, 1, 2]), _index([0, 1, 2])),
+    (1, 4, 1, _index([3, 4, 5, 6, 7, 8, 4, 6, 8]), _index([0, 3, 5, 7, 10, 11, 12, 13, 14])),
+)
+
+# The tables of each Jacobian: for each group of _JAC_BLOCKS, the width of its right-hand
+# sides, where entries of G go in them (g_from, g_to) and where Y's entries come from
+# (y_from, y_to); then the products dF/dz Y that G gains (the second stage of a two-stage
+# form) and d(dx/dt)/dz Y that the values gain, as (to, start, left, right) of _add_products;
+# and the number of entries of Y.
+_JAC_X = (
+    (
+        (1, _index([3, 4, 5]), _index([0, 1, 2]), _index([0, 1, 2]), _index([0, 1, 2])),
+        (4, _index([0, 1, 2, 6, 7, 8]), _index([0, 4, 12, 13, 14, 15]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]), _index([3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18])),
+    ),
+    (_index([6, 7, 8]), _index([0, 1, 2]), _index([0, 1, 2]), _index([0, 1, 2])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14]), _index([0, 1, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5]), _index([0, 1, 2, 15, 16, 17, 18, 15, 16, 17, 18, 15, 16, 17, 18])),
+    19,
+)
+
+_JAC_P = (
+    (
+        (1, _index([0, 1, 4]), _index([0, 1, 2]), _index([0, 1, 2]), _index([0, 1, 2])),
+        (3, _index([2, 3, 5, 6, 7, 8, 9]), _index([0, 3, 7, 8, 11, 9, 10]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14])),
+    ),
+    (_index([8, 9]), _index([0, 2]), _index([0, 1, 2]), _index([0, 1, 2])),
+    (_index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), _index([0, 1, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5]), _index([0, 1, 2, 12, 13, 14, 12, 13, 14, 12, 13, 14])),
+    15,
+)
+
+
+def _jacobian(parts, tables, t, x, p, u):
+    """The values of one Jacobian, shape (..., nnz). parts() gives d(dx/dt)/dw at fixed z and
+    G = dF/dw - (dM/dw) z; M Y = G is solved block by block of M (for the second stage of a
+    two-stage form, after G has gained dF/dz times the Y of the first), and the values gain
+    d(dx/dt)/dz Y. A state without a finite z gets NaN values. tables: see _JAC_X."""
+    solves, coupling, rates, ny = tables
+    z = _solve(t, x, p, u)[1]
+    m, rz, fz = _jacobian_common(t, x, p, u, z)
+    values, g = parts(t, x, p, u, z)
+    batch = values.shape[:-1]
+    y = numpy.zeros(batch + (ny,))
+    stage = 0
+    for (block_stage, size, count, m_from, m_to), (width, g_from, g_to, y_from, y_to) in zip(
+        _JAC_BLOCKS, solves
+    ):
+        if block_stage != stage:
+            stage = block_stage
+            _add_products(g, fz, y, coupling)
+        if not width:
+            continue
+        a = numpy.zeros(batch + (count * size * size,))
+        a[..., m_to] = m[..., m_from]
+        a = a.reshape(batch + (count, size, size))
+        b = numpy.zeros(batch + (count * size * width,))
+        b[..., g_to] = g[..., g_from]
+        b = b.reshape(batch + (count, size, width))
+        solved = b / a if size == 1 else _linsolve(a, b)
+        y[..., y_to] = solved.reshape(batch + (count * size * width,))[..., y_from]
+    _add_products(values, rz, y, rates)
+    unsolved = ~numpy.isfinite(z).all(axis=-1)  # NaN or Inf in z (or M): the C header returns 1
+    if unsolved.any():
+        values[unsolved] = numpy.nan
+    return values
+
+
+def _add_products(target, left, y, table):
+    """target[..., to] += the sums of left[..., l] * y[..., r] over the runs that begin at start,
+    for (to, start, l, r) = table."""
+    to, start, l, r = table
+    if len(to):
+        target[..., to] += numpy.add.reduceat(left[..., l] * y[..., r], start, axis=-1)
+
+
+def _jacobian_common(t, x, p, u, _z):
+    """M's upper triangle (row by row), d(dx/dt)/dz and dF/dz, at the solved z."""
+    _z0 = _z[..., 0]
+    _z1 = _z[..., 1]
+    _z2 = _z[..., 2]
+    _z3 = _z[..., 3]
+    _z4 = _z[..., 4]
+    _z5 = _z[..., 5]
+    _z6 = _z[..., 6]
+    _x0 = x[..., 0]
+    _x1 = x[..., 1]
+    _x2 = x[..., 2]
+    _x3 = x[..., 3]
+    _x4 = x[..., 4]
+    _x5 = x[..., 5]
+    _p0 = p[..., 0]
+    _p1 = p[..., 1]
+    _p2 = p[..., 2]
+    _p3 = p[..., 3]
+    _p4 = p[..., 4]
+    m = numpy.empty(x.shape[:-1] + (9,))
+    rz = numpy.empty(x.shape[:-1] + (6,))
+    fz = numpy.empty(x.shape[:-1] + (3,))
+    _w0 = numpy.sin(_x2)
+    _w1 = numpy.cos(_x2)
+    m[..., 0] = _p0
+    m[..., 1] = _p0
+    m[..., 2] = _p1
+    m[..., 3] = _p0
+    m[..., 4] = -_w0
+    m[..., 5] = _p0
+    m[..., 6] = _w1
+    m[..., 7] = _p1
+    m[..., 8] = -_p2
+    rz[..., 0] = 1
+    rz[..., 1] = 1
+    rz[..., 2] = 1
+    rz[..., 3] = _w0
+    rz[..., 4] = -_w1
+    rz[..., 5] = _p2
+    fz[..., 0] = _w1*_z2
+    fz[..., 1] = _w0*_z2
+    fz[..., 2] = _w0*_z1 + _w1*_z0
+    return m, rz, fz

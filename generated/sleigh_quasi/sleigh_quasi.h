@@ -168,6 +168,192 @@ SLEIGH_QUASI_API int sleigh_quasi_outputs(double t, const double *x, const doubl
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: SLEIGH_QUASI_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define SLEIGH_QUASI_JAC_X_NNZ 10
+#define SLEIGH_QUASI_JAC_U_NNZ 0
+#define SLEIGH_QUASI_JAC_P_NNZ 7
+
+/* Pattern of d(dx/dt)/dx: rows[SLEIGH_QUASI_JAC_X_NNZ], cols[SLEIGH_QUASI_JAC_X_NNZ], row_start[SLEIGH_QUASI_NX + 1]. */
+static const int sleigh_quasi_jac_x_rows[SLEIGH_QUASI_JAC_X_NNZ] = {
+    0, 0, 0, 1, 1, 1, 2, 3, 4, 4
+};
+static const int sleigh_quasi_jac_x_cols[SLEIGH_QUASI_JAC_X_NNZ] = {
+    2, 3, 4, 2, 3, 4, 4, 4, 3, 4
+};
+static const int sleigh_quasi_jac_x_row_start[SLEIGH_QUASI_NX + 1] = {
+    0, 3, 6, 7, 8, 10
+};
+
+/* Pattern of d(dx/dt)/du: rows[SLEIGH_QUASI_JAC_U_NNZ], cols[SLEIGH_QUASI_JAC_U_NNZ], row_start[SLEIGH_QUASI_NX + 1]. */
+static const int sleigh_quasi_jac_u_rows[1] = {
+    0
+};
+static const int sleigh_quasi_jac_u_cols[1] = {
+    0
+};
+static const int sleigh_quasi_jac_u_row_start[SLEIGH_QUASI_NX + 1] = {
+    0, 0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[SLEIGH_QUASI_JAC_P_NNZ], cols[SLEIGH_QUASI_JAC_P_NNZ], row_start[SLEIGH_QUASI_NX + 1]. */
+static const int sleigh_quasi_jac_p_rows[SLEIGH_QUASI_JAC_P_NNZ] = {
+    0, 1, 3, 3, 4, 4, 4
+};
+static const int sleigh_quasi_jac_p_cols[SLEIGH_QUASI_JAC_P_NNZ] = {
+    2, 2, 0, 2, 0, 1, 2
+};
+static const int sleigh_quasi_jac_p_row_start[SLEIGH_QUASI_NX + 1] = {
+    0, 1, 2, 2, 4, 7
+};
+
+/* What the Jacobians share at one state: z[SLEIGH_QUASI_NZ] of M z = F (by sleigh_quasi_solve), the
+ * factors of M as the rhs makes them (its diagonal in _d[SLEIGH_QUASI_NZ]),
+ * and the non-zeros of d(dx/dt)/dz (rz[2]) at that z. Returns 0, or 1 if M is singular at x. */
+SLEIGH_QUASI_API int sleigh_quasi_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                  double *_d, double *rz)
+{
+    double _dx[SLEIGH_QUASI_NX];
+    if (sleigh_quasi_solve(t, x, p, u, _dx, z) != 0) return 1;
+    _d[0] = p[0];
+    _d[1] = p[1] + p[0]*(p[2]*p[2]);
+    rz[0] = 1;
+    rz[1] = 1;
+    return 0;
+}
+
+/* One column y of dz/dw for the Jacobians: b holds y = G[:, j] / diag(M) already, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+SLEIGH_QUASI_API void sleigh_quasi_jacobian_column(const double *rz, double *b, int count, const int *pos, const int *row,
+                                                   double *values)
+{
+    static const int rz_start[SLEIGH_QUASI_NX + 1] = {
+        0, 0, 0, 0, 1, 2
+    };
+    static const int rz_cols[2] = {
+        0, 1
+    };
+    int e, k;
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[SLEIGH_QUASI_JAC_X_NNZ], the entries at rows
+ * sleigh_quasi_jac_x_rows and columns sleigh_quasi_jac_x_cols (21
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+SLEIGH_QUASI_API int sleigh_quasi_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[SLEIGH_QUASI_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 0, 0, 1, 3
+    };
+    static const int g_rows[3] = {
+        1, 0, 1
+    };
+    static const int fed_start[SLEIGH_QUASI_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 0, 0, 1, 3
+    };
+    static const int fed_pos[3] = {
+        8, 7, 9
+    };
+    static const int fed_rows[3] = {
+        4, 3, 4
+    };
+    double _z[SLEIGH_QUASI_NZ], _d[SLEIGH_QUASI_NZ], _b[SLEIGH_QUASI_NZ], _g[3], _rz[2];
+    int j, e;
+    if (sleigh_quasi_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < SLEIGH_QUASI_JAC_X_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = sin(x[2]);
+    const double _w1 = cos(x[2]);
+    const double _w2 = _w1*p[2];
+    const double _w3 = _w0*p[2];
+    const double _w4 = p[2]*p[0];
+    const double _w5 = _w4*x[4];
+    values[0] = -_w0*x[3] - _w2*x[4];
+    values[1] = _w1;
+    values[2] = -_w3;
+    values[3] = _w1*x[3] - _w3*x[4];
+    values[4] = _w0;
+    values[5] = _w2;
+    values[6] = 1;
+    _g[0] = -_w5;
+    _g[1] = 2*_w5;
+    _g[2] = -_w4*x[3];
+    for (e = 0; e < SLEIGH_QUASI_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < SLEIGH_QUASI_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        sleigh_quasi_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                                     fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[SLEIGH_QUASI_JAC_U_NNZ], the entries at rows
+ * sleigh_quasi_jac_u_rows and columns sleigh_quasi_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+SLEIGH_QUASI_API int sleigh_quasi_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[SLEIGH_QUASI_JAC_P_NNZ], the entries at rows
+ * sleigh_quasi_jac_p_rows and columns sleigh_quasi_jac_p_cols (25
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+SLEIGH_QUASI_API int sleigh_quasi_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[SLEIGH_QUASI_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 2, 3, 5, 5, 5
+    };
+    static const int g_rows[5] = {
+        0, 1, 1, 0, 1
+    };
+    static const int fed_start[SLEIGH_QUASI_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 2, 3, 5, 5, 5
+    };
+    static const int fed_pos[5] = {
+        2, 4, 5, 3, 6
+    };
+    static const int fed_rows[5] = {
+        3, 4, 4, 3, 4
+    };
+    double _z[SLEIGH_QUASI_NZ], _d[SLEIGH_QUASI_NZ], _b[SLEIGH_QUASI_NZ], _g[5], _rz[2];
+    int j, e;
+    if (sleigh_quasi_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < SLEIGH_QUASI_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = (x[4]*x[4]);
+    const double _w1 = x[4]*x[3];
+    values[0] = -x[4]*sin(x[2]);
+    values[1] = x[4]*cos(x[2]);
+    _g[0] = -_z[0] + _w0*p[2];
+    _g[1] = -_w1*p[2] - _z[1]*(p[2]*p[2]);
+    _g[2] = -_z[1];
+    _g[3] = _w0*p[0];
+    _g[4] = -_w1*p[0] - 2*p[2]*p[0]*_z[1];
+    for (e = 0; e < SLEIGH_QUASI_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < SLEIGH_QUASI_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        sleigh_quasi_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                                     fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

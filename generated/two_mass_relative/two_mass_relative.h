@@ -214,6 +214,192 @@ TWO_MASS_RELATIVE_API int two_mass_relative_outputs(double t, const double *x, c
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: TWO_MASS_RELATIVE_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define TWO_MASS_RELATIVE_JAC_X_NNZ 6
+#define TWO_MASS_RELATIVE_JAC_U_NNZ 0
+#define TWO_MASS_RELATIVE_JAC_P_NNZ 8
+
+/* Pattern of d(dx/dt)/dx: rows[TWO_MASS_RELATIVE_JAC_X_NNZ], cols[TWO_MASS_RELATIVE_JAC_X_NNZ], row_start[TWO_MASS_RELATIVE_NX + 1]. */
+static const int two_mass_relative_jac_x_rows[TWO_MASS_RELATIVE_JAC_X_NNZ] = {
+    0, 1, 2, 2, 3, 3
+};
+static const int two_mass_relative_jac_x_cols[TWO_MASS_RELATIVE_JAC_X_NNZ] = {
+    2, 3, 0, 1, 0, 1
+};
+static const int two_mass_relative_jac_x_row_start[TWO_MASS_RELATIVE_NX + 1] = {
+    0, 1, 2, 4, 6
+};
+
+/* Pattern of d(dx/dt)/du: rows[TWO_MASS_RELATIVE_JAC_U_NNZ], cols[TWO_MASS_RELATIVE_JAC_U_NNZ], row_start[TWO_MASS_RELATIVE_NX + 1]. */
+static const int two_mass_relative_jac_u_rows[1] = {
+    0
+};
+static const int two_mass_relative_jac_u_cols[1] = {
+    0
+};
+static const int two_mass_relative_jac_u_row_start[TWO_MASS_RELATIVE_NX + 1] = {
+    0, 0, 0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[TWO_MASS_RELATIVE_JAC_P_NNZ], cols[TWO_MASS_RELATIVE_JAC_P_NNZ], row_start[TWO_MASS_RELATIVE_NX + 1]. */
+static const int two_mass_relative_jac_p_rows[TWO_MASS_RELATIVE_JAC_P_NNZ] = {
+    2, 2, 2, 2, 3, 3, 3, 3
+};
+static const int two_mass_relative_jac_p_cols[TWO_MASS_RELATIVE_JAC_P_NNZ] = {
+    0, 1, 2, 3, 0, 1, 2, 3
+};
+static const int two_mass_relative_jac_p_row_start[TWO_MASS_RELATIVE_NX + 1] = {
+    0, 0, 0, 4, 8
+};
+
+/* What the Jacobians share at one state: z[TWO_MASS_RELATIVE_NZ] of M z = F (by two_mass_relative_solve), the
+ * factors of M as the rhs makes them (LDL' with L below the diagonal of _mat[TWO_MASS_RELATIVE_MASS_SIZE] and D in
+ * _d[TWO_MASS_RELATIVE_NZ], *ldl = 1; else LU with partial pivoting in _mat and piv[TWO_MASS_RELATIVE_NZ], *ldl = 0),
+ * and the non-zeros of d(dx/dt)/dz (rz[2]) at that z. Returns 0, or 1 if M is singular at x. */
+TWO_MASS_RELATIVE_API int two_mass_relative_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                            double *_mat, int *piv, int *ldl, double *_d, double *rz)
+{
+    double _dx[TWO_MASS_RELATIVE_NX];
+    int i, j;
+    if (two_mass_relative_solve(t, x, p, u, _dx, z) != 0) return 1;
+    _mat[0] = p[0] + p[1];
+    _mat[1] = p[1];
+    _mat[3] = p[1];
+    rz[0] = 1;
+    rz[1] = 1;
+    for (i = 0; i < TWO_MASS_RELATIVE_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * TWO_MASS_RELATIVE_NZ + j] = _mat[j * TWO_MASS_RELATIVE_NZ + i];
+    *ldl = 0;
+    (void)_d;
+    return two_mass_relative_lu_factor(_mat, piv);
+}
+
+/* One column y of dz/dw for the Jacobians: solves M y = b in place with the factors of
+ * two_mass_relative_jacobian_factor, b a column of G, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+TWO_MASS_RELATIVE_API void two_mass_relative_jacobian_column(const double *_mat, const int *piv, int ldl, const double *_d,
+                                                             const double *rz, double *b, int count, const int *pos, const int *row,
+                                                             double *values)
+{
+    static const int rz_start[TWO_MASS_RELATIVE_NX + 1] = {
+        0, 0, 0, 1, 2
+    };
+    static const int rz_cols[2] = {
+        0, 1
+    };
+    int e, k;
+    (void)ldl; (void)_d;
+    two_mass_relative_lu_solve(_mat, piv, b);
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[TWO_MASS_RELATIVE_JAC_X_NNZ], the entries at rows
+ * two_mass_relative_jac_x_rows and columns two_mass_relative_jac_x_cols (3
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+TWO_MASS_RELATIVE_API int two_mass_relative_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[TWO_MASS_RELATIVE_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 1, 2, 2, 2
+    };
+    static const int g_rows[2] = {
+        0, 1
+    };
+    static const int fed_start[TWO_MASS_RELATIVE_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 2, 4, 4, 4
+    };
+    static const int fed_pos[4] = {
+        2, 4, 3, 5
+    };
+    static const int fed_rows[4] = {
+        2, 3, 2, 3
+    };
+    double _z[TWO_MASS_RELATIVE_NZ], _d[TWO_MASS_RELATIVE_NZ], _b[TWO_MASS_RELATIVE_NZ], _g[2], _rz[2];
+    double _mat[TWO_MASS_RELATIVE_NZ * TWO_MASS_RELATIVE_NZ];
+    int _piv[TWO_MASS_RELATIVE_NZ], _ldl, i;
+    int j, e;
+    if (two_mass_relative_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < TWO_MASS_RELATIVE_JAC_X_NNZ; ++e) values[e] = 0.0;
+    values[0] = 1;
+    values[1] = 1;
+    _g[0] = -p[2];
+    _g[1] = -p[3];
+    for (i = 0; i < TWO_MASS_RELATIVE_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < TWO_MASS_RELATIVE_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        two_mass_relative_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                          fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < TWO_MASS_RELATIVE_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[TWO_MASS_RELATIVE_JAC_U_NNZ], the entries at rows
+ * two_mass_relative_jac_u_rows and columns two_mass_relative_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+TWO_MASS_RELATIVE_API int two_mass_relative_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[TWO_MASS_RELATIVE_JAC_P_NNZ], the entries at rows
+ * two_mass_relative_jac_p_rows and columns two_mass_relative_jac_p_cols (6
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+TWO_MASS_RELATIVE_API int two_mass_relative_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[TWO_MASS_RELATIVE_NP + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 1, 3, 4, 5
+    };
+    static const int g_rows[5] = {
+        0, 0, 1, 0, 1
+    };
+    static const int fed_start[TWO_MASS_RELATIVE_NP + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 2, 4, 6, 8
+    };
+    static const int fed_pos[8] = {
+        0, 4, 1, 5, 2, 6, 3, 7
+    };
+    static const int fed_rows[8] = {
+        2, 3, 2, 3, 2, 3, 2, 3
+    };
+    double _z[TWO_MASS_RELATIVE_NZ], _d[TWO_MASS_RELATIVE_NZ], _b[TWO_MASS_RELATIVE_NZ], _g[5], _rz[2];
+    double _mat[TWO_MASS_RELATIVE_NZ * TWO_MASS_RELATIVE_NZ];
+    int _piv[TWO_MASS_RELATIVE_NZ], _ldl, i;
+    int j, e;
+    if (two_mass_relative_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < TWO_MASS_RELATIVE_JAC_P_NNZ; ++e) values[e] = 0.0;
+    const double _w0 = -_z[1] - _z[0];
+    _g[0] = -_z[0];
+    _g[1] = _w0;
+    _g[2] = _w0;
+    _g[3] = -x[0];
+    _g[4] = -x[1];
+    for (i = 0; i < TWO_MASS_RELATIVE_NZ; ++i) _b[i] = 0.0;
+    for (j = 0; j < TWO_MASS_RELATIVE_NP; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e];
+        two_mass_relative_jacobian_column(_mat, _piv, _ldl, _d, _rz, _b, fed_start[j + 1] - fed_start[j],
+                                          fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (i = 0; i < TWO_MASS_RELATIVE_NZ; ++i) _b[i] = 0.0;
+    }
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif

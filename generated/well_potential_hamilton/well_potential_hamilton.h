@@ -129,6 +129,139 @@ WELL_POTENTIAL_HAMILTON_API int well_potential_hamilton_outputs(double t, const 
     return 0;
 }
 
+/* Sparse Jacobians of dx/dt = f(t, x, p, u): d(dx/dt)/dx, d(dx/dt)/du and d(dx/dt)/dp. Each has
+ * a fixed pattern: WELL_POTENTIAL_HAMILTON_JAC_<W>_NNZ entries, the k-th at row <name>_jac_<w>_rows[k] (an
+ * index in dxdt) and column <name>_jac_<w>_cols[k] (an index in x, u or p), sorted by row then
+ * column, so that <name>_jac_<w>_row_start[i] .. <name>_jac_<w>_row_start[i + 1] - 1 are the
+ * entries of row i (CSR). The functions write the NNZ values in that order. An empty pattern
+ * (no inputs, no parameters) has a one-element placeholder for each array. */
+#define WELL_POTENTIAL_HAMILTON_JAC_X_NNZ 2
+#define WELL_POTENTIAL_HAMILTON_JAC_U_NNZ 0
+#define WELL_POTENTIAL_HAMILTON_JAC_P_NNZ 0
+
+/* Pattern of d(dx/dt)/dx: rows[WELL_POTENTIAL_HAMILTON_JAC_X_NNZ], cols[WELL_POTENTIAL_HAMILTON_JAC_X_NNZ], row_start[WELL_POTENTIAL_HAMILTON_NX + 1]. */
+static const int well_potential_hamilton_jac_x_rows[WELL_POTENTIAL_HAMILTON_JAC_X_NNZ] = {
+    0, 1
+};
+static const int well_potential_hamilton_jac_x_cols[WELL_POTENTIAL_HAMILTON_JAC_X_NNZ] = {
+    1, 0
+};
+static const int well_potential_hamilton_jac_x_row_start[WELL_POTENTIAL_HAMILTON_NX + 1] = {
+    0, 1, 2
+};
+
+/* Pattern of d(dx/dt)/du: rows[WELL_POTENTIAL_HAMILTON_JAC_U_NNZ], cols[WELL_POTENTIAL_HAMILTON_JAC_U_NNZ], row_start[WELL_POTENTIAL_HAMILTON_NX + 1]. */
+static const int well_potential_hamilton_jac_u_rows[1] = {
+    0
+};
+static const int well_potential_hamilton_jac_u_cols[1] = {
+    0
+};
+static const int well_potential_hamilton_jac_u_row_start[WELL_POTENTIAL_HAMILTON_NX + 1] = {
+    0, 0, 0
+};
+
+/* Pattern of d(dx/dt)/dp: rows[WELL_POTENTIAL_HAMILTON_JAC_P_NNZ], cols[WELL_POTENTIAL_HAMILTON_JAC_P_NNZ], row_start[WELL_POTENTIAL_HAMILTON_NX + 1]. */
+static const int well_potential_hamilton_jac_p_rows[1] = {
+    0
+};
+static const int well_potential_hamilton_jac_p_cols[1] = {
+    0
+};
+static const int well_potential_hamilton_jac_p_row_start[WELL_POTENTIAL_HAMILTON_NX + 1] = {
+    0, 0, 0
+};
+
+/* What the Jacobians share at one state: z[WELL_POTENTIAL_HAMILTON_NZ] of M z = F (by well_potential_hamilton_solve), the
+ * factors of M as the rhs makes them (its diagonal in _d[WELL_POTENTIAL_HAMILTON_NZ]),
+ * and the non-zeros of d(dx/dt)/dz (rz[1]) at that z. Returns 0, or 1 if M is singular at x. */
+WELL_POTENTIAL_HAMILTON_API int well_potential_hamilton_jacobian_factor(double t, const double *x, const double *p, const double *u, double *z,
+                                                                        double *_d, double *rz)
+{
+    double _dx[WELL_POTENTIAL_HAMILTON_NX];
+    if (well_potential_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
+    _d[0] = 1;
+    rz[0] = 1;
+    return 0;
+}
+
+/* One column y of dz/dw for the Jacobians: b holds y = G[:, j] / diag(M) already, and adds the sum over k of
+ * rz[i, k] y[k] to values[pos[e]] for the row i = row[e] of each e < count. */
+WELL_POTENTIAL_HAMILTON_API void well_potential_hamilton_jacobian_column(const double *rz, double *b, int count, const int *pos, const int *row,
+                                                                         double *values)
+{
+    static const int rz_start[WELL_POTENTIAL_HAMILTON_NX + 1] = {
+        0, 1, 1
+    };
+    static const int rz_cols[1] = {
+        0
+    };
+    int e, k;
+    for (e = 0; e < count; ++e) {
+        double s = 0.0;
+        for (k = rz_start[row[e]]; k < rz_start[row[e] + 1]; ++k) s += rz[k] * b[rz_cols[k]];
+        values[pos[e]] += s;
+    }
+}
+
+/* d(dx/dt)/dx at (t, x, p, u): writes values[WELL_POTENTIAL_HAMILTON_JAC_X_NNZ], the entries at rows
+ * well_potential_hamilton_jac_x_rows and columns well_potential_hamilton_jac_x_cols (5
+ * operations after CSE, and a solve with the factors of M for each column that needs one).
+ * Returns 0, or 1 if M is singular at x. */
+WELL_POTENTIAL_HAMILTON_API int well_potential_hamilton_jacobian_x(double t, const double *x, const double *p, const double *u, double *values)
+{
+    static const int g_start[WELL_POTENTIAL_HAMILTON_NX + 1] = { /* G column by column: rows g_rows[g_start[j]..] */
+        0, 0, 1
+    };
+    static const int g_rows[1] = {
+        0
+    };
+    static const int fed_start[WELL_POTENTIAL_HAMILTON_NX + 1] = { /* the entries dz/dw adds to, column by column */
+        0, 0, 1
+    };
+    static const int fed_pos[1] = {
+        0
+    };
+    static const int fed_rows[1] = {
+        0
+    };
+    double _z[WELL_POTENTIAL_HAMILTON_NZ], _d[WELL_POTENTIAL_HAMILTON_NZ], _b[WELL_POTENTIAL_HAMILTON_NZ], _g[1], _rz[1];
+    int j, e;
+    if (well_potential_hamilton_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
+    (void)t; (void)x; (void)p; (void)u;
+    for (e = 0; e < WELL_POTENTIAL_HAMILTON_JAC_X_NNZ; ++e) values[e] = 0.0;
+    values[1] = -6*(x[0]*x[0]) + 15*(x[0]*x[0]*x[0]*x[0]);
+    _g[0] = 1;
+    for (e = 0; e < WELL_POTENTIAL_HAMILTON_NZ; ++e) _b[e] = 0.0;
+    for (j = 0; j < WELL_POTENTIAL_HAMILTON_NX; ++j) {
+        if (fed_start[j] == fed_start[j + 1]) continue;
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = _g[e] / _d[g_rows[e]];
+        well_potential_hamilton_jacobian_column(_rz, _b, fed_start[j + 1] - fed_start[j],
+                                                fed_pos + fed_start[j], fed_rows + fed_start[j], values);
+        for (e = g_start[j]; e < g_start[j + 1]; ++e) _b[g_rows[e]] = 0.0;
+    }
+    return 0;
+}
+
+/* d(dx/dt)/du at (t, x, p, u): writes values[WELL_POTENTIAL_HAMILTON_JAC_U_NNZ], the entries at rows
+ * well_potential_hamilton_jac_u_rows and columns well_potential_hamilton_jac_u_cols (none: nothing is written).
+ * Returns 0. */
+WELL_POTENTIAL_HAMILTON_API int well_potential_hamilton_jacobian_u(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+/* d(dx/dt)/dp at (t, x, p, u): writes values[WELL_POTENTIAL_HAMILTON_JAC_P_NNZ], the entries at rows
+ * well_potential_hamilton_jac_p_rows and columns well_potential_hamilton_jac_p_cols (none: nothing is written).
+ * Returns 0. */
+WELL_POTENTIAL_HAMILTON_API int well_potential_hamilton_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
+{
+    (void)t; (void)x; (void)p; (void)u; (void)values;
+    return 0;
+}
+
+
 #ifdef __cplusplus
 }
 #endif
