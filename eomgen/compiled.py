@@ -40,7 +40,8 @@ EOMGEN_EXPORT long eomgen_batch(int which, long count, const double *t, long t_s
     long k, failed = 0;
     const long width = which == 0 ? {upper}_NX : which == 1 ? {upper}_NY
                      : which == 2 ? {upper}_NZ * {upper}_NZ : which == 3 ? {upper}_NZ
-                     : {upper}_NX + {upper}_NZ;
+                     : which == 4 ? {upper}_NX + {upper}_NZ : which == 5 ? {upper}_JAC_X_NNZ
+                     : which == 6 ? {upper}_JAC_U_NNZ : {upper}_JAC_P_NNZ;
     *first = -1;
     for (k = 0; k < count; ++k) {{
         const double tk = t[k * t_step];
@@ -52,7 +53,10 @@ EOMGEN_EXPORT long eomgen_batch(int which, long count, const double *t, long t_s
               : which == 1 ? {lower}_outputs(tk, xk, pk, uk, ok)
               : which == 2 ? {lower}_mass_matrix(tk, xk, pk, uk, ok)
               : which == 3 ? {lower}_forcing(tk, xk, pk, uk, ok)
-              : {lower}_solve(tk, xk, pk, uk, ok, ok + {upper}_NX);
+              : which == 4 ? {lower}_solve(tk, xk, pk, uk, ok, ok + {upper}_NX)
+              : which == 5 ? {lower}_jacobian_x(tk, xk, pk, uk, ok)
+              : which == 6 ? {lower}_jacobian_u(tk, xk, pk, uk, ok)
+              : {lower}_jacobian_p(tk, xk, pk, uk, ok);
         if (s != 0) {{
             if (failed == 0) *first = k;
             ++failed;
@@ -60,8 +64,28 @@ EOMGEN_EXPORT long eomgen_batch(int which, long count, const double *t, long t_s
     }}
     return failed;
 }}
+/* The pattern of Jacobian `which` (0: x, 1: u, 2: p): its number of entries, and with rows and
+ * cols not NULL their row and column indices. */
+EOMGEN_EXPORT int eomgen_pattern(int which, int *rows, int *cols)
+{{
+    const int nnz = which == 0 ? {upper}_JAC_X_NNZ : which == 1 ? {upper}_JAC_U_NNZ : {upper}_JAC_P_NNZ;
+    const int *r = which == 0 ? {lower}_jac_x_rows : which == 1 ? {lower}_jac_u_rows : {lower}_jac_p_rows;
+    const int *c = which == 0 ? {lower}_jac_x_cols : which == 1 ? {lower}_jac_u_cols : {lower}_jac_p_cols;
+    int k;
+    if (rows && cols)
+        for (k = 0; k < nnz; ++k) {{ rows[k] = r[k]; cols[k] = c[k]; }}
+    return nnz;
+}}
 """
-FUNCTIONS = ("rhs", "outputs", "mass_matrix", "forcing", "solve")
+JACOBIANS = ("x", "u", "p")  # d(dx/dt)/dx, /du, /dp
+FUNCTIONS = (
+    "rhs",
+    "outputs",
+    "mass_matrix",
+    "forcing",
+    "solve",
+    *(f"jacobian_{w}" for w in JACOBIANS),
+)
 
 
 @dataclass(frozen=True)
@@ -117,27 +141,17 @@ class Shape:
     def ny(self) -> int:
         return len(self.output_names)
 
-    def width(self, function: str) -> int:
-        """Doubles `function` writes per state."""
-        return {
-            "rhs": self.nx,
-            "outputs": self.ny,
-            "mass_matrix": self.nz * self.nz,
-            "forcing": self.nz,
-            "solve": self.nx + self.nz,
-        }[function]
-
 
 class _Buffers(threading.local):
     """One thread's argument and result arrays for single-state calls, and the ctypes
     arguments that point at them (built once: converting on every call costs more than the
     call itself)."""
 
-    def __init__(self, shape: Shape) -> None:
+    def __init__(self, shape: Shape, size: int) -> None:
         self.x = np.zeros(shape.nx)
         self.p = np.zeros(max(shape.np, 1))
         self.u = np.zeros(max(shape.nu, 1))
-        self.out = np.zeros(max(shape.nx + shape.nz, shape.ny, shape.nz * shape.nz, 1))
+        self.out = np.zeros(max(size, 1))
         self.defaults = np.zeros(max(shape.np, 1))
         self.defaults[: shape.np] = shape.defaults
         self.t = ctypes.c_double(0.0)
@@ -154,8 +168,9 @@ class _Buffers(threading.local):
 class CompiledModel:
     """The emitted C functions of one system in a shared library.
 
-    rhs, outputs, mass_matrix, forcing and solve evaluate one state x of shape (NX,) and
-    return new arrays; p defaults to the file's parameters and u to zeros. The *_batch
+    rhs, outputs, mass_matrix, forcing, solve and the Jacobians (jacobian: dense;
+    jacobian_sparse: CSR; jacobian_values: the entries at pattern(wrt)) evaluate one state x of
+    shape (NX,) and return new arrays; p defaults to the file's parameters and u to zeros. The *_batch
     variants take X of shape (k, NX), t as a number or k times, p of shape (NP,) or (k, NP)
     and u of shape (NU,) or (k, NU), in one C call. A singular M raises
     numpy.linalg.LinAlgError (naming the first failing row in a batch), as the NumPy module
@@ -175,7 +190,25 @@ class CompiledModel:
         self._batch.argtypes += [ctypes.c_void_p] * 2 + [ctypes.c_long, ctypes.c_void_p]
         self._batch.argtypes += [ctypes.c_long, ctypes.c_void_p, ctypes.c_void_p]
         self._single = {name: self._function(name) for name in FUNCTIONS}
-        self._local = _Buffers(shape)  # a threading.local: __init__ runs again in each thread
+        self._patterns = {w: self._pattern(k) for k, w in enumerate(JACOBIANS)}
+        self._widths = {
+            "rhs": shape.nx,
+            "outputs": shape.ny,
+            "mass_matrix": shape.nz * shape.nz,
+            "forcing": shape.nz,
+            "solve": shape.nx + shape.nz,
+            **{f"jacobian_{w}": len(rows) for w, (rows, _) in self._patterns.items()},
+        }
+        size = max(self._widths.values())
+        self._local = _Buffers(shape, size)  # a threading.local: __init__ runs again per thread
+
+    def _pattern(self, which: int) -> tuple[np.ndarray, np.ndarray]:
+        pattern = self._lib.eomgen_pattern
+        pattern.restype = ctypes.c_int
+        nnz = pattern(which, None, None)
+        rows, cols = np.zeros(max(nnz, 1), dtype=np.intc), np.zeros(max(nnz, 1), dtype=np.intc)
+        pattern(which, ctypes.c_void_p(rows.ctypes.data), ctypes.c_void_p(cols.ctypes.data))
+        return rows[:nnz].astype(np.intp), cols[:nnz].astype(np.intp)
 
     def _function(self, name: str) -> Any:
         function = getattr(self._lib, f"{self.shape.name}_{name}")
@@ -224,7 +257,51 @@ class CompiledModel:
         )
         if status != 0:
             raise np.linalg.LinAlgError(f"singular mass matrix at t = {t:.6g}")
-        return buf.out[: shape.width(function)].copy()
+        return buf.out[: self._widths[function]].copy()
+
+    def jacobian(
+        self, t: float, x: Any, p: Any = None, u: Any = None, wrt: str = "x"
+    ) -> np.ndarray:
+        """d(dx/dt)/dx (wrt="x"), /du ("u") or /dp ("p") at one state, as a dense matrix of
+        NX rows and NX, NU or NP columns."""
+        values = self.jacobian_values(t, x, p, u, wrt)
+        rows, cols = self._patterns[wrt]
+        dense = np.zeros((self.shape.nx, self._columns(wrt)))
+        dense[rows, cols] = values
+        return dense
+
+    def jacobian_sparse(
+        self, t: float, x: Any, p: Any = None, u: Any = None, wrt: str = "x"
+    ) -> Any:
+        """The same Jacobian as a scipy.sparse CSR matrix of its structural non-zeros."""
+        from scipy.sparse import csr_matrix  # only when asked for
+
+        rows, cols = self._patterns[wrt]
+        values = self.jacobian_values(t, x, p, u, wrt)
+        return csr_matrix((values, (rows, cols)), shape=(self.shape.nx, self._columns(wrt)))
+
+    def jacobian_values(
+        self, t: float, x: Any, p: Any = None, u: Any = None, wrt: str = "x"
+    ) -> np.ndarray:
+        """The Jacobian's entries at its fixed pattern (`pattern(wrt)`), shape (nnz,)."""
+        return self._one(self._jacobian(wrt), t, x, p, u)
+
+    def jacobian_batch(self, t: Any, x: Any, p: Any = None, u: Any = None, wrt: str = "x") -> Any:
+        """The Jacobian's entries at each row of x, shape (k, nnz)."""
+        return self.batch(self._jacobian(wrt), t, x, p, u)
+
+    def pattern(self, wrt: str = "x") -> tuple[np.ndarray, np.ndarray]:
+        """Row and column indices of the Jacobian's structural non-zeros, by row then column."""
+        rows, cols = self._patterns[self._jacobian(wrt).removeprefix("jacobian_")]
+        return rows.copy(), cols.copy()
+
+    def _jacobian(self, wrt: str) -> str:
+        if wrt not in JACOBIANS:
+            raise ValueError(f"wrt must be one of {', '.join(JACOBIANS)}, got {wrt!r}")
+        return f"jacobian_{wrt}"
+
+    def _columns(self, wrt: str) -> int:
+        return {"x": self.shape.nx, "u": self.shape.nu, "p": self.shape.np}[wrt]
 
     # -- many states in one call -----------------------------------------------------------
 
@@ -264,7 +341,7 @@ class CompiledModel:
             np.asarray(shape.defaults, dtype=float) if p is None else p, "p", count, shape.np
         )
         inputs, u_step = _per_row(np.zeros(shape.nu) if u is None else u, "u", count, shape.nu)
-        out = np.zeros((count, shape.width(function)))
+        out = np.zeros((count, self._widths[function]))
         first = ctypes.c_long(-1)
         failed = self._batch(
             FUNCTIONS.index(function),
@@ -288,6 +365,15 @@ class CompiledModel:
         params = None if p is None else np.array(p, dtype=float)
         rhs = self.rhs
         return lambda t, x, u: rhs(t, x, params, u)
+
+    def jacobian_function(
+        self, p: np.ndarray | None = None, sparse: bool = False
+    ) -> Callable[[float, np.ndarray, np.ndarray], Any]:
+        """jac(t, x, u) = d(dx/dt)/dx with the parameters p fixed, for an implicit integrator:
+        a dense array, or a scipy.sparse CSR matrix with `sparse`."""
+        params = None if p is None else np.array(p, dtype=float)
+        jacobian = self.jacobian_sparse if sparse else self.jacobian
+        return lambda t, x, u: jacobian(t, x, params, u)
 
 
 def compile_equations(eqs: Equations) -> CompiledModel:

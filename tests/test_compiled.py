@@ -96,6 +96,31 @@ def test_batch_matches_numpy_with_shared_and_per_row_arguments(
     )
 
 
+def test_jacobians_match_numpy_and_their_pattern(pair: tuple[CompiledModel, ModuleType]) -> None:
+    """The compiled entry's Jacobians: the header's pattern is the module's, the entries agree
+    with the NumPy module's at one state and in a batch, and jacobian / jacobian_sparse place
+    them at that pattern."""
+    model, module = pair
+    t, x, p, u = _states(module, 5, 4)
+    uu = u if module.NU else None
+    for wrt, columns in (("x", module.NX), ("u", module.NU), ("p", module.NP)):
+        rows, cols = model.pattern(wrt)
+        assert np.array_equal(rows, getattr(module, f"JAC_{wrt.upper()}_ROWS"))
+        assert np.array_equal(cols, getattr(module, f"JAC_{wrt.upper()}_COLS"))
+        want = np.asarray(getattr(module, f"jacobian_{wrt}")(t, x, p, uu))
+        _close(model.jacobian_batch(t, x, p, uu, wrt), want)
+        uk = u[0] if module.NU else None
+        dense = model.jacobian(t[0], x[0], p[0], uk, wrt)
+        assert dense.shape == (module.NX, columns)
+        _close(dense[rows, cols], want[0])
+        mask = np.ones_like(dense, dtype=bool)
+        mask[rows, cols] = False
+        assert not np.any(dense[mask])
+        assert np.array_equal(model.jacobian_sparse(t[0], x[0], p[0], uk, wrt).toarray(), dense)
+    with pytest.raises(ValueError, match="wrt must be one of x, u, p"):
+        model.jacobian(0.0, x[0], wrt="q")
+
+
 def test_threads_share_the_library_but_not_the_buffers(
     pair: tuple[CompiledModel, ModuleType],
 ) -> None:

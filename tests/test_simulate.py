@@ -211,3 +211,59 @@ def test_plot_panels_group_columns_by_kind_and_units(tmp_path: Path) -> None:
 def test_degrees_without_plot_is_refused(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", SLEIGH, "--degrees"]) == 2
     assert "--degrees changes only the picture" in capsys.readouterr().err
+
+
+STIFF = """\
+name: overdamped
+parameters: {c: 1000.0}
+coordinates: [x]
+kinetic: x_dot**2/2
+potential: x**2/2
+forces: {x: -c*x_dot}
+checks:
+  runs:
+    - {name: release, t_end: 5, initial: {x: 1}}
+"""
+
+
+@pytest.mark.parametrize("method", ["Radau", "BDF", "LSODA"])
+def test_implicit_methods_use_the_emitted_jacobian(
+    method: str, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """Radau, BDF and LSODA are given d(dx/dt)/dx from the C (no finite differences), and
+    reach the closed form of a stiff, overdamped oscillator x'' + c x' + x = 0."""
+    from eomgen.compiled import CompiledModel
+
+    calls: list[int] = []
+    original = CompiledModel.jacobian_function
+
+    def counted(self: CompiledModel, p: object = None, sparse: bool = False) -> object:
+        jac = original(self, p, sparse)  # type: ignore[arg-type]
+
+        def wrapped(t: float, x: np.ndarray, u: np.ndarray) -> object:
+            calls.append(1)
+            return jac(t, x, u)
+
+        return wrapped
+
+    monkeypatch.setattr(CompiledModel, "jacobian_function", counted)
+    path = tmp_path / "overdamped.yaml"
+    path.write_text(STIFF, encoding="utf-8")
+    system = eomgen.load(path)
+    sim = simulate(system, choose_run(system, None), None, Tolerances(method=method))
+    c = 1000.0
+    r1, r2 = (-c + math.sqrt(c * c - 4)) / 2, (-c - math.sqrt(c * c - 4)) / 2
+    t = sim.column("t")
+    x = (-r2 * np.exp(r1 * t) + r1 * np.exp(r2 * t)) / (r1 - r2)
+    assert calls and np.max(np.abs(sim.column("x") - x)) < 1e-8
+
+
+def test_a_large_system_gets_a_sparse_jacobian() -> None:
+    """Above SPARSE_STATES states Radau gets a CSR Jacobian: the 41-mass line driven by F
+    integrates to the explicit method's answer."""
+    system = eomgen.load(REPO / "systems" / "transmission_line.yaml", {"n": 40})
+    run = adjusted_run(choose_run(system, None), [], [], 1.0, 11)
+    implicit = simulate(system, run, None, Tolerances(method="Radau"))
+    explicit = simulate(system, run, None, Tolerances(method="DOP853"))
+    assert len(implicit.columns) == len(explicit.columns) and implicit.data.shape[0] == 11
+    assert np.max(np.abs(implicit.data - explicit.data)) < 1e-7

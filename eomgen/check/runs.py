@@ -1,6 +1,7 @@
 """One run of `checks.runs`: its parameters, initial state and channel inputs, and its
 integration (the compiled C right-hand side, eomgen.compiled, with SciPy's DOP853 or the run's
-`method`, at rtol 1e-10 and atol 1e-12 unless the caller gives Tolerances)."""
+`method`, at rtol 1e-10 and atol 1e-12 unless the caller gives Tolerances; the implicit methods
+get the emitted Jacobian d(dx/dt)/dx)."""
 
 from __future__ import annotations
 
@@ -24,6 +25,8 @@ RTOL, ATOL = 1e-10, 1e-12
 MAX_SAMPLES = 10_000_000  # samples of one run: its arrays take about (NX + NZ + NY) × 8 bytes each
 MAX_RHS_CALLS = 5_000_000  # right-hand-side calls of one run (the slipping ball needs 1.4 million)
 PROGRESS_CALLS = 500  # right-hand-side calls between two progress reports
+IMPLICIT = ("Radau", "BDF", "LSODA")  # the methods that take the Jacobian
+SPARSE_STATES = 64  # above this many states, Radau and BDF get it as a sparse matrix (LSODA: dense)
 
 
 class _TooManyCalls(Exception):
@@ -80,16 +83,24 @@ def integrate(
         return native_rhs(t, x, channel(t))
 
     t_eval = np.linspace(0.0, run.t_end, run.samples)
+    method = tolerances.method or run.method
+    options: dict[str, Any] = {}
+    if method in IMPLICIT:  # the emitted Jacobian, instead of finite differences of f
+        native_jac = ctx.native.jacobian_function(
+            p, sparse=method != "LSODA" and eqs.nx > SPARSE_STATES
+        )
+        options["jac"] = lambda t, x: native_jac(t, x, channel(t))
     try:
         sol = solve_ivp(
             f,
             (0.0, run.t_end),
             x0,
-            method=tolerances.method or run.method,
+            method=method,
             rtol=tolerances.rtol,
             atol=absolute_tolerance(ctx, x0, p, tolerances.atol),
             t_eval=t_eval,
             dense_output=dense,
+            **options,
         )
     except np.linalg.LinAlgError as exc:
         raise SpecError(
