@@ -64,10 +64,12 @@ def _system(spec: Spec, overrides: Mapping[str, float] | None) -> System:
     return System(spec, model)
 
 
-def generate(eqs: Equations, target: str, out_dir: str | Path) -> list[Path]:
+def generate(
+    eqs: Equations, target: str, out_dir: str | Path, scalar: str = "double"
+) -> list[Path]:
     """Render one target ("c" or "numpy") into out_dir/<name>/ and write it atomically;
-    returns the paths written."""
-    files = generated_files(eqs, out_dir, (target,))
+    returns the paths written. `scalar` "float" makes a single-precision C header."""
+    files = generated_files(eqs, out_dir, (target,), scalar)
     write_atomically(files)
     return sorted(files)
 

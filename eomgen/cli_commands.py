@@ -132,13 +132,13 @@ def derive_command(args: argparse.Namespace) -> int:
         for form in forms:
             if form == "linear":
                 eqs = system.derive(base_form(system))
-                chosen = linear_files(eqs, output, system.model)
+                chosen = linear_files(eqs, output, system.model, args.scalar)
                 wanted = {{"c": ".h", "numpy": ".py"}[t] for t in targets}
                 chosen = {p: t for p, t in chosen.items() if p.suffix in wanted}
                 names.append("linear")
             else:
                 eqs = system.derive(form)
-                chosen = generated_files(eqs, output, targets)
+                chosen = generated_files(eqs, output, targets, args.scalar)
                 names.append(eqs.form)
             for folder in sorted({p.parent.name for p in chosen}):
                 claim(owners, folder, system, f"{names[-1]} form")

@@ -90,6 +90,14 @@ def parser() -> argparse.ArgumentParser:
         "(built on the lagrange or minimal form; not part of 'all')",
     )
     derive.add_argument(
+        "--scalar",
+        default="double",
+        choices=["double", "float"],
+        help="floating type the C header computes in (default: double); 'float' emits a "
+        "single-precision header for embedded targets (float literals, sinf, sqrtf, ...), "
+        "accurate to about 1e-6 relative times cond(M); the NumPy module stays double",
+    )
+    derive.add_argument(
         "--check",
         action="store_true",
         help="write nothing; exit 1 if regenerating would change any file",

@@ -7,12 +7,12 @@ from typing import Any
 from eomgen.emit.layout import argument_names, layout
 from eomgen.emit.ldl import ldl_factor_lines, ldl_solve_lines, ldl_substitution_lines
 from eomgen.emit.plan import Plan, Slot
-from eomgen.emit.printing import CPrinter, double_literal, print_function
+from eomgen.emit.printing import DOUBLE, CPrinter, Scalar, print_function
 from eomgen.equations import Equations
 
 
-def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
-    """Everything the C template needs, as strings and numbers."""
+def c_context(eqs: Equations, plan: Plan, scalar: Scalar = DOUBLE) -> dict[str, Any]:
+    """Everything the C template needs, as strings and numbers, computing in `scalar`."""
     lay = layout(eqs)
     nq = eqs.nq
     names = argument_names(eqs, "x[{}]", "p[{}]", "u[{}]", "_z[{}]")
@@ -23,6 +23,7 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
     cells = list(eqs.mass)
     rhs, plain = (lambda slot: _slot(slot, nz, True)), (lambda slot: _slot(slot, nz, False))
     return {
+        **scalar.template_variables(),
         "lower": eqs.name,
         "upper": eqs.name.upper(),
         "nq": nq,
@@ -37,33 +38,37 @@ def c_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "ny": len(eqs.outputs),
         "states": lay.states,
         "parameters": lay.parameters,
-        "parameter_defaults": [double_literal(v) for v in eqs.parameter_defaults],
+        "parameter_defaults": [scalar.literal(v) for v in eqs.parameter_defaults],
         "channels": lay.channels,
         "outputs": lay.outputs,
         "diagonal": plan.diagonal,
         "mass_full": len(eqs.mass) == eqs.nz * eqs.nz,  # no structural zeros to clear
-        "ldl": None if plan.diagonal or eqs.first_block else ldl_solve_lines(nz, positive, cells),
-        "staged": _staged(eqs, positive, cells) if eqs.first_block else None,
+        "ldl": None
+        if plan.diagonal or eqs.first_block
+        else ldl_solve_lines(nz, positive, cells, scalar=scalar),
+        "staged": _staged(eqs, positive, cells, scalar) if eqs.first_block else None,
         "constant_mass": plan.constant_mass,
-        "mass": print_function(plan.mass_matrix, CPrinter(names), plain),
-        "forcing": print_function(plan.forcing, CPrinter(names), plain),
-        "rhs": print_function(plan.rhs, CPrinter(names), rhs),
-        "rates": print_function(plan.rates, CPrinter(solved), rhs) if eqs.rates else None,
-        "outputs_block": print_function(plan.outputs, CPrinter(names), plain),
+        "mass": print_function(plan.mass_matrix, CPrinter(names, scalar), plain),
+        "forcing": print_function(plan.forcing, CPrinter(names, scalar), plain),
+        "rhs": print_function(plan.rhs, CPrinter(names, scalar), rhs),
+        "rates": print_function(plan.rates, CPrinter(solved, scalar), rhs) if eqs.rates else None,
+        "outputs_block": print_function(plan.outputs, CPrinter(names, scalar), plain),
         "outputs_need_rhs": lay.uses_accelerations,
         "forcing_needs_solve": lay.forcing_uses_unknowns,
-        "second": print_function(plan.second, CPrinter(solved), rhs),
+        "second": print_function(plan.second, CPrinter(solved, scalar), rhs),
         "operations": plan.operations(),
     }
 
 
-def _staged(eqs: Equations, positive: int, cells: list[tuple[int, int]]) -> dict[str, Any]:
+def _staged(
+    eqs: Equations, positive: int, cells: list[tuple[int, int]], scalar: Scalar
+) -> dict[str, Any]:
     """The two-stage solve: one sparse LDLᵀ of the block-diagonal M (None above its size
     limit), then a substitution on each block in turn."""
     nz, first = eqs.nz, eqs.first_block
     return {
         "first": first,
-        "factor": ldl_factor_lines(nz, positive, cells),
+        "factor": ldl_factor_lines(nz, positive, cells, scalar=scalar),
         "solve_first": ldl_substitution_lines(nz, cells, 0, first),
         "solve_second": ldl_substitution_lines(nz, cells, first, nz),
     }

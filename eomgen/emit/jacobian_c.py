@@ -14,7 +14,7 @@ from eomgen.emit.jacobian import Jacobian, JacobianPlan
 from eomgen.emit.layout import argument_names
 from eomgen.emit.ldl import ldl_factor_lines, ldl_substitution_lines
 from eomgen.emit.plan import Plan, Slot
-from eomgen.emit.printing import CPrinter, print_function
+from eomgen.emit.printing import DOUBLE, CPrinter, Scalar, print_function
 from eomgen.equations import Equations
 
 WIDTH = 96  # characters of a line of an index table
@@ -45,8 +45,10 @@ def starts(keys: Sequence[int], count: int) -> list[int]:
     return result
 
 
-def jacobian_c_context(eqs: Equations, plan: Plan, jp: JacobianPlan) -> dict[str, Any]:
-    """What the C template's Jacobian section needs, as strings and numbers."""
+def jacobian_c_context(
+    eqs: Equations, plan: Plan, jp: JacobianPlan, scalar: Scalar = DOUBLE
+) -> dict[str, Any]:
+    """What the C template's Jacobian section needs, as strings and numbers, in `scalar`."""
     nz, first = eqs.nz, jp.first
     positive = nz - len(eqs.multipliers)  # pivots of M are > 0, those of −A M⁻¹ Aᵀ < 0
     cells = list(eqs.mass)
@@ -55,7 +57,7 @@ def jacobian_c_context(eqs: Equations, plan: Plan, jp: JacobianPlan) -> dict[str
     blocks = [(0, first), (first, nz)] if staged else [(0, nz)]
     factor = None
     if not plan.diagonal and not plan.constant_mass:  # as the rhs: a constant M is LU-factored
-        factor = ldl_factor_lines(nz, positive, cells)
+        factor = ldl_factor_lines(nz, positive, cells, scalar=scalar)
 
     def common_slot(slot: Slot) -> str:
         kind, (e,) = slot
@@ -78,21 +80,21 @@ def jacobian_c_context(eqs: Equations, plan: Plan, jp: JacobianPlan) -> dict[str
         "ldl_blocks": [ldl_substitution_lines(nz, cells, lo, hi, b="b") for lo, hi in blocks]
         if factor
         else None,
-        "common": print_function(jp.common, CPrinter(names), common_slot),
+        "common": print_function(jp.common, CPrinter(names, scalar), common_slot),
         "nrz": max(len(jp.rate_cells), 1),
         "rz_start": int_table(starts(rz_rows, eqs.nx), " " * 8),
         "rz_cols": int_table([k for _, k in jp.rate_cells], " " * 8),
         "nfz": max(len(jp.coupling_cells), 1),
         "fz_start": int_table(starts(fz_rows, nz - first), " " * 8),
         "fz_cols": int_table([m for _, m in jp.coupling_cells], " " * 8),
-        "functions": [_function(eqs, jp, jac) for jac in jp.jacobians],
+        "functions": [_function(eqs, jp, jac, scalar) for jac in jp.jacobians],
     }
 
 
 WIDTHS = {"x": "NX", "u": "NU", "p": "NP"}
 
 
-def _function(eqs: Equations, jp: JacobianPlan, jac: Jacobian) -> dict[str, Any]:
+def _function(eqs: Equations, jp: JacobianPlan, jac: Jacobian, scalar: Scalar) -> dict[str, Any]:
     """One of <name>_jacobian_x, _u, _p: its pattern tables and printed parts."""
     names = argument_names(eqs, "x[{}]", "p[{}]", "u[{}]", "_z[{}]")
 
@@ -118,6 +120,6 @@ def _function(eqs: Equations, jp: JacobianPlan, jac: Jacobian) -> dict[str, Any]
         "fed_start": int_table(starts([jac.cells[e][1] for e in fed], jac.columns), " " * 8),
         "fed_pos": int_table(fed, " " * 8),
         "fed_rows": int_table([jac.cells[e][0] for e in fed], " " * 8),
-        "block": print_function(jac.function, CPrinter(names), slot),
+        "block": print_function(jac.function, CPrinter(names, scalar), slot),
         "operations": jac.function.operations + jp.common.operations,
     }

@@ -17,24 +17,35 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from eomgen.emit.printing import DOUBLE, Scalar
+
 LDL_LIMIT = 4000  # update statements; a larger elimination uses the loop LU instead
 
 
 def ldl_solve_lines(
-    n: int, positive: int, cells: Iterable[tuple[int, int]], a: str = "_mat", b: str = "z"
+    n: int,
+    positive: int,
+    cells: Iterable[tuple[int, int]],
+    a: str = "_mat",
+    b: str = "z",
+    scalar: Scalar = DOUBLE,
 ) -> list[str] | None:
     """C statements that solve a[n*n] z = b[n] in place for a symmetric `a` whose non-zeros
     are `cells`; pivots 0..positive-1 must be > 0 and the rest < 0. They run inside
-    `do { ... } while (0)` with doubles _d[n], _w[n] and _r declared, and `break` with
-    `_ok = 0` on a pivot of the wrong sign, before b is touched.
+    `do { ... } while (0)` with `scalar`s _d[n], _w[n] and _r declared, and `break` with
+    `_ok = 0` on a pivot of the wrong sign (or beyond scalar.huge), before b is touched.
     Returns None when the elimination needs more than LDL_LIMIT updates."""
     cells = list(cells)
-    factor = ldl_factor_lines(n, positive, cells, a)
+    factor = ldl_factor_lines(n, positive, cells, a, scalar)
     return None if factor is None else factor + ldl_substitution_lines(n, cells, 0, n, a, b)
 
 
 def ldl_factor_lines(
-    n: int, positive: int, cells: Iterable[tuple[int, int]], a: str = "_mat"
+    n: int,
+    positive: int,
+    cells: Iterable[tuple[int, int]],
+    a: str = "_mat",
+    scalar: Scalar = DOUBLE,
 ) -> list[str] | None:
     """The factorisation half of ldl_solve_lines: L overwrites the strict lower triangle of
     `a` and D goes into _d. None above LDL_LIMIT updates."""
@@ -45,15 +56,16 @@ def ldl_factor_lines(
     def cell(i: int, j: int) -> str:
         return f"{a}[{i * n + j}]"
 
+    zero, one, huge = scalar.number("0.0"), scalar.number("1.0"), scalar.huge
     lines = [f"_d[{k}] = {cell(k, k)};" for k in range(n)]
     for k in range(n):
-        bounds = "> 0.0 && {d} < 1.0e308" if k < positive else "< 0.0 && {d} > -1.0e308"
         d = f"_d[{k}]"
-        lines.append(f"if (!({d} {bounds.format(d=d)})) {{ _ok = 0; break; }}")
+        bounds = f"> {zero} && {d} < {huge}" if k < positive else f"< {zero} && {d} > -{huge}"
+        lines.append(f"if (!({d} {bounds})) {{ _ok = 0; break; }}")
         rows = below[k]
         if not rows:
             continue
-        lines.append(f"_r = 1.0 / {d};")
+        lines.append(f"_r = {one} / {d};")
         for i in rows:  # _w[i] = d_k l_ik before, cell(i, k) = l_ik after
             lines.append(f"_w[{i}] = {cell(i, k)}; {cell(i, k)} *= _r;")
         for x, i in enumerate(rows):

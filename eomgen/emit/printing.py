@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from fractions import Fraction
+from typing import Any, TypeAlias
 
 import sympy
+from sympy.codegen.ast import float32, real
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.numpy import NumPyPrinter
 
@@ -56,6 +59,86 @@ def double_literal(value: float | int | sympy.Rational) -> str:
     return repr(number)
 
 
+Exact: TypeAlias = float | int | sympy.Rational | Fraction
+FLOAT_LIMIT = Fraction(2**128 - 2**103)  # halfway from FLT_MAX to 2**128: rounds to infinity
+FLOAT_DIGITS = 9  # significant digits that always read back as the same float
+
+
+def _float_bits(value: float) -> int:
+    """The IEEE single-precision bit pattern nearest to the double `value` (>= 0)."""
+    return int(struct.unpack("<I", struct.pack("<f", value))[0])
+
+
+def _from_float_bits(bits: int) -> float:
+    return float(struct.unpack("<f", struct.pack("<I", bits))[0])
+
+
+def nearest_float(value: Fraction) -> float:
+    """`value` correctly rounded to single precision (to nearest, ties to even), as a double.
+
+    Rounding to double first and then to float can round twice; the one float that the
+    double lands on and its two neighbours are compared with `value` exactly instead.
+    """
+    magnitude = abs(value)
+    if magnitude >= FLOAT_LIMIT:
+        raise OverflowError(value)
+    bits = _float_bits(magnitude.numerator / magnitude.denominator)
+    near = [b for b in (bits - 1, bits, bits + 1) if 0 <= b < 0x7F800000]  # finite, >= 0
+    best = min(near, key=lambda b: (abs(Fraction(_from_float_bits(b)) - magnitude), b & 1))
+    return math.copysign(_from_float_bits(best), value)
+
+
+def float_literal(value: Exact) -> str:
+    """`value` as the shortest C literal of type float (`0.5f`, `0.333333343f`, `1e+20f`)
+    that a compiler reads back as the correctly rounded float of the exact value; a value
+    beyond the range of a float (3.4e38) is refused."""
+    exact = Fraction(value.p, value.q) if isinstance(value, sympy.Rational) else Fraction(value)
+    try:
+        number = nearest_float(exact)
+    except OverflowError:
+        raise ModelError(
+            None,
+            f"the derived equations contain the constant {_short(value)}, which is not a "
+            "finite float",
+            "rescale the parameters or units so that every constant stays below 3.4e38, or "
+            "emit the header with --scalar double",
+        ) from None
+    for digits in range(1, FLOAT_DIGITS + 1):
+        text = f"{number:.{digits}g}"
+        if abs(Fraction(text)) < FLOAT_LIMIT and nearest_float(Fraction(text)) == number:
+            break
+    return (text if "." in text or "e" in text else text + ".0") + "f"
+
+
+@dataclass(frozen=True)
+class Scalar:
+    """The C floating type of a header and how its numbers are written: `suffix` ends its
+    literals and names its <math.h> functions (sinf), `huge` bounds a finite pivot."""
+
+    name: str
+    suffix: str
+    huge: str
+    exact_integers: int  # every integer up to this size is exact in the type
+
+    def literal(self, value: Exact) -> str:
+        """`value` as a literal of this type, correctly rounded."""
+        return float_literal(value) if self.suffix else double_literal(value)
+
+    def number(self, text: str) -> str:
+        """A decimal literal such as "1.0" written in this type ("1.0f")."""
+        return text + self.suffix
+
+    def template_variables(self) -> dict[str, str]:
+        """What the C templates write for the type (`real`), after a literal and a <math.h>
+        function's name (`sfx`: 0.0f, fabsf), and as the bound of a finite pivot (`huge`)."""
+        return {"real": self.name, "sfx": self.suffix, "huge": self.huge}
+
+
+DOUBLE = Scalar("double", "", "1.0e308", EXACT_INTEGERS)
+FLOAT = Scalar("float", "f", "3.0e38f", 2**24)  # FLT_MAX is 3.40e38
+SCALARS = {s.name: s for s in (DOUBLE, FLOAT)}
+
+
 def _short(value: object) -> str:
     text = str(value)
     return text if len(text) <= 40 else f"{text[:20]}...({len(text)} digits)"
@@ -89,20 +172,28 @@ def _parenthesize(printer: Any, item: sympy.Basic, level: int, strict: bool = Fa
     return str(super(type(printer), printer).parenthesize(item, level, strict))
 
 
-def _small_power(printer: Any, expr: sympy.Pow) -> str | None:
+def _small_power(printer: Any, expr: sympy.Pow, one: str = "1.0") -> str | None:
     base, exp = expr.as_base_exp()
     if exp.is_Integer and 2 <= abs(int(exp)) <= SMALL_POWER:
         text = "*".join([printer.parenthesize(base, 100)] * abs(int(exp)))
-        return f"({text})" if exp > 0 else f"(1.0/({text}))"  # a power binds tighter than * and /
+        return f"({text})" if exp > 0 else f"({one}/({text}))"  # a power binds tighter than * and /
     return None
 
 
 class CPrinter(C99CodePrinter):  # type: ignore[misc]
-    """C99 printer that maps symbols to array elements and avoids non-C99 macros (M_PI)."""
+    """C99 printer that maps symbols to array elements and avoids non-C99 macros (M_PI).
 
-    def __init__(self, names: Mapping[sympy.Symbol, str]) -> None:
-        super().__init__({"strict": False, "order": ORDER})
+    With the float `scalar` every literal is a float (`0.5f`) and every <math.h> function
+    its float variant (SymPy's own suffixes: sinf, sqrtf, powf, fabsf, fmaxf, atan2f, ...).
+    """
+
+    def __init__(self, names: Mapping[sympy.Symbol, str], scalar: Scalar = DOUBLE) -> None:
+        settings: dict[str, Any] = {"strict": False, "order": ORDER}
+        if scalar.suffix:
+            settings["type_aliases"] = {real: float32}
+        super().__init__(settings)
         self.names = dict(names)
+        self.scalar = scalar
         self.math_macros: dict[
             sympy.Expr, str
         ] = {}  # M_SQRT2, M_LN10, M_PI_2 ... are POSIX, not C99: print numbers
@@ -111,16 +202,29 @@ class CPrinter(C99CodePrinter):  # type: ignore[misc]
         return str(self.names.get(expr) or super()._print_Symbol(expr))
 
     def _print_Pow(self, expr: sympy.Pow) -> str:
-        return _small_power(self, expr) or super()._print_Pow(expr)
+        return _small_power(self, expr, self.scalar.number("1.0")) or super()._print_Pow(expr)
 
     def _print_Pi(self, expr: sympy.Expr) -> str:
-        return PI
+        return self.scalar.literal(Fraction(PI)) if self.scalar.suffix else PI
 
     def _print_Exp1(self, expr: sympy.Expr) -> str:
-        return E
+        return self.scalar.literal(Fraction(E)) if self.scalar.suffix else E
 
-    _print_Integer = _print_integer
-    _print_Rational = _print_rational
+    def _print_Integer(self, expr: sympy.Integer) -> str:
+        """Integers exact in the scalar type as themselves; larger ones as rounded literals."""
+        if abs(int(expr)) <= self.scalar.exact_integers:
+            return str(int(expr))
+        return self.scalar.literal(expr)
+
+    def _print_Rational(self, expr: sympy.Rational) -> str:
+        return self.scalar.literal(expr)
+
+    def _print_Float(self, expr: sympy.Float) -> str:
+        """A float literal is the exact binary value of the Float, rounded once."""
+        if self.scalar.suffix:
+            return self.scalar.literal(sympy.Rational(expr))
+        return str(super()._print_Float(expr))
+
     parenthesize = _parenthesize
     _print_Infinity = _print_NegativeInfinity = _print_ComplexInfinity = _refuse
     _print_NaN = _print_ImaginaryUnit = _refuse

@@ -16,6 +16,7 @@ from eomgen.emit.jacobian_c import jacobian_c_context
 from eomgen.emit.jacobian_numpy import jacobian_numpy_context
 from eomgen.emit.numpy_module import numpy_context
 from eomgen.emit.plan import plan
+from eomgen.emit.printing import SCALARS, Scalar
 from eomgen.equations import Equations
 from eomgen.version import __version__
 
@@ -98,11 +99,15 @@ def banner_form(text: str) -> str | None:
     return found.group(1) if found else None
 
 
-def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]:
-    """Render `targets` from one shared plan; returns {relative file name: text}."""
+def render(
+    eqs: Equations, targets: tuple[str, ...] = TARGETS, scalar: str = "double"
+) -> dict[str, str]:
+    """Render `targets` from one shared plan; returns {relative file name: text}. The C header
+    computes in `scalar` ("double" or "float"); the NumPy module always in double."""
     unknown = [t for t in targets if t not in TARGETS]
     if unknown:
         raise ValueError(f"unknown target '{unknown[0]}'")
+    real = scalar_type(scalar)
     env = environment()
     shared = plan(eqs)
     jacobians = jacobian_plan(eqs)
@@ -114,8 +119,8 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
             version=__version__,
             source_sha256=eqs.source_hash,
             parameter_notes=[_note(*note) for note in eqs.parameter_notes],
-            jac=jacobian_c_context(eqs, shared, jacobians),
-            **c_context(eqs, shared),
+            jac=jacobian_c_context(eqs, shared, jacobians, real),
+            **c_context(eqs, shared, real),
         )
     if "numpy" in targets:
         unpack = "\n".join(
@@ -138,6 +143,13 @@ def render(eqs: Equations, targets: tuple[str, ...] = TARGETS) -> dict[str, str]
             **numpy_context(eqs, shared),
         )
     return files
+
+
+def scalar_type(scalar: str) -> Scalar:
+    """The Scalar named `scalar`; ValueError for any other name."""
+    if scalar not in SCALARS:
+        raise ValueError(f"unknown scalar '{scalar}' (choose among {', '.join(SCALARS)})")
+    return SCALARS[scalar]
 
 
 def _note(units: str, description: str) -> str:
@@ -165,11 +177,12 @@ def _description(eqs: Equations) -> str:
 
 
 def generated_files(
-    eqs: Equations, out_dir: str | Path, targets: tuple[str, ...] = TARGETS
+    eqs: Equations, out_dir: str | Path, targets: tuple[str, ...] = TARGETS, scalar: str = "double"
 ) -> dict[Path, str]:
-    """Render `targets` for `eqs` into {path under out_dir/<name>/: text}, writing nothing."""
+    """Render `targets` for `eqs` into {path under out_dir/<name>/: text}, writing nothing;
+    the header computes in `scalar` (see render)."""
     folder = Path(out_dir) / eqs.name
     files: dict[Path, str] = {}
-    for name, text in render(eqs, targets).items():
+    for name, text in render(eqs, targets, scalar).items():
         files[folder / name] = text
     return files

@@ -16,7 +16,7 @@ from eomgen.derive.engine import free_symbols, gradient, to_engine, to_sympy
 from eomgen.emit.layout import argument_names
 from eomgen.emit.plan import Slot, reduce_function
 from eomgen.emit.printing import CPrinter, PyPrinter, double_literal, print_function
-from eomgen.emit.render import banner, environment
+from eomgen.emit.render import banner, environment, scalar_type
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
 from eomgen.linear import kinks
@@ -60,11 +60,14 @@ class UndefinedDerivative(ValueError):
         self.expr = expr
 
 
-def linear_files(eqs: Equations, folder: str | Path, model: Model | None = None) -> dict[Path, str]:
+def linear_files(
+    eqs: Equations, folder: str | Path, model: Model | None = None, scalar: str = "double"
+) -> dict[Path, str]:
     """{DIR/<name>_linear/<name>_linear.h and .py: text} for the lagrange or minimal `eqs`;
-    `model` locates a force or output whose derivative cannot be emitted."""
+    `model` locates a force or output whose derivative cannot be emitted. The header
+    computes in `scalar` ("double" or "float"), the NumPy module in double."""
     try:
-        return _linear_files(eqs, folder)
+        return _linear_files(eqs, folder, scalar)
     except UndefinedDerivative as exc:
         location, what = (None, "the equations")
         for atom in exc.expr.atoms(*kinks.KINKED):
@@ -78,7 +81,8 @@ def linear_files(eqs: Equations, folder: str | Path, model: Model | None = None)
         ) from None
 
 
-def _linear_files(eqs: Equations, folder: str | Path) -> dict[Path, str]:
+def _linear_files(eqs: Equations, folder: str | Path, scalar: str) -> dict[Path, str]:
+    real = scalar_type(scalar)
     if eqs.multipliers:
         raise ModelError(None, "the linear form is built on the lagrange or minimal form")
     if eqs.nx > MAX_STATES:
@@ -152,8 +156,9 @@ def _linear_files(eqs: Equations, folder: str | Path) -> dict[Path, str]:
     }
     env = environment()
     header = env.get_template("c/linear.h.j2").render(
-        first=print_function(first, CPrinter(c_names), c_slot),
-        second=print_function(second, CPrinter(c_names), c_slot),
+        first=print_function(first, CPrinter(c_names, real), c_slot),
+        second=print_function(second, CPrinter(c_names, real), c_slot),
+        **real.template_variables(),
         **context,
     )
     unpack = "\n".join(
