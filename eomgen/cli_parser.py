@@ -95,7 +95,7 @@ def parser() -> argparse.ArgumentParser:
         choices=["double", "float"],
         help="floating type the C header computes in (default: double); 'float' emits a "
         "single-precision header for embedded targets (float literals, sinf, sqrtf, ...), "
-        "accurate to about 1e-6 relative times cond(M); the NumPy module stays double",
+        "accurate to a few 1e-7 relative times the condition of M; the NumPy module stays double",
     )
     derive.add_argument(
         "--check",
