@@ -11,7 +11,7 @@ import ctypes
 import hashlib
 import os
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from eomgen.check.native import COMPILER_HINT, build_folder, compile_library, owned_file
+from eomgen.compiled_args import fill, per_row, rows_of
 from eomgen.emit.render import render
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
@@ -239,14 +240,14 @@ class CompiledModel:
 
     def _one(self, function: str, t: float, x: Any, p: Any, u: Any) -> np.ndarray:
         shape, buf = self.shape, self._local
-        _fill(buf.x, x, "x", shape.nx)
+        fill(buf.x, x, "x", shape.nx)
         if p is None:
             args = buf.with_defaults
         else:
-            _fill(buf.p[: shape.np], p, "p", shape.np)
+            fill(buf.p[: shape.np], p, "p", shape.np)
             args = buf.with_p
         if u is not None:
-            _fill(buf.u[: shape.nu], u, "u", shape.nu)
+            fill(buf.u[: shape.nu], u, "u", shape.nu)
         elif shape.nu:
             buf.u[:] = 0.0
         buf.t.value = t
@@ -334,13 +335,13 @@ class CompiledModel:
         """`function` at each row of x, shape (k, width), the number of rows where it failed
         and the first of them (-1 if none); failed rows hold what the C left there."""
         shape = self.shape
-        states = _rows(x, "x", shape.nx)
+        states = rows_of(x, "x", shape.nx)
         count = states.shape[0]
-        times, t_step = _per_row(t, "t", count, None)
-        params, p_step = _per_row(
+        times, t_step = per_row(t, "t", count, None)
+        params, p_step = per_row(
             np.asarray(shape.defaults, dtype=float) if p is None else p, "p", count, shape.np
         )
-        inputs, u_step = _per_row(np.zeros(shape.nu) if u is None else u, "u", count, shape.nu)
+        inputs, u_step = per_row(np.zeros(shape.nu) if u is None else u, "u", count, shape.nu)
         out = np.zeros((count, self._widths[function]))
         first = ctypes.c_long(-1)
         failed = self._batch(
@@ -404,48 +405,3 @@ def _load(header: Path, source: str, library: Path) -> ctypes.CDLL:
             raise SpecError(
                 None, f"cannot load the compiled {library.name}: {exc}", COMPILER_HINT
             ) from None
-
-
-def _fill(buffer: np.ndarray, value: Any, name: str, size: int) -> None:
-    """Copy one argument vector of `size` reals into `buffer`, refusing any other shape."""
-    if type(value) is not np.ndarray or value.dtype != np.float64:
-        value = _real(value, name)
-    if value.shape != (size,):
-        raise ValueError(f"{name} must have shape ({size},), got {value.shape}")
-    buffer[:] = value
-
-
-def _real(value: Any, name: str) -> np.ndarray:
-    """`value` as an array of floats, refusing complex numbers and non-numbers by name."""
-    try:
-        array = np.asarray(value)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{name} must be an array of real numbers: {error}") from None
-    if array.dtype.kind not in "fiu":
-        raise (ValueError if array.dtype.kind == "c" else TypeError)(
-            f"{name} must hold real numbers, got dtype {array.dtype}"
-        )
-    return np.asarray(array, dtype=float, order="C")
-
-
-def _rows(value: Any, name: str, size: int) -> np.ndarray:
-    """A (k, size) C-contiguous float array."""
-    array = _real(value, name)
-    if array.ndim != 2 or array.shape[1] != size:
-        raise ValueError(f"{name} must have shape (k, {size}), got {array.shape}")
-    return array
-
-
-def _per_row(value: Any, name: str, count: int, size: int | None) -> tuple[np.ndarray, int]:
-    """One value for every row (step 0) or one per row (step = its size), as a float array
-    of at least one element (a pointer to it is always valid)."""
-    array = _real(value, name)
-    width = 1 if size is None else size
-    one: Sequence[int] = () if size is None else (size,)
-    if array.shape == tuple(one):
-        flat = array.reshape(-1) if array.size else np.zeros(1)
-        return flat, 0
-    if array.shape == (count, *one):
-        return (array if array.size else np.zeros(1)), width
-    expected = f"() or ({count},)" if size is None else f"({size},) or ({count}, {size})"
-    raise ValueError(f"{name} must have shape {expected}, got {array.shape}")

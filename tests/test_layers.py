@@ -20,6 +20,7 @@ LAYERS = [
     ("eomgen.equations",),
     ("eomgen.derive",),
     ("eomgen.emit",),
+    ("eomgen.compiled_args",),
     ("eomgen.check", "eomgen.compiled", "eomgen.linear", "eomgen.analysis", "eomgen.system"),
     ("eomgen.simulation", "eomgen.simulation_plot"),
     ("eomgen.api",),
