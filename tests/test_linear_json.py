@@ -285,3 +285,12 @@ def test_first_order_fixed_points_as_json(capsys: pytest.CaptureFixture[str]) ->
     first = doc["fixed_points"][0]
     assert first["state"] == {"x": -math.pi / 2, "y": -math.pi / 2}
     assert [e["re"] for e in first["eigenvalues"]] == pytest.approx([-3.0, -1.0], abs=1e-12)
+
+
+def test_a_swept_symbol_may_not_be_a_let_helper(capsys: pytest.CaptureFixture[str]) -> None:
+    """The sleigh's checks.let defines U: sweeping --param U would read that helper in --at
+    (every step the same eigenvalues), so it is refused at the helper's location."""
+    argv = ["sweep", str(REPO / "systems" / "sleigh.yaml"), "--param", "U", "--at", "u=U"]
+    assert main([*argv, "--from", "-2", "--to", "2", "--steps", "5"]) == 2
+    err = capsys.readouterr().err
+    assert "sleigh.yaml:" in err and "is a checks.let helper of sleigh" in err

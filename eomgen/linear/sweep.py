@@ -51,6 +51,14 @@ class Sweeper:
         self.system, self.eqs, self.name, self.at = system, eqs, name, dict(at)
         self.overrides = dict(overrides)
         self.is_parameter = name in {p.name for p in system.model.parameters}
+        helper = system.spec.checks.let.get(name)
+        if not self.is_parameter and helper is not None:  # it would hide the swept symbol
+            raise SpecError(
+                helper.location,
+                f"--param {name}: '{name}' is a checks.let helper of {system.name}, so --at "
+                f"expressions would read the helper, not the swept value",
+                "sweep a name the file does not use, e.g. --param w --at u=w",
+            )
         if not self.is_parameter and not at:
             raise SpecError(
                 None,
