@@ -22,12 +22,12 @@ constraints:
   skate: {quasi: v}       # (2.209): the skate does not slip sideways
 independent_speeds: [u, omega]   # the minimal form embeds the constraint in (u, omega)
 outputs:
-  speed: u
-  yaw_rate: omega
-  F_r: -lambda_skate      # the skate reaction along e_y (2.204); v = 0 is -(2.209)
-  ellipse: (J/m + l**2)*omega**2 + u**2                     # (2.222): = U**2
-  x_C: x - l*cos(psi)
-  y_C: y - l*sin(psi)
+  speed: {value: u, units: m/s}
+  yaw_rate: {value: omega, units: rad/s}
+  F_r: {value: -lambda_skate, units: N}    # the skate reaction along e_y (2.204); v = 0 is -(2.209)
+  ellipse: {value: (J/m + l**2)*omega**2 + u**2, units: m^2/s^2}    # (2.222): = U**2
+  x_C: {value: x - l*cos(psi), units: m}
+  y_C: {value: y - l*sin(psi), units: m}
 checks:
   let:
     U: sqrt(2*E/m)

@@ -36,7 +36,9 @@ def test_sleigh_trajectory_follows_the_tanh_law(tmp_path: Path) -> None:
     assert names[:7] == ["t", "x", "y", "psi", "x_dot", "y_dot", "psi_dot"]
     assert len(units) == len(names) == data.shape[1]
     assert units[:7] == ["s", "m", "m", "rad", "m/s", "m/s", "rad/s"]  # the file's units
-    assert set(units[7:]) == {""}  # outputs and multipliers: not stated, so not guessed
+    unit_of = dict(zip(names, units))
+    assert (unit_of["speed"], unit_of["F_r"], unit_of["x_C"]) == ("m/s", "N", "m")  # stated
+    assert unit_of["energy"] == unit_of["multiplier:lambda_skate"] == ""  # not stated: no guess
     assert "multiplier:lambda_skate" in names  # an output of the same name comes first
     m, J, l, E, u0 = 1.0, 0.1, 0.1, 2.0, 1.99
     U, r = math.sqrt(2 * E / m), l * math.sqrt(2 * m * E) / (J + m * l**2)

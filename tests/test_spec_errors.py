@@ -126,6 +126,28 @@ CASES = [
         "the units of coordinate 'x' must be one line of text",
         "",
     ),
+    # -- output units: `name: {value: EXPRESSION, units: TEXT}`
+    (
+        "misspelt output units key",
+        "name: a\ncoordinates: [x]\nkinetic: x_dot**2\noutputs:\n  v: {value: x_dot, unit: m/s}\n",
+        (5, 21),
+        "unknown key 'unit' in outputs.v",
+        "did you mean 'units'?",
+    ),
+    (
+        "output units without a value",
+        "name: a\ncoordinates: [x]\nkinetic: x_dot**2\noutputs:\n  v: {units: m/s}\n",
+        (5, 6),
+        "missing key 'value'",
+        "",
+    ),
+    (
+        "empty output units",
+        "name: a\ncoordinates: [x]\nkinetic: x_dot**2\noutputs:\n  v: {value: x_dot, units: ''}\n",
+        (5, 28),
+        "'outputs.v.units' must be one line of text",
+        "units: m",
+    ),
     (
         "bad name of a coordinate with units",
         'name: a\ncoordinates:\n  - "2x": {units: m}\nkinetic: x_dot**2\n',

@@ -2,9 +2,10 @@
 
 A unit is known only where the file states it: t is in s; a coordinate has its `units`
 (docs/spec.md, "Coordinates"), its speed those per s and its acceleration those per s²;
-a parameter has its `units`. A quantity is labelled with a unit when it is one of these
-names, or its negative or absolute value (`-s_dot`, `abs(psi)`); anything else (an output,
-`energy`, an expression) is drawn without one, so that no label states a wrong unit.
+a parameter and an output have their `units`. A quantity is labelled with a unit when it is one of these
+names, or its negative or absolute value (`-s_dot`, `abs(psi)`); anything else (an output
+without `units`, `energy`, an expression) is drawn without one, so that no label states a
+wrong unit.
 
 With `degrees`, a quantity in rad, rad/s or rad/s^2 is drawn in deg, deg/s or deg/s^2.
 """
@@ -43,6 +44,7 @@ class Units:
                 known[c.speed.name] = per_second(units)
                 known[c.accel.name] = per_second(per_second(units))
         known.update((p.name, p.units) for p in system.spec.parameters if p.units)
+        known.update(system.spec.output_units)
         self.known = known
 
     def of(self, quantity: str) -> str:

@@ -22,6 +22,7 @@ from eomgen.spec.readers import (
     identifier,
     named_sources,
     optional_source,
+    output_sources,
     plain_text,
     state_sources,
 )
@@ -145,6 +146,7 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
     inputs = tuple(read_inputs(top.get("inputs")))
     _force_keys(top.get("forces"), coordinates)
     _output_keys(top.get("outputs"), parameters, coordinates, inputs)
+    outputs, output_units = output_sources(top.get("outputs"))
     return Spec(
         path=path,
         text_hash=digest,
@@ -157,7 +159,8 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         kinetic=optional_source(top.get("kinetic"), "kinetic"),
         potential=optional_source(top.get("potential"), "potential"),
         forces=state_sources(top.get("forces"), "forces", "the force on"),
-        outputs=named_sources(top.get("outputs"), "outputs"),
+        outputs=outputs,
+        output_units=output_units,
         checks=read_checks(top.get("checks")),
         location=top.location,
         name_location=name.location,

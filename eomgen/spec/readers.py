@@ -173,6 +173,40 @@ def named_sources(node: Node | None, what: str) -> dict[str, Source]:
     return sources(mapping, what)
 
 
+def output_sources(node: Node | None) -> tuple[dict[str, Source], dict[str, str]]:
+    """`outputs`: each `name: expression`, or `name: {value: expression, units: TEXT}`; the
+    expressions, and the units of those that state them."""
+    if node is None:
+        return {}, {}
+    mapping = as_mapping(node, "'outputs'")
+    expressions: dict[str, Source] = {}
+    units: dict[str, str] = {}
+    for key, (key_node, value) in mapping.entries.items():
+        usable_name(key_node)
+        where = f"outputs.{key}"
+        if isinstance(value, Mapping):
+            check_keys(value, {"value": True, "units": False}, where)
+            expressions[key] = source(value.get("value"), f"{where}.value")
+            if value.get("units") is not None:
+                units[key] = one_line(value.get("units"), f"{where}.units")
+        else:
+            expressions[key] = source(value, where)
+    return expressions, units
+
+
+def one_line(node: Node | None, what: str) -> str:
+    """Text such as units: one non-empty line, stripped."""
+    scalar = as_scalar(node, what)
+    text = scalar.text.strip()
+    if len(text.splitlines()) != 1:
+        raise SpecError(
+            scalar.location,
+            f"'{what}' must be one line of text, got {short(scalar.text)!r}",
+            "e.g. units: m, units: rad or units: kg m^2",
+        )
+    return text
+
+
 def state_sources(node: Node | None, what: str, each: str) -> dict[str, Source]:
     """A mapping keyed by coordinate or state names (`x`, `"q[1]"`), which eomgen reads
     without spaces: two keys that differ only in spaces name the same one, and the second

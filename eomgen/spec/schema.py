@@ -198,6 +198,7 @@ class Spec:
     first_order_location: Location | None = None
     name_locations: dict[str, Location] = field(default_factory=dict)  # output and quasi keys
     name_location: Location | None = None  # the value of `name:`
+    output_units: dict[str, str] = field(default_factory=dict)  # outputs that state units
 
     def declared_at(self, name: str, fallback: Location) -> Location:
         """Where the output or quasi-velocity `name` is named (its key), else `fallback`."""
