@@ -20,6 +20,7 @@ from eomgen.linear import (
     base_form,
     default_point,
     eigenvalues,
+    linear_result,
     linearize_point,
     operating_point,
     parameter_values,
@@ -294,3 +295,37 @@ def test_a_swept_symbol_may_not_be_a_let_helper(capsys: pytest.CaptureFixture[st
     assert main([*argv, "--from", "-2", "--to", "2", "--steps", "5"]) == 2
     err = capsys.readouterr().err
     assert "sleigh.yaml:" in err and "is a checks.let helper of sleigh" in err
+
+
+SPINNING = REPO / "tests" / "linear_systems" / "spinning_frame.yaml"
+
+
+def test_a_steady_motion_whose_a_turns_gets_no_verdict(capsys: pytest.CaptureFixture[str]) -> None:
+    """A mass on an isotropic spring (k/m = 4), its speeds in the axes of a wheel spinning at
+    w0: the mass at rest is a steady motion, but A depends on the spin angle theta, which
+    turns. The eigenvalues of A at one instant are printed; no verdict is drawn from them."""
+    assert main(["linearize", str(SPINNING), "--at", "w=w0"]) == 0
+    report = capsys.readouterr().out
+    assert "Verdict: none: A changes along this steady motion (it depends on theta" in report
+    assert main(["linearize", str(SPINNING), "--at", "w=w0", "--json"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    stability = document["stability"]
+    assert stability["verdict"] is None and stability["varies_with"] == ["theta"]
+    argv = ["sweep", str(SPINNING), "--param", "w0", "--at", "w=w0"]
+    assert main([*argv, "--from", "1", "--to", "2", "--steps", "3"]) == 2
+    assert "A changes along this steady motion" in capsys.readouterr().err
+
+
+def test_the_same_system_in_inertial_speeds_keeps_its_verdict(tmp_path: Path) -> None:
+    """Without the quasi-velocities (speeds x_dot, y_dot) A is constant along the spin, and
+    the verdict stands: marginal, with the oscillator's ±2i and the free spin's zeros."""
+    text = SPINNING.read_text(encoding="utf-8")
+    plain = text.split("quasi_velocities:")[0] + "constraints:\n  plane: {holonomic: z}\n"
+    path = tmp_path / "inertial.yaml"
+    path.write_text(plain, encoding="utf-8")
+    system = eomgen.load(path)
+    lin = linear_result(system, {"theta_dot": "w0"})[2]
+    assert lin.varies_with == ()
+    values = np.sort_complex(lin.eigenvalues)
+    assert np.allclose(sorted(abs(values.imag))[-2:], [2.0, 2.0], rtol=0, atol=1e-12)
+    assert np.max(np.abs(values.real)) < 1e-12

@@ -15,8 +15,14 @@ from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.equilibria import potential_equilibria
 from eomgen.linear.linearize import speed_derivatives
-from eomgen.linear.point import OperatingPoint, operating_point, parameter_scope, parameter_values
-from eomgen.linear.steady import SHIFTS, SINGULAR_THERE, steadiness, steady_motion
+from eomgen.linear.point import (
+    SHIFTS,
+    OperatingPoint,
+    operating_point,
+    parameter_scope,
+    parameter_values,
+)
+from eomgen.linear.steady import SINGULAR_THERE, steadiness, steady_motion
 from eomgen.spec.expressions import parse_expression
 from eomgen.system import System
 

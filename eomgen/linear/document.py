@@ -21,7 +21,13 @@ import sympy
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.equilibria import FixedPoint
-from eomgen.linear.linearize import Linearization, stability, tolerance, verdict
+from eomgen.linear.linearize import (
+    Linearization,
+    periodic_verdict,
+    stability,
+    tolerance,
+    verdict,
+)
 from eomgen.linear.point import OperatingPoint
 from eomgen.linear.sweep import Sweep
 from eomgen.system import System
@@ -128,6 +134,9 @@ def _point_entry(
     judged = _stability(values, tolerance(lin.a))
     if not point.steady:  # a point of a trajectory: its eigenvalues are no verdict
         judged.update(verdict=None, text="none: not an equilibrium or steady motion")
+    elif lin.varies_with:  # A(t) is periodic along the motion: nor are they then
+        judged.update(verdict=None, text=periodic_verdict(lin.varies_with))
+    judged["varies_with"] = list(lin.varies_with)
     return {
         "operating_point": {
             "origin": point.origin,

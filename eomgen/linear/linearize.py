@@ -59,6 +59,9 @@ class Linearization:
     state_names: tuple[str, ...]
     input_names: tuple[str, ...]
     output_names: tuple[str, ...]
+    # what moves along the steady motion and changes A (coordinate names, or "t"): then A is
+    # A(t), and its eigenvalues at one instant do not decide stability (varying_along)
+    varies_with: tuple[str, ...] = ()
 
     @property
     def eigenvalues(self) -> np.ndarray:
@@ -291,6 +294,16 @@ def stability(values: np.ndarray, tol: float) -> str:
     if np.all(values.real < -tol):
         return "asymptotically stable"
     return "marginal"
+
+
+def periodic_verdict(varies_with: tuple[str, ...]) -> str:
+    """Why there is no verdict when A changes along the steady motion."""
+    return (
+        f"none: A changes along this steady motion (it depends on {', '.join(varies_with)}, "
+        "which moves), so the eigenvalues of A at one instant do not decide stability; that "
+        "needs Floquet analysis of the periodic A(t), or states in which A is constant (speeds "
+        "in a frame that does not turn with the moving coordinate)"
+    )
 
 
 def verdict(values: np.ndarray, tol: float) -> str:

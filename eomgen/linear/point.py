@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import sympy
@@ -18,6 +18,8 @@ from eomgen.linear.kinks import kink_location
 from eomgen.linear.linearize import KinkError, Linearization, kinematics, linearize
 from eomgen.spec.expressions import Scope, parse_expression
 from eomgen.system import System
+
+SHIFTS = (0.37, 1.1)  # how far moving coordinates (and t) are advanced to test a steady motion
 
 
 @dataclass(frozen=True)
@@ -233,4 +235,58 @@ def linearize_point(system: System, eqs: Equations, point: OperatingPoint) -> Li
             "finite: an entry of A or B overflows",
             "a parameter value is too large or too small for doubles: rescale the units",
         )
-    return lin
+    return replace(lin, varies_with=varying_along(eqs, point, lin.a))
+
+
+def varying_along(eqs: Equations, point: OperatingPoint, a: np.ndarray) -> tuple[str, ...]:
+    """The coordinates that move at `point` (q̇ ≠ 0), and t if the equations depend on it, on
+    which the part of A that decides stability depends: each is advanced by SHIFTS and A
+    compared, to 1e-9 of its largest entry. The part that decides is A without the states no
+    other state depends on (ignorable ones, found by ignorable_states): a disc's position
+    x, y and yaw ψ may enter only each other's rows. If it changes (a spin angle, with speeds
+    in the axes of the spinning body), A(t) is periodic and its eigenvalues at one instant
+    decide nothing."""
+    x, p, u = point.state, point.parameters, point.inputs
+    rates = kinematics(eqs, x, p, u, t=point.t)
+    scale = 1e-9 * max(1.0, float(np.max(np.abs(a))) if a.size else 1.0)
+    timed = any(
+        eqs.t in e.free_symbols for e in (*eqs.forcing, *eqs.kinematics, *eqs.mass.values())
+    )
+    candidates = [j for j in range(eqs.nq) if abs(rates[j]) > 1e-12] + ([-1] if timed else [])
+    shifted: dict[int, list[np.ndarray]] = {}
+    for j in candidates:
+        for shift in SHIFTS:
+            y, t = x.copy(), point.t + (shift if j < 0 else 0.0)
+            if j >= 0:
+                y[j] += shift
+            try:
+                shifted.setdefault(j, []).append(linearize(eqs, y, p, u, t=t).a)
+            except (KinkError, np.linalg.LinAlgError):
+                continue  # a state the motion may never reach; the others decide
+    every = [a, *(m for ms in shifted.values() for m in ms)]
+    kept = np.array(sorted(set(range(len(x))) - ignorable_states(every, scale)), dtype=int)
+    core = np.ix_(kept, kept)
+    return tuple(
+        "t" if j < 0 else eqs.coordinate_names[j]
+        for j, ms in shifted.items()
+        if any(np.max(np.abs(m[core] - a[core]), initial=0.0) > scale for m in ms)
+    )
+
+
+def ignorable_states(matrices: list[np.ndarray], scale: float) -> set[int]:
+    """The largest set C of states on which no state outside C depends in any of `matrices`
+    (A[i, j] = 0 for i not in C, j in C): with them ordered last, A is block lower triangular,
+    its eigenvalues are those of the other block and |C| zeros, and stability is the other
+    block's."""
+    ignorable: set[int] = set()
+    size = matrices[0].shape[0]
+    grown = True
+    while grown:
+        grown = False
+        rows = [i for i in range(size) if i not in ignorable]
+        for j in rows:
+            if all(np.max(np.abs(m[rows, j]), initial=0.0) <= scale for m in matrices):
+                ignorable.add(j)
+                grown = True
+                break
+    return ignorable

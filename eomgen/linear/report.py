@@ -12,7 +12,7 @@ import numpy as np
 
 from eomgen.equations import Equations
 from eomgen.linear.equilibria import Equilibrium, FixedPoint
-from eomgen.linear.linearize import Linearization, modes, tolerance, verdict
+from eomgen.linear.linearize import Linearization, modes, periodic_verdict, tolerance, verdict
 from eomgen.linear.point import OperatingPoint
 from eomgen.linear.sweep import Sweep
 
@@ -107,6 +107,8 @@ def linear_report(
             f"… and {len(ordered) - MAX_ROWS} more, up to |λ| = {number(abs(ordered[-1]))}.",
         ]
     judged = verdict(values, tol) if point.steady else "none (not an operating point)"
+    if point.steady and lin.varies_with:
+        judged = periodic_verdict(lin.varies_with)
     lines += ["", f"Verdict: {judged}."]
     at_rest = not np.any(point.state[eqs.nq :])
     for eq in equilibria:

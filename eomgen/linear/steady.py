@@ -20,9 +20,8 @@ from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.equilibria import compile_numeric
 from eomgen.linear.linearize import input_sensitivity, kinematics, speed_derivatives
-from eomgen.linear.point import OperatingPoint
+from eomgen.linear.point import SHIFTS, OperatingPoint
 
-SHIFTS = (0.37, 1.1)  # moving coordinates and time are advanced by these to test steadiness
 SINGULAR_THERE = "the mass matrix is singular there"
 NEWTON_STEPS = 8  # for the input that holds a state (affine inputs need one)
 

@@ -17,7 +17,7 @@ import sympy
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.default import default_point
-from eomgen.linear.linearize import Linearization, eigenvalues, tolerance
+from eomgen.linear.linearize import Linearization, eigenvalues, periodic_verdict, tolerance
 from eomgen.linear.point import OperatingPoint, linearize_point, operating_point, parameter_values
 from eomgen.linear.steady import require_steady
 from eomgen.system import System
@@ -88,9 +88,17 @@ class Sweeper:
         return point
 
     def linearization(self, value: float) -> tuple[OperatingPoint, Linearization]:
-        """The operating point at `value` and A, B, C, D there."""
+        """The operating point at `value` and A, B, C, D there; refused where A changes along
+        the steady motion, as its eigenvalues then decide nothing (varying_along)."""
         point = self.point(value)
-        return point, linearize_point(self.system, self.eqs, point)
+        lin = linearize_point(self.system, self.eqs, point)
+        if lin.varies_with:
+            raise SpecError(
+                None,
+                f"{self.name} = {value:g}: {periodic_verdict(lin.varies_with)}",
+                "sweep a system whose states make A constant along the motion",
+            )
+        return point, lin
 
     def eigenvalues(self, value: float) -> tuple[np.ndarray, float]:
         """λ at `value` and the tolerance below which a real part counts as zero."""
