@@ -24,6 +24,9 @@ FUNCTIONS: dict[str, Callable[..., sympy.Expr]] = {
     "atan2": sympy.atan2,
     "asin": sympy.asin,
     "acos": sympy.acos,
+    "asinh": sympy.asinh,
+    "acosh": sympy.acosh,
+    "atanh": sympy.atanh,
     "abs": sympy.Abs,
     "sign": sympy.sign,
 }
