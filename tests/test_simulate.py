@@ -12,9 +12,9 @@ import pytest
 from conftest import FIRST_ORDER, REPO, SYSTEMS
 
 import eomgen
+from eomgen.check.progress import Progress
 from eomgen.check.runs import Tolerances
 from eomgen.cli import main
-from eomgen.cli_simulate import Progress
 from eomgen.simulation import adjusted_run, choose_run, simulate
 
 SLEIGH = str(REPO / "systems" / "sleigh.yaml")

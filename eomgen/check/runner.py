@@ -18,6 +18,7 @@ import sympy
 from eomgen.check import agreement, expectations, runs, symbolic
 from eomgen.check.context import Context
 from eomgen.check.modules import load_module as _import
+from eomgen.check.progress import Progress
 from eomgen.check.results import Result, Trajectory, window_mask
 from eomgen.emit.files import write_atomically
 from eomgen.spec.schema import Run
@@ -42,7 +43,12 @@ class Checker(Context):
         tolerances: runs.Tolerances = runs.DEFAULT_TOLERANCES,
         dense: bool = False,
     ) -> Trajectory:
-        return runs.integrate(self, run, tolerances, dense=dense)
+        """One run, with a progress bar on a terminal once it takes more than a second."""
+        bar = Progress(f"checking {self.name()}: run '{run.name}'", run.t_end)
+        try:
+            return runs.integrate(self, run, tolerances, bar, dense)
+        finally:
+            bar.close()
 
     def run_results(self, traj: Trajectory) -> list[Result]:
         return expectations.run_results(self, traj)
@@ -82,9 +88,7 @@ def check_system(
         for run in system.spec.checks.runs:  # a bad `plot` entry fails with or without --plot
             for src in (s for pair in run.plot for s in pair):
                 checker.parse(src)
-        trajectories = [
-            checker.integrate(run, tolerances, dense) for run in system.spec.checks.runs
-        ]
+        trajectories = [checker.integrate(run, tolerances, dense) for run in system.spec.checks.runs]
         results = checker.agreement(trajectories)
         for traj in trajectories:
             results += checker.run_results(traj)
