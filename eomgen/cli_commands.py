@@ -51,8 +51,8 @@ def tolerances(args: argparse.Namespace) -> Tolerances:
             f"--rtol must lie in [{100 * EPS:.3g}, 1), got {rtol:g}",
             "1e-10 (the default) resolves every closed form of the seed systems",
         )
-    if not (math.isfinite(atol) and atol >= 0.0):
-        raise SpecError(None, f"--atol must be a number >= 0, got {atol:g}", "e.g. 1e-12")
+    if not (math.isfinite(atol) and atol > 0.0):  # 0 makes the error scale of a zero state 0
+        raise SpecError(None, f"--atol must be a number > 0, got {atol:g}", "e.g. 1e-12")
     return Tolerances(rtol, atol, args.method)
 
 

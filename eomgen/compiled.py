@@ -277,8 +277,8 @@ class CompiledModel:
         """The same Jacobian as a scipy.sparse CSR matrix of its structural non-zeros."""
         from scipy.sparse import csr_matrix  # only when asked for
 
-        rows, cols = self._patterns[wrt]
         values = self.jacobian_values(t, x, p, u, wrt)
+        rows, cols = self._patterns[wrt]
         return csr_matrix((values, (rows, cols)), shape=(self.shape.nx, self._columns(wrt)))
 
     def jacobian_values(
@@ -334,6 +334,8 @@ class CompiledModel:
     ) -> tuple[np.ndarray, int, int]:
         """`function` at each row of x, shape (k, width), the number of rows where it failed
         and the first of them (-1 if none); failed rows hold what the C left there."""
+        if function not in FUNCTIONS:
+            raise ValueError(f"function must be one of {', '.join(FUNCTIONS)}, got {function!r}")
         shape = self.shape
         states = rows_of(x, "x", shape.nx)
         count = states.shape[0]

@@ -17,6 +17,7 @@ import numpy as np
 from eomgen.check.context import Context
 from eomgen.check.plot_units import Units
 from eomgen.check.runs import DEFAULT_TOLERANCES, Tolerances, integrate
+from eomgen.emit.files import shown
 from eomgen.errors import Location, SpecError
 from eomgen.spec.limits import MAX_SAMPLES
 from eomgen.spec.schema import Run, Source
@@ -134,13 +135,13 @@ def simulate(
         seconds = time.perf_counter() - start
     names = ["t", *eqs.state_names, *(c.name for c in eqs.channels), *eqs.outputs]
     blocks = [traj.t[:, None], traj.x, traj.u, traj.y]
-    multipliers = traj.z[:, eqs.ns :]
+    multipliers = traj.z[:, eqs.nz - len(eqs.multipliers) :]  # the last unknowns (hamilton: after q̇, q̈)
     for name in eqs.multiplier_names:  # the sleigh's output lambda_skate is also its multiplier
         names.append(f"multiplier:{name}" if name in names else name)
     blocks.append(multipliers)
     known = Units(system)
     units = [known.of(name) for name in names]  # coordinates and their rates, t; "" otherwise
-    counts = (1, eqs.nq, eqs.nx - eqs.nq, len(eqs.channels), len(eqs.outputs), eqs.nz - eqs.ns)
+    counts = (1, eqs.nq, eqs.nx - eqs.nq, len(eqs.channels), len(eqs.outputs), multipliers.shape[1])
     kinds = [kind for kind, count in zip(KINDS, counts) for _ in range(count)]
     return Simulation(
         system.name,
@@ -157,7 +158,8 @@ def simulate(
 
 
 def _title(sim: Simulation) -> str:
-    return (
+    """One line: a control character in a run's name (a newline) is escaped."""
+    return shown(
         f"eomgen simulate: system {sim.system}, {sim.form} form, run '{sim.run}', "
         f"{sim.method} at rtol {sim.tolerances.rtol:g}, atol {sim.tolerances.atol:g}"
     )

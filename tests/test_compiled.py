@@ -119,6 +119,10 @@ def test_jacobians_match_numpy_and_their_pattern(pair: tuple[CompiledModel, Modu
         assert np.array_equal(model.jacobian_sparse(t[0], x[0], p[0], uk, wrt).toarray(), dense)
     with pytest.raises(ValueError, match="wrt must be one of x, u, p"):
         model.jacobian(0.0, x[0], wrt="q")
+    with pytest.raises(ValueError, match="wrt must be one of x, u, p"):
+        model.jacobian_sparse(0.0, x[0], wrt="t")
+    with pytest.raises(ValueError, match="function must be one of rhs, outputs"):
+        model.evaluate("nope", 0.0, x)
 
 
 def test_threads_share_the_library_but_not_the_buffers(

@@ -126,7 +126,9 @@ def test_a_file_without_runs_starts_from_rest(tmp_path: Path) -> None:
         (["--t-end", "nan"], "--t-end must be a positive number"),
         (["--samples", "1"], "--samples must be between 2"),
         (["--rtol", "1e-20"], "--rtol must lie in"),
-        (["--atol", "-1"], "--atol must be a number >= 0"),
+        (["--atol", "-1"], "--atol must be a number > 0"),
+        (["--atol", "0"], "--atol must be a number > 0"),
+        (["--t-end", "1e-321"], "is too short for 1001 distinct sample times"),
         (["--set", "k=0", "--initial", "q_dot=1/k"], "error: initial value q_dot = 1/k"),
         (["-o", "out.txt"], "must end in .csv or .npz"),
     ],
@@ -269,3 +271,49 @@ def test_a_large_system_gets_a_sparse_jacobian() -> None:
     explicit = simulate(system, run, None, Tolerances(method="DOP853"))
     assert len(implicit.columns) == len(explicit.columns) and implicit.data.shape[0] == 11
     assert np.max(np.abs(implicit.data - explicit.data)) < 1e-7
+
+
+def test_every_form_names_every_column_and_its_multipliers(tmp_path: Path) -> None:
+    """The Hamiltonian form's unknowns are (q_dot, q_ddot, lambda): its multiplier column is
+    the multiplier, equal to that of the multiplier form, and every column has a name."""
+    system = eomgen.load(SLEIGH)
+    run = adjusted_run(choose_run(system, None), [], [], 1.0, 51)
+    sims = {form: simulate(system, run, form) for form in ("multipliers", "hamilton", "minimal")}
+    for sim in sims.values():
+        assert len(sim.columns) == len(sim.units) == len(sim.kinds) == sim.data.shape[1]
+    reference = sims["multipliers"].column("multiplier:lambda_skate")
+    got = sims["hamilton"].column("multiplier:lambda_skate")
+    assert np.max(np.abs(got - reference)) < 1e-7
+    out = tmp_path / "plots"
+    assert (
+        main(
+            [
+                "simulate",
+                SLEIGH,
+                "--form",
+                "hamilton",
+                "--plot",
+                str(out),
+                "-o",
+                str(tmp_path / "h.csv"),
+            ]
+        )
+        == 0
+    )
+    names, _, data = _csv(tmp_path / "h.csv")
+    assert len(names) == data.shape[1]
+
+
+def test_a_run_name_with_a_newline_stays_in_the_comment(tmp_path: Path) -> None:
+    text = (
+        Path(OSCILLATOR)
+        .read_text(encoding="utf-8")
+        .replace("- name: sine from rest position", '- name: "a,b\\nc"')
+    )
+    path = tmp_path / "named.yaml"
+    path.write_text(text, encoding="utf-8")
+    out = tmp_path / "o.csv"
+    assert main(["simulate", str(path), "--t-end", "1", "-o", str(out)]) == 0
+    lines = out.read_text(encoding="utf-8").splitlines()
+    assert lines[0].startswith("# ") and lines[1].startswith("# units:")
+    assert lines[2].startswith("t,q,")

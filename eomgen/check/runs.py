@@ -83,6 +83,13 @@ def integrate(
         return native_rhs(t, x, channel(t))
 
     t_eval = np.linspace(0.0, run.t_end, run.samples)
+    if not np.all(np.diff(t_eval) > 0.0):  # t_end below samples × the smallest double
+        raise SpecError(
+            run.location,
+            f"run '{run.name}': t_end = {run.t_end:g} is too short for {run.samples} distinct "
+            "sample times",
+            "give a t_end of at least 1e-300, or fewer samples",
+        )
     method = tolerances.method or run.method
     options: dict[str, Any] = {}
     if method in IMPLICIT:  # the emitted Jacobian, instead of finite differences of f
