@@ -256,9 +256,13 @@ class CompiledModel:
             if function == "solve"
             else (self._single[function](*args))
         )
+        width = self._widths[function]
         if status != 0:
+            used = (buf.x, buf.defaults if p is None else buf.p, buf.u)
+            if not (np.isfinite(t) and all(np.isfinite(a).all() for a in used)):
+                return np.full(width, np.nan)  # NaN in, NaN out, as in the NumPy module
             raise np.linalg.LinAlgError(f"singular mass matrix at t = {t:.6g}")
-        return buf.out[: self._widths[function]].copy()
+        return buf.out[:width].copy()
 
     def jacobian(
         self, t: float, x: Any, p: Any = None, u: Any = None, wrt: str = "x"
@@ -333,7 +337,8 @@ class CompiledModel:
         self, function: str, t: Any, x: Any, p: Any = None, u: Any = None
     ) -> tuple[np.ndarray, int, int]:
         """`function` at each row of x, shape (k, width), the number of rows where it failed
-        and the first of them (-1 if none); failed rows hold what the C left there."""
+        (M singular) and the first of them (-1 if none); failed rows hold what the C left
+        there. A row whose t, x, p or u holds NaN or inf gives NaN, as in the NumPy module."""
         if function not in FUNCTIONS:
             raise ValueError(f"function must be one of {', '.join(FUNCTIONS)}, got {function!r}")
         shape = self.shape
@@ -359,6 +364,23 @@ class CompiledModel:
             out.ctypes.data,
             ctypes.addressof(first),
         )
+        if failed:  # rows with NaN or inf in their arguments give NaN, not a failure
+            finite = np.isfinite(states).all(axis=1)
+            for values, step in ((times, t_step), (params, p_step), (inputs, u_step)):
+                rows = values.reshape(count, -1) if step else values.reshape(1, -1)
+                finite &= np.isfinite(rows).all(axis=1)
+            if not finite.all():
+                keep = np.flatnonzero(finite)
+                kept, failed, first_kept = self.evaluate(
+                    function,
+                    times[keep] if t_step else float(times[0]),
+                    states[keep],
+                    params.reshape(count, -1)[keep] if p_step else params[: shape.np],
+                    inputs.reshape(count, -1)[keep] if u_step else inputs[: shape.nu],
+                )
+                out[:] = np.nan
+                out[keep] = kept
+                return out, failed, int(keep[first_kept]) if first_kept >= 0 else -1
         return out, int(failed), int(first.value)
 
     def rhs_function(

@@ -294,3 +294,21 @@ def test_the_documented_example_runs(monkeypatch: pytest.MonkeyPatch) -> None:
     assert scope["rates"].shape == (10_000, 4)
     want = scope["model"].rhs(0.0, scope["states"][17])
     assert np.array_equal(scope["rates"][17], want)
+
+
+def test_nan_in_gives_nan_out_as_in_numpy(spring: CompiledModel) -> None:
+    """A state with NaN (or a NaN parameter) gives NaN, as the NumPy module does; a truly
+    singular M among them is still reported, at its own row."""
+    x = np.array([[0.2, 0.3, 0.0, 0.1], [np.nan, 0.3, 0.0, 0.1], [-1.0, 0.3, 0.0, 0.1]])
+    assert np.all(np.isnan(spring.rhs(0.0, x[1])))
+    assert np.all(np.isnan(spring.rhs(0.0, x[0], [np.nan, 40.0, 1.0, 9.81])))
+    values, failed, first = spring.evaluate("rhs", 0.0, x)
+    assert (failed, first) == (1, 2)
+    assert np.all(np.isfinite(values[0])) and np.all(np.isnan(values[1]))
+    assert np.array_equal(values[0], spring.rhs(0.0, x[0]))
+    per_row_p = np.tile([1.0, 40.0, 1.0, 9.81], (3, 1))
+    per_row_p[0, 1] = np.inf
+    values, failed, first = spring.evaluate("rhs", np.zeros(3), x, per_row_p)
+    assert (failed, first) == (1, 2) and np.all(np.isnan(values[:2]))
+    with pytest.raises(np.linalg.LinAlgError, match="the first at row 2"):
+        spring.rhs_batch(0.0, x)
