@@ -33,7 +33,7 @@ def simulate_command(args: argparse.Namespace) -> int:
     settings = tolerances(args)
     system = load(args.file, overrides(args.set))
     run = adjusted_run(
-        choose_run(system, args.run), args.initial, args.input, args.t_end, args.samples
+        choose_run(system, args.run), args.initial, args.input, args.t_end, args.samples, system
     )
     bar = Progress(f"simulating {system.name}", run.t_end)
     try:

@@ -17,6 +17,7 @@ import numpy as np
 from eomgen.check.context import Context
 from eomgen.check.plot_units import Units
 from eomgen.check.runs import DEFAULT_TOLERANCES, Tolerances, integrate
+from eomgen.derive.lagrange import speed_name
 from eomgen.emit.files import shown
 from eomgen.errors import Location, SpecError
 from eomgen.spec.limits import MAX_SAMPLES
@@ -84,9 +85,12 @@ def adjusted_run(
     inputs: list[str],
     t_end: float | None,
     samples: int | None,
+    system: System | None = None,
 ) -> Run:
     """`run` with --initial and --input NAME=EXPRESSION items put over its own values, and
-    --t-end and --samples replacing its own. An item is located as <--initial>:k:col."""
+    --t-end and --samples replacing its own. An item is located as <--initial>:k:col. With
+    `system`, initial speeds q_dot given here replace the run's quasi-velocities, and the other
+    way round: a run gives its initial motion one way (eomgen.check.runs.initial_state)."""
     t_end = run.t_end if t_end is None else t_end
     if not (np.isfinite(t_end) and t_end > 0.0):
         raise SpecError(None, f"--t-end must be a positive number, got {t_end:g}", "e.g. 10")
@@ -95,11 +99,20 @@ def adjusted_run(
         raise SpecError(
             None, f"--samples must be between 2 and {MAX_SAMPLES}, got {samples}", "e.g. 1001"
         )
+    given = _items(initial, "--initial")
+    kept = dict(run.initial)
+    if system is not None:
+        speeds = {speed_name(c.name) for c in system.model.coordinates}
+        quasi = {v.name for v in system.model.constraints.quasi}
+        names = {key.replace(" ", "") for key in given}
+        for mine, other in ((speeds, quasi), (quasi, speeds)):
+            if names & mine:
+                kept = {k: v for k, v in kept.items() if k.replace(" ", "") not in other}
     return dataclasses.replace(
         run,
         t_end=t_end,
         samples=samples,
-        initial={**run.initial, **_items(initial, "--initial")},
+        initial={**kept, **given},
         inputs={**run.inputs, **_items(inputs, "--input")},
     )
 

@@ -317,3 +317,14 @@ def test_a_run_name_with_a_newline_stays_in_the_comment(tmp_path: Path) -> None:
     lines = out.read_text(encoding="utf-8").splitlines()
     assert lines[0].startswith("# ") and lines[1].startswith("# units:")
     assert lines[2].startswith("t,q,")
+
+
+def test_initial_speeds_replace_the_runs_quasi_velocities(tmp_path: Path) -> None:
+    """The sleigh's run starts from quasi-velocities u, omega; --initial with speeds q_dot
+    replaces them (a run gives its motion one way), and the result is that motion."""
+    out = tmp_path / "s.csv"
+    argv = ["simulate", SLEIGH, "--initial", "x_dot=1.5", "--initial", "psi_dot=0", "-o", str(out)]
+    assert main([*argv, "--t-end", "1"]) == 0
+    names, _, data = _csv(out)
+    assert np.allclose(data[:, names.index("x_dot")], 1.5, rtol=0, atol=1e-12)  # straight on
+    assert np.allclose(data[:, names.index("x")], 1.5 * data[:, 0], rtol=0, atol=1e-9)
