@@ -171,8 +171,8 @@ class CompiledModel:
 
     rhs, outputs, mass_matrix, forcing, solve and the Jacobians (jacobian: dense;
     jacobian_sparse: CSR; jacobian_values: the entries at pattern(wrt)) evaluate one state x of
-    shape (NX,) and return new arrays; p defaults to the file's parameters and u to zeros. The *_batch
-    variants take X of shape (k, NX), t as a number or k times, p of shape (NP,) or (k, NP)
+    shape (NX,) and return new arrays; p defaults to the file's parameters and u to zeros. The
+    *_batch variants take X of shape (k, NX), t as a number or k times, p of shape (NP,) or (k, NP)
     and u of shape (NU,) or (k, NU), in one C call. A singular M raises
     numpy.linalg.LinAlgError (naming the first failing row in a batch), as the NumPy module
     does. Calls from several threads at once are safe.
@@ -180,7 +180,6 @@ class CompiledModel:
 
     def __init__(self, header: Path, shape: Shape) -> None:
         self.shape = shape
-        self.header = header
         source = BATCH.format(upper=shape.name.upper(), lower=shape.name, header=header.name)
         digest = hashlib.sha256(header.read_bytes() + source.encode()).hexdigest()[:16]
         self.library = build_folder() / f"{shape.name}-{digest}.so"

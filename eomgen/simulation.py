@@ -142,7 +142,7 @@ def simulate(
     """Derive `form`, compile its C and integrate `run` (eomgen.check.runs.integrate)."""
     eqs = system.derive(form)
     with tempfile.TemporaryDirectory(prefix="eomgen-simulate-") as folder:
-        context = Context(system, eqs, Path(folder))
+        context = Context(system, eqs, Path(folder), numpy=False)
         start = time.perf_counter()
         traj = integrate(context, run, tolerances, progress)
         seconds = time.perf_counter() - start

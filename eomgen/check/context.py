@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -14,9 +15,9 @@ from eomgen.check.evaluate import constant, evaluate
 from eomgen.check.modules import load_module
 from eomgen.compiled import CompiledModel, Shape
 from eomgen.emit.files import write_atomically
-from eomgen.emit.render import generated_files
+from eomgen.emit.render import TARGETS, generated_files
 from eomgen.equations import Equations
-from eomgen.errors import Location, SpecError
+from eomgen.errors import InternalError, Location, SpecError
 from eomgen.spec.expressions import Scope, parse_expression
 from eomgen.spec.schema import Source
 from eomgen.system import System
@@ -26,10 +27,15 @@ class Context:
     """The emitted C and NumPy code of one Equations, and the scopes of its check expressions:
     `scope` for quantities along a run, `parameter_scope` for values fixed before a run."""
 
-    def __init__(self, system: System, eqs: Equations, folder: Path) -> None:
+    def __init__(
+        self, system: System, eqs: Equations, folder: Path, numpy: bool = True
+    ) -> None:
+        """Emit into `folder` and load the code: the C always, the NumPy module unless
+        `numpy` is False (a simulation needs only the C)."""
         self.system, self.eqs = system, eqs
-        write_atomically(generated_files(eqs, folder))
-        self.module = load_module(folder / eqs.name / f"{eqs.name}.py")
+        write_atomically(generated_files(eqs, folder, TARGETS if numpy else ("c",)))
+        emitted = folder / eqs.name / f"{eqs.name}.py"
+        self._module = load_module(emitted) if numpy else None
         self.native = CompiledModel(folder / eqs.name / f"{eqs.name}.h", Shape.of(eqs))
         self.output_symbols = {name: sympy.Symbol(name) for name in eqs.outputs}
         base = system.model.output_scope()
@@ -54,6 +60,13 @@ class Context:
             self.scope = Scope(names, base.families)
             if names[name].free_symbols <= fixed:  # also usable in initial values
                 self.parameter_scope = Scope({**self.parameter_scope.names, name: names[name]})
+
+    @property
+    def module(self) -> ModuleType:
+        """The emitted NumPy module (the checks compare the C with it)."""
+        if self._module is None:
+            raise InternalError(f"{self.eqs.name}: this context emitted no NumPy module")
+        return self._module
 
     def name(self) -> str:
         return self.eqs.name

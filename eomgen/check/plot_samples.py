@@ -8,7 +8,7 @@ import numpy as np
 
 from eomgen.check.context import Context
 from eomgen.check.results import Trajectory
-from eomgen.check.runs import channel_function
+from eomgen.check.runs import channel_function, sampled
 from eomgen.spec.schema import Source
 
 FINE = 2000  # times a smooth curve is drawn through
@@ -19,15 +19,10 @@ def refined(ctx: Context, traj: Trajectory) -> Trajectory:
     when it has no solution kept or is already sampled as finely."""
     if traj.solution is None or len(traj.t) >= FINE:
         return traj
-    eqs = ctx.eqs
     t = np.linspace(0.0, traj.run.t_end, FINE)
     x = np.asarray(traj.solution(t)).T
-    channel = channel_function(ctx, traj.run, dict(zip(eqs.parameters, traj.parameters)))
-    u = np.stack([channel(np.asarray(s)) for s in t]) if eqs.channels else np.zeros((FINE, 0))
-    given = u if eqs.channels else None
-    z = ctx.module.solve(t, x, traj.parameters, given)[1]
-    y = ctx.module.outputs(t, x, traj.parameters, given)
-    return Trajectory(traj.run, traj.parameters, t, x, z, y, u)
+    channel = channel_function(ctx, traj.run, dict(zip(ctx.eqs.parameters, traj.parameters)))
+    return sampled(ctx, traj.run, traj.parameters, t, x, channel)
 
 
 class Sampler:

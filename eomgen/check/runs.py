@@ -129,15 +129,25 @@ def integrate(
             f"run '{run.name}' failed to integrate: {sol.message}",
             "the solution may blow up or become stiff: shorten t_end or try another `method`",
         )
-    x = sol.y.T
-    u = (
-        np.stack([channel(np.asarray(t)) for t in sol.t])
-        if eqs.channels
-        else np.zeros((len(sol.t), 0))
-    )
-    z = ctx.native.solve_batch(sol.t, x, p, u)[:, eqs.nx :]
-    y = ctx.native.outputs_batch(sol.t, x, p, u)
-    return Trajectory(run, p, sol.t, x, z, y, u, sol.sol)
+    return sampled(ctx, run, p, sol.t, sol.y.T, channel, sol.sol)
+
+
+def sampled(
+    ctx: Context,
+    run: Run,
+    p: np.ndarray,
+    t: np.ndarray,
+    x: np.ndarray,
+    channel: Callable[[Any], np.ndarray],
+    solution: Any = None,
+) -> Trajectory:
+    """The trajectory at times t and states x: its inputs u(t), unknowns z and outputs y,
+    from the compiled C."""
+    eqs = ctx.eqs
+    u = np.stack([channel(np.asarray(s)) for s in t]) if eqs.channels else np.zeros((len(t), 0))
+    z = ctx.native.solve_batch(t, x, p, u)[:, eqs.nx :]
+    y = ctx.native.outputs_batch(t, x, p, u)
+    return Trajectory(run, p, t, x, z, y, u, solution)
 
 
 def absolute_tolerance(
