@@ -8,6 +8,7 @@ Each constraint owns a multiplier λ with generalized reaction k = −Aᵀλ (2.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,6 +49,17 @@ class Constraint:
 
 
 @dataclass(frozen=True)
+class DerivedConstraint:
+    """A constraint formed by eomgen rather than written in the file (a wheel's contact):
+    f(q, t) = 0 if holonomic, else an expression linear in the speeds."""
+
+    name: str
+    kind: str  # "holonomic" or "nonholonomic"
+    expression: sympy.Expr
+    location: Location
+
+
+@dataclass(frozen=True)
 class ConstraintSet:
     quasi: tuple[QuasiVelocity, ...]
     constraints: tuple[Constraint, ...]
@@ -68,6 +80,40 @@ def _linear_row(
             )
     offset = sympy.expand(expr - sum((a * s for a, s in zip(row, speeds)), sympy.Integer(0)))
     return row, offset
+
+
+def _constraint(
+    name: str,
+    kind: str,
+    expr: sympy.Expr,
+    where: Location,
+    owner: Location,
+    speeds: list[sympy.Symbol],
+    coordinates: list[sympy.Symbol],
+    t: sympy.Symbol,
+) -> Constraint:
+    """A holonomic f(q, t) = 0 as A = ∂f/∂q, b = ∂f/∂t (2.17), or a nonholonomic row (2.47);
+    a mistake is reported at `where` (the expression), the constraint is located at `owner`."""
+    multiplier = sympy.Symbol(f"lambda_{name}")
+    if kind == "holonomic":
+        if expr.free_symbols & set(speeds):
+            raise SpecError(
+                where,
+                f"holonomic constraint '{name}' contains speeds",
+                "a holonomic constraint is f(q, t) = 0; declare it nonholonomic instead",
+            )
+        row = _gradient(expr, coordinates)
+        return Constraint(
+            name, "holonomic", row, sympy.diff(expr, t), expr, None, multiplier, owner
+        )
+    row, offset = _linear_row(expr, speeds, where, f"nonholonomic constraint '{name}'")
+    if all(a == 0 for a in row):
+        raise SpecError(
+            where,
+            f"constraint '{name}' contains no speed",
+            "a position-level constraint f(q, t) = 0 is declared as holonomic",
+        )
+    return Constraint(name, "nonholonomic", row, offset, None, None, multiplier, owner)
 
 
 def _gradient(expr: sympy.Expr, symbols: list[sympy.Symbol]) -> tuple[sympy.Expr, ...]:
@@ -126,8 +172,10 @@ def build_constraints(
     speeds: list[sympy.Symbol],
     defaults: dict[sympy.Symbol, float],
     t: sympy.Symbol,
+    derived: Sequence[DerivedConstraint] = (),
 ) -> ConstraintSet:
-    """Parse quasi-velocities and constraints; check linearity, α regularity and independence."""
+    """Parse quasi-velocities and constraints, and add the `derived` ones (a wheel's rolling
+    contact) after them; check linearity, α regularity and independence."""
     quasi = []
     for name, src in spec.quasi_velocities.items():
         expr = parse_smooth(src.text, src.location, scope, SMOOTH)
@@ -184,47 +232,43 @@ def build_constraints(
             continue
         assert decl.expression is not None
         expr = parse_smooth(decl.expression.text, decl.expression.location, scope, SMOOTH)
-        if decl.kind == "holonomic":
-            if expr.free_symbols & set(speeds):
-                raise SpecError(
-                    decl.expression.location,
-                    f"holonomic constraint '{decl.name}' contains speeds",
-                    "a holonomic constraint is f(q, t) = 0; declare it nonholonomic instead",
-                )
-            row = _gradient(expr, coordinates)
-            constraints.append(
-                Constraint(
-                    decl.name,
-                    "holonomic",
-                    row,
-                    sympy.diff(expr, t),
-                    expr,
-                    None,
-                    multiplier,
-                    decl.location,
-                )
+        constraints.append(
+            _constraint(
+                decl.name,
+                decl.kind,
+                expr,
+                decl.expression.location,
+                decl.location,
+                speeds,
+                coordinates,
+                t,
             )
-        else:
-            row, offset = _linear_row(
-                expr, speeds, decl.expression.location, f"nonholonomic constraint '{decl.name}'"
-            )
-            if all(a == 0 for a in row):
-                raise SpecError(
-                    decl.expression.location,
-                    f"constraint '{decl.name}' contains no speed",
-                    "a position-level constraint f(q, t) = 0 is declared as holonomic",
-                )
-            constraints.append(
-                Constraint(
-                    decl.name, "nonholonomic", row, offset, None, None, multiplier, decl.location
-                )
-            )
+        )
         if any(c.name != decl.name and c.multiplier == multiplier for c in constraints):
             raise SpecError(
                 decl.location,
                 f"constraint '{decl.name}' is declared twice",
                 "every constraint needs a name of its own",
             )
+    for extra in derived:
+        if any(c.name == extra.name for c in constraints):
+            raise SpecError(
+                extra.location,
+                f"constraint '{extra.name}' of this wheel is also declared in 'constraints'",
+                "rename the constraint in 'constraints', or rename the wheel",
+            )
+        constraints.append(
+            _constraint(
+                extra.name,
+                extra.kind,
+                extra.expression,
+                extra.location,
+                extra.location,
+                speeds,
+                coordinates,
+                t,
+            )
+        )
     rows = [c.row for c in constraints]
     states = [_numeric(rows, sample_symbols, defaults, s) for s in range(SAMPLES)]
     dependent = [_first_dependent(m) for m in states if m is not None]

@@ -34,6 +34,7 @@ from eomgen.frames import Tree, bodies_on_frames
 from eomgen.names import short
 from eomgen.spec.expressions import Budget, Scope, parse_expression, parse_smooth
 from eomgen.spec.schema import Source, Spec
+from eomgen.wheels import wheel_contacts
 
 
 @dataclass(frozen=True)
@@ -128,10 +129,18 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         tuple(unknown),
         defaults,
     )
-    lagrangian = _lagrangian(spec, full, kin, size_scope)
+    tree = Tree(spec, full, size_scope, kin) if spec.bodies else None
+    lagrangian = _lagrangian(spec, full, kin, tree)
     forces = _forces(spec, full, coordinates)
+    contacts = wheel_contacts(spec.wheels, tree, spec.gravity, full, kin) if tree else []
     constraint_set = build_constraints(
-        spec, full, [c.q for c in coordinates], [c.speed for c in coordinates], defaults, t
+        spec,
+        full,
+        [c.q for c in coordinates],
+        [c.speed for c in coordinates],
+        defaults,
+        t,
+        [con for contact in contacts for con in contact.constraints],
     )
     _constraint_names(spec, constraint_set, full)
     constant_only = dict.fromkeys(
@@ -157,6 +166,15 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         baumgarte=_baumgarte(spec, gains, defaults),
     )
     outputs = _outputs(spec, model, budget)
+    for contact, wheel in zip(contacts, spec.wheels):
+        for name, force in contact.outputs.items():
+            if name in outputs or name in model.output_scope().names:
+                raise SpecError(
+                    wheel.location,
+                    f"output '{name}' of wheel '{wheel.name}' clashes with another name",
+                    "rename the wheel or the other declaration",
+                )
+            outputs[name] = force
     first_order = _first_order(spec, model, replace(model.scope, budget=budget))
     return replace(model, outputs=outputs, first_order=first_order)
 
@@ -309,17 +327,16 @@ def _differentiable(src: Source, scope: Scope) -> sympy.Expr:
     return parse_smooth(src.text, src.location, scope, hint)
 
 
-def _lagrangian(spec: Spec, scope: Scope, kin: Kinematics, sizes: Scope) -> sympy.Expr:
+def _lagrangian(spec: Spec, scope: Scope, kin: Kinematics, tree: Tree | None) -> sympy.Expr:
     """L as written, or T − V from `kinetic`, `potential` and the bodies' (2.29) and (2.36);
     bodies on frames keep T as the tree of frames gives it (eomgen.frames)."""
     if spec.lagrangian is not None:
         return _differentiable(spec.lagrangian, scope)
     kinetic = _differentiable(spec.kinetic, scope) if spec.kinetic else sympy.Integer(0)
     potential = _differentiable(spec.potential, scope) if spec.potential else sympy.Integer(0)
-    if spec.bodies:
+    if tree is not None:
         absolute = build_bodies([b for b in spec.bodies if b.frame is None], scope, kin)
         kinetic += sum((b.kinetic_energy(kin.speeds) for b in absolute), sympy.Integer(0))
-        tree = Tree(spec, scope, sizes, kin)
         on_frames = bodies_on_frames([b for b in spec.bodies if b.frame], tree, kin)
         kinetic += sum((b.kinetic_energy for b in on_frames), sympy.Integer(0))
         potential += gravity_potential([*absolute, *on_frames], spec.gravity, scope, kin)

@@ -4,7 +4,9 @@ description: >
   of frames: the lean frame turns by the yaw psi and the roll phi from the inertial axes
   and has its origin at the mass centre (x, y, z), z pointing down; the disc frame spins
   by theta about the lean frame's z axis, the disc's axis. Its velocities come from the
-  tree, and T, the constraints (2.265)-(2.267) and the checks are those of the absolute file.
+  tree. The disc is a wheel rolling on the ground: eomgen forms its contact point, the
+  constraints (2.265)-(2.267) and the contact force (2.290)-(2.292) as outputs. T, the
+  constraints and the checks are those of the absolute file.
 parameters:
   m: {value: 1.0, units: kg, description: disc mass}
   R: {value: 0.025, units: m, description: disc radius (Example 2.25)}
@@ -19,15 +21,9 @@ frames:                     # the z-x-z sequence (2.258) as two frames: yaw and 
   disc: {parent: lean, rotation: {axis: z, angle: theta}}     # spin about the disc's axis
 bodies:
   disc: {frame: disc, mass: m, centre: [0, 0, 0], inertia: [m*R**2/4, m*R**2/4, m*R**2/2]}  # (2.259)
-constraints:
-  contact: {holonomic: z + R*sin(phi)}                                                            # (2.265)
-  roll_x: {nonholonomic: x_dot - R*(psi_dot*cos(psi)*cos(phi) - phi_dot*sin(psi)*sin(phi) + theta_dot*cos(psi))}  # (2.266)
-  roll_y: {nonholonomic: y_dot - R*(psi_dot*sin(psi)*cos(phi) + phi_dot*cos(psi)*sin(phi) + theta_dot*sin(psi))}  # (2.267)
+wheels:                     # a thin disc on the ground z = 0 (down is +z, along gravity): eomgen
+  disc: {frame: disc, axle: z, radius: R}   # forms (2.265)-(2.267) from the geometry
 baumgarte: {alpha: kb, beta: kb}   # a parameter: the emitted code is tuned through p[], not re-derived
-outputs:                    # the contact force (2.290)-(2.292); the seed's multipliers have the
-  F_x: -lambda_roll_x       # opposite sign of eomgen's k = -A' lambda for constraints written as here
-  F_y: -lambda_roll_y
-  F_z: -lambda_contact
 checks:
   let:
     psi0: sqrt(-4*g*cos(phi0)/(sin(phi0)*(6*rC + 5*R*cos(phi0))))       # (2.280)
@@ -47,10 +43,10 @@ checks:
         psi_dot: {value: 3.671, tol: 5e-4}          # Table 2.1, to the printed digits
         theta_dot: {value: 73.422, tol: 5e-4}
         phi: {value: phi0, tol: 1e-8}               # the steady motion stays steady
-        position_contact: {value: 0, tol: 1e-9}     # holonomic drift of the multiplier form
-        F_x: {value: m*x_ddot, tol: 1e-9}           # (2.290)
-        F_y: {value: m*y_ddot, tol: 1e-9}           # (2.291)
-        F_z: {value: m*z_ddot - m*g, tol: 1e-9}     # (2.292)
+        position_disc_contact: {value: 0, tol: 1e-9}     # holonomic drift of the multiplier form
+        disc_force_x: {value: m*x_ddot, tol: 1e-9}           # (2.290)
+        disc_force_y: {value: m*y_ddot, tol: 1e-9}           # (2.291)
+        disc_force_z: {value: m*z_ddot - m*g, tol: 1e-9}     # (2.292)
       conserved: {energy: 1e-9}
     - name: Table 2.1 case 3 (whirling, r_G = 0)
       t_end: 1
@@ -85,8 +81,8 @@ checks:
         y_dot: 3*R*sin(phi0)
         z_dot: -3*R*cos(phi0)
       bounded:                                      # f = z + R sin(phi) integrates the velocity error
-        abs(position_contact): 1e-10                # measured 5.6e-12 at rtol 1e-10
-        abs(residual_roll_x): 1e-10
+        abs(position_disc_contact): 1e-10                # measured 5.6e-12 at rtol 1e-10
+        abs(residual_disc_roll_x): 1e-10
       conserved: {energy: 1e-9}
     - name: kicked wobble, Baumgarte kb = 20
       t_end: 5
@@ -94,6 +90,6 @@ checks:
       parameters: {kb: 20}
       initial: *kicked
       bounded:                                      # the gains pull f back: measured 5.8e-14
-        abs(position_contact): 1e-12
-        abs(residual_roll_x): 1e-10
+        abs(position_disc_contact): 1e-12
+        abs(residual_disc_roll_x): 1e-10
       conserved: {energy: 1e-9}

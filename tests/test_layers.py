@@ -16,8 +16,14 @@ LAYERS = [
     ("eomgen.spec",),
     ("eomgen.emitted_names", "eomgen.declarations"),  # a spec's declared and emitted names
     # engine: SymPy <-> SymEngine
-    ("eomgen.kinematics", "eomgen.frame_vectors", "eomgen.inertia", "eomgen.derive.engine"),
-    ("eomgen.bodies", "eomgen.frames", "eomgen.constraints", "eomgen.model"),
+    (
+        "eomgen.kinematics",
+        "eomgen.frame_vectors",
+        "eomgen.inertia",
+        "eomgen.derive.engine",
+        "eomgen.derive.trig",  # exact sin² + cos² = 1, also for the wheels' contact rows
+    ),
+    ("eomgen.bodies", "eomgen.frames", "eomgen.constraints", "eomgen.wheels", "eomgen.model"),
     ("eomgen.equations",),
     ("eomgen.derive",),
     ("eomgen.emit",),

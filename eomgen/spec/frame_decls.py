@@ -10,7 +10,7 @@ from eomgen.errors import Location, SpecError
 from eomgen.names import short
 from eomgen.spec.places import declared_name, place, read_vector, reference, rotation_axes
 from eomgen.spec.readers import as_mapping, as_scalar, check_keys, source
-from eomgen.spec.schema import FrameDecl, PointDecl, RotationDecl, Source
+from eomgen.spec.schema import FrameDecl, PointDecl, RotationDecl, Source, WheelDecl
 from eomgen.spec.yamlnodes import Node, Scalar, Sequence
 
 JOINT_KINDS = ("revolute", "prismatic", "spherical", "free")
@@ -45,6 +45,60 @@ def read_points(node: Node | None) -> tuple[PointDecl, ...]:
                 family,
                 reference(pm.get("frame"), f"{where}.frame"),
                 read_vector(pm.get("offset"), f"{where}.offset"),
+                key_node.location,
+            )
+        )
+    return tuple(result)
+
+
+def read_wheels(node: Node | None) -> tuple[WheelDecl, ...]:
+    """Wheels rolling on the ground: `name: {frame: F, axle: y, radius: R}` (and `down`)."""
+    if node is None:
+        return ()
+    result = []
+    for key_node, value in _entries(node, "wheels"):
+        name, family = declared_name(key_node)
+        if family is not None:
+            raise SpecError(
+                key_node.text_location,
+                f"wheel '{key_node.text.strip()}' cannot be a family",
+                "declare each wheel by its own name",
+            )
+        where = f"wheels.{name}"
+        wm = as_mapping(value, f"'{where}'")
+        allowed = {"frame": True, "axle": True, "radius": True, "down": False}
+        check_keys(wm, allowed, f"wheel '{name}'")
+        axle_node = wm.get("axle")
+        if isinstance(axle_node, Sequence):
+            raise SpecError(
+                axle_node.location,
+                f"the axle of wheel '{name}' is not a unit axis of its frame",
+                "give x, y or z: turn the wheel's frame so that one of its axes is the axle",
+            )
+        axle = as_scalar(axle_node, f"{where}.axle")
+        if axle.text.strip() not in ("x", "y", "z"):
+            raise SpecError(
+                axle.text_location,
+                f"the axle of wheel '{name}' is not a unit axis of its frame: '{short(axle.text)}'",
+                "give x, y or z: turn the wheel's frame so that one of its axes is the axle",
+            )
+        down = None
+        if wm.get("down") is not None:
+            side = as_scalar(wm.get("down"), f"{where}.down")
+            down = {"z": "+z", "+z": "+z", "-z": "-z"}.get(side.text.strip())
+            if down is None:
+                raise SpecError(
+                    side.text_location,
+                    f"'down' of wheel '{name}' must be z or -z, got '{short(side.text)}'",
+                    "the ground is the plane z = 0; down is its normal into the ground",
+                )
+        result.append(
+            WheelDecl(
+                name,
+                reference(wm.get("frame"), f"{where}.frame"),
+                axle.text.strip(),
+                source(wm.get("radius"), f"{where}.radius"),
+                down,
                 key_node.location,
             )
         )

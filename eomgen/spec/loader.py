@@ -13,7 +13,7 @@ from pathlib import Path
 from eomgen.errors import Location, SpecError
 from eomgen.spec.body_decls import read_bodies, read_vector
 from eomgen.spec.checks import read_checks
-from eomgen.spec.frame_decls import read_frames, read_points
+from eomgen.spec.frame_decls import read_frames, read_points, read_wheels
 from eomgen.spec.limits import MAX_FILE_BYTES
 from eomgen.spec.pynodes import MAPPING, read_mapping
 from eomgen.spec.readers import (
@@ -59,6 +59,7 @@ TOP_KEYS = {
     "frames": False,
     "joints": False,
     "points": False,
+    "wheels": False,
     "forces": False,
     "outputs": False,
     "quasi_velocities": False,
@@ -178,6 +179,7 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         bodies=tuple(read_bodies(top.get("bodies"))),
         frames=read_frames(top.get("frames"), top.get("joints")),
         points=read_points(top.get("points")),
+        wheels=read_wheels(top.get("wheels")),
         gravity=read_vector(top.get("gravity"), "gravity")
         if top.get("gravity") is not None
         else (),
@@ -215,6 +217,7 @@ def _energy_keys(top: Mapping) -> None:
             "frames",
             "joints",
             "points",
+            "wheels",
             "forces",
             "constraints",
             "quasi_velocities",
@@ -255,7 +258,7 @@ def _energy_keys(top: Mapping) -> None:
             "'potential' needs a 'kinetic' beside it",
             "L = T - V: give T as 'kinetic', or write L whole as 'lagrangian'",
         )
-    for key in ("frames", "joints", "points"):
+    for key in ("frames", "joints", "points", "wheels"):
         if key in top.entries and not has_bodies:
             raise SpecError(
                 top.key_location(key),

@@ -198,6 +198,20 @@ class PointDecl:
 
 
 @dataclass(frozen=True)
+class WheelDecl:
+    """A thin disc of `radius` rolling without slipping on the ground plane z = 0: its centre
+    is the origin of `frame` and its axle is that frame's `axle` axis (x, y or z). `down` is
+    the ground's normal into the ground, +z or -z (None: the direction of gravity)."""
+
+    name: str
+    frame: Source
+    axle: str
+    radius: Source
+    down: str | None
+    location: Location
+
+
+@dataclass(frozen=True)
 class BodyDecl:
     """A rigid body of T = ½ m v_G·v_G + ½ ωᵀ J_G ω (2.29); a particle without inertia.
 
@@ -250,6 +264,7 @@ class Spec:
     bodies: tuple[BodyDecl, ...] = ()
     frames: tuple[FrameDecl, ...] = ()  # from `frames` and `joints`, in file order
     points: tuple[PointDecl, ...] = ()
+    wheels: tuple[WheelDecl, ...] = ()  # rolling contacts on the ground plane
     gravity: tuple[Source, ...] = ()  # g in the inertial axes, for V = −Σ m r_G·g (2.36)
     bodies_location: Location | None = None
     analysis: AnalysisDecl = field(default_factory=AnalysisDecl)
