@@ -16,7 +16,10 @@ and the material point of the wheel at P does not slide (nonholonomic, as (2.266
     v_P = v_C + ω × (P − C),        (v_P)_x = 0,  (v_P)_y = 0.
 
 Its normal component is ḣ (the rim point lowest along n moves as the lowest point does), so h
-and the two rows are independent and together stop P. Each constraint's multiplier is a
+and the two rows are independent and together stop P. v_P is formed in the axes of the
+wheel's heading (its first turn, if that is a yaw about z) with the direction cosines between
+frames (eomgen.frame_vectors), then turned by the yaw into the inertial axes: the rows stay
+short where a product of every rotation of the tree would not. Each constraint's multiplier is a
 component of the ground's force f on the wheel: its virtual power f·v_P is −λ·(A q̇) with the
 rows A = ∂v_P/∂q̇, so f_x = −λ_x, f_y = −λ_y and f·n = −λ_h.
 
@@ -40,7 +43,7 @@ from eomgen.constraints import DerivedConstraint
 from eomgen.derive.engine import pythagoras, to_engine, to_sympy
 from eomgen.derive.trig import reduce_in, trig_reduce
 from eomgen.errors import SpecError
-from eomgen.frame_vectors import VectorSum, product
+from eomgen.frame_vectors import Chain, cosines, product
 from eomgen.frames import FrameMotion, Tree
 from eomgen.kinematics import AXES, rotation
 from eomgen.spec.expressions import Scope
@@ -83,14 +86,6 @@ def _down(wheel: WheelDecl, gravity: Sequence[Source], scope: Scope, kin: Kinema
     return 1 if g_z > 0 else -1
 
 
-def inertial(u: VectorSum, motions: dict[str, FrameMotion]) -> sympy.Matrix:
-    """Σ_f R_f u_f: a vector kept as parts in several frames' axes, in the inertial axes."""
-    total = sympy.zeros(3, 1)
-    for frame, part in u.items():
-        total += product(motions[frame].chain) * part
-    return total
-
-
 def _contact(
     wheel: WheelDecl, tree: Tree, down: int, scope: Scope, kin: Kinematics
 ) -> WheelContact:
@@ -102,21 +97,28 @@ def _contact(
             f"the radius of wheel '{wheel.name}' is not positive with the default parameters",
             "give the wheel a positive radius",
         )
-    hub_rotation, hub_omega = _hub(host, wheel.axle)
+    hub, hub_omega = _hub(host, wheel.axle)
+    heading = hub[:1] if hub and hub[0].matrix is None and hub[0].axis == "z" else ()
+    to_heading = cosines(heading, hub)  # hub axes → heading axes, free of the yaw
     k = "xyz".index(wheel.axle)
-    normal = hub_rotation[2, :].T * down  # n in the hub's axes, where the axle is e_k
+    normal = to_heading.T * sympy.Matrix([0, 0, down])  # n in the hub's axes; the axle is e_k
     axle = sympy.Matrix(AXES[wheel.axle])
     root = _root(sum((normal[j] ** 2 for j in range(3) if j != k), sympy.Integer(0)), kin)
     offset = (normal - normal[k] * axle) * radius / root  # P − C in the hub's axes
-    slip = inertial(host.velocity, tree.motions) + hub_rotation * hub_omega.cross(offset)
+    chains = {frame: motion.chain for frame, motion in tree.motions.items()}
+    centre = sum(
+        (cosines(heading, chains[f]) * part for f, part in host.velocity.items()),
+        sympy.zeros(3, 1),
+    )
+    slip = centre + to_heading * hub_omega.cross(offset)  # v_P in the heading's axes
+    slip = product(heading) * slip.applyfunc(lambda e: _shorter(e, kin.speeds))
     height = down * host.origin[2] + radius * root
     name = wheel.name
     derived = []
     outputs: dict[str, sympy.Expr] = {}
     for axis, component in (("x", 0), ("y", 1)):
-        row = reduce_in(slip[component], kin.speeds)
         derived.append(
-            DerivedConstraint(f"{name}_roll_{axis}", "nonholonomic", row, wheel.location)
+            DerivedConstraint(f"{name}_roll_{axis}", "nonholonomic", slip[component], wheel.location)
         )
         outputs[f"{name}_force_{axis}"] = -sympy.Symbol(f"lambda_{name}_roll_{axis}")
     if not _vanishes(height, radius, kin):
@@ -125,17 +127,26 @@ def _contact(
     return WheelContact(tuple(derived), outputs)
 
 
-def _hub(host: FrameMotion, axle: str) -> tuple[sympy.Matrix, sympy.Matrix]:
-    """The rotation (hub axes → inertial) and ω (hub axes) of the wheel without its spin: a
-    last turn R_k(a) of the wheel's frame about its axle leaves the axle, the contact point
-    and the rim's velocity there unchanged, so they are formed in the axes before it, free
-    of the spin angle: R_hub = R_F R_k(a)ᵀ and ω in the hub's axes is R_k(a) ω_F, reduced
-    with sin² + cos² = 1 (for a spin about the parent, ω_P + e_k ȧ)."""
+def _hub(host: FrameMotion, axle: str) -> tuple[Chain, sympy.Matrix]:
+    """The chain of turns (hub axes → inertial) and ω (hub axes) of the wheel without its
+    spin: a last turn R_k(a) of the wheel's frame about its axle leaves the axle, the
+    contact point and the rim's velocity there unchanged, so they are formed in the axes
+    before it, free of the spin angle: R_hub = R_F R_k(a)ᵀ and ω in the hub's axes is
+    R_k(a) ω_F, reduced with sin² + cos² = 1 over the single angles (for a spin about the
+    parent, ω_P + e_k ȧ)."""
     last = host.chain[-1] if host.chain else None
     if last is None or last.matrix is not None or last.axis != axle:
-        return host.rotation, host.omega
-    omega = (rotation(axle, last.angle) * host.omega).applyfunc(trig_reduce)
-    return product(host.chain[:-1]), omega
+        return host.chain, host.omega
+    turned = rotation(axle, last.angle) * host.omega  # a merged angle such as θ + θ_R is
+    omega = turned.applyfunc(lambda e: trig_reduce(sympy.expand_trig(e)))  # split to cancel
+    return host.chain[:-1], omega
+
+
+def _shorter(expr: sympy.Expr, speeds: Sequence[sympy.Symbol]) -> sympy.Expr:
+    """expr with sin² + cos² = 1 applied to each speed's coefficient, if that shortens it (a
+    disc's rows become the seed's (2.266)–(2.267); with a root in them it can lengthen)."""
+    reduced = reduce_in(expr, speeds)
+    return reduced if sympy.count_ops(reduced) <= sympy.count_ops(expr) else expr
 
 
 def _root(square: sympy.Expr, kin: Kinematics) -> sympy.Expr:

@@ -4,7 +4,7 @@
     [ A   0  ] [ λ  ] = [ −(Ȧ q̇ + ḃ) − 2α (A q̇ + b) − β² f ]
 
 The second row is the constraint A q̇ + b = 0 differentiated once more in time
-(for a holonomic f, A q̇ + b = ḟ); α, β are the optional Baumgarte gains, which
+(for a holonomic f, A q̇ + b = ḟ), grouped by its monomials in the speeds; α, β are the optional Baumgarte gains, which
 pull a drifting constraint back to zero. λ, the generalized reactions
 k = −Aᵀλ (2.46) and the constraint residuals are outputs.
 """
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import sympy
 
+from eomgen.derive.engine import collect_monomials, to_engine, to_sympy
 from eomgen.derive.lagrange import (
     LagrangeTerms,
     common_fields,
@@ -38,6 +39,7 @@ def multipliers(model: Model, terms: LagrangeTerms | None = None) -> Equations:
     coords = model.coordinates
     n = len(coords)
     speeds = [c.speed for c in coords]
+    speed_set = {to_engine(s) for s in speeds}
     terms = terms or lagrange_terms(model)
     mass = dict(terms.mass)
     forcing = list(terms.forcing)
@@ -59,7 +61,7 @@ def multipliers(model: Model, terms: LagrangeTerms | None = None) -> Equations:
             rhs -= 2 * alpha * g
             if con.position is not None:
                 rhs -= beta**2 * con.position.xreplace(explicit)
-        forcing.append(sympy.expand(rhs))
+        forcing.append(to_sympy(collect_monomials(to_engine(rhs), speed_set)))
         residuals[f"residual_{con.name}"] = g
         if con.position is not None:
             residuals[f"position_{con.name}"] = con.position.xreplace(explicit)
