@@ -10,9 +10,12 @@ M q̈ − F = −Aᵀλ onto the null space B of A (Aᵀλ has no component ther
 with no multipliers and no drift of the velocity constraints. The reactions are
 recovered from the dependent rows: λ = −A_d⁻ᵀ (M q̈ − F)_d.
 
-Where det A_d varies with q or t (a closed loop), A_d⁻¹ = adj(A_d)·w with a symbol w for
-1/det A_d (eomgen.derive.inverse): B and β stay polynomial in w, ∂w/∂x = −w² ∂det/∂x, and
-det A_d is put back at the end.
+A_d⁻¹ is formed from the block lower triangular form P A_d Q of its pattern
+(eomgen.derive.inverse): only the diagonal blocks A_kk are inverted, the rest by forward
+substitution. Where det A_kk varies with q or t (a closed loop, a rolling contact),
+A_kk⁻¹ = adj(A_kk)·w_k with a symbol w_k for 1/det A_kk: B and β stay polynomial in the w's
+(a later block's w_k multiplies an earlier one's), ∂w_k/∂x = −w_k² ∂det A_kk/∂x since no
+det A_kk contains a w, and each det A_kk is put back at the end.
 
 Dependent speeds, unless the file names the independent ones, are chosen by a
 stated rule: the earliest set (in declaration order) of m speeds whose
@@ -156,8 +159,8 @@ def embedded_rates(
     reciprocals: Mapping[sympy.Symbol, sympy.Expr] | None = None,
 ) -> tuple[sympy.Matrix, sympy.Matrix]:
     """B and β of q̈ = B ṡ + β for q̇ = q̇(q, s, t): B = ∂q̇/∂s and β = ∂q̇/∂t + (∂q̇/∂q) q̇.
-    A symbol w of `reciprocals` {w: D} in q̇ stands for 1/D(q, t) and is differentiated
-    by the chain rule, ∂w/∂x = −w² ∂D/∂x."""
+    Each symbol w of `reciprocals` {w: D} in q̇ stands for 1/D(q, t), with D free of every
+    w, and is differentiated by the chain rule: d/dx = ∂/∂x + Σ_w (∂/∂w)(−w² ∂D/∂x)."""
     qdot_m = sympy.Matrix(qdot)
     through = dict(reciprocals or {})
 
