@@ -15,6 +15,8 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import sympy
@@ -24,6 +26,7 @@ q1, q2, q3, q4 = sympy.symbols("q1:5")
 a, b, c, d, e = sympy.symbols("a b c d e", positive=True)
 ANGLES = (q1, q2, q3, q4)
 PARAMETERS = (a, b, c, d, e)
+Json = dict[str, Any]
 ROWS, COLS = [3, 0, 4, 1, 2], [2, 4, 0, 3, 1]  # the scrambling: A[ROWS[i], COLS[j]] = L[i, j]
 
 
@@ -86,32 +89,78 @@ def _adjugate(queue: multiprocessing.Queue) -> None:
     queue.put(time.perf_counter() - start)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--adjugate-limit", type=float, default=600.0)
-    args = parser.parse_args()
+def measure(limit: float) -> Json:
+    """The block-triangular inverse's time, its A⁻¹A − I, and the whole-matrix baseline's
+    times (bare adjugate, then with det and reduction; None where `limit` s ran out)."""
     from eomgen.derive.inverse import inverse_over_determinants
 
     matrix = bicycle_like()
     start = time.perf_counter()
     inv, reciprocals = inverse_over_determinants(matrix, set(ANGLES))
     elapsed = time.perf_counter() - start
-    print(
-        f"block-triangular inverse: {elapsed:.3f} s, {len(reciprocals)} reciprocal symbols, "
-        f"max |A^-1 A - I| = {identity_error(inv, reciprocals, matrix):.2e}"
-    )
     queue: multiprocessing.Queue = multiprocessing.Queue()
     child = multiprocessing.Process(target=_adjugate, args=(queue,))
     child.start()
-    child.join(args.adjugate_limit)
-    times = [queue.get() for _ in range(queue.qsize())] if not child.is_alive() else []
+    child.join(limit)
     if child.is_alive():
         child.terminate()
         child.join()
-    names = ["sympy adjugate of the whole matrix", "with det A and every entry reduced"]
-    for k, name in enumerate(names):
-        done = f"{times[k]:.3f} s" if k < len(times) else "not done"
-        print(f"{name}: {done} (limit {args.adjugate_limit:.0f} s)")
+    times: list[float | None] = []
+    while not queue.empty() and len(times) < 2:
+        times.append(queue.get())
+    times += [None] * (2 - len(times))
+    return {
+        "blocks_s": elapsed,
+        "reciprocals": len(reciprocals),
+        "identity_error": identity_error(inv, reciprocals, matrix),
+        "adjugate_s": times[0],
+        "adjugate_reduced_s": times[1],
+        "limit_s": limit,
+    }
+
+
+def section(quick: bool, log: Callable[[str], None] = print) -> Json:
+    """Section K, or what went wrong (recorded, and the bench goes on)."""
+    try:
+        rec = measure(120.0 if quick else 600.0)
+        log(
+            f"  blocks {rec['blocks_s']:.2f} s; whole adjugate {_seconds(rec['adjugate_s'])}, "
+            f"with det and reduction {_seconds(rec['adjugate_reduced_s'])}"
+        )
+        return {"ok": True, **rec}
+    except Exception as exc:
+        log(f"  FAILED {type(exc).__name__}: {exc}")
+        return {"ok": False, "error": f"{type(exc).__name__}: {exc}"}
+
+
+def _seconds(value: float | None) -> str:
+    return "not done" if value is None else f"{value:.2f} s"
+
+
+def markdown(rec: Json | None) -> str:
+    """Section K of RESULTS.md."""
+    if not rec:
+        return ""
+    head = "## K. A 5 × 5 bicycle-like A_d: block-triangular inverse against a whole adjugate\n\n"
+    if not rec.get("ok"):
+        return head + f"FAILED: {rec.get('error')}\n"
+    limit = f"(stopped after {rec['limit_s']:.0f} s)"
+    return head + (
+        "| inverse | time |\n|---|---:|\n"
+        f"| diagonal blocks 1, 2, 2 and forward substitution ({rec['reciprocals']} w's) "
+        f"| {rec['blocks_s']:.2f} s |\n"
+        f"| sympy adjugate of the whole matrix | {_seconds(rec['adjugate_s'])} |\n"
+        f"| ... with det A and every entry reduced, as before {limit} "
+        f"| {_seconds(rec['adjugate_reduced_s'])} |\n"
+        f"\nmax |A⁻¹A − I| at three random points: {rec['identity_error']:.1e}.\n"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--adjugate-limit", type=float, default=600.0)
+    args = parser.parse_args()
+    print(markdown({"ok": True, **measure(args.adjugate_limit)}))
 
 
 if __name__ == "__main__":

@@ -64,6 +64,7 @@ from benchmarks import (  # noqa: E402
     disc,
     ensembles,
     hamilton,
+    inverse,
     joints,
     linear,
     peers,
@@ -743,6 +744,7 @@ SECTIONS: tuple[str, ...] = (
     "ensembles",
     "scaling",
     "joints",
+    "inverse",
 )
 PARTIAL_OUTPUT = "build/bench/RESULTS.md"
 
@@ -793,6 +795,7 @@ def run(
         "ensembles": None,
         "scaling": None,
         "joints": {},
+        "inverse": None,
     }
     try:
         import eomgen
@@ -922,6 +925,9 @@ def run(
                 joints.QUICK_NS if quick else joints.NS,
                 log,
             )
+        if "inverse" in sections:  # section K: benchmarks/inverse.py
+            log("K. a 5 x 5 bicycle-like A_d: block-triangular inverse against a whole adjugate")
+            doc["inverse"] = inverse.section(quick, log)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     doc["meta"]["loadavg_end"] = os.getloadavg()
@@ -1595,6 +1601,7 @@ def report(doc: Json) -> str:
     out.append(scaling.markdown(doc.get("scaling")))
     if doc.get("joints"):
         out.append(joints_report(doc["joints"]))
+    out.append(inverse.markdown(doc.get("inverse")))
     if doc["targets"]:
         out.append("## Targets\n")
         out.append(
