@@ -154,4 +154,3 @@ def test_the_base_axis_momentum_is_an_output(equations: Equations) -> None:
     assert "base_momentum" in equations.outputs
     q1 = equations.coordinates[0]
     assert q1 not in equations.outputs["base_momentum"].free_symbols
-
