@@ -66,6 +66,7 @@ from benchmarks import (  # noqa: E402
     hamilton,
     joints,
     linear,
+    multibody,
     peers,
     scaling,
 )
@@ -743,6 +744,7 @@ SECTIONS: tuple[str, ...] = (
     "ensembles",
     "scaling",
     "joints",
+    "multibody",
 )
 PARTIAL_OUTPUT = "build/bench/RESULTS.md"
 
@@ -793,6 +795,7 @@ def run(
         "ensembles": None,
         "scaling": None,
         "joints": {},
+        "multibody": {},
     }
     try:
         import eomgen
@@ -922,6 +925,9 @@ def run(
                 joints.QUICK_NS if quick else joints.NS,
                 log,
             )
+        if "multibody" in sections:  # section K: benchmarks/multibody.py
+            log("K. the six-joint arm and the four-bar: eomgen derive + emit against KanesMethod")
+            doc["multibody"] = multibody.section(derive_and_emit, work / "multibody", log)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     doc["meta"]["loadavg_end"] = os.getloadavg()
@@ -1121,7 +1127,12 @@ def problems(doc: Json) -> list[str]:
 
     ran = doc["meta"]["sections"]
     for n, rec in doc["pendulum"].items():
-        errors = ("numpy_max_err", "numpy_batch_max_err", "compiled_max_err", "compiled_batch_max_err")
+        errors = (
+            "numpy_max_err",
+            "numpy_batch_max_err",
+            "compiled_max_err",
+            "compiled_batch_max_err",
+        )
         check(f"A pendulum N={n}", rec, errors)
         if rec.get("ok"):
             check(f"A pendulum N={n} C", rec.get("c"), ("max_abs_err",))
@@ -1161,6 +1172,8 @@ def problems(doc: Json) -> list[str]:
                 out.append(f"F hamilton N={n}: {key} = {row[key]} > {HAMILTON_TOL}")
     for n, row in (doc.get("joints") or {}).items():
         check(f"J joints N={n}", row, ("joints_max_err",))
+    for key, row in (doc.get("multibody") or {}).items():
+        check(f"K {key}", row, ("max_err",) if row.get("max_err") is not None else ())
     return out
 
 
@@ -1344,6 +1357,24 @@ def joints_report(rows: Json) -> str:
         "NumPy rhs, mapped to absolute angles θ_i = a_1 + ... + a_i, against the independent "
         "closed form at 4 seeded states.\n\n"
         + _table(joints.HEAD, joints.report_rows(rows, _num))
+        + "\n"
+    )
+
+
+def multibody_report(rows: Json) -> str:
+    """Section K: the six-joint arm and the four-bar against KanesMethod's derivation."""
+    return (
+        "## K. Multibody: the six-joint arm and the four-bar, eomgen against KanesMethod\n\n"
+        "`systems/serial_arm_6dof.yaml` (the PUMA 560 on a tree of frames, default form) and "
+        "`systems/four_bar_linkage.yaml` (multiplier and minimal forms): eomgen's load + derive "
+        "and emit (`generated_files`, C and NumPy with their Jacobians), one run each, against "
+        "KanesMethod deriving the same model with the same symbolic parameters "
+        "(`kanes_equations` and the full M, F; the four-bar with its loop as configuration and "
+        "velocity constraints), SymPy's cache cleared before each. *max err* is the arm's "
+        "emitted M and F against Kane's at 4 seeded states (relative to the largest entry), "
+        "and the minimal form's crank acceleration against Kane's at 4 states on the loop. "
+        f"Target: derive + emit under {multibody.TARGET_S:g} s for each.\n\n"
+        + _table(multibody.HEAD, multibody.report_rows(rows, _num), left=(0, 1))
         + "\n"
     )
 
@@ -1595,6 +1626,8 @@ def report(doc: Json) -> str:
     out.append(scaling.markdown(doc.get("scaling")))
     if doc.get("joints"):
         out.append(joints_report(doc["joints"]))
+    if doc.get("multibody"):
+        out.append(multibody_report(doc["multibody"]))
     if doc["targets"]:
         out.append("## Targets\n")
         out.append(
