@@ -46,9 +46,9 @@ parameters:
   r2x: {value: -0.3638, units: m, description: "link 2 mass centre in frame 2: AKB's 0.068 m less a2"}
   r2y: {value: 0.006, units: m, description: "link 2 mass centre in frame 2 (AKB 1986)"}
   r2z: {value: 0.2275, units: m, description: "link 2 mass centre in frame 2: AKB's -0.016 m plus their 0.2435 m offset of frame 2"}
-  r3x: {value: -0.0203, units: m, description: "link 3 mass centre in frame 3: AKB's 0 less a3"}
-  r3y: {value: -0.014, units: m, description: "link 3 mass centre in frame 3: AKB's 0.014 m along their z3"}
-  r3z: {value: 0.070, units: m, description: "link 3 mass centre in frame 3: AKB's -0.070 m along their y3"}
+  r3x: {value: -0.0203, units: m, description: "link 3 mass centre in frame 3: minus (AKB's 0 along their x3 plus a3)"}
+  r3y: {value: -0.014, units: m, description: "link 3 mass centre in frame 3: minus AKB's 0.014 m along their z3"}
+  r3z: {value: 0.070, units: m, description: "link 3 mass centre in frame 3: minus AKB's -0.070 m along their y3"}
   r4y: {value: -0.019, units: m, description: "link 4 mass centre in frame 4, along joint 4's axis: AKB's -0.019 m along their z4"}
   r6z: {value: 0.032, units: m, description: "link 6 mass centre in frame 6, along joint 6's axis (AKB 1986)"}
   I1: {value: 0.35, units: kg m^2, description: "link 1 inertia about joint 1's axis (AKB 1986)"}

@@ -39,6 +39,10 @@ SMALL = {  # the big golden headers, and the (system, form) they are emitted aga
     "transmission_line": ("transmission_line", None),
     "transmission_line_hamilton": ("transmission_line", "hamilton"),
 }
+# big golden headers of systems without a size to shrink: the PUMA 560's 700 kB header takes
+# 50 s of CPU to compile under ASan; the functions it emits (unconstrained, input channels,
+# bodies on frames) are those of cart_pole and n_link_pendulum_joints, compiled here
+UNSHRUNK = {"serial_arm_6dof", "serial_arm_6dof_hamilton"}
 LINEAR = ["spring_pendulum", "transmission_line"]  # emitted with --form linear (n = 3)
 CONSTANT_M = {"well_potential", "well_potential_hamilton"}  # M = 1: never singular
 # the functions whose status is compared with NumPy's
@@ -193,7 +197,7 @@ def _headers(folder: Path) -> list[Header]:
             headers.append(
                 Header(path, _import(path.with_suffix(".py"), path.stem + "_asan"), False)
             )
-        else:
+        elif path.stem not in UNSHRUNK:
             assert path.stem in SMALL, f"{path}: add it to SMALL (too big to compile under ASan)"
     emitted: dict[Path, str] = {}
     for system, form in SMALL.values():
