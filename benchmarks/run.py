@@ -67,6 +67,7 @@ from benchmarks import (  # noqa: E402
     inverse,
     joints,
     linear,
+    multibody,
     peers,
     scaling,
 )
@@ -745,6 +746,7 @@ SECTIONS: tuple[str, ...] = (
     "scaling",
     "joints",
     "inverse",
+    "multibody",
 )
 PARTIAL_OUTPUT = "build/bench/RESULTS.md"
 
@@ -796,6 +798,7 @@ def run(
         "scaling": None,
         "joints": {},
         "inverse": None,
+        "multibody": {},
     }
     try:
         import eomgen
@@ -928,6 +931,9 @@ def run(
         if "inverse" in sections:  # section K: benchmarks/inverse.py
             log("K. a 5 x 5 bicycle-like A_d: block-triangular inverse against a whole adjugate")
             doc["inverse"] = inverse.section(quick, log)
+        if "multibody" in sections:  # section L: benchmarks/multibody.py
+            log("L. the six-joint arm and the four-bar: eomgen derive + emit against KanesMethod")
+            doc["multibody"] = multibody.section(derive_and_emit, work / "multibody", log)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     doc["meta"]["loadavg_end"] = os.getloadavg()
@@ -1127,7 +1133,12 @@ def problems(doc: Json) -> list[str]:
 
     ran = doc["meta"]["sections"]
     for n, rec in doc["pendulum"].items():
-        errors = ("numpy_max_err", "numpy_batch_max_err", "compiled_max_err", "compiled_batch_max_err")
+        errors = (
+            "numpy_max_err",
+            "numpy_batch_max_err",
+            "compiled_max_err",
+            "compiled_batch_max_err",
+        )
         check(f"A pendulum N={n}", rec, errors)
         if rec.get("ok"):
             check(f"A pendulum N={n} C", rec.get("c"), ("max_abs_err",))
@@ -1167,6 +1178,8 @@ def problems(doc: Json) -> list[str]:
                 out.append(f"F hamilton N={n}: {key} = {row[key]} > {HAMILTON_TOL}")
     for n, row in (doc.get("joints") or {}).items():
         check(f"J joints N={n}", row, ("joints_max_err",))
+    for key, row in (doc.get("multibody") or {}).items():
+        check(f"K {key}", row, ("max_err",) if row.get("max_err") is not None else ())
     return out
 
 
@@ -1350,6 +1363,24 @@ def joints_report(rows: Json) -> str:
         "NumPy rhs, mapped to absolute angles θ_i = a_1 + ... + a_i, against the independent "
         "closed form at 4 seeded states.\n\n"
         + _table(joints.HEAD, joints.report_rows(rows, _num))
+        + "\n"
+    )
+
+
+def multibody_report(rows: Json) -> str:
+    """Section L: the six-joint arm and the four-bar against KanesMethod's derivation."""
+    return (
+        "## L. Multibody: the six-joint arm and the four-bar, eomgen against KanesMethod\n\n"
+        "`systems/serial_arm_6dof.yaml` (the PUMA 560 on a tree of frames, default form) and "
+        "`systems/four_bar_linkage.yaml` (multiplier and minimal forms): eomgen's load + derive "
+        "and emit (`generated_files`, C and NumPy with their Jacobians), one run each, against "
+        "KanesMethod deriving the same model with the same symbolic parameters "
+        "(`kanes_equations` and the full M, F; the four-bar with its loop as configuration and "
+        "velocity constraints), SymPy's cache cleared before each. *max err* is the arm's "
+        "emitted M and F against Kane's at 4 seeded states (relative to the largest entry), "
+        "and the minimal form's crank acceleration against Kane's at 4 states on the loop. "
+        f"Target: derive + emit under {multibody.TARGET_S:g} s for each.\n\n"
+        + _table(multibody.HEAD, multibody.report_rows(rows, _num), left=(0, 1))
         + "\n"
     )
 
@@ -1602,6 +1633,8 @@ def report(doc: Json) -> str:
     if doc.get("joints"):
         out.append(joints_report(doc["joints"]))
     out.append(inverse.markdown(doc.get("inverse")))
+    if doc.get("multibody"):
+        out.append(multibody_report(doc["multibody"]))
     if doc["targets"]:
         out.append("## Targets\n")
         out.append(
