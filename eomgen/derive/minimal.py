@@ -76,9 +76,10 @@ def minimal(model: Model) -> Equations:
         accels = [coords[j].accel for j in independent]
     basis, bias = embedded_rates(model, qdot, list(s), reciprocals)
     back = {w: 1 / det for w, det in reciprocals.items()}  # w stood for 1/D: D goes back in
+    seen: dict[sympy.Basic, sympy.Basic] = {}
 
     def put_back(expr: sympy.Expr) -> sympy.Expr:
-        return expr.xreplace(back) if back else expr
+        return shared_xreplace(expr, back, seen) if back else expr
 
     terms = lagrange_terms(model)
     mass = sympy.zeros(n, n)
@@ -134,6 +135,27 @@ def minimal(model: Model) -> Equations:
         initial_state=tuple(c.q for c in coords) + tuple(_speed_values(model, s)),
         substitutions={sym: put_back(expr) for sym, expr in substitutions.items()},
     )
+
+
+def shared_xreplace(
+    expr: sympy.Basic,
+    mapping: Mapping[sympy.Basic, sympy.Basic],
+    seen: dict[sympy.Basic, sympy.Basic],
+) -> sympy.Basic:
+    """expr.xreplace(mapping), each distinct subexpression replaced once (`seen` remembers
+    them): the equations share subtrees (a bicycle's wheel rows in every entry), and
+    xreplace walks every path through them, exponentially many."""
+    if expr in mapping:
+        return mapping[expr]
+    if not expr.args:
+        return expr
+    done = seen.get(expr)
+    if done is None:
+        args = [shared_xreplace(a, mapping, seen) for a in expr.args]
+        changed = any(a is not b for a, b in zip(args, expr.args))
+        done = expr.func(*args) if changed else expr
+        seen[expr] = done
+    return done
 
 
 def shorter_outputs(

@@ -35,6 +35,9 @@ def reduce_in(expr: sympy.Expr, variables: Iterable[sympy.Symbol]) -> sympy.Expr
     powers = expr.atoms(sympy.Pow)
     if any(p.exp.is_Integer and abs(p.exp) > MAX_DEGREE for p in powers):
         return expr  # expanding (x + 1)**1000 into polynomials would take hours: left as is
+    if any(not p.exp.is_Integer and p.base.has(sympy.sin, sympy.cos) for p in powers):
+        return expr  # a root of sines (a wheel's |n × a|) would be a generator of the field
+        # beside them: the cancellations' greatest common divisors then grow without bound
     atoms = expr.atoms(sympy.sin, sympy.cos, sympy.tan)
     angles = sorted({atom.args[0] for atom in atoms}, key=sympy.default_sort_key)
     forward: dict[sympy.Expr, sympy.Expr] = {}
