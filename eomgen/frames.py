@@ -18,7 +18,9 @@ and a body on F has T = ½ m v_G·v_G + ½ ωᵀ J ω (2.29) with ω = ω_F and 
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import sympy
@@ -51,12 +53,26 @@ class FrameMotion:
 
 @dataclass(frozen=True)
 class FrameBody:
-    """A body on a frame: its mass, mass centre (inertial axes) and T (2.29) from the tree."""
+    """A body on a frame: its mass, mass centre (inertial axes) and the parts of its T (2.29):
+    v_G from the tree, ω (None for a particle) in axes that turn with `carrier` (ω in those
+    axes; ω itself unless the spin is taken off) and J in them."""
 
     name: str
     mass: sympy.Expr
     position: sympy.Matrix
-    kinetic_energy: sympy.Expr
+    velocity: VectorSum
+    chains: Mapping[str, Chain] = field(repr=False)
+    omega: sympy.Matrix | None = None
+    carrier: sympy.Matrix | None = None
+    inertia: sympy.Matrix | None = None
+
+    @cached_property
+    def kinetic_energy(self) -> sympy.Expr:
+        """T = ½ m v_G·v_G + ½ ωᵀ J ω, kept as the tree gives it (not expanded)."""
+        energy = self.mass / 2 * square(self.velocity, self.chains)
+        if self.omega is not None and self.inertia is not None:
+            energy += (self.omega.T * self.inertia * self.omega)[0, 0] / 2
+        return energy
 
 
 @dataclass(frozen=True)
@@ -281,8 +297,8 @@ def _spun_off(host: FrameMotion, inertia: sympy.Matrix) -> sympy.Matrix:
 
 
 def bodies_on_frames(decls: list[BodyDecl], tree: Tree, kin: Kinematics) -> list[FrameBody]:
-    """The bodies attached to frames, with T = ½ m v_G·v_G + ½ ωᵀ J ω (2.29) from the tree,
-    kept as the tree gives it (not expanded)."""
+    """The bodies attached to frames, with the parts of T = ½ m v_G·v_G + ½ ωᵀ J ω (2.29)
+    from the tree (T itself is formed when asked for)."""
     chains = {name: motion.chain for name, motion in tree.motions.items()}
     bodies = []
     declared: dict[str, BodyDecl] = {}
@@ -302,10 +318,12 @@ def bodies_on_frames(decls: list[BodyDecl], tree: Tree, kin: Kinematics) -> list
             mass = body_mass(named, scope, kin)
             host = tree.frame(decl.frame, index)
             position, velocity = tree.place(host, decl.centre, index)
-            energy = mass / 2 * square(velocity, chains)
+            omega = carrier = inertia = None
             if decl.inertia is not None:
                 inertia = body_inertia(named, scope, kin)
                 omega = _spun_off(host, inertia)
-                energy += (omega.T * inertia * omega)[0, 0] / 2
-            bodies.append(FrameBody(name, mass, position, energy))
+                carrier = host.omega if omega is host.omega or host.spin is None else host.spin[2]
+            bodies.append(
+                FrameBody(name, mass, position, velocity, chains, omega, carrier, inertia)
+            )
     return bodies

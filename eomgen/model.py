@@ -11,6 +11,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import sympy
 
@@ -30,10 +31,21 @@ from eomgen.declarations import (
 )
 from eomgen.emitted_names import check_emitted_names
 from eomgen.errors import SpecError
-from eomgen.frames import Tree, bodies_on_frames
+from eomgen.frame_vectors import Chain
+from eomgen.frames import FrameBody, Tree, bodies_on_frames
 from eomgen.names import short
 from eomgen.spec.expressions import Budget, Scope, parse_expression, parse_smooth
 from eomgen.spec.schema import Source, Spec
+
+
+@dataclass(frozen=True)
+class FrameBodies:
+    """The bodies on frames, with the chain of turns (eomgen.frame_vectors) and ω (in its own
+    axes) of every frame (the projection route, eomgen.derive.projection, uses them)."""
+
+    bodies: tuple[FrameBody, ...]
+    chains: dict[str, Chain]
+    omegas: dict[str, sympy.Matrix]
 
 
 @dataclass(frozen=True)
@@ -47,7 +59,7 @@ class Model:
     coordinates: tuple[Coordinate, ...]
     channels: tuple[sympy.Symbol, ...]
     explicit_inputs: dict[sympy.Symbol, sympy.Expr]  # u, u_dot, u_ddot -> functions of t
-    lagrangian: sympy.Expr
+    base_lagrangian: sympy.Expr  # L without the T of bodies on frames (all of L without them)
     forces: tuple[sympy.Expr, ...]
     outputs: dict[str, sympy.Expr]
     reactions: dict[str, str]  # output name -> explicit input it drives
@@ -57,6 +69,16 @@ class Model:
     constraints: ConstraintSet
     baumgarte: tuple[sympy.Expr, sympy.Expr] | None = None  # gains alpha, beta (parameters)
     first_order: dict[sympy.Symbol, sympy.Expr] = field(default_factory=dict)  # q -> q̇ = f
+    frame_bodies: FrameBodies | None = None  # the bodies on frames, whose T is not in base
+
+    @cached_property
+    def lagrangian(self) -> sympy.Expr:
+        """L: base_lagrangian plus the kinetic energy of the bodies on frames, formed on first
+        use (the projection route of lagrange_terms does not need it)."""
+        if self.frame_bodies is None:
+            return self.base_lagrangian
+        kinetic = sum((b.kinetic_energy for b in self.frame_bodies.bodies), sympy.Integer(0))
+        return kinetic + self.base_lagrangian
 
     @property
     def constrained(self) -> bool:
@@ -128,7 +150,7 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         tuple(unknown),
         defaults,
     )
-    lagrangian = _lagrangian(spec, full, kin, size_scope)
+    lagrangian, frame_bodies = _lagrangian(spec, full, kin, size_scope)
     forces = _forces(spec, full, coordinates)
     constraint_set = build_constraints(
         spec, full, [c.q for c in coordinates], [c.speed for c in coordinates], defaults, t
@@ -146,7 +168,7 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         coordinates=tuple(coordinates),
         channels=inputs.channels,
         explicit_inputs=inputs.explicit,
-        lagrangian=lagrangian,
+        base_lagrangian=lagrangian,
         forces=forces,
         outputs={},
         reactions=inputs.reactions,
@@ -155,6 +177,7 @@ def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Mod
         scope=replace(full, budget=None),
         constraints=constraint_set,
         baumgarte=_baumgarte(spec, gains, defaults),
+        frame_bodies=frame_bodies,
     )
     outputs = _outputs(spec, model, budget)
     first_order = _first_order(spec, model, replace(model.scope, budget=budget))
@@ -309,21 +332,29 @@ def _differentiable(src: Source, scope: Scope) -> sympy.Expr:
     return parse_smooth(src.text, src.location, scope, hint)
 
 
-def _lagrangian(spec: Spec, scope: Scope, kin: Kinematics, sizes: Scope) -> sympy.Expr:
+def _lagrangian(
+    spec: Spec, scope: Scope, kin: Kinematics, sizes: Scope
+) -> tuple[sympy.Expr, FrameBodies | None]:
     """L as written, or T − V from `kinetic`, `potential` and the bodies' (2.29) and (2.36);
-    bodies on frames keep T as the tree of frames gives it (eomgen.frames)."""
+    bodies on frames are left out of it and come back apart, with the tree's chains of turns
+    and angular velocities (Model.lagrangian adds their T, as the tree gives it)."""
     if spec.lagrangian is not None:
-        return _differentiable(spec.lagrangian, scope)
+        return _differentiable(spec.lagrangian, scope), None
     kinetic = _differentiable(spec.kinetic, scope) if spec.kinetic else sympy.Integer(0)
     potential = _differentiable(spec.potential, scope) if spec.potential else sympy.Integer(0)
-    if spec.bodies:
-        absolute = build_bodies([b for b in spec.bodies if b.frame is None], scope, kin)
-        kinetic += sum((b.kinetic_energy(kin.speeds) for b in absolute), sympy.Integer(0))
-        tree = Tree(spec, scope, sizes, kin)
-        on_frames = bodies_on_frames([b for b in spec.bodies if b.frame], tree, kin)
-        kinetic += sum((b.kinetic_energy for b in on_frames), sympy.Integer(0))
-        potential += gravity_potential([*absolute, *on_frames], spec.gravity, scope, kin)
-    return kinetic - potential
+    if not spec.bodies:
+        return kinetic - potential, None
+    absolute = build_bodies([b for b in spec.bodies if b.frame is None], scope, kin)
+    kinetic += sum((b.kinetic_energy(kin.speeds) for b in absolute), sympy.Integer(0))
+    tree = Tree(spec, scope, sizes, kin)
+    on_frames = bodies_on_frames([b for b in spec.bodies if b.frame], tree, kin)
+    potential += gravity_potential([*absolute, *on_frames], spec.gravity, scope, kin)
+    if not on_frames:
+        return kinetic - potential, None
+    motions = tree.motions.values()
+    chains = {m.name: m.chain for m in motions}
+    bodies = FrameBodies(tuple(on_frames), chains, {m.name: m.omega for m in motions})
+    return kinetic - potential, bodies
 
 
 def _forces(spec: Spec, scope: Scope, coords: list[Coordinate]) -> tuple[sympy.Expr, ...]:

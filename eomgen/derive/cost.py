@@ -30,7 +30,7 @@ def eliminate(
     SymEngine expressions), with temporaries `<prefix>k` that no expression already uses."""
     engine = [e if isinstance(e, symengine.Basic) else to_engine(e) for e in exprs]
     pairs, reduced = symengine.cse(engine)
-    taken = {str(s) for e in engine for s in e.free_symbols}
+    taken = {str(s) for s in set().union(*(e.free_symbols for e in engine))}
     names = (f"{prefix}{k}" for k in range(len(pairs) + len(taken) + 1))
     fresh = (sympy.Symbol(name) for name in names if name not in taken)
     rebuild = Rebuilder({to_sympy(old): next(fresh) for old, _ in pairs})

@@ -22,7 +22,7 @@ UNDEFINED_DERIVATIVES = (sympy.Derivative, sympy.Subs, sympy.re, sympy.im)
 
 
 def to_engine(expr: sympy.Expr) -> EngineExpr:
-    """Convert a SymPy expression tree to SymEngine.
+    """Convert a SymPy expression tree to SymEngine, each distinct subtree once.
 
     SymPy differentiates abs() and sign() of a symbol it does not know to be real into
     re(), im() and unevaluated Derivative terms; SymEngine's converter crashes the process
@@ -30,14 +30,54 @@ def to_engine(expr: sympy.Expr) -> EngineExpr:
     """
     if not isinstance(expr, sympy.Basic):
         raise TypeError(f"expected a SymPy expression, got {type(expr).__name__}")
-    if expr.has(*UNDEFINED_DERIVATIVES):
-        raise ModelError(
-            None,
-            "a non-smooth function (abs or sign) is differentiated in deriving these equations",
-            "abs() and sign() may appear only where eomgen does not differentiate: see "
-            "'Expressions' in docs/spec.md",
-        )
-    return sympy2symengine(expr, True)
+    if len(_CONVERTER.done) > MEMORY:
+        _CONVERTER.done.clear()
+    return _CONVERTER(expr)
+
+
+MEMORY = 500_000  # subtrees the converter remembers between calls before it starts afresh
+
+
+class _Converter:
+    """SymPy → SymEngine with a memory of the subtrees done (kept between calls, as both are
+    immutable): an expression whose subtrees are shared (a product of sums used in many
+    places, the same cosines in many entries of M) costs its number of distinct nodes, where
+    SymEngine's own converter walks the whole tree each time. Sums, products, powers and the
+    functions of FUNCTIONS are rebuilt through SymEngine's constructors (which give what its
+    converter gives); any other node goes to that converter whole."""
+
+    def __init__(self) -> None:
+        self.done: dict[sympy.Basic, EngineExpr] = {}
+
+    def __call__(self, expr: sympy.Basic) -> EngineExpr:
+        found = self.done.get(expr)
+        if found is None:
+            found = self.done[expr] = self._build(expr)
+        return found
+
+    def _build(self, expr: sympy.Basic) -> EngineExpr:
+        if isinstance(expr, UNDEFINED_DERIVATIVES):
+            raise ModelError(
+                None,
+                "a non-smooth function (abs or sign) is differentiated in deriving these equations",
+                "abs() and sign() may appear only where eomgen does not differentiate: see "
+                "'Expressions' in docs/spec.md",
+            )
+        if isinstance(expr, sympy.Add):
+            return symengine.Add(*(self(a) for a in expr.args))
+        if isinstance(expr, sympy.Mul):
+            return symengine.Mul(*(self(a) for a in expr.args))
+        if isinstance(expr, sympy.Pow):
+            return symengine.Pow(self(expr.base), self(expr.exp))
+        engine_function = TO_ENGINE.get(type(expr))
+        if engine_function is not None:
+            return engine_function(*(self(a) for a in expr.args))
+        if expr.args and expr.has(*UNDEFINED_DERIVATIVES):
+            return self._build(next(iter(expr.atoms(*UNDEFINED_DERIVATIVES))))  # refused
+        return sympy2symengine(expr, True)
+
+
+_CONVERTER = _Converter()
 
 
 def to_sympy(expr: EngineExpr) -> sympy.Expr:
@@ -88,10 +128,30 @@ class Rebuilder:
 FUNCTIONS = {
     getattr(symengine, name): getattr(sympy, name)
     for name in (
-        "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
-        "asinh", "acosh", "atanh", "log", "Abs", "sign", "floor", "ceiling",
+        "sin",
+        "cos",
+        "tan",
+        "asin",
+        "acos",
+        "atan",
+        "atan2",
+        "sinh",
+        "cosh",
+        "tanh",
+        "asinh",
+        "acosh",
+        "atanh",
+        "log",
+        "Abs",
+        "sign",
+        "floor",
+        "ceiling",
     )
 }
+
+
+TO_ENGINE = {sympy_function: engine for engine, sympy_function in FUNCTIONS.items()}
+TO_ENGINE[sympy.exp] = symengine.exp
 
 
 def free_symbols(expr: EngineExpr) -> set[Any]:

@@ -12,13 +12,16 @@ E = q̇·∂L/∂q̇ − L (2.87) is always an output.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import symengine
 import sympy
 
 from eomgen.derive.engine import (
     EngineExpr,
+    Rebuilder,
     collect_monomials,
     free_symbols,
     gradient,
@@ -27,6 +30,7 @@ from eomgen.derive.engine import (
     to_sympy,
     zero,
 )
+from eomgen.derive.projection import BodyTerms, body_terms
 from eomgen.derive.regularity import check_mass_matrix
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
@@ -43,22 +47,82 @@ class LagrangeTerms:
     energy: sympy.Expr
 
 
-def lagrange_terms(model: Model) -> LagrangeTerms:
-    """M q̈ = F of (2.40), (2.50), with explicit inputs substituted; M is checked regular."""
+def lagrange_terms(model: Model, projection: bool = True) -> LagrangeTerms:
+    """M q̈ = F of (2.40), (2.50), with explicit inputs substituted; M is checked regular.
+
+    The kinetic energy of bodies on frames (Model.frame_bodies) is not differentiated: its
+    M, F and p come from the Newton–Euler projection (eomgen.derive.projection), and only the
+    rest of L (hand-written terms, bodies in absolute form, the potential) goes through
+    d/dt(∂L/∂q̇) − ∂L/∂q; the two add, M = M_bodies + M_rest, F = F_bodies + F_rest.
+    `projection=False` differentiates the whole L instead (the reference the route is tested
+    against)."""
+    bodies = body_terms(model) if projection else None
+    terms = _differentiated(model, model.lagrangian if bodies is None else model.base_lagrangian)
+    convert: Callable[[EngineExpr], sympy.Expr] = to_sympy
+    if bodies is not None:
+        terms = _plus(terms, bodies, [to_engine(c.speed) for c in model.coordinates])
+        convert = Rebuilder({})  # shared subtrees once, without SymPy's flattening
+    check_mass_matrix(model, terms.mass)
+    mass = {cell: convert(e) for cell, e in terms.mass.items()}
+    f = [
+        (convert(fi) + q).xreplace(model.explicit_inputs)
+        for fi, q in zip(terms.forcing, model.forces)
+    ]
+    return LagrangeTerms(mass, f, [convert(p) for p in terms.momenta], convert(terms.energy))
+
+
+def _plus(terms: _EngineTerms, bodies: BodyTerms, us: list[EngineExpr]) -> _EngineTerms:
+    """The terms of the rest of L plus the bodies' (p_b and E_b = q̇·p_b − T_b). A sum small
+    enough (TIDY_LIMIT operations) is expanded and grouped by its monomials in the speeds,
+    as the differentiated terms are; a larger one is kept as the projection builds it."""
+    speed_set = set(us)
+    mass = dict(terms.mass)
+    for cell, entry in bodies.mass.items():
+        total = mass[cell] + entry if cell in mass else entry
+        mass[cell] = pythagoras(collect_monomials(total, speed_set)) if _small(total) else total
+    forcing = []
+    for f, b in zip(terms.forcing, bodies.forcing):
+        total = f + b
+        forcing.append(collect_monomials(total, speed_set) if _small(total) else total)
+    energy = symengine.Add(terms.energy, *(u * p for u, p in zip(us, bodies.momenta)))
+    return _EngineTerms(
+        {cell: e for cell, e in mass.items() if e != 0},
+        forcing,
+        [p + b for p, b in zip(terms.momenta, bodies.momenta)],
+        energy - bodies.kinetic,
+    )
+
+
+TIDY_LIMIT = 300  # operations (as a tree) of a sum of the projection that is still tidied
+
+
+def _small(expr: EngineExpr) -> bool:
+    return int(symengine.count_ops(expr)) <= TIDY_LIMIT
+
+
+@dataclass(frozen=True)
+class _EngineTerms:
+    mass: dict[tuple[int, int], EngineExpr]  # tidied: expanded, grouped, sin² reduced
+    forcing: list[EngineExpr]  # without Q
+    momenta: list[EngineExpr]
+    energy: EngineExpr
+
+
+def _differentiated(model: Model, lagrangian_in: sympy.Expr) -> _EngineTerms:
+    """M, F − Q, p and E of d/dt(∂L/∂q̇) − ∂L/∂q for one Lagrangian, in SymEngine."""
     coords = model.coordinates
     qs = [to_engine(c.q) for c in coords]
     us = [to_engine(c.speed) for c in coords]
     t = to_engine(model.t)
     explicit = {to_engine(k): to_engine(v) for k, v in model.explicit_inputs.items()}
-    lagrangian = (
-        to_engine(model.lagrangian).xreplace(explicit) if explicit else to_engine(model.lagrangian)
-    )
+    lagrangian = to_engine(lagrangian_in)
+    lagrangian = lagrangian.xreplace(explicit) if explicit else lagrangian
     momenta = gradient(lagrangian, us)
     dl_dq = gradient(lagrangian, qs)
     position = {s: k for k, s in enumerate(us)}
     position.update({s: k for k, s in enumerate(qs)})
     speed_set = set(us)
-    mass: dict[tuple[int, int], sympy.Expr] = {}
+    mass: dict[tuple[int, int], EngineExpr] = {}
     forcing: list[EngineExpr] = []
     for i, p_i in enumerate(momenta):
         present = free_symbols(p_i)
@@ -72,16 +136,14 @@ def lagrange_terms(model: Model) -> LagrangeTerms:
                     "eomgen needs M(q, t) independent of the speeds; check the powers of the *_dot terms",
                 )
             if entry != 0:
-                value = to_sympy(pythagoras(collect_monomials(entry, speed_set)))
+                value = pythagoras(collect_monomials(entry, speed_set))
                 mass[(i, j)] = mass[(j, i)] = value  # M is symmetric
         f_i = dl_dq[i] - p_i.diff(t)
         for j, d in zip(config, gradient(p_i, [qs[j] for j in config])):
             f_i = f_i - d * us[j]
         forcing.append(collect_monomials(f_i, speed_set))
-    f = [(to_sympy(fi) + q).xreplace(model.explicit_inputs) for fi, q in zip(forcing, model.forces)]
-    check_mass_matrix(model, mass)
     energy = sum((u * p for u, p in zip(us, momenta)), zero()) - lagrangian
-    return LagrangeTerms(mass, f, [to_sympy(p) for p in momenta], to_sympy(energy))
+    return _EngineTerms(mass, forcing, momenta, energy)
 
 
 def euler_lagrange(model: Model, terms: LagrangeTerms | None = None) -> Equations:

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 import symengine
 import sympy
 
-from eomgen.derive.engine import to_engine
+from eomgen.derive.engine import EngineExpr, to_engine
 from eomgen.errors import ModelError
 from eomgen.model import Model
 
@@ -14,10 +16,12 @@ SAMPLE_SEEDS = (1, 2)
 
 
 def check_mass_matrix(
-    model: Model, mass: dict[tuple[int, int], sympy.Expr], size: int | None = None
+    model: Model,
+    mass: Mapping[tuple[int, int], sympy.Expr | EngineExpr],
+    size: int | None = None,
 ) -> None:
-    """Evaluate M (size × size, default: one row per coordinate) at two generic states with the
-    default parameters; raise if it is singular at both."""
+    """Evaluate M (size × size, default: one row per coordinate; entries in SymPy or SymEngine)
+    at two generic states with the default parameters; raise if it is singular at both."""
     n = len(model.coordinates) if size is None else size
     cells = sorted(mass)
     rows = {i for i, _ in cells}
@@ -30,12 +34,11 @@ def check_mass_matrix(
             f"the mass matrix is singular: coordinate '{name}' has no kinetic energy",
             f"add a term in {name.partition('[')[0]}_dot to the kinetic energy, or drop '{name}'",
         )
-    parameters = [p.symbol for p in model.parameters]
-    moving = sorted({s for c in cells for s in mass[c].free_symbols} - set(parameters), key=str)
-    moving = moving or [model.t]  # Lambdify needs at least one argument
-    evaluate = symengine.Lambdify(
-        [to_engine(s) for s in [*moving, *parameters]], [to_engine(mass[c]) for c in cells]
-    )
+    parameters = [to_engine(p.symbol) for p in model.parameters]
+    entries = [e if isinstance(e, symengine.Basic) else to_engine(e) for e in map(mass.get, cells)]
+    moving = sorted({s for e in entries for s in e.free_symbols} - set(parameters), key=str)
+    moving = moving or [to_engine(model.t)]  # Lambdify needs at least one argument
+    evaluate = symengine.Lambdify([*moving, *parameters], entries, cse=True)
     defaults = [p.default for p in model.parameters]
     singular = True
     for seed in SAMPLE_SEEDS:

@@ -225,11 +225,23 @@ def _partials(expr: EngineExpr, position: Mapping[EngineExpr, int]) -> dict[int,
     """{j: ∂expr/∂w_j} for the symbols w_j of `position` that expr has, zeros left out."""
     present = sorted((s for s in free_symbols(expr) if s in position), key=lambda s: position[s])
     result = {}
+    plain = all(isinstance(f, SMOOTH) for f in expr.atoms(symengine.Function))
     for s, d in zip(present, gradient(expr, present)):
-        d = _without_sign_derivatives(d)
+        d = d if plain else _without_sign_derivatives(d)
         if d != 0:
             result[position[s]] = d
     return result
+
+
+# functions whose derivatives SymEngine writes out: an expression of only these needs no search
+# for unevaluated derivatives in its partials
+SMOOTH = tuple(
+    getattr(symengine, name)
+    for name in (
+        "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
+        "asinh", "acosh", "atanh", "log",
+    )
+)  # fmt: skip
 
 
 def _smooth(expr: EngineExpr) -> EngineExpr:
