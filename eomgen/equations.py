@@ -70,6 +70,9 @@ class Equations:
     rates: tuple[sympy.Expr, ...] = ()
     # unknowns z[:first_block] solved first from M's leading block; 0: one solve of M z = F
     first_block: int = 0
+    # (M z)_i as expressions of the unknowns z, when the form writes them more compactly than
+    # Σ_k M_ik z_k (eomgen.derive.projection); the Jacobians differentiate these; empty: M
+    mass_times_unknowns: tuple[sympy.Expr, ...] = ()
 
     @property
     def nq(self) -> int:

@@ -3,17 +3,20 @@ Euler–Lagrange differentiation of the same Lagrangian.
 
 lagrange_terms(model) builds the bodies' M, F and p by projection and only differentiates
 the rest of L; lagrange_terms(model, projection=False) differentiates all of L (the tree's
-T included) with d/dt(∂L/∂q̇) − ∂L/∂q. Both must give the same M, F, p and E = q̇·p − L
-(2.87) at random states, parameters and times, to a relative 1e-11.
+T included) with d/dt(∂L/∂q̇) − ∂L/∂q. Both must give the same M, F, p, E = q̇·p − L
+(2.87) and M q̈ at random states, parameters and times, to a relative 1e-11.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
 import symengine
 import sympy
 from conftest import REPO
+from test_jacobians import check_agreement, check_differences, emit, states
 
 import eomgen
 from eomgen.derive.engine import to_engine
@@ -84,29 +87,35 @@ bodies:
 
 
 def _values(model: Model, terms: LagrangeTerms) -> list[sympy.Expr]:
-    """M (dense, row by row), F, p and E, as one list."""
+    """M (dense, row by row), F, p, E and M q̈ (as the route writes it, or Σ_k M_ik q̈_k)."""
     n = len(model.coordinates)
     zero = sympy.Integer(0)
     mass = [terms.mass.get((i, j), zero) for i in range(n) for j in range(n)]
-    return [*mass, *terms.forcing, *terms.momenta, terms.energy]
+    accels = [c.accel for c in model.coordinates]
+    inertia = terms.inertia or [
+        sympy.Add(*(mass[n * i + k] * accels[k] for k in range(n))) for i in range(n)
+    ]
+    return [*mass, *terms.forcing, *terms.momenta, terms.energy, *inertia]
 
 
 def _compare(model: Model, seed: int) -> None:
     assert model.frame_bodies is not None  # the projection route is taken
     new, old = lagrange_terms(model), lagrange_terms(model, projection=False)
+    assert new.inertia is not None and old.inertia is None
     assert set(new.mass) <= set(old.mass) | {c for c, e in new.mass.items() if e == 0}
     both = [_values(model, new), _values(model, old)]
     symbols = sorted(set().union(*(e.free_symbols for v in both for e in v)), key=str)
     assert model.t in symbols or not model.explicit_inputs
     engine = [to_engine(s) for s in symbols]
     evaluate = [symengine.Lambdify(engine, [to_engine(e) for e in v], cse=True) for v in both]
-    sizes = [len(model.coordinates) ** 2, len(model.coordinates), len(model.coordinates), 1]
+    n = len(model.coordinates)
+    sizes = [n**2, n, n, 1, n]
     rng = np.random.default_rng(seed)
     for _ in range(6):
         point = rng.uniform(0.3, 1.5, size=len(symbols)) * rng.choice([-1.0, 1.0], len(symbols))
         got, expected = (np.asarray(f(point), dtype=float).ravel() for f in evaluate)
         start = 0
-        for size in sizes:  # M, F, p, E each to a relative RTOL of its largest entry
+        for size in sizes:  # M, F, p, E, M q̈ each to a relative RTOL of its largest entry
             part = slice(start, start + size)
             scale = max(float(np.max(np.abs(expected[part]))), 1.0)
             np.testing.assert_allclose(got[part], expected[part], rtol=0, atol=RTOL * scale)
@@ -152,3 +161,20 @@ def test_model_lagrangian_still_holds_the_bodies_kinetic_energy() -> None:
     evaluate = sympy.lambdify(symbols, difference)
     for point in np.random.default_rng(3).uniform(-1.5, 1.5, size=(5, len(symbols))):
         assert abs(evaluate(*point)) < 1e-12
+
+
+@pytest.mark.parametrize("case", ["pendulum", "spatial"])
+def test_jacobians_from_the_written_out_inertia_forces(case: str, tmp_path: Path) -> None:
+    """The lagrange form of the route gives (M q̈) written out (mass_times_unknowns), which the
+    Jacobians differentiate instead of M: the emitted ∂ẋ/∂x, ∂ẋ/∂u, ∂ẋ/∂p against central
+    differences of the emitted rhs, and C against NumPy, as in tests/test_jacobians.py."""
+    system = (
+        eomgen.load(SYSTEMS / "n_link_pendulum_joints.yaml", {"N": 5})
+        if case == "pendulum"
+        else eomgen.loads(SPATIAL)
+    )
+    eqs = system.derive("lagrange")
+    assert len(eqs.mass_times_unknowns) == eqs.nz
+    emitted = emit(eqs, tmp_path)
+    check_differences(emitted.module, *states(emitted.module))
+    check_agreement(emitted, *states(emitted.module, seed=1))

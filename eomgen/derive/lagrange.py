@@ -45,6 +45,8 @@ class LagrangeTerms:
     forcing: list[sympy.Expr]
     momenta: list[sympy.Expr]
     energy: sympy.Expr
+    # (M q̈)_i written out by the projection route (Equations.mass_times_unknowns), or None
+    inertia: list[sympy.Expr] | None = None
 
 
 def lagrange_terms(model: Model, projection: bool = True) -> LagrangeTerms:
@@ -60,7 +62,8 @@ def lagrange_terms(model: Model, projection: bool = True) -> LagrangeTerms:
     terms = _differentiated(model, model.lagrangian if bodies is None else model.base_lagrangian)
     convert: Callable[[EngineExpr], sympy.Expr] = to_sympy
     if bodies is not None:
-        terms = _plus(terms, bodies, [to_engine(c.speed) for c in model.coordinates])
+        speeds = [to_engine(c.speed) for c in model.coordinates]
+        terms = _plus(terms, bodies, speeds, [to_engine(c.accel) for c in model.coordinates])
         convert = Rebuilder({})  # shared subtrees once, without SymPy's flattening
     check_mass_matrix(model, terms.mass)
     mass = {cell: convert(e) for cell, e in terms.mass.items()}
@@ -68,10 +71,16 @@ def lagrange_terms(model: Model, projection: bool = True) -> LagrangeTerms:
         (convert(fi) + q).xreplace(model.explicit_inputs)
         for fi, q in zip(terms.forcing, model.forces)
     ]
-    return LagrangeTerms(mass, f, [convert(p) for p in terms.momenta], convert(terms.energy))
+    inertia = None
+    if terms.inertia is not None:
+        inertia = [convert(a).xreplace(model.explicit_inputs) for a in terms.inertia]
+    momenta = [convert(p) for p in terms.momenta]
+    return LagrangeTerms(mass, f, momenta, convert(terms.energy), inertia)
 
 
-def _plus(terms: _EngineTerms, bodies: BodyTerms, us: list[EngineExpr]) -> _EngineTerms:
+def _plus(
+    terms: _EngineTerms, bodies: BodyTerms, us: list[EngineExpr], zs: list[EngineExpr]
+) -> _EngineTerms:
     """The terms of the rest of L plus the bodies' (p_b and E_b = q̇·p_b − T_b). A sum small
     enough (TIDY_LIMIT operations) is expanded and grouped by its monomials in the speeds,
     as the differentiated terms are; a larger one is kept as the projection builds it."""
@@ -85,11 +94,15 @@ def _plus(terms: _EngineTerms, bodies: BodyTerms, us: list[EngineExpr]) -> _Engi
         total = f + b
         forcing.append(collect_monomials(total, speed_set) if _small(total) else total)
     energy = symengine.Add(terms.energy, *(u * p for u, p in zip(us, bodies.momenta)))
+    inertia = list(bodies.inertia)
+    for (i, k), entry in terms.mass.items():  # the rest's M q̈, entry by entry
+        inertia[i] = inertia[i] + entry * zs[k]
     return _EngineTerms(
         {cell: e for cell, e in mass.items() if e != 0},
         forcing,
         [p + b for p, b in zip(terms.momenta, bodies.momenta)],
         energy - bodies.kinetic,
+        inertia,
     )
 
 
@@ -106,6 +119,7 @@ class _EngineTerms:
     forcing: list[EngineExpr]  # without Q
     momenta: list[EngineExpr]
     energy: EngineExpr
+    inertia: list[EngineExpr] | None = None  # M q̈ (the projection route only)
 
 
 def _differentiated(model: Model, lagrangian_in: sympy.Expr) -> _EngineTerms:
@@ -172,6 +186,7 @@ def euler_lagrange(model: Model, terms: LagrangeTerms | None = None) -> Equation
         forcing=sympy.Matrix(terms.forcing),
         outputs=model_outputs(model, terms.momenta, terms.energy, quasi),
         initial_state=tuple(c.q for c in coords) + tuple(c.speed for c in coords),
+        mass_times_unknowns=tuple(terms.inertia or ()),
     )
 
 

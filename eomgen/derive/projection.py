@@ -13,7 +13,10 @@ the generalized inertia forces of a body, −(m v_i·a + ω_i·dH/dt) with v_i =
 equal −(d/dt ∂T/∂q̇_i − ∂T/∂q_i) for T = ½ m v_G·v_G + ½ ωᵀJω (2.29), so
 
     M_ij = Σ_b m Σ_fg w_fiᵀ C_fg w_gj + ω_iᵀ J ω_j,     F_i = −Σ_b m Σ_fg w_fiᵀ C_fg β_g + ω_i·h₀,
-    p_i  = Σ_b m Σ_fg w_fiᵀ C_fg u_g + ω_i·J ω,         T   = Σ_b ½ m Σ_fg u_fᵀ C_fg u_g + ½ ωᵀJω.
+    p_i  = Σ_b m Σ_fg w_fiᵀ C_fg u_g + ω_i·J ω,         T   = Σ_b ½ m Σ_fg u_fᵀ C_fg u_g + ½ ωᵀJω,
+
+and (M q̈)_i = Σ_b m Σ_fg w_fiᵀ C_fg (Σ_k w_gk q̈_k) + ω_iᵀ J (Σ_k ω_k q̈_k) without forming M:
+a row of O(pairs) terms where Σ_k M_ik q̈_k has O(pairs) in every one of its n entries.
 
 Nothing is differentiated but the small parts u_f and ω, and nothing is expanded. A pair of
 parts that several bodies share (their parents' frames) is formed once, with the sum of
@@ -48,6 +51,7 @@ class BodyTerms:
     forcing: list[EngineExpr]
     momenta: list[EngineExpr]
     kinetic: EngineExpr
+    inertia: list[EngineExpr]  # (M z)_i with z = q̈ as symbols, without forming M
 
 
 @dataclass(frozen=True)
@@ -58,6 +62,7 @@ class _Part:
     value: Vector
     groups: tuple[Group, ...]
     rate: Vector
+    accel: Vector  # Σ_i w_fi q̈_i: the part's share of the acceleration linear in q̈
 
 
 class _Sums:
@@ -68,15 +73,19 @@ class _Sums:
         self.forcing: list[list[EngineExpr]] = [[] for _ in range(n)]
         self.momenta: list[list[EngineExpr]] = [[] for _ in range(n)]
         self.kinetic: list[EngineExpr] = []
+        self.inertia: list[list[EngineExpr]] = [[] for _ in range(n)]
 
     def cell(self, i: int, j: int, term: EngineExpr, twice_on_diagonal: bool) -> None:
         key = (i, j) if i <= j else (j, i)
         self.mass.setdefault(key, []).append(2 * term if i == j and twice_on_diagonal else term)
 
-    def row(self, speeds: tuple[int, ...], force: EngineExpr, momentum: EngineExpr) -> None:
+    def row(
+        self, speeds: tuple[int, ...], force: EngineExpr, momentum: EngineExpr, inertia: EngineExpr
+    ) -> None:
         for i in speeds:
             self.forcing[i].append(-force)
             self.momenta[i].append(momentum)
+            self.inertia[i].append(inertia)
 
     def terms(self) -> BodyTerms:
         upper = {c: symengine.Add(*t) for c, t in self.mass.items()}
@@ -87,6 +96,7 @@ class _Sums:
             [symengine.Add(*f) for f in self.forcing],
             [symengine.Add(*p) for p in self.momenta],
             symengine.Add(*self.kinetic),
+            [symengine.Add(*a) for a in self.inertia],
         )
 
 
@@ -97,6 +107,7 @@ class _Projector:
         coords = model.coordinates
         self.qs = [to_engine(c.q) for c in coords]
         self.us = [to_engine(c.speed) for c in coords]
+        self.zs = [to_engine(c.accel) for c in coords]
         self.index = {u: k for k, u in enumerate(self.us)}
         self.t = to_engine(model.t)
         self.explicit = {to_engine(k): to_engine(v) for k, v in model.explicit_inputs.items()}
@@ -130,6 +141,12 @@ class _Projector:
             together.setdefault((x, y, z), []).append(k)
         return tuple((w, tuple(ks)) for w, ks in together.items())
 
+    def accel(self, groups: tuple[Group, ...]) -> Vector:
+        """Σ_i w_i q̈_i, each partial velocity times the sum of its speeds' accelerations."""
+        terms = [(w, symengine.Add(*(self.zs[k] for k in ks))) for w, ks in groups]
+        x, y, z = (symengine.Add(*(w[c] * a for w, a in terms)) for c in range(3))
+        return x, y, z
+
     def part(self, frame: str, local: sympy.Matrix) -> int:
         """The index of the part `local` in `frame`'s axes, registered on first sight."""
         u = self.vector(local)
@@ -138,7 +155,8 @@ class _Projector:
             rates = tuple(self.rate(e) for e in u)
             rate = plus(rates, cross(self.vector(self.frames.omegas[frame]), u))
             self.parts[key] = len(self.table)
-            self.table.append(_Part(frame, u, self.groups(u), rate))
+            groups = self.groups(u)
+            self.table.append(_Part(frame, u, groups, rate, self.accel(groups)))
         return self.parts[key]
 
     def cosine(self, a: str, b: str) -> Matrix | None:
@@ -227,10 +245,10 @@ def _translation(proj: _Projector, sums: _Sums, a: int, b: int, weight: EngineEx
     both: M_ij from a ≤ b (both orders at once), F, p and T from every pair."""
     pa, pb = proj.table[a], proj.table[b]
     cos = proj.cosine(pa.frame, pb.frame)
-    rate, value = times(cos, pb.rate), times(cos, pb.value)
+    rate, value, accel = times(cos, pb.rate), times(cos, pb.value), times(cos, pb.accel)
     sums.kinetic.append(weight * dot(pa.value, value) / 2)
     for w, speeds in pa.groups:
-        sums.row(speeds, weight * dot(w, rate), weight * dot(w, value))
+        sums.row(speeds, weight * dot(w, rate), weight * dot(w, value), weight * dot(w, accel))
     if a > b:
         return
     for wb, speeds_b in pb.groups:
@@ -264,8 +282,9 @@ def _rotation(
     )
     sums.kinetic.append(dot(omega, spin) / 2)
     groups = proj.groups(omega)
+    accel = times(inertia, proj.accel(groups))  # J Σ ω_i q̈_i
     for w, speeds in groups:
-        sums.row(speeds, dot(w, torque), dot(w, spin))
+        sums.row(speeds, dot(w, torque), dot(w, spin), dot(w, accel))
         turned = times(inertia, w)
         for wa, speeds_a in groups:
             term = dot(wa, turned)

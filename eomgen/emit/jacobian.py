@@ -107,6 +107,7 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     upper = eqs.mass_upper
     mass_e = {cell: _smooth(to_engine(eqs.mass[cell])) for cell in upper}
     forcing_e = [_smooth(to_engine(f)) for f in eqs.forcing]
+    inertia_e = [_smooth(to_engine(a)) for a in eqs.mass_times_unknowns]
     rate_z = _matrix(rates_e, unknowns)
     coupling = {(r, m): d for (r, m), d in _matrix(forcing_e, unknowns).items() if m < first}
     components = _components(nz, eqs.mass)
@@ -115,7 +116,7 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     for argument, wrt in zip(ARGUMENTS, (eqs.states, eqs.channels, eqs.parameters)):
         position = _positions(wrt)
         direct = _matrix(rates_e, position)
-        forcing = _forcing_partials(forcing_e, mass_e, z_e, position)
+        forcing = _forcing_partials(forcing_e, mass_e, z_e, position, inertia_e)
         stages = (range(first), range(first, nz))
         jacobians.append(
             _jacobian(argument, len(wrt), direct, forcing, rate_z, coupling, components, stages)
@@ -200,8 +201,13 @@ def _forcing_partials(
     mass: Mapping[Cell, EngineExpr],
     unknowns: Sequence[EngineExpr],
     wrt: Mapping[EngineExpr, int],
+    inertia: Sequence[EngineExpr] = (),
 ) -> dict[Cell, EngineExpr]:
-    """G = ∂F/∂w − Σ_k (∂M_{:,k}/∂w) z_k at fixed z, by its non-zero cells (k, j)."""
+    """G = ∂F/∂w − Σ_k (∂M_{:,k}/∂w) z_k at fixed z, by its non-zero cells (k, j); with
+    `inertia` (M z written out, Equations.mass_times_unknowns) G = ∂(F − M z)/∂w."""
+    if inertia:
+        residual = [f - a for f, a in zip(forcing, inertia)]
+        return {cell: value for cell, value in _matrix(residual, wrt).items() if value != 0}
     result = dict(_matrix(forcing, wrt))
     for (i, k), entry in mass.items():
         for j, d in _partials(entry, wrt).items():
