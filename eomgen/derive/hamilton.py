@@ -173,7 +173,9 @@ def lagrangian_of_time(model: Model) -> sympy.Expr:
 
 
 def _momentum_rates(model: Model) -> list[sympy.Expr]:
-    """ṗ = ∂L/∂q + Q (2.130), (2.132), (2.50), grouped by monomials in the speeds."""
+    """ṗ = ∂L/∂q + Q (2.130), (2.132), (2.50), grouped by monomials in the speeds. ∂L/∂q is
+    differentiated from Model.lagrangian, the T of bodies on frames included (the projection
+    route gives M, F and p, not ∂T/∂q); M, p and E come from lagrange_terms, by projection."""
     coords = model.coordinates
     lagrangian = to_engine(lagrangian_of_time(model))
     speed_set = {to_engine(c.speed) for c in coords}

@@ -15,6 +15,9 @@ L̄, α⁻¹γ and the right-hand sides are reduced with sin² + cos² = 1 (eomg
 as they are formed: for a rigid body in yaw-pitch-roll (Example 2.9) L̄ becomes
 m/2 |(u, v, w)|² + ½ ωᵀJω − V, α⁻¹γ becomes the constant-coefficient (2.79), and the
 equations come out as short as (2.80)-(2.85) instead of thousands of operations.
+
+This form differentiates Model.lagrangian, the T of bodies on frames included: it does not
+use the projection route of lagrange_terms (eomgen.derive.projection).
 """
 
 from __future__ import annotations
