@@ -20,9 +20,9 @@ import numpy as np
 from benchmarks import peers
 
 Json = dict[str, Any]
-# N = 24 in joint angles takes minutes (112 s + 694 s measured under load): left out until the
-# derivation keeps M = Jᵀ A J factored (issue 10)
-NS: tuple[int, ...] = (8, 12, 16)
+# N = 24 in joint angles took minutes (112 s + 694 s under load) before bodies on frames were
+# derived by projection (eomgen.derive.projection); now about 2 s + 25 s
+NS: tuple[int, ...] = (8, 12, 16, 24)
 QUICK_NS: tuple[int, ...] = (4, 8)
 HEAD = (
     "N",
