@@ -111,7 +111,7 @@ def _contact(
         sympy.zeros(3, 1),
     )
     slip = centre + to_heading * hub_omega.cross(offset)  # v_P in the heading's axes
-    slip = product(heading) * slip.applyfunc(lambda e: _shorter(e, kin.speeds))
+    slip = (product(heading) * slip).applyfunc(lambda e: _shorter(e, kin.speeds))
     height = down * host.origin[2] + radius * root
     name = wheel.name
     derived = []

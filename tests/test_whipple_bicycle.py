@@ -20,7 +20,7 @@ from conftest import REPO
 import eomgen
 from eomgen.linear.linearize import linearize
 
-BICYCLE = REPO / "systems" / "whipple_bicycle.yaml"
+BICYCLE = REPO / "systems" / "wip" / "whipple_bicycle.yaml"
 
 # Meijaard et al. (2007), equations (A 16)-(A 19) of the benchmark (printed to 14 digits)
 PAPER_M = [[80.81722, 2.31941332208709], [2.31941332208709, 0.29784188199686]]
