@@ -18,7 +18,9 @@ import pytest
 from conftest import REPO
 
 import eomgen
-from eomgen.linear.linearize import linearize
+from eomgen.linear.linearize import _compiled, linearize
+
+pytestmark = pytest.mark.slow  # the minimal form derives in about a minute
 
 BICYCLE = REPO / "systems" / "wip" / "whipple_bicycle.yaml"
 
@@ -61,9 +63,6 @@ def _upright(eqs: Any, p: np.ndarray, v: float) -> tuple[np.ndarray, np.ndarray,
 def _roll_steer(eqs: Any, p: np.ndarray, v: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """M, C and K of M q̈ + C q̇ + K q = 0 in (roll, steer) at forward speed v."""
     x, a, keep = _upright(eqs, p, v)
-    module = eomgen.load_module  # noqa: F841 (the NumPy module is not needed: see below)
-    from eomgen.linear.linearize import _compiled  # the mass matrix at the point
-
     got = _compiled(eqs).arrays(0.0, x, p, np.zeros(len(eqs.channels)), np.zeros(eqs.ns))
     speeds = [s.name for s in eqs.speeds]
     block = [speeds.index(n) for n in ("phi_dot", "delta_dot")]

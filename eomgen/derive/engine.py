@@ -7,6 +7,7 @@ is cheap. Only SymPy objects built by eomgen's own parser are converted: no text
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import symengine
@@ -215,3 +216,41 @@ def pythagoras(expr: EngineExpr) -> EngineExpr:
 def tidy(expr: sympy.Expr, speeds: set[sympy.Symbol]) -> sympy.Expr:
     """A SymPy expression expanded and grouped by its monomials in `speeds` (collect_monomials)."""
     return to_sympy(collect_monomials(to_engine(expr), {to_engine(v) for v in speeds}))
+
+
+def shared_xreplace(
+    expr: sympy.Basic,
+    mapping: Mapping[sympy.Basic, sympy.Basic],
+    seen: dict[sympy.Basic, sympy.Basic],
+) -> sympy.Basic:
+    """expr.xreplace(mapping), each distinct subexpression replaced once (`seen` remembers
+    them): the equations share subtrees (a bicycle's wheel rows in every entry), and
+    xreplace walks every path through them, exponentially many."""
+    if expr in mapping:
+        return mapping[expr]
+    if not expr.args:
+        return expr
+    done = seen.get(expr)
+    if done is None:
+        args = [shared_xreplace(a, mapping, seen) for a in expr.args]
+        changed = any(a is not b for a, b in zip(args, expr.args))
+        done = expr.func(*args) if changed else expr
+        seen[expr] = done
+    return done
+
+
+def contains(expr: Any, kinds: tuple[type, ...]) -> bool:
+    """Whether a node of one of `kinds` occurs in expr (SymPy or SymEngine), each distinct
+    subexpression visited once: has() and atoms() walk every path through shared subtrees,
+    exponentially many in the equations of a bicycle."""
+    seen: set[Any] = set()
+    stack = [expr]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, kinds):
+            return True
+        for arg in node.args:
+            if arg not in seen:
+                seen.add(arg)
+                stack.append(arg)
+    return False

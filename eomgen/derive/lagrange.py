@@ -26,6 +26,7 @@ from eomgen.derive.engine import (
     free_symbols,
     gradient,
     pythagoras,
+    shared_xreplace,
     to_engine,
     to_sympy,
     zero,
@@ -226,12 +227,13 @@ def model_outputs(
         c.momentum: p for c, p in zip(model.coordinates, momenta)
     }
     derived[model.energy] = energy
-    derived = {k: v.xreplace(substitutions) for k, v in derived.items()}
+    seen: dict[sympy.Basic, sympy.Basic] = {}  # shared subtrees are replaced once
+    derived = {k: shared_xreplace(v, substitutions, seen) for k, v in derived.items()}
     derived.update(substitutions)
-    outputs: dict[str, sympy.Expr] = {"energy": energy.xreplace(substitutions)}
+    outputs: dict[str, sympy.Expr] = {"energy": shared_xreplace(energy, substitutions, seen)}
     for name, expr in model.outputs.items():
-        outputs[name] = (
-            expr.xreplace(derived).xreplace(model.explicit_inputs).xreplace(substitutions)
+        outputs[name] = shared_xreplace(
+            expr.xreplace(derived).xreplace(model.explicit_inputs), substitutions, seen
         )
     for name, input_name in model.reactions.items():
         outputs[name] = _input_reaction(model, sympy.Symbol(input_name)).xreplace(substitutions)

@@ -32,7 +32,7 @@ import numpy as np
 import sympy
 
 from eomgen.derive.cost import operations_after_cse
-from eomgen.derive.engine import tidy
+from eomgen.derive.engine import shared_xreplace, tidy
 from eomgen.derive.inverse import inverse, inverse_over_determinants
 from eomgen.derive.lagrange import common_fields, lagrange_terms, model_outputs, speed_name
 from eomgen.derive.trig import reduce_in, trig_reduce
@@ -135,27 +135,6 @@ def minimal(model: Model) -> Equations:
         initial_state=tuple(c.q for c in coords) + tuple(_speed_values(model, s)),
         substitutions={sym: put_back(expr) for sym, expr in substitutions.items()},
     )
-
-
-def shared_xreplace(
-    expr: sympy.Basic,
-    mapping: Mapping[sympy.Basic, sympy.Basic],
-    seen: dict[sympy.Basic, sympy.Basic],
-) -> sympy.Basic:
-    """expr.xreplace(mapping), each distinct subexpression replaced once (`seen` remembers
-    them): the equations share subtrees (a bicycle's wheel rows in every entry), and
-    xreplace walks every path through them, exponentially many."""
-    if expr in mapping:
-        return mapping[expr]
-    if not expr.args:
-        return expr
-    done = seen.get(expr)
-    if done is None:
-        args = [shared_xreplace(a, mapping, seen) for a in expr.args]
-        changed = any(a is not b for a, b in zip(args, expr.args))
-        done = expr.func(*args) if changed else expr
-        seen[expr] = done
-    return done
 
 
 def shorter_outputs(

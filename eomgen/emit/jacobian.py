@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import symengine
 import sympy
 
-from eomgen.derive.engine import EngineExpr, free_symbols, gradient, to_engine, to_sympy
+from eomgen.derive.engine import EngineExpr, contains, free_symbols, gradient, to_engine, to_sympy
 from eomgen.emit.plan import FunctionPlan, Slot, reduce_function
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
@@ -250,25 +250,9 @@ SMOOTH = tuple(
 )  # fmt: skip
 
 
-def _contains(expr: EngineExpr, kind: type) -> bool:
-    """Whether `kind` occurs in expr, each distinct subexpression visited once (SymEngine's
-    atoms() walks every path through shared subtrees: exponentially many in a bicycle)."""
-    seen: set[EngineExpr] = set()
-    stack = [expr]
-    while stack:
-        node = stack.pop()
-        if isinstance(node, kind):
-            return True
-        for arg in node.args:
-            if arg not in seen:
-                seen.add(arg)
-                stack.append(arg)
-    return False
-
-
 def _smooth(expr: EngineExpr) -> EngineExpr:
     """expr with every abs(g) written g sign(g), which differentiates by the product rule."""
-    if not _contains(expr, symengine.Abs):
+    if not contains(expr, (symengine.Abs,)):
         return expr
     while True:
         found = expr.atoms(symengine.Abs)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import sympy
 
+from eomgen.derive.engine import contains
 from eomgen.errors import Location
 from eomgen.model import Model
 
@@ -32,7 +33,7 @@ UNDEFINED = (sympy.Derivative, sympy.Subs, sympy.DiracDelta, sympy.re, sympy.im)
 
 
 def has_kinks(expr: sympy.Expr) -> bool:
-    return bool(expr.has(*KINKED))
+    return contains(expr, KINKED)
 
 
 @dataclass(frozen=True)
