@@ -97,7 +97,9 @@ class _Compiled:
         self.shapes = {"Kx": (nq, nx), "Ku": (nq, nu), "M": (ns, ns), "F": (ns, 1), "K": (nq, 1)}
         self.shapes.update({"Fx": (ns, nx), "Fu": (ns, nu), "Yx": (ny, nx), "Yu": (ny, nu)})
         self.shapes.update({"Ys": (ny, ns), **{f"Mx{k}": (ns, nx) for k in range(ns)}})
-        self.function = symengine.Lambdify(self.args, [e for *_, e in self.entries], real=True)
+        # with CSE: the entries share subtrees (a bicycle's), which Lambdify would copy out
+        exprs = [e for *_, e in self.entries]
+        self.function = symengine.Lambdify(self.args, exprs, real=True, cse=True)
 
     def _sparse(self, name: str, rows: Sequence[sympy.Expr], wrt: Sequence[sympy.Symbol]) -> None:
         position = {to_engine(s): j for j, s in enumerate(wrt)}
