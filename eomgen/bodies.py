@@ -120,14 +120,21 @@ def build_bodies(spec_bodies: Sequence[BodyDecl], scope: Scope, kin: Kinematics)
 
 def body_mass(decl: BodyDecl, scope: Scope, kin: Kinematics) -> sympy.Expr:
     """m: constant, and positive with the default parameters."""
-    mass = constant(decl.mass, scope, kin, "the mass")
-    if float(mass.subs(kin.defaults)) <= 0:
+    return positive_constant(decl.mass, scope, kin, "mass", f"body '{decl.name}'")
+
+
+def positive_constant(
+    src: Source, scope: Scope, kin: Kinematics, what: str, owner: str
+) -> sympy.Expr:
+    """A constant that is positive with the default parameters (a mass, a wheel's radius)."""
+    value = constant(src, scope, kin, f"the {what}")
+    if float(value.subs(kin.defaults)) <= 0:
         raise SpecError(
-            decl.mass.location,
-            f"the mass of body '{decl.name}' is not positive with the default parameters",
-            "give the body a positive mass",
+            src.location,
+            f"the {what} of {owner} is not positive with the default parameters",
+            f"give the {owner.split()[0]} a positive {what}",
         )
-    return mass
+    return value
 
 
 class Massive(Protocol):

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from eomgen.bodies import Kinematics, constant
+from eomgen.bodies import Kinematics, constant, positive_constant
 from eomgen.constraints import DerivedConstraint
 from eomgen.derive.engine import pythagoras, to_engine, to_sympy
 from eomgen.derive.trig import reduce_in, trig_reduce
@@ -90,13 +90,7 @@ def _contact(
     wheel: WheelDecl, tree: Tree, down: int, scope: Scope, kin: Kinematics
 ) -> WheelContact:
     host = tree.frame(wheel.frame, None)
-    radius = constant(wheel.radius, scope, kin, "the radius")
-    if float(radius.subs(kin.defaults)) <= 0:
-        raise SpecError(
-            wheel.radius.location,
-            f"the radius of wheel '{wheel.name}' is not positive with the default parameters",
-            "give the wheel a positive radius",
-        )
+    radius = positive_constant(wheel.radius, scope, kin, "radius", f"wheel '{wheel.name}'")
     hub, hub_omega = _hub(host, wheel.axle)
     heading = hub[:1] if hub and hub[0].matrix is None and hub[0].axis == "z" else ()
     to_heading = cosines(heading, hub)  # hub axes → heading axes, free of the yaw

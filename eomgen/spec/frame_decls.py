@@ -69,17 +69,16 @@ def read_wheels(node: Node | None) -> tuple[WheelDecl, ...]:
         allowed = {"frame": True, "axle": True, "radius": True, "down": False}
         check_keys(wm, allowed, f"wheel '{name}'")
         axle_node = wm.get("axle")
-        if isinstance(axle_node, Sequence):
+        if isinstance(axle_node, Sequence):  # a vector: refused like any other non-axis
+            axle_where, axle_text = axle_node.location, ""
+        else:
+            axle_scalar = as_scalar(axle_node, f"{where}.axle")
+            axle_where, axle_text = axle_scalar.text_location, axle_scalar.text.strip()
+        if axle_text not in ("x", "y", "z"):
+            shown = f": '{short(axle_text)}'" if axle_text else ""
             raise SpecError(
-                axle_node.location,
-                f"the axle of wheel '{name}' is not a unit axis of its frame",
-                "give x, y or z: turn the wheel's frame so that one of its axes is the axle",
-            )
-        axle = as_scalar(axle_node, f"{where}.axle")
-        if axle.text.strip() not in ("x", "y", "z"):
-            raise SpecError(
-                axle.text_location,
-                f"the axle of wheel '{name}' is not a unit axis of its frame: '{short(axle.text)}'",
+                axle_where,
+                f"the axle of wheel '{name}' is not a unit axis of its frame{shown}",
                 "give x, y or z: turn the wheel's frame so that one of its axes is the axle",
             )
         down = None
@@ -96,7 +95,7 @@ def read_wheels(node: Node | None) -> tuple[WheelDecl, ...]:
             WheelDecl(
                 name,
                 reference(wm.get("frame"), f"{where}.frame"),
-                axle.text.strip(),
+                axle_text,
                 source(wm.get("radius"), f"{where}.radius"),
                 down,
                 key_node.location,
