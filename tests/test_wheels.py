@@ -218,6 +218,30 @@ BAD = [
         "also declared in 'constraints'",
     ),
     (
+        "a family of wheels",
+        _bad("  disc: {frame: disc, axle", '  "w[1..2]": {frame: disc, axle'),
+        "w[1..2]",
+        "cannot be a family",
+    ),
+    (
+        "name not an identifier",
+        _bad("  disc: {frame: disc, axle", '  "d;x": {frame: disc, axle'),
+        "d;x",
+        "d;x",
+    ),
+    (
+        "force output clashes with a parameter",
+        _bad("g: 9.81}", "g: 9.81, disc_force_x: 1.0}"),
+        "disc: {frame: disc, axle",
+        "output 'disc_force_x' of wheel 'disc' clashes",
+    ),
+    (
+        "multiplier clashes with a parameter",
+        _bad("g: 9.81}", "g: 9.81, lambda_disc_roll_y: 1.0}"),
+        "disc: {frame: disc, axle",
+        "lambda_disc_roll_y",
+    ),
+    (
         "wheels without bodies",
         "name: n\ncoordinates: [q]\nkinetic: q_dot**2/2\nwheels:\n  w: {frame: f, axle: y, radius: 1}\n",
         "wheels:",

@@ -129,26 +129,10 @@ class Rebuilder:
 FUNCTIONS = {
     getattr(symengine, name): getattr(sympy, name)
     for name in (
-        "sin",
-        "cos",
-        "tan",
-        "asin",
-        "acos",
-        "atan",
-        "atan2",
-        "sinh",
-        "cosh",
-        "tanh",
-        "asinh",
-        "acosh",
-        "atanh",
-        "log",
-        "Abs",
-        "sign",
-        "floor",
-        "ceiling",
+        "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
+        "asinh", "acosh", "atanh", "log", "Abs", "sign", "floor", "ceiling",
     )
-}
+}  # fmt: skip
 
 
 TO_ENGINE = {sympy_function: engine for engine, sympy_function in FUNCTIONS.items()}

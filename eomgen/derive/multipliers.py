@@ -4,8 +4,8 @@
     [ A   0  ] [ λ  ] = [ −(Ȧ q̇ + ḃ) − 2α (A q̇ + b) − β² f ]
 
 The second row is the constraint A q̇ + b = 0 differentiated once more in time
-(for a holonomic f, A q̇ + b = ḟ), grouped by its monomials in the speeds; α, β are the optional Baumgarte gains, which
-pull a drifting constraint back to zero. λ, the generalized reactions
+(for a holonomic f, A q̇ + b = ḟ), grouped by its monomials in the speeds; α, β are
+the optional Baumgarte gains, which pull a drifting constraint back to zero. λ, the generalized reactions
 k = −Aᵀλ (2.46) and the constraint residuals are outputs.
 """
 

@@ -29,7 +29,15 @@ from dataclasses import dataclass
 import symengine
 import sympy
 
-from eomgen.derive.engine import EngineExpr, contains, free_symbols, gradient, to_engine, to_sympy
+from eomgen.derive.engine import (
+    FUNCTIONS,
+    EngineExpr,
+    contains,
+    free_symbols,
+    gradient,
+    to_engine,
+    to_sympy,
+)
 from eomgen.emit.plan import FunctionPlan, Slot, reduce_function
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
@@ -242,12 +250,10 @@ def _partials(expr: EngineExpr, position: Mapping[EngineExpr, int]) -> dict[int,
 # functions whose derivatives SymEngine writes out: an expression of only these needs no search
 # for unevaluated derivatives in its partials
 SMOOTH = tuple(
-    getattr(symengine, name)
-    for name in (
-        "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
-        "asinh", "acosh", "atanh", "log",
-    )
-)  # fmt: skip
+    f
+    for f in FUNCTIONS
+    if f not in (symengine.Abs, symengine.sign, symengine.floor, symengine.ceiling)
+)
 
 
 def _smooth(expr: EngineExpr) -> EngineExpr:
