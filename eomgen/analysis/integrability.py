@@ -15,8 +15,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import reduce
 
+import numpy as np
+import symengine
 import sympy
 
+from eomgen.derive.engine import to_engine
 from eomgen.model import Model
 
 Form = dict[tuple[int, ...], sympy.Expr]  # sorted index tuple -> coefficient
@@ -47,6 +50,8 @@ class Integrability:
     integrable_when: tuple[sympy.Expr, ...]
     holonomic: sympy.Expr | None  # h with βω = dh, when integrable and SymPy finds it
     declared_holonomic: bool = False
+    # False when the condition was too large to factor: surfaces where it vanishes not sought
+    factored: bool = True
 
 
 def wedge(a: Form, b: Form) -> Form:
@@ -97,17 +102,48 @@ def exterior_derivative(form: Form, variables: Sequence[sympy.Symbol]) -> Form:
 
 def frobenius(
     rows: Sequence[Sequence[sympy.Expr]], variables: Sequence[sympy.Symbol]
-) -> tuple[sympy.Expr, ...]:
-    """The non-zero components of dω_k ∧ ω_1 ∧ … ∧ ω_m over all k (ω ∧ dω for one form)."""
+) -> tuple[tuple[sympy.Expr, ...], bool]:
+    """The non-zero components of dω_k ∧ ω_1 ∧ … ∧ ω_m over all k (ω ∧ dω for one form), and
+    whether they are simplified and factored. A component is first evaluated at SAMPLES
+    random points (random parameters too): one that is non-zero there is non-zero, one that
+    vanishes at all of them is taken as zero without SymPy's simplify; a non-zero one above
+    FACTOR_LIMIT operations (a bicycle's five constraints together) is kept as formed."""
     forms = [one_form(r) for r in rows]
     top = reduce(wedge, forms)
     components = []
+    factored = True
     for form in forms:
         for value in wedge(exterior_derivative(form, variables), top).values():
+            if _vanishes(value, variables):
+                continue
+            if sympy.count_ops(value) > FACTOR_LIMIT:
+                components.append(value)
+                factored = False
+                continue
             simplified = sympy.factor(sympy.simplify(value))
             if simplified != 0:
                 components.append(simplified)
-    return tuple(components)
+    return tuple(components), factored
+
+
+SAMPLES = 3
+FACTOR_LIMIT = 200  # operations of a component above which it is not simplified or factored
+
+
+def _vanishes(value: sympy.Expr, variables: Sequence[sympy.Symbol]) -> bool:
+    """Whether `value` is zero at SAMPLES random points, to 1e-9 of its largest term there
+    (the rounding of a sum that cancels exactly is far below that)."""
+    symbols = sorted(value.free_symbols, key=lambda s: s.name)
+    terms = list(sympy.Add.make_args(value))
+    function = symengine.Lambdify([to_engine(s) for s in symbols], [to_engine(t) for t in terms])
+    rng = np.random.default_rng(29)
+    moving = set(variables)
+    for _ in range(SAMPLES):
+        point = [rng.uniform(0.3, 1.2) if s in moving else rng.uniform(0.5, 1.5) for s in symbols]
+        parts = np.asarray(function(point) if symbols else [complex(t) for t in terms], complex)
+        if abs(parts.sum()) > 1e-9 * max(1.0, float(np.max(np.abs(parts)))):
+            return False
+    return True
 
 
 def potential(row: Sequence[sympy.Expr], variables: Sequence[sympy.Symbol]) -> sympy.Expr | None:
@@ -207,16 +243,18 @@ def classify(
 ) -> Integrability:
     """Frobenius test of the Pfaffian forms `rows` over `variables`; every other symbol is a
     parameter."""
-    condition = frobenius(rows, variables)
+    condition, factored = frobenius(rows, variables)
     if not condition:
         holonomic = potential(rows[0], variables) if len(rows) == 1 else None
         return Integrability(tuple(names), "integrable", (), (), (), holonomic)
-    factors = common_factors(condition)
+    factors = common_factors(condition) if factored else []
     moving = [f for f in factors if f.free_symbols & set(variables)]
     fixed = tuple(f for f in factors if not f.free_symbols & set(variables))
     surfaces = _surfaces(moving, rows[0] if len(rows) == 1 else None, variables)
     verdict = "integrable only on a surface" if surfaces else "not integrable"
-    return Integrability(tuple(names), verdict, condition, tuple(surfaces), fixed, None)
+    return Integrability(
+        tuple(names), verdict, condition, tuple(surfaces), fixed, None, factored=factored
+    )
 
 
 def integrability(model: Model) -> tuple[Integrability, ...]:

@@ -143,6 +143,8 @@ def _integrability(results: tuple[Integrability, ...]) -> list[str]:
             )
         if r.integrable_when:
             line += "; integrable everywhere when " + _alternatives(r.integrable_when)
+        if not r.factored:
+            line += "; too large to factor, so the surfaces where it vanishes were not sought"
         lines.append(line + ".")
         for s in r.surfaces:
             where = ", ".join(f"{s.variable} = {sympy.sstr(v)}" for v in s.solutions)

@@ -159,7 +159,7 @@ def absolute_tolerance(
     (a thin disc's inertia 1.5e-4 kg m² turns ATOL on p into 7e-9 rad/s on its spin)."""
     eqs = ctx.eqs
     atol = np.full(eqs.nx, base)
-    if eqs.rates:  # the speeds of the hamilton form are momenta
+    if eqs.form == "hamilton":  # its speeds are momenta
         mass = ctx.native.mass_matrix(0.0, x0, p)
         scale = np.abs(np.diag(mass)[: eqs.ns])
         atol[eqs.nq :] *= np.where(scale > 0.0, scale, 1.0)  # an indefinite M may have 0

@@ -18,7 +18,7 @@ from eomgen.spec.expressions import Scope, parse_expression
 def accelerations(ctx: Context) -> list[Result]:
     """`checks.accelerations`: each q̈ against its expected expression, symbolically."""
     expected = ctx.system.spec.checks.accelerations
-    if not expected or ctx.eqs.rates:  # with rates (hamilton), z is q̇ and q̈ is not solved
+    if not expected or ctx.eqs.rates:  # with rates, z is not ṡ (hamilton: z = q̇)
         return []
     eqs, model = ctx.eqs, ctx.system.model
     solved = eqs.explicit_accelerations()

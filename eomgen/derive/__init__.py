@@ -8,7 +8,7 @@ from collections.abc import Callable
 from eomgen.derive.first_order import first_order
 from eomgen.derive.hamilton import hamilton
 from eomgen.derive.lagrange import euler_lagrange
-from eomgen.derive.minimal import minimal
+from eomgen.derive.minimal_numeric import embedded
 from eomgen.derive.multipliers import multipliers
 from eomgen.derive.quasi import quasi_velocities
 from eomgen.equations import Equations
@@ -18,7 +18,7 @@ from eomgen.model import Model
 FORMS: dict[str, Callable[[Model], Equations]] = {
     "lagrange": euler_lagrange,
     "multipliers": multipliers,
-    "minimal": minimal,
+    "minimal": embedded,
     "quasi": quasi_velocities,
     "hamilton": hamilton,
     "first_order": first_order,

@@ -7,7 +7,7 @@ is cheap. Only SymPy objects built by eomgen's own parser are converted: no text
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import symengine
@@ -238,3 +238,22 @@ def contains(expr: Any, kinds: tuple[type, ...]) -> bool:
                 seen.add(arg)
                 stack.append(arg)
     return False
+
+
+def symbols_in(exprs: Iterable[Any]) -> set[Any]:
+    """The symbols of all `exprs` (SymPy or SymEngine), each distinct subexpression visited
+    once, unlike free_symbols (see contains)."""
+    seen: set[Any] = set()
+    found: set[Any] = set()
+    stack = list(exprs)
+    while stack:
+        node = stack.pop()
+        if not node.args:
+            if node.is_Symbol:
+                found.add(node)
+            continue
+        for arg in node.args:
+            if arg not in seen:
+                seen.add(arg)
+                stack.append(arg)
+    return found

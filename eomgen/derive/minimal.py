@@ -57,7 +57,7 @@ def minimal(model: Model) -> Equations:
     explicit = model.explicit_inputs
     a = sympy.Matrix([[entry.xreplace(explicit) for entry in con.row] for con in cons])
     b = sympy.Matrix([con.offset.xreplace(explicit) for con in cons])
-    if _quasi_independent(model):
+    if quasi_independent(model):
         s, qdot, speed_names, accels = _quasi_speeds(model)
         dependent = list(range(n))  # every q̇ is a combination of the independent quasi-velocities
         a_d_inv = None
@@ -230,14 +230,14 @@ def dependent_speeds(model: Model) -> list[int]:
     docstring); none for an unconstrained system, or one whose independent speeds are
     quasi-velocities (every q̇ is then a combination of them)."""
     cons = model.constraints.constraints
-    if not cons or _quasi_independent(model):
+    if not cons or quasi_independent(model):
         return []
     explicit = model.explicit_inputs
     a = sympy.Matrix([[entry.xreplace(explicit) for entry in con.row] for con in cons])
     return _dependent_columns(model, a)
 
 
-def _quasi_independent(model: Model) -> bool:
+def quasi_independent(model: Model) -> bool:
     """Whether the file names quasi-velocities as the independent speeds."""
     quasi_names = {v.name for v in model.constraints.quasi}
     chosen = model.spec.independent_speeds

@@ -26,6 +26,14 @@ from eomgen.errors import ModelError
 from eomgen.model import Model
 
 
+def velocity_bias(model: Model, g: sympy.Expr) -> sympy.Expr:
+    """Ȧ q̇ + ḃ for the velocity residual g = A q̇ + b: its time derivative less A q̈,
+    ∂g/∂t + Σ_j (∂g/∂q_j) q̇_j, so that d/dt (A q̇ + b) = 0 reads A q̈ = −(Ȧ q̇ + ḃ)."""
+    return sympy.diff(g, model.t) + sum(
+        (sympy.diff(g, c.q) * c.speed for c in model.coordinates), sympy.Integer(0)
+    )
+
+
 def multipliers(model: Model, terms: LagrangeTerms | None = None) -> Equations:
     """The multiplier form of a constrained system; states are (q, q̇) as for (2.40).
     `terms` are lagrange_terms(model) when the caller has them already."""
@@ -52,10 +60,7 @@ def multipliers(model: Model, terms: LagrangeTerms | None = None) -> Equations:
             if a != 0:
                 mass[(n + i, j)] = mass[(j, n + i)] = a
         g = con.velocity_residual(speeds).xreplace(explicit)
-        bias = sympy.diff(g, model.t) + sum(
-            (sympy.diff(g, c.q) * c.speed for c in coords), sympy.Integer(0)
-        )
-        rhs = -bias
+        rhs = -velocity_bias(model, g)
         if gains is not None:
             alpha, beta = gains
             rhs -= 2 * alpha * g

@@ -90,7 +90,7 @@ def variables(
             "local",
             "continuous",
             "exact",
-            "coordinate" if k < nq else "speed" if not eqs.rates else "momentum",
+            "coordinate" if k < nq else "momentum" if eqs.form == "hamilton" else "speed",
             units.of(name),
             x_start[k],
         )

@@ -131,7 +131,8 @@ def _point_entry(
     Linearization.eigenvalues, and the stability verdict (null for a point that is not steady)."""
     _require_finite_outputs(system, lin)
     values = lin.eigenvalues
-    judged = _stability(values, tolerance(lin.a))
+    judged = _stability(values, tolerance(lin.a), len(lin.decoupled))
+    judged["decoupled_states"] = [{"state": name, "kind": kind} for name, kind in lin.decoupled]
     if not point.steady:  # a point of a trajectory: its eigenvalues are no verdict
         judged.update(verdict=None, text="none: not an equilibrium or steady motion")
     elif lin.varies_with:  # A(t) is periodic along the motion: nor are they then
@@ -177,8 +178,9 @@ def _require_finite_outputs(system: System, lin: Linearization) -> None:
             )
 
 
-def _stability(values: np.ndarray, tol: float) -> dict[str, Any]:
-    return {"verdict": stability(values, tol), "text": verdict(values, tol), "tolerance": tol}
+def _stability(values: np.ndarray, tol: float, decoupled: int = 0) -> dict[str, Any]:
+    text = verdict(values, tol, decoupled)
+    return {"verdict": stability(values, tol), "text": text, "tolerance": tol}
 
 
 def _real_or_pair(value: sympy.Expr) -> float | dict[str, float]:

@@ -83,6 +83,13 @@ def linear_files(
 
 def _linear_files(eqs: Equations, folder: str | Path, scalar: str) -> dict[Path, str]:
     real = scalar_type(scalar)
+    if eqs.first_block:
+        raise ModelError(
+            None,
+            f"the linear form is emitted for forms solved in one stage; {eqs.name} solves for "
+            "its dependent speeds in the emitted code (elimination: numeric)",
+            "use `eomgen linearize` for A, B, C, D at an operating point",
+        )
     if eqs.multipliers:
         raise ModelError(None, "the linear form is built on the lagrange or minimal form")
     if eqs.nx > MAX_STATES:

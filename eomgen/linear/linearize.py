@@ -1,12 +1,15 @@
 """Linearisation ẋ ≈ A δx + B δu, y ≈ C δx + D δu about an operating point (Section 2.6).
 
 For the Equations IR  q̇ = K(x, t),  M(x, t) ṡ = F(x, t, u)  (lagrange or minimal form, never
-with multipliers), differentiating M ṡ = F gives
+the multiplier form, whose states do not keep to the constraints), differentiating M ṡ = F
+gives
 
     A = [ ∂K/∂x ; M⁻¹ (∂F/∂x − Σ_k ∂M_{:,k}/∂x ṡ_k) ],   B = [ ∂K/∂u ; M⁻¹ ∂F/∂u ],
 
 with M solved numerically (no symbolic inverse). Outputs y(x, ṡ, u) give
-C = ∂y/∂x + ∂y/∂ṡ A_s and D = ∂y/∂u + ∂y/∂ṡ B_s. A first-order system written directly as
+C = ∂y/∂x + ∂y/∂ṡ A_s and D = ∂y/∂u + ∂y/∂ṡ B_s. A form solved in two stages (the minimal
+form with `elimination: numeric`: z = (q̇_d, q̈, λ), ẋ = (q̇, q̈_i)) is differentiated the
+same way through both solves (_Compiled). A first-order system written directly as
 ẋ = f(x) (like (2.181)) is a `FirstOrder`, with A = ∂f/∂x.
 """
 
@@ -21,7 +24,7 @@ import symengine
 import sympy
 from scipy.linalg import matrix_balance
 
-from eomgen.derive.engine import free_symbols, gradient, to_engine
+from eomgen.derive.engine import free_symbols, gradient, symbols_in, to_engine
 from eomgen.equations import Equations
 from eomgen.linear import kinks
 
@@ -67,39 +70,55 @@ class Linearization:
     def eigenvalues(self) -> np.ndarray:
         return eigenvalues(self.a)
 
+    @property
+    def decoupled(self) -> list[tuple[str, str]]:
+        """(state name, "cyclic" or "unchanged") of each state split off with λ = 0
+        (decoupled_states)."""
+        return [(self.state_names[j], kind) for j, kind in decoupled_states(self.a)]
+
 
 class _Compiled:
-    """Sparse Jacobians of one Equations, differentiated and compiled once with SymEngine."""
+    """Sparse Jacobians of one Equations, differentiated and compiled once with SymEngine.
+
+    Every form is ẋ = R(x, t, u, z) with M(x, t) z = F(x, t, u, z): R = (K, z[:ns]) unless
+    the form gives its rates, and F uses z only in a two-stage form (its second block uses
+    the first block's unknowns). Differentiating M z = F by x gives
+
+        (M − ∂F/∂z) ∂z/∂x = ∂F/∂x − Σ_k ∂M_{:,k}/∂x z_k,   A = ∂R/∂x + ∂R/∂z ∂z/∂x,
+
+    where M − ∂F/∂z is block lower triangular, regular where M is."""
 
     def __init__(self, eqs: Equations) -> None:
         self.eqs = eqs
-        args = [eqs.t, *eqs.states, *eqs.parameters, *eqs.channels, *eqs.accelerations]
+        args = [eqs.t, *eqs.states, *eqs.parameters, *eqs.channels, *eqs.unknowns]
         self.args = [to_engine(s) for s in args]
-        nq, ns, nx, nu = eqs.nq, eqs.ns, eqs.nx, len(eqs.channels)
+        nx, nu, nz = eqs.nx, len(eqs.channels), eqs.nz
+        rates = list(eqs.rates) if eqs.rates else [*eqs.kinematics, *eqs.unknowns[: eqs.ns]]
         outputs = list(eqs.outputs.values())
         # every entry is (array, row, column, expression); zero entries are never formed
         self.entries: list[tuple[str, int, int, Any]] = []
         self.kinks: list[tuple[kinks.Kink, list[sympy.Expr]]] = []
         self._arguments: Any = None
-        self._sparse("Kx", list(eqs.kinematics), eqs.states)
-        self._sparse("Ku", list(eqs.kinematics), eqs.channels)
-        self._sparse("Fx", list(eqs.forcing), eqs.states)
-        self._sparse("Fu", list(eqs.forcing), eqs.channels)
-        self._sparse("Yx", outputs, eqs.states)
-        self._sparse("Yu", outputs, eqs.channels)
-        self._sparse("Ys", outputs, eqs.accelerations)
+        for prefix, rows in (("R", rates), ("F", list(eqs.forcing)), ("Y", outputs)):
+            self._sparse(f"{prefix}x", rows, eqs.states)
+            self._sparse(f"{prefix}u", rows, eqs.channels)
+            self._sparse(f"{prefix}z", rows, eqs.unknowns)
         for (i, k), entry in eqs.mass.items():
             self.entries.append(("M", i, k, to_engine(entry)))
             self._sparse(f"Mx{k}", [sympy.Integer(0)] * i + [entry], eqs.states)
         self.entries += [("F", i, 0, to_engine(e)) for i, e in enumerate(eqs.forcing)]
-        self.entries += [("K", i, 0, to_engine(e)) for i, e in enumerate(eqs.kinematics)]
-        ny = len(outputs)
-        self.shapes = {"Kx": (nq, nx), "Ku": (nq, nu), "M": (ns, ns), "F": (ns, 1), "K": (nq, 1)}
-        self.shapes.update({"Fx": (ns, nx), "Fu": (ns, nu), "Yx": (ny, nx), "Yu": (ny, nu)})
-        self.shapes.update({"Ys": (ny, ns), **{f"Mx{k}": (ns, nx) for k in range(ns)}})
+        self.entries += [("R", i, 0, to_engine(e)) for i, e in enumerate(rates)]
+        sizes = {"R": nx, "F": nz, "Y": len(outputs)}
+        self.shapes = {"M": (nz, nz), "F": (nz, 1), "R": (nx, 1)}
+        for prefix, size in sizes.items():
+            self.shapes.update({f"{prefix}x": (size, nx), f"{prefix}u": (size, nu)})
+            self.shapes[f"{prefix}z"] = (size, nz)
+        self.shapes.update({f"Mx{k}": (nz, nx) for k in range(nz)})
         # with CSE: the entries share subtrees (a bicycle's), which Lambdify would copy out
         exprs = [e for *_, e in self.entries]
         self.function = symengine.Lambdify(self.args, exprs, real=True, cse=True)
+        values = [e for name, *_, e in self.entries if name in ("M", "F", "R")]
+        self.timed = to_engine(eqs.t) in symbols_in(values)  # inputs u(t) are substituted
 
     def _sparse(self, name: str, rows: Sequence[sympy.Expr], wrt: Sequence[sympy.Symbol]) -> None:
         position = {to_engine(s): j for j, s in enumerate(wrt)}
@@ -138,14 +157,30 @@ class _Compiled:
                 raise KinkError(kink)
 
     def arrays(
-        self, t: float, x: np.ndarray, p: np.ndarray, u: np.ndarray, sdot: np.ndarray
+        self, t: float, x: np.ndarray, p: np.ndarray, u: np.ndarray, z: np.ndarray
     ) -> dict[str, np.ndarray]:
-        row = np.concatenate([[t], x, p, u, sdot])
+        row = np.concatenate([[t], x, p, u, z])
         values = np.asarray(self.function(row), dtype=float).ravel()
         result = {name: np.zeros(shape) for name, shape in self.shapes.items()}
         for (name, i, j, _), v in zip(self.entries, values):
             result[name][i, j] = v
         return result
+
+    def solved(
+        self, t: float, x: np.ndarray, p: np.ndarray, u: np.ndarray
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """z of M z = F at one state (block by block in a two-stage form), and the arrays
+        there."""
+        z = np.zeros(self.eqs.nz)
+        got = self.arrays(t, x, p, u, z)
+        first = self.eqs.first_block
+        if not first:
+            z = solve_mass(got["M"], got["F"][:, 0])
+            return z, self.arrays(t, x, p, u, z)
+        z[:first] = solve_mass(got["M"][:first, :first], got["F"][:first, 0])
+        got = self.arrays(t, x, p, u, z)  # the second block's F uses the first's unknowns
+        z[first:] = solve_mass(got["M"][first:, first:], got["F"][first:, 0])
+        return z, self.arrays(t, x, p, u, z)
 
 
 _CACHE: dict[int, _Compiled] = {}
@@ -158,14 +193,35 @@ def _compiled(eqs: Equations) -> _Compiled:
     return _CACHE[key]
 
 
+def depends_on_time(eqs: Equations) -> bool:
+    """Whether the equations (M, F or ẋ) depend on t explicitly (a driven pivot)."""
+    return _compiled(eqs).timed
+
+
+def state_rates(
+    eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
+) -> np.ndarray:
+    """ẋ at one state, with M z = F solved numerically."""
+    u = np.zeros(len(eqs.channels)) if u is None else u
+    return _compiled(eqs).solved(t, x, p, u)[1]["R"][:, 0]
+
+
 def speed_derivatives(
     eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
 ) -> np.ndarray:
-    """ṡ = M⁻¹F at one state, solved numerically."""
-    comp = _compiled(eqs)
+    """ṡ, the speed rows of ẋ, at one state."""
+    return state_rates(eqs, x, p, u, t)[eqs.nq :]
+
+
+def kinematics(
+    eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
+) -> np.ndarray:
+    """q̇, the coordinate rows of ẋ, at one state: K(x, t) itself, or from the solve for a
+    form whose rates use the unknowns (the dependent speeds of a numeric minimal form)."""
+    if eqs.rates:
+        return state_rates(eqs, x, p, u, t)[: eqs.nq]
     u = np.zeros(len(eqs.channels)) if u is None else u
-    got = comp.arrays(t, x, p, u, np.zeros(eqs.ns))
-    return solve_mass(got["M"], got["F"][:, 0])
+    return _compiled(eqs).arrays(t, x, p, u, np.zeros(eqs.nz))["R"][: eqs.nq, 0]
 
 
 SINGULAR = 1e13  # cond(M) above this counts as singular: the solve keeps only ~3 digits
@@ -179,41 +235,39 @@ def solve_mass(mass: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return np.asarray(np.linalg.solve(mass, rhs))
 
 
+def _sensitivities(got: dict[str, np.ndarray], z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """∂z/∂x and ∂z/∂u from (M − ∂F/∂z) ∂z/∂w = ∂F/∂w − Σ_k ∂M_{:,k}/∂w z_k (the class
+    docstring of _Compiled; M does not depend on u)."""
+    g = got["Fx"] - sum((got[f"Mx{k}"] * z[k] for k in range(z.size)), np.zeros_like(got["Fx"]))
+    system = got["M"] - got["Fz"]
+    return solve_mass(system, g), solve_mass(system, got["Fu"])
+
+
 def input_sensitivity(
     eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray, t: float = 0.0
 ) -> np.ndarray:
-    """∂ṡ/∂u = M⁻¹ ∂F/∂u at one state and input (the lower block of B), with no kink check:
-    at a kink of abs or sign it is the mean of the one-sided derivatives."""
-    got = _compiled(eqs).arrays(t, x, p, u, np.zeros(eqs.ns))
-    return solve_mass(got["M"], got["Fu"])
-
-
-def kinematics(
-    eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
-) -> np.ndarray:
-    """q̇ = K(x, t) at one state."""
-    u = np.zeros(len(eqs.channels)) if u is None else u
-    return _compiled(eqs).arrays(t, x, p, u, np.zeros(eqs.ns))["K"][:, 0]
+    """∂ṡ/∂u at one state and input (the speed rows of B), with no kink check: at a kink of
+    abs or sign it is the mean of the one-sided derivatives."""
+    z, got = _compiled(eqs).solved(t, x, p, u)
+    b: np.ndarray = got["Ru"] + got["Rz"] @ _sensitivities(got, z)[1]
+    return b[eqs.nq :]
 
 
 def linearize(
     eqs: Equations, x: np.ndarray, p: np.ndarray, u: np.ndarray | None = None, t: float = 0.0
 ) -> Linearization:
     """A, B, C, D of `eqs` at state x, parameters p and inputs u (module docstring)."""
-    if eqs.multipliers:
+    if eqs.multipliers and eqs.form != "minimal":
         raise ValueError("linearise the lagrange or minimal form, not one with multipliers")
     comp = _compiled(eqs)
     u = np.zeros(len(eqs.channels)) if u is None else np.asarray(u, dtype=float)
-    sdot = speed_derivatives(eqs, x, p, u, t)
-    comp.check_kinks(np.concatenate([[t], x, p, u, sdot]))
-    got = comp.arrays(t, x, p, u, sdot)
-    g = got["Fx"] - sum((got[f"Mx{k}"] * sdot[k] for k in range(eqs.ns)), np.zeros_like(got["Fx"]))
-    a_s = solve_mass(got["M"], g)
-    b_s = solve_mass(got["M"], got["Fu"]) if eqs.channels else np.zeros((eqs.ns, 0))
-    a = np.vstack([got["Kx"], a_s])
-    b = np.vstack([got["Ku"], b_s])
-    c = got["Yx"] + got["Ys"] @ a_s
-    d = got["Yu"] + got["Ys"] @ b_s
+    z, got = comp.solved(t, x, p, u)
+    comp.check_kinks(np.concatenate([[t], x, p, u, z]))
+    y_x, y_u = _sensitivities(got, z)
+    a = got["Rx"] + got["Rz"] @ y_x
+    b = got["Ru"] + got["Rz"] @ y_u
+    c = got["Yx"] + got["Yz"] @ y_x
+    d = got["Yu"] + got["Yz"] @ y_u
     return Linearization(
         a, b, c, d, eqs.state_names, tuple(s.name for s in eqs.channels), tuple(eqs.outputs)
     )
@@ -236,21 +290,43 @@ def state_matrix(eqs: Equations, point: Mapping[sympy.Symbol, sympy.Expr]) -> sy
     return sympy.Matrix.vstack(upper, lower).applyfunc(sympy.simplify)
 
 
-def eigenvalues(a: np.ndarray) -> np.ndarray:
-    """Eigenvalues of A, with the exact zeros of states nothing depends on (cyclic coordinates:
-    a zero column) split off first, so that their multiplicity does not blur the others."""
+ROUNDING = 64 * np.finfo(float).eps  # of max |DAD⁻¹|: entries below are rounding, not coupling
+
+
+def decoupled_states(a: np.ndarray) -> list[tuple[int, str]]:
+    """The states split off before the eigenvalues are computed, each giving λ = 0 exactly:
+    repeatedly, a state whose column of A (among the states kept) is zero, which nothing
+    depends on (a cyclic coordinate), or whose row is zero, which nothing changes to first
+    order (a conserved speed; a coordinate a holonomic constraint holds fixed about a
+    symmetric point). det(A − λI) then factors as −λ det(A' − λI), A' without that state.
+    "Zero" means below ROUNDING times the largest entry of the balanced A: the solves that
+    form A leave 1e-15 where the equations give 0 (a bicycle's pitch row), and those would
+    split a double zero eigenvalue into ±1e-11, far above the rounding of the others."""
+    if not a.size:
+        return []
+    balanced = np.abs(matrix_balance(a, permute=False)[0])
+    small = balanced <= ROUNDING * float(np.max(balanced))
     keep = list(range(a.shape[0]))
-    zeros = 0
+    split: list[tuple[int, str]] = []
     changed = True
     while changed and keep:
         changed = False
         for j in list(keep):
-            if not np.any(a[np.ix_(keep, [j])]):
+            column, row = bool(np.all(small[keep, j])), bool(np.all(small[j, keep]))
+            if column or row:
                 keep.remove(j)
-                zeros += 1
+                split.append((j, "cyclic" if column else "unchanged"))
                 changed = True
+    return split
+
+
+def eigenvalues(a: np.ndarray) -> np.ndarray:
+    """Eigenvalues of A, with the exact zeros of the decoupled states split off first, so that
+    their multiplicity does not blur the others."""
+    split = [j for j, _ in decoupled_states(a)]
+    keep = [j for j in range(a.shape[0]) if j not in split]
     rest = np.linalg.eigvals(a[np.ix_(keep, keep)]) if keep else np.zeros(0, dtype=complex)
-    values = np.concatenate([np.zeros(zeros, dtype=complex), rest.astype(complex)])
+    values = np.concatenate([np.zeros(len(split), dtype=complex), rest.astype(complex)])
     return values[np.lexsort((values.imag, values.real))]
 
 
@@ -308,14 +384,22 @@ def periodic_verdict(varies_with: tuple[str, ...]) -> str:
     )
 
 
-def verdict(values: np.ndarray, tol: float) -> str:
-    """The verdict of `stability` in words."""
+def verdict(values: np.ndarray, tol: float, decoupled: int = 0) -> str:
+    """The verdict of `stability` in words; `decoupled` of the zero eigenvalues are those of
+    states split off exactly (decoupled_states), which a marginal verdict names apart."""
     kind = stability(values, tol)
     if kind == "unstable":
         return "unstable (an eigenvalue has a positive real part)"
     if kind == "asymptotically stable":
         return "asymptotically stable (every eigenvalue has a negative real part)"
     on_axis = int(np.sum(np.abs(values.real) <= tol))
+    others = values.size - decoupled
+    if decoupled and on_axis == decoupled and others:
+        return (
+            f"marginal: the {decoupled} zero eigenvalues belong to the decoupled states; the "
+            f"other {others} have negative real parts: the remaining states settle, while the "
+            "decoupled ones may drift"
+        )
     return (
         f"marginal: no eigenvalue in the right half-plane, {on_axis} on the imaginary axis; "
         "the linear model does not decide stability"

@@ -16,7 +16,13 @@ from eomgen.derive.lagrange import speed_name
 from eomgen.equations import Equations
 from eomgen.errors import Location, SpecError
 from eomgen.linear.kinks import kink_location
-from eomgen.linear.linearize import KinkError, Linearization, kinematics, linearize
+from eomgen.linear.linearize import (
+    KinkError,
+    Linearization,
+    depends_on_time,
+    kinematics,
+    linearize,
+)
 from eomgen.spec.expressions import Scope, parse_expression
 from eomgen.system import System
 
@@ -156,7 +162,15 @@ def operating_point(
             x0[k] = number[name]
     p = np.array([values[s] for s in eqs.parameters], dtype=float)
     u = np.array([number.get(n, 0.0) for n in channels], dtype=float)
-    full = kinematics(eqs, x0, p, u)
+    try:
+        full = kinematics(eqs, x0, p, u)
+    except np.linalg.LinAlgError:  # only where the rates need a solve (elimination: numeric)
+        raise SpecError(
+            where,
+            f"the constraints of {eqs.name} cannot be solved for its dependent speeds at this "
+            "point: their matrix is singular there",
+            "give a point where the dependent speeds are determined",
+        ) from None
     for name, value in given_qd.items():
         implied = full[qd_names.index(name)]
         if abs(implied - value) > 1e-9 * max(1.0, abs(value)):
@@ -244,9 +258,7 @@ def varying_along(eqs: Equations, point: OperatingPoint, a: np.ndarray) -> tuple
     x, p, u = point.state, point.parameters, point.inputs
     rates = kinematics(eqs, x, p, u, t=point.t)
     scale = 1e-9 * max(1.0, float(np.max(np.abs(a))) if a.size else 1.0)
-    timed = any(
-        eqs.t in e.free_symbols for e in (*eqs.forcing, *eqs.kinematics, *eqs.mass.values())
-    )
+    timed = depends_on_time(eqs)
     candidates = [j for j in range(eqs.nq) if abs(rates[j]) > 1e-12] + ([-1] if timed else [])
     shifted: dict[int, list[np.ndarray]] = {}
     for j in candidates:

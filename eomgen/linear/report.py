@@ -106,7 +106,20 @@ def linear_report(
             "",
             f"… and {len(ordered) - MAX_ROWS} more, up to |λ| = {number(abs(ordered[-1]))}.",
         ]
-    judged = verdict(values, tol) if point.steady else "none (not an operating point)"
+    decoupled = lin.decoupled
+    if decoupled:
+        cyclic = [name for name, kind in decoupled if kind == "cyclic"]
+        unchanged = [name for name, kind in decoupled if kind == "unchanged"]
+        parts = [f"{', '.join(cyclic)} (nothing depends on them to first order)"] if cyclic else []
+        parts += [f"{', '.join(unchanged)} (nothing changes them to first order)"] * bool(unchanged)
+        lines += [
+            "",
+            f"λ = 0 exactly for {len(decoupled)} decoupled states, split off before the "
+            f"others were computed: {' and '.join(parts)}.",
+        ]
+    judged = (
+        verdict(values, tol, len(decoupled)) if point.steady else "none (not an operating point)"
+    )
     if point.steady and lin.varies_with:
         judged = periodic_verdict(lin.varies_with)
     lines += ["", f"Verdict: {judged}."]

@@ -19,7 +19,12 @@ import sympy
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.equilibria import compile_numeric
-from eomgen.linear.linearize import input_sensitivity, kinematics, speed_derivatives
+from eomgen.linear.linearize import (
+    depends_on_time,
+    input_sensitivity,
+    kinematics,
+    speed_derivatives,
+)
 from eomgen.linear.point import SHIFTS, OperatingPoint
 
 SINGULAR_THERE = "the mass matrix is singular there"
@@ -34,9 +39,7 @@ def steadiness(eqs: Equations, point: OperatingPoint) -> str | None:
     move at an advanced state (e.g. y of a disc rolling in a circle once psi has turned) joins
     the moving ones."""
     x, p, u = point.state, point.parameters, point.inputs
-    timed = any(
-        eqs.t in e.free_symbols for e in (*eqs.forcing, *eqs.kinematics, *eqs.mass.values())
-    )
+    timed = depends_on_time(eqs)
     speeds = x[eqs.nq :]
     tol = 1e-8 * max(1.0, float(np.dot(speeds, speeds)))
     moving: set[int] = set()

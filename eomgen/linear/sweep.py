@@ -3,7 +3,8 @@
 The swept name is a parameter of the system, or a new symbol used in the --at expressions of
 the operating point (e.g. theta0_dot in `--at theta_dot=theta0_dot`). Every point is checked to
 be an equilibrium or steady motion. The stability boundary is where some Re λ becomes
-positive; it is located between two steps by bisection.
+positive; it is located between two steps by bisection, each real part held against its
+own rounding error (significantly_unstable).
 """
 
 from __future__ import annotations
@@ -13,16 +14,24 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import sympy
+from scipy.linalg import eig, matrix_balance
 
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.default import default_point
-from eomgen.linear.linearize import Linearization, eigenvalues, periodic_verdict, tolerance
+from eomgen.linear.linearize import (
+    Linearization,
+    decoupled_states,
+    eigenvalues,
+    periodic_verdict,
+    tolerance,
+)
 from eomgen.linear.point import OperatingPoint, linearize_point, operating_point, parameter_values
 from eomgen.linear.steady import require_steady
 from eomgen.system import System
 
 BISECTIONS = 60
+ERROR_BOUNDS = 10.0  # a real part counts as positive beyond this many rounding error bounds
 
 
 @dataclass(frozen=True)
@@ -124,12 +133,44 @@ class Sweeper:
         return Sweep(self.name, grid, eig, tols, unstable, tuple(boundaries), points, lins)
 
     def boundary(self, low: float, high: float, low_unstable: bool) -> float:
+        """Where stability changes between `low` and `high`, by bisection. Each value is
+        judged by significantly_unstable, which holds each real part against its own
+        rounding error rather than against the tolerance of `unstable` (about 1e-7 ‖A‖):
+        a bicycle's capsize eigenvalue crosses zero at 0.15 s⁻¹ per m/s, so that tolerance
+        would move its capsize speed by 1e-5 m/s. Where the two judgements disagree at the
+        ends, the bisection uses `unstable` itself."""
+        ends = [significantly_unstable(self.linearization(v)[1].a) for v in (low, high)]
+        agree = ends == [low_unstable, not low_unstable]
+        judge = self.significantly_unstable if agree else self.unstable
         for _ in range(BISECTIONS):
             middle = 0.5 * (low + high)
             if middle in (low, high):
                 break
-            if self.unstable(middle) == low_unstable:
+            if judge(middle) == low_unstable:
                 low = middle
             else:
                 high = middle
         return 0.5 * (low + high)
+
+    def significantly_unstable(self, value: float) -> bool:
+        return significantly_unstable(self.linearization(value)[1].a)
+
+
+def significantly_unstable(a: np.ndarray) -> bool:
+    """Whether some eigenvalue λ of A (after the decoupled states are split off) has
+    Re λ > ERROR_BOUNDS · ε ‖A‖ / s(λ), its first-order rounding error bound, with
+    s(λ) = |yᴴx| / (‖y‖ ‖x‖) for its left and right eigenvectors y, x (Wilkinson's
+    condition number): a simple eigenvalue is judged to within about ε ‖A‖, while the
+    real parts of a nearly double pair (two real roots meeting before they leave the axis
+    as a complex pair) are uncertain in proportion to 1/s."""
+    split = {j for j, _ in decoupled_states(a)}
+    keep = [j for j in range(a.shape[0]) if j not in split]
+    if not keep:
+        return False
+    reduced, _ = matrix_balance(a[np.ix_(keep, keep)], permute=False)
+    values, left, right = eig(reduced, left=True, right=True)
+    overlap = np.abs(np.sum(np.conj(left) * right, axis=0))
+    overlap /= np.linalg.norm(left, axis=0) * np.linalg.norm(right, axis=0)
+    bound = ERROR_BOUNDS * np.finfo(float).eps * np.linalg.norm(reduced, 2)
+    with np.errstate(divide="ignore"):
+        return bool(np.any(values.real > bound / overlap))

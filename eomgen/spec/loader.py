@@ -38,6 +38,7 @@ from eomgen.spec.sections import (
     read_baumgarte,
     read_constraints,
     read_coordinates,
+    read_elimination,
     read_inputs,
     read_parameters,
     read_speeds,
@@ -65,6 +66,7 @@ TOP_KEYS = {
     "quasi_velocities": False,
     "constraints": False,
     "independent_speeds": False,
+    "elimination": False,
     "baumgarte": False,
     "checks": False,
     "analysis": False,
@@ -175,6 +177,7 @@ def _spec(path: str, digest: str, top: Mapping) -> Spec:
         if top.get("quasi_velocities")
         else None,
         independent_speeds=read_speeds(top.get("independent_speeds")),
+        elimination=read_elimination(top.get("elimination")),
         baumgarte=read_baumgarte(top.get("baumgarte")),
         bodies=tuple(read_bodies(top.get("bodies"))),
         frames=read_frames(top.get("frames"), top.get("joints")),
@@ -222,6 +225,7 @@ def _energy_keys(top: Mapping) -> None:
             "constraints",
             "quasi_velocities",
             "independent_speeds",
+            "elimination",
             "baumgarte",
         )
         clash = [key for key in top.entries if key in mechanical]

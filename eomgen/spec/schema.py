@@ -260,6 +260,9 @@ class Spec:
     quasi_velocities: dict[str, Source] = field(default_factory=dict)  # v = αᵀ(q) q̇ (2.67)
     quasi_location: Location | None = None
     independent_speeds: tuple[Source, ...] = ()  # for the minimal form; automatic if empty
+    # how the minimal form eliminates the dependent speeds: "symbolic" (A_d⁻¹ in closed form)
+    # or "numeric" (solved in the emitted code at each call); None: symbolic
+    elimination: Source | None = None
     baumgarte: Baumgarte | None = None
     bodies: tuple[BodyDecl, ...] = ()
     frames: tuple[FrameDecl, ...] = ()  # from `frames` and `joints`, in file order

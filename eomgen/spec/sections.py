@@ -221,6 +221,24 @@ def read_speeds(node: Node | None) -> tuple[Source, ...]:
     return tuple(Source(item.text, item.text_location) for item in items)
 
 
+ELIMINATIONS = ("symbolic", "numeric")
+
+
+def read_elimination(node: Node | None) -> Source | None:
+    """`elimination: symbolic | numeric`: how the minimal form eliminates dependent speeds."""
+    if node is None:
+        return None
+    value = as_scalar(node, "elimination")
+    if value.text not in ELIMINATIONS:
+        raise SpecError(
+            value.text_location,
+            f"'elimination' must be one of {', '.join(ELIMINATIONS)}, not '{short(value.text)}'",
+            "numeric solves the constraints for the dependent speeds in the emitted code; "
+            "symbolic (the default) eliminates them in closed form",
+        )
+    return Source(value.text, value.text_location)
+
+
 def read_baumgarte(node: Node | None) -> Baumgarte | None:
     if node is None:
         return None

@@ -51,6 +51,13 @@ coordinates:
   - {thR: {units: rad}}
   - {thF: {units: rad}}
 independent_speeds: [phi_dot, delta_dot, thR_dot]   # roll, steer and the rear wheel's rate
+elimination: numeric   # A_d is 5 x 5 and couples both wheels: solved in the emitted code
+inputs:
+  T_phi: {channel: true}     # lean torque on the rear frame, N m
+  T_delta: {channel: true}   # steer torque between the rear frame and the fork, N m
+forces:
+  phi: T_phi
+  delta: T_delta
 gravity: [0, 0, g]
 frames:
   lean: {parent: world, rotation: {sequence: zx, angles: [psi, phi]}, origin: [x, y, 0]}
