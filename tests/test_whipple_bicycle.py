@@ -1,4 +1,4 @@
-"""The Whipple bicycle written with frames and wheels (systems/wip/whipple_bicycle.yaml).
+"""The Whipple bicycle written with frames and wheels (systems/whipple_bicycle.yaml).
 
 What holds today: eomgen forms the wheels' five constraints from the geometry (the rear
 wheel's height holds by the choice of the rear contact as coordinates), the front wheel
@@ -20,7 +20,7 @@ from conftest import REPO
 
 import eomgen
 
-BICYCLE = REPO / "systems" / "wip" / "whipple_bicycle.yaml"
+BICYCLE = REPO / "systems" / "whipple_bicycle.yaml"
 pytestmark = pytest.mark.slow  # the multiplier form derives and emits in about 10 s
 
 

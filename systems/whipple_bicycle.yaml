@@ -86,8 +86,7 @@ wheels:
 outputs:
   speed: {value: -rR*thR_dot, units: m/s}   # forward speed of the rear hub
 checks:
-  # agree_forms: [multipliers, minimal] once the minimal form emits in seconds (it derives
-  # in about a minute; its linearisation does not finish yet)
+  agree_forms: [multipliers, minimal]
   runs:
     - name: upright straight running at v (the linearisation point)
       t_end: 1
