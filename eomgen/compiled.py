@@ -18,7 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from eomgen.check.native import COMPILER_HINT, build_folder, compile_library, owned_file
+from eomgen.check.native import (
+    COMPILER_HINT,
+    build_folder,
+    compile_library,
+    optimization,
+    owned_file,
+)
 from eomgen.compiled_args import fill, per_row, rows_of
 from eomgen.emit.render import render
 from eomgen.equations import Equations
@@ -182,7 +188,8 @@ class CompiledModel:
         self.shape = shape
         self.header = header  # the C it was built from (eomgen.ensemble sends it to workers)
         source = BATCH.format(upper=shape.name.upper(), lower=shape.name, header=header.name)
-        digest = hashlib.sha256(header.read_bytes() + source.encode()).hexdigest()[:16]
+        built = header.read_bytes() + source.encode() + optimization().encode()
+        digest = hashlib.sha256(built).hexdigest()[:16]
         self.library = build_folder() / f"{shape.name}-{digest}.so"
         self._lib = _load(header, source, self.library)
         self._batch = self._lib.eomgen_batch

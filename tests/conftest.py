@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -11,6 +12,10 @@ import pytest
 
 from eomgen.check.modules import load_module as _import
 from eomgen.compiled import CompiledModel, Shape
+
+# every library the tests build is compiled at -O0 (eomgen.check.native.optimization): the
+# same bits as -O2, in a fraction of the compile time; test_compiled_api checks the bits
+os.environ.setdefault("EOMGEN_OPTIMIZE", "0")
 
 REPO = Path(__file__).resolve().parents[1]
 SYSTEMS = sorted((REPO / "systems").glob("*.yaml"))

@@ -21,6 +21,7 @@ from eomgen.check.modules import load_module as _import
 from eomgen.check.native import compiler
 from eomgen.compiled import CompiledModel
 from eomgen.emit.render import generated_files
+from eomgen.errors import SpecError
 
 CASES = {  # (file, overrides, form): every way the C solves M z = F, and a channel input
     "sleigh_multipliers": ("sleigh.yaml", None, None),
@@ -200,6 +201,31 @@ def test_the_library_is_cached_by_the_header_hash(spring: CompiledModel) -> None
     assert again.library == spring.library
     changed = eomgen.compile(REPO / "systems" / "spring_pendulum.yaml", overrides={"k": 41.0})
     assert changed.library != spring.library  # a new default value is a new header
+
+
+def test_every_optimisation_level_gives_the_same_bits(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The suite compiles at -O0 (conftest); users get -O2. The libraries are cached apart,
+    and the rolling disc's rhs, outputs and Jacobian agree bit for bit at random states."""
+    path = REPO / "systems" / "rolling_disc.yaml"
+    eqs = eomgen.load(path).derive("minimal")
+    monkeypatch.setenv("EOMGEN_OPTIMIZE", "0")
+    plain = eomgen.compile(eqs)
+    monkeypatch.setenv("EOMGEN_OPTIMIZE", "2")
+    optimised = eomgen.compile(eqs)
+    assert plain.library != optimised.library
+    rng = np.random.default_rng(3)
+    for _ in range(8):
+        x = rng.uniform(0.2, 0.9, eqs.nx)
+        for name in ("rhs", "outputs", "jacobian"):
+            a, b = getattr(plain, name)(0.3, x), getattr(optimised, name)(0.3, x)
+            assert np.array_equal(a, b), name
+
+
+def test_a_bad_optimisation_level_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("EOMGEN_OPTIMIZE", "fast")
+    with pytest.raises(SpecError) as info:
+        eomgen.compile(REPO / "systems" / "spring_pendulum.yaml", overrides={"k": 43.0})
+    assert "EOMGEN_OPTIMIZE='fast'" in info.value.message
 
 
 def test_system_compile_takes_a_form() -> None:

@@ -30,6 +30,23 @@ def compiler() -> str:
     raise SpecError(None, "no C compiler found", "install gcc or set CC")
 
 
+OPTIMIZE = "EOMGEN_OPTIMIZE"  # the environment variable that sets the -O level
+
+
+def optimization() -> str:
+    """The -O flag libraries are compiled with: -O2, or -O$EOMGEN_OPTIMIZE (0 to 3). -O0
+    builds a bicycle's 600 kB header in 1 s instead of 30 s (the test suite uses it); the
+    results are the same bits, as no level reorders floating point (-ffp-contract=off)."""
+    level = os.environ.get(OPTIMIZE, "2")
+    if level not in ("0", "1", "2", "3"):
+        raise SpecError(
+            None,
+            f"{OPTIMIZE}={level!r} is not an optimisation level",
+            f"set {OPTIMIZE} to 0, 1, 2 or 3, or unset it (2)",
+        )
+    return f"-O{level}"
+
+
 def _mine(path: Path, kind: Callable[[int], bool], closed: int) -> bool:
     """True if `path` itself (not a link) is of `kind`, belongs to this user, and has none of
     the permission bits `closed`."""
@@ -98,7 +115,7 @@ def compile_library(header: Path, source: str, library: Path) -> None:
     partial = library.with_suffix(f".{os.getpid()}.so")
     command = [
         compiler(),
-        "-O2",
+        optimization(),
         "-std=c99",
         "-ffp-contract=off",
         "-fPIC",
