@@ -27,7 +27,7 @@ from conftest import REPO
 from eomgen import cli
 from eomgen.api import generated_files, load
 from eomgen.check import native
-from eomgen.check.native import compiler
+from eomgen.check.native import compiler, optimization
 from eomgen.compiled import BATCH, CompiledModel, Shape
 from eomgen.emit.printing import CPrinter, PyPrinter, double_literal
 from eomgen.emit.render import comment_text
@@ -179,7 +179,8 @@ def _spring_pendulum() -> tuple[Path, str]:
     header = REPO / "generated" / "spring_pendulum" / "spring_pendulum.h"
     name = "spring_pendulum"
     source = BATCH.format(upper=name.upper(), lower=name, header=header.name)
-    digest = hashlib.sha256(header.read_bytes() + source.encode()).hexdigest()[:16]
+    built = header.read_bytes() + source.encode() + optimization().encode()  # -O level too
+    digest = hashlib.sha256(built).hexdigest()[:16]
     return header, f"{name}-{digest}.so"
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import ast
 import importlib.util
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -157,7 +158,8 @@ def test_a_force_differentiable_at_its_kink_is_linearised(
     )
     assert main(["linearize", str(source), "--at", "s_dot=0", "--matrices"]) == 0
     out = capsys.readouterr().out
-    assert "A = [[ 0.,  1.]," in out and "C = [[0., 0.]" in out  # d(v|v|)/dv = 2|v| = 0
+    # d(v|v|)/dv = 2|v| = 0 (NumPy pads "0." to " 0." when some entry prints as "-0.")
+    assert re.search(r"A = \[\[ ?0\., +1\.\],", out) and "C = [[0., 0.]" in out
 
 
 def test_derive_linear_with_abs_writes_no_derivative_terms(

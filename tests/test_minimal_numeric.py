@@ -141,9 +141,7 @@ def test_numeric_elimination_of_quasi_velocities_is_refused() -> None:
     with pytest.raises(SpecError) as info:
         system.derive("minimal")
     assert "coordinate speeds" in info.value.message
-    assert info.value.location is not None and info.value.location.line == len(
-        text.splitlines()
-    )
+    assert info.value.location is not None and info.value.location.line == len(text.splitlines())
 
 
 def test_an_unconstrained_file_has_nothing_to_eliminate() -> None:

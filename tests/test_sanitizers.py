@@ -16,7 +16,7 @@ import re
 import shutil
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import ModuleType
 
@@ -43,6 +43,11 @@ SMALL = {  # the big golden headers, and the (system, form) they are emitted aga
 # 50 s of CPU to compile under ASan; the functions it emits (unconstrained, input channels,
 # bodies on frames) are those of cart_pole and n_link_pendulum_joints, compiled here
 UNSHRUNK = {"serial_arm_6dof", "serial_arm_6dof_hamilton"}
+# the Whipple bicycle's three 600 kB-1.4 MB headers: its multiplier and hamilton forms are
+# those of rolling_disc; its minimal form solves in two stages (elimination: numeric), which
+# NUMERIC emits for the rolling disc
+UNSHRUNK |= {"whipple_bicycle", "whipple_bicycle_minimal", "whipple_bicycle_hamilton"}
+NUMERIC = ["rolling_disc"]  # emitted in the minimal form with `elimination: numeric`
 LINEAR = ["spring_pendulum", "transmission_line"]  # emitted with --form linear (n = 3)
 CONSTANT_M = {"well_potential", "well_potential_hamilton"}  # M = 1: never singular
 # the functions whose status is compared with NumPy's
@@ -203,6 +208,10 @@ def _headers(folder: Path) -> list[Header]:
     for system, form in SMALL.values():
         eqs = eomgen.load(REPO / "systems" / f"{system}.yaml", {"n": 3}).derive(form)
         emitted.update(generated_files(eqs, folder))
+    for system in NUMERIC:
+        text = (REPO / "systems" / f"{system}.yaml").read_text(encoding="utf-8")
+        eqs = eomgen.loads(text + "\nelimination: numeric\n").derive("minimal")
+        emitted.update(generated_files(replace(eqs, name=f"{system}_numeric"), folder))
     for system in LINEAR:
         loaded = eomgen.load(
             REPO / "systems" / f"{system}.yaml", {"n": 3} if system in SMALL else {}

@@ -149,4 +149,3 @@ def test_the_sweep_finds_the_weave_and_capsize_speeds() -> None:
     assert sweep.boundaries == pytest.approx((WEAVE_SPEED, CAPSIZE_SPEED), rel=1e-10)
     stable = sweep.values[~sweep.unstable]
     assert stable.min() > WEAVE_SPEED and stable.max() < CAPSIZE_SPEED
-

@@ -22,8 +22,8 @@ from eomgen.ensemble.runs import Failure, outcomes
 from eomgen.ensemble.table import Table, TableLike, as_table, parquet_bytes
 from eomgen.equations import Equations
 from eomgen.errors import Location, SpecError
-from eomgen.linear.linearize import stability, tolerance
 from eomgen.linear.point import base_form
+from eomgen.linear.spectrum import stability, tolerance
 from eomgen.linear.sweep import Sweeper
 from eomgen.system import System
 

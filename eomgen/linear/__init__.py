@@ -25,14 +25,12 @@ from eomgen.linear.equilibria import (
 from eomgen.linear.linearize import (
     FirstOrder,
     Linearization,
-    eigenvalues,
     hamiltonian_defect,
     hamiltonian_matrix,
     linearize,
     quadratic_approximation,
     second_order_matrix,
     state_matrix,
-    verdict,
 )
 from eomgen.linear.point import (
     OperatingPoint,
@@ -42,6 +40,7 @@ from eomgen.linear.point import (
     parameter_values,
 )
 from eomgen.linear.report import first_order_report, linear_report
+from eomgen.linear.spectrum import eigenvalues, verdict
 from eomgen.linear.steady import holding_inputs, require_steady, steadiness, steady_motion
 from eomgen.system import System
 

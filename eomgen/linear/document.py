@@ -21,14 +21,9 @@ import sympy
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.equilibria import FixedPoint
-from eomgen.linear.linearize import (
-    Linearization,
-    periodic_verdict,
-    stability,
-    tolerance,
-    verdict,
-)
+from eomgen.linear.linearize import Linearization
 from eomgen.linear.point import OperatingPoint
+from eomgen.linear.spectrum import periodic_verdict, stability, tolerance, verdict
 from eomgen.linear.sweep import Sweep
 from eomgen.system import System
 

@@ -12,8 +12,9 @@ import numpy as np
 
 from eomgen.equations import Equations
 from eomgen.linear.equilibria import Equilibrium, FixedPoint
-from eomgen.linear.linearize import Linearization, modes, periodic_verdict, tolerance, verdict
+from eomgen.linear.linearize import Linearization
 from eomgen.linear.point import OperatingPoint
+from eomgen.linear.spectrum import modes, periodic_verdict, tolerance, verdict
 from eomgen.linear.sweep import Sweep
 
 MAX_ROWS = 24  # eigenvalues listed; the others are counted

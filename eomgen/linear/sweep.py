@@ -14,24 +14,22 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import sympy
-from scipy.linalg import eig, matrix_balance
 
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.linear.default import default_point
-from eomgen.linear.linearize import (
-    Linearization,
-    decoupled_states,
+from eomgen.linear.linearize import Linearization
+from eomgen.linear.point import OperatingPoint, linearize_point, operating_point, parameter_values
+from eomgen.linear.spectrum import (
     eigenvalues,
     periodic_verdict,
+    significantly_unstable,
     tolerance,
 )
-from eomgen.linear.point import OperatingPoint, linearize_point, operating_point, parameter_values
 from eomgen.linear.steady import require_steady
 from eomgen.system import System
 
 BISECTIONS = 60
-ERROR_BOUNDS = 10.0  # a real part counts as positive beyond this many rounding error bounds
 
 
 @dataclass(frozen=True)
@@ -154,23 +152,3 @@ class Sweeper:
 
     def significantly_unstable(self, value: float) -> bool:
         return significantly_unstable(self.linearization(value)[1].a)
-
-
-def significantly_unstable(a: np.ndarray) -> bool:
-    """Whether some eigenvalue λ of A (after the decoupled states are split off) has
-    Re λ > ERROR_BOUNDS · ε ‖A‖ / s(λ), its first-order rounding error bound, with
-    s(λ) = |yᴴx| / (‖y‖ ‖x‖) for its left and right eigenvectors y, x (Wilkinson's
-    condition number): a simple eigenvalue is judged to within about ε ‖A‖, while the
-    real parts of a nearly double pair (two real roots meeting before they leave the axis
-    as a complex pair) are uncertain in proportion to 1/s."""
-    split = {j for j, _ in decoupled_states(a)}
-    keep = [j for j in range(a.shape[0]) if j not in split]
-    if not keep:
-        return False
-    reduced, _ = matrix_balance(a[np.ix_(keep, keep)], permute=False)
-    values, left, right = eig(reduced, left=True, right=True)
-    overlap = np.abs(np.sum(np.conj(left) * right, axis=0))
-    overlap /= np.linalg.norm(left, axis=0) * np.linalg.norm(right, axis=0)
-    bound = ERROR_BOUNDS * np.finfo(float).eps * np.linalg.norm(reduced, 2)
-    with np.errstate(divide="ignore"):
-        return bool(np.any(values.real > bound / overlap))
