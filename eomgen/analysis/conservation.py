@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import symengine
 import sympy
 
 from eomgen.analysis.brackets import Canonical, canonical
@@ -66,7 +67,12 @@ SIMPLIFY_OPS = 300  # larger expressions (chains of hundreds of masses) are only
 
 
 def _reduce(expr: sympy.Expr) -> sympy.Expr:
-    """Expanded, and simplified when small: zero results are exact either way."""
+    """Expanded, and simplified when small: zero results are exact either way. A large one
+    (a bicycle's energy function) is expanded by SymEngine, which gives the same sum of
+    monomials in its symbols and functions about a hundred times faster."""
+    engine = to_engine(expr)
+    if int(symengine.count_ops(engine)) > SIMPLIFY_OPS:
+        return to_sympy(symengine.expand(engine))
     expanded = sympy.expand(expr)
     if expanded == 0 or sympy.count_ops(expanded) > SIMPLIFY_OPS:
         return expanded
@@ -118,8 +124,9 @@ def energy(model: Model) -> Energy:
     when: tuple[sympy.Expr, ...] = ()
     if rate != 0:  # a factor of E too (an overall scale m) makes E ≡ 0: no condition
         parameters = {p.symbol for p in model.parameters}
-        scale = set(parameter_factors(function, parameters))
-        when = tuple(g for g in parameter_factors(rate, parameters) if g not in scale)
+        factors = parameter_factors(rate, parameters)
+        scale = set(parameter_factors(function, parameters)) if factors else set()
+        when = tuple(g for g in factors if g not in scale)
     return Energy(function, rate, rate == 0, tuple(reasons), when)
 
 

@@ -116,7 +116,7 @@ def frobenius(
         for value in wedge(exterior_derivative(form, variables), top).values():
             if _vanishes(value, variables):
                 continue
-            if sympy.count_ops(value) > FACTOR_LIMIT:
+            if int(symengine.count_ops(to_engine(value))) > FACTOR_LIMIT:  # fast in C++
                 components.append(value)
                 factored = False
                 continue
