@@ -59,6 +59,7 @@ if str(ROOT) not in sys.path:  # `python benchmarks/run.py` puts benchmarks/ fir
     sys.path.insert(0, str(ROOT))
 
 from benchmarks import (  # noqa: E402
+    bicycle,
     compiled,
     ctiming,
     disc,
@@ -747,6 +748,7 @@ SECTIONS: tuple[str, ...] = (
     "joints",
     "inverse",
     "multibody",
+    "bicycle",
 )
 PARTIAL_OUTPUT = "build/bench/RESULTS.md"
 
@@ -799,6 +801,7 @@ def run(
         "joints": {},
         "inverse": None,
         "multibody": {},
+        "bicycle": None,
     }
     try:
         import eomgen
@@ -934,6 +937,9 @@ def run(
         if "multibody" in sections:  # section L: benchmarks/multibody.py
             log("L. the six-joint arm and the four-bar: eomgen derive + emit against KanesMethod")
             doc["multibody"] = multibody.section(derive_and_emit, work / "multibody", log)
+        if "bicycle" in sections:  # section M: benchmarks/bicycle.py
+            log("M. the Whipple bicycle: eomgen against KanesMethod + its Linearizer")
+            doc["bicycle"] = bicycle.section(quick, log)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     doc["meta"]["loadavg_end"] = os.getloadavg()
@@ -1180,6 +1186,8 @@ def problems(doc: Json) -> list[str]:
         check(f"J joints N={n}", row, ("joints_max_err",))
     for key, row in (doc.get("multibody") or {}).items():
         check(f"K {key}", row, ("max_err",) if row.get("max_err") is not None else ())
+    if "bicycle" in ran:
+        check("M bicycle", doc.get("bicycle"), ("max_err",))
     return out
 
 
@@ -1635,6 +1643,7 @@ def report(doc: Json) -> str:
     out.append(inverse.markdown(doc.get("inverse")))
     if doc.get("multibody"):
         out.append(multibody_report(doc["multibody"]))
+    out.append(bicycle.markdown(doc.get("bicycle")))
     if doc["targets"]:
         out.append("## Targets\n")
         out.append(
