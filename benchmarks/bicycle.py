@@ -332,7 +332,7 @@ def time_kane(values: dict[str, float], cap_s: float, method: str, with_c: bool)
         if child.is_alive():
             child.terminate()
         child.join()
-    if rec["reference_c_s"] is not None:
+    if rec.get("reference_c_s") is not None:
         rec["reference_c_s"], rec["reference_c"], rec["reference_c_info"] = rec["reference_c_s"]
     for key in ("linearize_s", "linearize_v0_s"):
         if rec.get(key) is not None:
