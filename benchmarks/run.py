@@ -573,7 +573,7 @@ def bench_disc(
     same physical state; the C implementations are timed back to back in ``passes``."""
     try:
         import eomgen
-        from eomgen.derive import applicable_forms
+        from eomgen.derive.forms import applicable_forms
 
         forms = applicable_forms(eomgen.load(DISC).model)
         doc: Json = {"ok": True, "forms": forms, "state": disc.STATE, "eomgen": {}}
@@ -1318,7 +1318,7 @@ def disc_report(rec: Json | None, meta: Json) -> str:
         | set(rec.get("reference_quantities", {}))
     )
     text = (
-        "`systems/rolling_disc.yaml` in each form `eomgen.derive.applicable_forms` gives, "
+        "`systems/rolling_disc.yaml` in each form `eomgen.derive.forms.applicable_forms` gives, "
         "and the classic KanesMethod disc written in `benchmarks/disc.py` (yaw, lean, spin "
         "and the contact point as coordinates, the body rates of the disc as independent "
         "speeds, the contact point's velocity as dependent speeds through the rolling "

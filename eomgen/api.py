@@ -17,7 +17,7 @@ from pathlib import Path
 from eomgen.analysis.conservation import parse_integrals
 from eomgen.check.modules import load_module
 from eomgen.compiled import CompiledModel, compile_equations
-from eomgen.derive import FORMS
+from eomgen.derive.forms import FORMS
 from eomgen.derive.hamilton import hamiltonian
 from eomgen.emit.files import check_writable, write_atomically
 from eomgen.emit.render import generated_files

@@ -1,5 +1,5 @@
 """The names of the formulations, targets and integration methods, for the command line's parser: importing this
-costs nothing, so `eomgen --help` answers without loading SymPy. eomgen.derive.FORMS and
+costs nothing, so `eomgen --help` answers without loading SymPy. eomgen.derive.forms.FORMS and
 eomgen.emit.render.TARGETS are the implementations (the methods are SciPy's); tests/test_api_library.py checks that
 the names here are theirs."""
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from eomgen.api import System, generated_files, load
 from eomgen.check.runs import ATOL, RTOL, Tolerances
-from eomgen.derive import DEFAULT_FORMS, applicable_forms, code_name
+from eomgen.derive.forms import DEFAULT_FORMS, applicable_forms, code_name
 from eomgen.emit.files import check_writable, shown, stale_files, write_atomically
 from eomgen.emit.render import TARGETS, banner_form
 from eomgen.errors import SpecError

@@ -10,7 +10,7 @@ from eomgen.api import load
 from eomgen.check.progress import Progress
 from eomgen.cli_commands import overrides, tolerances
 from eomgen.cli_ensemble import ensemble_asked, simulate_ensemble_command
-from eomgen.derive import code_name
+from eomgen.derive.forms import code_name
 from eomgen.emit.files import check_writable, shown, write_atomically
 from eomgen.errors import SpecError
 from eomgen.simulation import adjusted_run, choose_run, csv_text, npz_bytes, simulate, summary

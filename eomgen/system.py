@@ -12,7 +12,7 @@ import sympy
 
 from eomgen.analysis.report import Analysis, analyse
 from eomgen.compiled import CompiledModel, compile_equations
-from eomgen.derive import derive
+from eomgen.derive.forms import derive
 from eomgen.derive.hamilton import hamiltonian
 from eomgen.equations import Equations
 from eomgen.model import Model
@@ -31,7 +31,7 @@ class System:
         return self.spec.name
 
     def derive(self, form: str | None = None) -> Equations:
-        """Derive the equations of motion in one formulation (see eomgen.derive.FORMS); the
+        """Derive the equations of motion in one formulation (see eomgen.derive.forms.FORMS); the
         default is Euler–Lagrange, or multipliers for a constrained system."""
         return derive(self.model, form)
 

@@ -17,7 +17,7 @@ from eomgen.analysis.conservation import conservation
 from eomgen.analysis.integrability import classify, integrability
 from eomgen.analysis.reversibility import first_order, reversibility
 from eomgen.api import load
-from eomgen.derive import derive
+from eomgen.derive.forms import derive
 from eomgen.errors import SpecError
 from eomgen.model import Model
 

@@ -20,7 +20,7 @@ from conftest import REPO
 
 import eomgen
 from eomgen.choices import DEFAULT_TARGET_NAMES, FORM_NAMES, TARGET_NAMES
-from eomgen.derive import FORMS
+from eomgen.derive.forms import FORMS
 from eomgen.emit.render import DEFAULT_TARGETS, TARGETS
 from eomgen.equations import Equations
 from eomgen.errors import SpecError

@@ -13,7 +13,7 @@ import pytest
 from conftest import FIRST_ORDER, REPO, SYSTEMS
 
 import eomgen
-from eomgen.derive import applicable_forms
+from eomgen.derive.forms import applicable_forms
 from eomgen.emit.layout import layout
 from eomgen.emit.render import casadi_file
 from eomgen.equations import Equations

@@ -16,7 +16,7 @@ from conftest import FIRST_ORDER, REPO, SYSTEMS
 from eomgen.api import generated_files, load
 from eomgen.check.runner import _import
 from eomgen.compiled import CompiledModel, Shape
-from eomgen.derive import applicable_forms
+from eomgen.derive.forms import applicable_forms
 
 WARNINGS = ["-Wall", "-Wextra", "-Wpedantic", "-Werror"]
 HEADERS = sorted((REPO / "generated").glob("*/*.h"))

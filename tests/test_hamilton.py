@@ -14,7 +14,7 @@ from conftest import REPO, SYSTEMS
 from eomgen.api import load
 from eomgen.check.evaluate import evaluate
 from eomgen.check.runner import Checker, _import, check_system
-from eomgen.derive import applicable_forms, default_form
+from eomgen.derive.forms import applicable_forms, default_form
 from eomgen.derive.hamilton import SYMBOLIC_LIMIT, hamiltonian
 from eomgen.errors import ModelError
 

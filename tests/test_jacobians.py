@@ -32,7 +32,7 @@ from conftest import FIRST_ORDER, REPO, SYSTEMS
 import eomgen.emit.ldl
 from eomgen.api import generated_files, load
 from eomgen.check import native
-from eomgen.derive import applicable_forms
+from eomgen.derive.forms import applicable_forms
 from eomgen.emit.jacobian import jacobian_plan
 from eomgen.equations import Equations
 

@@ -5,6 +5,8 @@ from above, not even inside a function."""
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 
 import pytest
 from conftest import REPO
@@ -83,3 +85,17 @@ def test_no_import_runs_up_the_layers(path: str) -> None:
                 assert rank(target) <= rank(here), (
                     f"{path}:{node.lineno} imports {target} from a higher layer"
                 )
+
+
+@pytest.mark.parametrize(
+    "module", ["eomgen.derive.engine", "eomgen.wheels", "eomgen.bodies", "eomgen.model"]
+)
+def test_a_lower_module_imports_first(module: str) -> None:
+    """A package's __init__ runs before any of its modules: eomgen.derive's must load nothing,
+    or importing the engine (below the model) first would import the formulations (above it)
+    and come back round to a half-made eomgen.model."""
+    done = subprocess.run(
+        [sys.executable, "-c", f"import {module}"], capture_output=True, text=True, cwd=REPO
+    )
+    assert done.returncode == 0, done.stderr.splitlines()[-1:]
+

@@ -25,7 +25,7 @@ def test_system_checks_pass(system: Path) -> None:
 
 def _other_forms() -> list[tuple[Path, str]]:
     """Every non-default form of each constrained system (the hamilton form has its own tests)."""
-    from eomgen.derive import applicable_forms, default_form
+    from eomgen.derive.forms import applicable_forms, default_form
 
     pairs = []
     for system in SYSTEMS:

@@ -43,8 +43,8 @@ import symengine
 import sympy
 
 from eomgen.analysis.conservation import parameter_factors
-from eomgen.derive import default_form, derive
 from eomgen.derive.engine import to_engine
+from eomgen.derive.forms import default_form, derive
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
 from eomgen.model import Model

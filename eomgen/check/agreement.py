@@ -13,7 +13,7 @@ from eomgen.check.context import Context
 from eomgen.check.evaluate import evaluate
 from eomgen.check.results import FormRuns, Result, Trajectory
 from eomgen.check.runs import DEFAULT_TOLERANCES, Tolerances, integrate
-from eomgen.derive import FORMS
+from eomgen.derive.forms import FORMS
 from eomgen.errors import SpecError
 from eomgen.system import System
 
