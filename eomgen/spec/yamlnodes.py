@@ -237,15 +237,14 @@ class _Loader(yaml.SafeLoader):
         self.nodes = 0
         self.sizes: dict[int, tuple[int, int]] = {}  # id(node) -> (nodes, height), expanded
 
-    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
+    def compose_node(self, parent: yaml.Node | None, index: yaml.Node | int | None) -> yaml.Node:
         event = self.peek_event()  # type: ignore[no-untyped-call]
         mark = event.start_mark
         nested = isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent))
         if nested:
             self.enter(1, mark)
         node = super().compose_node(parent, index)
-        if node is None:
-            return None
+        assert node is not None  # PyYAML composes a node or raises (older stubs said None)
         if isinstance(event, yaml.AliasEvent):
             if id(node) not in self.sizes:
                 raise SpecError(
