@@ -166,9 +166,10 @@ def reference_c_source(k: KaneBicycle, name: str = "bicycle_ref_rhs") -> tuple[s
     """C of ``void <name>(double t, const double *x, const double *p, const double *u,
     double *dxdt)``: x = (q, q̇) in eomgen's order (16), p in NAMES order, u = (T_φ, T_δ);
     Kane's 8 × 8 mass matrix and forcing (three dynamic rows, five constraint-rate rows)
-    through one ``sympy.cse`` and ``sympy.ccode``, then the dense LU of peers.py for u̇;
+    through one ``sympy.cse`` and ``sympy.ccode``, then the dense LU of peers_reference.py for u̇;
     dxdt = (u, u̇) in eomgen's order."""
-    from benchmarks import peers
+    from benchmarks.measure import count_ops
+    from benchmarks.peers_reference import LU_SOLVE
 
     n = len(k.u)
     xs = sympy.symbols(f"x_0:{2 * n}")
@@ -182,7 +183,7 @@ def reference_c_source(k: KaneBicycle, name: str = "bicycle_ref_rhs") -> tuple[s
     t1 = time.perf_counter()
     mine = [k.u.index(ui) for ui in k.km.u]  # Kane's u order in eomgen's
     lines = ["#include <math.h>", f"#define {name.upper()}_N {n}"]
-    lines.append(peers._LU_SOLVE.format(name=name, N=f"{name.upper()}_N"))
+    lines.append(LU_SOLVE.format(name=name, N=f"{name.upper()}_N"))
     lines.append(
         f"void {name}(double t, const double *x, const double *p, const double *u, double *dxdt) {{"
     )
@@ -195,6 +196,6 @@ def reference_c_source(k: KaneBicycle, name: str = "bicycle_ref_rhs") -> tuple[s
     lines += [f"    dxdt[{i}] = x[{n + i}];" for i in range(n)]
     lines += [f"    dxdt[{n + j}] = F[{i}];" for i, j in enumerate(mine)]
     lines.append("}")
-    ops = sum(peers.count_ops(e) for _, e in replacements) + sum(map(peers.count_ops, reduced))
+    ops = sum(count_ops(e) for _, e in replacements) + sum(map(count_ops, reduced))
     info = {"cse_s": t1 - t0, "ccode_s": time.perf_counter() - t1, "temps": len(replacements)}
     return "\n".join(lines) + "\n", {**info, "ops": ops, "parameters": [str(s) for s in params]}

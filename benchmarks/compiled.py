@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks import peers
+from benchmarks.measure import PYDY_CALL_BUDGET_S, time_python_calls
 from eomgen.compiled import CompiledModel, Shape
 
 BATCH_BUDGET_S = 0.25  # per round; 3 rounds, as the NumPy batch timing
@@ -24,8 +24,8 @@ def compiled_timings(
     `module`; also the values at x and at the batch, for validation."""
     model = CompiledModel(header, Shape.of_module(module))
     single = model.rhs(0.0, x)
-    call_us, ncalled, rounds = peers._time_python_calls(
-        lambda: model.rhs(0.0, x), ncalls, peers.PYDY_CALL_BUDGET_S
+    call_us, ncalled, rounds = time_python_calls(
+        lambda: model.rhs(0.0, x), ncalls, PYDY_CALL_BUDGET_S
     )
     out = model.rhs_batch(0.0, batch)
     round_medians: list[float] = []

@@ -42,8 +42,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from benchmarks import peers
+from benchmarks import measure
 from benchmarks.ctiming import time_c_function
+from benchmarks.peers_mechanics import time_symbol
+from benchmarks.peers_reference import LU_SOLVE
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -205,7 +207,7 @@ class KaneDisc:
         import sympy as sm
 
         kdd = self.km.kindiffdict()
-        return sm.Matrix([kdd[qi.diff(peers._time_symbol())] for qi in self.q])
+        return sm.Matrix([kdd[qi.diff(time_symbol())] for qi in self.q])
 
 
 def derive_kane_disc() -> tuple[KaneDisc, dict[str, float]]:
@@ -291,16 +293,16 @@ def bench_kane_disc(
         holder: dict[str, Any] = {}
 
         def run() -> None:
-            peers._clear_sympy_cache()
+            measure.clear_sympy_cache()
             holder["disc"], bd = derive_kane_disc()
             breakdowns.append(bd)
 
-        med, times = peers._median_time(run, repeats, budget_s)
+        med, times = measure.median_time(run, repeats, budget_s)
         if keep is not None:
             keep["disc"] = holder["disc"]
         return {"ok": True, "derive_s": med, "samples_s": times, "breakdown_s": breakdowns[-1]}
     except Exception as exc:
-        return peers._fail(exc, derive_s=None)
+        return measure.peer_failure(exc, derive_s=None)
 
 
 # --------------------------------------------------------------------------- PyDy
@@ -313,7 +315,7 @@ def bench_pydy_disc(
     p: Sequence[float],
     *,
     repeats: int = 3,
-    ncalls: int = peers.PYDY_CALLS,
+    ncalls: int = measure.PYDY_CALLS,
     budget_s: float = 10.0,
 ) -> tuple[dict[str, Any], FloatArray | None]:
     """PyDy ``generate_ode_function`` of the disc, as ``pydy.system.System`` would call it.
@@ -321,7 +323,7 @@ def bench_pydy_disc(
     The state is ``(q, u)`` with all five speeds; ``km.mass_matrix`` (5 x 5: the dynamic
     rows and the differentiated rolling constraints) and ``km.forcing``. Generation time
     (median of ``repeats``, 1 for cython) and µs per ``rhs(x, t, p)`` call from Python,
-    exactly as ``peers.bench_pydy``. Returns the record and ``rhs(x)`` (None on failure).
+    exactly as ``peers_pydy.bench_pydy``. Returns the record and ``rhs(x)`` (None on failure).
     """
     out: dict[str, Any] = {"backend": backend}
     try:
@@ -350,15 +352,15 @@ def bench_pydy_disc(
 
         try:
             reps = 1 if backend == "cython" else repeats
-            gen_s, gen_samples = peers._median_time(gen, reps, budget_s)
+            gen_s, gen_samples = measure.median_time(gen, reps, budget_s)
         finally:
             shutil.rmtree(tmp_root, ignore_errors=True)
         rhs = holder["rhs"]
         xc = np.ascontiguousarray(x, dtype=float)
         pa = np.array(p, dtype=float)
         dx = np.asarray(rhs(xc, 0.0, pa), dtype=float)
-        call_us, ncalled, rounds = peers._time_python_calls(
-            lambda: rhs(xc, 0.0, pa), ncalls, peers.PYDY_CALL_BUDGET_S
+        call_us, ncalled, rounds = measure.time_python_calls(
+            lambda: rhs(xc, 0.0, pa), ncalls, measure.PYDY_CALL_BUDGET_S
         )
         out.update(
             ok=True,
@@ -370,7 +372,7 @@ def bench_pydy_disc(
         )
         return out, dx
     except Exception as exc:
-        out.update(peers._fail(exc, gen_s=None, call_us=None))
+        out.update(measure.peer_failure(exc, gen_s=None, call_us=None))
         return out, None
 
 
@@ -382,8 +384,9 @@ def reference_c_source(disc: KaneDisc, name: str = "disc_ref_rhs") -> tuple[str,
 
     Kane's ``km.mass_matrix`` (5 x 5), ``km.forcing`` and the kinematics ``q'(q, u)``
     through one ``sympy.cse`` and ``sympy.ccode``, then the dense LU of
-    ``peers.reference_c_source`` solves ``M u' = F``. Returns the source and its
-    generation time and size (``ops`` = eomgen's count after CSE, ``count_ops``, as peers.py counts).
+    ``peers_reference.reference_c_source`` solves ``M u' = F``. Returns the source and its
+    generation time and size (``ops`` = eomgen's count after CSE, ``count_ops``, as the peers
+    count).
     """
     import sympy as sm
 
@@ -400,7 +403,7 @@ def reference_c_source(disc: KaneDisc, name: str = "disc_ref_rhs") -> tuple[str,
     t1 = time.perf_counter()
     upper = name.upper()
     lines = [f"#define {upper}_N {n}", "#include <math.h>", ""]
-    lines.append(peers._LU_SOLVE.format(name=name, N=f"{upper}_N"))
+    lines.append(LU_SOLVE.format(name=name, N=f"{upper}_N"))
     lines.append(f"void {name}(double t, const double *x, const double *p, double *dxdt) {{")
     lines.append(f"    double M[{n * n}], F[{n}];")
     lines.append("    (void)t;")
@@ -414,8 +417,8 @@ def reference_c_source(disc: KaneDisc, name: str = "disc_ref_rhs") -> tuple[str,
     lines.append(f"    for (int i = 0; i < {n}; ++i) dxdt[{n} + i] = F[i];")
     lines.append("}")
     t2 = time.perf_counter()
-    ops = sum(peers.count_ops(e) for _, e in replacements) + sum(
-        peers.count_ops(e) for e in reduced
+    ops = sum(measure.count_ops(e) for _, e in replacements) + sum(
+        measure.count_ops(e) for e in reduced
     )
     info = {
         "cse_s": t1 - t0,
@@ -447,7 +450,7 @@ def time_reference_c(
             "c_timing": timing.to_dict(),
         }
     except Exception as exc:
-        return peers._fail(exc, ns_per_call=None)
+        return measure.peer_failure(exc, ns_per_call=None)
 
 
 def back_to_back(

@@ -5,7 +5,7 @@ Both forms are derived and emitted as in section A. Their C right-hand sides are
 the same physical state: the Lagrange header at x = (q, q̇), the Hamiltonian one at (q, p)
 with p = M(q) q̇ (2.127). The Hamiltonian rhs is verified there, independently of its own
 derivation: its q̇ must be the state's q̇, and its ṗ must be d/dt(M q̇) = Ṁ q̇ + M q̈ with q̈
-from ``peers.pendulum_rhs_numpy`` (a closed form written without eomgen) and Ṁ q̇ by a
+from ``pendulum.pendulum_rhs_numpy`` (a closed form written without eomgen) and Ṁ q̇ by a
 central difference of M along q̇ (step H, truncation error ~ H² |M'''| ≈ 1e-12 here).
 """
 
@@ -19,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks import ctiming, peers
+from benchmarks import ctiming
+from benchmarks.pendulum import PARAMS, pendulum_rhs_numpy, pendulum_state
 
 Json = dict[str, Any]
 NS: tuple[int, ...] = (1, 2, 4, 8, 15)
@@ -45,7 +46,7 @@ def canonical_state(lagrange: ModuleType, x: np.ndarray) -> tuple[np.ndarray, np
 
     m = mass(q)
     m_dot = (mass(q + H * qd) - mass(q - H * qd)) / (2 * H)
-    qdd = peers.pendulum_rhs_numpy(x)[n:]
+    qdd = pendulum_rhs_numpy(x)[n:]
     return np.concatenate([q, m @ qd]), np.concatenate([qd, m_dot @ qd + m @ qdd])
 
 
@@ -69,7 +70,7 @@ def bench_hamilton(
             }
             lagrange = _module(forms["lagrange"]["module"], f"bench_lagrange_{n}")
             canonical = _module(forms["hamilton"]["module"], f"bench_hamilton_{n}")
-            x = peers.pendulum_state(n)
+            x = pendulum_state(n)
             xh, expected = canonical_state(lagrange, x)
             got = np.asarray(canonical.rhs(0.0, xh), dtype=float)
             scale = float(np.max(np.abs(expected)))
@@ -85,11 +86,11 @@ def bench_hamilton(
                         rec["header"],
                         rec["name"],
                         x0=list(starts[form]),
-                        p=list(peers.PARAMS),
+                        p=list(PARAMS),
                         target_seconds=target_seconds,
                     )
                     best[form] = min(best.get(form, np.inf), timing.ns_per_call)
-                    reference = expected if form == "hamilton" else peers.pendulum_rhs_numpy(x)
+                    reference = expected if form == "hamilton" else pendulum_rhs_numpy(x)
                     c_err[form] = float(np.max(np.abs(np.asarray(timing.dxdt0) - reference)))
                     c_err[form] /= float(np.max(np.abs(reference)))
             rows[str(n)] = {

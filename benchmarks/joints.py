@@ -3,7 +3,7 @@ family of revolute joints (``systems/n_link_pendulum_joints.yaml``), against the
 pendulum in absolute angles (``systems/n_link_pendulum.yaml``).
 
 Both files are derived and emitted as in section A (one run each). The joint-angle NumPy rhs
-is verified against ``peers.pendulum_rhs_numpy``, the independent closed form in absolute
+is verified against ``pendulum.pendulum_rhs_numpy``, the independent closed form in absolute
 angles: at the state (a, ȧ) its (ȧ, ä), summed as θ_i = a_1 + ⋯ + a_i, must be the closed
 form's (θ̇, θ̈) at (θ, θ̇).
 """
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks import peers
+from benchmarks.pendulum import pendulum_rhs_numpy
 
 Json = dict[str, Any]
 # N = 24 in joint angles took minutes (112 s + 694 s under load) before bodies on frames were
@@ -50,7 +50,7 @@ def _max_err(module_path: str, n: int) -> float:
     worst = 0.0
     for x in np.random.default_rng(n).uniform(-1.0, 1.0, size=(4, 2 * n)):
         got = summing @ np.asarray(module.rhs(0.0, x), dtype=float)
-        worst = max(worst, float(np.max(np.abs(got - peers.pendulum_rhs_numpy(summing @ x)))))
+        worst = max(worst, float(np.max(np.abs(got - pendulum_rhs_numpy(summing @ x)))))
     return worst
 
 

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 import eomgen
-from benchmarks import peers
+from benchmarks.peers_mechanics import derive_kane
 from eomgen.linear import linearize
 
 REPO = Path(__file__).resolve().parents[1]
@@ -51,7 +51,7 @@ def sympy_pendulum(n: int) -> tuple[np.ndarray, dict[str, float]]:
     import sympy as sm
 
     t0 = time.perf_counter()
-    sysm, km, _ = peers.derive_kane(n)
+    sysm, km, _ = derive_kane(n)
     t1 = time.perf_counter()
     op = {**dict.fromkeys(sysm.q, 0), **dict.fromkeys(sysm.u, 0)}
     a, _b, _r = km.linearize(A_and_B=True, op_point=op, linear_solver="LU")

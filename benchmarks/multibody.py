@@ -8,11 +8,11 @@
 eomgen's time is load + derive and ``generated_files`` (the C header and NumPy module with
 their Jacobians, nothing written), one run each, as in section A; the rhs operation count is
 ``plan(eqs).operations()['rhs']``. KanesMethod derives the same model with the same symbolic
-parameters (``kanes_equations`` and the full M, F, as ``peers.derive_kane``), SymPy's cache
-cleared before each. Each result is verified: the arm's emitted M and F against Kane's at 4
-seeded states and torques, the four-bar's minimal-form crank acceleration against Kane's
-(the configuration and velocity constraints given to KanesMethod, as in its documentation)
-at 4 seeded states on the loop. Run alone::
+parameters (``kanes_equations`` and the full M, F, as ``peers_mechanics.derive_kane``),
+SymPy's cache cleared before each. Each result is verified: the arm's emitted M and F against
+Kane's at 4 seeded states and torques, the four-bar's minimal-form crank acceleration against
+Kane's (the configuration and velocity constraints given to KanesMethod, as in its
+documentation) at 4 seeded states on the loop. Run alone::
 
     python benchmarks/run.py --only multibody
 """
@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import sympy
 
-from benchmarks import peers
+from benchmarks.measure import clear_sympy_cache
 
 Json = dict[str, Any]
 ROOT = Path(__file__).resolve().parents[1]
@@ -143,7 +143,7 @@ def kane_four_bar() -> tuple[Any, list[Any]]:
 
 
 def _timed_kane(build: Callable[[], tuple[Any, list[Any]]]) -> tuple[Any, list[Any], float]:
-    peers._clear_sympy_cache()
+    clear_sympy_cache()
     start = time.perf_counter()
     km, args = build()
     return km, args, time.perf_counter() - start

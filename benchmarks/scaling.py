@@ -3,8 +3,8 @@
 The absolute-angle N-link pendulum (systems/n_link_pendulum.yaml) at N = 24 and 32: eomgen's
 load + derive and its emission (``generated_files``: the C header and the NumPy module with
 their Jacobians, nothing written), against sympy.physics.mechanics' KanesMethod deriving the
-same pendulum (``peers.derive_kane``: kanes_equations and the full M, F) in the same run, each
-once, with SymPy's cache cleared before each. Run alone::
+same pendulum (``peers_mechanics.derive_kane``: kanes_equations and the full M, F) in the
+same run, each once, with SymPy's cache cleared before each. Run alone::
 
     python benchmarks/scaling.py [--quick]
 """
@@ -23,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # `python benchmarks/scaling.py` puts benchmarks/ first
     sys.path.insert(0, str(ROOT))
 
-from benchmarks import peers  # noqa: E402
+from benchmarks.measure import clear_sympy_cache  # noqa: E402
+from benchmarks.peers_mechanics import derive_kane  # noqa: E402
 
 Json = dict[str, Any]
 NS, QUICK_NS = (24, 32), (16,)
@@ -35,16 +36,16 @@ def measure(n: int) -> Json:
     import eomgen
     from eomgen.api import generated_files
 
-    peers._clear_sympy_cache()
+    clear_sympy_cache()
     start = time.perf_counter()
     eqs = eomgen.load(PENDULUM, {"N": n}).derive()
     derived = time.perf_counter()
     with tempfile.TemporaryDirectory() as out:
         files = generated_files(eqs, out)
     emitted = time.perf_counter()
-    peers._clear_sympy_cache()
+    clear_sympy_cache()
     kane_start = time.perf_counter()
-    peers.derive_kane(n)
+    derive_kane(n)
     kane = time.perf_counter() - kane_start
     return {
         "n": n,
