@@ -181,13 +181,13 @@ def _how_measured(meta: Json) -> list[str]:
         "The pendulum state is `theta_i = 0.1 i, theta_dot_i = 0.05 (i+1)` with "
         "m = l = 1, g = 9.81 (the batch adds seeded N(0, 0.3) noise); the mass chain state is "
         "seeded uniform(-0.1, 0.1) with the file's default m, k. Every C and NumPy output is "
-        "checked: pendulum against `peers.pendulum_rhs_numpy` (an independent closed form), "
+        "checked: pendulum against `pendulum.pendulum_rhs_numpy` (an independent closed form), "
         "mass chain against `q_ddot_i = -(k/m)(2 q_i - q_{i-1} - q_{i+1})`; *max err* is "
         f"the largest absolute difference (tolerance {TOL:g}). Peers: "
         "`peers.run_all` for LagrangesMethod and KanesMethod (median of up to 3 cold-SymPy-"
         "cache runs, within a 10 s budget) and PyDy `generate_ode_function` (µs per "
-        "`rhs(x, t, p)` call from Python), `peers.bench_reference_c` and "
-        "`peers.bench_casadi` in the back-to-back C block.\n"
+        "`rhs(x, t, p)` call from Python), `peers_reference.bench_reference_c` and "
+        "`peers_casadi.bench_casadi` in the back-to-back C block.\n"
     )
     return out
 
