@@ -1,4 +1,4 @@
-"""The one CSE every emitted function goes through (eomgen.derive.cost.eliminate): its result,
+"""The one CSE every emitted function goes through (eomgen.derive.cost): its result,
 rebuilt from SymEngine into SymPy, must equal its input, with temporaries that clash with no
 symbol of the input."""
 
@@ -8,9 +8,15 @@ import random
 
 import sympy
 
-from eomgen.derive.cost import eliminate
+from eomgen.derive.cost import in_sympy, reduce_expressions
 
 x, y, z, w0 = sympy.symbols("x y z _w0")
+
+
+def eliminate(exprs, prefix="_w", given=()):  # type: ignore[no-untyped-def]
+    """(temporaries, values, operations) of one CSE, in SymPy, as the emitters take it."""
+    reduction = reduce_expressions(exprs, given)
+    return (*in_sympy(reduction, prefix), reduction.operations)
 
 
 def expand_back(temps, values):  # type: ignore[no-untyped-def]

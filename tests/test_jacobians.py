@@ -29,6 +29,7 @@ import numpy as np
 import pytest
 from conftest import FIRST_ORDER, REPO, SYSTEMS
 
+import eomgen.emit.jacobian
 import eomgen.emit.ldl
 from eomgen.api import generated_files, load
 from eomgen.check import native
@@ -372,3 +373,37 @@ def test_the_lu_paths_of_the_c_solve(tmp_path: Path, monkeypatch: pytest.MonkeyP
         header = tmp_path / name / emitted.eqs.name / f"{emitted.eqs.name}.h"
         assert "(void)ldl;" in header.read_text()  # the column solve is LU alone
         check_agreement(emitted, *states(emitted.module, seed=2))
+
+
+CHAINED_CASES = [
+    ("n_link_pendulum_joints", None),  # frames: M z written out (Equations.mass_times_unknowns)
+    ("rolling_disc", None),  # multipliers: a two-stage solve
+    ("four_bar_linkage", None),
+    ("pendulum_free_pivot", "hamilton"),
+    ("ball_turntable", None),
+]
+
+
+@pytest.mark.parametrize(("name", "form"), CHAINED_CASES)
+def test_the_chained_route_alone(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str, form: str | None
+) -> None:
+    """With G formed only by the chain rule through the CSE of F − M z (the route of large
+    models, eomgen.emit.partials.chained_matrix), the Jacobians still match the differences
+    and C still matches NumPy; the direct route is tried for these small files otherwise."""
+    monkeypatch.setattr(eomgen.emit.jacobian, "DIRECT_LIMIT", -1)
+    emitted = _system(name, form, tmp_path)
+    check_differences(emitted.module, *states(emitted.module))
+    check_agreement(emitted, *states(emitted.module, seed=1))
+
+
+def test_the_chained_route_with_abs_sign_and_an_input(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(eomgen.emit.jacobian, "DIRECT_LIMIT", -1)
+    path = tmp_path / "cart.yaml"
+    path.write_text(CART, encoding="utf-8")
+    emitted = emit(load(path).derive("lagrange"), tmp_path)
+    x, u, p = states(emitted.module)
+    check_differences(emitted.module, x, u, p)
+    check_agreement(emitted, x, u, p)

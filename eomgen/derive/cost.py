@@ -14,6 +14,7 @@ definition and the result is converted back to SymPy for printing.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import symengine
 import sympy
@@ -23,13 +24,44 @@ from eomgen.derive.engine import EngineExpr, Rebuilder, to_engine, to_sympy
 Temporaries = tuple[tuple[sympy.Symbol, sympy.Expr], ...]
 
 
-def eliminate(
-    exprs: Sequence[sympy.Expr | EngineExpr], prefix: str = "_w"
-) -> tuple[Temporaries, tuple[sympy.Expr, ...], int]:
-    """(temporaries, reduced expressions, operations) of one CSE over `exprs` (SymPy or
-    SymEngine expressions), with temporaries `<prefix>k` that no expression already uses."""
-    engine = [e if isinstance(e, symengine.Basic) else to_engine(e) for e in exprs]
+@dataclass(frozen=True)
+class Reduction:
+    """One CSE in SymEngine: the temporaries in order of use, the reduced expressions and the
+    operations of both."""
+
+    pairs: tuple[tuple[EngineExpr, EngineExpr], ...]
+    values: tuple[EngineExpr, ...]
+    operations: int
+
+
+def reduce_expressions(
+    exprs: Sequence[sympy.Expr | EngineExpr], given: Sequence[tuple[EngineExpr, EngineExpr]] = ()
+) -> Reduction:
+    """One CSE over `exprs` (SymPy or SymEngine expressions).
+
+    `given` are definitions (temporary, value), in order of use, that the expressions may
+    refer to (eomgen.emit.partials.chained_matrix): their values take part in the CSE, and
+    they become temporaries too, of those the expressions use, in order of use."""
+    engine = [v for _, v in given] + [
+        e if isinstance(e, symengine.Basic) else to_engine(e) for e in exprs
+    ]
     pairs, reduced = symengine.cse(engine)
+    if given:
+        defined = [*pairs, *zip((s for s, _ in given), reduced[: len(given)])]
+        reduced = reduced[len(given) :]
+        pairs = in_order_of_use(defined, reduced)
+    ops = sum(int(symengine.count_ops(v)) for _, v in pairs) + sum(
+        int(symengine.count_ops(v)) for v in reduced
+    )
+    return Reduction(tuple(pairs), tuple(reduced), ops)
+
+
+def in_sympy(
+    reduction: Reduction, prefix: str = "_w"
+) -> tuple[Temporaries, tuple[sympy.Expr, ...]]:
+    """The temporaries and values of `reduction` in SymPy, the temporaries renamed
+    `<prefix>k` in order, skipping any name an expression already uses."""
+    pairs, reduced = reduction.pairs, reduction.values
     # the inputs' symbols, read off the small trees CSE leaves (free_symbols of a shared
     # subtree is walked once per path through it)
     temporaries = {old for old, _ in pairs}
@@ -39,13 +71,42 @@ def eliminate(
     fresh = (sympy.Symbol(name) for name in names if name not in taken)
     rebuild = Rebuilder({to_sympy(old): next(fresh) for old, _ in pairs})
     temps = tuple((rebuild(old), rebuild(value)) for old, value in pairs)
-    values = tuple(rebuild(e) for e in reduced)
-    ops = sum(int(symengine.count_ops(v)) for _, v in pairs) + sum(
-        int(symengine.count_ops(v)) for v in reduced
-    )
-    return temps, values, ops
+    return temps, tuple(rebuild(e) for e in reduced)
+
+
+def in_order_of_use(
+    definitions: Sequence[tuple[EngineExpr, EngineExpr]], outputs: Sequence[EngineExpr]
+) -> list[tuple[EngineExpr, EngineExpr]]:
+    """The definitions the outputs use, each after those it uses, otherwise in the order
+    given (a list already in order of use comes back as it is, less what is unused)."""
+    value = dict(definitions)
+    uses = {s: [u for u in v.free_symbols if u in value] for s, v in definitions}
+    needed: set[EngineExpr] = set()
+    stack = [s for e in outputs for s in e.free_symbols if s in value]
+    while stack:
+        s = stack.pop()
+        if s not in needed:
+            needed.add(s)
+            stack.extend(uses[s])
+    ordered: list[tuple[EngineExpr, EngineExpr]] = []
+    placed: set[EngineExpr] = set()
+    for root, _ in definitions:
+        if root not in needed or root in placed:
+            continue
+        stack = [root]
+        while stack:  # depth first: a definition is placed once all it uses are
+            s = stack[-1]
+            waiting = [u for u in uses[s] if u not in placed]
+            if waiting:
+                stack.extend(waiting)
+                continue
+            stack.pop()
+            if s not in placed:
+                placed.add(s)
+                ordered.append((s, value[s]))
+    return ordered
 
 
 def operations_after_cse(exprs: Sequence[sympy.Expr]) -> int:
     """How many operations evaluating `exprs` costs after one CSE."""
-    return eliminate(exprs)[2]
+    return reduce_expressions(exprs).operations

@@ -10,7 +10,10 @@ argument w (a state, an input channel or a parameter) gives
     ∂ẋ/∂w = ∂R/∂w + ∂R/∂z ∂z/∂w.
 
 G, ∂R/∂w, ∂R/∂z and ∂F/∂z are differentiated by SymEngine with z as symbols, which the
-emitted code fills with the unknowns it has solved for; M is never inverted symbolically:
+emitted code fills with the unknowns it has solved for. G is formed both directly and by the
+chain rule through a CSE of F − M z (eomgen.emit.partials) where the direct partials are
+small enough (DIRECT_LIMIT) to be affordable, and the route whose function has fewer
+operations is kept; above it only the chained one. M is never inverted symbolically:
 the emitted code solves M Y = G numerically with the factors of M, column by column, and
 applies ∂R/∂z to Y. Each emitted function is one CSE (eomgen.emit.plan.reduce_function).
 
@@ -24,26 +27,31 @@ first). abs(g) is differentiated as g sign(g), with sign' = 0 away from its kink
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import symengine
-import sympy
 
-from eomgen.derive.engine import (
-    FUNCTIONS,
-    EngineExpr,
-    contains,
-    free_symbols,
-    gradient,
-    to_engine,
-    to_sympy,
+from eomgen.derive.cost import Reduction, reduce_expressions
+from eomgen.derive.engine import EngineExpr, to_engine
+from eomgen.emit.partials import (
+    Cell,
+    Chained,
+    chained_matrix,
+    direct_size,
+    matrix,
+    partials,
+    positions,
+    smooth,
 )
-from eomgen.emit.plan import FunctionPlan, Slot, reduce_function
+from eomgen.emit.plan import FunctionPlan, Slot, function_plan, reduce_function
 from eomgen.equations import Equations
-from eomgen.errors import ModelError
 
-Cell = tuple[int, int]
 ARGUMENTS = ("x", "u", "p")  # the Jacobians, by the argument they differentiate by
+EMPTY = FunctionPlan((), (), (), 0)
+# where the direct partials of F − M z would have more operations than this, G is formed
+# only through its CSE: those of the joint-angle pendulum at N = 16 (8·10⁵) take seconds to
+# reduce, at N = 24 half a minute
+DIRECT_LIMIT = 200_000
 
 
 @dataclass(frozen=True)
@@ -110,25 +118,32 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     nz = eqs.nz
     first = eqs.first_block or nz
     rates = list(eqs.rates) if eqs.rates else [*eqs.kinematics, *eqs.unknowns[: eqs.ns]]
-    rates_e = [_smooth(to_engine(r)) for r in rates]
-    unknowns = _positions(eqs.unknowns)
+    rates_e = [smooth(to_engine(r)) for r in rates]
+    unknowns = positions(eqs.unknowns)
     upper = eqs.mass_upper
-    mass_e = {cell: _smooth(to_engine(eqs.mass[cell])) for cell in upper}
-    forcing_e = [_smooth(to_engine(f)) for f in eqs.forcing]
-    inertia_e = [_smooth(to_engine(a)) for a in eqs.mass_times_unknowns]
-    rate_z = _matrix(rates_e, unknowns)
-    coupling = {(r, m): d for (r, m), d in _matrix(forcing_e, unknowns).items() if m < first}
+    mass_e = {cell: smooth(to_engine(eqs.mass[cell])) for cell in upper}
+    forcing_e = [smooth(to_engine(f)) for f in eqs.forcing]
+    inertia_e = [smooth(to_engine(a)) for a in eqs.mass_times_unknowns]
+    rate_z = matrix(rates_e, unknowns)
+    coupling = {(r, m): d for (r, m), d in matrix(forcing_e, unknowns).items() if m < first}
     components = _components(nz, eqs.mass)
     z_e = list(unknowns)  # in the order of z
+    residual = _residual(forcing_e, mass_e, z_e, inertia_e)
+    stages = (range(first), range(first, nz))
     jacobians = []
     for argument, wrt in zip(ARGUMENTS, (eqs.states, eqs.channels, eqs.parameters)):
-        position = _positions(wrt)
-        direct = _matrix(rates_e, position)
-        forcing = _forcing_partials(forcing_e, mass_e, z_e, position, inertia_e)
-        stages = (range(first), range(first, nz))
-        jacobians.append(
-            _jacobian(argument, len(wrt), direct, forcing, rate_z, coupling, components, stages)
-        )
+        position = positions(wrt)
+        direct = matrix(rates_e, position)
+        routes = [chained_matrix(residual, position)]
+        if direct_size(residual, position) <= DIRECT_LIMIT:  # first: kept on a tie
+            inertia = bool(inertia_e)
+            routes.insert(0, _direct_partials(forcing_e, mass_e, z_e, position, residual, inertia))
+        found = [
+            _jacobian(argument, len(wrt), direct, g, rate_z, coupling, components, stages)
+            for g in routes
+        ]
+        best = min(found, key=lambda pair: pair[1].operations)  # the first of equal ones
+        jacobians.append(replace(best[0], function=function_plan(best[2], best[1])))
     m_slots: list[Slot] = [("m", (e,)) for e in range(len(upper))]
     rate_cells = sorted(rate_z)
     coupling_cells = sorted(coupling)
@@ -155,15 +170,17 @@ def _jacobian(
     argument: str,
     columns: int,
     direct: Mapping[Cell, EngineExpr],
-    forcing: Mapping[Cell, EngineExpr],
+    forcing: Chained,
     rate_z: Mapping[Cell, EngineExpr],
     coupling: Mapping[Cell, EngineExpr],
     components: Sequence[tuple[int, ...]],
     stages: tuple[range, range],
-) -> Jacobian:
-    """The pattern of one Jacobian (module docstring) and the CSE of its parts."""
+) -> tuple[Jacobian, Reduction, list[Slot]]:
+    """The pattern of one Jacobian (module docstring) with G from `forcing` (its cells, with
+    the temporaries they use), and the CSE of its parts and their slots, not yet in SymPy
+    (the Jacobian's function is left empty until its route is chosen)."""
     g_cols: dict[int, set[int]] = {}
-    for k, j in forcing:
+    for k, j in forcing.cells:
         g_cols.setdefault(k, set()).add(j)
     y_cols: dict[int, set[int]] = {}
     coupled: set[Cell] = set()
@@ -183,7 +200,7 @@ def _jacobian(
     for i, k in rate_z:
         j_cols.setdefault(i, set()).update(y_cols.get(k, ()))
     cells = tuple(sorted((i, j) for i, cols in j_cols.items() for j in cols))
-    forcing_cells = tuple(sorted(forcing, key=lambda c: (c[1], c[0])))
+    forcing_cells = tuple(sorted(forcing.cells, key=lambda c: (c[1], c[0])))
     slots: list[Slot] = []
     values: list[EngineExpr] = []
     for e, cell in enumerate(cells):
@@ -192,96 +209,55 @@ def _jacobian(
             values.append(direct[cell])
     for e, cell in enumerate(forcing_cells):
         slots.append(("G", (e,)))
-        values.append(forcing[cell])
-    return Jacobian(
+        values.append(forcing.cells[cell])
+    pattern = Jacobian(
         argument,
         columns,
         cells,
         forcing_cells,
         frozenset((k, j) for k, cols in y_cols.items() for j in cols),
         tuple(sorted(coupled, key=lambda c: (c[1], c[0]))),
-        reduce_function(slots, values),
+        EMPTY,
     )
+    return pattern, reduce_expressions(values, forcing.definitions), slots
 
 
-def _forcing_partials(
+def _residual(
+    forcing: Sequence[EngineExpr],
+    mass: Mapping[Cell, EngineExpr],
+    unknowns: Sequence[EngineExpr],
+    inertia: Sequence[EngineExpr],
+) -> list[EngineExpr]:
+    """F − M z with z as symbols: with `inertia` (M z written out,
+    Equations.mass_times_unknowns), or from the upper triangle `mass` of M."""
+    if inertia:
+        return [f - a for f, a in zip(forcing, inertia)]
+    terms: list[list[EngineExpr]] = [[f] for f in forcing]
+    for (i, k), entry in mass.items():
+        terms[i].append(-entry * unknowns[k])
+        if i != k:
+            terms[k].append(-entry * unknowns[i])
+    return [symengine.Add(*row) for row in terms]
+
+
+def _direct_partials(
     forcing: Sequence[EngineExpr],
     mass: Mapping[Cell, EngineExpr],
     unknowns: Sequence[EngineExpr],
     wrt: Mapping[EngineExpr, int],
-    inertia: Sequence[EngineExpr] = (),
-) -> dict[Cell, EngineExpr]:
-    """G = ∂F/∂w − Σ_k (∂M_{:,k}/∂w) z_k at fixed z, by its non-zero cells (k, j); with
-    `inertia` (M z written out, Equations.mass_times_unknowns) G = ∂(F − M z)/∂w."""
+    residual: Sequence[EngineExpr],
+    inertia: bool,
+) -> Chained:
+    """G = ∂F/∂w − Σ_k (∂M_{:,k}/∂w) z_k at fixed z, differentiated directly, by its non-zero
+    cells (k, j); with M z written out (`inertia`) G = ∂(F − M z)/∂w of the `residual`."""
     if inertia:
-        residual = [f - a for f, a in zip(forcing, inertia)]
-        return {cell: value for cell, value in _matrix(residual, wrt).items() if value != 0}
-    result = dict(_matrix(forcing, wrt))
+        return Chained((), {cell: v for cell, v in matrix(residual, wrt).items() if v != 0})
+    result = dict(matrix(forcing, wrt))
     for (i, k), entry in mass.items():
-        for j, d in _partials(entry, wrt).items():
+        for j, d in partials(entry, wrt).items():
             for row, col in {(i, k), (k, i)}:  # M is symmetric: one derivative, both cells
                 result[row, j] = result.get((row, j), 0) - d * unknowns[col]
-    return {cell: value for cell, value in result.items() if value != 0}
-
-
-def _positions(symbols: Iterable[sympy.Symbol]) -> dict[EngineExpr, int]:
-    """Each symbol, in SymEngine, with its index."""
-    return {to_engine(s): j for j, s in enumerate(symbols)}
-
-
-def _matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) -> dict[Cell, EngineExpr]:
-    """The non-zero ∂rows_i/∂w_j for the symbols w_j at index j of `wrt`, each row
-    differentiated only by the symbols it has."""
-    return {(i, j): d for i, expr in enumerate(rows) for j, d in _partials(expr, wrt).items()}
-
-
-def _partials(expr: EngineExpr, position: Mapping[EngineExpr, int]) -> dict[int, EngineExpr]:
-    """{j: ∂expr/∂w_j} for the symbols w_j of `position` that expr has, zeros left out."""
-    present = sorted((s for s in free_symbols(expr) if s in position), key=lambda s: position[s])
-    result = {}
-    plain = all(isinstance(f, SMOOTH) for f in expr.atoms(symengine.Function))
-    for s, d in zip(present, gradient(expr, present)):
-        d = d if plain else _without_sign_derivatives(d)
-        if d != 0:
-            result[position[s]] = d
-    return result
-
-
-# functions whose derivatives SymEngine writes out: an expression of only these needs no search
-# for unevaluated derivatives in its partials
-SMOOTH = tuple(
-    f
-    for f in FUNCTIONS
-    if f not in (symengine.Abs, symengine.sign, symengine.floor, symengine.ceiling)
-)
-
-
-def _smooth(expr: EngineExpr) -> EngineExpr:
-    """expr with every abs(g) written g sign(g), which differentiates by the product rule."""
-    if not contains(expr, (symengine.Abs,)):
-        return expr
-    while True:
-        found = expr.atoms(symengine.Abs)
-        if not found:
-            return expr
-        expr = expr.subs({a: a.args[0] * symengine.sign(a.args[0]) for a in found})
-
-
-def _without_sign_derivatives(d: EngineExpr) -> EngineExpr:
-    """d with the derivatives of sign() set to 0 (their value away from the kink); any other
-    unevaluated derivative has no code to print."""
-    found = d.atoms(symengine.Subs, symengine.Derivative)
-    if not found:
-        return d
-    for atom in found:
-        inner = atom.args[0] if isinstance(atom, symengine.Subs) else atom
-        if not isinstance(inner.args[0], symengine.sign):
-            raise ModelError(
-                None,
-                f"the equations have no derivative that can be emitted ({to_sympy(atom)})",
-                "write the forces with smooth functions, abs() or sign()",
-            )
-    return d.subs(dict.fromkeys(found, symengine.Integer(0)))
+    return Chained((), {cell: value for cell, value in result.items() if value != 0})
 
 
 def _components(n: int, cells: Iterable[Cell]) -> list[tuple[int, ...]]:

@@ -12,9 +12,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from eomgen.emit.jacobian import Cell, Jacobian, JacobianPlan, products
+from eomgen.emit.jacobian import Jacobian, JacobianPlan, products
 from eomgen.emit.jacobian_c import int_table
 from eomgen.emit.layout import argument_names
+from eomgen.emit.partials import Cell
 from eomgen.emit.plan import Plan, Slot
 from eomgen.emit.printing import PyPrinter, print_function
 from eomgen.equations import Equations

@@ -2,7 +2,8 @@
 
 Each emitted function is a list of (slot, expression) pairs — a slot is a named
 array and an index, e.g. ("M", (0, 1)) or ("dxdt", 3) — reduced by a single CSE
-(eomgen.derive.cost.eliminate). The C and NumPy emitters only print the same plan differently.
+(eomgen.derive.cost.reduce_expressions). The C and NumPy emitters only print the same plan
+differently.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from eomgen.derive.cost import eliminate
+from eomgen.derive.cost import Reduction, in_sympy, reduce_expressions
 from eomgen.derive.engine import EngineExpr
 from eomgen.equations import Equations, MassStructure
 
@@ -50,12 +51,21 @@ class Plan:
 
 
 def reduce_function(
-    slots: list[Slot], exprs: Sequence[sympy.Expr | EngineExpr], prefix: str = "_w"
+    slots: list[Slot],
+    exprs: Sequence[sympy.Expr | EngineExpr],
+    prefix: str = "_w",
+    given: Sequence[tuple[EngineExpr, EngineExpr]] = (),
 ) -> FunctionPlan:
-    """One function: a single CSE (eomgen.derive.cost.eliminate) over its expressions, given in
-    SymPy or SymEngine, with its operation count; the plan holds SymPy expressions."""
-    temps, reduced, ops = eliminate(exprs, prefix)
-    return FunctionPlan(tuple(slots), temps, reduced, ops)
+    """One function: a single CSE (eomgen.derive.cost.reduce_expressions) over its expressions,
+    given in SymPy or SymEngine, with its operation count; the plan holds SymPy expressions.
+    The expressions may use the temporaries of `given` (eomgen.emit.partials.Chained)."""
+    return function_plan(slots, reduce_expressions(exprs, given), prefix)
+
+
+def function_plan(slots: list[Slot], reduction: Reduction, prefix: str = "_w") -> FunctionPlan:
+    """The function of `slots` from its CSE, in SymPy."""
+    temps, values = in_sympy(reduction, prefix)
+    return FunctionPlan(tuple(slots), temps, values, reduction.operations)
 
 
 def plan(eqs: Equations) -> Plan:
