@@ -38,6 +38,7 @@ def add_ensemble_options(parser: argparse.ArgumentParser, replaces: tuple[str, .
         nargs="?",
         const=LOCAL,
         default=None,
+        type=dask_address,
         metavar="ADDRESS",
         help="run the members on Dask: a LocalCluster on this machine, or the scheduler at "
         "ADDRESS (tcp://host:8786); give it after FILE or as --dask=ADDRESS",
@@ -56,6 +57,17 @@ def add_ensemble_options(parser: argparse.ArgumentParser, replaces: tuple[str, .
         "--chunk", type=int, default=None, metavar="K", help="members per Dask task (default: "
         "about four tasks per worker)"
     )
+
+
+def dask_address(text: str) -> str:
+    """The ADDRESS of --dask; a system file there (`--dask sleigh.yaml`, the file taken as
+    the address because --dask's address is optional) is refused with where to put it."""
+    if text.lower().endswith((".yaml", ".yml")):
+        raise argparse.ArgumentTypeError(
+            f"'{text}' is a system file, not a scheduler address: give FILE before --dask, "
+            "or the address as --dask=ADDRESS"
+        )
+    return text
 
 
 def ensemble_asked(args: argparse.Namespace) -> bool:

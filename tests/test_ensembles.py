@@ -232,6 +232,19 @@ def test_options_that_need_an_ensemble_or_a_local_cluster(
     assert message in capsys.readouterr().err
 
 
+def test_a_system_file_after_dask_is_not_taken_for_its_address(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """`--dask FILE`: --dask's address is optional, so the parser would take the file for it
+    and then ask for FILE; the error says what happened instead."""
+    with pytest.raises(SystemExit) as stopped:  # argparse's own exit, after its message
+        main(["simulate", "--ensemble", "t.csv", "--dask", SLEIGH])
+    assert stopped.value.code == 2
+    err = capsys.readouterr().err
+    assert f"'{SLEIGH}' is a system file, not a scheduler address" in err
+    assert "required" not in err
+
+
 def test_without_dask_or_pyarrow_the_serial_ensemble_runs_and_says_what_to_install(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
