@@ -237,13 +237,13 @@ def time_c(eqs: Any, kane: Json, target_seconds: float, passes: int) -> Json:
     import tempfile
 
     from benchmarks import ctiming
+    from benchmarks.kane_c import back_to_back
     from eomgen.api import generated_files
     from eomgen.emit.files import write_atomically
 
     x_min, x_full = c_state(eqs)
     values = dict(zip([str(s) for s in eqs.parameters], eqs.parameter_defaults))
     p_ref = [float(values[n]) for n in kane["reference_c_info"]["parameters"]]
-    out: Json = {"eomgen": [], "reference": []}
     with tempfile.TemporaryDirectory(prefix="bicycle_c_") as work:
         files = generated_files(eqs, Path(work))
         write_atomically(files)
@@ -263,10 +263,7 @@ def time_c(eqs: Any, kane: Json, target_seconds: float, passes: int) -> Json:
                 target_seconds=target_seconds,
             ),
         }
-        for r in range(passes):
-            for key in list(runners) if r % 2 == 0 else list(runners)[::-1]:
-                out[key].append(runners[key]())
-    best = {key: min(out[key], key=float) for key in out}
+        best = back_to_back(runners, passes)
     ours, theirs = (
         np.array(best["eomgen"].dxdt0[8:11]),
         np.array(best["reference"].dxdt0)[[11, 13, 14]],

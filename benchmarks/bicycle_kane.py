@@ -5,7 +5,6 @@ its M and F."""
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -166,36 +165,17 @@ def reference_c_source(k: KaneBicycle, name: str = "bicycle_ref_rhs") -> tuple[s
     """C of ``void <name>(double t, const double *x, const double *p, const double *u,
     double *dxdt)``: x = (q, q̇) in eomgen's order (16), p in NAMES order, u = (T_φ, T_δ);
     Kane's 8 × 8 mass matrix and forcing (three dynamic rows, five constraint-rate rows)
-    through one ``sympy.cse`` and ``sympy.ccode``, then the dense LU of peers_reference.py for u̇;
-    dxdt = (u, u̇) in eomgen's order."""
-    from benchmarks.measure import count_ops
-    from benchmarks.peers_reference import LU_SOLVE
+    through one ``sympy.cse`` and ``sympy.ccode``, then the dense LU of peers_reference.py for u̇
+    (``kane_c.reference_c``); dxdt = (u, u̇) in eomgen's order."""
+    from benchmarks.kane_c import reference_c
 
-    n = len(k.u)
-    xs = sympy.symbols(f"x_0:{2 * n}")
-    plain = dict(zip([*k.q, *k.u], xs))
-    plain.update({tq: sympy.Symbol(f"u[{i}]") for i, tq in enumerate(k.torques)})
-    params = list(k.parameters.values())
-    plain.update({s: sympy.Symbol(f"p[{i}]") for i, s in enumerate(params)})
-    exprs = [e.xreplace(plain) for e in [*k.km.mass_matrix, *k.km.forcing]]
-    t0 = time.perf_counter()
-    replacements, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("w"))
-    t1 = time.perf_counter()
-    mine = [k.u.index(ui) for ui in k.km.u]  # Kane's u order in eomgen's
-    lines = ["#include <math.h>", f"#define {name.upper()}_N {n}"]
-    lines.append(LU_SOLVE.format(name=name, N=f"{name.upper()}_N"))
-    lines.append(
-        f"void {name}(double t, const double *x, const double *p, const double *u, double *dxdt) {{"
+    return reference_c(
+        k.km.mass_matrix,
+        k.km.forcing,
+        k.q,
+        k.u,
+        k.torques,
+        list(k.parameters.values()),
+        name,
+        kane_speeds=k.km.u,
     )
-    lines += [f"    double M[{n * n}], F[{n}];", "    (void)t;"]
-    lines += [f"    const double {s} = x[{i}];" for i, s in enumerate(xs)]
-    lines += [f"    const double {s} = {sympy.ccode(e)};" for s, e in replacements]
-    lines += [f"    M[{i}] = {sympy.ccode(e)};" for i, e in enumerate(reduced[: n * n])]
-    lines += [f"    F[{i}] = {sympy.ccode(e)};" for i, e in enumerate(reduced[n * n :])]
-    lines.append(f"    {name}_lu_solve(M, F);")
-    lines += [f"    dxdt[{i}] = x[{n + i}];" for i in range(n)]
-    lines += [f"    dxdt[{n + j}] = F[{i}];" for i, j in enumerate(mine)]
-    lines.append("}")
-    ops = sum(count_ops(e) for _, e in replacements) + sum(map(count_ops, reduced))
-    info = {"cse_s": t1 - t0, "ccode_s": time.perf_counter() - t1, "temps": len(replacements)}
-    return "\n".join(lines) + "\n", {**info, "ops": ops, "parameters": [str(s) for s in params]}

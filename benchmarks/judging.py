@@ -246,7 +246,9 @@ def problems(doc: Json) -> list[str]:
     for n, row in (doc.get("joints") or {}).items():
         check(f"J joints N={n}", row, ("joints_max_err",))
     for key, row in (doc.get("multibody") or {}).items():
-        check(f"K {key}", row, ("max_err",) if row.get("max_err") is not None else ())
+        check(f"L {key}", row, ("max_err",) if row.get("max_err") is not None else ())
+        if row.get("ok") and "c" in row:
+            check(f"L {key} C", row["c"], ("max_rel_err",))
     if "bicycle" in ran:
         check("M bicycle", doc.get("bicycle"), ("max_err",))
     return out

@@ -12,7 +12,14 @@ parameters (``kanes_equations`` and the full M, F, as ``peers_mechanics.derive_k
 SymPy's cache cleared before each. Each result is verified: the arm's emitted M and F against
 Kane's at 4 seeded states and torques, the four-bar's minimal-form crank acceleration against
 Kane's (the configuration and velocity constraints given to KanesMethod, as in its
-documentation) at 4 seeded states on the loop. Run alone::
+documentation) at 4 seeded states on the loop.
+
+The arm's C is timed too (``multibody_c.arm_c``): Kane's M and F printed as reference C by
+the printer of section M's bicycle (``kane_c.reference_c``: one ``sympy.cse``, ``ccode``, a
+dense LU), against eomgen's emitted header, both in the ``ctiming`` harness back to back
+(``multibody_c.PASSES`` passes, the order reversing, the best of each), at one seeded state
+and torques; their accelerations q̈ must agree. The issue's target: eomgen's C no slower
+than the reference. Run alone::
 
     python benchmarks/run.py --only multibody
 """
@@ -27,6 +34,7 @@ from typing import Any
 import numpy as np
 import sympy
 
+from benchmarks import multibody_c
 from benchmarks.measure import clear_sympy_cache
 
 Json = dict[str, Any]
@@ -221,9 +229,13 @@ def _row(system: str, form: str, rec: Json, kane_s: float, err: float) -> Json:
 
 
 def section(
-    derive_and_emit: Callable[..., Json], out_dir: Path, log: Callable[[str], None]
+    derive_and_emit: Callable[..., Json],
+    out_dir: Path,
+    log: Callable[[str], None],
+    quick: bool = False,
 ) -> Json:
-    """Rows (arm, four-bar multipliers, four-bar minimal), or the failure of each system."""
+    """Rows (arm, four-bar multipliers, four-bar minimal), or the failure of each system;
+    the arm's row has its C timing under "c" (or that timing's failure)."""
     rows: Json = {}
     try:
         rec = derive_and_emit(ARM, {}, out_dir / "arm", 1)
@@ -231,6 +243,15 @@ def section(
         rows["arm"] = _row("serial_arm_6dof", "lagrange", rec, kane_s, 0.0)
         rows["arm"]["max_err"] = _arm_error(km, args, _module(rec["module"]))
         _log(log, rows["arm"])
+        try:
+            rows["arm"]["c"] = c = multibody_c.arm_c(km, args, rec, quick)
+            log(
+                f"  arm C: eomgen {c['eomgen_ns']:.0f} ns, Kane reference {c['reference_ns']:.0f}"
+                f" ns (ratio {c['ratio']:.2f}, max rel err {c['max_rel_err']:.1e})"
+            )
+        except Exception as exc:  # the derivation's row stands; the C timing's failure too
+            rows["arm"]["c"] = {"ok": False, "error": f"{type(exc).__name__}: {exc}"}
+            log(f"  arm C FAILED {exc}")
     except Exception as exc:  # a failed system is reported, the other still runs
         rows["arm"] = {"ok": False, "error": f"{type(exc).__name__}: {exc}"}
         log(f"  arm FAILED {exc}")

@@ -6,7 +6,7 @@ modules' ``markdown``.)
 
 from __future__ import annotations
 
-from benchmarks import disc, hamilton, joints, linear, multibody
+from benchmarks import disc, hamilton, joints, linear, multibody, multibody_c
 from benchmarks.config import Json
 from benchmarks.judging import lookup
 from benchmarks.tables import num, table
@@ -146,7 +146,9 @@ def joints_report(rows: Json) -> str:
 
 
 def multibody_report(rows: Json) -> str:
-    """Section L: the six-joint arm and the four-bar against KanesMethod's derivation."""
+    """Section L: the six-joint arm and the four-bar against KanesMethod's derivation, and
+    the arm's C against the reference C printed from Kane's M and F."""
+    c_line = multibody_c.c_line(rows)
     return (
         "## L. Multibody: the six-joint arm and the four-bar, eomgen against KanesMethod\n\n"
         "`systems/serial_arm_6dof.yaml` (the PUMA 560 on a tree of frames, default form) and "
@@ -157,9 +159,12 @@ def multibody_report(rows: Json) -> str:
         "velocity constraints), SymPy's cache cleared before each. *max err* is the arm's "
         "emitted M and F against Kane's at 4 seeded states (relative to the largest entry), "
         "and the minimal form's crank acceleration against Kane's at 4 states on the loop. "
-        f"Target: derive + emit under {multibody.TARGET_S:g} s for each.\n\n"
+        f"Target: derive + emit under {multibody.TARGET_S:g} s for each; and the arm's emitted "
+        "C rhs no slower than a reference C printed from Kane's M and F as section M's for "
+        "the bicycle (`benchmarks/multibody_c.py`), the two timed back to back.\n\n"
         + table(multibody.HEAD, multibody.report_rows(rows, num), left=(0, 1))
         + "\n"
+        + (f"\n{c_line}" if c_line else "")
     )
 
 

@@ -15,8 +15,10 @@ One run measures, in one process, the sections of ``config.SECTIONS``:
 * E -- the rolling disc in each applicable eomgen form (``disc_section.py``);
 * F to M -- the Hamiltonian form (``hamilton.py``), linearisation (``linear.py``), ensembles
   (``ensembles.py``), large pendulums (``scaling.py``), joint angles (``joints.py``), a
-  block-triangular inverse (``inverse.py``), the arm and the four-bar (``multibody.py``) and
-  the Whipple bicycle (``bicycle.py``).
+  block-triangular inverse (``inverse.py``), the arm and the four-bar (``multibody.py``; the
+  arm's C against Kane's reference C, ``multibody_c.py``) and the Whipple bicycle
+  (``bicycle.py``); the reference C of the arm and the bicycle is printed from Kane's M and F
+  by ``kane_c.py``.
 
 It writes a Markdown report (``--output``; ``report.py``) with the machine
 (``environment.py``), the versions, the tables and a Targets table judged on this run's
@@ -274,8 +276,8 @@ def run(
             log("K. a 5 x 5 bicycle-like A_d: block-triangular inverse against a whole adjugate")
             doc["inverse"] = inverse.section(quick, log)
         if "multibody" in sections:  # section L: benchmarks/multibody.py
-            log("L. the six-joint arm and the four-bar: eomgen derive + emit against KanesMethod")
-            doc["multibody"] = multibody.section(derive_and_emit, work / "multibody", log)
+            log("L. the six-joint arm and the four-bar: eomgen against KanesMethod, and its C")
+            doc["multibody"] = multibody.section(derive_and_emit, work / "multibody", log, quick)
         if "bicycle" in sections:  # section M: benchmarks/bicycle.py
             log("M. the Whipple bicycle: eomgen against KanesMethod + its Linearizer")
             doc["bicycle"] = bicycle.section(quick, log)
