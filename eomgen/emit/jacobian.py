@@ -10,10 +10,10 @@ argument w (a state, an input channel or a parameter) gives
     ∂ẋ/∂w = ∂R/∂w + ∂R/∂z ∂z/∂w.
 
 G, ∂R/∂w, ∂R/∂z and ∂F/∂z are differentiated by SymEngine with z as symbols, which the
-emitted code fills with the unknowns it has solved for. G is formed both directly and by the
-chain rule through a CSE of F − M z (eomgen.emit.partials) where the direct partials are
-small enough (DIRECT_LIMIT) to be affordable, and the route whose function has fewer
-operations is kept; above it only the chained one. M is never inverted symbolically:
+emitted code fills with the unknowns it has solved for. G is formed directly, or by the
+chain rule through a CSE of F − M z (eomgen.emit.partials), or both ways, keeping the one
+whose function has fewer operations, by the size of the direct partials (BOTH_LIMIT,
+DIRECT_LIMIT). M is never inverted symbolically:
 the emitted code solves M Y = G numerically with the factors of M, column by column, and
 applies ∂R/∂z to Y. Each emitted function is one CSE (eomgen.emit.plan.reduce_function).
 
@@ -48,9 +48,13 @@ from eomgen.equations import Equations
 
 ARGUMENTS = ("x", "u", "p")  # the Jacobians, by the argument they differentiate by
 EMPTY = FunctionPlan((), (), (), 0)
-# where the direct partials of F − M z would have more operations than this, G is formed
-# only through its CSE: those of the joint-angle pendulum at N = 16 (8·10⁵) take seconds to
-# reduce, at N = 24 half a minute
+# the routes to G by the size of the direct partials of F − M z (partials.direct_size): up to
+# BOTH_LIMIT both are reduced and the one with fewer operations kept; up to DIRECT_LIMIT the
+# direct one alone (the absolute-angle pendulum at N = 32, 9·10⁴: it reduces in 0.4 s and to
+# two thirds of the chained one's operations); above it the chained one alone (the direct
+# partials of the joint-angle pendulum at N = 16, 8·10⁵, take seconds to reduce, at N = 24
+# half a minute)
+BOTH_LIMIT = 20_000
 DIRECT_LIMIT = 200_000
 
 
@@ -134,10 +138,13 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     for argument, wrt in zip(ARGUMENTS, (eqs.states, eqs.channels, eqs.parameters)):
         position = positions(wrt)
         direct = matrix(rates_e, position)
-        routes = [chained_matrix(residual, position)]
-        if direct_size(residual, position) <= DIRECT_LIMIT:  # first: kept on a tie
+        estimate = direct_size(residual, position)
+        routes = []
+        if estimate <= DIRECT_LIMIT:  # first: kept on a tie
             inertia = bool(inertia_e)
-            routes.insert(0, _direct_partials(forcing_e, mass_e, z_e, position, residual, inertia))
+            routes.append(_direct_partials(forcing_e, mass_e, z_e, position, residual, inertia))
+        if estimate <= BOTH_LIMIT or estimate > DIRECT_LIMIT:
+            routes.append(chained_matrix(residual, position))
         found = [
             _jacobian(argument, len(wrt), direct, g, rate_z, coupling, components, stages)
             for g in routes
