@@ -140,6 +140,17 @@ def test_derivation_is_deterministic_across_hash_seeds(tmp_path: Path) -> None:
     assert len(outputs[0]) == 6
 
 
+@pytest.mark.parametrize("name", ["n_link_pendulum_joints", "rolling_disc_frames"])
+def test_derivation_does_not_depend_on_what_was_derived_before(name: str) -> None:
+    """The same file derived and emitted twice in one process gives the same bytes: SymPy's
+    cache keeps equal expressions of the first derivation, and the energy output once came
+    out regrouped the second time (eomgen.derive.engine.shared_xreplace)."""
+    path = REPO / "systems" / f"{name}.yaml"
+    first = generated_files(load(path).derive(), "out")
+    second = generated_files(load(path).derive(), "out")
+    assert first == second
+
+
 def test_banner_names_source_hash_and_version() -> None:
     import hashlib
 

@@ -205,22 +205,25 @@ def tidy(expr: sympy.Expr, speeds: set[sympy.Symbol]) -> sympy.Expr:
 def shared_xreplace(
     expr: sympy.Basic,
     mapping: Mapping[sympy.Basic, sympy.Basic],
-    seen: dict[sympy.Basic, sympy.Basic],
+    seen: dict[sympy.Basic, sympy.Basic | None],
 ) -> sympy.Basic:
     """expr.xreplace(mapping), each distinct subexpression replaced once (`seen` remembers
     them): the equations share subtrees (a bicycle's wheel rows in every entry), and
-    xreplace walks every path through them, exponentially many."""
+    xreplace walks every path through them, exponentially many. A subtree that nothing
+    replaces comes back as the very object passed in, never as an equal one seen before: an
+    equal object built another way (SymPy's cache keeps those of earlier derivations) has
+    other children, and rebuilding a parent around it would re-evaluate it, so the result
+    would depend on what the process had derived before."""
     if expr in mapping:
         return mapping[expr]
     if not expr.args:
         return expr
-    done = seen.get(expr)
-    if done is None:
+    if expr not in seen:
         args = [shared_xreplace(a, mapping, seen) for a in expr.args]
         changed = any(a is not b for a, b in zip(args, expr.args))
-        done = expr.func(*args) if changed else expr
-        seen[expr] = done
-    return done
+        seen[expr] = expr.func(*args) if changed else None
+    done = seen[expr]
+    return expr if done is None else done
 
 
 def contains(expr: Any, kinds: tuple[type, ...]) -> bool:

@@ -227,7 +227,7 @@ def model_outputs(
         c.momentum: p for c, p in zip(model.coordinates, momenta)
     }
     derived[model.energy] = energy
-    seen: dict[sympy.Basic, sympy.Basic] = {}  # shared subtrees are replaced once
+    seen: dict[sympy.Basic, sympy.Basic | None] = {}  # shared subtrees are replaced once
     derived = {k: shared_xreplace(v, substitutions, seen) for k, v in derived.items()}
     derived.update(substitutions)
     outputs: dict[str, sympy.Expr] = {"energy": shared_xreplace(energy, substitutions, seen)}
