@@ -1,4 +1,4 @@
-"""The rolling disc of Section 2.10 in ``make bench``: the peer side and the common state.
+"""The rolling disc of Section 2.10 in ``make bench``: the peer side.
 
 eomgen derives ``systems/rolling_disc.yaml`` (mass centre ``x, y, z`` with z down,
 z-x-z Euler angles ``psi`` (yaw), ``phi`` (lean), ``theta`` (spin), the holonomic
@@ -15,178 +15,39 @@ classic KanesMethod disc, written here:
   ``v_G + omega x (R B.y) = 0`` (horizontal components);
 * inertia ``m R^2/4, m R^2/4, m R^2/2`` about G in C, gravity ``m g N.z``.
 
-Every implementation is compared at one physical state through
-:func:`quantities`: the rates ``psi', phi', theta', x_c', y_c'``, the accelerations
-``psi'', phi'', theta''`` and, where the state has them, the contact point's
-``x_c'', y_c''``. The contact point is ``x_c = x - R cos(phi) sin(psi)``,
-``y_c = y + R cos(phi) cos(psi)``; its second derivatives are written out in
-:func:`quantities`.
+From it: its derivation time and its ``M_full^-1 F_full`` in REFERENCE_DIGITS digits,
+the reference every implementation is checked against (:func:`kane_numeric`); PyDy's
+ODE function of it (:func:`bench_pydy_disc`); and a reference C printed from its M and F
+(:func:`reference_c_source`, timed by :func:`time_reference_c`).
 
-Functions return plain, JSON-ready dicts; the eomgen side and the report are in
-``benchmarks/run.py``.
+The common state and the quantities compared are in ``disc_state.py``. Functions return
+plain, JSON-ready dicts; the eomgen side is in ``disc_section.py``, the report in
+``report_sections.py``.
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
-import math
 import os
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from benchmarks import measure
 from benchmarks.ctiming import time_c_function
+from benchmarks.disc_state import FloatArray
 from benchmarks.peers_mechanics import time_symbol
 from benchmarks.peers_reference import LU_SOLVE
 
-FloatArray = npt.NDArray[np.float64]
-
-# The benchmark state: a wobbling, non-steady motion (every acceleration is non-zero),
-# on the scale of Table 2.1 case 2 (psi_dot 3.7, theta_dot 73 rad/s). sin(phi) > 0: the
-# mass centre is above the plane.
-STATE: dict[str, float] = {
-    "psi": 0.3,
-    "phi": 2.0,
-    "theta": 0.7,
-    "psi_dot": 3.0,
-    "phi_dot": -1.5,
-    "theta_dot": 40.0,
-    "x_c": 0.1,
-    "y_c": -0.2,
-}
-# standard deviations of the seeded noise of the batch, per entry of STATE
-NOISE: dict[str, float] = {
-    "psi": 0.3,
-    "phi": 0.3,
-    "theta": 0.3,
-    "psi_dot": 1.0,
-    "phi_dot": 1.0,
-    "theta_dot": 10.0,
-    "x_c": 0.1,
-    "y_c": 0.1,
-}
 KANE_PARAMETERS = ("m", "R", "g")
 KANE_STATE = ("psi", "phi", "theta", "x_c", "y_c", "u1", "u2", "u3", "u4", "u5")
 REFERENCE_DIGITS = 30  # working precision of the Kane reference (kane_numeric)
-
-
-# --------------------------------------------------------------------------- the physical state
-
-
-def full_state(s: Mapping[str, Any], r: float) -> dict[str, Any]:
-    """Every coordinate and rate of both descriptions at the state ``s`` (see STATE).
-
-    ``s`` holds floats or equally shaped arrays. The mass centre follows from the
-    contact point and the constraints: ``z = -R sin(phi)`` (2.265), ``x_dot, y_dot``
-    from (2.266)-(2.267), ``z_dot = -R cos(phi) phi_dot``.
-    """
-    psi, phi, theta = s["psi"], s["phi"], s["theta"]
-    psid, phid, thd = s["psi_dot"], s["phi_dot"], s["theta_dot"]
-    c, sn, cp, sp = np.cos(phi), np.sin(phi), np.cos(psi), np.sin(psi)
-    xd = r * (psid * cp * c - phid * sp * sn + thd * cp)
-    yd = r * (psid * sp * c + phid * cp * sn + thd * sp)
-    return {
-        "x": s["x_c"] + r * c * sp,
-        "y": s["y_c"] - r * c * cp,
-        "z": -r * sn,
-        "psi": psi,
-        "phi": phi,
-        "theta": theta,
-        "x_dot": xd,
-        "y_dot": yd,
-        "z_dot": -r * c * phid,
-        "psi_dot": psid,
-        "phi_dot": phid,
-        "theta_dot": thd,
-        "x_c": s["x_c"],
-        "y_c": s["y_c"],
-        "u1": phid,
-        "u2": psid * sn,
-        "u3": thd + psid * c,
-        # the contact point moves with d/dt(x - R cos(phi) sin(psi)), d/dt(y + R cos(phi) cos(psi))
-        "u4": xd - r * (c * cp * psid - sn * sp * phid),
-        "u5": yd - r * (c * sp * psid + sn * cp * phid),
-    }
-
-
-def state_vector(names: Sequence[str], s: Mapping[str, Any], r: float) -> FloatArray:
-    """The state ``x`` in the order ``names`` (eomgen's STATE_NAMES or KANE_STATE)."""
-    full = full_state(s, r)
-    return np.stack([np.asarray(full[n], dtype=float) for n in names], axis=-1)
-
-
-def batch_states(n: int, seed: int) -> dict[str, FloatArray]:
-    """``n`` seeded states: STATE plus normal noise of the NOISE standard deviations."""
-    rng = np.random.default_rng(seed)
-    return {k: v + NOISE[k] * rng.standard_normal(n) for k, v in STATE.items()}
-
-
-def quantities(names: Sequence[str], x: FloatArray, dxdt: FloatArray, r: float) -> dict[str, float]:
-    """The quantities every description can be compared on, from a state and its derivative.
-
-    ``names`` are the state's names: eomgen's (``..., psi_dot, ...``) or KANE_STATE.
-    Kane's speeds give ``phi'' = u1'``, ``psi'' = (u2' - psi' phi' cos(phi)) / sin(phi)``,
-    ``theta'' = u3' - psi'' cos(phi) + psi' phi' sin(phi)``, ``x_c'' = u4'``, ``y_c'' = u5'``.
-    eomgen's contact point (``c = cos(phi), s = sin(phi)``, ``C = cos(psi), S = sin(psi)``):
-    ``x_c'' = x'' + R (c S (phi'^2 + psi'^2) + s S phi'' + 2 s C phi' psi' - c C psi'')``,
-    ``y_c'' = y'' - R (c C (phi'^2 + psi'^2) + s C phi'' - 2 s S phi' psi' + c S psi'')``.
-    """
-    val = dict(zip(names, (float(v) for v in x)))
-    der = {f"d_{k}": float(v) for k, v in zip(names, dxdt)}
-    c, sn = math.cos(val["phi"]), math.sin(val["phi"])
-    cp, sp = math.cos(val["psi"]), math.sin(val["psi"])
-    if "u1" in val:
-        psid, phid = der["d_psi"], der["d_phi"]
-        psidd = (der["d_u2"] - psid * phid * c) / sn
-        return {
-            "psi_dot": psid,
-            "phi_dot": phid,
-            "theta_dot": der["d_theta"],
-            "x_c_dot": der["d_x_c"],
-            "y_c_dot": der["d_y_c"],
-            "psi_ddot": psidd,
-            "phi_ddot": der["d_u1"],
-            "theta_ddot": der["d_u3"] - psidd * c + psid * phid * sn,
-            "x_c_ddot": der["d_u4"],
-            "y_c_ddot": der["d_u5"],
-        }
-    psid, phid = der["d_psi"], der["d_phi"]
-    psidd, phidd = der["d_psi_dot"], der["d_phi_dot"]
-    out = {
-        "psi_dot": psid,
-        "phi_dot": phid,
-        "theta_dot": der["d_theta"],
-        "x_c_dot": der["d_x"] - r * (c * cp * psid - sn * sp * phid),
-        "y_c_dot": der["d_y"] - r * (c * sp * psid + sn * cp * phid),
-        "psi_ddot": psidd,
-        "phi_ddot": phidd,
-        "theta_ddot": der["d_theta_dot"],
-    }
-    if "d_x_dot" in der:  # the multiplier form carries the mass centre's speeds
-        w2 = phid**2 + psid**2
-        out["x_c_ddot"] = der["d_x_dot"] + r * (
-            c * sp * w2 + sn * sp * phidd + 2 * sn * cp * phid * psid - c * cp * psidd
-        )
-        out["y_c_ddot"] = der["d_y_dot"] - r * (
-            c * cp * w2 + sn * cp * phidd - 2 * sn * sp * phid * psid + c * sp * psidd
-        )
-    return out
-
-
-def disagreement(got: Mapping[str, float], ref: Mapping[str, float]) -> float:
-    """Largest absolute difference over the quantities both have (inf if they share none)."""
-    common = sorted(set(got) & set(ref))
-    if not common:
-        return float("inf")
-    return max(abs(got[k] - ref[k]) for k in common)
 
 
 # --------------------------------------------------------------------------- KanesMethod
@@ -451,16 +312,3 @@ def time_reference_c(
         }
     except Exception as exc:
         return measure.peer_failure(exc, ns_per_call=None)
-
-
-def back_to_back(
-    runners: Mapping[str, Callable[[], dict[str, Any]]], passes: int
-) -> dict[str, list[dict[str, Any]]]:
-    """Run every C timing once per pass, one right after the other, the order reversing
-    from pass to pass (as the pendulum's C block); returns each one's records in order."""
-    names = list(runners)
-    runs: dict[str, list[dict[str, Any]]] = {k: [] for k in names}
-    for r in range(max(1, passes)):
-        for k in names if r % 2 == 0 else names[::-1]:
-            runs[k].append(runners[k]())
-    return runs

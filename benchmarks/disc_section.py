@@ -3,40 +3,51 @@ applicable eomgen form (the hamilton form compared through its solved q̇, q̈),
 KanesMethod, PyDy and a reference C from Kane's M and F (``disc.py``).
 
 Every implementation is verified against KanesMethod's M and F evaluated by SymPy at the
-same state.
+same state, through the quantities of ``disc_state.py``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import partial
 from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 
-from benchmarks import ctiming, disc
+from benchmarks import ctiming, disc, disc_state
 from benchmarks.config import BATCH, DISC, SEED, Json
 from benchmarks.derive_emit import check_ops, derive_and_emit, header_parameter_order
 from benchmarks.measure import combine_passes, err_suffix, failure, import_module, numpy_timings
 from benchmarks.tables import num
 
 
+def _back_to_back(runners: Mapping[str, Callable[[], Json]], passes: int) -> dict[str, list[Json]]:
+    """Run every C timing once per pass, one right after the other, the order reversing
+    from pass to pass (as the pendulum's C block); returns each one's records in order."""
+    names = list(runners)
+    runs: dict[str, list[Json]] = {k: [] for k in names}
+    for r in range(max(1, passes)):
+        for k in names if r % 2 == 0 else names[::-1]:
+            runs[k].append(runners[k]())
+    return runs
+
+
 def _disc_reference(kane: disc.KaneDisc, p: list[float], r: float, seed: int) -> Json:
     """Kane's ``M_full^-1 F_full`` (``disc.kane_numeric``) at the disc state and at 8 rows of
-    the batch, as the quantities of ``disc.quantities``; raises if a state does not roll."""
-    x = disc.state_vector(disc.KANE_STATE, disc.STATE, r)
+    the batch, as the quantities of ``disc_state.quantities``; raises if a state does not roll."""
+    x = disc_state.state_vector(disc.KANE_STATE, disc_state.STATE, r)
     dx, residual = disc.kane_numeric(kane, x, p)
-    states = disc.batch_states(BATCH, seed)
-    xb = disc.state_vector(disc.KANE_STATE, states, r)
+    states = disc_state.batch_states(BATCH, seed)
+    xb = disc_state.state_vector(disc.KANE_STATE, states, r)
     rows: dict[int, Json] = {}
     for i in range(0, BATCH, BATCH // 8):
         dxi, res_i = disc.kane_numeric(kane, xb[i], p)
         residual = max(residual, res_i)
-        rows[i] = disc.quantities(disc.KANE_STATE, xb[i], dxi, r)
+        rows[i] = disc_state.quantities(disc.KANE_STATE, xb[i], dxi, r)
     if residual > 1e-12:
         raise AssertionError(f"the Kane states do not roll: constraint residual {residual:.1e}")
-    state = disc.quantities(disc.KANE_STATE, x, dx, r)
+    state = disc_state.quantities(disc.KANE_STATE, x, dx, r)
     return {"x": x, "state": state, "residual": residual, "batch": states, "rows": rows}
 
 
@@ -53,8 +64,8 @@ def _disc_form(
     if canonical:  # compared through z = (q̇, q̈, λ), as the multiplier form's (q̇, q̈)
         nq = int(module.NQ)
         names = names[:nq] + [f"{n}_dot" for n in names[:nq]]
-    x = disc.state_vector(names, disc.STATE, r)
-    batch = disc.state_vector(names, ref["batch"], r)
+    x = disc_state.state_vector(names, disc_state.STATE, r)
+    batch = disc_state.state_vector(names, ref["batch"], r)
     if canonical:
         x, batch = _momentum_state(module, x), _momentum_state(module, batch)
     timing, single, out = numpy_timings(module, x, batch, ncalls)
@@ -66,12 +77,14 @@ def _disc_form(
         z = np.asarray(module.solve(0.0, xs)[1])
         return np.concatenate([xs[..., :nq], z[..., :nq]], axis=-1), z[..., : 2 * nq]
 
-    got = disc.quantities(names, *as_lagrange(x, single), r)
+    got = disc_state.quantities(names, *as_lagrange(x, single), r)
     rec["numpy"] = timing
     rec["compared"] = sorted(set(got) & set(ref["state"]))
-    rec["numpy_max_err"] = disc.disagreement(got, ref["state"])
+    rec["numpy_max_err"] = disc_state.disagreement(got, ref["state"])
     rec["numpy_batch_max_err"] = max(
-        disc.disagreement(disc.quantities(names, *as_lagrange(batch[i], out[i]), r), want)
+        disc_state.disagreement(
+            disc_state.quantities(names, *as_lagrange(batch[i], out[i]), r), want
+        )
         for i, want in ref["rows"].items()
     )
     order = header_parameter_order(Path(rec["header"]), rec["name"])
@@ -89,13 +102,13 @@ def _disc_form(
             if canonical:  # q̇ of the C rhs against Kane; its ṗ against the checked NumPy rhs
                 err = float(np.max(np.abs(dxdt0 - single)))
                 xl, dl = as_lagrange(x, single)
-                got = disc.quantities(names, xl, np.concatenate([dxdt0[:nq], dl[nq:]]), r)
+                got = disc_state.quantities(names, xl, np.concatenate([dxdt0[:nq], dl[nq:]]), r)
             else:
-                got = disc.quantities(names, x, dxdt0, r)
+                got = disc_state.quantities(names, x, dxdt0, r)
             return {
                 "ok": True,
                 "ns_per_call": t.ns_per_call,
-                "max_abs_err": max(err, disc.disagreement(got, ref["state"])),
+                "max_abs_err": max(err, disc_state.disagreement(got, ref["state"])),
                 "c_timing": t.to_dict(),
             }
         except Exception as exc:
@@ -133,7 +146,7 @@ def bench_disc(
         from eomgen.derive.forms import applicable_forms
 
         forms = applicable_forms(eomgen.load(DISC).model)
-        doc: Json = {"ok": True, "forms": forms, "state": disc.STATE, "eomgen": {}}
+        doc: Json = {"ok": True, "forms": forms, "state": disc_state.STATE, "eomgen": {}}
         keep: Json = {}
         doc["kane"] = disc.bench_kane_disc(repeats=repeats, keep=keep)
         if "disc" not in keep:
@@ -183,8 +196,8 @@ def bench_disc(
                 kane, backend, ref["x"], p_kane, ncalls=ncalls, repeats=repeats
             )
             if dx is not None:
-                got = disc.quantities(disc.KANE_STATE, ref["x"], dx, r)
-                prec["max_abs_err"] = disc.disagreement(got, ref["state"])
+                got = disc_state.quantities(disc.KANE_STATE, ref["x"], dx, r)
+                prec["max_abs_err"] = disc_state.disagreement(got, ref["state"])
             doc[f"pydy_{backend}"] = prec
             log(
                 f"  PyDy {backend:<8}   gen {num(prec.get('gen_s'))} s  call "
@@ -196,12 +209,14 @@ def bench_disc(
         def time_reference(target_seconds: float) -> Json:
             t = disc.time_reference_c(source, ref["x"], p_kane, target_seconds)
             if t.get("ok"):
-                got = disc.quantities(disc.KANE_STATE, ref["x"], np.asarray(t.pop("dxdt0")), r)
-                t["max_abs_err"] = disc.disagreement(got, ref["state"])
+                got = disc_state.quantities(
+                    disc.KANE_STATE, ref["x"], np.asarray(t.pop("dxdt0")), r
+                )
+                t["max_abs_err"] = disc_state.disagreement(got, ref["state"])
             return t
 
         timers["reference"] = time_reference
-        runs = disc.back_to_back({k: partial(f, c_target) for k, f in timers.items()}, passes)
+        runs = _back_to_back({k: partial(f, c_target) for k, f in timers.items()}, passes)
         best = {k: combine_passes(v) for k, v in runs.items()}
         for form in forms:
             if form in best:
