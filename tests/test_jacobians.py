@@ -9,7 +9,11 @@ the row's size |f_i| + Σ_j |J_ij| s_j (the change of f_i over relative changes 
 tolerance, 1e-8 of that size, leaves a margin for large higher derivatives, and grows with
 cond(M) where the rhs's own rounding in its solve dominates (difference_tol). C and NumPy run
 the same arithmetic but for the solve of M (LDLᵀ or LU in C, LAPACK in NumPy): 1e-12 of the row's
-largest entry, or 10 cond(M) ε. A row's size is at least FLOOR of the largest row's (floored).
+largest entry, or 10 cond(M) ε of the larger of the row's and the column's largest entry (the
+solve of M Y = G mixes the rows of a column: an entry near zero in a row of small entries is
+rounded as the column's large ones; the ball on the turntable's ∂ṗ/∂a, Hamiltonian form: 2e-12
+on a row of 1.5 in a column of 1.5e3). A row's size is at least FLOOR of the largest row's
+(floored).
 Measured: errors up to 4e-9 against the differences (the ball on the turntable, Hamiltonian
 form, cond(M) ≈ 2e3: tolerance 2.2e-8) and up to 1.4e-12 between C and NumPy (the rolling disc,
 cond(M) ≈ 1.4e4: tolerance 3e-11).
@@ -232,7 +236,7 @@ def check_differences(module: ModuleType, x: np.ndarray, u: np.ndarray, p: np.nd
 def check_agreement(emitted: Emitted, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> None:
     """The C Jacobians and patterns of `emitted` against the NumPy ones at the states x."""
     module = emitted.module
-    tol = max(AGREEMENT_TOL, 10 * condition(module, x, u, p) * EPS)
+    rounding = 10 * condition(module, x, u, p) * EPS  # of the solve, per unit of a column
     for which in ARGUMENTS:
         rows, cols, start = emitted.c_pattern(which)
         expected_rows = getattr(module, f"JAC_{which.upper()}_ROWS")
@@ -247,8 +251,11 @@ def check_agreement(emitted: Emitted, x: np.ndarray, u: np.ndarray, p: np.ndarra
         width = {"x": module.NX, "u": module.NU, "p": module.NP}[which]
         dense = np.abs(module.to_dense(numpy_values, rows, cols, width))
         scale = floored(dense.max(axis=-1, keepdims=True))[:, rows, 0]  # the entry's row's size
+        column = dense.max(axis=-2)[:, cols]  # the entry's column's size
+        tol = np.maximum(AGREEMENT_TOL, rounding * np.maximum(1.0, column / scale))
         error = np.abs(c - numpy_values) / scale
-        assert error.max() <= tol, (which, float(error.max()), tol)
+        worst = np.unravel_index(np.argmax(error / tol), error.shape)
+        assert (error <= tol).all(), (which, float(error[worst]), float(tol[worst]))
 
 
 def test_numpy_jacobians_match_differences_of_the_rhs(emitted: Emitted) -> None:

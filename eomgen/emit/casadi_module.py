@@ -15,7 +15,7 @@ from typing import Any
 
 from eomgen.emit.casadi_printer import CasadiPrinter
 from eomgen.emit.layout import argument_names, layout
-from eomgen.emit.plan import FunctionPlan, Plan, Slot
+from eomgen.emit.plan import FunctionPlan, Plan, Slot, second_alone
 from eomgen.emit.printing import Block, double_literal, print_function
 from eomgen.equations import Equations
 
@@ -81,7 +81,7 @@ def casadi_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "mass": body(plan.mass_matrix),
         "forcing": body(plan.forcing),
         "stage": body(plan.rhs),
-        "second": body(plan.second, first),
+        "second": body(second_alone(eqs), first) if first else [],
         "rates": body(plan.rates) if eqs.rates else None,
         "outputs": body(plan.outputs),
         "outputs_need_solve": lay.uses_accelerations,

@@ -11,9 +11,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import symengine
 import sympy
 
-from eomgen.derive.cost import Reduction, in_sympy, reduce_expressions
+from eomgen.derive.cost import Reduction, in_order_of_use, in_sympy, reduce_expressions
 from eomgen.derive.engine import EngineExpr
 from eomgen.equations import Equations, MassStructure
 
@@ -35,7 +36,9 @@ class Plan:
     mass_matrix: FunctionPlan
     forcing: FunctionPlan
     rhs: FunctionPlan
-    second: FunctionPlan  # F[first_block:] after the first solve, for two-stage forms (else empty)
+    # F[first_block:] after the first solve, for two-stage forms (else empty); it uses the
+    # temporaries of rhs, in the same function (second_alone: without them)
+    second: FunctionPlan
     rates: FunctionPlan  # ẋ after the solve, for forms with Equations.rates (else empty)
     outputs: FunctionPlan
     diagonal: bool
@@ -68,6 +71,43 @@ def function_plan(slots: list[Slot], reduction: Reduction, prefix: str = "_w") -
     return FunctionPlan(tuple(slots), temps, values, reduction.operations)
 
 
+def second_alone(eqs: Equations) -> FunctionPlan:
+    """F[first_block:] with temporaries of its own, for a target that evaluates the second
+    block apart from the first (the CasADi module)."""
+    first, nz = eqs.first_block, eqs.nz
+    return reduce_function([("F", (i,)) for i in range(first, nz)], list(eqs.forcing[first:]), "_s")
+
+
+def _staged(
+    rhs_slots: list[Slot],
+    rhs_values: list[sympy.Expr],
+    second_slots: list[Slot],
+    second_values: list[sympy.Expr],
+) -> tuple[FunctionPlan, FunctionPlan]:
+    """The rhs up to the first solve and the second block's forcing after it, from one CSE:
+    the rhs holds the temporaries its values use, the second block the rest, and it may use
+    those of the rhs (it runs after them, in the same function). Two CSEs computed the sines
+    and cosines of the bicycle's angles twice."""
+    joint = reduce_expressions([*rhs_values, *second_values])
+    temps, values = in_sympy(joint, "_w")
+    before = in_order_of_use(joint.pairs, joint.values[: len(rhs_values)])
+    early = {old for old, _ in before}
+    in_rhs = [old in early for old, _ in joint.pairs]
+    parts = []
+    for wanted, slots, outputs in (
+        (True, rhs_slots, slice(0, len(rhs_values))),
+        (False, second_slots, slice(len(rhs_values), None)),
+    ):
+        kept = [k for k, flag in enumerate(in_rhs) if flag is wanted]
+        ops = sum(int(symengine.count_ops(joint.pairs[k][1])) for k in kept) + sum(
+            int(symengine.count_ops(v)) for v in joint.values[outputs]
+        )
+        parts.append(
+            FunctionPlan(tuple(slots), tuple(temps[k] for k in kept), values[outputs], ops)
+        )
+    return parts[0], parts[1]
+
+
 def plan(eqs: Equations) -> Plan:
     """CSE every emitted function of `eqs` once; both emitters print the same plan."""
     nz = eqs.nz
@@ -85,10 +125,13 @@ def plan(eqs: Equations) -> Plan:
         rhs_slots += [("Md", (c[0],)) for c in upper] if diagonal else [("M", c) for c in upper]
     rhs_slots += [("F", (i,)) for i in range(first)]
     rhs_mass = [] if constant else mass_values
-    rhs = reduce_function(rhs_slots, list(eqs.kinematics) + rhs_mass + list(eqs.forcing[:first]))
-    second = reduce_function(
-        [("F", (i,)) for i in range(first, nz)], list(eqs.forcing[first:]), "_s"
-    )
+    rhs_values = list(eqs.kinematics) + rhs_mass + list(eqs.forcing[:first])
+    second_slots: list[Slot] = [("F", (i,)) for i in range(first, nz)]
+    if eqs.first_block:
+        rhs, second = _staged(rhs_slots, rhs_values, second_slots, list(eqs.forcing[first:]))
+    else:
+        rhs = reduce_function(rhs_slots, rhs_values)
+        second = reduce_function([], [])
     rates = reduce_function([("dxdt", (i,)) for i in range(len(eqs.rates))], list(eqs.rates), "_r")
     outputs = reduce_function(
         [("y", (i,)) for i in range(len(eqs.outputs))], list(eqs.outputs.values())
