@@ -10,10 +10,9 @@ argument w (a state, an input channel or a parameter) gives
     ∂ẋ/∂w = ∂R/∂w + ∂R/∂z ∂z/∂w.
 
 G, ∂R/∂w, ∂R/∂z and ∂F/∂z are differentiated by SymEngine with z as symbols, which the
-emitted code fills with the unknowns it has solved for. G is formed directly, or by the
-chain rule through a CSE of F − M z (eomgen.emit.partials), or both ways, keeping the one
-whose function has fewer operations, by the size of the direct partials (BOTH_LIMIT,
-DIRECT_LIMIT). M is never inverted symbolically:
+emitted code fills with the unknowns it has solved for. G is formed directly, or, where the
+direct partials would be too large to reduce (DIRECT_LIMIT), by the chain rule through a CSE
+of F − M z (eomgen.emit.partials). M is never inverted symbolically:
 the emitted code solves M Y = G numerically with the factors of M, column by column, and
 applies ∂R/∂z to Y. Each emitted function is one CSE (eomgen.emit.plan.reduce_function).
 
@@ -27,11 +26,10 @@ first). abs(g) is differentiated as g sign(g), with sign' = 0 away from its kink
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import symengine
 
-from eomgen.derive.cost import Reduction, reduce_expressions
 from eomgen.derive.engine import EngineExpr, to_engine
 from eomgen.emit.partials import (
     Cell,
@@ -43,18 +41,15 @@ from eomgen.emit.partials import (
     positions,
     smooth,
 )
-from eomgen.emit.plan import FunctionPlan, Slot, function_plan, reduce_function
+from eomgen.emit.plan import FunctionPlan, Slot, reduce_function
 from eomgen.equations import Equations
 
 ARGUMENTS = ("x", "u", "p")  # the Jacobians, by the argument they differentiate by
-EMPTY = FunctionPlan((), (), (), 0)
-# the routes to G by the size of the direct partials of F − M z (partials.direct_size): up to
-# BOTH_LIMIT both are reduced and the one with fewer operations kept; up to DIRECT_LIMIT the
-# direct one alone (the absolute-angle pendulum at N = 32, 9·10⁴: it reduces in 0.4 s and to
-# two thirds of the chained one's operations); above it the chained one alone (the direct
-# partials of the joint-angle pendulum at N = 16, 8·10⁵, take seconds to reduce, at N = 24
-# half a minute)
-BOTH_LIMIT = 20_000
+# G is formed directly where its direct partials (estimated, partials.direct_size) have at
+# most this many operations (the absolute-angle pendulum at N = 32, 9·10⁴: they reduce in
+# 0.4 s, to two thirds of the chained route's operations), and through the CSE of F − M z
+# above (those of the joint-angle pendulum at N = 16, 8·10⁵, take seconds to reduce, at
+# N = 24 half a minute)
 DIRECT_LIMIT = 200_000
 
 
@@ -138,19 +133,14 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     for argument, wrt in zip(ARGUMENTS, (eqs.states, eqs.channels, eqs.parameters)):
         position = positions(wrt)
         direct = matrix(rates_e, position)
-        estimate = direct_size(residual, position)
-        routes = []
-        if estimate <= DIRECT_LIMIT:  # first: kept on a tie
+        if direct_size(residual, position) <= DIRECT_LIMIT:
             inertia = bool(inertia_e)
-            routes.append(_direct_partials(forcing_e, mass_e, z_e, position, residual, inertia))
-        if estimate <= BOTH_LIMIT or estimate > DIRECT_LIMIT:
-            routes.append(chained_matrix(residual, position))
-        found = [
+            g = _direct_partials(forcing_e, mass_e, z_e, position, residual, inertia)
+        else:
+            g = chained_matrix(residual, position)
+        jacobians.append(
             _jacobian(argument, len(wrt), direct, g, rate_z, coupling, components, stages)
-            for g in routes
-        ]
-        best = min(found, key=lambda pair: pair[1].operations)  # the first of equal ones
-        jacobians.append(replace(best[0], function=function_plan(best[2], best[1])))
+        )
     m_slots: list[Slot] = [("m", (e,)) for e in range(len(upper))]
     rate_cells = sorted(rate_z)
     coupling_cells = sorted(coupling)
@@ -182,10 +172,9 @@ def _jacobian(
     coupling: Mapping[Cell, EngineExpr],
     components: Sequence[tuple[int, ...]],
     stages: tuple[range, range],
-) -> tuple[Jacobian, Reduction, list[Slot]]:
-    """The pattern of one Jacobian (module docstring) with G from `forcing` (its cells, with
-    the temporaries they use), and the CSE of its parts and their slots, not yet in SymPy
-    (the Jacobian's function is left empty until its route is chosen)."""
+) -> Jacobian:
+    """The pattern of one Jacobian (module docstring) and the CSE of its parts, with G from
+    `forcing` (its cells, with the temporaries they use)."""
     g_cols: dict[int, set[int]] = {}
     for k, j in forcing.cells:
         g_cols.setdefault(k, set()).add(j)
@@ -217,16 +206,15 @@ def _jacobian(
     for e, cell in enumerate(forcing_cells):
         slots.append(("G", (e,)))
         values.append(forcing.cells[cell])
-    pattern = Jacobian(
+    return Jacobian(
         argument,
         columns,
         cells,
         forcing_cells,
         frozenset((k, j) for k, cols in y_cols.items() for j in cols),
         tuple(sorted(coupled, key=lambda c: (c[1], c[0]))),
-        EMPTY,
+        reduce_function(slots, values, given=forcing.definitions),
     )
-    return pattern, reduce_expressions(values, forcing.definitions), slots
 
 
 def _residual(

@@ -95,7 +95,7 @@ def partials(expr: EngineExpr, position: Mapping[EngineExpr, int]) -> dict[int, 
 def chained_matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) -> Chained:
     """The non-zero ∂rows_i/∂w_j by the chain rule through one CSE of the rows (module
     docstring): the definitions hold the rows' temporaries and their partials."""
-    pairs, reduced = symengine.cse(list(rows))
+    pairs, reduced = symengine.cse([_depending(row, wrt) for row in rows])
     names = (symengine.Symbol(f"{TEMPORARY}{k}") for k in count())
     rename: dict[EngineExpr, EngineExpr] = {}
     through: dict[EngineExpr, dict[int, EngineExpr]] = {}  # temporary: {j: ∂t/∂w_j}
@@ -133,6 +133,12 @@ def chained_matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) ->
         row = _renamed(row, rename)
         cells.update(((i, j), d) for j, d in chain(row).items())
     return Chained(tuple(definitions), cells)
+
+
+def _depending(row: EngineExpr, wrt: Mapping[EngineExpr, int]) -> EngineExpr:
+    """The terms of the sum `row` that have a symbol of `wrt` (the others have no partials)."""
+    terms = row.args if isinstance(row, symengine.Add) else (row,)
+    return symengine.Add(*(t for t in terms if any(s in wrt for s in free_symbols(t))))
 
 
 def _renamed(expr: EngineExpr, rename: Mapping[EngineExpr, EngineExpr]) -> EngineExpr:

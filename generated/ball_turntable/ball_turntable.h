@@ -671,7 +671,7 @@ BALL_TURNTABLE_API int ball_turntable_jacobian_u(double t, const double *x, cons
 }
 
 /* d(dx/dt)/dp at (t, x, p, u): writes values[BALL_TURNTABLE_JAC_P_NNZ], the entries at rows
- * ball_turntable_jac_p_rows and columns ball_turntable_jac_p_cols (131
+ * ball_turntable_jac_p_rows and columns ball_turntable_jac_p_cols (135
  * operations after CSE, and a solve with the factors of M for each column that needs one).
  * Returns 0, or 1 if M is singular at x. */
 BALL_TURNTABLE_API int ball_turntable_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
@@ -700,46 +700,44 @@ BALL_TURNTABLE_API int ball_turntable_jacobian_p(double t, const double *x, cons
     if (ball_turntable_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     for (e = 0; e < BALL_TURNTABLE_JAC_P_NNZ; ++e) values[e] = 0.0;
-    const double _w0 = (p[1]*p[1]);
-    const double _w1 = p[2]*_w0;
-    const double _w2 = sin(p[4]);
-    const double _w3 = x[8]*x[7];
-    const double _w4 = x[8]*x[9];
-    const double _w5 = cos(x[3]);
-    const double _w6 = _w5*_w4;
-    const double _w7 = _w6 - _w3;
-    const double _w8 = _w1;
-    const double _w9 = 2*p[1]*p[0]*p[2];
-    const double _w10 = p[0]*_w0;
-    const double _w11 = _w8*_z[4];
-    const double _w12 = _w9*_z[4];
-    const double _w13 = _w10*_z[4];
-    const double _w14 = _w8*_z[2];
-    const double _w15 = _w9*_z[2];
-    const double _w16 = _w10*_z[2];
-    const double _w17 = sin(x[3]);
-    const double _w18 = _w8*_w17;
-    const double _w19 = _w9*_w17;
-    const double _w20 = _w10*_w17;
-    const double _w21 = cos(x[2]);
-    const double _w22 = sin(x[2]);
-    const double _w23 = x[7]*x[9];
-    const double _w24 = _w17*_w22;
-    const double _w25 = _w17*_w21;
-    _g[0] = -_z[0] - p[3]*_w2;
+    const double _w0 = sin(p[4]);
+    const double _w1 = cos(x[3]);
+    const double _w2 = (p[1]*p[1]);
+    const double _w3 = p[2]*_w2;
+    const double _w4 = _w3*_z[4];
+    const double _w5 = _w3*_z[2];
+    const double _w6 = x[8]*x[9];
+    const double _w7 = sin(x[3]);
+    const double _w8 = _w3*_w7;
+    const double _w9 = x[7]*x[9];
+    const double _w10 = x[8]*x[7];
+    const double _w11 = 2*p[1]*p[0]*p[2];
+    const double _w12 = _w11*_z[4];
+    const double _w13 = _w11*_z[2];
+    const double _w14 = _w7*_w11;
+    const double _w15 = cos(x[2]);
+    const double _w16 = sin(x[2]);
+    const double _w17 = _w7*_w16;
+    const double _w18 = _w7*_w15;
+    const double _w19 = _w1*_w6;
+    const double _w20 = p[0]*_w2;
+    const double _w21 = _w20*_z[4];
+    const double _w22 = _w20*_z[2];
+    const double _w23 = _w7*_w20;
+    _g[0] = -p[3]*_w0 - _z[0];
     _g[1] = -_z[1];
-    _g[2] = _w18*_w4 - _w11*_w5 - _w14;
-    _g[3] = -_w8*_z[3] - _w18*_w23;
-    _g[4] = -_w11 + _w18*_w3 - _w5*_w14;
-    _g[5] = _w4*_w19 - _w12*_w5 - _w15;
-    _g[6] = -_w9*_z[3] - _w22*_z[5] + _w21*_z[6] - _w19*_w23;
-    _g[7] = -_w12 + _w25*_z[5] + _w19*_w3 + _w24*_z[6] - _w5*_w15;
-    _g[8] = _w7*_w21 + _w25*_z[4] - _w24*_w23 - _w22*_z[3];
-    _g[9] = _w7*_w22 + _w23*_w25 + _w24*_z[4] + _w21*_z[3];
-    _g[10] = _w4*_w20 - _w13*_w5 - _w16;
-    _g[11] = -_w10*_z[3] - _w20*_w23;
-    _g[12] = -_w13 + _w20*_w3 - _w5*_w16;
-    _g[13] = -p[0]*_w2;
+    _g[2] = _w6*_w8 - _w5 - _w1*_w4;
+    _g[3] = -_w8*_w9 - _w3*_z[3];
+    _g[4] = _w8*_w10 - _w1*_w5 - _w4;
+    _g[5] = _w6*_w14 - _w13 - _w1*_w12;
+    _g[6] = -_w9*_w14 - _w16*_z[5] - _w11*_z[3] + _w15*_z[6];
+    _g[7] = -_w1*_w13 - _w12 + _w14*_w10 + _w18*_z[5] + _w17*_z[6];
+    _g[8] = -_w15*_w10 + _w15*_w19 - _w9*_w17 - _w16*_z[3] + _w18*_z[4];
+    _g[9] = -_w10*_w16 + _w19*_w16 + _w9*_w18 + _w15*_z[3] + _w17*_z[4];
+    _g[10] = -_w22 + _w6*_w23 - _w1*_w21;
+    _g[11] = -_w9*_w23 - _w20*_z[3];
+    _g[12] = _w23*_w10 - _w1*_w22 - _w21;
+    _g[13] = -p[0]*_w0;
     _g[14] = -p[3]*p[0]*cos(p[4]);
     _g[15] = -x[6];
     _g[16] = x[5];

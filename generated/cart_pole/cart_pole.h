@@ -431,7 +431,7 @@ CART_POLE_API int cart_pole_jacobian_u(double t, const double *x, const double *
 }
 
 /* d(dx/dt)/dp at (t, x, p, u): writes values[CART_POLE_JAC_P_NNZ], the entries at rows
- * cart_pole_jac_p_rows and columns cart_pole_jac_p_cols (43
+ * cart_pole_jac_p_rows and columns cart_pole_jac_p_cols (44
  * operations after CSE, and a solve with the factors of M for each column that needs one).
  * Returns 0, or 1 if M is singular at x. */
 CART_POLE_API int cart_pole_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
@@ -458,23 +458,20 @@ CART_POLE_API int cart_pole_jacobian_p(double t, const double *x, const double *
     if (cart_pole_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     for (e = 0; e < CART_POLE_JAC_P_NNZ; ++e) values[e] = 0.0;
-    const double _w0 = cos(x[1]);
-    const double _w1 = sin(x[1]);
-    const double _w2 = p[2]*_w1;
-    const double _w3 = -_z[0];
+    const double _w0 = -_z[0];
+    const double _w1 = cos(x[1]);
+    const double _w2 = _w1*_z[1];
+    const double _w3 = sin(x[1]);
     const double _w4 = (x[3]*x[3]);
-    const double _w5 = p[1]*_z[1];
-    const double _w6 = p[2]*_w0;
-    const double _w7 = _w0;
-    const double _w8 = p[1]*_w2;
-    const double _w9 = _w2;
-    const double _w10 = p[1]*_w1;
-    _g[0] = _w3;
-    _g[1] = _w4*_w9 + _w3 - _w6*_z[1];
-    _g[2] = -p[3]*_w9 - _w6*_z[0] - (p[2]*p[2])*_z[1];
-    _g[3] = _w4*_w10 - _w7*_w5;
-    _g[4] = -p[3]*_w10 - p[1]*_w7*_z[0] - 2*p[2]*_w5;
-    _g[5] = -_w8;
+    const double _w5 = _w1*_z[0];
+    const double _w6 = p[3]*_w3;
+    const double _w7 = p[1]*_w3;
+    _g[0] = _w0;
+    _g[1] = p[2]*_w4*_w3 + _w0 - p[2]*_w2;
+    _g[2] = -p[2]*_w6 - p[2]*_w5 - (p[2]*p[2])*_z[1];
+    _g[3] = _w4*_w7 - p[1]*_w2;
+    _g[4] = -p[1]*_w5 - p[1]*_w6 - 2*p[2]*p[1]*_z[1];
+    _g[5] = -p[2]*_w7;
     for (i = 0; i < CART_POLE_NZ; ++i) _b[i] = 0.0;
     for (j = 0; j < CART_POLE_NP; ++j) {
         if (fed_start[j] == fed_start[j + 1]) continue;

@@ -274,7 +274,7 @@ PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_jacobian_u(double t, const d
 }
 
 /* d(dx/dt)/dp at (t, x, p, u): writes values[PENDULUM_DRIVEN_PIVOT_JAC_P_NNZ], the entries at rows
- * pendulum_driven_pivot_jac_p_rows and columns pendulum_driven_pivot_jac_p_cols (36
+ * pendulum_driven_pivot_jac_p_rows and columns pendulum_driven_pivot_jac_p_cols (41
  * operations after CSE, and a solve with the factors of M for each column that needs one).
  * Returns 0, or 1 if M is singular at x. */
 PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
@@ -299,21 +299,22 @@ PENDULUM_DRIVEN_PIVOT_API int pendulum_driven_pivot_jacobian_p(double t, const d
     if (pendulum_driven_pivot_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     for (e = 0; e < PENDULUM_DRIVEN_PIVOT_JAC_P_NNZ; ++e) values[e] = 0.0;
-    const double _w0 = p[1]*p[0];
-    const double _w1 = sin(x[0]);
-    const double _w2 = (p[4]*p[4]);
-    const double _w3 = t*p[4];
-    const double _w4 = sin(_w3);
-    const double _w5 = cos(x[0]);
-    const double _w6 = _w2*_w4*_w5;
-    const double _w7 = p[3]*_w6 - p[2]*_w1;
-    const double _w8 = _w0;
-    const double _w9 = p[3]*_w5*_w8;
-    _g[0] = -(p[1]*p[1])*_z[0] + p[1]*_w7;
-    _g[1] = -2*_w0*_z[0] + p[0]*_w7;
-    _g[2] = -_w1*_w8;
-    _g[3] = _w6*_w8;
-    _g[4] = 2*p[4]*_w4*_w9 + t*_w2*_w9*cos(_w3);
+    const double _w0 = (p[4]*p[4]);
+    const double _w1 = t*p[4];
+    const double _w2 = sin(_w1);
+    const double _w3 = cos(x[0]);
+    const double _w4 = _w0*_w2*_w3;
+    const double _w5 = p[3]*_w4;
+    const double _w6 = sin(x[0]);
+    const double _w7 = p[2]*_w6;
+    const double _w8 = p[1]*p[0];
+    const double _w9 = 2*_w8;
+    const double _w10 = p[3]*_w3;
+    _g[0] = -p[1]*_w7 + p[1]*_w5 - (p[1]*p[1])*_z[0];
+    _g[1] = -p[0]*_w7 + p[0]*_w5 - _w9*_z[0];
+    _g[2] = -_w6*_w8;
+    _g[3] = _w4*_w8;
+    _g[4] = p[4]*_w2*_w9*_w10 + t*_w0*_w8*cos(_w1)*_w10;
     for (e = 0; e < PENDULUM_DRIVEN_PIVOT_NZ; ++e) _b[e] = 0.0;
     for (j = 0; j < PENDULUM_DRIVEN_PIVOT_NP; ++j) {
         if (fed_start[j] == fed_start[j + 1]) continue;

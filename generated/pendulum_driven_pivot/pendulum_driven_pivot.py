@@ -311,21 +311,22 @@ def _jacobian_p(t, x, p, u, _z):
     _p4 = p[..., 4]
     values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
     g = numpy.zeros(x.shape[:-1] + (5,))
-    _w0 = _p1*_p0
-    _w1 = numpy.sin(_x0)
-    _w2 = (_p4*_p4)
-    _w3 = t*_p4
-    _w4 = numpy.sin(_w3)
-    _w5 = numpy.cos(_x0)
-    _w6 = _w2*_w4*_w5
-    _w7 = _p3*_w6 - _p2*_w1
-    _w8 = _w0
-    _w9 = _p3*_w5*_w8
-    g[..., 0] = -(_p1*_p1)*_z0 + _p1*_w7
-    g[..., 1] = -2*_w0*_z0 + _p0*_w7
-    g[..., 2] = -_w1*_w8
-    g[..., 3] = _w6*_w8
-    g[..., 4] = 2*_p4*_w4*_w9 + t*_w2*_w9*numpy.cos(_w3)
+    _w0 = (_p4*_p4)
+    _w1 = t*_p4
+    _w2 = numpy.sin(_w1)
+    _w3 = numpy.cos(_x0)
+    _w4 = _w0*_w2*_w3
+    _w5 = _p3*_w4
+    _w6 = numpy.sin(_x0)
+    _w7 = _p2*_w6
+    _w8 = _p1*_p0
+    _w9 = 2*_w8
+    _w10 = _p3*_w3
+    g[..., 0] = -_p1*_w7 + _p1*_w5 - (_p1*_p1)*_z0
+    g[..., 1] = -_p0*_w7 + _p0*_w5 - _w9*_z0
+    g[..., 2] = -_w6*_w8
+    g[..., 3] = _w4*_w8
+    g[..., 4] = _p4*_w2*_w9*_w10 + t*_w0*_w8*numpy.cos(_w1)*_w10
     return values, g
 
 

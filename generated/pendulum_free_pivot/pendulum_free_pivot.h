@@ -394,7 +394,7 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_u(double t, const doubl
 }
 
 /* d(dx/dt)/dp at (t, x, p, u): writes values[PENDULUM_FREE_PIVOT_JAC_P_NNZ], the entries at rows
- * pendulum_free_pivot_jac_p_rows and columns pendulum_free_pivot_jac_p_cols (43
+ * pendulum_free_pivot_jac_p_rows and columns pendulum_free_pivot_jac_p_cols (44
  * operations after CSE, and a solve with the factors of M for each column that needs one).
  * Returns 0, or 1 if M is singular at x. */
 PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
@@ -422,22 +422,19 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_p(double t, const doubl
     (void)t; (void)x; (void)p; (void)u;
     for (e = 0; e < PENDULUM_FREE_PIVOT_JAC_P_NNZ; ++e) values[e] = 0.0;
     const double _w0 = cos(x[1]);
-    const double _w1 = sin(x[1]);
-    const double _w2 = p[2]*_w1;
-    const double _w3 = -_z[0];
+    const double _w1 = _w0*_z[1];
+    const double _w2 = -_z[0];
+    const double _w3 = sin(x[1]);
     const double _w4 = (x[3]*x[3]);
-    const double _w5 = p[0]*_z[1];
-    const double _w6 = p[2]*_w0;
-    const double _w7 = _w0;
-    const double _w8 = p[0]*_w2;
-    const double _w9 = _w2;
-    const double _w10 = p[0]*_w1;
-    _g[0] = _w4*_w9 + _w3 - _w6*_z[1];
-    _g[1] = -p[3]*_w9 - _w6*_z[0] - (p[2]*p[2])*_z[1];
-    _g[2] = _w3;
-    _g[3] = _w4*_w10 - _w7*_w5;
-    _g[4] = -p[3]*_w10 - p[0]*_w7*_z[0] - 2*p[2]*_w5;
-    _g[5] = -_w8;
+    const double _w5 = _w0*_z[0];
+    const double _w6 = p[3]*_w3;
+    const double _w7 = p[0]*_w3;
+    _g[0] = p[2]*_w4*_w3 + _w2 - p[2]*_w1;
+    _g[1] = -p[2]*_w6 - p[2]*_w5 - (p[2]*p[2])*_z[1];
+    _g[2] = _w2;
+    _g[3] = _w4*_w7 - p[0]*_w1;
+    _g[4] = -p[0]*_w5 - p[0]*_w6 - 2*p[2]*p[0]*_z[1];
+    _g[5] = -p[2]*_w7;
     for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) _b[i] = 0.0;
     for (j = 0; j < PENDULUM_FREE_PIVOT_NP; ++j) {
         if (fed_start[j] == fed_start[j + 1]) continue;

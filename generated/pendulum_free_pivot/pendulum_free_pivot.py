@@ -375,22 +375,19 @@ def _jacobian_p(t, x, p, u, _z):
     values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
     g = numpy.zeros(x.shape[:-1] + (6,))
     _w0 = numpy.cos(_x1)
-    _w1 = numpy.sin(_x1)
-    _w2 = _p2*_w1
-    _w3 = -_z0
+    _w1 = _w0*_z1
+    _w2 = -_z0
+    _w3 = numpy.sin(_x1)
     _w4 = (_x3*_x3)
-    _w5 = _p0*_z1
-    _w6 = _p2*_w0
-    _w7 = _w0
-    _w8 = _p0*_w2
-    _w9 = _w2
-    _w10 = _p0*_w1
-    g[..., 0] = _w4*_w9 + _w3 - _w6*_z1
-    g[..., 1] = -_p3*_w9 - _w6*_z0 - (_p2*_p2)*_z1
-    g[..., 2] = _w3
-    g[..., 3] = _w4*_w10 - _w7*_w5
-    g[..., 4] = -_p3*_w10 - _p0*_w7*_z0 - 2*_p2*_w5
-    g[..., 5] = -_w8
+    _w5 = _w0*_z0
+    _w6 = _p3*_w3
+    _w7 = _p0*_w3
+    g[..., 0] = _p2*_w4*_w3 + _w2 - _p2*_w1
+    g[..., 1] = -_p2*_w6 - _p2*_w5 - (_p2*_p2)*_z1
+    g[..., 2] = _w2
+    g[..., 3] = _w4*_w7 - _p0*_w1
+    g[..., 4] = -_p0*_w5 - _p0*_w6 - 2*_p2*_p0*_z1
+    g[..., 5] = -_p2*_w7
     return values, g
 
 

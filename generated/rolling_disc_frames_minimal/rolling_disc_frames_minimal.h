@@ -537,7 +537,7 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_jacobian_u(doubl
 }
 
 /* d(dx/dt)/dp at (t, x, p, u): writes values[ROLLING_DISC_FRAMES_MINIMAL_JAC_P_NNZ], the entries at rows
- * rolling_disc_frames_minimal_jac_p_rows and columns rolling_disc_frames_minimal_jac_p_cols (109
+ * rolling_disc_frames_minimal_jac_p_rows and columns rolling_disc_frames_minimal_jac_p_cols (111
  * operations after CSE, and a solve with the factors of M for each column that needs one).
  * Returns 0, or 1 if M is singular at x. */
 ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
@@ -564,46 +564,41 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_jacobian_p(doubl
     if (rolling_disc_frames_minimal_jacobian_factor(t, x, p, u, _z, _mat, _piv, &_ldl, _d, _rz) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     for (e = 0; e < ROLLING_DISC_FRAMES_MINIMAL_JAC_P_NNZ; ++e) values[e] = 0.0;
-    const double _w0 = cos(x[4]);
-    const double _w1 = (p[1]*p[1]);
-    const double _w2 = sin(x[4]);
-    const double _w3 = _w2;
-    const double _w4 = _w3*x[6];
-    const double _w5 = 2.5*_w4;
-    const double _w6 = sin(x[3]);
-    const double _w7 = _w2*x[7];
-    const double _w8 = cos(x[3]);
-    const double _w9 = _w0*x[6];
-    const double _w10 = 0.5*_w3*x[8];
-    const double _w11 = _w0;
-    const double _w12 = (_w11*_w11)*_z[0];
-    const double _w13 = 0.25*_z[0];
-    const double _w14 = -_w11*_w3*(x[6]*x[6]) - _z[1];
-    const double _w15 = p[1]*_w11;
-    const double _w16 = _w4*x[8];
-    const double _w17 = _w11*_z[0];
-    const double _w18 = _w1;
-    const double _w19 = 2*p[1]*p[0];
-    const double _w20 = 1.5*_w18;
-    const double _w21 = 1.5*_w19;
-    const double _w22 = _w20*_z[2];
-    const double _w23 = _w21*_z[2];
-    const double _w24 = 1.25*_w18;
-    const double _w25 = 1.25*_w19;
-    const double _w26 = _w18*x[7];
-    const double _w27 = _w19*x[7];
-    const double _w28 = _w5*_w26;
-    const double _w29 = _w5*_w27;
-    values[0] = _w8*x[8] + _w8*_w9 - _w6*_w7;
-    values[1] = _w6*x[8] + _w8*_w7 + _w6*_w9;
-    values[2] = -_w0*x[7];
-    _g[0] = -_w13*_w18 - _w12*_w24 - _w22*_w11 + _w11*_w28 + _w10*_w26;
-    _g[1] = -_w16*_w20 - p[2]*_w15 + _w14*_w24;
-    _g[2] = -_w17*_w20 - _w22 + _w28;
-    _g[3] = -_w23*_w11 - _w12*_w25 - _w13*_w19 + _w11*_w29 + _w10*_w27;
-    _g[4] = -_w16*_w21 - p[2]*p[0]*_w11 + _w14*_w25;
-    _g[5] = -_w17*_w21 - _w23 + _w29;
-    _g[6] = -p[0]*_w15;
+    const double _w0 = sin(x[3]);
+    const double _w1 = sin(x[4]);
+    const double _w2 = _w1*x[7];
+    const double _w3 = cos(x[3]);
+    const double _w4 = cos(x[4]);
+    const double _w5 = _w4*x[6];
+    const double _w6 = _w4*x[7];
+    const double _w7 = (_w4*_w4);
+    const double _w8 = (p[1]*p[1]);
+    const double _w9 = 1.25*_w8;
+    const double _w10 = 2.5*_w8;
+    const double _w11 = _w1*x[6];
+    const double _w12 = _w6*_w11;
+    const double _w13 = 1.5*_w8;
+    const double _w14 = _w13*_z[2];
+    const double _w15 = _w2*x[8];
+    const double _w16 = _w11*x[8];
+    const double _w17 = _w1*(x[6]*x[6]);
+    const double _w18 = p[2]*_w4;
+    const double _w19 = _w2*x[6];
+    const double _w20 = p[1]*p[0];
+    const double _w21 = _w4*_w20;
+    const double _w22 = 3*_z[2];
+    const double _w23 = 2.5*_w20;
+    const double _w24 = 5*_w20;
+    values[0] = _w3*x[8] + _w3*_w5 - _w0*_w2;
+    values[1] = _w0*x[8] + _w2*_w3 + _w0*_w5;
+    values[2] = -_w6;
+    _g[0] = 0.5*_w8*_w15 - _w4*_w14 + _w12*_w10 - (0.25*_w8 + _w7*_w9)*_z[0];
+    _g[1] = -p[1]*_w18 - _w4*_w9*_w17 - _w9*_z[1] - _w13*_w16;
+    _g[2] = _w10*_w19 - _w4*_w13*_z[0] - _w14;
+    _g[3] = _w20*_w15 + _w24*_w12 - (0.5*_w20 + _w7*_w23)*_z[0] - _w22*_w21;
+    _g[4] = -p[0]*_w18 - 2.5*_w21*_w17 - 3*_w20*_w16 - _w23*_z[1];
+    _g[5] = _w24*_w19 - 3*_w21*_z[0] - _w22*_w20;
+    _g[6] = -_w21;
     for (i = 0; i < ROLLING_DISC_FRAMES_MINIMAL_NZ; ++i) _b[i] = 0.0;
     for (j = 0; j < ROLLING_DISC_FRAMES_MINIMAL_NP; ++j) {
         if (fed_start[j] == fed_start[j + 1]) continue;

@@ -293,7 +293,7 @@ SPRING_PENDULUM_API int spring_pendulum_jacobian_u(double t, const double *x, co
 }
 
 /* d(dx/dt)/dp at (t, x, p, u): writes values[SPRING_PENDULUM_JAC_P_NNZ], the entries at rows
- * spring_pendulum_jac_p_rows and columns spring_pendulum_jac_p_cols (59
+ * spring_pendulum_jac_p_rows and columns spring_pendulum_jac_p_cols (60
  * operations after CSE, and a solve with the factors of M for each column that needs one).
  * Returns 0, or 1 if M is singular at x. */
 SPRING_PENDULUM_API int spring_pendulum_jacobian_p(double t, const double *x, const double *p, const double *u, double *values)
@@ -318,25 +318,21 @@ SPRING_PENDULUM_API int spring_pendulum_jacobian_p(double t, const double *x, co
     if (spring_pendulum_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     for (e = 0; e < SPRING_PENDULUM_JAC_P_NNZ; ++e) values[e] = 0.0;
-    const double _w0 = 2*p[0];
-    const double _w1 = sin(x[1]);
-    const double _w2 = (x[3]*x[3]);
-    const double _w3 = cos(x[1]);
-    const double _w4 = x[2]*x[3];
-    const double _w5 = -_w4 - x[0]*_z[1];
-    const double _w6 = p[0]*p[2];
-    const double _w7 = p[0]*x[0];
-    const double _w8 = 2*p[2];
-    const double _w9 = _w0;
-    const double _w10 = p[3]*_w1;
-    const double _w11 = _w1;
-    _g[0] = p[3]*_w3 - _z[0] + x[0]*_w2 + p[2]*_w2;
-    _g[1] = x[0]*(-_w10 - 2*_w4) - p[2]*_w10 + _w5*_w8 - ((p[2]*p[2]) + (x[0]*x[0]))*_z[1];
+    const double _w0 = cos(x[1]);
+    const double _w1 = (x[3]*x[3]);
+    const double _w2 = 2*p[2];
+    const double _w3 = sin(x[1]);
+    const double _w4 = p[3]*_w3;
+    const double _w5 = 2*x[0];
+    const double _w6 = x[2]*x[3];
+    const double _w7 = p[0]*_w3;
+    _g[0] = _w1*(p[2] + x[0]) + p[3]*_w0 - _z[0];
+    _g[1] = (-_w2 - _w5)*_w6 - x[0]*_w4 - p[2]*_w4 - ((p[2]*p[2]) + (x[0]*x[0]) + x[0]*_w2)*_z[1];
     _g[2] = -x[0];
-    _g[3] = p[0]*_w2;
-    _g[4] = _w5*_w9 - p[0]*_w10 - p[2]*_w0*_z[1];
-    _g[5] = p[0]*_w3;
-    _g[6] = (-_w6 - _w7)*_w11;
+    _g[3] = p[0]*_w1;
+    _g[4] = -2*p[0]*_w6 - p[3]*_w7 - (p[0]*_w2 + p[0]*_w5)*_z[1];
+    _g[5] = p[0]*_w0;
+    _g[6] = -x[0]*_w7 - p[2]*_w7;
     for (e = 0; e < SPRING_PENDULUM_NZ; ++e) _b[e] = 0.0;
     for (j = 0; j < SPRING_PENDULUM_NP; ++j) {
         if (fed_start[j] == fed_start[j + 1]) continue;
