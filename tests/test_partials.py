@@ -1,6 +1,6 @@
 """Partials through a CSE of the rows (eomgen.emit.partials.chained_matrix) against the direct
 partials, and the CSE that takes the chained route's temporaries as given
-(eomgen.derive.cost.eliminate, in_order_of_use): the same numbers at random points."""
+(eomgen.derive.cost.reduce_expressions, in_order_of_use): the same numbers at random points."""
 
 from __future__ import annotations
 
