@@ -283,10 +283,16 @@ forces:
 """
 
 
+@pytest.mark.parametrize("chained", [False, True], ids=["direct", "chained"])
 @pytest.mark.parametrize("form", ["lagrange", "hamilton"])
-def test_forces_with_abs_sign_and_an_input(tmp_path: Path, form: str) -> None:
+def test_forces_with_abs_sign_and_an_input(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, form: str, chained: bool
+) -> None:
     """abs(g) is differentiated as sign(g) g' and sign(g) as 0, away from their kinks; the
-    input enters F nonlinearly (and ṗ directly in the Hamiltonian form)."""
+    input enters F nonlinearly (and ṗ directly in the Hamiltonian form). Both routes to G:
+    the direct one of small models and the chain rule through the CSE of F − M z."""
+    if chained:
+        monkeypatch.setattr(eomgen.emit.jacobian, "DIRECT_LIMIT", -1)
     path = tmp_path / "cart.yaml"
     path.write_text(CART, encoding="utf-8")
     emitted = emit(load(path).derive(form), tmp_path)
@@ -384,7 +390,8 @@ def test_the_lu_paths_of_the_c_solve(tmp_path: Path, monkeypatch: pytest.MonkeyP
 
 CHAINED_CASES = [
     ("n_link_pendulum_joints", None),  # frames: M z written out (Equations.mass_times_unknowns)
-    ("rolling_disc", None),  # multipliers: a two-stage solve
+    ("rolling_disc", None),  # multipliers: M with the constraint rows
+    ("sleigh", "hamilton"),  # two stages: the second block's G gains dF/dz Y of the first
     ("four_bar_linkage", None),
     ("pendulum_free_pivot", "hamilton"),
     ("ball_turntable", None),
@@ -397,20 +404,8 @@ def test_the_chained_route_alone(
 ) -> None:
     """With G formed only by the chain rule through the CSE of F − M z (the route of large
     models, eomgen.emit.partials.chained_matrix), the Jacobians still match the differences
-    and C still matches NumPy; the direct route is tried for these small files otherwise."""
+    and C still matches NumPy; these small files take the direct route otherwise."""
     monkeypatch.setattr(eomgen.emit.jacobian, "DIRECT_LIMIT", -1)
     emitted = _system(name, form, tmp_path)
     check_differences(emitted.module, *states(emitted.module))
     check_agreement(emitted, *states(emitted.module, seed=1))
-
-
-def test_the_chained_route_with_abs_sign_and_an_input(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setattr(eomgen.emit.jacobian, "DIRECT_LIMIT", -1)
-    path = tmp_path / "cart.yaml"
-    path.write_text(CART, encoding="utf-8")
-    emitted = emit(load(path).derive("lagrange"), tmp_path)
-    x, u, p = states(emitted.module)
-    check_differences(emitted.module, x, u, p)
-    check_agreement(emitted, x, u, p)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import symengine
 import sympy
 
-from eomgen.derive.cost import Reduction, in_order_of_use, in_sympy, reduce_expressions
+from eomgen.derive.cost import in_order_of_use, in_sympy, reduce_expressions
 from eomgen.derive.engine import EngineExpr
 from eomgen.equations import Equations, MassStructure
 
@@ -62,11 +62,7 @@ def reduce_function(
     """One function: a single CSE (eomgen.derive.cost.reduce_expressions) over its expressions,
     given in SymPy or SymEngine, with its operation count; the plan holds SymPy expressions.
     The expressions may use the temporaries of `given` (eomgen.emit.partials.Chained)."""
-    return function_plan(slots, reduce_expressions(exprs, given), prefix)
-
-
-def function_plan(slots: list[Slot], reduction: Reduction, prefix: str = "_w") -> FunctionPlan:
-    """The function of `slots` from its CSE, in SymPy."""
+    reduction = reduce_expressions(exprs, given)
     temps, values = in_sympy(reduction, prefix)
     return FunctionPlan(tuple(slots), temps, values, reduction.operations)
 
@@ -86,8 +82,8 @@ def _staged(
 ) -> tuple[FunctionPlan, FunctionPlan]:
     """The rhs up to the first solve and the second block's forcing after it, from one CSE:
     the rhs holds the temporaries its values use, the second block the rest, and it may use
-    those of the rhs (it runs after them, in the same function). Two CSEs computed the sines
-    and cosines of the bicycle's angles twice."""
+    those of the rhs (it runs after them, in the same function), so what the two blocks share
+    (the sines and cosines of the angles) is computed once."""
     joint = reduce_expressions([*rhs_values, *second_values])
     temps, values = in_sympy(joint, "_w")
     before = in_order_of_use(joint.pairs, joint.values[: len(rhs_values)])
