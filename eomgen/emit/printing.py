@@ -14,6 +14,7 @@ from sympy.codegen.ast import float32, real
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.numpy import NumPyPrinter
 
+from eomgen.emit.fast_text import FastText
 from eomgen.emit.plan import FunctionPlan, Slot
 from eomgen.errors import ModelError
 
@@ -180,7 +181,7 @@ def small_power(printer: Any, expr: sympy.Pow, one: str = "1.0") -> str | None:
     return None
 
 
-class CPrinter(C99CodePrinter):  # type: ignore[misc]
+class CPrinter(FastText, C99CodePrinter):  # type: ignore[misc]
     """C99 printer that maps symbols to array elements and avoids non-C99 macros (M_PI).
 
     With the float `scalar` every literal is a float (`0.5f`) and every <math.h> function
@@ -225,7 +226,6 @@ class CPrinter(C99CodePrinter):  # type: ignore[misc]
             return self.scalar.literal(sympy.Rational(expr))
         return str(super()._print_Float(expr))
 
-    parenthesize = parenthesize_literal
     _print_Infinity = _print_NegativeInfinity = _print_ComplexInfinity = refuse_constant
     _print_NaN = _print_ImaginaryUnit = refuse_constant
 
@@ -252,7 +252,7 @@ class DoubleLiterals:
     _print_NaN = _print_ImaginaryUnit = refuse_constant
 
 
-class PyPrinter(DoubleLiterals, NumPyPrinter):  # type: ignore[misc]
+class PyPrinter(FastText, DoubleLiterals, NumPyPrinter):  # type: ignore[misc]
     """NumPy printer that maps symbols to local names."""
 
     def __init__(self, names: Mapping[sympy.Symbol, str]) -> None:
@@ -261,8 +261,6 @@ class PyPrinter(DoubleLiterals, NumPyPrinter):  # type: ignore[misc]
 
     def _print_Pow(self, expr: sympy.Pow, rational: bool = False) -> str:
         return small_power(self, expr) or super()._print_Pow(expr, rational)
-
-    parenthesize = parenthesize_literal
 
 
 class NamedPrinter(Protocol):
