@@ -61,11 +61,15 @@ def lagrange_terms(model: Model, projection: bool = True) -> LagrangeTerms:
     against)."""
     bodies = body_terms(model) if projection else None
     terms = _differentiated(model, model.lagrangian if bodies is None else model.base_lagrangian)
-    convert: Callable[[EngineExpr], sympy.Expr] = to_sympy
     if bodies is not None:
         speeds = [to_engine(c.speed) for c in model.coordinates]
         terms = _plus(terms, bodies, speeds, [to_engine(c.accel) for c in model.coordinates])
-        convert = Rebuilder({})  # shared subtrees once, without SymPy's flattening
+    # M and F are tidied already (expanded and grouped, collect_monomials): rebuilt as they are,
+    # shared subtrees once, without SymPy's flattening; p and E, which the outputs use, are
+    # not, and SymPy's flattening shortens them (q̇·p − L cancels) unless the projection built
+    # them
+    convert = Rebuilder({})
+    outputs_convert: Callable[[EngineExpr], sympy.Expr] = to_sympy if bodies is None else convert
     check_mass_matrix(model, terms.mass)
     mass = {cell: convert(e) for cell, e in terms.mass.items()}
     f = [
@@ -75,8 +79,8 @@ def lagrange_terms(model: Model, projection: bool = True) -> LagrangeTerms:
     inertia = None
     if terms.inertia is not None:
         inertia = [convert(a).xreplace(model.explicit_inputs) for a in terms.inertia]
-    momenta = [convert(p) for p in terms.momenta]
-    return LagrangeTerms(mass, f, momenta, convert(terms.energy), inertia)
+    momenta = [outputs_convert(p) for p in terms.momenta]
+    return LagrangeTerms(mass, f, momenta, outputs_convert(terms.energy), inertia)
 
 
 def _plus(

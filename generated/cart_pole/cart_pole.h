@@ -137,7 +137,7 @@ CART_POLE_API int cart_pole_mass_matrix(double t, const double *x, const double 
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < CART_POLE_NZ * CART_POLE_NZ; ++i) M[i] = 0.0;
-    M[0] = p[1] + p[0];
+    M[0] = p[0] + p[1];
     M[1] = p[2]*p[1]*cos(x[1]);
     M[3] = (p[2]*p[2])*p[1];
     for (i = 0; i < CART_POLE_NZ; ++i) {
@@ -170,7 +170,7 @@ CART_POLE_API int cart_pole_solve(double t, const double *x, const double *p, co
     const double _w1 = _w0*sin(x[1]);
     dxdt[0] = x[2];
     dxdt[1] = x[3];
-    _mat[0] = p[1] + p[0];
+    _mat[0] = p[0] + p[1];
     _mat[1] = _w0*cos(x[1]);
     _mat[3] = (p[2]*p[2])*p[1];
     z[0] = u[0] + _w1*(x[3]*x[3]);
@@ -286,7 +286,7 @@ CART_POLE_API int cart_pole_jacobian_factor(double t, const double *x, const dou
     double _dx[CART_POLE_NX];
     int i, j;
     if (cart_pole_solve(t, x, p, u, _dx, z) != 0) return 1;
-    _mat[0] = p[1] + p[0];
+    _mat[0] = p[0] + p[1];
     _mat[1] = p[2]*p[1]*cos(x[1]);
     _mat[3] = (p[2]*p[2])*p[1];
     rz[0] = 1;

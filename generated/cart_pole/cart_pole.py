@@ -139,7 +139,7 @@ def _mass_matrix(t, x, p, u):
     _p4 = p[..., 4]
     _u0 = u[..., 0]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
-    M[..., 0, 0] = _p1 + _p0
+    M[..., 0, 0] = _p0 + _p1
     M[..., 0, 1] = _p2*_p1*numpy.cos(_x1)
     M[..., 1, 1] = (_p2*_p2)*_p1
     M[..., 1, 0] = M[..., 0, 1]
@@ -219,7 +219,7 @@ def _columns(t, x, p, u):
     _w1 = _w0*numpy.sin(_x1)
     dxdt[0] = _x2
     dxdt[1] = _x3
-    _M0_0 = _p1 + _p0
+    _M0_0 = _p0 + _p1
     _M0_1 = _w0*numpy.cos(_x1)
     del _w0
     _M1_1 = (_p2*_p2)*_p1
@@ -542,7 +542,7 @@ def _jacobian_common(t, x, p, u, _z):
     m = numpy.empty(x.shape[:-1] + (3,))
     rz = numpy.empty(x.shape[:-1] + (2,))
     fz = numpy.empty(x.shape[:-1] + (0,))
-    m[..., 0] = _p1 + _p0
+    m[..., 0] = _p0 + _p1
     m[..., 1] = _p2*_p1*numpy.cos(_x1)
     m[..., 2] = (_p2*_p2)*_p1
     rz[..., 0] = 1

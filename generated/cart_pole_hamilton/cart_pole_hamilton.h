@@ -138,7 +138,7 @@ CART_POLE_HAMILTON_API int cart_pole_hamilton_mass_matrix(double t, const double
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < CART_POLE_HAMILTON_NZ * CART_POLE_HAMILTON_NZ; ++i) M[i] = 0.0;
-    M[0] = p[1] + p[0];
+    M[0] = p[0] + p[1];
     M[1] = p[2]*p[1]*cos(x[1]);
     M[3] = (p[2]*p[2])*p[1];
     for (i = 0; i < CART_POLE_HAMILTON_NZ; ++i) {
@@ -166,7 +166,7 @@ CART_POLE_HAMILTON_API int cart_pole_hamilton_solve(double t, const double *x, c
     int piv[CART_POLE_HAMILTON_NZ];
     int i, j;
     (void)t; (void)x; (void)p; (void)u;
-    _mat[0] = p[1] + p[0];
+    _mat[0] = p[0] + p[1];
     _mat[1] = p[2]*p[1]*cos(x[1]);
     _mat[3] = (p[2]*p[2])*p[1];
     z[0] = x[2];
@@ -293,7 +293,7 @@ CART_POLE_HAMILTON_API int cart_pole_hamilton_jacobian_factor(double t, const do
     if (cart_pole_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
     const double _w0 = p[2]*p[1];
     const double _w1 = _w0*sin(x[1]);
-    _mat[0] = p[1] + p[0];
+    _mat[0] = p[0] + p[1];
     _mat[1] = _w0*cos(x[1]);
     _mat[3] = (p[2]*p[2])*p[1];
     rz[0] = 1;

@@ -119,8 +119,8 @@ MASS_CHAIN_API int mass_chain_mass_matrix(double t, const double *x, const doubl
 MASS_CHAIN_API int mass_chain_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = p[1]*x[0];
-    const double _w1 = p[1]*x[1];
+    const double _w0 = p[1]*x[1];
+    const double _w1 = p[1]*x[0];
     const double _w2 = p[1]*x[2];
     const double _w3 = p[1]*x[3];
     const double _w4 = p[1]*x[4];
@@ -131,17 +131,17 @@ MASS_CHAIN_API int mass_chain_forcing(double t, const double *x, const double *p
     const double _w9 = p[1]*x[9];
     const double _w10 = p[1]*x[10];
     const double _w11 = p[1]*x[11];
-    F[0] = _w1 - 2*_w0;
-    F[1] = _w0 + _w2 - 2*_w1;
-    F[2] = _w1 + _w3 - 2*_w2;
-    F[3] = _w2 + _w4 - 2*_w3;
-    F[4] = _w3 + _w5 - 2*_w4;
+    F[0] = -2*_w1 + _w0;
+    F[1] = _w2 - 2*_w0 + _w1;
+    F[2] = _w0 + _w3 - 2*_w2;
+    F[3] = _w4 + _w2 - 2*_w3;
+    F[4] = _w5 - 2*_w4 + _w3;
     F[5] = _w4 + _w6 - 2*_w5;
-    F[6] = _w5 + _w7 - 2*_w6;
+    F[6] = _w7 - 2*_w6 + _w5;
     F[7] = _w6 + _w8 - 2*_w7;
-    F[8] = _w9 + _w7 - 2*_w8;
-    F[9] = _w10 + _w8 - 2*_w9;
-    F[10] = _w9 + _w11 - 2*_w10;
+    F[8] = _w9 - 2*_w8 + _w7;
+    F[9] = _w8 + _w10 - 2*_w9;
+    F[10] = -2*_w10 + _w11 + _w9;
     F[11] = _w10 - 2*_w11;
     return 0;
 }
@@ -154,8 +154,8 @@ MASS_CHAIN_API int mass_chain_solve(double t, const double *x, const double *p, 
     double _m[MASS_CHAIN_NZ];
     int i;
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = p[1]*x[0];
-    const double _w1 = p[1]*x[1];
+    const double _w0 = p[1]*x[1];
+    const double _w1 = p[1]*x[0];
     const double _w2 = p[1]*x[2];
     const double _w3 = p[1]*x[3];
     const double _w4 = p[1]*x[4];
@@ -190,17 +190,17 @@ MASS_CHAIN_API int mass_chain_solve(double t, const double *x, const double *p, 
     _m[9] = p[0];
     _m[10] = p[0];
     _m[11] = p[0];
-    z[0] = _w1 - 2*_w0;
-    z[1] = _w0 + _w2 - 2*_w1;
-    z[2] = _w1 + _w3 - 2*_w2;
-    z[3] = _w2 + _w4 - 2*_w3;
-    z[4] = _w3 + _w5 - 2*_w4;
+    z[0] = -2*_w1 + _w0;
+    z[1] = _w2 - 2*_w0 + _w1;
+    z[2] = _w0 + _w3 - 2*_w2;
+    z[3] = _w4 + _w2 - 2*_w3;
+    z[4] = _w5 - 2*_w4 + _w3;
     z[5] = _w4 + _w6 - 2*_w5;
-    z[6] = _w5 + _w7 - 2*_w6;
+    z[6] = _w7 - 2*_w6 + _w5;
     z[7] = _w6 + _w8 - 2*_w7;
-    z[8] = _w9 + _w7 - 2*_w8;
-    z[9] = _w10 + _w8 - 2*_w9;
-    z[10] = _w9 + _w11 - 2*_w10;
+    z[8] = _w9 - 2*_w8 + _w7;
+    z[9] = _w8 + _w10 - 2*_w9;
+    z[10] = -2*_w10 + _w11 + _w9;
     z[11] = _w10 - 2*_w11;
     for (i = 0; i < MASS_CHAIN_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
@@ -466,17 +466,17 @@ MASS_CHAIN_API int mass_chain_jacobian_p(double t, const double *x, const double
     _g[9] = -_z[9];
     _g[10] = -_z[10];
     _g[11] = -_z[11];
-    _g[12] = x[1] - 2*x[0];
-    _g[13] = x[0] + x[2] - 2*x[1];
+    _g[12] = -2*x[0] + x[1];
+    _g[13] = x[2] - 2*x[1] + x[0];
     _g[14] = x[1] + x[3] - 2*x[2];
-    _g[15] = x[2] + x[4] - 2*x[3];
-    _g[16] = x[3] + x[5] - 2*x[4];
+    _g[15] = x[4] + x[2] - 2*x[3];
+    _g[16] = x[5] - 2*x[4] + x[3];
     _g[17] = x[4] + x[6] - 2*x[5];
-    _g[18] = x[5] + x[7] - 2*x[6];
+    _g[18] = x[7] - 2*x[6] + x[5];
     _g[19] = x[6] + x[8] - 2*x[7];
-    _g[20] = x[9] + x[7] - 2*x[8];
-    _g[21] = x[10] + x[8] - 2*x[9];
-    _g[22] = x[9] + x[11] - 2*x[10];
+    _g[20] = x[9] - 2*x[8] + x[7];
+    _g[21] = x[8] + x[10] - 2*x[9];
+    _g[22] = x[11] - 2*x[10] + x[9];
     _g[23] = x[10] - 2*x[11];
     for (e = 0; e < MASS_CHAIN_NZ; ++e) _b[e] = 0.0;
     for (j = 0; j < MASS_CHAIN_NP; ++j) {

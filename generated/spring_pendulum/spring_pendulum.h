@@ -98,7 +98,7 @@ SPRING_PENDULUM_API int spring_pendulum_forcing(double t, const double *x, const
     const double _w0 = p[0]*p[2];
     const double _w1 = p[0]*x[0];
     const double _w2 = p[3]*sin(x[1]);
-    F[0] = (_w1 + _w0)*(x[3]*x[3]) - p[1]*x[0] + p[3]*p[0]*cos(x[1]);
+    F[0] = p[3]*p[0]*cos(x[1]) - p[1]*x[0] + (_w1 + _w0)*(x[3]*x[3]);
     F[1] = (-2*_w1 - 2*_w0)*x[2]*x[3] - _w2*_w1 - _w0*_w2;
     return 0;
 }
@@ -119,7 +119,7 @@ SPRING_PENDULUM_API int spring_pendulum_solve(double t, const double *x, const d
     dxdt[1] = x[3];
     _m[0] = p[0];
     _m[1] = p[0]*(x[0]*x[0]) + p[0]*(p[2]*p[2]) + x[0]*_w1;
-    z[0] = (_w2 + _w0)*(x[3]*x[3]) - p[1]*x[0] + p[3]*p[0]*cos(x[1]);
+    z[0] = p[3]*p[0]*cos(x[1]) - p[1]*x[0] + (_w2 + _w0)*(x[3]*x[3]);
     z[1] = (-2*_w2 - _w1)*x[2]*x[3] - _w2*_w3 - _w0*_w3;
     for (i = 0; i < SPRING_PENDULUM_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
@@ -265,7 +265,7 @@ SPRING_PENDULUM_API int spring_pendulum_jacobian_x(double t, const double *x, co
     const double _w7 = -_w3 - _w1;
     values[0] = 1;
     values[1] = 1;
-    _g[0] = p[0]*(x[3]*x[3]) - p[1];
+    _g[0] = -p[1] + p[0]*(x[3]*x[3]);
     _g[1] = -p[0]*_w5*x[2] + _w4 - (_w3 + _w1)*_z[1];
     _g[2] = _w4;
     _g[3] = -_w2*_w6 - _w0*_w6;
@@ -318,20 +318,20 @@ SPRING_PENDULUM_API int spring_pendulum_jacobian_p(double t, const double *x, co
     if (spring_pendulum_jacobian_factor(t, x, p, u, _z, _d, _rz) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
     for (e = 0; e < SPRING_PENDULUM_JAC_P_NNZ; ++e) values[e] = 0.0;
-    const double _w0 = cos(x[1]);
-    const double _w1 = (x[3]*x[3]);
+    const double _w0 = (x[3]*x[3]);
+    const double _w1 = cos(x[1]);
     const double _w2 = 2*p[2];
     const double _w3 = sin(x[1]);
     const double _w4 = p[3]*_w3;
     const double _w5 = 2*x[0];
     const double _w6 = x[2]*x[3];
     const double _w7 = p[0]*_w3;
-    _g[0] = _w1*(p[2] + x[0]) + p[3]*_w0 - _z[0];
+    _g[0] = p[3]*_w1 + _w0*(p[2] + x[0]) - _z[0];
     _g[1] = (-_w2 - _w5)*_w6 - x[0]*_w4 - p[2]*_w4 - ((p[2]*p[2]) + (x[0]*x[0]) + x[0]*_w2)*_z[1];
     _g[2] = -x[0];
-    _g[3] = p[0]*_w1;
+    _g[3] = p[0]*_w0;
     _g[4] = -2*p[0]*_w6 - p[3]*_w7 - (p[0]*_w2 + p[0]*_w5)*_z[1];
-    _g[5] = p[0]*_w0;
+    _g[5] = p[0]*_w1;
     _g[6] = -x[0]*_w7 - p[2]*_w7;
     for (e = 0; e < SPRING_PENDULUM_NZ; ++e) _b[e] = 0.0;
     for (j = 0; j < SPRING_PENDULUM_NP; ++j) {

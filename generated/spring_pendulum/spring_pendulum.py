@@ -156,7 +156,7 @@ def _forcing(t, x, p, u):
     _w0 = _p0*_p2
     _w1 = _p0*_x0
     _w2 = _p3*numpy.sin(_x1)
-    F[..., 0] = (_w1 + _w0)*(_x3*_x3) - _p1*_x0 + _p3*_p0*numpy.cos(_x1)
+    F[..., 0] = _p3*_p0*numpy.cos(_x1) - _p1*_x0 + (_w1 + _w0)*(_x3*_x3)
     F[..., 1] = (-2*_w1 - 2*_w0)*_x2*_x3 - _w2*_w1 - _w0*_w2
     return F
 
@@ -215,7 +215,7 @@ def _columns(t, x, p, u):
     dxdt[1] = _x3
     Md[0] = _p0
     Md[1] = _p0*(_x0*_x0) + _p0*(_p2*_p2) + _x0*_w1
-    F[0] = (_w2 + _w0)*(_x3*_x3) - _p1*_x0 + _p3*_p0*numpy.cos(_x1)
+    F[0] = _p3*_p0*numpy.cos(_x1) - _p1*_x0 + (_w2 + _w0)*(_x3*_x3)
     F[1] = (-2*_w2 - _w1)*_x2*_x3 - _w2*_w3 - _w0*_w3
     del _w0, _w1, _w2, _w3
     if not numpy.all(Md != 0.0):
@@ -296,7 +296,7 @@ def _jacobian_x(t, x, p, u, _z):
     _w7 = -_w3 - _w1
     values[..., 0] = 1
     values[..., 1] = 1
-    g[..., 0] = _p0*(_x3*_x3) - _p1
+    g[..., 0] = -_p1 + _p0*(_x3*_x3)
     g[..., 1] = -_p0*_w5*_x2 + _w4 - (_w3 + _w1)*_z1
     g[..., 2] = _w4
     g[..., 3] = -_w2*_w6 - _w0*_w6
@@ -335,20 +335,20 @@ def _jacobian_p(t, x, p, u, _z):
     _p3 = p[..., 3]
     values = numpy.zeros(x.shape[:-1] + (JAC_P_NNZ,))
     g = numpy.zeros(x.shape[:-1] + (7,))
-    _w0 = numpy.cos(_x1)
-    _w1 = (_x3*_x3)
+    _w0 = (_x3*_x3)
+    _w1 = numpy.cos(_x1)
     _w2 = 2*_p2
     _w3 = numpy.sin(_x1)
     _w4 = _p3*_w3
     _w5 = 2*_x0
     _w6 = _x2*_x3
     _w7 = _p0*_w3
-    g[..., 0] = _w1*(_p2 + _x0) + _p3*_w0 - _z0
+    g[..., 0] = _p3*_w1 + _w0*(_p2 + _x0) - _z0
     g[..., 1] = (-_w2 - _w5)*_w6 - _x0*_w4 - _p2*_w4 - ((_p2*_p2) + (_x0*_x0) + _x0*_w2)*_z1
     g[..., 2] = -_x0
-    g[..., 3] = _p0*_w1
+    g[..., 3] = _p0*_w0
     g[..., 4] = -2*_p0*_w6 - _p3*_w7 - (_p0*_w2 + _p0*_w5)*_z1
-    g[..., 5] = _p0*_w0
+    g[..., 5] = _p0*_w1
     g[..., 6] = -_x0*_w7 - _p2*_w7
     return values, g
 

@@ -82,7 +82,7 @@ WELL_POTENTIAL_API int well_potential_mass_matrix(double t, const double *x, con
 WELL_POTENTIAL_API int well_potential_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
-    F[0] = -2*(x[0]*x[0]*x[0]) + 3*pow(x[0], 5);
+    F[0] = 3*pow(x[0], 5) - 2*(x[0]*x[0]*x[0]);
     return 0;
 }
 
@@ -96,7 +96,7 @@ WELL_POTENTIAL_API int well_potential_solve(double t, const double *x, const dou
     (void)t; (void)x; (void)p; (void)u;
     dxdt[0] = x[1];
     _m[0] = 1;
-    z[0] = -2*(x[0]*x[0]*x[0]) + 3*pow(x[0], 5);
+    z[0] = 3*pow(x[0], 5) - 2*(x[0]*x[0]*x[0]);
     for (i = 0; i < WELL_POTENTIAL_NZ; ++i) {
         if (!(fabs(_m[i]) > 0.0)) return 1;
         z[i] /= _m[i];
@@ -224,7 +224,7 @@ WELL_POTENTIAL_API int well_potential_jacobian_x(double t, const double *x, cons
     (void)t; (void)x; (void)p; (void)u;
     for (e = 0; e < WELL_POTENTIAL_JAC_X_NNZ; ++e) values[e] = 0.0;
     values[0] = 1;
-    _g[0] = -6*(x[0]*x[0]) + 15*(x[0]*x[0]*x[0]*x[0]);
+    _g[0] = 15*(x[0]*x[0]*x[0]*x[0]) - 6*(x[0]*x[0]);
     for (e = 0; e < WELL_POTENTIAL_NZ; ++e) _b[e] = 0.0;
     for (j = 0; j < WELL_POTENTIAL_NX; ++j) {
         if (fed_start[j] == fed_start[j + 1]) continue;

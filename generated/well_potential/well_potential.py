@@ -136,7 +136,7 @@ def _forcing(t, x, p, u):
     _x0 = x[..., 0]
     _x1 = x[..., 1]
     F = numpy.empty(x.shape[:-1] + (NZ,))
-    F[..., 0] = -2*(_x0*_x0*_x0) + 3*_x0**5
+    F[..., 0] = 3*_x0**5 - 2*(_x0*_x0*_x0)
     return F
 
 
@@ -182,7 +182,7 @@ def _columns(t, x, p, u):
     F = numpy.empty(z.shape)
     dxdt[0] = _x1
     Md[0] = 1
-    F[0] = -2*(_x0*_x0*_x0) + 3*_x0**5
+    F[0] = 3*_x0**5 - 2*(_x0*_x0*_x0)
     if not numpy.all(Md != 0.0):
         raise numpy.linalg.LinAlgError("singular mass matrix")
     z[...] = F / Md
@@ -233,7 +233,7 @@ def _jacobian_x(t, x, p, u, _z):
     values = numpy.zeros(x.shape[:-1] + (JAC_X_NNZ,))
     g = numpy.zeros(x.shape[:-1] + (1,))
     values[..., 0] = 1
-    g[..., 0] = -6*(_x0*_x0) + 15*(_x0*_x0*_x0*_x0)
+    g[..., 0] = 15*(_x0*_x0*_x0*_x0) - 6*(_x0*_x0)
     return values, g
 
 
