@@ -38,7 +38,9 @@ def check_mass_matrix(
     entries = [e if isinstance(e, symengine.Basic) else to_engine(e) for e in map(mass.get, cells)]
     moving = sorted({s for e in entries for s in e.free_symbols} - set(parameters), key=str)
     moving = moving or [to_engine(model.t)]  # Lambdify needs at least one argument
-    evaluate = symengine.Lambdify([*moving, *parameters], entries, cse=True)
+    # evaluated twice at most: SymEngine's interpreter, not its LLVM compiler (0.7 s for the
+    # 1024 entries of the N = 32 pendulum, against 0.05 s)
+    evaluate = symengine.Lambdify([*moving, *parameters], entries, cse=True, backend="lambda")
     defaults = [p.default for p in model.parameters]
     singular = True
     for seed in SAMPLE_SEEDS:
