@@ -1,6 +1,6 @@
 """The one CSE every emitted function goes through (eomgen.derive.cost): its result,
-rebuilt from SymEngine into SymPy, must equal its input, with temporaries that clash with no
-symbol of the input."""
+rebuilt from SymEngine into SymPy (FunctionPlan.temps, .values), must equal its input, with
+temporaries that clash with no symbol of the input."""
 
 from __future__ import annotations
 
@@ -8,15 +8,15 @@ import random
 
 import sympy
 
-from eomgen.derive.cost import in_sympy, reduce_expressions
+from eomgen.emit.plan import reduce_function
 
 x, y, z, w0 = sympy.symbols("x y z _w0")
 
 
 def eliminate(exprs, prefix="_w", given=()):  # type: ignore[no-untyped-def]
     """(temporaries, values, operations) of one CSE, in SymPy, as the emitters take it."""
-    reduction = reduce_expressions(exprs, given)
-    return (*in_sympy(reduction, prefix), reduction.operations)
+    function = reduce_function([("v", (i,)) for i in range(len(exprs))], exprs, prefix, given)
+    return function.temps, function.values, function.operations
 
 
 def expand_back(temps, values):  # type: ignore[no-untyped-def]

@@ -1,4 +1,6 @@
-"""The fast printing path (eomgen.emit.fast_text) gives SymPy's printers' text, byte for byte.
+"""The fast printing paths give SymPy's printers' text, byte for byte: FastText
+(eomgen.emit.fast_text) on SymPy trees, and EngineText (eomgen.emit.engine_text) on SymEngine
+trees, which must print what SymPy prints for their rebuilt SymPy trees.
 
 The reference printers below are eomgen's printers with SymPy's own doprint, dispatch and
 parenthesize put back; both print random expressions (canonical SymPy trees and the
@@ -21,7 +23,7 @@ from sympy.printing.str import StrPrinter
 import eomgen
 from eomgen.derive.engine import Rebuilder, to_engine
 from eomgen.emit.plan import plan
-from eomgen.emit.printing import DOUBLE, FLOAT, CPrinter, PyPrinter
+from eomgen.emit.printing import DOUBLE, FLOAT, CPrinter, PyPrinter, print_function
 from eomgen.errors import ModelError
 
 
@@ -116,22 +118,48 @@ def outcome(printer: Any, expr: sympy.Expr) -> str:
         return f"refused: {exc}"
 
 
+@pytest.mark.parametrize("name,fast,slow", PRINTERS, ids=[p[0] for p in PRINTERS])
+def test_engine_trees_print_as_their_sympy_trees(name: str, fast: Any, slow: Any) -> None:
+    """engine_doprint(e) is doprint(rebuild(e)), with two symbols renamed as temporaries are."""
+    canonical = [e for e in expressions() if not e.has(sympy.re, sympy.im)]
+    engine = [to_engine(e) for e in canonical]
+    rename = {X[1]: sympy.Symbol("_w0"), X[2]: sympy.Symbol("_w1")}
+    fast_printer, slow_printer = fast(), slow()
+    for printer in (fast_printer, slow_printer):
+        printer.names.update({sympy.Symbol("_w0"): "_w0", sympy.Symbol("_w1"): "_w1"})
+    printed = 0
+    for expr in engine:
+        # one Rebuilder per tree: it remembers subtrees, and SymEngine's equal sums from two
+        # trees may list their terms in different orders
+        rebuild = Rebuilder(rename)
+        try:
+            text = fast_printer.engine_doprint(expr, rebuild)
+        except ModelError as exc:
+            text = f"refused: {exc}"
+        assert text == outcome(slow_printer, rebuild(expr)), expr
+        printed += not text.startswith("refused")
+    assert printed > 400
+
+
 def test_a_derived_plan_prints_as_sympy_prints_it() -> None:
-    """Every function of the rolling disc's multiplier form (trig, squares, divisions)."""
+    """Every function of the rolling disc's multiplier form (trig, squares, divisions), printed
+    from SymEngine by print_function and from SymPy by the reference printers."""
     eqs = eomgen.load(REPO / "systems" / "rolling_disc.yaml").derive("multipliers")
     functions = plan(eqs)
-    exprs = [
-        e
-        for fp in (functions.rhs, functions.mass_matrix, functions.forcing, functions.outputs)
-        for e in (*(v for _, v in fp.temps), *fp.values)
-    ]
+    planned = [functions.rhs, functions.mass_matrix, functions.forcing, functions.outputs]
+    exprs = [e for fp in planned for e in (*(v for _, v in fp.temps), *fp.values)]
     assert len(exprs) > 50
-    symbols = set().union(*(e.free_symbols for e in exprs))
+    temporaries = {t: t.name for fp in planned for t, _ in fp.temps}
+    symbols = set().union(*(e.free_symbols for e in exprs)) - set(temporaries)
     names = {s: f"v[{k}]" for k, s in enumerate(sorted(symbols, key=str))}
-    for fast, slow in (
-        (CPrinter(names), ReferenceC(names)),
-        (PyPrinter(names), ReferencePy(names)),
-    ):
+    pairs = ((CPrinter(names), ReferenceC(names)), (PyPrinter(names), ReferencePy(names)))
+    for fast, slow in pairs:
+        slow.names.update(temporaries)
+        for fp in planned:
+            block = print_function(fp, fast, str)
+            assert block.temps == tuple((t.name, slow.doprint(v)) for t, v in fp.temps)
+            values = tuple((str(s), slow.doprint(v)) for s, v in zip(fp.slots, fp.values))
+            assert block.assignments == values
         for expr in exprs:
             assert fast.doprint(expr) == slow.doprint(expr)
 

@@ -9,8 +9,9 @@ import random
 import symengine
 import sympy
 
-from eomgen.derive.cost import in_order_of_use, in_sympy, reduce_expressions
+from eomgen.derive.cost import in_order_of_use
 from eomgen.emit.partials import chained_matrix, matrix, smooth
+from eomgen.emit.plan import reduce_function
 
 a1, a2, a3, v1, v2, z1, k = symengine.symbols("a1 a2 a3 v1 v2 z1 k")
 WRT = {s: j for j, s in enumerate((a1, a2, a3, v1, v2))}
@@ -18,8 +19,8 @@ WRT = {s: j for j, s in enumerate((a1, a2, a3, v1, v2))}
 
 def eliminate(exprs, prefix="_w", given=()):  # type: ignore[no-untyped-def]
     """(temporaries, values, operations) of one CSE, in SymPy, as the emitters take it."""
-    reduction = reduce_expressions(exprs, given)
-    return (*in_sympy(reduction, prefix), reduction.operations)
+    function = reduce_function([("v", (i,)) for i in range(len(exprs))], exprs, prefix, given)
+    return function.temps, function.values, function.operations
 
 
 def rows() -> list[symengine.Basic]:

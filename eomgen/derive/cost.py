@@ -19,9 +19,7 @@ from dataclasses import dataclass
 import symengine
 import sympy
 
-from eomgen.derive.engine import EngineExpr, Rebuilder, to_engine, to_sympy
-
-Temporaries = tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+from eomgen.derive.engine import EngineExpr, to_engine, to_sympy
 
 
 @dataclass(frozen=True)
@@ -56,11 +54,9 @@ def reduce_expressions(
     return Reduction(tuple(pairs), tuple(reduced), ops)
 
 
-def in_sympy(
-    reduction: Reduction, prefix: str = "_w"
-) -> tuple[Temporaries, tuple[sympy.Expr, ...]]:
-    """The temporaries and values of `reduction` in SymPy, the temporaries renamed
-    `<prefix>k` in order, skipping any name an expression already uses."""
+def temporary_names(reduction: Reduction, prefix: str = "_w") -> dict[sympy.Symbol, sympy.Symbol]:
+    """SymPy names for the temporaries of `reduction`: `<prefix>k` in order, skipping any
+    name an expression already uses (keys: the temporaries as SymPy symbols)."""
     pairs, reduced = reduction.pairs, reduction.values
     # the inputs' symbols, read off the small trees CSE leaves (free_symbols of a shared
     # subtree is walked once per path through it)
@@ -69,9 +65,7 @@ def in_sympy(
     taken = {str(s) for s in after - temporaries}
     names = (f"{prefix}{k}" for k in range(len(pairs) + len(taken) + 1))
     fresh = (sympy.Symbol(name) for name in names if name not in taken)
-    rebuild = Rebuilder({to_sympy(old): next(fresh) for old, _ in pairs})
-    temps = tuple((rebuild(old), rebuild(value)) for old, value in pairs)
-    return temps, tuple(rebuild(e) for e in reduced)
+    return {to_sympy(old): next(fresh) for old, _ in pairs}
 
 
 def in_order_of_use(

@@ -27,6 +27,7 @@ ADD: int = PRECEDENCE["Add"]
 MUL: int = PRECEDENCE["Mul"]
 POW: int = PRECEDENCE["Pow"]
 ATOM: int = PRECEDENCE["Atom"]
+SMALL_POWER = 4  # x**k for |k| <= 4 is printed as products: exact and faster than pow()
 UNARY_MINUS = 0.5 * (PRECEDENCE["Pow"] + PRECEDENCE["Mul"])  # as CodePrinter._print_Mul
 
 

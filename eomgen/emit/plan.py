@@ -10,25 +10,39 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import symengine
 import sympy
 
-from eomgen.derive.cost import in_order_of_use, in_sympy, reduce_expressions
-from eomgen.derive.engine import EngineExpr
+from eomgen.derive.cost import in_order_of_use, reduce_expressions, temporary_names
+from eomgen.derive.engine import EngineExpr, Rebuilder
 from eomgen.equations import Equations, MassStructure
 
 Slot = tuple[str, tuple[int, ...]]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FunctionPlan:
-    """CSE temporaries and the assignments of one function, with its operation count."""
+    """CSE temporaries and the assignments of one function, with its operation count.
+
+    The expressions stay in SymEngine (`pairs`, `exprs`): the C and NumPy printers print them
+    as they are (eomgen.emit.engine_text); `rebuild` gives them in SymPy, the temporaries
+    renamed, for the printers that need SymPy trees (`temps`, `values`)."""
 
     slots: tuple[Slot, ...]
-    temps: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
-    values: tuple[sympy.Expr, ...]
+    pairs: tuple[tuple[EngineExpr, EngineExpr], ...]
+    exprs: tuple[EngineExpr, ...]
     operations: int
+    rebuild: Rebuilder
+
+    @cached_property
+    def temps(self) -> tuple[tuple[sympy.Symbol, sympy.Expr], ...]:
+        return tuple((self.rebuild(old), self.rebuild(value)) for old, value in self.pairs)
+
+    @cached_property
+    def values(self) -> tuple[sympy.Expr, ...]:
+        return tuple(self.rebuild(e) for e in self.exprs)
 
 
 @dataclass(frozen=True)
@@ -63,8 +77,10 @@ def reduce_function(
     given in SymPy or SymEngine, with its operation count; the plan holds SymPy expressions.
     The expressions may use the temporaries of `given` (eomgen.emit.partials.Chained)."""
     reduction = reduce_expressions(exprs, given)
-    temps, values = in_sympy(reduction, prefix)
-    return FunctionPlan(tuple(slots), temps, values, reduction.operations)
+    rebuild = Rebuilder(temporary_names(reduction, prefix))
+    return FunctionPlan(
+        tuple(slots), reduction.pairs, reduction.values, reduction.operations, rebuild
+    )
 
 
 def second_alone(eqs: Equations) -> FunctionPlan:
@@ -85,7 +101,7 @@ def _staged(
     those of the rhs (it runs after them, in the same function), so what the two blocks share
     (the sines and cosines of the angles) is computed once."""
     joint = reduce_expressions([*rhs_values, *second_values])
-    temps, values = in_sympy(joint, "_w")
+    rebuild = Rebuilder(temporary_names(joint, "_w"))
     before = in_order_of_use(joint.pairs, joint.values[: len(rhs_values)])
     early = {old for old, _ in before}
     in_rhs = [old in early for old, _ in joint.pairs]
@@ -98,9 +114,8 @@ def _staged(
         ops = sum(int(symengine.count_ops(joint.pairs[k][1])) for k in kept) + sum(
             int(symengine.count_ops(v)) for v in joint.values[outputs]
         )
-        parts.append(
-            FunctionPlan(tuple(slots), tuple(temps[k] for k in kept), values[outputs], ops)
-        )
+        pairs = tuple(joint.pairs[k] for k in kept)
+        parts.append(FunctionPlan(tuple(slots), pairs, joint.values[outputs], ops, rebuild))
     return parts[0], parts[1]
 
 

@@ -14,11 +14,11 @@ from sympy.codegen.ast import float32, real
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.numpy import NumPyPrinter
 
-from eomgen.emit.fast_text import FastText
+from eomgen.emit.engine_text import EngineText
+from eomgen.emit.fast_text import SMALL_POWER
 from eomgen.emit.plan import FunctionPlan, Slot
 from eomgen.errors import ModelError
 
-SMALL_POWER = 4  # x**k for |k| <= 4 is printed as products: exact and faster than pow()
 PI = "3.14159265358979323846"
 E = "2.71828182845904523536"
 
@@ -181,7 +181,7 @@ def small_power(printer: Any, expr: sympy.Pow, one: str = "1.0") -> str | None:
     return None
 
 
-class CPrinter(FastText, C99CodePrinter):  # type: ignore[misc]
+class CPrinter(EngineText, C99CodePrinter):  # type: ignore[misc]
     """C99 printer that maps symbols to array elements and avoids non-C99 macros (M_PI).
 
     With the float `scalar` every literal is a float (`0.5f`) and every <math.h> function
@@ -202,8 +202,11 @@ class CPrinter(FastText, C99CodePrinter):  # type: ignore[misc]
     def _print_Symbol(self, expr: sympy.Symbol) -> str:
         return str(self.names.get(expr) or super()._print_Symbol(expr))
 
+    def one(self) -> str:
+        return self.scalar.number("1.0")
+
     def _print_Pow(self, expr: sympy.Pow) -> str:
-        return small_power(self, expr, self.scalar.number("1.0")) or super()._print_Pow(expr)
+        return small_power(self, expr, self.one()) or super()._print_Pow(expr)
 
     def _print_Pi(self, expr: sympy.Expr) -> str:
         return self.scalar.literal(Fraction(PI)) if self.scalar.suffix else PI
@@ -252,7 +255,7 @@ class DoubleLiterals:
     _print_NaN = _print_ImaginaryUnit = refuse_constant
 
 
-class PyPrinter(FastText, DoubleLiterals, NumPyPrinter):  # type: ignore[misc]
+class PyPrinter(EngineText, DoubleLiterals, NumPyPrinter):  # type: ignore[misc]
     """NumPy printer that maps symbols to local names."""
 
     def __init__(self, names: Mapping[sympy.Symbol, str]) -> None:
@@ -274,9 +277,20 @@ class NamedPrinter(Protocol):
 def print_function(
     fp: FunctionPlan, printer: NamedPrinter, slot: Callable[[Slot], str]
 ) -> Block:
-    """Print one planned function; `slot` names the target of each assignment."""
-    for sym, _ in fp.temps:
+    """Print one planned function; `slot` names the target of each assignment. The C and
+    NumPy printers print the plan's SymEngine trees directly, any other its SymPy trees."""
+    symbols = [fp.rebuild(old) for old, _ in fp.pairs]
+    for sym in symbols:
         printer.names[sym] = sym.name
-    temps = tuple((sym.name, printer.doprint(value)) for sym, value in fp.temps)
-    assignments = tuple((slot(s), printer.doprint(v)) for s, v in zip(fp.slots, fp.values))
+    if isinstance(printer, EngineText):
+        engine = printer
+
+        def text(expr: Any) -> str:
+            return engine.engine_doprint(expr, fp.rebuild)
+
+        temps = tuple((sym.name, text(value)) for sym, (_, value) in zip(symbols, fp.pairs))
+        assignments = tuple((slot(s), text(v)) for s, v in zip(fp.slots, fp.exprs))
+    else:
+        temps = tuple((sym.name, printer.doprint(value)) for sym, value in fp.temps)
+        assignments = tuple((slot(s), printer.doprint(v)) for s, v in zip(fp.slots, fp.values))
     return Block(temps, assignments, fp.operations)

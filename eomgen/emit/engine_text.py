@@ -1,0 +1,210 @@
+"""SymEngine trees printed as SymPy's printers print them, without building the SymPy tree.
+
+Emission CSEs in SymEngine; converting every reduced expression back to SymPy
+(eomgen.derive.engine.Rebuilder) only to print it took as long as the printing (the N = 32
+pendulum: 1 s of 3.5 s). `EngineText.engine_doprint(e, rebuild)` gives exactly the text of
+`doprint(rebuild(e))` (tests/test_fast_text.py): sums, products, symbols, exact numbers and
+small integer powers are printed from the SymEngine nodes with the rules of FastText (SymPy
+1.14's), and any other node is rebuilt in SymPy and printed by FastText, at the depth it would
+have had (SymPy's Float printing depends on it). An expression SymPy's doprint would treat
+specially goes through `doprint(rebuild(e))` itself.
+"""
+
+from __future__ import annotations
+
+import symengine
+import sympy
+
+from eomgen.derive.engine import EngineExpr, Rebuilder
+from eomgen.emit.fast_text import (
+    ADD,
+    ATOM,
+    MUL,
+    POW,
+    SMALL_POWER,
+    UNARY_MINUS,
+    FastText,
+    _Special,
+    fast_precedence,
+)
+
+FUNCTION = 70.0  # PRECEDENCE["Func"]
+STRUCTURAL = (sympy.Add, sympy.Mul, sympy.Pow, sympy.Rational)  # what a product looks into
+_ADD, _MUL, _POW, _SYMBOL = symengine.Add, symengine.Mul, symengine.Pow, symengine.Symbol
+_RATIONAL, _INTEGER, _NUMBER = symengine.Rational, symengine.Integer, symengine.Number
+
+
+class EngineText(FastText):
+    """FastText that also prints SymEngine trees (`engine_doprint`)."""
+
+    _rebuild: Rebuilder
+
+    def one(self) -> str:
+        """The literal 1.0 in the printer's type, for 1.0/(x*x)."""
+        return "1.0"
+
+    def engine_doprint(self, expr: EngineExpr, rebuild: Rebuilder) -> str:
+        """doprint(rebuild(expr)), from the SymEngine tree."""
+        self._not_supported = set()
+        self._number_symbols = set()
+        self._rebuild = rebuild
+        self._fast = True
+        try:
+            lines = self._engine(expr, 1).splitlines()
+        except _Special:
+            lines = []
+        finally:
+            self._fast = False
+        if self._not_supported or self._number_symbols or len(lines) != 1:
+            return self.doprint(rebuild(expr))
+        return "\n".join(self._format_code(lines))  # type: ignore[attr-defined]
+
+    def _engine(self, expr: EngineExpr, depth: int) -> str:
+        """The text of the node at `depth` (the root is at depth 1, as in Printer._print)."""
+        kind = type(expr)
+        if kind is _ADD:
+            return self._engine_add(expr, depth)
+        if kind is _MUL:
+            return self._engine_mul(expr, depth)
+        if kind is _POW:
+            text = self._engine_small_power(expr, depth)
+            if text is not None:
+                return text
+        return self._sympy_text(expr, depth)
+
+    def _sympy_text(self, expr: EngineExpr, depth: int) -> str:
+        """The node rebuilt in SymPy and printed by FastText, at its depth."""
+        level = self._print_level
+        self._print_level = depth - 1
+        try:
+            return self._print(self._rebuild(expr))
+        finally:
+            self._print_level = level
+
+    def _native(self, item: EngineExpr) -> bool:
+        """Whether the node is printed from SymEngine (its rebuilt SymPy node is of the same
+        kind); a function, exp(x) or a float is rebuilt, and SymPy may evaluate it into a
+        product or a power (tanh(1 - x) into -tanh(x - 1))."""
+        kind = type(item)
+        if kind is _ADD or kind is _MUL or kind is _SYMBOL or isinstance(item, _RATIONAL):
+            return True
+        return kind is _POW and item.args[0] != symengine.E
+
+    def _engine_parenthesize(self, item: EngineExpr, level: float, depth: int) -> str:
+        """FastText.parenthesize of the rebuilt item."""
+        if not self._native(item):
+            previous = self._print_level
+            self._print_level = depth - 1
+            try:
+                return self.parenthesize(self._rebuild(item), level)
+            finally:
+                self._print_level = previous
+        if isinstance(item, _RATIONAL) and not item.is_negative:
+            return self._engine(item, depth)
+        prec = self._engine_precedence(item)
+        text = self._engine(item, depth)
+        return f"({text})" if prec <= level else text
+
+    def _engine_precedence(self, item: EngineExpr) -> float:
+        """fast_precedence of the rebuilt item."""
+        kind = type(item)
+        if kind is _ADD:
+            return ADD
+        if kind is _MUL:
+            first = item.args[0]
+            return ADD if isinstance(first, _NUMBER) and first.is_negative else MUL
+        if kind is _SYMBOL:
+            return ATOM
+        if kind is _POW:
+            return FUNCTION if item.args[0] == symengine.E else POW  # E**x is rebuilt as exp(x)
+        if isinstance(item, _INTEGER):
+            return ADD if item.is_negative else ATOM
+        if isinstance(item, _RATIONAL):
+            return ADD if item.is_negative else MUL
+        return fast_precedence(self._rebuild(item))
+
+    def _engine_add(self, expr: EngineExpr, depth: int) -> str:
+        """FastText._fast_add of the rebuilt sum (its terms in SymEngine's order)."""
+        parts: list[str] = []
+        for term in expr.args:
+            text = self._engine(term, depth + 1)
+            # a term of a SymEngine sum is never a sum; a rebuilt one may be
+            is_add = not self._native(term) and self._rebuild(term).is_Add
+            if text.startswith("-") and not is_add:
+                sign, text = "-", text[1:]
+            else:
+                sign = "+"
+            parts.append(sign)
+            parts.append(f"({text})" if self._engine_precedence(term) < ADD or is_add else text)
+        sign = parts.pop(0)
+        return ("" if sign == "+" else sign) + " ".join(parts)
+
+    def _engine_mul(self, expr: EngineExpr, depth: int) -> str:
+        """FastText._fast_mul of the rebuilt product."""
+        args = expr.args
+        for arg in args:
+            if not self._native(arg) and isinstance(self._rebuild(arg), STRUCTURAL):
+                return self._sympy_text(expr, depth)  # SymPy sees other factors
+        prec = self._engine_precedence(expr)
+        first = args[0]
+        sign = ""
+        items: list[EngineExpr] = list(args)
+        if isinstance(first, _NUMBER) and first.is_negative:
+            rest = args[1:]
+            if len(rest) == 1 and type(rest[0]) is _POW and isinstance(rest[0].args[0], _NUMBER):
+                return self._sympy_text(expr, depth)  # -c * 2**(1/2) may merge in SymPy
+            sign = "-"
+            minus_one = isinstance(first, _INTEGER) and first == -1  # -1.0 stays: -1.0*x
+            items = list(rest) if minus_one else [-first, *rest]
+        numerator: list[EngineExpr] = []
+        denominator: list[tuple[EngineExpr, EngineExpr]] = []  # (base, -exponent)
+        for item in items:
+            if type(item) is _POW:
+                base, exp = item.args
+                if isinstance(exp, _RATIONAL) and exp.is_negative and base != symengine.E:
+                    if exp == -1 and type(base) is _MUL:  # SymEngine distributes those
+                        return self._sympy_text(expr, depth)
+                    denominator.append((base, -exp))
+                    continue
+            numerator.append(item)
+        if not numerator:
+            top = ["1"]
+        elif len(numerator) == 1 and sign == "-":
+            top = [self._engine_parenthesize(numerator[0], UNARY_MINUS, depth + 1)]
+        else:
+            top = [self._engine_parenthesize(x, prec, depth + 1) for x in numerator]
+        bottom = [
+            self._engine_parenthesize(base, prec, depth + 1)
+            if exp == 1
+            else self._engine_power(base, exp, depth + 1)  # Pow(base, -exp): 60 > prec
+            for base, exp in denominator
+        ]
+        if not denominator:
+            return sign + "*".join(top)
+        if len(denominator) == 1:
+            return sign + "*".join(top) + "/" + bottom[0]
+        return sign + "*".join(top) + "/(" + "*".join(bottom) + ")"
+
+    def _engine_power(self, base: EngineExpr, exp: EngineExpr, depth: int) -> str:
+        """The text of Pow(base, exp, evaluate=False) at `depth`."""
+        if isinstance(exp, _INTEGER) and 2 <= int(exp) <= SMALL_POWER:
+            factor = self._engine_parenthesize(base, 100, depth + 1)
+            return "(" + "*".join([factor] * int(exp)) + ")"
+        level = self._print_level
+        self._print_level = depth - 1
+        try:
+            power = sympy.Pow(self._rebuild(base), self._rebuild(exp), evaluate=False)
+            return self._print(power)
+        finally:
+            self._print_level = level
+
+    def _engine_small_power(self, expr: EngineExpr, depth: int) -> str | None:
+        """small_power (eomgen.emit.printing) of the rebuilt power, or None for SymPy's rule."""
+        base, exp = expr.args
+        if not isinstance(exp, _INTEGER) or base == symengine.E or isinstance(base, _RATIONAL):
+            return None  # exp(x); Pow(1/q, e) reads (q, -e) in SymPy's as_base_exp
+        k = int(exp)
+        if not 2 <= abs(k) <= SMALL_POWER:
+            return None
+        text = "*".join([self._engine_parenthesize(base, 100, depth + 1)] * abs(k))
+        return f"({text})" if k > 0 else f"({self.one()}/({text}))"
