@@ -30,6 +30,8 @@ from enum import Enum
 
 import sympy
 
+from eomgen.derive.engine import symbols_in
+
 
 class MassStructure(Enum):
     """How the emitted code solves M ṡ = F."""
@@ -124,7 +126,7 @@ class Equations:
     def mass_is_constant(self) -> bool:
         """True when M depends on parameters only (not on states or time)."""
         moving = set(self.states) | {self.t}
-        return not any(entry.free_symbols & moving for entry in self.mass.values())
+        return not symbols_in(self.mass.values()) & moving  # each shared subtree once
 
     def explicit_accelerations(self) -> sympy.Matrix:
         """ṡ of z = M⁻¹F solved symbolically: for analysis and tests of small systems only."""

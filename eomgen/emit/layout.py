@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import sympy
 
+from eomgen.derive.engine import symbols_in
 from eomgen.equations import Equations
 from eomgen.errors import ModelError
 from eomgen.names import macro_name
@@ -58,8 +59,9 @@ def layout(eqs: Equations) -> Layout:
             Slot(n, macro_name(n), len(eqs.accelerations) + i)
             for i, n in enumerate(eqs.multiplier_names)
         ),
-        uses_accelerations=any(e.free_symbols & accel for e in eqs.outputs.values()),
-        forcing_uses_unknowns=any(e.free_symbols & accel for e in eqs.forcing),
+        # symbols_in visits each distinct subtree once, free_symbols every path through them
+        uses_accelerations=bool(symbols_in(eqs.outputs.values()) & accel),
+        forcing_uses_unknowns=bool(symbols_in(eqs.forcing) & accel),
     )
 
 
