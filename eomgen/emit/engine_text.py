@@ -28,7 +28,6 @@ from eomgen.emit.fast_text import (
     fast_precedence,
 )
 
-FUNCTION = 70.0  # PRECEDENCE["Func"]
 STRUCTURAL = (sympy.Add, sympy.Mul, sympy.Pow, sympy.Rational)  # what a product looks into
 _ADD, _MUL, _POW, _SYMBOL = symengine.Add, symengine.Mul, symengine.Pow, symengine.Symbol
 _RATIONAL, _INTEGER, _NUMBER = symengine.Rational, symengine.Integer, symengine.Number
@@ -107,6 +106,8 @@ class EngineText(FastText):
 
     def _engine_precedence(self, item: EngineExpr) -> float:
         """fast_precedence of the rebuilt item."""
+        if not self._native(item):
+            return fast_precedence(self._rebuild(item))
         kind = type(item)
         if kind is _ADD:
             return ADD
@@ -116,12 +117,10 @@ class EngineText(FastText):
         if kind is _SYMBOL:
             return ATOM
         if kind is _POW:
-            return FUNCTION if item.args[0] == symengine.E else POW  # E**x is rebuilt as exp(x)
+            return POW
         if isinstance(item, _INTEGER):
             return ADD if item.is_negative else ATOM
-        if isinstance(item, _RATIONAL):
-            return ADD if item.is_negative else MUL
-        return fast_precedence(self._rebuild(item))
+        return ADD if item.is_negative else MUL  # a rational
 
     def _engine_add(self, expr: EngineExpr, depth: int) -> str:
         """FastText._fast_add of the rebuilt sum (its terms in SymEngine's order)."""
