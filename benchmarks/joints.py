@@ -2,7 +2,7 @@
 family of revolute joints (``systems/n_link_pendulum_joints.yaml``), against the same
 pendulum in absolute angles (``systems/n_link_pendulum.yaml``).
 
-Both files are derived and emitted as in section A (one run each). The joint-angle NumPy rhs
+Both files are derived and emitted as in section A (the best of three runs each). The joint-angle NumPy rhs
 is verified against ``pendulum.pendulum_rhs_numpy``, the independent closed form in absolute
 angles: at the state (a, ȧ) its (ȧ, ä), summed as θ_i = a_1 + ⋯ + a_i, must be the closed
 form's (θ̇, θ̈) at (θ, θ̇).
@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.measure import clear_sympy_cache
 from benchmarks.pendulum import pendulum_rhs_numpy
 
 Json = dict[str, Any]
@@ -24,6 +25,7 @@ Json = dict[str, Any]
 # derived by projection (eomgen.derive.projection); now about 2 s + 25 s
 NS: tuple[int, ...] = (8, 12, 16, 24)
 QUICK_NS: tuple[int, ...] = (4, 8)
+REPEATS = 3  # best of, each after clearing SymPy's cache
 HEAD = (
     "N",
     "derive s (absolute)",
@@ -61,13 +63,15 @@ def section(
     out_dir: Path,
     ns: Sequence[int],
     log: Callable[[str], None],
+    repeats: int = REPEATS,
 ) -> Json:
-    """Rows by N: derive and emit times and rhs ops of both files, and the joint file's error."""
+    """Rows by N: derive and emit times (the best of `repeats` runs) and rhs ops of both files,
+    and the joint file's error."""
     rows: Json = {}
     for n in ns:
         try:
-            a = derive_and_emit(absolute, {"N": n}, out_dir / f"absolute{n}", 1)
-            j = derive_and_emit(joints, {"N": n}, out_dir / f"joints{n}", 1)
+            a = _best(derive_and_emit, absolute, n, out_dir / f"absolute{n}", repeats)
+            j = _best(derive_and_emit, joints, n, out_dir / f"joints{n}", repeats)
             rows[str(n)] = {
                 "ok": True,
                 "absolute": {k: a[k] for k in ("derive_s", "emit_s", "rhs_ops")},
@@ -83,6 +87,18 @@ def section(
             rows[str(n)] = {"ok": False, "error": f"{type(exc).__name__}: {exc}"}
             log(f"  N={n} FAILED {exc}")
     return rows
+
+
+def _best(
+    derive_and_emit: Callable[..., Json], path: Path, n: int, out: Path, repeats: int
+) -> Json:
+    """The run of `repeats` with the least derive + emit time, SymPy's cache cleared before
+    each (a single run of a large model moved by up to half between bench runs)."""
+    runs = []
+    for _ in range(repeats):
+        clear_sympy_cache()
+        runs.append(derive_and_emit(path, {"N": n}, out, 1))
+    return min(runs, key=lambda r: r["derive_s"] + r["emit_s"])
 
 
 def report_rows(rows: Json, num: Callable[[Any, str], str]) -> list[list[str]]:

@@ -271,6 +271,7 @@ def run(
                 work / "joints",
                 joints.QUICK_NS if quick else joints.NS,
                 log,
+                1 if quick else joints.REPEATS,
             )
         if "inverse" in sections:  # section K: benchmarks/inverse.py
             log("K. a 5 x 5 bicycle-like A_d: block-triangular inverse against a whole adjugate")

@@ -4,7 +4,8 @@ The absolute-angle N-link pendulum (systems/n_link_pendulum.yaml) at N = 24 and 
 load + derive and its emission (``generated_files``: the C header and the NumPy module with
 their Jacobians, nothing written), against sympy.physics.mechanics' KanesMethod deriving the
 same pendulum (``peers_mechanics.derive_kane``: kanes_equations and the full M, F) in the
-same run, each once, with SymPy's cache cleared before each. Run alone::
+same run, each the best of three runs with SymPy's cache cleared before every run. Run
+alone::
 
     python benchmarks/scaling.py [--quick]
 """
@@ -31,29 +32,33 @@ NS, QUICK_NS = (24, 32), (16,)
 PENDULUM = ROOT / "systems" / "n_link_pendulum.yaml"
 
 
-def measure(n: int) -> Json:
-    """eomgen's derive and emit seconds and KanesMethod's derivation seconds at one N."""
+REPEATS = 3  # best of: a single run of a large model moved by up to half between bench runs
+
+
+def measure(n: int, repeats: int = REPEATS) -> Json:
+    """eomgen's derive and emit seconds and KanesMethod's derivation seconds at one N, each
+    the best of `repeats` runs with SymPy's cache cleared before every run."""
     import eomgen
     from eomgen.api import generated_files
 
-    clear_sympy_cache()
-    start = time.perf_counter()
-    eqs = eomgen.load(PENDULUM, {"N": n}).derive()
-    derived = time.perf_counter()
-    with tempfile.TemporaryDirectory() as out:
-        files = generated_files(eqs, out)
-    emitted = time.perf_counter()
-    clear_sympy_cache()
-    kane_start = time.perf_counter()
-    derive_kane(n)
-    kane = time.perf_counter() - kane_start
-    return {
-        "n": n,
-        "derive_s": derived - start,
-        "emit_s": emitted - derived,
-        "kane_s": kane,
-        "bytes": sum(len(text) for text in files.values()),
-    }
+    best: Json = {}
+    kane = float("inf")
+    for _ in range(repeats):
+        clear_sympy_cache()
+        start = time.perf_counter()
+        eqs = eomgen.load(PENDULUM, {"N": n}).derive()
+        derived = time.perf_counter()
+        with tempfile.TemporaryDirectory() as out:
+            files = generated_files(eqs, out)
+        emitted = time.perf_counter()
+        if not best or emitted - start < best["derive_s"] + best["emit_s"]:
+            best = {"derive_s": derived - start, "emit_s": emitted - derived}
+            best["bytes"] = sum(len(text) for text in files.values())
+        clear_sympy_cache()
+        kane_start = time.perf_counter()
+        derive_kane(n)
+        kane = min(kane, time.perf_counter() - kane_start)
+    return {"n": n, **best, "kane_s": kane, "repeats": repeats}
 
 
 def section(quick: bool, log: Callable[[str], None] = print) -> Json:
@@ -61,7 +66,7 @@ def section(quick: bool, log: Callable[[str], None] = print) -> Json:
     try:
         rows = []
         for n in QUICK_NS if quick else NS:
-            rows.append(measure(n))
+            rows.append(measure(n, 1 if quick else REPEATS))
             r = rows[-1]
             log(
                 f"  N = {n}: derive {r['derive_s']:.2f} s, emit {r['emit_s']:.2f} s, "
@@ -92,8 +97,10 @@ def markdown(rec: Json | None) -> str:
             f"{r['emit_s'] / r['derive_s']:.2f} | {total:.2f} | {r['kane_s']:.2f} | "
             f"{total / r['kane_s']:.3f} | {r['bytes']:,} |"
         )
+    repeats = rec["rows"][0].get("repeats", 1) if rec["rows"] else 1
     note = (
-        "\nEmission includes the sparse Jacobians d(dx/dt)/dx, /du, /dp of both targets. "
+        f"\nBest of {repeats} runs each, SymPy's cache cleared before "
+        "every run. Emission includes the sparse Jacobians d(dx/dt)/dx, /du, /dp of both targets. "
         "Issue targets: emission no more than 3x the derivation, and derive + emit at N = 32 "
         "within 1/10 of KanesMethod's derivation.\n"
     )
