@@ -10,7 +10,8 @@ import sympy
 from sympy.core.function import Application
 from sympy.printing.pycode import PythonCodePrinter
 
-from eomgen.emit.printing import ORDER, DoubleLiterals, parenthesize_literal, small_power
+from eomgen.emit.fast_text import FastText
+from eomgen.emit.printing import ORDER, DoubleLiterals, small_power
 from eomgen.errors import ModelError
 
 # sympy's name of a function -> casadi's; every other function is refused (CasadiPrinter._print)
@@ -24,7 +25,7 @@ CASADI_PRINTED = frozenset([*CASADI_FUNCTIONS, "Min", "Max", "Piecewise", "And",
 CASADI_RELATIONS = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge", "==": "eq", "!=": "ne"}
 
 
-class CasadiPrinter(DoubleLiterals, PythonCodePrinter):  # type: ignore[misc]
+class CasadiPrinter(FastText, DoubleLiterals, PythonCodePrinter):  # type: ignore[misc]
     """Python printer of casadi expressions (SX or MX): casadi.sin, casadi.fabs, casadi.fmin,
     casadi.if_else for Piecewise, casadi.lt and casadi.logic_and for its conditions. A function
     casadi has no counterpart for in this table is refused rather than printed as Python's."""
@@ -102,5 +103,3 @@ class CasadiPrinter(DoubleLiterals, PythonCodePrinter):  # type: ignore[misc]
         if exp == -sympy.S.Half:
             return f"(1.0/{self._call('sqrt', base)})"
         return small_power(self, expr) or self._call("power", base, exp)
-
-    parenthesize = parenthesize_literal

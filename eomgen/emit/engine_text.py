@@ -12,6 +12,9 @@ specially goes through `doprint(rebuild(e))` itself.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import symengine
 import sympy
 
@@ -73,10 +76,14 @@ class EngineText(FastText):
 
     def _sympy_text(self, expr: EngineExpr, depth: int) -> str:
         """The node rebuilt in SymPy and printed by FastText, at its depth."""
+        return self._at_depth(depth, self._print, self._rebuild(expr))
+
+    def _at_depth(self, depth: int, method: Callable[[Any], str], node: sympy.Basic) -> str:
+        """method(node) for a SymPy node at `depth` (Printer._print counts the levels)."""
         level = self._print_level
         self._print_level = depth - 1
         try:
-            return self._print(self._rebuild(expr))
+            return method(node)
         finally:
             self._print_level = level
 
@@ -92,12 +99,8 @@ class EngineText(FastText):
     def _engine_parenthesize(self, item: EngineExpr, level: float, depth: int) -> str:
         """FastText.parenthesize of the rebuilt item."""
         if not self._native(item):
-            previous = self._print_level
-            self._print_level = depth - 1
-            try:
-                return self.parenthesize(self._rebuild(item), level)
-            finally:
-                self._print_level = previous
+            rebuilt = self._rebuild(item)
+            return self._at_depth(depth, lambda node: self.parenthesize(node, level), rebuilt)
         if isinstance(item, _RATIONAL) and not item.is_negative:
             return self._engine(item, depth)
         prec = self._engine_precedence(item)
@@ -185,17 +188,11 @@ class EngineText(FastText):
         return sign + "*".join(top) + "/(" + "*".join(bottom) + ")"
 
     def _engine_power(self, base: EngineExpr, exp: EngineExpr, depth: int) -> str:
-        """The text of Pow(base, exp, evaluate=False) at `depth`."""
+        """The text of Pow(base, exp, evaluate=False) at `depth`, exp > 0."""
         if isinstance(exp, _INTEGER) and 2 <= int(exp) <= SMALL_POWER:
-            factor = self._engine_parenthesize(base, 100, depth + 1)
-            return "(" + "*".join([factor] * int(exp)) + ")"
-        level = self._print_level
-        self._print_level = depth - 1
-        try:
-            power = sympy.Pow(self._rebuild(base), self._rebuild(exp), evaluate=False)
-            return self._print(power)
-        finally:
-            self._print_level = level
+            return f"({self._factors(base, int(exp), depth)})"
+        power = sympy.Pow(self._rebuild(base), self._rebuild(exp), evaluate=False)
+        return self._at_depth(depth, self._print, power)
 
     def _engine_small_power(self, expr: EngineExpr, depth: int) -> str | None:
         """small_power (eomgen.emit.printing) of the rebuilt power, or None for SymPy's rule."""
@@ -205,5 +202,9 @@ class EngineText(FastText):
         k = int(exp)
         if not 2 <= abs(k) <= SMALL_POWER:
             return None
-        text = "*".join([self._engine_parenthesize(base, 100, depth + 1)] * abs(k))
+        text = self._factors(base, abs(k), depth)
         return f"({text})" if k > 0 else f"({self.one()}/({text}))"
+
+    def _factors(self, base: EngineExpr, k: int, depth: int) -> str:
+        """base*base*...*base, k times, for the power at `depth` (small_power's product)."""
+        return "*".join([self._engine_parenthesize(base, 100, depth + 1)] * k)

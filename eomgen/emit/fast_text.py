@@ -60,8 +60,8 @@ def fast_precedence(item: Any) -> float:
 
 class FastText:
     """A mixin for eomgen's SymPy code printers (listed before them): `doprint` with direct
-    dispatch for Symbol, Add, Mul and exact numbers. The printer's `parenthesize` must be
-    eomgen.emit.printing.parenthesize_literal, which this replaces with the same rule."""
+    dispatch for Symbol, Add, Mul and exact numbers, and the parenthesizing of all eomgen's
+    printers: a non-negative number is one literal token, never parenthesized."""
 
     names: dict[sympy.Symbol, str]
     _print_level: int  # set by sympy's Printer

@@ -74,7 +74,7 @@ def reduce_function(
     given: Sequence[tuple[EngineExpr, EngineExpr]] = (),
 ) -> FunctionPlan:
     """One function: a single CSE (eomgen.derive.cost.reduce_expressions) over its expressions,
-    given in SymPy or SymEngine, with its operation count; the plan holds SymPy expressions.
+    given in SymPy or SymEngine, with its operation count; the plan keeps the SymEngine result.
     The expressions may use the temporaries of `given` (eomgen.emit.partials.Chained)."""
     reduction = reduce_expressions(exprs, given)
     rebuild = Rebuilder(temporary_names(reduction, prefix))

@@ -166,13 +166,6 @@ def print_rational(printer: Any, expr: sympy.Rational) -> str:
     return double_literal(expr)
 
 
-def parenthesize_literal(printer: Any, item: sympy.Basic, level: int, strict: bool = False) -> str:
-    """A non-negative number prints as one literal token: no parentheses around it."""
-    if isinstance(item, sympy.Rational) and item >= 0:
-        return str(printer._print(item))
-    return str(super(type(printer), printer).parenthesize(item, level, strict))
-
-
 def small_power(printer: Any, expr: sympy.Pow, one: str = "1.0") -> str | None:
     base, exp = expr.as_base_exp()
     if exp.is_Integer and 2 <= abs(int(exp)) <= SMALL_POWER:
