@@ -124,7 +124,13 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     forcing_e = [smooth(to_engine(f)) for f in eqs.forcing]
     inertia_e = [smooth(to_engine(a)) for a in eqs.mass_times_unknowns]
     rate_z = matrix(rates_e, unknowns)
-    coupling = {(r, m): d for (r, m), d in matrix(forcing_e, unknowns).items() if m < first}
+    # ∂F/∂z: only a two-stage form's second block has forcing that uses unknowns (those of the
+    # first block)
+    coupling = (
+        {(r, m): d for (r, m), d in matrix(forcing_e, unknowns).items() if m < first}
+        if eqs.first_block
+        else {}
+    )
     components = _components(nz, eqs.mass)
     z_e = list(unknowns)  # in the order of z
     residual = _residual(forcing_e, mass_e, z_e, inertia_e)
@@ -133,7 +139,9 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     for argument, wrt in zip(ARGUMENTS, (eqs.states, eqs.channels, eqs.parameters)):
         position = positions(wrt)
         direct = matrix(rates_e, position)
-        if direct_size(residual, position) <= DIRECT_LIMIT:
+        if not position:  # no input channels, say: nothing to differentiate
+            g = Chained((), {})
+        elif direct_size(residual, position) <= DIRECT_LIMIT:
             inertia = bool(inertia_e)
             g = _direct_partials(forcing_e, mass_e, z_e, position, residual, inertia)
         else:
