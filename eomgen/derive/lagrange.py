@@ -12,9 +12,9 @@ E = q̇·∂L/∂q̇ − L (2.87) is always an output.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, overload
 
 import symengine
 import sympy
@@ -38,13 +38,39 @@ from eomgen.errors import ModelError
 from eomgen.model import Model
 
 
+class Converted(Sequence[sympy.Expr]):
+    """SymEngine expressions converted to SymPy on first use, each once: the momenta, which
+    most forms and outputs never read (converting those of the N = 32 pendulum took a tenth
+    of its derivation)."""
+
+    def __init__(self, exprs: Sequence[EngineExpr], convert: Callable[[EngineExpr], sympy.Expr]):
+        self._exprs = list(exprs)
+        self._convert = convert
+        self._done: dict[int, sympy.Expr] = {}
+
+    @overload
+    def __getitem__(self, index: int) -> sympy.Expr: ...
+    @overload
+    def __getitem__(self, index: slice) -> list[sympy.Expr]: ...
+    def __getitem__(self, index: int | slice) -> sympy.Expr | list[sympy.Expr]:
+        if isinstance(index, slice):
+            return [self[i] for i in range(len(self))[index]]
+        i = range(len(self._exprs))[index]  # IndexError past the end, as a list
+        if i not in self._done:
+            self._done[i] = self._convert(self._exprs[i])
+        return self._done[i]
+
+    def __len__(self) -> int:
+        return len(self._exprs)
+
+
 @dataclass(frozen=True)
 class LagrangeTerms:
     """M, F, p and E of d/dt(∂L/∂q̇) − ∂L/∂q = Q, shared by every formulation."""
 
     mass: dict[tuple[int, int], sympy.Expr]
     forcing: list[sympy.Expr]
-    momenta: list[sympy.Expr]
+    momenta: Sequence[sympy.Expr]  # converted from SymEngine when read (Converted)
     energy: sympy.Expr
     # (M q̈)_i written out by the projection route (Equations.mass_times_unknowns), or None
     inertia: list[sympy.Expr] | None = None
@@ -79,7 +105,7 @@ def lagrange_terms(model: Model, projection: bool = True) -> LagrangeTerms:
     inertia = None
     if terms.inertia is not None:
         inertia = [convert(a).xreplace(model.explicit_inputs) for a in terms.inertia]
-    momenta = [outputs_convert(p) for p in terms.momenta]
+    momenta = Converted(terms.momenta, outputs_convert)
     return LagrangeTerms(mass, f, momenta, outputs_convert(terms.energy), inertia)
 
 
@@ -221,14 +247,16 @@ def common_fields(model: Model, form: str) -> dict[str, Any]:
 
 def model_outputs(
     model: Model,
-    momenta: list[sympy.Expr],
+    momenta: Sequence[sympy.Expr],
     energy: sympy.Expr,
     substitutions: dict[sympy.Symbol, sympy.Expr],
 ) -> dict[str, sympy.Expr]:
     """Energy (2.87), the user's outputs and the driving force of each explicit input (2.102),
-    after replacing momenta, energy and `substitutions` (e.g. dependent speeds) in them."""
+    after replacing momenta, energy and `substitutions` (e.g. dependent speeds) in them; only
+    the momenta the outputs name are read."""
+    named = set().union(*(e.free_symbols for e in model.outputs.values()))
     derived: dict[sympy.Symbol, sympy.Expr] = {
-        c.momentum: p for c, p in zip(model.coordinates, momenta)
+        c.momentum: momenta[i] for i, c in enumerate(model.coordinates) if c.momentum in named
     }
     derived[model.energy] = energy
     seen: dict[sympy.Basic, sympy.Basic | None] = {}  # shared subtrees are replaced once
