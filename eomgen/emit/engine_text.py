@@ -40,16 +40,20 @@ class EngineText(FastText):
     """FastText that also prints SymEngine trees (`engine_doprint`)."""
 
     _rebuild: Rebuilder
+    _atoms: dict[EngineExpr, str]  # the text of each symbol and integer met with _rebuild
 
     def one(self) -> str:
         """The literal 1.0 in the printer's type, for 1.0/(x*x)."""
         return "1.0"
 
     def engine_doprint(self, expr: EngineExpr, rebuild: Rebuilder) -> str:
-        """doprint(rebuild(expr)), from the SymEngine tree."""
+        """doprint(rebuild(expr)), from the SymEngine tree. The names of the symbols printed
+        with one `rebuild` must be in self.names before the first expression is printed."""
         self._not_supported = set()
         self._number_symbols = set()
-        self._rebuild = rebuild
+        if getattr(self, "_rebuild", None) is not rebuild:
+            self._rebuild = rebuild
+            self._atoms = {}
         self._fast = True
         try:
             lines = self._engine(expr, 1).splitlines()
@@ -72,6 +76,11 @@ class EngineText(FastText):
             text = self._engine_small_power(expr, depth)
             if text is not None:
                 return text
+        if kind is _SYMBOL or kind is _INTEGER:  # the same text at every depth
+            text = self._atoms.get(expr)
+            if text is None:
+                text = self._atoms[expr] = self._sympy_text(expr, depth)
+            return text
         return self._sympy_text(expr, depth)
 
     def _sympy_text(self, expr: EngineExpr, depth: int) -> str:
