@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import scipy.integrate
 
 import eomgen
 from eomgen.check import runner, runs
@@ -36,13 +37,13 @@ def test_a_run_is_integrated_with_its_method(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     used: list[str] = []
-    solve_ivp = runs.solve_ivp
+    solve_ivp = scipy.integrate.solve_ivp  # eomgen.check.runs imports it when it integrates
 
     def recording(*args: Any, **kwargs: Any) -> Any:
         used.append(kwargs["method"])
         return solve_ivp(*args, **kwargs)
 
-    monkeypatch.setattr(runs, "solve_ivp", recording)
+    monkeypatch.setattr(scipy.integrate, "solve_ivp", recording)
     path = tmp_path / "stiff.yaml"
     path.write_text(STIFF, encoding="utf-8")
     results = runner.check_system(eomgen.load(path))

@@ -11,7 +11,6 @@ from typing import Any
 
 import numpy as np
 import sympy
-from scipy.integrate import solve_ivp
 
 from eomgen.check.completion import complete_coordinates, complete_speeds
 from eomgen.check.context import Context, fixed_value
@@ -98,6 +97,8 @@ def integrate(
             p, sparse=method != "LSODA" and eqs.nx > SPARSE_STATES
         )
         options["jac"] = lambda t, x: native_jac(t, x, channel(t))
+    from scipy.integrate import solve_ivp  # here: SciPy's import is 0.7 s of every CLI call
+
     try:
         sol = solve_ivp(
             f,

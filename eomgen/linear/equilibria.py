@@ -13,7 +13,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
 import symengine
 import sympy
 
@@ -170,6 +169,9 @@ def trim_states(
     function = compile_numeric(system.states, list(system.rates))
     jacobian = compile_numeric(system.states, list(system.jacobian()))
     n = len(system.states)
+    # imported when used: SciPy's import took 0.5 s of every `eomgen derive`
+    import scipy.optimize
+
     sol = scipy.optimize.root(
         lambda x: np.asarray(function(x), dtype=float),
         np.asarray(start, dtype=float),

@@ -7,7 +7,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eig, matrix_balance
 
 ERROR_BOUNDS = 10.0  # a real part counts as positive beyond this many rounding error bounds
 
@@ -25,6 +24,9 @@ def decoupled_states(a: np.ndarray) -> list[tuple[int, str]]:
     split a double zero eigenvalue into ±1e-11, far above the rounding of the others."""
     if not a.size:
         return []
+    # imported when used: SciPy's import took 0.5 s of every `eomgen derive`
+    from scipy.linalg import matrix_balance
+
     balanced = np.abs(matrix_balance(a, permute=False)[0])
     small = balanced <= ROUNDING * float(np.max(balanced))
     keep = list(range(a.shape[0]))
@@ -78,6 +80,8 @@ def tolerance(a: np.ndarray) -> float:
     ‖A‖ = 1e20, |λ| = 1e10) is judged by the size of its eigenvalue problem, not of its units."""
     if a.size == 0:
         return 1e-9
+    from scipy.linalg import matrix_balance
+
     balanced, _ = matrix_balance(a, permute=False)
     return max(1e-9, 1e-7 * float(np.max(np.sum(np.abs(balanced), axis=1))))
 
@@ -138,6 +142,8 @@ def significantly_unstable(a: np.ndarray) -> bool:
     keep = [j for j in range(a.shape[0]) if j not in split]
     if not keep:
         return False
+    from scipy.linalg import eig, matrix_balance
+
     reduced, _ = matrix_balance(a[np.ix_(keep, keep)], permute=False)
     values, left, right = eig(reduced, left=True, right=True)
     overlap = np.abs(np.sum(np.conj(left) * right, axis=0))

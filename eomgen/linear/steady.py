@@ -13,7 +13,6 @@ from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
-import scipy.optimize
 import sympy
 
 from eomgen.equations import Equations
@@ -138,6 +137,9 @@ def steady_motion(
         sdot = speed_derivatives(eqs, x, point.parameters, point.inputs, t=point.t)
         held = np.asarray(constraint(np.concatenate([x, point.parameters])), dtype=float)
         return np.concatenate([sdot, held.ravel()])
+
+    # imported when used: SciPy's import took 0.5 s of every `eomgen derive`
+    import scipy.optimize
 
     sol = scipy.optimize.least_squares(
         residual, point.state[index], xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm"
