@@ -40,6 +40,7 @@ from eomgen.emit.partials import (
     partials,
     positions,
     smooth,
+    term_sizes,
 )
 from eomgen.emit.plan import FunctionPlan, Slot, reduce_function
 from eomgen.equations import Equations
@@ -135,13 +136,14 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     z_e = list(unknowns)  # in the order of z
     residual = _residual(forcing_e, mass_e, z_e, inertia_e)
     stages = (range(first), range(first, nz))
+    sizes = term_sizes(residual)
     jacobians = []
     for argument, wrt in zip(ARGUMENTS, (eqs.states, eqs.channels, eqs.parameters)):
         position = positions(wrt)
         direct = matrix(rates_e, position)
         if not position:  # no input channels, say: nothing to differentiate
             g = Chained((), {})
-        elif direct_size(residual, position) <= DIRECT_LIMIT:
+        elif direct_size(sizes, position) <= DIRECT_LIMIT:
             inertia = bool(inertia_e)
             g = _direct_partials(forcing_e, mass_e, z_e, position, residual, inertia)
         else:

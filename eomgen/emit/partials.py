@@ -67,17 +67,24 @@ def positions(symbols: Iterable[sympy.Symbol]) -> dict[EngineExpr, int]:
     return {to_engine(s): j for j, s in enumerate(symbols)}
 
 
-def direct_size(rows: Iterable[EngineExpr], wrt: Mapping[EngineExpr, int]) -> int:
-    """The operations of the direct partials of `rows` (`matrix`), estimated without forming
-    them: each term of a row counted once for every symbol of `wrt` it has (within 1.5x of
-    the count for the systems of systems/)."""
-    total = 0
-    for row in rows:
-        for term in row.args if isinstance(row, symengine.Add) else (row,):
-            found = sum(1 for s in free_symbols(term) if s in wrt)
-            if found:
-                total += found * (int(symengine.count_ops(term)) + 1)
-    return total
+# each term of some rows: its symbols and 1 + its operations
+TermSizes = list[tuple[set[EngineExpr], int]]
+
+
+def term_sizes(rows: Iterable[EngineExpr]) -> TermSizes:
+    """What direct_size reads of `rows`, found once for every argument differentiated by."""
+    return [
+        (free_symbols(term), int(symengine.count_ops(term)) + 1)
+        for row in rows
+        for term in (row.args if isinstance(row, symengine.Add) else (row,))
+    ]
+
+
+def direct_size(sizes: TermSizes, wrt: Mapping[EngineExpr, int]) -> int:
+    """The operations of the direct partials of the rows of `sizes` (`matrix`), estimated
+    without forming them: each term of a row counted once for every symbol of `wrt` it has
+    (within 1.5x of the count for the systems of systems/)."""
+    return sum(ops * sum(1 for s in symbols if s in wrt) for symbols, ops in sizes)
 
 
 def matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) -> dict[Cell, EngineExpr]:
