@@ -123,7 +123,7 @@ def test_engine_trees_print_as_their_sympy_trees(name: str, fast: Any, slow: Any
     """engine_doprint(e) is doprint(rebuild(e)), with two symbols renamed as temporaries are."""
     canonical = [e for e in expressions() if not e.has(sympy.re, sympy.im)]
     engine = [to_engine(e) for e in canonical]
-    rename = {X[1]: sympy.Symbol("_w0"), X[2]: sympy.Symbol("_w1")}
+    rename = {to_engine(X[1]): "_w0", to_engine(X[2]): "_w1"}
     fast_printer, slow_printer = fast(), slow()
     for printer in (fast_printer, slow_printer):
         printer.names.update({sympy.Symbol("_w0"): "_w0", sympy.Symbol("_w1"): "_w1"})

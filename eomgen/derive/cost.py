@@ -8,7 +8,7 @@ picks the cheaper by the same measure, so both agree on what "cheaper" means.
 The elimination runs in SymEngine, whose `cse` follows the same algorithm as SymPy's
 (repeated subtrees, then common argument subsets of sums and products) about ten times
 faster; the temporaries are renamed `<prefix>0`, `<prefix>1`, ... in their order of
-definition and the result is converted back to SymPy for printing.
+definition and printed from SymEngine (or rebuilt in SymPy for printers that need it).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import symengine
 import sympy
 
-from eomgen.derive.engine import EngineExpr, to_engine, to_sympy
+from eomgen.derive.engine import EngineExpr, to_engine
 
 
 @dataclass(frozen=True)
@@ -54,9 +54,9 @@ def reduce_expressions(
     return Reduction(tuple(pairs), tuple(reduced), ops)
 
 
-def temporary_names(reduction: Reduction, prefix: str = "_w") -> dict[sympy.Symbol, sympy.Symbol]:
-    """SymPy names for the temporaries of `reduction`: `<prefix>k` in order, skipping any
-    name an expression already uses (keys: the temporaries as SymPy symbols)."""
+def temporary_names(reduction: Reduction, prefix: str = "_w") -> dict[EngineExpr, str]:
+    """Names for the temporaries of `reduction`: `<prefix>k` in order, skipping any name an
+    expression already uses (keys: the temporaries, SymEngine symbols)."""
     pairs, reduced = reduction.pairs, reduction.values
     # the inputs' symbols, read off the small trees CSE leaves (free_symbols of a shared
     # subtree is walked once per path through it)
@@ -64,8 +64,8 @@ def temporary_names(reduction: Reduction, prefix: str = "_w") -> dict[sympy.Symb
     after = set().union(*(e.free_symbols for e in (*(v for _, v in pairs), *reduced)))
     taken = {str(s) for s in after - temporaries}
     names = (f"{prefix}{k}" for k in range(len(pairs) + len(taken) + 1))
-    fresh = (sympy.Symbol(name) for name in names if name not in taken)
-    return {to_sympy(old): next(fresh) for old, _ in pairs}
+    fresh = (name for name in names if name not in taken)
+    return {old: next(fresh) for old, _ in pairs}
 
 
 def in_order_of_use(

@@ -93,10 +93,12 @@ class Rebuilder:
     first), so they are rebuilt without SymPy's flattening, which made up most of the
     cost of `to_sympy` on emitted code; shared subtrees are converted once. Functions are
     rebuilt from their converted arguments; a node of any other kind (a Piecewise with its
-    conditions, say) goes through `to_sympy`, and is then renamed.
+    conditions, say) goes through `to_sympy`, and is then renamed. `rename` gives the new
+    names of SymEngine symbols (the temporaries of a CSE); their SymPy symbols are made only
+    where a tree is rebuilt around them.
     """
 
-    def __init__(self, rename: dict[sympy.Symbol, sympy.Symbol]) -> None:
+    def __init__(self, rename: Mapping[EngineExpr, str]) -> None:
         self.rename = rename
         self.done: dict[EngineExpr, sympy.Expr] = {}
 
@@ -108,8 +110,8 @@ class Rebuilder:
 
     def _build(self, expr: EngineExpr) -> sympy.Expr:
         if isinstance(expr, symengine.Symbol):
-            symbol = expr._sympy_()
-            return self.rename.get(symbol, symbol)
+            name = self.rename.get(expr)
+            return expr._sympy_() if name is None else sympy.Symbol(name)
         if isinstance(expr, symengine.Add):
             return sympy.Add._from_args(tuple(self(a) for a in expr.args))
         if isinstance(expr, symengine.Mul):
@@ -123,7 +125,9 @@ class Rebuilder:
             return FUNCTIONS[type(expr)](*(self(a) for a in expr.args))
         if not expr.args:
             return expr._sympy_()  # numbers and constants
-        return to_sympy(expr).xreplace(self.rename)
+        return to_sympy(expr).xreplace(
+            {to_sympy(s): self(s) for s in expr.free_symbols if s in self.rename}
+        )
 
 
 FUNCTIONS = {

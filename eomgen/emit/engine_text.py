@@ -47,8 +47,8 @@ class EngineText(FastText):
         return "1.0"
 
     def engine_doprint(self, expr: EngineExpr, rebuild: Rebuilder) -> str:
-        """doprint(rebuild(expr)), from the SymEngine tree. The names of the symbols printed
-        with one `rebuild` must be in self.names before the first expression is printed."""
+        """doprint(rebuild(expr)), from the SymEngine tree; the temporaries renamed by
+        `rebuild` are printed by their names."""
         self._not_supported = set()
         self._number_symbols = set()
         if getattr(self, "_rebuild", None) is not rebuild:
@@ -79,7 +79,9 @@ class EngineText(FastText):
         if kind is _SYMBOL or kind is _INTEGER:  # the same text at every depth
             text = self._atoms.get(expr)
             if text is None:
-                text = self._atoms[expr] = self._sympy_text(expr, depth)
+                name = self._rebuild.rename.get(expr)  # a temporary's
+                text = self._sympy_text(expr, depth) if name is None else name
+                self._atoms[expr] = text
             return text
         return self._sympy_text(expr, depth)
 

@@ -272,18 +272,18 @@ def print_function(
 ) -> Block:
     """Print one planned function; `slot` names the target of each assignment. The C and
     NumPy printers print the plan's SymEngine trees directly, any other its SymPy trees."""
-    symbols = [fp.rebuild(old) for old, _ in fp.pairs]
-    for sym in symbols:
-        printer.names[sym] = sym.name
     if isinstance(printer, EngineText):
-        engine = printer
+        engine, names = printer, fp.rebuild.rename
 
         def text(expr: Any) -> str:
             return engine.engine_doprint(expr, fp.rebuild)
 
-        temps = tuple((sym.name, text(value)) for sym, (_, value) in zip(symbols, fp.pairs))
+        temps = tuple((names[old], text(value)) for old, value in fp.pairs)
         assignments = tuple((slot(s), text(v)) for s, v in zip(fp.slots, fp.exprs))
     else:
+        for old, _ in fp.pairs:
+            symbol = fp.rebuild(old)
+            printer.names[symbol] = symbol.name
         temps = tuple((sym.name, printer.doprint(value)) for sym, value in fp.temps)
         assignments = tuple((slot(s), printer.doprint(v)) for s, v in zip(fp.slots, fp.values))
     return Block(temps, assignments, fp.operations)
