@@ -68,14 +68,6 @@ class EngineText(FastText):
     def _engine(self, expr: EngineExpr, depth: int) -> str:
         """The text of the node at `depth` (the root is at depth 1, as in Printer._print)."""
         kind = type(expr)
-        if kind is _ADD:
-            return self._engine_add(expr, depth)
-        if kind is _MUL:
-            return self._engine_mul(expr, depth)
-        if kind is _POW:
-            text = self._engine_small_power(expr, depth)
-            if text is not None:
-                return text
         if kind is _SYMBOL or kind is _INTEGER:  # the same text at every depth
             text = self._atoms.get(expr)
             if text is None:
@@ -83,6 +75,14 @@ class EngineText(FastText):
                 text = self._sympy_text(expr, depth) if name is None else name
                 self._atoms[expr] = text
             return text
+        if kind is _MUL:
+            return self._engine_mul(expr, depth)
+        if kind is _ADD:
+            return self._engine_add(expr, depth)
+        if kind is _POW:
+            text = self._engine_small_power(expr, depth)
+            if text is not None:
+                return text
         return self._sympy_text(expr, depth)
 
     def _sympy_text(self, expr: EngineExpr, depth: int) -> str:
@@ -114,7 +114,7 @@ class EngineText(FastText):
             return self._at_depth(depth, lambda node: self.parenthesize(node, level), rebuilt)
         if isinstance(item, _RATIONAL) and not item.is_negative:
             return self._engine(item, depth)
-        prec = self._engine_precedence(item)
+        prec = self._native_precedence(item)
         text = self._engine(item, depth)
         return f"({text})" if prec <= level else text
 
@@ -122,6 +122,11 @@ class EngineText(FastText):
         """fast_precedence of the rebuilt item."""
         if not self._native(item):
             return fast_precedence(self._rebuild(item))
+        return self._native_precedence(item)
+
+    @staticmethod
+    def _native_precedence(item: EngineExpr) -> float:
+        """fast_precedence of the rebuilt item, for a node printed from SymEngine (_native)."""
         kind = type(item)
         if kind is _ADD:
             return ADD
@@ -141,14 +146,17 @@ class EngineText(FastText):
         parts: list[str] = []
         for term in expr.args:
             text = self._engine(term, depth + 1)
-            # a term of a SymEngine sum is never a sum; a rebuilt one may be
-            is_add = not self._native(term) and self._rebuild(term).is_Add
+            if self._native(term):
+                is_add, prec = False, self._native_precedence(term)
+            else:  # a term of a SymEngine sum is never a sum; a rebuilt one may be
+                rebuilt = self._rebuild(term)
+                is_add, prec = rebuilt.is_Add, fast_precedence(rebuilt)
             if text.startswith("-") and not is_add:
                 sign, text = "-", text[1:]
             else:
                 sign = "+"
             parts.append(sign)
-            parts.append(f"({text})" if self._engine_precedence(term) < ADD or is_add else text)
+            parts.append(f"({text})" if prec < ADD or is_add else text)
         sign = parts.pop(0)
         return ("" if sign == "+" else sign) + " ".join(parts)
 
@@ -158,7 +166,7 @@ class EngineText(FastText):
         for arg in args:
             if not self._native(arg) and isinstance(self._rebuild(arg), STRUCTURAL):
                 return self._sympy_text(expr, depth)  # SymPy sees other factors
-        prec = self._engine_precedence(expr)
+        prec = self._native_precedence(expr)
         first = args[0]
         sign = ""
         items: list[EngineExpr] = list(args)
