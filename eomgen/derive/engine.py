@@ -234,8 +234,14 @@ def contains(expr: Any, kinds: tuple[type, ...]) -> bool:
     """Whether a node of one of `kinds` occurs in expr (SymPy or SymEngine), each distinct
     subexpression visited once: has() and atoms() walk every path through shared subtrees,
     exponentially many in the equations of a bicycle."""
+    return contains_any((expr,), kinds)
+
+
+def contains_any(exprs: Iterable[Any], kinds: tuple[type, ...]) -> bool:
+    """Whether a node of one of `kinds` occurs in any of `exprs` (see contains), the subtrees
+    they share visited once."""
     seen: set[Any] = set()
-    stack = [expr]
+    stack = list(exprs)
     while stack:
         node = stack.pop()
         if isinstance(node, kinds):

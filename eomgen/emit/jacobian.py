@@ -39,7 +39,7 @@ from eomgen.emit.partials import (
     matrix,
     partials,
     positions,
-    smooth,
+    smooth_all,
     term_sizes,
 )
 from eomgen.emit.plan import FunctionPlan, Slot, reduce_function
@@ -118,12 +118,13 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     nz = eqs.nz
     first = eqs.first_block or nz
     rates = list(eqs.rates) if eqs.rates else [*eqs.kinematics, *eqs.unknowns[: eqs.ns]]
-    rates_e = [smooth(to_engine(r)) for r in rates]
     unknowns = positions(eqs.unknowns)
     upper = eqs.mass_upper
-    mass_e = {cell: smooth(to_engine(eqs.mass[cell])) for cell in upper}
-    forcing_e = [smooth(to_engine(f)) for f in eqs.forcing]
-    inertia_e = [smooth(to_engine(a)) for a in eqs.mass_times_unknowns]
+    groups = (rates, [eqs.mass[c] for c in upper], eqs.forcing, eqs.mass_times_unknowns)
+    rates_e, mass_list, forcing_e, inertia_e = smooth_all(
+        [[to_engine(e) for e in group] for group in groups]
+    )
+    mass_e = dict(zip(upper, mass_list))
     rate_z = matrix(rates_e, unknowns)
     # ∂F/∂z: only a two-stage form's second block has forcing that uses unknowns (those of the
     # first block)

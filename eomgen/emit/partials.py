@@ -34,6 +34,7 @@ from eomgen.derive.engine import (
     FUNCTIONS,
     EngineExpr,
     contains,
+    contains_any,
     free_symbols,
     gradient,
     to_engine,
@@ -161,6 +162,14 @@ def _derivatives(expr: EngineExpr, symbols: list[EngineExpr]) -> list[EngineExpr
     if all(isinstance(f, SMOOTH) for f in expr.atoms(symengine.Function)):
         return found
     return [_without_sign_derivatives(d) for d in found]
+
+
+def smooth_all(groups: Sequence[Sequence[EngineExpr]]) -> list[list[EngineExpr]]:
+    """smooth() of every expression of `groups`, which are searched for abs() together (the
+    mass matrix and forcing of a chain share most of their subtrees)."""
+    if not contains_any((e for group in groups for e in group), (symengine.Abs,)):
+        return [list(group) for group in groups]
+    return [[smooth(e) for e in group] for group in groups]
 
 
 def smooth(expr: EngineExpr) -> EngineExpr:
