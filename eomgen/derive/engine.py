@@ -92,7 +92,9 @@ class Rebuilder:
     SymEngine's sums and products are already flat and canonical (numeric coefficient
     first), so they are rebuilt without SymPy's flattening, which made up most of the
     cost of `to_sympy` on emitted code; shared subtrees are converted once. Functions are
-    rebuilt from their converted arguments; a node of any other kind (a Piecewise with its
+    rebuilt from their converted arguments without evaluation (SymEngine's are canonical
+    already; SymPy's evaluation queries assumptions, a tenth of a joint-angle chain's
+    derivation); a node of any other kind (a Piecewise with its
     conditions, say) goes through `to_sympy`, and is then renamed. `rename` gives the new
     names of SymEngine symbols (the temporaries of a CSE); their SymPy symbols are made only
     where a tree is rebuilt around them.
@@ -122,7 +124,7 @@ class Rebuilder:
                 return sympy.exp(self(exponent))
             return sympy.Pow(self(base), self(exponent), evaluate=False)
         if isinstance(expr, symengine.Function) and type(expr) in FUNCTIONS:
-            return FUNCTIONS[type(expr)](*(self(a) for a in expr.args))
+            return FUNCTIONS[type(expr)](*(self(a) for a in expr.args), evaluate=False)
         if not expr.args:
             return expr._sympy_()  # numbers and constants
         return to_sympy(expr).xreplace(

@@ -100,8 +100,8 @@ class EngineText(FastText):
 
     def _native(self, item: EngineExpr) -> bool:
         """Whether the node is printed from SymEngine (its rebuilt SymPy node is of the same
-        kind); a function, exp(x) or a float is rebuilt, and SymPy may evaluate it into a
-        product or a power (tanh(1 - x) into -tanh(x - 1))."""
+        kind); a function, exp(x) or a float is rebuilt, and the rebuilt node may be of
+        another kind (exp(x) is evaluated)."""
         kind = type(item)
         if kind is _ADD or kind is _MUL or kind is _SYMBOL or isinstance(item, _RATIONAL):
             return True
