@@ -239,14 +239,16 @@ def contains(expr: Any, kinds: tuple[type, ...]) -> bool:
     return contains_any((expr,), kinds)
 
 
-def contains_any(exprs: Iterable[Any], kinds: tuple[type, ...]) -> bool:
-    """Whether a node of one of `kinds` occurs in any of `exprs` (see contains), the subtrees
-    they share visited once."""
+def contains_any(
+    exprs: Iterable[Any], kinds: tuple[type, ...], besides: tuple[type, ...] = ()
+) -> bool:
+    """Whether a node of one of `kinds`, and of none of `besides`, occurs in any of `exprs`
+    (see contains), the subtrees they share visited once."""
     seen: set[Any] = set()
     stack = list(exprs)
     while stack:
         node = stack.pop()
-        if isinstance(node, kinds):
+        if isinstance(node, kinds) and not isinstance(node, besides):
             return True
         for arg in node.args:
             if arg not in seen:

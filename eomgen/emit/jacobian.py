@@ -36,6 +36,7 @@ from eomgen.emit.partials import (
     Chained,
     chained_matrix,
     direct_size,
+    kinked,
     matrix,
     partials,
     positions,
@@ -259,8 +260,9 @@ def _direct_partials(
     if inertia:
         return Chained((), {cell: v for cell, v in matrix(residual, wrt).items() if v != 0})
     result = dict(matrix(forcing, wrt))
+    rough = kinked(mass.values())
     for (i, k), entry in mass.items():
-        for j, d in partials(entry, wrt).items():
+        for j, d in partials(entry, wrt, rough).items():
             for row, col in {(i, k), (k, i)}:  # M is symmetric: one derivative, both cells
                 result[row, j] = result.get((row, j), 0) - d * unknowns[col]
     return Chained((), {cell: value for cell, value in result.items() if value != 0})

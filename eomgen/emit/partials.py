@@ -91,19 +91,31 @@ def direct_size(sizes: TermSizes, wrt: Mapping[EngineExpr, int]) -> int:
 def matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) -> dict[Cell, EngineExpr]:
     """The non-zero ∂rows_i/∂w_j for the symbols w_j at index j of `wrt`, each row
     differentiated only by the symbols it has."""
-    return {(i, j): d for i, expr in enumerate(rows) for j, d in partials(expr, wrt).items()}
+    rough = kinked(rows)
+    return {(i, j): d for i, expr in enumerate(rows) for j, d in partials(expr, wrt, rough).items()}
 
 
-def partials(expr: EngineExpr, position: Mapping[EngineExpr, int]) -> dict[int, EngineExpr]:
-    """{j: ∂expr/∂w_j} for the symbols w_j of `position` that expr has, zeros left out."""
+def kinked(exprs: Iterable[EngineExpr]) -> bool:
+    """Whether any of `exprs` has a function whose derivatives SymEngine may leave unevaluated
+    (one not in SMOOTH: sign, say), searched once for all of them."""
+    return contains_any(exprs, (symengine.Function,), SMOOTH)
+
+
+def partials(
+    expr: EngineExpr, position: Mapping[EngineExpr, int], rough: bool = True
+) -> dict[int, EngineExpr]:
+    """{j: ∂expr/∂w_j} for the symbols w_j of `position` that expr has, zeros left out;
+    `rough=False` says expr has no kinked function (`kinked`)."""
     present = sorted((s for s in free_symbols(expr) if s in position), key=lambda s: position[s])
-    return {position[s]: d for s, d in zip(present, _derivatives(expr, present)) if d != 0}
+    found = _derivatives(expr, present, rough)
+    return {position[s]: d for s, d in zip(present, found) if d != 0}
 
 
 def chained_matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) -> Chained:
     """The non-zero ∂rows_i/∂w_j by the chain rule through one CSE of the rows (module
     docstring): the definitions hold the rows' temporaries and their partials."""
     pairs, reduced = symengine.cse([_depending(row, wrt) for row in rows])
+    rough = kinked(rows)  # the reduced rows have the functions the rows have
     names = (symengine.Symbol(f"{TEMPORARY}{k}") for k in count())
     rename: dict[EngineExpr, EngineExpr] = {}
     through: dict[EngineExpr, dict[int, EngineExpr]] = {}  # temporary: {j: ∂t/∂w_j}
@@ -114,7 +126,7 @@ def chained_matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) ->
         """{j: ∂expr/∂w_j} of an expression of the w and of earlier temporaries."""
         inner = [s for s in free_symbols(expr) if s in wrt or through.get(s)]
         result: dict[int, EngineExpr] = {}
-        for s, d in zip(inner, _derivatives(expr, inner)):
+        for s, d in zip(inner, _derivatives(expr, inner, rough)):
             if d == 0:
                 continue
             if s in wrt:
@@ -156,10 +168,13 @@ def _renamed(expr: EngineExpr, rename: Mapping[EngineExpr, EngineExpr]) -> Engin
     return expr.subs(used) if used else expr
 
 
-def _derivatives(expr: EngineExpr, symbols: list[EngineExpr]) -> list[EngineExpr]:
-    """∂expr/∂s for each s, with the derivatives of sign() set to their value 0."""
+def _derivatives(
+    expr: EngineExpr, symbols: list[EngineExpr], rough: bool = True
+) -> list[EngineExpr]:
+    """∂expr/∂s for each s, with the derivatives of sign() set to their value 0 (looked for
+    only if `rough`: expr may have a kinked function)."""
     found = gradient(expr, symbols)
-    if all(isinstance(f, SMOOTH) for f in expr.atoms(symengine.Function)):
+    if not rough or all(isinstance(f, SMOOTH) for f in expr.atoms(symengine.Function)):
         return found
     return [_without_sign_derivatives(d) for d in found]
 
