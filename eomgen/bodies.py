@@ -153,8 +153,12 @@ def gravity_potential(
     """V = −Σ m r_G·g (2.36), g a constant vector in the inertial axes."""
     if not gravity:
         return sympy.Integer(0)
-    g = sympy.Matrix([constant(s, scope, kin, "gravity") for s in gravity])
-    return -sum((b.mass * b.position.dot(g) for b in bodies), sympy.Integer(0))
+    g = [constant(s, scope, kin, "gravity") for s in gravity]
+    # r_G·g over g's non-zero components: SymPy's dot multiplies every coordinate of r_G by
+    # 0 too, and each such product asks whether the coordinate is finite (a chain of 16
+    # links spent 0.1 s there)
+    heights = [sympy.Add(*(x * c for x, c in zip(b.position, g) if c != 0)) for b in bodies]
+    return -sympy.Add(*(b.mass * h for b, h in zip(bodies, heights)))
 
 
 def smooth(src: Source, scope: Scope) -> sympy.Expr:
