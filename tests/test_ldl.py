@@ -26,10 +26,17 @@ class Refused(Exception):
 
 def run_lines(lines: list[str], a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Interpret the emitted C statements on flat copies of a and b. They use five forms only:
-    `X = E;`, `X -= P * Q;`, `X *= Y;`, `X /= Y;` with E a sum `Y - P * Q - ...` or `1.0 / Y`,
-    and the pivot guard `if (!(...)) { _ok = 0; break; }`."""
+    `X = E;`, `X -= P * Q;`, `X *= Y;`, `X /= Y;` with E a sum `Y - P * Q - ...` (whose first
+    term may be a product too) or `1.0 / Y`, and the pivot guard
+    `if (!(...)) { _ok = 0; break; }`. As in the emitted functions, only the diagonal and upper
+    triangle of a are filled in: the strict lower triangle holds NaN where a has a value (the
+    factorisation must not read it) and 0 where it has none."""
+    lower = np.tril(np.ones_like(a, dtype=bool), -1)
+    given = a.copy()
+    given[lower & (a != 0)] = np.nan
+    given[lower & (a == 0)] = 0.0
     arrays = {
-        "_mat": a.ravel().copy(),
+        "_mat": given.ravel(),
         "z": b.copy(),
         "_d": np.zeros(len(b)),
         "_w": np.zeros(len(b)),
@@ -54,7 +61,8 @@ def run_lines(lines: list[str], a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if text.startswith("1.0 / "):
             return 1.0 / value(text[6:])
         first, *products = text.split(" - ")
-        total = value(first)
+        factors = first.split(" * ")
+        total = value(factors[0]) * (value(factors[1]) if len(factors) == 2 else 1.0)
         for product in products:
             left, right = product.split(" * ")
             total -= value(left) * value(right)

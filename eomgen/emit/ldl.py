@@ -8,9 +8,10 @@ the first ns pivots are those of M (positive) and the last m those of the Schur 
 M and A is known when the code is emitted, so the elimination (with its fill-in) is written
 out for the structural non-zeros only.
 
-A pivot of the wrong sign (an indefinite T, or dependent constraints at that state) makes the
-emitted code fall back to LU with partial pivoting on the untouched matrix: the factors go
-below the diagonal and into _d, so the diagonal and upper triangle keep the original M.
+The factorisation reads M's diagonal and upper triangle, and writes its factors below the
+diagonal and into _d. A pivot of the wrong sign (an indefinite T, or dependent constraints at
+that state) makes the emitted code fall back to LU with partial pivoting on the untouched
+matrix, whose lower triangle it first mirrors from the upper one.
 """
 
 from __future__ import annotations
@@ -48,13 +49,33 @@ def ldl_factor_lines(
     scalar: Scalar = DOUBLE,
 ) -> list[str] | None:
     """The factorisation half of ldl_solve_lines: L overwrites the strict lower triangle of
-    `a` and D goes into _d. None above LDL_LIMIT updates."""
+    `a` and D goes into _d. M is read from its diagonal and upper triangle (the lower one need
+    not be filled: mirroring it cost as much as a tenth of a bicycle's rhs), and the strict
+    lower triangle must hold zeros where M has none (the fill-in starts from them). None above
+    LDL_LIMIT updates."""
+    cells = list(cells)
     below = elimination(n, cells)
     if _too_large(below):
         return None
 
     def cell(i: int, j: int) -> str:
         return f"{a}[{i * n + j}]"
+
+    given = {(max(c), min(c)) for c in cells if c[0] != c[1]}  # lower cells M has a value in
+    written: set[tuple[int, int]] = set()
+
+    def value(i: int, j: int) -> str:
+        """The current value of lower cell (i, j): M's, from the upper triangle, until it is
+        written."""
+        return cell(j, i) if (i, j) in given and (i, j) not in written else cell(i, j)
+
+    def minus(i: int, j: int, operand: str) -> str:
+        """cell(i, j) -= operand, from M's value at its first update."""
+        old = value(i, j)
+        written.add((i, j))
+        if old == cell(i, j):
+            return f"{cell(i, j)} -= {operand};"
+        return f"{cell(i, j)} = {old} - {operand};"
 
     zero, one, huge = scalar.number("0.0"), scalar.number("1.0"), scalar.huge
     lines = [f"_d[{k}] = {cell(k, k)};" for k in range(n)]
@@ -67,9 +88,10 @@ def ldl_factor_lines(
             continue
         lines.append(f"_r = {one} / {d};")
         for i in rows:  # _w[i] = d_k l_ik before, cell(i, k) = l_ik after
-            lines.append(f"_w[{i}] = {cell(i, k)}; {cell(i, k)} *= _r;")
+            lines.append(f"_w[{i}] = {value(i, k)}; {cell(i, k)} = _w[{i}] * _r;")
+            written.add((i, k))
         for x, i in enumerate(rows):
-            lines.extend(f"{cell(i, j)} -= {cell(i, k)} * _w[{j}];" for j in rows[:x])
+            lines.extend(minus(i, j, f"{cell(i, k)} * _w[{j}]") for j in rows[:x])
             lines.append(f"_d[{i}] -= {cell(i, k)} * _w[{i}];")
     return lines
 

@@ -221,8 +221,6 @@ BALL_SLIPPING_API int ball_slipping_solve(double t, const double *x, const doubl
     z[2] = _w8*x[8];
     z[3] = -_w9*(p[1]*x[8] + _w4*_w5 - _w1*_w6) - _w8*x[7];
     z[4] = _w2*_w9*(_w1*_w5 + _w4*_w6 - p[1]*_w3) + _w0*_w2*x[8]*x[7];
-    for (i = 0; i < BALL_SLIPPING_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_NZ + j] = _mat[j * BALL_SLIPPING_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -238,7 +236,7 @@ BALL_SLIPPING_API int ball_slipping_solve(double t, const double *x, const doubl
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _mat[22]; _mat[22] *= _r;
+            _w[4] = _mat[14]; _mat[22] = _w[4] * _r;
             _d[4] -= _mat[22] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
@@ -372,8 +370,6 @@ BALL_SLIPPING_API int ball_slipping_jacobian_factor(double t, const double *x, c
     rz[2] = 1;
     rz[3] = 1;
     rz[4] = 1;
-    for (i = 0; i < BALL_SLIPPING_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_NZ + j] = _mat[j * BALL_SLIPPING_NZ + i];
     *ldl = 0;
     {
         double _w[BALL_SLIPPING_NZ], _r = 0.0;
@@ -388,7 +384,7 @@ BALL_SLIPPING_API int ball_slipping_jacobian_factor(double t, const double *x, c
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _mat[22]; _mat[22] *= _r;
+            _w[4] = _mat[14]; _mat[22] = _w[4] * _r;
             _d[4] -= _mat[22] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }

@@ -198,8 +198,6 @@ BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_solve(double t, const doub
     z[2] = x[7];
     z[3] = x[8];
     z[4] = x[9];
-    for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_HAMILTON_NZ + j] = _mat[j * BALL_SLIPPING_HAMILTON_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -215,7 +213,7 @@ BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_solve(double t, const doub
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _mat[22]; _mat[22] *= _r;
+            _w[4] = _mat[14]; _mat[22] = _w[4] * _r;
             _d[4] -= _mat[22] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
@@ -411,8 +409,6 @@ BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_jacobian_factor(double t, 
     rz[18] = -_w3*_w23 + _w17;
     rz[19] = -_w2*_w23 + _w19;
     rz[20] = -(_w8*_w8)*_w22;
-    for (i = 0; i < BALL_SLIPPING_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_HAMILTON_NZ + j] = _mat[j * BALL_SLIPPING_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[BALL_SLIPPING_HAMILTON_NZ], _r = 0.0;
@@ -427,7 +423,7 @@ BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_jacobian_factor(double t, 
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _mat[22]; _mat[22] *= _r;
+            _w[4] = _mat[14]; _mat[22] = _w[4] * _r;
             _d[4] -= _mat[22] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }

@@ -250,8 +250,6 @@ BALL_TURNTABLE_API int ball_turntable_solve(double t, const double *x, const dou
     z[4] = _w8*_w10;
     z[5] = -x[6]*p[5] - _w3*_w10 + _w3*_w11 - _w6*_w9;
     z[6] = p[5]*x[5] - _w2*_w10 + _w2*_w11 + _w5*_w9;
-    for (i = 0; i < BALL_TURNTABLE_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_NZ + j] = _mat[j * BALL_TURNTABLE_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds, d_k < 0 for the multipliers (range-space method). */
@@ -267,33 +265,33 @@ BALL_TURNTABLE_API int ball_turntable_solve(double t, const double *x, const dou
             _d[6] = _mat[48];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[5] = _mat[35]; _mat[35] *= _r;
+            _w[5] = _mat[5]; _mat[35] = _w[5] * _r;
             _d[5] -= _mat[35] * _w[5];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[6] = _mat[43]; _mat[43] *= _r;
+            _w[6] = _mat[13]; _mat[43] = _w[6] * _r;
             _d[6] -= _mat[43] * _w[6];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _mat[30]; _mat[30] *= _r;
+            _w[4] = _mat[18]; _mat[30] = _w[4] * _r;
             _d[4] -= _mat[30] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[5] = _mat[38]; _mat[38] *= _r;
-            _w[6] = _mat[45]; _mat[45] *= _r;
+            _w[5] = _mat[26]; _mat[38] = _w[5] * _r;
+            _w[6] = _mat[27]; _mat[45] = _w[6] * _r;
             _d[5] -= _mat[38] * _w[5];
             _mat[47] -= _mat[45] * _w[5];
             _d[6] -= _mat[45] * _w[6];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[39]; _mat[39] *= _r;
-            _w[6] = _mat[46]; _mat[46] *= _r;
+            _w[5] = _mat[33]; _mat[39] = _w[5] * _r;
+            _w[6] = _mat[34]; _mat[46] = _w[6] * _r;
             _d[5] -= _mat[39] * _w[5];
             _mat[47] -= _mat[46] * _w[5];
             _d[6] -= _mat[46] * _w[6];
             if (!(_d[5] < 0.0 && _d[5] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[6] = _mat[47]; _mat[47] *= _r;
+            _w[6] = _mat[47]; _mat[47] = _w[6] * _r;
             _d[6] -= _mat[47] * _w[6];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
             z[5] -= _mat[35] * z[0];
@@ -463,8 +461,6 @@ BALL_TURNTABLE_API int ball_turntable_jacobian_factor(double t, const double *x,
     rz[2] = 1;
     rz[3] = 1;
     rz[4] = 1;
-    for (i = 0; i < BALL_TURNTABLE_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_NZ + j] = _mat[j * BALL_TURNTABLE_NZ + i];
     *ldl = 0;
     {
         double _w[BALL_TURNTABLE_NZ], _r = 0.0;
@@ -479,33 +475,33 @@ BALL_TURNTABLE_API int ball_turntable_jacobian_factor(double t, const double *x,
             _d[6] = _mat[48];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[5] = _mat[35]; _mat[35] *= _r;
+            _w[5] = _mat[5]; _mat[35] = _w[5] * _r;
             _d[5] -= _mat[35] * _w[5];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[6] = _mat[43]; _mat[43] *= _r;
+            _w[6] = _mat[13]; _mat[43] = _w[6] * _r;
             _d[6] -= _mat[43] * _w[6];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _mat[30]; _mat[30] *= _r;
+            _w[4] = _mat[18]; _mat[30] = _w[4] * _r;
             _d[4] -= _mat[30] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[5] = _mat[38]; _mat[38] *= _r;
-            _w[6] = _mat[45]; _mat[45] *= _r;
+            _w[5] = _mat[26]; _mat[38] = _w[5] * _r;
+            _w[6] = _mat[27]; _mat[45] = _w[6] * _r;
             _d[5] -= _mat[38] * _w[5];
             _mat[47] -= _mat[45] * _w[5];
             _d[6] -= _mat[45] * _w[6];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[39]; _mat[39] *= _r;
-            _w[6] = _mat[46]; _mat[46] *= _r;
+            _w[5] = _mat[33]; _mat[39] = _w[5] * _r;
+            _w[6] = _mat[34]; _mat[46] = _w[6] * _r;
             _d[5] -= _mat[39] * _w[5];
             _mat[47] -= _mat[46] * _w[5];
             _d[6] -= _mat[46] * _w[6];
             if (!(_d[5] < 0.0 && _d[5] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[6] = _mat[47]; _mat[47] *= _r;
+            _w[6] = _mat[47]; _mat[47] = _w[6] * _r;
             _d[6] -= _mat[47] * _w[6];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
         } while (0);

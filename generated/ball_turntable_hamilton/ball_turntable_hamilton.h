@@ -264,8 +264,6 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_solve(double t, const do
     z[2] = x[7];
     z[3] = x[8];
     z[4] = x[9];
-    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _mat[j * BALL_TURNTABLE_HAMILTON_NZ + i];
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
          * two copies of the mass matrix, < 0 for the multipliers), then z[0..4]
@@ -289,39 +287,39 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_solve(double t, const do
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _mat[50]; _mat[50] *= _r;
+            _w[4] = _mat[28]; _mat[50] = _w[4] * _r;
             _d[4] -= _mat[50] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[10] = _mat[125]; _mat[125] *= _r;
+            _w[10] = _mat[70]; _mat[125] = _w[10] * _r;
             _d[10] -= _mat[125] * _w[10];
             if (!(_d[6] > 0.0 && _d[6] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[11] = _mat[138]; _mat[138] *= _r;
+            _w[11] = _mat[83]; _mat[138] = _w[11] * _r;
             _d[11] -= _mat[138] * _w[11];
             if (!(_d[7] > 0.0 && _d[7] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
-            _w[9] = _mat[115]; _mat[115] *= _r;
+            _w[9] = _mat[93]; _mat[115] = _w[9] * _r;
             _d[9] -= _mat[115] * _w[9];
             if (!(_d[8] > 0.0 && _d[8] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[8];
-            _w[10] = _mat[128]; _mat[128] *= _r;
-            _w[11] = _mat[140]; _mat[140] *= _r;
+            _w[10] = _mat[106]; _mat[128] = _w[10] * _r;
+            _w[11] = _mat[107]; _mat[140] = _w[11] * _r;
             _d[10] -= _mat[128] * _w[10];
             _mat[142] -= _mat[140] * _w[10];
             _d[11] -= _mat[140] * _w[11];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
-            _w[10] = _mat[129]; _mat[129] *= _r;
-            _w[11] = _mat[141]; _mat[141] *= _r;
+            _w[10] = _mat[118]; _mat[129] = _w[10] * _r;
+            _w[11] = _mat[119]; _mat[141] = _w[11] * _r;
             _d[10] -= _mat[129] * _w[10];
             _mat[142] -= _mat[141] * _w[10];
             _d[11] -= _mat[141] * _w[11];
             if (!(_d[10] < 0.0 && _d[10] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
-            _w[11] = _mat[142]; _mat[142] *= _r;
+            _w[11] = _mat[142]; _mat[142] = _w[11] * _r;
             _d[11] -= _mat[142] * _w[11];
             if (!(_d[11] < 0.0 && _d[11] > -1.0e308)) { _ok = 0; break; }
         } while (0);
@@ -576,8 +574,6 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_factor(double t
     fz[11] = -_w16 + _w6*z[4];
     fz[12] = -_w3*z[2] + _w3*_w15;
     fz[13] = _w1*_w16 + _w6*z[2];
-    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _mat[j * BALL_TURNTABLE_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[BALL_TURNTABLE_HAMILTON_NZ], _r = 0.0;
@@ -599,39 +595,39 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_factor(double t
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[4] = _mat[50]; _mat[50] *= _r;
+            _w[4] = _mat[28]; _mat[50] = _w[4] * _r;
             _d[4] -= _mat[50] * _w[4];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[10] = _mat[125]; _mat[125] *= _r;
+            _w[10] = _mat[70]; _mat[125] = _w[10] * _r;
             _d[10] -= _mat[125] * _w[10];
             if (!(_d[6] > 0.0 && _d[6] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[11] = _mat[138]; _mat[138] *= _r;
+            _w[11] = _mat[83]; _mat[138] = _w[11] * _r;
             _d[11] -= _mat[138] * _w[11];
             if (!(_d[7] > 0.0 && _d[7] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
-            _w[9] = _mat[115]; _mat[115] *= _r;
+            _w[9] = _mat[93]; _mat[115] = _w[9] * _r;
             _d[9] -= _mat[115] * _w[9];
             if (!(_d[8] > 0.0 && _d[8] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[8];
-            _w[10] = _mat[128]; _mat[128] *= _r;
-            _w[11] = _mat[140]; _mat[140] *= _r;
+            _w[10] = _mat[106]; _mat[128] = _w[10] * _r;
+            _w[11] = _mat[107]; _mat[140] = _w[11] * _r;
             _d[10] -= _mat[128] * _w[10];
             _mat[142] -= _mat[140] * _w[10];
             _d[11] -= _mat[140] * _w[11];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
-            _w[10] = _mat[129]; _mat[129] *= _r;
-            _w[11] = _mat[141]; _mat[141] *= _r;
+            _w[10] = _mat[118]; _mat[129] = _w[10] * _r;
+            _w[11] = _mat[119]; _mat[141] = _w[11] * _r;
             _d[10] -= _mat[129] * _w[10];
             _mat[142] -= _mat[141] * _w[10];
             _d[11] -= _mat[141] * _w[11];
             if (!(_d[10] < 0.0 && _d[10] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
-            _w[11] = _mat[142]; _mat[142] *= _r;
+            _w[11] = _mat[142]; _mat[142] = _w[11] * _r;
             _d[11] -= _mat[142] * _w[11];
             if (!(_d[11] < 0.0 && _d[11] > -1.0e308)) { _ok = 0; break; }
         } while (0);

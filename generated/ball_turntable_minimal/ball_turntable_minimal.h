@@ -224,8 +224,6 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_solve(double t, const doub
     z[0] = _w3*_w8*x[6];
     z[1] = (-_w13 - _w18)*x[5]*x[7] + _w10*_w17 + _w15*_w16 - _w14*x[7] - _w12*_w10;
     z[2] = (_w13 + _w18)*x[6]*x[5] + _w14*x[6] + _w2*_w10*_w16 + _w12*_w19 - _w19*_w17 - _w9*_w13*x[6]*x[7];
-    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _mat[j * BALL_TURNTABLE_MINIMAL_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -237,7 +235,7 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_solve(double t, const doub
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
@@ -380,8 +378,6 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_jacobian_factor(double t, 
     rz[0] = 1;
     rz[1] = 1;
     rz[2] = 1;
-    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _mat[j * BALL_TURNTABLE_MINIMAL_NZ + i];
     *ldl = 0;
     {
         double _w[BALL_TURNTABLE_MINIMAL_NZ], _r = 0.0;
@@ -392,7 +388,7 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_jacobian_factor(double t, 
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }

@@ -175,8 +175,6 @@ CART_POLE_API int cart_pole_solve(double t, const double *x, const double *p, co
     _mat[3] = (p[2]*p[2])*p[1];
     z[0] = u[0] + _w1*(x[3]*x[3]);
     z[1] = -p[3]*_w1;
-    for (i = 0; i < CART_POLE_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * CART_POLE_NZ + j] = _mat[j * CART_POLE_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -187,7 +185,7 @@ CART_POLE_API int cart_pole_solve(double t, const double *x, const double *p, co
             _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[2]; _mat[2] *= _r;
+            _w[1] = _mat[1]; _mat[2] = _w[1] * _r;
             _d[1] -= _mat[2] * _w[1];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[2] * z[0];
@@ -291,8 +289,6 @@ CART_POLE_API int cart_pole_jacobian_factor(double t, const double *x, const dou
     _mat[3] = (p[2]*p[2])*p[1];
     rz[0] = 1;
     rz[1] = 1;
-    for (i = 0; i < CART_POLE_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * CART_POLE_NZ + j] = _mat[j * CART_POLE_NZ + i];
     *ldl = 0;
     {
         double _w[CART_POLE_NZ], _r = 0.0;
@@ -302,7 +298,7 @@ CART_POLE_API int cart_pole_jacobian_factor(double t, const double *x, const dou
             _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[2]; _mat[2] *= _r;
+            _w[1] = _mat[1]; _mat[2] = _w[1] * _r;
             _d[1] -= _mat[2] * _w[1];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
         } while (0);

@@ -171,8 +171,6 @@ CART_POLE_HAMILTON_API int cart_pole_hamilton_solve(double t, const double *x, c
     _mat[3] = (p[2]*p[2])*p[1];
     z[0] = x[2];
     z[1] = x[3];
-    for (i = 0; i < CART_POLE_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * CART_POLE_HAMILTON_NZ + j] = _mat[j * CART_POLE_HAMILTON_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -183,7 +181,7 @@ CART_POLE_HAMILTON_API int cart_pole_hamilton_solve(double t, const double *x, c
             _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[2]; _mat[2] *= _r;
+            _w[1] = _mat[1]; _mat[2] = _w[1] * _r;
             _d[1] -= _mat[2] * _w[1];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[2] * z[0];
@@ -300,8 +298,6 @@ CART_POLE_HAMILTON_API int cart_pole_hamilton_jacobian_factor(double t, const do
     rz[1] = 1;
     rz[2] = -_w1*z[1];
     rz[3] = -_w1*z[0];
-    for (i = 0; i < CART_POLE_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * CART_POLE_HAMILTON_NZ + j] = _mat[j * CART_POLE_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[CART_POLE_HAMILTON_NZ], _r = 0.0;
@@ -311,7 +307,7 @@ CART_POLE_HAMILTON_API int cart_pole_hamilton_jacobian_factor(double t, const do
             _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[2]; _mat[2] *= _r;
+            _w[1] = _mat[1]; _mat[2] = _w[1] * _r;
             _d[1] -= _mat[2] * _w[1];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
         } while (0);

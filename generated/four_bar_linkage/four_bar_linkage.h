@@ -362,8 +362,6 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_solve(double t, const double *x, const
     z[2] = _w62*_w55 + (-_w34 + _w33)*_w56 + _w58 + (_w60 + _w62)*_w61;
     z[3] = _w61*_w31 + _w2*_w46 + (_w17 + _w63)*_w56 + _w63*_w47 + _w55*_w30 + _w63*_w39;
     z[4] = _w65*_w55 + _w46*_w15 + (_w13 + _w64)*_w56 + _w64*_w47 + (_w65 + _w10)*_w61 + _w64*_w39;
-    for (i = 0; i < FOUR_BAR_LINKAGE_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * FOUR_BAR_LINKAGE_NZ + j] = _mat[j * FOUR_BAR_LINKAGE_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds, d_k < 0 for the multipliers (range-space method). */
@@ -377,25 +375,25 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_solve(double t, const double *x, const
             _d[4] = _mat[24];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[5]; _mat[5] *= _r;
-            _w[2] = _mat[10]; _mat[10] *= _r;
-            _w[3] = _mat[15]; _mat[15] *= _r;
-            _w[4] = _mat[20]; _mat[20] *= _r;
+            _w[1] = _mat[1]; _mat[5] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[10] = _w[2] * _r;
+            _w[3] = _mat[3]; _mat[15] = _w[3] * _r;
+            _w[4] = _mat[4]; _mat[20] = _w[4] * _r;
             _d[1] -= _mat[5] * _w[1];
-            _mat[11] -= _mat[10] * _w[1];
+            _mat[11] = _mat[7] - _mat[10] * _w[1];
             _d[2] -= _mat[10] * _w[2];
-            _mat[16] -= _mat[15] * _w[1];
-            _mat[17] -= _mat[15] * _w[2];
+            _mat[16] = _mat[8] - _mat[15] * _w[1];
+            _mat[17] = _mat[13] - _mat[15] * _w[2];
             _d[3] -= _mat[15] * _w[3];
-            _mat[21] -= _mat[20] * _w[1];
-            _mat[22] -= _mat[20] * _w[2];
+            _mat[21] = _mat[9] - _mat[20] * _w[1];
+            _mat[22] = _mat[14] - _mat[20] * _w[2];
             _mat[23] -= _mat[20] * _w[3];
             _d[4] -= _mat[20] * _w[4];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[11]; _mat[11] *= _r;
-            _w[3] = _mat[16]; _mat[16] *= _r;
-            _w[4] = _mat[21]; _mat[21] *= _r;
+            _w[2] = _mat[11]; _mat[11] = _w[2] * _r;
+            _w[3] = _mat[16]; _mat[16] = _w[3] * _r;
+            _w[4] = _mat[21]; _mat[21] = _w[4] * _r;
             _d[2] -= _mat[11] * _w[2];
             _mat[17] -= _mat[16] * _w[2];
             _d[3] -= _mat[16] * _w[3];
@@ -404,14 +402,14 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_solve(double t, const double *x, const
             _d[4] -= _mat[21] * _w[4];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[3] = _mat[17]; _mat[17] *= _r;
-            _w[4] = _mat[22]; _mat[22] *= _r;
+            _w[3] = _mat[17]; _mat[17] = _w[3] * _r;
+            _w[4] = _mat[22]; _mat[22] = _w[4] * _r;
             _d[3] -= _mat[17] * _w[3];
             _mat[23] -= _mat[22] * _w[3];
             _d[4] -= _mat[22] * _w[4];
             if (!(_d[3] < 0.0 && _d[3] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[23]; _mat[23] *= _r;
+            _w[4] = _mat[23]; _mat[23] = _w[4] * _r;
             _d[4] -= _mat[23] * _w[4];
             if (!(_d[4] < 0.0 && _d[4] > -1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[5] * z[0];
@@ -626,8 +624,6 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_jacobian_factor(double t, const double
     rz[0] = 1;
     rz[1] = 1;
     rz[2] = 1;
-    for (i = 0; i < FOUR_BAR_LINKAGE_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * FOUR_BAR_LINKAGE_NZ + j] = _mat[j * FOUR_BAR_LINKAGE_NZ + i];
     *ldl = 0;
     {
         double _w[FOUR_BAR_LINKAGE_NZ], _r = 0.0;
@@ -640,25 +636,25 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_jacobian_factor(double t, const double
             _d[4] = _mat[24];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[5]; _mat[5] *= _r;
-            _w[2] = _mat[10]; _mat[10] *= _r;
-            _w[3] = _mat[15]; _mat[15] *= _r;
-            _w[4] = _mat[20]; _mat[20] *= _r;
+            _w[1] = _mat[1]; _mat[5] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[10] = _w[2] * _r;
+            _w[3] = _mat[3]; _mat[15] = _w[3] * _r;
+            _w[4] = _mat[4]; _mat[20] = _w[4] * _r;
             _d[1] -= _mat[5] * _w[1];
-            _mat[11] -= _mat[10] * _w[1];
+            _mat[11] = _mat[7] - _mat[10] * _w[1];
             _d[2] -= _mat[10] * _w[2];
-            _mat[16] -= _mat[15] * _w[1];
-            _mat[17] -= _mat[15] * _w[2];
+            _mat[16] = _mat[8] - _mat[15] * _w[1];
+            _mat[17] = _mat[13] - _mat[15] * _w[2];
             _d[3] -= _mat[15] * _w[3];
-            _mat[21] -= _mat[20] * _w[1];
-            _mat[22] -= _mat[20] * _w[2];
+            _mat[21] = _mat[9] - _mat[20] * _w[1];
+            _mat[22] = _mat[14] - _mat[20] * _w[2];
             _mat[23] -= _mat[20] * _w[3];
             _d[4] -= _mat[20] * _w[4];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[11]; _mat[11] *= _r;
-            _w[3] = _mat[16]; _mat[16] *= _r;
-            _w[4] = _mat[21]; _mat[21] *= _r;
+            _w[2] = _mat[11]; _mat[11] = _w[2] * _r;
+            _w[3] = _mat[16]; _mat[16] = _w[3] * _r;
+            _w[4] = _mat[21]; _mat[21] = _w[4] * _r;
             _d[2] -= _mat[11] * _w[2];
             _mat[17] -= _mat[16] * _w[2];
             _d[3] -= _mat[16] * _w[3];
@@ -667,14 +663,14 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_jacobian_factor(double t, const double
             _d[4] -= _mat[21] * _w[4];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[3] = _mat[17]; _mat[17] *= _r;
-            _w[4] = _mat[22]; _mat[22] *= _r;
+            _w[3] = _mat[17]; _mat[17] = _w[3] * _r;
+            _w[4] = _mat[22]; _mat[22] = _w[4] * _r;
             _d[3] -= _mat[17] * _w[3];
             _mat[23] -= _mat[22] * _w[3];
             _d[4] -= _mat[22] * _w[4];
             if (!(_d[3] < 0.0 && _d[3] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[23]; _mat[23] *= _r;
+            _w[4] = _mat[23]; _mat[23] = _w[4] * _r;
             _d[4] -= _mat[23] * _w[4];
             if (!(_d[4] < 0.0 && _d[4] > -1.0e308)) { _ok = 0; break; }
         } while (0);

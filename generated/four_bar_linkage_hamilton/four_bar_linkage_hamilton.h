@@ -351,8 +351,6 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_solve(double t, cons
     z[0] = x[3];
     z[1] = x[4];
     z[2] = x[5];
-    for (i = 0; i < FOUR_BAR_LINKAGE_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * FOUR_BAR_LINKAGE_HAMILTON_NZ + j] = _mat[j * FOUR_BAR_LINKAGE_HAMILTON_NZ + i];
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
          * two copies of the mass matrix, < 0 for the multipliers), then z[0..2]
@@ -370,37 +368,37 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_solve(double t, cons
             _d[7] = _mat[63];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[8]; _mat[8] *= _r;
-            _w[2] = _mat[16]; _mat[16] *= _r;
+            _w[1] = _mat[1]; _mat[8] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[16] = _w[2] * _r;
             _d[1] -= _mat[8] * _w[1];
-            _mat[17] -= _mat[16] * _w[1];
+            _mat[17] = _mat[10] - _mat[16] * _w[1];
             _d[2] -= _mat[16] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[17]; _mat[17] *= _r;
+            _w[2] = _mat[17]; _mat[17] = _w[2] * _r;
             _d[2] -= _mat[17] * _w[2];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[35]; _mat[35] *= _r;
-            _w[5] = _mat[43]; _mat[43] *= _r;
-            _w[6] = _mat[51]; _mat[51] *= _r;
-            _w[7] = _mat[59]; _mat[59] *= _r;
+            _w[4] = _mat[28]; _mat[35] = _w[4] * _r;
+            _w[5] = _mat[29]; _mat[43] = _w[5] * _r;
+            _w[6] = _mat[30]; _mat[51] = _w[6] * _r;
+            _w[7] = _mat[31]; _mat[59] = _w[7] * _r;
             _d[4] -= _mat[35] * _w[4];
-            _mat[44] -= _mat[43] * _w[4];
+            _mat[44] = _mat[37] - _mat[43] * _w[4];
             _d[5] -= _mat[43] * _w[5];
-            _mat[52] -= _mat[51] * _w[4];
-            _mat[53] -= _mat[51] * _w[5];
+            _mat[52] = _mat[38] - _mat[51] * _w[4];
+            _mat[53] = _mat[46] - _mat[51] * _w[5];
             _d[6] -= _mat[51] * _w[6];
-            _mat[60] -= _mat[59] * _w[4];
-            _mat[61] -= _mat[59] * _w[5];
+            _mat[60] = _mat[39] - _mat[59] * _w[4];
+            _mat[61] = _mat[47] - _mat[59] * _w[5];
             _mat[62] -= _mat[59] * _w[6];
             _d[7] -= _mat[59] * _w[7];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[44]; _mat[44] *= _r;
-            _w[6] = _mat[52]; _mat[52] *= _r;
-            _w[7] = _mat[60]; _mat[60] *= _r;
+            _w[5] = _mat[44]; _mat[44] = _w[5] * _r;
+            _w[6] = _mat[52]; _mat[52] = _w[6] * _r;
+            _w[7] = _mat[60]; _mat[60] = _w[7] * _r;
             _d[5] -= _mat[44] * _w[5];
             _mat[53] -= _mat[52] * _w[5];
             _d[6] -= _mat[52] * _w[6];
@@ -409,14 +407,14 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_solve(double t, cons
             _d[7] -= _mat[60] * _w[7];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[6] = _mat[53]; _mat[53] *= _r;
-            _w[7] = _mat[61]; _mat[61] *= _r;
+            _w[6] = _mat[53]; _mat[53] = _w[6] * _r;
+            _w[7] = _mat[61]; _mat[61] = _w[7] * _r;
             _d[6] -= _mat[53] * _w[6];
             _mat[62] -= _mat[61] * _w[6];
             _d[7] -= _mat[61] * _w[7];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[7] = _mat[62]; _mat[62] *= _r;
+            _w[7] = _mat[62]; _mat[62] = _w[7] * _r;
             _d[7] -= _mat[62] * _w[7];
             if (!(_d[7] < 0.0 && _d[7] > -1.0e308)) { _ok = 0; break; }
         } while (0);
@@ -812,8 +810,6 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_jacobian_factor(doub
     fz[11] = (_w81 + _w11)*_w77 + _w80*z[1] + _w78;
     fz[12] = _w81*_w70 + _w80*z[0] + _w78;
     fz[13] = _w78 + _w79*z[0] + _w70*_w16;
-    for (i = 0; i < FOUR_BAR_LINKAGE_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * FOUR_BAR_LINKAGE_HAMILTON_NZ + j] = _mat[j * FOUR_BAR_LINKAGE_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[FOUR_BAR_LINKAGE_HAMILTON_NZ], _r = 0.0;
@@ -829,37 +825,37 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_jacobian_factor(doub
             _d[7] = _mat[63];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[8]; _mat[8] *= _r;
-            _w[2] = _mat[16]; _mat[16] *= _r;
+            _w[1] = _mat[1]; _mat[8] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[16] = _w[2] * _r;
             _d[1] -= _mat[8] * _w[1];
-            _mat[17] -= _mat[16] * _w[1];
+            _mat[17] = _mat[10] - _mat[16] * _w[1];
             _d[2] -= _mat[16] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[17]; _mat[17] *= _r;
+            _w[2] = _mat[17]; _mat[17] = _w[2] * _r;
             _d[2] -= _mat[17] * _w[2];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[35]; _mat[35] *= _r;
-            _w[5] = _mat[43]; _mat[43] *= _r;
-            _w[6] = _mat[51]; _mat[51] *= _r;
-            _w[7] = _mat[59]; _mat[59] *= _r;
+            _w[4] = _mat[28]; _mat[35] = _w[4] * _r;
+            _w[5] = _mat[29]; _mat[43] = _w[5] * _r;
+            _w[6] = _mat[30]; _mat[51] = _w[6] * _r;
+            _w[7] = _mat[31]; _mat[59] = _w[7] * _r;
             _d[4] -= _mat[35] * _w[4];
-            _mat[44] -= _mat[43] * _w[4];
+            _mat[44] = _mat[37] - _mat[43] * _w[4];
             _d[5] -= _mat[43] * _w[5];
-            _mat[52] -= _mat[51] * _w[4];
-            _mat[53] -= _mat[51] * _w[5];
+            _mat[52] = _mat[38] - _mat[51] * _w[4];
+            _mat[53] = _mat[46] - _mat[51] * _w[5];
             _d[6] -= _mat[51] * _w[6];
-            _mat[60] -= _mat[59] * _w[4];
-            _mat[61] -= _mat[59] * _w[5];
+            _mat[60] = _mat[39] - _mat[59] * _w[4];
+            _mat[61] = _mat[47] - _mat[59] * _w[5];
             _mat[62] -= _mat[59] * _w[6];
             _d[7] -= _mat[59] * _w[7];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[44]; _mat[44] *= _r;
-            _w[6] = _mat[52]; _mat[52] *= _r;
-            _w[7] = _mat[60]; _mat[60] *= _r;
+            _w[5] = _mat[44]; _mat[44] = _w[5] * _r;
+            _w[6] = _mat[52]; _mat[52] = _w[6] * _r;
+            _w[7] = _mat[60]; _mat[60] = _w[7] * _r;
             _d[5] -= _mat[44] * _w[5];
             _mat[53] -= _mat[52] * _w[5];
             _d[6] -= _mat[52] * _w[6];
@@ -868,14 +864,14 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_jacobian_factor(doub
             _d[7] -= _mat[60] * _w[7];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[6] = _mat[53]; _mat[53] *= _r;
-            _w[7] = _mat[61]; _mat[61] *= _r;
+            _w[6] = _mat[53]; _mat[53] = _w[6] * _r;
+            _w[7] = _mat[61]; _mat[61] = _w[7] * _r;
             _d[6] -= _mat[53] * _w[6];
             _mat[62] -= _mat[61] * _w[6];
             _d[7] -= _mat[61] * _w[7];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[7] = _mat[62]; _mat[62] *= _r;
+            _w[7] = _mat[62]; _mat[62] = _w[7] * _r;
             _d[7] -= _mat[62] * _w[7];
             if (!(_d[7] < 0.0 && _d[7] > -1.0e308)) { _ok = 0; break; }
         } while (0);

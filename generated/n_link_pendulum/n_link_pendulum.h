@@ -222,8 +222,6 @@ N_LINK_PENDULUM_API int n_link_pendulum_solve(double t, const double *x, const d
     z[0] = -3*_w6*_w17 + (_w15 - _w14)*_w16 + (-_w12 + _w11)*_w13;
     z[1] = (_w20 - _w19)*_w13 + (-_w15 + _w14)*_w18 - 2*_w5*_w17;
     z[2] = -_w9*_w17 + (-_w11 + _w12)*_w18 + (-_w20 + _w19)*_w16;
-    for (i = 0; i < N_LINK_PENDULUM_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_NZ + j] = _mat[j * N_LINK_PENDULUM_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -235,14 +233,14 @@ N_LINK_PENDULUM_API int n_link_pendulum_solve(double t, const double *x, const d
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[3]; _mat[3] *= _r;
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[1] = _mat[1]; _mat[3] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[1] -= _mat[3] * _w[1];
-            _mat[7] -= _mat[6] * _w[1];
+            _mat[7] = _mat[5] - _mat[6] * _w[1];
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[7]; _mat[7] *= _r;
+            _w[2] = _mat[7]; _mat[7] = _w[2] * _r;
             _d[2] -= _mat[7] * _w[2];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[3] * z[0];
@@ -377,8 +375,6 @@ N_LINK_PENDULUM_API int n_link_pendulum_jacobian_factor(double t, const double *
     rz[0] = 1;
     rz[1] = 1;
     rz[2] = 1;
-    for (i = 0; i < N_LINK_PENDULUM_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_NZ + j] = _mat[j * N_LINK_PENDULUM_NZ + i];
     *ldl = 0;
     {
         double _w[N_LINK_PENDULUM_NZ], _r = 0.0;
@@ -389,14 +385,14 @@ N_LINK_PENDULUM_API int n_link_pendulum_jacobian_factor(double t, const double *
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[3]; _mat[3] *= _r;
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[1] = _mat[1]; _mat[3] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[1] -= _mat[3] * _w[1];
-            _mat[7] -= _mat[6] * _w[1];
+            _mat[7] = _mat[5] - _mat[6] * _w[1];
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[7]; _mat[7] *= _r;
+            _w[2] = _mat[7]; _mat[7] = _w[2] * _r;
             _d[2] -= _mat[7] * _w[2];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
         } while (0);

@@ -226,8 +226,6 @@ N_LINK_PENDULUM_JOINTS_API int n_link_pendulum_joints_solve(double t, const doub
     z[0] = _w23 + _w14*x[3] - 3*_w15*sin(x[0]) + (_w12 + _w10)*_w20 + (_w19 + _w10)*_w18 + _w17*(_w6*_w16 + _w11) + _w14*x[4];
     z[1] = _w23 + (_w26 - _w19)*_w25 + _w24*x[4] + _w24*x[3] + _w20*_w12;
     z[2] = _w22 - _w12*_w18 - _w13*_w17 + (-_w12 + _w26)*_w25;
-    for (i = 0; i < N_LINK_PENDULUM_JOINTS_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_JOINTS_NZ + j] = _mat[j * N_LINK_PENDULUM_JOINTS_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -239,14 +237,14 @@ N_LINK_PENDULUM_JOINTS_API int n_link_pendulum_joints_solve(double t, const doub
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[3]; _mat[3] *= _r;
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[1] = _mat[1]; _mat[3] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[1] -= _mat[3] * _w[1];
-            _mat[7] -= _mat[6] * _w[1];
+            _mat[7] = _mat[5] - _mat[6] * _w[1];
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[7]; _mat[7] *= _r;
+            _w[2] = _mat[7]; _mat[7] = _w[2] * _r;
             _d[2] -= _mat[7] * _w[2];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[3] * z[0];
@@ -375,8 +373,6 @@ N_LINK_PENDULUM_JOINTS_API int n_link_pendulum_joints_jacobian_factor(double t, 
     rz[0] = 1;
     rz[1] = 1;
     rz[2] = 1;
-    for (i = 0; i < N_LINK_PENDULUM_JOINTS_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_JOINTS_NZ + j] = _mat[j * N_LINK_PENDULUM_JOINTS_NZ + i];
     *ldl = 0;
     {
         double _w[N_LINK_PENDULUM_JOINTS_NZ], _r = 0.0;
@@ -387,14 +383,14 @@ N_LINK_PENDULUM_JOINTS_API int n_link_pendulum_joints_jacobian_factor(double t, 
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[3]; _mat[3] *= _r;
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[1] = _mat[1]; _mat[3] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[1] -= _mat[3] * _w[1];
-            _mat[7] -= _mat[6] * _w[1];
+            _mat[7] = _mat[5] - _mat[6] * _w[1];
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[7]; _mat[7] *= _r;
+            _w[2] = _mat[7]; _mat[7] = _w[2] * _r;
             _d[2] -= _mat[7] * _w[2];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
         } while (0);

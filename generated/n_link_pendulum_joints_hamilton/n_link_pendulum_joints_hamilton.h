@@ -186,8 +186,6 @@ N_LINK_PENDULUM_JOINTS_HAMILTON_API int n_link_pendulum_joints_hamilton_solve(do
     z[0] = x[3];
     z[1] = x[4];
     z[2] = x[5];
-    for (i = 0; i < N_LINK_PENDULUM_JOINTS_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_JOINTS_HAMILTON_NZ + j] = _mat[j * N_LINK_PENDULUM_JOINTS_HAMILTON_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -199,14 +197,14 @@ N_LINK_PENDULUM_JOINTS_HAMILTON_API int n_link_pendulum_joints_hamilton_solve(do
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[3]; _mat[3] *= _r;
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[1] = _mat[1]; _mat[3] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[1] -= _mat[3] * _w[1];
-            _mat[7] -= _mat[6] * _w[1];
+            _mat[7] = _mat[5] - _mat[6] * _w[1];
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[7]; _mat[7] *= _r;
+            _w[2] = _mat[7]; _mat[7] = _w[2] * _r;
             _d[2] -= _mat[7] * _w[2];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[3] * z[0];
@@ -384,8 +382,6 @@ N_LINK_PENDULUM_JOINTS_HAMILTON_API int n_link_pendulum_joints_hamilton_jacobian
     rz[6] = 2*_w15 + _w14*z[2] + _w13*z[1];
     rz[7] = _w13*z[0] - _w12*z[2] - 2*_w16;
     rz[8] = _w15 - _w16;
-    for (i = 0; i < N_LINK_PENDULUM_JOINTS_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_JOINTS_HAMILTON_NZ + j] = _mat[j * N_LINK_PENDULUM_JOINTS_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[N_LINK_PENDULUM_JOINTS_HAMILTON_NZ], _r = 0.0;
@@ -396,14 +392,14 @@ N_LINK_PENDULUM_JOINTS_HAMILTON_API int n_link_pendulum_joints_hamilton_jacobian
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[3]; _mat[3] *= _r;
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[1] = _mat[1]; _mat[3] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[1] -= _mat[3] * _w[1];
-            _mat[7] -= _mat[6] * _w[1];
+            _mat[7] = _mat[5] - _mat[6] * _w[1];
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[7]; _mat[7] *= _r;
+            _w[2] = _mat[7]; _mat[7] = _w[2] * _r;
             _d[2] -= _mat[7] * _w[2];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
         } while (0);

@@ -171,8 +171,6 @@ PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_solve(doub
     _mat[0] = _w0;
     _mat[3] = _w0;
     z[0] = x[1] - p[4]*_w3*cos(_w1);
-    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
          * two copies of the mass matrix, < 0 for the multipliers), then z[0..0]
@@ -303,8 +301,6 @@ PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_jacobian_f
     _mat[3] = _w0;
     rz[0] = 1;
     rz[1] = -p[3]*p[1]*p[0]*p[4]*cos(t*p[4])*sin(x[0]);
-    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ], _r = 0.0;

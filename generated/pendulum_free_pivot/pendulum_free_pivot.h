@@ -169,8 +169,6 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_solve(double t, const double *x,
     _mat[3] = (p[2]*p[2])*p[0];
     z[0] = _w1*(x[3]*x[3]);
     z[1] = -p[3]*_w1;
-    for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -181,7 +179,7 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_solve(double t, const double *x,
             _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[2]; _mat[2] *= _r;
+            _w[1] = _mat[1]; _mat[2] = _w[1] * _r;
             _d[1] -= _mat[2] * _w[1];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[2] * z[0];
@@ -285,8 +283,6 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_factor(double t, const 
     _mat[3] = (p[2]*p[2])*p[0];
     rz[0] = 1;
     rz[1] = 1;
-    for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_NZ + i];
     *ldl = 0;
     {
         double _w[PENDULUM_FREE_PIVOT_NZ], _r = 0.0;
@@ -296,7 +292,7 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_factor(double t, const 
             _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[2]; _mat[2] *= _r;
+            _w[1] = _mat[1]; _mat[2] = _w[1] * _r;
             _d[1] -= _mat[2] * _w[1];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
         } while (0);

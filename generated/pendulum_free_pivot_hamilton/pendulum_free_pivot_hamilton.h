@@ -165,8 +165,6 @@ PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_solve(double t
     _mat[3] = (p[2]*p[2])*p[0];
     z[0] = x[2];
     z[1] = x[3];
-    for (i = 0; i < PENDULUM_FREE_PIVOT_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_HAMILTON_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -177,7 +175,7 @@ PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_solve(double t
             _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[2]; _mat[2] *= _r;
+            _w[1] = _mat[1]; _mat[2] = _w[1] * _r;
             _d[1] -= _mat[2] * _w[1];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[2] * z[0];
@@ -293,8 +291,6 @@ PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_jacobian_facto
     rz[1] = 1;
     rz[2] = -_w1*z[1];
     rz[3] = -_w1*z[0];
-    for (i = 0; i < PENDULUM_FREE_PIVOT_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[PENDULUM_FREE_PIVOT_HAMILTON_NZ], _r = 0.0;
@@ -304,7 +300,7 @@ PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_jacobian_facto
             _d[1] = _mat[3];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[2]; _mat[2] *= _r;
+            _w[1] = _mat[1]; _mat[2] = _w[1] * _r;
             _d[1] -= _mat[2] * _w[1];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
         } while (0);

@@ -341,8 +341,6 @@ RIGID_BODY_API int rigid_body_solve(double t, const double *x, const double *p, 
     z[3] = (_w43 - _w45)*_w53 + _w51*(2*_w50 - _w1*_w48 + _w1*_w47 - _w1*_w23 + 2*_w46 - 2*_w44) + (-_w9*_w49 + _w9*_w22 + _w9*_w24 - _w43 + _w45 - _w9*_w18)*_w52 + (_w41 + _w38)*_w42 + _w37*(2*_w36 + 2*_w35 - 2*_w34 - 2*_w33 + 2*_w32 + _w9*_w29 - 2*_w30 + _w28*_w10);
     z[4] = (_w41 - _w38 - _w56 - _w55)*_w51 + _w53*(_w7 + _w11) + (-2*_w49 - _w47 + _w23 + _w48)*_w42 + _w54*(_w30 - _w5*_w9*_w20 - _w35 - _w36 - _w9*_w28 + _w34 + _w33 - _w32);
     z[5] = (-_w22 - _w24 + _w49 + _w18)*_w52 + _w54*(-_w50 + _w44 + _w1*_w24 - _w1*_w18 + _w1*_w22 - _w46) + (_w38 + _w55 + _w56 + _w40 - _w29 - _w28 + _w39 - _w31)*_w37;
-    for (i = 0; i < RIGID_BODY_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_NZ + j] = _mat[j * RIGID_BODY_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -360,14 +358,14 @@ RIGID_BODY_API int rigid_body_solve(double t, const double *x, const double *p, 
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[27]; _mat[27] *= _r;
-            _w[5] = _mat[33]; _mat[33] *= _r;
+            _w[4] = _mat[22]; _mat[27] = _w[4] * _r;
+            _w[5] = _mat[23]; _mat[33] = _w[5] * _r;
             _d[4] -= _mat[27] * _w[4];
-            _mat[34] -= _mat[33] * _w[4];
+            _mat[34] = _mat[29] - _mat[33] * _w[4];
             _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[34]; _mat[34] *= _r;
+            _w[5] = _mat[34]; _mat[34] = _w[5] * _r;
             _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             z[4] -= _mat[27] * z[3];
@@ -521,8 +519,6 @@ RIGID_BODY_API int rigid_body_jacobian_factor(double t, const double *x, const d
     rz[3] = 1;
     rz[4] = 1;
     rz[5] = 1;
-    for (i = 0; i < RIGID_BODY_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_NZ + j] = _mat[j * RIGID_BODY_NZ + i];
     *ldl = 0;
     {
         double _w[RIGID_BODY_NZ], _r = 0.0;
@@ -539,14 +535,14 @@ RIGID_BODY_API int rigid_body_jacobian_factor(double t, const double *x, const d
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[27]; _mat[27] *= _r;
-            _w[5] = _mat[33]; _mat[33] *= _r;
+            _w[4] = _mat[22]; _mat[27] = _w[4] * _r;
+            _w[5] = _mat[23]; _mat[33] = _w[5] * _r;
             _d[4] -= _mat[27] * _w[4];
-            _mat[34] -= _mat[33] * _w[4];
+            _mat[34] = _mat[29] - _mat[33] * _w[4];
             _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[34]; _mat[34] *= _r;
+            _w[5] = _mat[34]; _mat[34] = _w[5] * _r;
             _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
         } while (0);

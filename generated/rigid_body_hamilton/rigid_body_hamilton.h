@@ -247,8 +247,6 @@ RIGID_BODY_HAMILTON_API int rigid_body_hamilton_solve(double t, const double *x,
     z[3] = x[9];
     z[4] = x[10];
     z[5] = x[11];
-    for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_HAMILTON_NZ + j] = _mat[j * RIGID_BODY_HAMILTON_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -266,14 +264,14 @@ RIGID_BODY_HAMILTON_API int rigid_body_hamilton_solve(double t, const double *x,
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[27]; _mat[27] *= _r;
-            _w[5] = _mat[33]; _mat[33] *= _r;
+            _w[4] = _mat[22]; _mat[27] = _w[4] * _r;
+            _w[5] = _mat[23]; _mat[33] = _w[5] * _r;
             _d[4] -= _mat[27] * _w[4];
-            _mat[34] -= _mat[33] * _w[4];
+            _mat[34] = _mat[29] - _mat[33] * _w[4];
             _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[34]; _mat[34] *= _r;
+            _w[5] = _mat[34]; _mat[34] = _w[5] * _r;
             _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             z[4] -= _mat[27] * z[3];
@@ -506,8 +504,6 @@ RIGID_BODY_HAMILTON_API int rigid_body_hamilton_jacobian_factor(double t, const 
     rz[9] = (-_w1*_w31 + _w9*_w32 + _w1*_w22 + _w1*_w23 - _w9*_w30 - _w1*_w18)*_w36 + _w38*z[4] + _w37*z[5];
     rz[10] = 2*(_w31 - _w22 + _w18 - _w23)*z[4] + _w39*z[5] + _w38*z[3];
     rz[11] = _w39*z[4] + _w37*z[3];
-    for (i = 0; i < RIGID_BODY_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_HAMILTON_NZ + j] = _mat[j * RIGID_BODY_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[RIGID_BODY_HAMILTON_NZ], _r = 0.0;
@@ -524,14 +520,14 @@ RIGID_BODY_HAMILTON_API int rigid_body_hamilton_jacobian_factor(double t, const 
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[27]; _mat[27] *= _r;
-            _w[5] = _mat[33]; _mat[33] *= _r;
+            _w[4] = _mat[22]; _mat[27] = _w[4] * _r;
+            _w[5] = _mat[23]; _mat[33] = _w[5] * _r;
             _d[4] -= _mat[27] * _w[4];
-            _mat[34] -= _mat[33] * _w[4];
+            _mat[34] = _mat[29] - _mat[33] * _w[4];
             _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[34]; _mat[34] *= _r;
+            _w[5] = _mat[34]; _mat[34] = _w[5] * _r;
             _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
         } while (0);

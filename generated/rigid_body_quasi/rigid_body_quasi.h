@@ -371,10 +371,10 @@ RIGID_BODY_QUASI_API int rigid_body_quasi_jacobian_factor(double t, const double
     rz[3] = 1;
     rz[4] = 1;
     rz[5] = 1;
-    for (i = 0; i < RIGID_BODY_QUASI_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_QUASI_NZ + j] = _mat[j * RIGID_BODY_QUASI_NZ + i];
     *ldl = 0;
     (void)_d;
+    for (i = 0; i < RIGID_BODY_QUASI_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_QUASI_NZ + j] = _mat[j * RIGID_BODY_QUASI_NZ + i];
     return rigid_body_quasi_lu_factor(_mat, piv);
 }
 

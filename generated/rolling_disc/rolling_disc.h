@@ -302,8 +302,6 @@ ROLLING_DISC_API int rolling_disc_solve(double t, const double *x, const double 
     z[6] = -x[2]*_w21 + _w22*_w23 - _w19*x[8] - _w22*_w21 - _w6*_w20;
     z[7] = -_w19*x[6] - _w11*_w18 - _w9*_w23 - _w9*_w17 + _w26*_w13 - _w20*_w12 - _w25*_w14 + _w7*_w24;
     z[8] = -_w19*x[7] - _w25*_w12 + _w13*_w18 + _w20*_w14 + _w7*_w23 + _w7*_w17 + _w26*_w11 + _w9*_w24;
-    for (i = 0; i < ROLLING_DISC_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_NZ + j] = _mat[j * ROLLING_DISC_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds, d_k < 0 for the multipliers (range-space method). */
@@ -321,32 +319,32 @@ ROLLING_DISC_API int rolling_disc_solve(double t, const double *x, const double 
             _d[8] = _mat[80];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[7] = _mat[63]; _mat[63] *= _r;
+            _w[7] = _mat[7]; _mat[63] = _w[7] * _r;
             _d[7] -= _mat[63] * _w[7];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[8] = _mat[73]; _mat[73] *= _r;
+            _w[8] = _mat[17]; _mat[73] = _w[8] * _r;
             _d[8] -= _mat[73] * _w[8];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[6] = _mat[56]; _mat[56] *= _r;
+            _w[6] = _mat[24]; _mat[56] = _w[6] * _r;
             _d[6] -= _mat[56] * _w[6];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[5] = _mat[48]; _mat[48] *= _r;
-            _w[7] = _mat[66]; _mat[66] *= _r;
-            _w[8] = _mat[75]; _mat[75] *= _r;
+            _w[5] = _mat[32]; _mat[48] = _w[5] * _r;
+            _w[7] = _mat[34]; _mat[66] = _w[7] * _r;
+            _w[8] = _mat[35]; _mat[75] = _w[8] * _r;
             _d[5] -= _mat[48] * _w[5];
-            _mat[68] -= _mat[66] * _w[5];
+            _mat[68] = _mat[52] - _mat[66] * _w[5];
             _d[7] -= _mat[66] * _w[7];
-            _mat[77] -= _mat[75] * _w[5];
+            _mat[77] = _mat[53] - _mat[75] * _w[5];
             _mat[79] -= _mat[75] * _w[7];
             _d[8] -= _mat[75] * _w[8];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[6] = _mat[58]; _mat[58] *= _r;
-            _w[7] = _mat[67]; _mat[67] *= _r;
-            _w[8] = _mat[76]; _mat[76] *= _r;
+            _w[6] = _mat[42]; _mat[58] = _w[6] * _r;
+            _w[7] = _mat[43]; _mat[67] = _w[7] * _r;
+            _w[8] = _mat[44]; _mat[76] = _w[8] * _r;
             _d[6] -= _mat[58] * _w[6];
             _mat[69] -= _mat[67] * _w[6];
             _d[7] -= _mat[67] * _w[7];
@@ -355,21 +353,21 @@ ROLLING_DISC_API int rolling_disc_solve(double t, const double *x, const double 
             _d[8] -= _mat[76] * _w[8];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[7] = _mat[68]; _mat[68] *= _r;
-            _w[8] = _mat[77]; _mat[77] *= _r;
+            _w[7] = _mat[68]; _mat[68] = _w[7] * _r;
+            _w[8] = _mat[77]; _mat[77] = _w[8] * _r;
             _d[7] -= _mat[68] * _w[7];
             _mat[79] -= _mat[77] * _w[7];
             _d[8] -= _mat[77] * _w[8];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[7] = _mat[69]; _mat[69] *= _r;
-            _w[8] = _mat[78]; _mat[78] *= _r;
+            _w[7] = _mat[69]; _mat[69] = _w[7] * _r;
+            _w[8] = _mat[78]; _mat[78] = _w[8] * _r;
             _d[7] -= _mat[69] * _w[7];
             _mat[79] -= _mat[78] * _w[7];
             _d[8] -= _mat[78] * _w[8];
             if (!(_d[7] < 0.0 && _d[7] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
-            _w[8] = _mat[79]; _mat[79] *= _r;
+            _w[8] = _mat[79]; _mat[79] = _w[8] * _r;
             _d[8] -= _mat[79] * _w[8];
             if (!(_d[8] < 0.0 && _d[8] > -1.0e308)) { _ok = 0; break; }
             z[7] -= _mat[63] * z[0];
@@ -561,8 +559,6 @@ ROLLING_DISC_API int rolling_disc_jacobian_factor(double t, const double *x, con
     rz[3] = 1;
     rz[4] = 1;
     rz[5] = 1;
-    for (i = 0; i < ROLLING_DISC_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_NZ + j] = _mat[j * ROLLING_DISC_NZ + i];
     *ldl = 0;
     {
         double _w[ROLLING_DISC_NZ], _r = 0.0;
@@ -579,32 +575,32 @@ ROLLING_DISC_API int rolling_disc_jacobian_factor(double t, const double *x, con
             _d[8] = _mat[80];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[7] = _mat[63]; _mat[63] *= _r;
+            _w[7] = _mat[7]; _mat[63] = _w[7] * _r;
             _d[7] -= _mat[63] * _w[7];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[8] = _mat[73]; _mat[73] *= _r;
+            _w[8] = _mat[17]; _mat[73] = _w[8] * _r;
             _d[8] -= _mat[73] * _w[8];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[6] = _mat[56]; _mat[56] *= _r;
+            _w[6] = _mat[24]; _mat[56] = _w[6] * _r;
             _d[6] -= _mat[56] * _w[6];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[5] = _mat[48]; _mat[48] *= _r;
-            _w[7] = _mat[66]; _mat[66] *= _r;
-            _w[8] = _mat[75]; _mat[75] *= _r;
+            _w[5] = _mat[32]; _mat[48] = _w[5] * _r;
+            _w[7] = _mat[34]; _mat[66] = _w[7] * _r;
+            _w[8] = _mat[35]; _mat[75] = _w[8] * _r;
             _d[5] -= _mat[48] * _w[5];
-            _mat[68] -= _mat[66] * _w[5];
+            _mat[68] = _mat[52] - _mat[66] * _w[5];
             _d[7] -= _mat[66] * _w[7];
-            _mat[77] -= _mat[75] * _w[5];
+            _mat[77] = _mat[53] - _mat[75] * _w[5];
             _mat[79] -= _mat[75] * _w[7];
             _d[8] -= _mat[75] * _w[8];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[6] = _mat[58]; _mat[58] *= _r;
-            _w[7] = _mat[67]; _mat[67] *= _r;
-            _w[8] = _mat[76]; _mat[76] *= _r;
+            _w[6] = _mat[42]; _mat[58] = _w[6] * _r;
+            _w[7] = _mat[43]; _mat[67] = _w[7] * _r;
+            _w[8] = _mat[44]; _mat[76] = _w[8] * _r;
             _d[6] -= _mat[58] * _w[6];
             _mat[69] -= _mat[67] * _w[6];
             _d[7] -= _mat[67] * _w[7];
@@ -613,21 +609,21 @@ ROLLING_DISC_API int rolling_disc_jacobian_factor(double t, const double *x, con
             _d[8] -= _mat[76] * _w[8];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[7] = _mat[68]; _mat[68] *= _r;
-            _w[8] = _mat[77]; _mat[77] *= _r;
+            _w[7] = _mat[68]; _mat[68] = _w[7] * _r;
+            _w[8] = _mat[77]; _mat[77] = _w[8] * _r;
             _d[7] -= _mat[68] * _w[7];
             _mat[79] -= _mat[77] * _w[7];
             _d[8] -= _mat[77] * _w[8];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[7] = _mat[69]; _mat[69] *= _r;
-            _w[8] = _mat[78]; _mat[78] *= _r;
+            _w[7] = _mat[69]; _mat[69] = _w[7] * _r;
+            _w[8] = _mat[78]; _mat[78] = _w[8] * _r;
             _d[7] -= _mat[69] * _w[7];
             _mat[79] -= _mat[78] * _w[7];
             _d[8] -= _mat[78] * _w[8];
             if (!(_d[7] < 0.0 && _d[7] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
-            _w[8] = _mat[79]; _mat[79] *= _r;
+            _w[8] = _mat[79]; _mat[79] = _w[8] * _r;
             _d[8] -= _mat[79] * _w[8];
             if (!(_d[8] < 0.0 && _d[8] > -1.0e308)) { _ok = 0; break; }
         } while (0);

@@ -311,8 +311,6 @@ ROLLING_DISC_FRAMES_HAMILTON_API int rolling_disc_frames_hamilton_solve(double t
     z[3] = x[9];
     z[4] = x[10];
     z[5] = x[11];
-    for (i = 0; i < ROLLING_DISC_FRAMES_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_FRAMES_HAMILTON_NZ + j] = _mat[j * ROLLING_DISC_FRAMES_HAMILTON_NZ + i];
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
          * two copies of the mass matrix, < 0 for the multipliers), then z[0..5]
@@ -340,38 +338,38 @@ ROLLING_DISC_FRAMES_HAMILTON_API int rolling_disc_frames_hamilton_solve(double t
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[5] = _mat[78]; _mat[78] *= _r;
+            _w[5] = _mat[50]; _mat[78] = _w[5] * _r;
             _d[5] -= _mat[78] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[6] > 0.0 && _d[6] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[13] = _mat[201]; _mat[201] *= _r;
+            _w[13] = _mat[103]; _mat[201] = _w[13] * _r;
             _d[13] -= _mat[201] * _w[13];
             if (!(_d[7] > 0.0 && _d[7] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
-            _w[14] = _mat[217]; _mat[217] *= _r;
+            _w[14] = _mat[119]; _mat[217] = _w[14] * _r;
             _d[14] -= _mat[217] * _w[14];
             if (!(_d[8] > 0.0 && _d[8] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[8];
-            _w[12] = _mat[188]; _mat[188] *= _r;
+            _w[12] = _mat[132]; _mat[188] = _w[12] * _r;
             _d[12] -= _mat[188] * _w[12];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
-            _w[11] = _mat[174]; _mat[174] *= _r;
-            _w[13] = _mat[204]; _mat[204] *= _r;
-            _w[14] = _mat[219]; _mat[219] *= _r;
+            _w[11] = _mat[146]; _mat[174] = _w[11] * _r;
+            _w[13] = _mat[148]; _mat[204] = _w[13] * _r;
+            _w[14] = _mat[149]; _mat[219] = _w[14] * _r;
             _d[11] -= _mat[174] * _w[11];
-            _mat[206] -= _mat[204] * _w[11];
+            _mat[206] = _mat[178] - _mat[204] * _w[11];
             _d[13] -= _mat[204] * _w[13];
-            _mat[221] -= _mat[219] * _w[11];
+            _mat[221] = _mat[179] - _mat[219] * _w[11];
             _mat[223] -= _mat[219] * _w[13];
             _d[14] -= _mat[219] * _w[14];
             if (!(_d[10] > 0.0 && _d[10] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
-            _w[12] = _mat[190]; _mat[190] *= _r;
-            _w[13] = _mat[205]; _mat[205] *= _r;
-            _w[14] = _mat[220]; _mat[220] *= _r;
+            _w[12] = _mat[162]; _mat[190] = _w[12] * _r;
+            _w[13] = _mat[163]; _mat[205] = _w[13] * _r;
+            _w[14] = _mat[164]; _mat[220] = _w[14] * _r;
             _d[12] -= _mat[190] * _w[12];
             _mat[207] -= _mat[205] * _w[12];
             _d[13] -= _mat[205] * _w[13];
@@ -380,21 +378,21 @@ ROLLING_DISC_FRAMES_HAMILTON_API int rolling_disc_frames_hamilton_solve(double t
             _d[14] -= _mat[220] * _w[14];
             if (!(_d[11] > 0.0 && _d[11] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[11];
-            _w[13] = _mat[206]; _mat[206] *= _r;
-            _w[14] = _mat[221]; _mat[221] *= _r;
+            _w[13] = _mat[206]; _mat[206] = _w[13] * _r;
+            _w[14] = _mat[221]; _mat[221] = _w[14] * _r;
             _d[13] -= _mat[206] * _w[13];
             _mat[223] -= _mat[221] * _w[13];
             _d[14] -= _mat[221] * _w[14];
             if (!(_d[12] < 0.0 && _d[12] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[12];
-            _w[13] = _mat[207]; _mat[207] *= _r;
-            _w[14] = _mat[222]; _mat[222] *= _r;
+            _w[13] = _mat[207]; _mat[207] = _w[13] * _r;
+            _w[14] = _mat[222]; _mat[222] = _w[14] * _r;
             _d[13] -= _mat[207] * _w[13];
             _mat[223] -= _mat[222] * _w[13];
             _d[14] -= _mat[222] * _w[14];
             if (!(_d[13] < 0.0 && _d[13] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[13];
-            _w[14] = _mat[223]; _mat[223] *= _r;
+            _w[14] = _mat[223]; _mat[223] = _w[14] * _r;
             _d[14] -= _mat[223] * _w[14];
             if (!(_d[14] < 0.0 && _d[14] > -1.0e308)) { _ok = 0; break; }
         } while (0);
@@ -713,8 +711,6 @@ ROLLING_DISC_FRAMES_HAMILTON_API int rolling_disc_frames_hamilton_jacobian_facto
     fz[14] = _w6*z[5] - _w24*_w12 + _w7*_w25 + _w9*_w22;
     fz[15] = -_w25*_w12 + _w22*_w13 + _w7*_w24;
     fz[16] = _w6*z[3] + _w8*_w22;
-    for (i = 0; i < ROLLING_DISC_FRAMES_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_FRAMES_HAMILTON_NZ + j] = _mat[j * ROLLING_DISC_FRAMES_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[ROLLING_DISC_FRAMES_HAMILTON_NZ], _r = 0.0;
@@ -740,38 +736,38 @@ ROLLING_DISC_FRAMES_HAMILTON_API int rolling_disc_frames_hamilton_jacobian_facto
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[5] = _mat[78]; _mat[78] *= _r;
+            _w[5] = _mat[50]; _mat[78] = _w[5] * _r;
             _d[5] -= _mat[78] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[6] > 0.0 && _d[6] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
-            _w[13] = _mat[201]; _mat[201] *= _r;
+            _w[13] = _mat[103]; _mat[201] = _w[13] * _r;
             _d[13] -= _mat[201] * _w[13];
             if (!(_d[7] > 0.0 && _d[7] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
-            _w[14] = _mat[217]; _mat[217] *= _r;
+            _w[14] = _mat[119]; _mat[217] = _w[14] * _r;
             _d[14] -= _mat[217] * _w[14];
             if (!(_d[8] > 0.0 && _d[8] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[8];
-            _w[12] = _mat[188]; _mat[188] *= _r;
+            _w[12] = _mat[132]; _mat[188] = _w[12] * _r;
             _d[12] -= _mat[188] * _w[12];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
-            _w[11] = _mat[174]; _mat[174] *= _r;
-            _w[13] = _mat[204]; _mat[204] *= _r;
-            _w[14] = _mat[219]; _mat[219] *= _r;
+            _w[11] = _mat[146]; _mat[174] = _w[11] * _r;
+            _w[13] = _mat[148]; _mat[204] = _w[13] * _r;
+            _w[14] = _mat[149]; _mat[219] = _w[14] * _r;
             _d[11] -= _mat[174] * _w[11];
-            _mat[206] -= _mat[204] * _w[11];
+            _mat[206] = _mat[178] - _mat[204] * _w[11];
             _d[13] -= _mat[204] * _w[13];
-            _mat[221] -= _mat[219] * _w[11];
+            _mat[221] = _mat[179] - _mat[219] * _w[11];
             _mat[223] -= _mat[219] * _w[13];
             _d[14] -= _mat[219] * _w[14];
             if (!(_d[10] > 0.0 && _d[10] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
-            _w[12] = _mat[190]; _mat[190] *= _r;
-            _w[13] = _mat[205]; _mat[205] *= _r;
-            _w[14] = _mat[220]; _mat[220] *= _r;
+            _w[12] = _mat[162]; _mat[190] = _w[12] * _r;
+            _w[13] = _mat[163]; _mat[205] = _w[13] * _r;
+            _w[14] = _mat[164]; _mat[220] = _w[14] * _r;
             _d[12] -= _mat[190] * _w[12];
             _mat[207] -= _mat[205] * _w[12];
             _d[13] -= _mat[205] * _w[13];
@@ -780,21 +776,21 @@ ROLLING_DISC_FRAMES_HAMILTON_API int rolling_disc_frames_hamilton_jacobian_facto
             _d[14] -= _mat[220] * _w[14];
             if (!(_d[11] > 0.0 && _d[11] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[11];
-            _w[13] = _mat[206]; _mat[206] *= _r;
-            _w[14] = _mat[221]; _mat[221] *= _r;
+            _w[13] = _mat[206]; _mat[206] = _w[13] * _r;
+            _w[14] = _mat[221]; _mat[221] = _w[14] * _r;
             _d[13] -= _mat[206] * _w[13];
             _mat[223] -= _mat[221] * _w[13];
             _d[14] -= _mat[221] * _w[14];
             if (!(_d[12] < 0.0 && _d[12] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[12];
-            _w[13] = _mat[207]; _mat[207] *= _r;
-            _w[14] = _mat[222]; _mat[222] *= _r;
+            _w[13] = _mat[207]; _mat[207] = _w[13] * _r;
+            _w[14] = _mat[222]; _mat[222] = _w[14] * _r;
             _d[13] -= _mat[207] * _w[13];
             _mat[223] -= _mat[222] * _w[13];
             _d[14] -= _mat[222] * _w[14];
             if (!(_d[13] < 0.0 && _d[13] > -1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[13];
-            _w[14] = _mat[223]; _mat[223] *= _r;
+            _w[14] = _mat[223]; _mat[223] = _w[14] * _r;
             _d[14] -= _mat[223] * _w[14];
             if (!(_d[14] < 0.0 && _d[14] > -1.0e308)) { _ok = 0; break; }
         } while (0);

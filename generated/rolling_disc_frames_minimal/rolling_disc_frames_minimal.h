@@ -218,8 +218,6 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_solve(double t, 
     z[0] = 0.5*_w15*_w13 + _w14*_w12;
     z[1] = -p[2]*p[0]*_w6 - _w12*_w10*(x[6]*x[6]) - _w15*_w11*x[6];
     z[2] = _w1*_w14;
-    for (i = 0; i < ROLLING_DISC_FRAMES_MINIMAL_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_FRAMES_MINIMAL_NZ + j] = _mat[j * ROLLING_DISC_FRAMES_MINIMAL_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -231,7 +229,7 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_solve(double t, 
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
@@ -384,8 +382,6 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_jacobian_factor(
     rz[0] = 1;
     rz[1] = 1;
     rz[2] = 1;
-    for (i = 0; i < ROLLING_DISC_FRAMES_MINIMAL_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_FRAMES_MINIMAL_NZ + j] = _mat[j * ROLLING_DISC_FRAMES_MINIMAL_NZ + i];
     *ldl = 0;
     {
         double _w[ROLLING_DISC_FRAMES_MINIMAL_NZ], _r = 0.0;
@@ -396,7 +392,7 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_jacobian_factor(
             _d[2] = _mat[8];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[2] = _mat[6]; _mat[6] *= _r;
+            _w[2] = _mat[2]; _mat[6] = _w[2] * _r;
             _d[2] -= _mat[6] * _w[2];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }

@@ -1105,8 +1105,6 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_solve(double t, const double *x, const d
     z[3] = -(_w29*_w337 - _w333*_w150 + _w332*_w126) - (-_w362*_w154 - _w361*_w128)*p[10] - (-_w305*_w154 - _w304*_w128)*p[10] - (_w29*_w359 + _w26*_w355) - _w328 - (-_w368*_w154 - _w367*_w128)*p[10] - (_w233*_w157 + _w233*_w156)*p[10] + u[3] - (-_w278*_w154 - _w269*_w128)*p[10] - _w378*_w137;
     z[4] = _w357 + u[4] - (-_w233*_w163 + _w233*_w162)*p[10] - (-_w25*_w333 - _w32*_w332) - (_w362*_w127 - _w361*_w161)*p[10] - (_w368*_w127 - _w367*_w161)*p[10] + _w378*_w193 - (_w305*_w127 - _w304*_w161)*p[10] - (_w278*_w127 - _w269*_w161)*p[10] + _w376*_w195;
     z[5] = u[5] - _w337;
-    for (i = 0; i < SERIAL_ARM_6DOF_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * SERIAL_ARM_6DOF_NZ + j] = _mat[j * SERIAL_ARM_6DOF_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -1121,32 +1119,32 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_solve(double t, const double *x, const d
             _d[5] = _mat[35];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[6]; _mat[6] *= _r;
-            _w[2] = _mat[12]; _mat[12] *= _r;
-            _w[3] = _mat[18]; _mat[18] *= _r;
-            _w[4] = _mat[24]; _mat[24] *= _r;
-            _w[5] = _mat[30]; _mat[30] *= _r;
+            _w[1] = _mat[1]; _mat[6] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[12] = _w[2] * _r;
+            _w[3] = _mat[3]; _mat[18] = _w[3] * _r;
+            _w[4] = _mat[4]; _mat[24] = _w[4] * _r;
+            _w[5] = _mat[5]; _mat[30] = _w[5] * _r;
             _d[1] -= _mat[6] * _w[1];
-            _mat[13] -= _mat[12] * _w[1];
+            _mat[13] = _mat[8] - _mat[12] * _w[1];
             _d[2] -= _mat[12] * _w[2];
-            _mat[19] -= _mat[18] * _w[1];
-            _mat[20] -= _mat[18] * _w[2];
+            _mat[19] = _mat[9] - _mat[18] * _w[1];
+            _mat[20] = _mat[15] - _mat[18] * _w[2];
             _d[3] -= _mat[18] * _w[3];
-            _mat[25] -= _mat[24] * _w[1];
-            _mat[26] -= _mat[24] * _w[2];
-            _mat[27] -= _mat[24] * _w[3];
+            _mat[25] = _mat[10] - _mat[24] * _w[1];
+            _mat[26] = _mat[16] - _mat[24] * _w[2];
+            _mat[27] = _mat[22] - _mat[24] * _w[3];
             _d[4] -= _mat[24] * _w[4];
-            _mat[31] -= _mat[30] * _w[1];
-            _mat[32] -= _mat[30] * _w[2];
-            _mat[33] -= _mat[30] * _w[3];
+            _mat[31] = _mat[11] - _mat[30] * _w[1];
+            _mat[32] = _mat[17] - _mat[30] * _w[2];
+            _mat[33] = _mat[23] - _mat[30] * _w[3];
             _mat[34] -= _mat[30] * _w[4];
             _d[5] -= _mat[30] * _w[5];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[13]; _mat[13] *= _r;
-            _w[3] = _mat[19]; _mat[19] *= _r;
-            _w[4] = _mat[25]; _mat[25] *= _r;
-            _w[5] = _mat[31]; _mat[31] *= _r;
+            _w[2] = _mat[13]; _mat[13] = _w[2] * _r;
+            _w[3] = _mat[19]; _mat[19] = _w[3] * _r;
+            _w[4] = _mat[25]; _mat[25] = _w[4] * _r;
+            _w[5] = _mat[31]; _mat[31] = _w[5] * _r;
             _d[2] -= _mat[13] * _w[2];
             _mat[20] -= _mat[19] * _w[2];
             _d[3] -= _mat[19] * _w[3];
@@ -1159,9 +1157,9 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_solve(double t, const double *x, const d
             _d[5] -= _mat[31] * _w[5];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[3] = _mat[20]; _mat[20] *= _r;
-            _w[4] = _mat[26]; _mat[26] *= _r;
-            _w[5] = _mat[32]; _mat[32] *= _r;
+            _w[3] = _mat[20]; _mat[20] = _w[3] * _r;
+            _w[4] = _mat[26]; _mat[26] = _w[4] * _r;
+            _w[5] = _mat[32]; _mat[32] = _w[5] * _r;
             _d[3] -= _mat[20] * _w[3];
             _mat[27] -= _mat[26] * _w[3];
             _d[4] -= _mat[26] * _w[4];
@@ -1170,14 +1168,14 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_solve(double t, const double *x, const d
             _d[5] -= _mat[32] * _w[5];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[27]; _mat[27] *= _r;
-            _w[5] = _mat[33]; _mat[33] *= _r;
+            _w[4] = _mat[27]; _mat[27] = _w[4] * _r;
+            _w[5] = _mat[33]; _mat[33] = _w[5] * _r;
             _d[4] -= _mat[27] * _w[4];
             _mat[34] -= _mat[33] * _w[4];
             _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[34]; _mat[34] *= _r;
+            _w[5] = _mat[34]; _mat[34] = _w[5] * _r;
             _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[6] * z[0];
@@ -1744,8 +1742,6 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_jacobian_factor(double t, const double *
     rz[3] = 1;
     rz[4] = 1;
     rz[5] = 1;
-    for (i = 0; i < SERIAL_ARM_6DOF_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * SERIAL_ARM_6DOF_NZ + j] = _mat[j * SERIAL_ARM_6DOF_NZ + i];
     *ldl = 0;
     {
         double _w[SERIAL_ARM_6DOF_NZ], _r = 0.0;
@@ -1759,32 +1755,32 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_jacobian_factor(double t, const double *
             _d[5] = _mat[35];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[6]; _mat[6] *= _r;
-            _w[2] = _mat[12]; _mat[12] *= _r;
-            _w[3] = _mat[18]; _mat[18] *= _r;
-            _w[4] = _mat[24]; _mat[24] *= _r;
-            _w[5] = _mat[30]; _mat[30] *= _r;
+            _w[1] = _mat[1]; _mat[6] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[12] = _w[2] * _r;
+            _w[3] = _mat[3]; _mat[18] = _w[3] * _r;
+            _w[4] = _mat[4]; _mat[24] = _w[4] * _r;
+            _w[5] = _mat[5]; _mat[30] = _w[5] * _r;
             _d[1] -= _mat[6] * _w[1];
-            _mat[13] -= _mat[12] * _w[1];
+            _mat[13] = _mat[8] - _mat[12] * _w[1];
             _d[2] -= _mat[12] * _w[2];
-            _mat[19] -= _mat[18] * _w[1];
-            _mat[20] -= _mat[18] * _w[2];
+            _mat[19] = _mat[9] - _mat[18] * _w[1];
+            _mat[20] = _mat[15] - _mat[18] * _w[2];
             _d[3] -= _mat[18] * _w[3];
-            _mat[25] -= _mat[24] * _w[1];
-            _mat[26] -= _mat[24] * _w[2];
-            _mat[27] -= _mat[24] * _w[3];
+            _mat[25] = _mat[10] - _mat[24] * _w[1];
+            _mat[26] = _mat[16] - _mat[24] * _w[2];
+            _mat[27] = _mat[22] - _mat[24] * _w[3];
             _d[4] -= _mat[24] * _w[4];
-            _mat[31] -= _mat[30] * _w[1];
-            _mat[32] -= _mat[30] * _w[2];
-            _mat[33] -= _mat[30] * _w[3];
+            _mat[31] = _mat[11] - _mat[30] * _w[1];
+            _mat[32] = _mat[17] - _mat[30] * _w[2];
+            _mat[33] = _mat[23] - _mat[30] * _w[3];
             _mat[34] -= _mat[30] * _w[4];
             _d[5] -= _mat[30] * _w[5];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[13]; _mat[13] *= _r;
-            _w[3] = _mat[19]; _mat[19] *= _r;
-            _w[4] = _mat[25]; _mat[25] *= _r;
-            _w[5] = _mat[31]; _mat[31] *= _r;
+            _w[2] = _mat[13]; _mat[13] = _w[2] * _r;
+            _w[3] = _mat[19]; _mat[19] = _w[3] * _r;
+            _w[4] = _mat[25]; _mat[25] = _w[4] * _r;
+            _w[5] = _mat[31]; _mat[31] = _w[5] * _r;
             _d[2] -= _mat[13] * _w[2];
             _mat[20] -= _mat[19] * _w[2];
             _d[3] -= _mat[19] * _w[3];
@@ -1797,9 +1793,9 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_jacobian_factor(double t, const double *
             _d[5] -= _mat[31] * _w[5];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[3] = _mat[20]; _mat[20] *= _r;
-            _w[4] = _mat[26]; _mat[26] *= _r;
-            _w[5] = _mat[32]; _mat[32] *= _r;
+            _w[3] = _mat[20]; _mat[20] = _w[3] * _r;
+            _w[4] = _mat[26]; _mat[26] = _w[4] * _r;
+            _w[5] = _mat[32]; _mat[32] = _w[5] * _r;
             _d[3] -= _mat[20] * _w[3];
             _mat[27] -= _mat[26] * _w[3];
             _d[4] -= _mat[26] * _w[4];
@@ -1808,14 +1804,14 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_jacobian_factor(double t, const double *
             _d[5] -= _mat[32] * _w[5];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[27]; _mat[27] *= _r;
-            _w[5] = _mat[33]; _mat[33] *= _r;
+            _w[4] = _mat[27]; _mat[27] = _w[4] * _r;
+            _w[5] = _mat[33]; _mat[33] = _w[5] * _r;
             _d[4] -= _mat[27] * _w[4];
             _mat[34] -= _mat[33] * _w[4];
             _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[34]; _mat[34] *= _r;
+            _w[5] = _mat[34]; _mat[34] = _w[5] * _r;
             _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
         } while (0);

@@ -646,8 +646,6 @@ SERIAL_ARM_6DOF_HAMILTON_API int serial_arm_6dof_hamilton_solve(double t, const 
     z[3] = x[9];
     z[4] = x[10];
     z[5] = x[11];
-    for (i = 0; i < SERIAL_ARM_6DOF_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * SERIAL_ARM_6DOF_HAMILTON_NZ + j] = _mat[j * SERIAL_ARM_6DOF_HAMILTON_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds. */
@@ -662,32 +660,32 @@ SERIAL_ARM_6DOF_HAMILTON_API int serial_arm_6dof_hamilton_solve(double t, const 
             _d[5] = _mat[35];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[6]; _mat[6] *= _r;
-            _w[2] = _mat[12]; _mat[12] *= _r;
-            _w[3] = _mat[18]; _mat[18] *= _r;
-            _w[4] = _mat[24]; _mat[24] *= _r;
-            _w[5] = _mat[30]; _mat[30] *= _r;
+            _w[1] = _mat[1]; _mat[6] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[12] = _w[2] * _r;
+            _w[3] = _mat[3]; _mat[18] = _w[3] * _r;
+            _w[4] = _mat[4]; _mat[24] = _w[4] * _r;
+            _w[5] = _mat[5]; _mat[30] = _w[5] * _r;
             _d[1] -= _mat[6] * _w[1];
-            _mat[13] -= _mat[12] * _w[1];
+            _mat[13] = _mat[8] - _mat[12] * _w[1];
             _d[2] -= _mat[12] * _w[2];
-            _mat[19] -= _mat[18] * _w[1];
-            _mat[20] -= _mat[18] * _w[2];
+            _mat[19] = _mat[9] - _mat[18] * _w[1];
+            _mat[20] = _mat[15] - _mat[18] * _w[2];
             _d[3] -= _mat[18] * _w[3];
-            _mat[25] -= _mat[24] * _w[1];
-            _mat[26] -= _mat[24] * _w[2];
-            _mat[27] -= _mat[24] * _w[3];
+            _mat[25] = _mat[10] - _mat[24] * _w[1];
+            _mat[26] = _mat[16] - _mat[24] * _w[2];
+            _mat[27] = _mat[22] - _mat[24] * _w[3];
             _d[4] -= _mat[24] * _w[4];
-            _mat[31] -= _mat[30] * _w[1];
-            _mat[32] -= _mat[30] * _w[2];
-            _mat[33] -= _mat[30] * _w[3];
+            _mat[31] = _mat[11] - _mat[30] * _w[1];
+            _mat[32] = _mat[17] - _mat[30] * _w[2];
+            _mat[33] = _mat[23] - _mat[30] * _w[3];
             _mat[34] -= _mat[30] * _w[4];
             _d[5] -= _mat[30] * _w[5];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[13]; _mat[13] *= _r;
-            _w[3] = _mat[19]; _mat[19] *= _r;
-            _w[4] = _mat[25]; _mat[25] *= _r;
-            _w[5] = _mat[31]; _mat[31] *= _r;
+            _w[2] = _mat[13]; _mat[13] = _w[2] * _r;
+            _w[3] = _mat[19]; _mat[19] = _w[3] * _r;
+            _w[4] = _mat[25]; _mat[25] = _w[4] * _r;
+            _w[5] = _mat[31]; _mat[31] = _w[5] * _r;
             _d[2] -= _mat[13] * _w[2];
             _mat[20] -= _mat[19] * _w[2];
             _d[3] -= _mat[19] * _w[3];
@@ -700,9 +698,9 @@ SERIAL_ARM_6DOF_HAMILTON_API int serial_arm_6dof_hamilton_solve(double t, const 
             _d[5] -= _mat[31] * _w[5];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[3] = _mat[20]; _mat[20] *= _r;
-            _w[4] = _mat[26]; _mat[26] *= _r;
-            _w[5] = _mat[32]; _mat[32] *= _r;
+            _w[3] = _mat[20]; _mat[20] = _w[3] * _r;
+            _w[4] = _mat[26]; _mat[26] = _w[4] * _r;
+            _w[5] = _mat[32]; _mat[32] = _w[5] * _r;
             _d[3] -= _mat[20] * _w[3];
             _mat[27] -= _mat[26] * _w[3];
             _d[4] -= _mat[26] * _w[4];
@@ -711,14 +709,14 @@ SERIAL_ARM_6DOF_HAMILTON_API int serial_arm_6dof_hamilton_solve(double t, const 
             _d[5] -= _mat[32] * _w[5];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[27]; _mat[27] *= _r;
-            _w[5] = _mat[33]; _mat[33] *= _r;
+            _w[4] = _mat[27]; _mat[27] = _w[4] * _r;
+            _w[5] = _mat[33]; _mat[33] = _w[5] * _r;
             _d[4] -= _mat[27] * _w[4];
             _mat[34] -= _mat[33] * _w[4];
             _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[34]; _mat[34] *= _r;
+            _w[5] = _mat[34]; _mat[34] = _w[5] * _r;
             _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             z[1] -= _mat[6] * z[0];
@@ -2781,8 +2779,6 @@ SERIAL_ARM_6DOF_HAMILTON_API int serial_arm_6dof_hamilton_jacobian_factor(double
     rz[32] = _w870 + _w867*z[1] + _w716*_w866;
     rz[33] = _w861*z[0] + _w869*z[1] + _w869*z[2] + 2*(_w834 - _w824)*z[3] + _w871*z[4];
     rz[34] = _w868*z[1] + 2*(_w275 - _w277)*z[4] + _w863*z[0] + _w868*z[2] + _w871*z[3];
-    for (i = 0; i < SERIAL_ARM_6DOF_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * SERIAL_ARM_6DOF_HAMILTON_NZ + j] = _mat[j * SERIAL_ARM_6DOF_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[SERIAL_ARM_6DOF_HAMILTON_NZ], _r = 0.0;
@@ -2796,32 +2792,32 @@ SERIAL_ARM_6DOF_HAMILTON_API int serial_arm_6dof_hamilton_jacobian_factor(double
             _d[5] = _mat[35];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[1] = _mat[6]; _mat[6] *= _r;
-            _w[2] = _mat[12]; _mat[12] *= _r;
-            _w[3] = _mat[18]; _mat[18] *= _r;
-            _w[4] = _mat[24]; _mat[24] *= _r;
-            _w[5] = _mat[30]; _mat[30] *= _r;
+            _w[1] = _mat[1]; _mat[6] = _w[1] * _r;
+            _w[2] = _mat[2]; _mat[12] = _w[2] * _r;
+            _w[3] = _mat[3]; _mat[18] = _w[3] * _r;
+            _w[4] = _mat[4]; _mat[24] = _w[4] * _r;
+            _w[5] = _mat[5]; _mat[30] = _w[5] * _r;
             _d[1] -= _mat[6] * _w[1];
-            _mat[13] -= _mat[12] * _w[1];
+            _mat[13] = _mat[8] - _mat[12] * _w[1];
             _d[2] -= _mat[12] * _w[2];
-            _mat[19] -= _mat[18] * _w[1];
-            _mat[20] -= _mat[18] * _w[2];
+            _mat[19] = _mat[9] - _mat[18] * _w[1];
+            _mat[20] = _mat[15] - _mat[18] * _w[2];
             _d[3] -= _mat[18] * _w[3];
-            _mat[25] -= _mat[24] * _w[1];
-            _mat[26] -= _mat[24] * _w[2];
-            _mat[27] -= _mat[24] * _w[3];
+            _mat[25] = _mat[10] - _mat[24] * _w[1];
+            _mat[26] = _mat[16] - _mat[24] * _w[2];
+            _mat[27] = _mat[22] - _mat[24] * _w[3];
             _d[4] -= _mat[24] * _w[4];
-            _mat[31] -= _mat[30] * _w[1];
-            _mat[32] -= _mat[30] * _w[2];
-            _mat[33] -= _mat[30] * _w[3];
+            _mat[31] = _mat[11] - _mat[30] * _w[1];
+            _mat[32] = _mat[17] - _mat[30] * _w[2];
+            _mat[33] = _mat[23] - _mat[30] * _w[3];
             _mat[34] -= _mat[30] * _w[4];
             _d[5] -= _mat[30] * _w[5];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[2] = _mat[13]; _mat[13] *= _r;
-            _w[3] = _mat[19]; _mat[19] *= _r;
-            _w[4] = _mat[25]; _mat[25] *= _r;
-            _w[5] = _mat[31]; _mat[31] *= _r;
+            _w[2] = _mat[13]; _mat[13] = _w[2] * _r;
+            _w[3] = _mat[19]; _mat[19] = _w[3] * _r;
+            _w[4] = _mat[25]; _mat[25] = _w[4] * _r;
+            _w[5] = _mat[31]; _mat[31] = _w[5] * _r;
             _d[2] -= _mat[13] * _w[2];
             _mat[20] -= _mat[19] * _w[2];
             _d[3] -= _mat[19] * _w[3];
@@ -2834,9 +2830,9 @@ SERIAL_ARM_6DOF_HAMILTON_API int serial_arm_6dof_hamilton_jacobian_factor(double
             _d[5] -= _mat[31] * _w[5];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[3] = _mat[20]; _mat[20] *= _r;
-            _w[4] = _mat[26]; _mat[26] *= _r;
-            _w[5] = _mat[32]; _mat[32] *= _r;
+            _w[3] = _mat[20]; _mat[20] = _w[3] * _r;
+            _w[4] = _mat[26]; _mat[26] = _w[4] * _r;
+            _w[5] = _mat[32]; _mat[32] = _w[5] * _r;
             _d[3] -= _mat[20] * _w[3];
             _mat[27] -= _mat[26] * _w[3];
             _d[4] -= _mat[26] * _w[4];
@@ -2845,14 +2841,14 @@ SERIAL_ARM_6DOF_HAMILTON_API int serial_arm_6dof_hamilton_jacobian_factor(double
             _d[5] -= _mat[32] * _w[5];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[4] = _mat[27]; _mat[27] *= _r;
-            _w[5] = _mat[33]; _mat[33] *= _r;
+            _w[4] = _mat[27]; _mat[27] = _w[4] * _r;
+            _w[5] = _mat[33]; _mat[33] = _w[5] * _r;
             _d[4] -= _mat[27] * _w[4];
             _mat[34] -= _mat[33] * _w[4];
             _d[5] -= _mat[33] * _w[5];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[5] = _mat[34]; _mat[34] *= _r;
+            _w[5] = _mat[34]; _mat[34] = _w[5] * _r;
             _d[5] -= _mat[34] * _w[5];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
         } while (0);

@@ -197,8 +197,6 @@ SLEIGH_API int sleigh_solve(double t, const double *x, const double *p, const do
     z[1] = 0;
     z[2] = 0;
     z[3] = _w1*x[3]*x[5] + _w0*x[4]*x[5];
-    for (i = 0; i < SLEIGH_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * SLEIGH_NZ + j] = _mat[j * SLEIGH_NZ + i];
     {
         /* Sparse LDL' with the pivots in order, written out for the non-zeros of M:
          * d_k > 0 for the speeds, d_k < 0 for the multipliers (range-space method). */
@@ -211,15 +209,15 @@ SLEIGH_API int sleigh_solve(double t, const double *x, const double *p, const do
             _d[3] = _mat[15];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[3] = _mat[12]; _mat[12] *= _r;
+            _w[3] = _mat[3]; _mat[12] = _w[3] * _r;
             _d[3] -= _mat[12] * _w[3];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[3] = _mat[13]; _mat[13] *= _r;
+            _w[3] = _mat[7]; _mat[13] = _w[3] * _r;
             _d[3] -= _mat[13] * _w[3];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[3] = _mat[14]; _mat[14] *= _r;
+            _w[3] = _mat[11]; _mat[14] = _w[3] * _r;
             _d[3] -= _mat[14] * _w[3];
             if (!(_d[3] < 0.0 && _d[3] > -1.0e308)) { _ok = 0; break; }
             z[3] -= _mat[12] * z[0];
@@ -345,8 +343,6 @@ SLEIGH_API int sleigh_jacobian_factor(double t, const double *x, const double *p
     rz[0] = 1;
     rz[1] = 1;
     rz[2] = 1;
-    for (i = 0; i < SLEIGH_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * SLEIGH_NZ + j] = _mat[j * SLEIGH_NZ + i];
     *ldl = 0;
     {
         double _w[SLEIGH_NZ], _r = 0.0;
@@ -358,15 +354,15 @@ SLEIGH_API int sleigh_jacobian_factor(double t, const double *x, const double *p
             _d[3] = _mat[15];
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
-            _w[3] = _mat[12]; _mat[12] *= _r;
+            _w[3] = _mat[3]; _mat[12] = _w[3] * _r;
             _d[3] -= _mat[12] * _w[3];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
-            _w[3] = _mat[13]; _mat[13] *= _r;
+            _w[3] = _mat[7]; _mat[13] = _w[3] * _r;
             _d[3] -= _mat[13] * _w[3];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
-            _w[3] = _mat[14]; _mat[14] *= _r;
+            _w[3] = _mat[11]; _mat[14] = _w[3] * _r;
             _d[3] -= _mat[14] * _w[3];
             if (!(_d[3] < 0.0 && _d[3] > -1.0e308)) { _ok = 0; break; }
         } while (0);

@@ -209,8 +209,6 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_solve(double t, const double *x, const d
     z[0] = x[3];
     z[1] = x[4];
     z[2] = x[5];
-    for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * SLEIGH_HAMILTON_NZ + j] = _mat[j * SLEIGH_HAMILTON_NZ + i];
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
          * two copies of the mass matrix, < 0 for the multipliers), then z[0..2]
@@ -230,15 +228,15 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_solve(double t, const double *x, const d
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[6] = _mat[45]; _mat[45] *= _r;
+            _w[6] = _mat[27]; _mat[45] = _w[6] * _r;
             _d[6] -= _mat[45] * _w[6];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[6] = _mat[46]; _mat[46] *= _r;
+            _w[6] = _mat[34]; _mat[46] = _w[6] * _r;
             _d[6] -= _mat[46] * _w[6];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[6] = _mat[47]; _mat[47] *= _r;
+            _w[6] = _mat[41]; _mat[47] = _w[6] * _r;
             _d[6] -= _mat[47] * _w[6];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
         } while (0);
@@ -399,8 +397,6 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_jacobian_factor(double t, const double *
     fz[0] = _w1*z[2];
     fz[1] = _w0*z[2];
     fz[2] = _w1*z[0] + _w0*z[1];
-    for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * SLEIGH_HAMILTON_NZ + j] = _mat[j * SLEIGH_HAMILTON_NZ + i];
     *ldl = 0;
     {
         double _w[SLEIGH_HAMILTON_NZ], _r = 0.0;
@@ -418,15 +414,15 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_jacobian_factor(double t, const double *
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
-            _w[6] = _mat[45]; _mat[45] *= _r;
+            _w[6] = _mat[27]; _mat[45] = _w[6] * _r;
             _d[6] -= _mat[45] * _w[6];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
-            _w[6] = _mat[46]; _mat[46] *= _r;
+            _w[6] = _mat[34]; _mat[46] = _w[6] * _r;
             _d[6] -= _mat[46] * _w[6];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[5];
-            _w[6] = _mat[47]; _mat[47] *= _r;
+            _w[6] = _mat[41]; _mat[47] = _w[6] * _r;
             _d[6] -= _mat[47] * _w[6];
             if (!(_d[6] < 0.0 && _d[6] > -1.0e308)) { _ok = 0; break; }
         } while (0);

@@ -279,10 +279,10 @@ TWO_MASS_RELATIVE_HAMILTON_API int two_mass_relative_hamilton_jacobian_factor(do
     _mat[3] = p[1];
     rz[0] = 1;
     rz[1] = 1;
-    for (i = 0; i < TWO_MASS_RELATIVE_HAMILTON_NZ; ++i)
-        for (j = 0; j < i; ++j) _mat[i * TWO_MASS_RELATIVE_HAMILTON_NZ + j] = _mat[j * TWO_MASS_RELATIVE_HAMILTON_NZ + i];
     *ldl = 0;
     (void)_d;
+    for (i = 0; i < TWO_MASS_RELATIVE_HAMILTON_NZ; ++i)
+        for (j = 0; j < i; ++j) _mat[i * TWO_MASS_RELATIVE_HAMILTON_NZ + j] = _mat[j * TWO_MASS_RELATIVE_HAMILTON_NZ + i];
     return two_mass_relative_hamilton_lu_factor(_mat, piv);
 }
 
