@@ -28,13 +28,10 @@ def run_lines(lines: list[str], a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Interpret the emitted C statements on flat copies of a and b. They use five forms only:
     `X = E;`, `X -= P * Q;`, `X *= Y;`, `X /= Y;` with E a sum `Y - P * Q - ...` (whose first
     term may be a product too) or `1.0 / Y`, and the pivot guard
-    `if (!(...)) { _ok = 0; break; }`. As in the emitted functions, only the diagonal and upper
-    triangle of a are filled in: the strict lower triangle holds NaN where a has a value (the
-    factorisation must not read it) and 0 where it has none."""
-    lower = np.tril(np.ones_like(a, dtype=bool), -1)
-    given = a.copy()
-    given[lower & (a != 0)] = np.nan
-    given[lower & (a == 0)] = 0.0
+    `if (!(...)) { _ok = 0; break; }`. As in the emitted functions, only a's structural
+    non-zeros on and above the diagonal are filled in: every other cell holds NaN, which
+    reading it before writing it would spread to z."""
+    given = np.where(np.triu(np.ones_like(a, dtype=bool)) & (a != 0), a, np.nan)
     arrays = {
         "_mat": given.ravel(),
         "z": b.copy(),

@@ -8,10 +8,10 @@ the first ns pivots are those of M (positive) and the last m those of the Schur 
 M and A is known when the code is emitted, so the elimination (with its fill-in) is written
 out for the structural non-zeros only.
 
-The factorisation reads M's diagonal and upper triangle, and writes its factors below the
-diagonal and into _d. A pivot of the wrong sign (an indefinite T, or dependent constraints at
-that state) makes the emitted code fall back to LU with partial pivoting on the untouched
-matrix, whose lower triangle it first mirrors from the upper one.
+The factorisation reads M's structural non-zeros on and above the diagonal only, and writes
+its factors below the diagonal and into _d. A pivot of the wrong sign (an indefinite T, or
+dependent constraints at that state) makes the emitted code fall back to LU with partial
+pivoting on the whole M, evaluated again by the header's mass-matrix function.
 """
 
 from __future__ import annotations
@@ -49,9 +49,9 @@ def ldl_factor_lines(
     scalar: Scalar = DOUBLE,
 ) -> list[str] | None:
     """The factorisation half of ldl_solve_lines: L overwrites the strict lower triangle of
-    `a` and D goes into _d. M is read from its diagonal and upper triangle (the lower one need
-    not be filled: mirroring it cost as much as a tenth of a bicycle's rhs), and the strict
-    lower triangle must hold zeros where M has none (the fill-in starts from them). None above
+    `a` and D goes into _d. Only M's structural non-zeros on and above the diagonal are read
+    (mirroring M into the lower triangle and zeroing the rest cost as much as a tenth of a
+    bicycle's rhs): a cell of L is written before it is read, a fill-in from 0. None above
     LDL_LIMIT updates."""
     cells = list(cells)
     below = elimination(n, cells)
@@ -61,24 +61,28 @@ def ldl_factor_lines(
     def cell(i: int, j: int) -> str:
         return f"{a}[{i * n + j}]"
 
+    zero, one, huge = scalar.number("0.0"), scalar.number("1.0"), scalar.huge
     given = {(max(c), min(c)) for c in cells if c[0] != c[1]}  # lower cells M has a value in
     written: set[tuple[int, int]] = set()
 
     def value(i: int, j: int) -> str:
         """The current value of lower cell (i, j): M's, from the upper triangle, until it is
-        written."""
-        return cell(j, i) if (i, j) in given and (i, j) not in written else cell(i, j)
+        written (a fill-in is written before it is read)."""
+        if (i, j) in written:
+            return cell(i, j)
+        assert (i, j) in given, f"L[{i}][{j}] read before it is written"
+        return cell(j, i)
 
     def minus(i: int, j: int, operand: str) -> str:
-        """cell(i, j) -= operand, from M's value at its first update."""
-        old = value(i, j)
-        written.add((i, j))
-        if old == cell(i, j):
+        """cell(i, j) -= operand, from M's value (or 0, a fill-in) at its first update."""
+        if (i, j) in written:
             return f"{cell(i, j)} -= {operand};"
+        old = value(i, j) if (i, j) in given else zero
+        written.add((i, j))
         return f"{cell(i, j)} = {old} - {operand};"
 
-    zero, one, huge = scalar.number("0.0"), scalar.number("1.0"), scalar.huge
-    lines = [f"_d[{k}] = {cell(k, k)};" for k in range(n)]
+    diagonal = {c[0] for c in cells if c[0] == c[1]}  # a multiplier's pivot starts from 0
+    lines = [f"_d[{k}] = {cell(k, k) if k in diagonal else zero};" for k in range(n)]
     for k in range(n):
         d = f"_d[{k}]"
         bounds = f"> {zero} && {d} < {huge}" if k < positive else f"< {zero} && {d} > -{huge}"

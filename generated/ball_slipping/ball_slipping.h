@@ -193,8 +193,8 @@ BALL_SLIPPING_API int ball_slipping_solve(double t, const double *x, const doubl
     double _mat[BALL_SLIPPING_NZ * BALL_SLIPPING_NZ];
     int piv[BALL_SLIPPING_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < BALL_SLIPPING_NZ * BALL_SLIPPING_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0]*p[2];
     const double _w1 = cos(x[2]);
     const double _w2 = sin(x[3]);
@@ -249,9 +249,8 @@ BALL_SLIPPING_API int ball_slipping_solve(double t, const double *x, const doubl
             z[2] = z[2] - _mat[22] * z[4];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < BALL_SLIPPING_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_NZ + j] = _mat[j * BALL_SLIPPING_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            ball_slipping_mass_matrix(t, x, p, u, _mat);
             if (ball_slipping_lu_factor(_mat, piv) != 0) return 1;
             ball_slipping_lu_solve(_mat, piv, z);
         }
@@ -355,9 +354,7 @@ BALL_SLIPPING_API int ball_slipping_jacobian_factor(double t, const double *x, c
                                                     double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[BALL_SLIPPING_NX];
-    int i, j;
     if (ball_slipping_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < BALL_SLIPPING_NZ * BALL_SLIPPING_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0]*p[2];
     _mat[0] = p[0];
     _mat[6] = p[0];
@@ -391,8 +388,7 @@ BALL_SLIPPING_API int ball_slipping_jacobian_factor(double t, const double *x, c
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < BALL_SLIPPING_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * BALL_SLIPPING_NZ + j] = _mat[j * BALL_SLIPPING_NZ + i];
+        ball_slipping_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return ball_slipping_lu_factor(_mat, piv);
 }

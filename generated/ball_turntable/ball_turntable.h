@@ -212,8 +212,8 @@ BALL_TURNTABLE_API int ball_turntable_solve(double t, const double *x, const dou
     double _mat[BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ];
     int piv[BALL_TURNTABLE_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0]*p[2];
     const double _w1 = cos(x[3]);
     const double _w2 = p[1]*sin(x[2]);
@@ -261,8 +261,8 @@ BALL_TURNTABLE_API int ball_turntable_solve(double t, const double *x, const dou
             _d[2] = _mat[16];
             _d[3] = _mat[24];
             _d[4] = _mat[32];
-            _d[5] = _mat[40];
-            _d[6] = _mat[48];
+            _d[5] = 0.0;
+            _d[6] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[5] = _mat[5]; _mat[35] = _w[5] * _r;
@@ -280,7 +280,7 @@ BALL_TURNTABLE_API int ball_turntable_solve(double t, const double *x, const dou
             _w[5] = _mat[26]; _mat[38] = _w[5] * _r;
             _w[6] = _mat[27]; _mat[45] = _w[6] * _r;
             _d[5] -= _mat[38] * _w[5];
-            _mat[47] -= _mat[45] * _w[5];
+            _mat[47] = 0.0 - _mat[45] * _w[5];
             _d[6] -= _mat[45] * _w[6];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
@@ -317,9 +317,8 @@ BALL_TURNTABLE_API int ball_turntable_solve(double t, const double *x, const dou
             z[0] = z[0] - _mat[35] * z[5];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < BALL_TURNTABLE_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_NZ + j] = _mat[j * BALL_TURNTABLE_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            ball_turntable_mass_matrix(t, x, p, u, _mat);
             if (ball_turntable_lu_factor(_mat, piv) != 0) return 1;
             ball_turntable_lu_solve(_mat, piv, z);
         }
@@ -437,9 +436,7 @@ BALL_TURNTABLE_API int ball_turntable_jacobian_factor(double t, const double *x,
                                                       double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[BALL_TURNTABLE_NX];
-    int i, j;
     if (ball_turntable_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < BALL_TURNTABLE_NZ * BALL_TURNTABLE_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0]*p[2];
     const double _w1 = p[1]*sin(x[2]);
     const double _w2 = p[1]*cos(x[2]);
@@ -471,8 +468,8 @@ BALL_TURNTABLE_API int ball_turntable_jacobian_factor(double t, const double *x,
             _d[2] = _mat[16];
             _d[3] = _mat[24];
             _d[4] = _mat[32];
-            _d[5] = _mat[40];
-            _d[6] = _mat[48];
+            _d[5] = 0.0;
+            _d[6] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[5] = _mat[5]; _mat[35] = _w[5] * _r;
@@ -490,7 +487,7 @@ BALL_TURNTABLE_API int ball_turntable_jacobian_factor(double t, const double *x,
             _w[5] = _mat[26]; _mat[38] = _w[5] * _r;
             _w[6] = _mat[27]; _mat[45] = _w[6] * _r;
             _d[5] -= _mat[38] * _w[5];
-            _mat[47] -= _mat[45] * _w[5];
+            _mat[47] = 0.0 - _mat[45] * _w[5];
             _d[6] -= _mat[45] * _w[6];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
@@ -507,8 +504,7 @@ BALL_TURNTABLE_API int ball_turntable_jacobian_factor(double t, const double *x,
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < BALL_TURNTABLE_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_NZ + j] = _mat[j * BALL_TURNTABLE_NZ + i];
+        ball_turntable_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return ball_turntable_lu_factor(_mat, piv);
 }

@@ -231,8 +231,8 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_solve(double t, const do
     double _mat[BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ];
     int piv[BALL_TURNTABLE_HAMILTON_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0]*p[2];
     const double _w1 = cos(x[3]);
     const double _w2 = _w0*_w1;
@@ -281,8 +281,8 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_solve(double t, const do
             _d[7] = _mat[91];
             _d[8] = _mat[104];
             _d[9] = _mat[117];
-            _d[10] = _mat[130];
-            _d[11] = _mat[143];
+            _d[10] = 0.0;
+            _d[11] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
@@ -308,7 +308,7 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_solve(double t, const do
             _w[10] = _mat[106]; _mat[128] = _w[10] * _r;
             _w[11] = _mat[107]; _mat[140] = _w[11] * _r;
             _d[10] -= _mat[128] * _w[10];
-            _mat[142] -= _mat[140] * _w[10];
+            _mat[142] = 0.0 - _mat[140] * _w[10];
             _d[11] -= _mat[140] * _w[11];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
@@ -333,8 +333,7 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_solve(double t, const do
             z[4] /= _d[4];
             z[2] = z[2] - _mat[50] * z[4];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
-            for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _mat[j * BALL_TURNTABLE_HAMILTON_NZ + i];
+            ball_turntable_hamilton_mass_matrix(t, x, p, u, _mat); /* whole: the LDL' read its upper triangle */
             if (ball_turntable_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 5; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) z[i] = 0.0;
             ball_turntable_hamilton_lu_solve(_mat, piv, z);
@@ -509,9 +508,7 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_factor(double t
                                                                         double *_mat, int *piv, int *ldl, double *_d, double *rz, double *fz)
 {
     double _dx[BALL_TURNTABLE_HAMILTON_NX];
-    int i, j;
     if (ball_turntable_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ * BALL_TURNTABLE_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0]*p[2];
     const double _w1 = cos(x[3]);
     const double _w2 = _w0*_w1;
@@ -589,8 +586,8 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_factor(double t
             _d[7] = _mat[91];
             _d[8] = _mat[104];
             _d[9] = _mat[117];
-            _d[10] = _mat[130];
-            _d[11] = _mat[143];
+            _d[10] = 0.0;
+            _d[11] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
@@ -616,7 +613,7 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_factor(double t
             _w[10] = _mat[106]; _mat[128] = _w[10] * _r;
             _w[11] = _mat[107]; _mat[140] = _w[11] * _r;
             _d[10] -= _mat[128] * _w[10];
-            _mat[142] -= _mat[140] * _w[10];
+            _mat[142] = 0.0 - _mat[140] * _w[10];
             _d[11] -= _mat[140] * _w[11];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
@@ -633,8 +630,7 @@ BALL_TURNTABLE_HAMILTON_API int ball_turntable_hamilton_jacobian_factor(double t
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < BALL_TURNTABLE_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_HAMILTON_NZ + j] = _mat[j * BALL_TURNTABLE_HAMILTON_NZ + i];
+        ball_turntable_hamilton_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return ball_turntable_hamilton_lu_factor(_mat, piv);
 }

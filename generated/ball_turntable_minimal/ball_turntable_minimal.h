@@ -190,8 +190,8 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_solve(double t, const doub
     double _mat[BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ];
     int piv[BALL_TURNTABLE_MINIMAL_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = cos(x[2]);
     const double _w1 = p[1]*_w0;
     const double _w2 = sin(x[3]);
@@ -246,9 +246,8 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_solve(double t, const doub
             z[0] = z[0] - _mat[6] * z[2];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _mat[j * BALL_TURNTABLE_MINIMAL_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            ball_turntable_minimal_mass_matrix(t, x, p, u, _mat);
             if (ball_turntable_minimal_lu_factor(_mat, piv) != 0) return 1;
             ball_turntable_minimal_lu_solve(_mat, piv, z);
         }
@@ -366,9 +365,7 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_jacobian_factor(double t, 
                                                                       double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[BALL_TURNTABLE_MINIMAL_NX];
-    int i, j;
     if (ball_turntable_minimal_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = p[2]*_w0;
     _mat[0] = _w1;
@@ -395,8 +392,7 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_jacobian_factor(double t, 
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * BALL_TURNTABLE_MINIMAL_NZ + j] = _mat[j * BALL_TURNTABLE_MINIMAL_NZ + i];
+        ball_turntable_minimal_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return ball_turntable_minimal_lu_factor(_mat, piv);
 }

@@ -165,6 +165,7 @@ CART_POLE_API int cart_pole_solve(double t, const double *x, const double *p, co
     double _mat[CART_POLE_NZ * CART_POLE_NZ];
     int piv[CART_POLE_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[2]*p[1];
     const double _w1 = _w0*sin(x[1]);
@@ -194,9 +195,8 @@ CART_POLE_API int cart_pole_solve(double t, const double *x, const double *p, co
             z[0] = z[0] - _mat[2] * z[1];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < CART_POLE_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * CART_POLE_NZ + j] = _mat[j * CART_POLE_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            cart_pole_mass_matrix(t, x, p, u, _mat);
             if (cart_pole_lu_factor(_mat, piv) != 0) return 1;
             cart_pole_lu_solve(_mat, piv, z);
         }
@@ -282,7 +282,6 @@ CART_POLE_API int cart_pole_jacobian_factor(double t, const double *x, const dou
                                             double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[CART_POLE_NX];
-    int i, j;
     if (cart_pole_solve(t, x, p, u, _dx, z) != 0) return 1;
     _mat[0] = p[0] + p[1];
     _mat[1] = p[2]*p[1]*cos(x[1]);
@@ -304,8 +303,7 @@ CART_POLE_API int cart_pole_jacobian_factor(double t, const double *x, const dou
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < CART_POLE_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * CART_POLE_NZ + j] = _mat[j * CART_POLE_NZ + i];
+        cart_pole_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return cart_pole_lu_factor(_mat, piv);
 }

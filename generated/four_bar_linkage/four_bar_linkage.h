@@ -274,8 +274,8 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_solve(double t, const double *x, const
     double _mat[FOUR_BAR_LINKAGE_NZ * FOUR_BAR_LINKAGE_NZ];
     int piv[FOUR_BAR_LINKAGE_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < FOUR_BAR_LINKAGE_NZ * FOUR_BAR_LINKAGE_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = x[1] + x[0];
     const double _w1 = _w0 + x[2];
     const double _w2 = p[2]*cos(_w1);
@@ -371,8 +371,8 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_solve(double t, const double *x, const
             _d[0] = _mat[0];
             _d[1] = _mat[6];
             _d[2] = _mat[12];
-            _d[3] = _mat[18];
-            _d[4] = _mat[24];
+            _d[3] = 0.0;
+            _d[4] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[1] = _mat[1]; _mat[5] = _w[1] * _r;
@@ -387,7 +387,7 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_solve(double t, const double *x, const
             _d[3] -= _mat[15] * _w[3];
             _mat[21] = _mat[9] - _mat[20] * _w[1];
             _mat[22] = _mat[14] - _mat[20] * _w[2];
-            _mat[23] -= _mat[20] * _w[3];
+            _mat[23] = 0.0 - _mat[20] * _w[3];
             _d[4] -= _mat[20] * _w[4];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
@@ -433,9 +433,8 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_solve(double t, const double *x, const
             z[0] = z[0] - _mat[5] * z[1] - _mat[10] * z[2] - _mat[15] * z[3] - _mat[20] * z[4];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < FOUR_BAR_LINKAGE_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * FOUR_BAR_LINKAGE_NZ + j] = _mat[j * FOUR_BAR_LINKAGE_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            four_bar_linkage_mass_matrix(t, x, p, u, _mat);
             if (four_bar_linkage_lu_factor(_mat, piv) != 0) return 1;
             four_bar_linkage_lu_solve(_mat, piv, z);
         }
@@ -578,9 +577,7 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_jacobian_factor(double t, const double
                                                           double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[FOUR_BAR_LINKAGE_NX];
-    int i, j;
     if (four_bar_linkage_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < FOUR_BAR_LINKAGE_NZ * FOUR_BAR_LINKAGE_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = x[1] + x[0];
     const double _w1 = _w0 + x[2];
     const double _w2 = p[2]*cos(_w1);
@@ -632,8 +629,8 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_jacobian_factor(double t, const double
             _d[0] = _mat[0];
             _d[1] = _mat[6];
             _d[2] = _mat[12];
-            _d[3] = _mat[18];
-            _d[4] = _mat[24];
+            _d[3] = 0.0;
+            _d[4] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[1] = _mat[1]; _mat[5] = _w[1] * _r;
@@ -648,7 +645,7 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_jacobian_factor(double t, const double
             _d[3] -= _mat[15] * _w[3];
             _mat[21] = _mat[9] - _mat[20] * _w[1];
             _mat[22] = _mat[14] - _mat[20] * _w[2];
-            _mat[23] -= _mat[20] * _w[3];
+            _mat[23] = 0.0 - _mat[20] * _w[3];
             _d[4] -= _mat[20] * _w[4];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
@@ -676,8 +673,7 @@ FOUR_BAR_LINKAGE_API int four_bar_linkage_jacobian_factor(double t, const double
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < FOUR_BAR_LINKAGE_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * FOUR_BAR_LINKAGE_NZ + j] = _mat[j * FOUR_BAR_LINKAGE_NZ + i];
+        four_bar_linkage_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return four_bar_linkage_lu_factor(_mat, piv);
 }

@@ -293,8 +293,8 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_solve(double t, cons
     double _mat[FOUR_BAR_LINKAGE_HAMILTON_NZ * FOUR_BAR_LINKAGE_HAMILTON_NZ];
     int piv[FOUR_BAR_LINKAGE_HAMILTON_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < FOUR_BAR_LINKAGE_HAMILTON_NZ * FOUR_BAR_LINKAGE_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = x[1] + x[0];
     const double _w1 = _w0 + x[2];
     const double _w2 = p[2]*cos(_w1);
@@ -364,8 +364,8 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_solve(double t, cons
             _d[3] = _mat[27];
             _d[4] = _mat[36];
             _d[5] = _mat[45];
-            _d[6] = _mat[54];
-            _d[7] = _mat[63];
+            _d[6] = 0.0;
+            _d[7] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[1] = _mat[1]; _mat[8] = _w[1] * _r;
@@ -392,7 +392,7 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_solve(double t, cons
             _d[6] -= _mat[51] * _w[6];
             _mat[60] = _mat[39] - _mat[59] * _w[4];
             _mat[61] = _mat[47] - _mat[59] * _w[5];
-            _mat[62] -= _mat[59] * _w[6];
+            _mat[62] = 0.0 - _mat[59] * _w[6];
             _d[7] -= _mat[59] * _w[7];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
@@ -429,8 +429,7 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_solve(double t, cons
             z[1] = z[1] - _mat[17] * z[2];
             z[0] = z[0] - _mat[8] * z[1] - _mat[16] * z[2];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
-            for (i = 0; i < FOUR_BAR_LINKAGE_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * FOUR_BAR_LINKAGE_HAMILTON_NZ + j] = _mat[j * FOUR_BAR_LINKAGE_HAMILTON_NZ + i];
+            four_bar_linkage_hamilton_mass_matrix(t, x, p, u, _mat); /* whole: the LDL' read its upper triangle */
             if (four_bar_linkage_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 3; i < FOUR_BAR_LINKAGE_HAMILTON_NZ; ++i) z[i] = 0.0;
             four_bar_linkage_hamilton_lu_solve(_mat, piv, z);
@@ -678,9 +677,7 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_jacobian_factor(doub
                                                                             double *_mat, int *piv, int *ldl, double *_d, double *rz, double *fz)
 {
     double _dx[FOUR_BAR_LINKAGE_HAMILTON_NX];
-    int i, j;
     if (four_bar_linkage_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < FOUR_BAR_LINKAGE_HAMILTON_NZ * FOUR_BAR_LINKAGE_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = p[0]*cos(x[0]);
     const double _w1 = x[1] + x[0];
     const double _w2 = _w1 + x[2];
@@ -821,8 +818,8 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_jacobian_factor(doub
             _d[3] = _mat[27];
             _d[4] = _mat[36];
             _d[5] = _mat[45];
-            _d[6] = _mat[54];
-            _d[7] = _mat[63];
+            _d[6] = 0.0;
+            _d[7] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[1] = _mat[1]; _mat[8] = _w[1] * _r;
@@ -849,7 +846,7 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_jacobian_factor(doub
             _d[6] -= _mat[51] * _w[6];
             _mat[60] = _mat[39] - _mat[59] * _w[4];
             _mat[61] = _mat[47] - _mat[59] * _w[5];
-            _mat[62] -= _mat[59] * _w[6];
+            _mat[62] = 0.0 - _mat[59] * _w[6];
             _d[7] -= _mat[59] * _w[7];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
@@ -877,8 +874,7 @@ FOUR_BAR_LINKAGE_HAMILTON_API int four_bar_linkage_hamilton_jacobian_factor(doub
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < FOUR_BAR_LINKAGE_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * FOUR_BAR_LINKAGE_HAMILTON_NZ + j] = _mat[j * FOUR_BAR_LINKAGE_HAMILTON_NZ + i];
+        four_bar_linkage_hamilton_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return four_bar_linkage_hamilton_lu_factor(_mat, piv);
 }

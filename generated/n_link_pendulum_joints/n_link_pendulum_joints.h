@@ -186,6 +186,7 @@ N_LINK_PENDULUM_JOINTS_API int n_link_pendulum_joints_solve(double t, const doub
     double _mat[N_LINK_PENDULUM_JOINTS_NZ * N_LINK_PENDULUM_JOINTS_NZ];
     int piv[N_LINK_PENDULUM_JOINTS_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = _w0*cos(x[2]);
@@ -257,9 +258,8 @@ N_LINK_PENDULUM_JOINTS_API int n_link_pendulum_joints_solve(double t, const doub
             z[0] = z[0] - _mat[3] * z[1] - _mat[6] * z[2];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < N_LINK_PENDULUM_JOINTS_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_JOINTS_NZ + j] = _mat[j * N_LINK_PENDULUM_JOINTS_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            n_link_pendulum_joints_mass_matrix(t, x, p, u, _mat);
             if (n_link_pendulum_joints_lu_factor(_mat, piv) != 0) return 1;
             n_link_pendulum_joints_lu_solve(_mat, piv, z);
         }
@@ -355,7 +355,6 @@ N_LINK_PENDULUM_JOINTS_API int n_link_pendulum_joints_jacobian_factor(double t, 
                                                                       double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[N_LINK_PENDULUM_JOINTS_NX];
-    int i, j;
     if (n_link_pendulum_joints_solve(t, x, p, u, _dx, z) != 0) return 1;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = _w0*cos(x[2]);
@@ -396,8 +395,7 @@ N_LINK_PENDULUM_JOINTS_API int n_link_pendulum_joints_jacobian_factor(double t, 
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < N_LINK_PENDULUM_JOINTS_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_JOINTS_NZ + j] = _mat[j * N_LINK_PENDULUM_JOINTS_NZ + i];
+        n_link_pendulum_joints_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return n_link_pendulum_joints_lu_factor(_mat, piv);
 }

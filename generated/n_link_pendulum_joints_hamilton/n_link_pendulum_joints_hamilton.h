@@ -169,6 +169,7 @@ N_LINK_PENDULUM_JOINTS_HAMILTON_API int n_link_pendulum_joints_hamilton_solve(do
     double _mat[N_LINK_PENDULUM_JOINTS_HAMILTON_NZ * N_LINK_PENDULUM_JOINTS_HAMILTON_NZ];
     int piv[N_LINK_PENDULUM_JOINTS_HAMILTON_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = _w0*cos(x[2]);
@@ -217,9 +218,8 @@ N_LINK_PENDULUM_JOINTS_HAMILTON_API int n_link_pendulum_joints_hamilton_solve(do
             z[0] = z[0] - _mat[3] * z[1] - _mat[6] * z[2];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < N_LINK_PENDULUM_JOINTS_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_JOINTS_HAMILTON_NZ + j] = _mat[j * N_LINK_PENDULUM_JOINTS_HAMILTON_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            n_link_pendulum_joints_hamilton_mass_matrix(t, x, p, u, _mat);
             if (n_link_pendulum_joints_hamilton_lu_factor(_mat, piv) != 0) return 1;
             n_link_pendulum_joints_hamilton_lu_solve(_mat, piv, z);
         }
@@ -348,7 +348,6 @@ N_LINK_PENDULUM_JOINTS_HAMILTON_API int n_link_pendulum_joints_hamilton_jacobian
                                                                                         double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[N_LINK_PENDULUM_JOINTS_HAMILTON_NX];
-    int i, j;
     if (n_link_pendulum_joints_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = _w0*cos(x[2]);
@@ -405,8 +404,7 @@ N_LINK_PENDULUM_JOINTS_HAMILTON_API int n_link_pendulum_joints_hamilton_jacobian
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < N_LINK_PENDULUM_JOINTS_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * N_LINK_PENDULUM_JOINTS_HAMILTON_NZ + j] = _mat[j * N_LINK_PENDULUM_JOINTS_HAMILTON_NZ + i];
+        n_link_pendulum_joints_hamilton_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return n_link_pendulum_joints_hamilton_lu_factor(_mat, piv);
 }

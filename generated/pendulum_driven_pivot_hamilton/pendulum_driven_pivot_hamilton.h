@@ -162,8 +162,8 @@ PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_solve(doub
     double _mat[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ];
     int piv[PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = t*p[4];
     const double _w2 = p[1]*p[0];
@@ -187,8 +187,7 @@ PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_solve(doub
         if (_ok) {
             z[0] /= _d[0];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
-            for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
+            pendulum_driven_pivot_hamilton_mass_matrix(t, x, p, u, _mat); /* whole: the LDL' read its upper triangle */
             if (pendulum_driven_pivot_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 1; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) z[i] = 0.0;
             pendulum_driven_pivot_hamilton_lu_solve(_mat, piv, z);
@@ -293,9 +292,7 @@ PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_jacobian_f
                                                                                       double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[PENDULUM_DRIVEN_PIVOT_HAMILTON_NX];
-    int i, j;
     if (pendulum_driven_pivot_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     _mat[0] = _w0;
     _mat[3] = _w0;
@@ -313,8 +310,7 @@ PENDULUM_DRIVEN_PIVOT_HAMILTON_API int pendulum_driven_pivot_hamilton_jacobian_f
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_DRIVEN_PIVOT_HAMILTON_NZ + i];
+        pendulum_driven_pivot_hamilton_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return pendulum_driven_pivot_hamilton_lu_factor(_mat, piv);
 }

@@ -159,6 +159,7 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_solve(double t, const double *x,
     double _mat[PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ];
     int piv[PENDULUM_FREE_PIVOT_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
     const double _w0 = p[2]*p[0];
     const double _w1 = _w0*sin(x[1]);
@@ -188,9 +189,8 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_solve(double t, const double *x,
             z[0] = z[0] - _mat[2] * z[1];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            pendulum_free_pivot_mass_matrix(t, x, p, u, _mat);
             if (pendulum_free_pivot_lu_factor(_mat, piv) != 0) return 1;
             pendulum_free_pivot_lu_solve(_mat, piv, z);
         }
@@ -276,7 +276,6 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_factor(double t, const 
                                                                 double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[PENDULUM_FREE_PIVOT_NX];
-    int i, j;
     if (pendulum_free_pivot_solve(t, x, p, u, _dx, z) != 0) return 1;
     _mat[0] = p[0] + p[1];
     _mat[1] = p[2]*p[0]*cos(x[1]);
@@ -298,8 +297,7 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_jacobian_factor(double t, const 
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_NZ + i];
+        pendulum_free_pivot_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return pendulum_free_pivot_lu_factor(_mat, piv);
 }

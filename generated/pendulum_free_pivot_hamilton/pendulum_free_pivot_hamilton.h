@@ -159,6 +159,7 @@ PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_solve(double t
     double _mat[PENDULUM_FREE_PIVOT_HAMILTON_NZ * PENDULUM_FREE_PIVOT_HAMILTON_NZ];
     int piv[PENDULUM_FREE_PIVOT_HAMILTON_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
     _mat[0] = p[0] + p[1];
     _mat[1] = p[2]*p[0]*cos(x[1]);
@@ -184,9 +185,8 @@ PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_solve(double t
             z[0] = z[0] - _mat[2] * z[1];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < PENDULUM_FREE_PIVOT_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_HAMILTON_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            pendulum_free_pivot_hamilton_mass_matrix(t, x, p, u, _mat);
             if (pendulum_free_pivot_hamilton_lu_factor(_mat, piv) != 0) return 1;
             pendulum_free_pivot_hamilton_lu_solve(_mat, piv, z);
         }
@@ -280,7 +280,6 @@ PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_jacobian_facto
                                                                                   double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[PENDULUM_FREE_PIVOT_HAMILTON_NX];
-    int i, j;
     if (pendulum_free_pivot_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
     const double _w0 = p[2]*p[0];
     const double _w1 = _w0*sin(x[1]);
@@ -306,8 +305,7 @@ PENDULUM_FREE_PIVOT_HAMILTON_API int pendulum_free_pivot_hamilton_jacobian_facto
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < PENDULUM_FREE_PIVOT_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * PENDULUM_FREE_PIVOT_HAMILTON_NZ + j] = _mat[j * PENDULUM_FREE_PIVOT_HAMILTON_NZ + i];
+        pendulum_free_pivot_hamilton_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return pendulum_free_pivot_hamilton_lu_factor(_mat, piv);
 }

@@ -261,8 +261,8 @@ RIGID_BODY_API int rigid_body_solve(double t, const double *x, const double *p, 
     double _mat[RIGID_BODY_NZ * RIGID_BODY_NZ];
     int piv[RIGID_BODY_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < RIGID_BODY_NZ * RIGID_BODY_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = cos(x[4]);
     const double _w1 = (_w0*_w0);
     const double _w2 = cos(x[5]);
@@ -381,9 +381,8 @@ RIGID_BODY_API int rigid_body_solve(double t, const double *x, const double *p, 
             z[3] = z[3] - _mat[27] * z[4] - _mat[33] * z[5];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < RIGID_BODY_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_NZ + j] = _mat[j * RIGID_BODY_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            rigid_body_mass_matrix(t, x, p, u, _mat);
             if (rigid_body_lu_factor(_mat, piv) != 0) return 1;
             rigid_body_lu_solve(_mat, piv, z);
         }
@@ -485,9 +484,7 @@ RIGID_BODY_API int rigid_body_jacobian_factor(double t, const double *x, const d
                                               double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[RIGID_BODY_NX];
-    int i, j;
     if (rigid_body_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < RIGID_BODY_NZ * RIGID_BODY_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = cos(x[4]);
     const double _w1 = (_w0*_w0);
     const double _w2 = sin(x[5]);
@@ -548,8 +545,7 @@ RIGID_BODY_API int rigid_body_jacobian_factor(double t, const double *x, const d
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < RIGID_BODY_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * RIGID_BODY_NZ + j] = _mat[j * RIGID_BODY_NZ + i];
+        rigid_body_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return rigid_body_lu_factor(_mat, piv);
 }

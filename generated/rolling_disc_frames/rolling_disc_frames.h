@@ -241,8 +241,8 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_solve(double t, const double *x,
     double _mat[ROLLING_DISC_FRAMES_NZ * ROLLING_DISC_FRAMES_NZ];
     int piv[ROLLING_DISC_FRAMES_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < ROLLING_DISC_FRAMES_NZ * ROLLING_DISC_FRAMES_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
@@ -314,9 +314,9 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_solve(double t, const double *x,
             _d[3] = _mat[30];
             _d[4] = _mat[40];
             _d[5] = _mat[50];
-            _d[6] = _mat[60];
-            _d[7] = _mat[70];
-            _d[8] = _mat[80];
+            _d[6] = 0.0;
+            _d[7] = 0.0;
+            _d[8] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[7] = _mat[7]; _mat[63] = _w[7] * _r;
@@ -338,7 +338,7 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_solve(double t, const double *x,
             _mat[68] = _mat[52] - _mat[66] * _w[5];
             _d[7] -= _mat[66] * _w[7];
             _mat[77] = _mat[53] - _mat[75] * _w[5];
-            _mat[79] -= _mat[75] * _w[7];
+            _mat[79] = 0.0 - _mat[75] * _w[7];
             _d[8] -= _mat[75] * _w[8];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
@@ -346,9 +346,9 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_solve(double t, const double *x,
             _w[7] = _mat[43]; _mat[67] = _w[7] * _r;
             _w[8] = _mat[44]; _mat[76] = _w[8] * _r;
             _d[6] -= _mat[58] * _w[6];
-            _mat[69] -= _mat[67] * _w[6];
+            _mat[69] = 0.0 - _mat[67] * _w[6];
             _d[7] -= _mat[67] * _w[7];
-            _mat[78] -= _mat[76] * _w[6];
+            _mat[78] = 0.0 - _mat[76] * _w[6];
             _mat[79] -= _mat[76] * _w[7];
             _d[8] -= _mat[76] * _w[8];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
@@ -403,9 +403,8 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_solve(double t, const double *x,
             z[0] = z[0] - _mat[63] * z[7];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < ROLLING_DISC_FRAMES_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_FRAMES_NZ + j] = _mat[j * ROLLING_DISC_FRAMES_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            rolling_disc_frames_mass_matrix(t, x, p, u, _mat);
             if (rolling_disc_frames_lu_factor(_mat, piv) != 0) return 1;
             rolling_disc_frames_lu_solve(_mat, piv, z);
         }
@@ -531,9 +530,7 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_jacobian_factor(double t, const 
                                                                 double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[ROLLING_DISC_FRAMES_NX];
-    int i, j;
     if (rolling_disc_frames_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < ROLLING_DISC_FRAMES_NZ * ROLLING_DISC_FRAMES_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
@@ -575,9 +572,9 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_jacobian_factor(double t, const 
             _d[3] = _mat[30];
             _d[4] = _mat[40];
             _d[5] = _mat[50];
-            _d[6] = _mat[60];
-            _d[7] = _mat[70];
-            _d[8] = _mat[80];
+            _d[6] = 0.0;
+            _d[7] = 0.0;
+            _d[8] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[7] = _mat[7]; _mat[63] = _w[7] * _r;
@@ -599,7 +596,7 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_jacobian_factor(double t, const 
             _mat[68] = _mat[52] - _mat[66] * _w[5];
             _d[7] -= _mat[66] * _w[7];
             _mat[77] = _mat[53] - _mat[75] * _w[5];
-            _mat[79] -= _mat[75] * _w[7];
+            _mat[79] = 0.0 - _mat[75] * _w[7];
             _d[8] -= _mat[75] * _w[8];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[4];
@@ -607,9 +604,9 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_jacobian_factor(double t, const 
             _w[7] = _mat[43]; _mat[67] = _w[7] * _r;
             _w[8] = _mat[44]; _mat[76] = _w[8] * _r;
             _d[6] -= _mat[58] * _w[6];
-            _mat[69] -= _mat[67] * _w[6];
+            _mat[69] = 0.0 - _mat[67] * _w[6];
             _d[7] -= _mat[67] * _w[7];
-            _mat[78] -= _mat[76] * _w[6];
+            _mat[78] = 0.0 - _mat[76] * _w[6];
             _mat[79] -= _mat[76] * _w[7];
             _d[8] -= _mat[76] * _w[8];
             if (!(_d[5] > 0.0 && _d[5] < 1.0e308)) { _ok = 0; break; }
@@ -634,8 +631,7 @@ ROLLING_DISC_FRAMES_API int rolling_disc_frames_jacobian_factor(double t, const 
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < ROLLING_DISC_FRAMES_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_FRAMES_NZ + j] = _mat[j * ROLLING_DISC_FRAMES_NZ + i];
+        rolling_disc_frames_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return rolling_disc_frames_lu_factor(_mat, piv);
 }

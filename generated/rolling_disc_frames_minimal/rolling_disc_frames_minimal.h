@@ -187,8 +187,8 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_solve(double t, 
     double _mat[ROLLING_DISC_FRAMES_MINIMAL_NZ * ROLLING_DISC_FRAMES_MINIMAL_NZ];
     int piv[ROLLING_DISC_FRAMES_MINIMAL_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < ROLLING_DISC_FRAMES_MINIMAL_NZ * ROLLING_DISC_FRAMES_MINIMAL_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[3]);
     const double _w1 = sin(x[4]);
     const double _w2 = p[1]*x[7];
@@ -240,9 +240,8 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_solve(double t, 
             z[0] = z[0] - _mat[6] * z[2];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < ROLLING_DISC_FRAMES_MINIMAL_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_FRAMES_MINIMAL_NZ + j] = _mat[j * ROLLING_DISC_FRAMES_MINIMAL_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            rolling_disc_frames_minimal_mass_matrix(t, x, p, u, _mat);
             if (rolling_disc_frames_minimal_lu_factor(_mat, piv) != 0) return 1;
             rolling_disc_frames_minimal_lu_solve(_mat, piv, z);
         }
@@ -368,9 +367,7 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_jacobian_factor(
                                                                                 double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[ROLLING_DISC_FRAMES_MINIMAL_NX];
-    int i, j;
     if (rolling_disc_frames_minimal_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < ROLLING_DISC_FRAMES_MINIMAL_NZ * ROLLING_DISC_FRAMES_MINIMAL_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = cos(x[4]);
     const double _w1 = (p[1]*p[1])*p[0];
     const double _w2 = 1.25*_w1;
@@ -399,8 +396,7 @@ ROLLING_DISC_FRAMES_MINIMAL_API int rolling_disc_frames_minimal_jacobian_factor(
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < ROLLING_DISC_FRAMES_MINIMAL_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_FRAMES_MINIMAL_NZ + j] = _mat[j * ROLLING_DISC_FRAMES_MINIMAL_NZ + i];
+        rolling_disc_frames_minimal_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return rolling_disc_frames_minimal_lu_factor(_mat, piv);
 }

@@ -263,8 +263,8 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_solve(double t, const double
     double _mat[ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ];
     int piv[ROLLING_DISC_HAMILTON_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
@@ -330,9 +330,9 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_solve(double t, const double
             _d[9] = _mat[144];
             _d[10] = _mat[160];
             _d[11] = _mat[176];
-            _d[12] = _mat[192];
-            _d[13] = _mat[208];
-            _d[14] = _mat[224];
+            _d[12] = 0.0;
+            _d[13] = 0.0;
+            _d[14] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
@@ -363,7 +363,7 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_solve(double t, const double
             _mat[206] = _mat[178] - _mat[204] * _w[11];
             _d[13] -= _mat[204] * _w[13];
             _mat[221] = _mat[179] - _mat[219] * _w[11];
-            _mat[223] -= _mat[219] * _w[13];
+            _mat[223] = 0.0 - _mat[219] * _w[13];
             _d[14] -= _mat[219] * _w[14];
             if (!(_d[10] > 0.0 && _d[10] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
@@ -371,9 +371,9 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_solve(double t, const double
             _w[13] = _mat[163]; _mat[205] = _w[13] * _r;
             _w[14] = _mat[164]; _mat[220] = _w[14] * _r;
             _d[12] -= _mat[190] * _w[12];
-            _mat[207] -= _mat[205] * _w[12];
+            _mat[207] = 0.0 - _mat[205] * _w[12];
             _d[13] -= _mat[205] * _w[13];
-            _mat[222] -= _mat[220] * _w[12];
+            _mat[222] = 0.0 - _mat[220] * _w[12];
             _mat[223] -= _mat[220] * _w[13];
             _d[14] -= _mat[220] * _w[14];
             if (!(_d[11] > 0.0 && _d[11] < 1.0e308)) { _ok = 0; break; }
@@ -407,8 +407,7 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_solve(double t, const double
             z[5] /= _d[5];
             z[3] = z[3] - _mat[78] * z[5];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
-            for (i = 0; i < ROLLING_DISC_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_HAMILTON_NZ + j] = _mat[j * ROLLING_DISC_HAMILTON_NZ + i];
+            rolling_disc_hamilton_mass_matrix(t, x, p, u, _mat); /* whole: the LDL' read its upper triangle */
             if (rolling_disc_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 6; i < ROLLING_DISC_HAMILTON_NZ; ++i) z[i] = 0.0;
             rolling_disc_hamilton_lu_solve(_mat, piv, z);
@@ -615,9 +614,7 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_jacobian_factor(double t, co
                                                                     double *_mat, int *piv, int *ldl, double *_d, double *rz, double *fz)
 {
     double _dx[ROLLING_DISC_HAMILTON_NX];
-    int i, j;
     if (rolling_disc_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < ROLLING_DISC_HAMILTON_NZ * ROLLING_DISC_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = (p[1]*p[1])*p[0];
     const double _w1 = 0.25*_w0;
     const double _w2 = cos(x[4]);
@@ -720,9 +717,9 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_jacobian_factor(double t, co
             _d[9] = _mat[144];
             _d[10] = _mat[160];
             _d[11] = _mat[176];
-            _d[12] = _mat[192];
-            _d[13] = _mat[208];
-            _d[14] = _mat[224];
+            _d[12] = 0.0;
+            _d[13] = 0.0;
+            _d[14] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
@@ -753,7 +750,7 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_jacobian_factor(double t, co
             _mat[206] = _mat[178] - _mat[204] * _w[11];
             _d[13] -= _mat[204] * _w[13];
             _mat[221] = _mat[179] - _mat[219] * _w[11];
-            _mat[223] -= _mat[219] * _w[13];
+            _mat[223] = 0.0 - _mat[219] * _w[13];
             _d[14] -= _mat[219] * _w[14];
             if (!(_d[10] > 0.0 && _d[10] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
@@ -761,9 +758,9 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_jacobian_factor(double t, co
             _w[13] = _mat[163]; _mat[205] = _w[13] * _r;
             _w[14] = _mat[164]; _mat[220] = _w[14] * _r;
             _d[12] -= _mat[190] * _w[12];
-            _mat[207] -= _mat[205] * _w[12];
+            _mat[207] = 0.0 - _mat[205] * _w[12];
             _d[13] -= _mat[205] * _w[13];
-            _mat[222] -= _mat[220] * _w[12];
+            _mat[222] = 0.0 - _mat[220] * _w[12];
             _mat[223] -= _mat[220] * _w[13];
             _d[14] -= _mat[220] * _w[14];
             if (!(_d[11] > 0.0 && _d[11] < 1.0e308)) { _ok = 0; break; }
@@ -788,8 +785,7 @@ ROLLING_DISC_HAMILTON_API int rolling_disc_hamilton_jacobian_factor(double t, co
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < ROLLING_DISC_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * ROLLING_DISC_HAMILTON_NZ + j] = _mat[j * ROLLING_DISC_HAMILTON_NZ + i];
+        rolling_disc_hamilton_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return rolling_disc_hamilton_lu_factor(_mat, piv);
 }

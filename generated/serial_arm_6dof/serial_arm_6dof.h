@@ -692,8 +692,8 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_solve(double t, const double *x, const d
     double _mat[SERIAL_ARM_6DOF_NZ * SERIAL_ARM_6DOF_NZ];
     int piv[SERIAL_ARM_6DOF_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < SERIAL_ARM_6DOF_NZ * SERIAL_ARM_6DOF_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[1]);
     const double _w1 = cos(x[2]);
     const double _w2 = _w0*_w1;
@@ -1137,7 +1137,7 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_solve(double t, const double *x, const d
             _mat[31] = _mat[11] - _mat[30] * _w[1];
             _mat[32] = _mat[17] - _mat[30] * _w[2];
             _mat[33] = _mat[23] - _mat[30] * _w[3];
-            _mat[34] -= _mat[30] * _w[4];
+            _mat[34] = 0.0 - _mat[30] * _w[4];
             _d[5] -= _mat[30] * _w[5];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
@@ -1206,9 +1206,8 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_solve(double t, const double *x, const d
             z[0] = z[0] - _mat[6] * z[1] - _mat[12] * z[2] - _mat[18] * z[3] - _mat[24] * z[4] - _mat[30] * z[5];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < SERIAL_ARM_6DOF_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * SERIAL_ARM_6DOF_NZ + j] = _mat[j * SERIAL_ARM_6DOF_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            serial_arm_6dof_mass_matrix(t, x, p, u, _mat);
             if (serial_arm_6dof_lu_factor(_mat, piv) != 0) return 1;
             serial_arm_6dof_lu_solve(_mat, piv, z);
         }
@@ -1535,9 +1534,7 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_jacobian_factor(double t, const double *
                                                         double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[SERIAL_ARM_6DOF_NX];
-    int i, j;
     if (serial_arm_6dof_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < SERIAL_ARM_6DOF_NZ * SERIAL_ARM_6DOF_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[1]);
     const double _w1 = cos(x[2]);
     const double _w2 = _w0*_w1;
@@ -1773,7 +1770,7 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_jacobian_factor(double t, const double *
             _mat[31] = _mat[11] - _mat[30] * _w[1];
             _mat[32] = _mat[17] - _mat[30] * _w[2];
             _mat[33] = _mat[23] - _mat[30] * _w[3];
-            _mat[34] -= _mat[30] * _w[4];
+            _mat[34] = 0.0 - _mat[30] * _w[4];
             _d[5] -= _mat[30] * _w[5];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
@@ -1817,8 +1814,7 @@ SERIAL_ARM_6DOF_API int serial_arm_6dof_jacobian_factor(double t, const double *
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < SERIAL_ARM_6DOF_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * SERIAL_ARM_6DOF_NZ + j] = _mat[j * SERIAL_ARM_6DOF_NZ + i];
+        serial_arm_6dof_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return serial_arm_6dof_lu_factor(_mat, piv);
 }

@@ -180,8 +180,8 @@ SLEIGH_API int sleigh_solve(double t, const double *x, const double *p, const do
     double _mat[SLEIGH_NZ * SLEIGH_NZ];
     int piv[SLEIGH_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < SLEIGH_NZ * SLEIGH_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[2]);
     const double _w1 = cos(x[2]);
     dxdt[0] = x[3];
@@ -206,7 +206,7 @@ SLEIGH_API int sleigh_solve(double t, const double *x, const double *p, const do
             _d[0] = _mat[0];
             _d[1] = _mat[5];
             _d[2] = _mat[10];
-            _d[3] = _mat[15];
+            _d[3] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[3] = _mat[3]; _mat[12] = _w[3] * _r;
@@ -232,9 +232,8 @@ SLEIGH_API int sleigh_solve(double t, const double *x, const double *p, const do
             z[0] = z[0] - _mat[12] * z[3];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < SLEIGH_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * SLEIGH_NZ + j] = _mat[j * SLEIGH_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            sleigh_mass_matrix(t, x, p, u, _mat);
             if (sleigh_lu_factor(_mat, piv) != 0) return 1;
             sleigh_lu_solve(_mat, piv, z);
         }
@@ -331,9 +330,7 @@ SLEIGH_API int sleigh_jacobian_factor(double t, const double *x, const double *p
                                       double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[SLEIGH_NX];
-    int i, j;
     if (sleigh_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < SLEIGH_NZ * SLEIGH_NZ; ++i) _mat[i] = 0.0;
     _mat[0] = p[0];
     _mat[3] = -sin(x[2]);
     _mat[5] = p[0];
@@ -351,7 +348,7 @@ SLEIGH_API int sleigh_jacobian_factor(double t, const double *x, const double *p
             _d[0] = _mat[0];
             _d[1] = _mat[5];
             _d[2] = _mat[10];
-            _d[3] = _mat[15];
+            _d[3] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[3] = _mat[3]; _mat[12] = _w[3] * _r;
@@ -368,8 +365,7 @@ SLEIGH_API int sleigh_jacobian_factor(double t, const double *x, const double *p
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < SLEIGH_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * SLEIGH_NZ + j] = _mat[j * SLEIGH_NZ + i];
+        sleigh_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return sleigh_lu_factor(_mat, piv);
 }

@@ -193,8 +193,8 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_solve(double t, const double *x, const d
     double _mat[SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ];
     int piv[SLEIGH_HAMILTON_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[2]);
     const double _w1 = cos(x[2]);
     _mat[0] = p[0];
@@ -222,7 +222,7 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_solve(double t, const double *x, const d
             _d[3] = _mat[24];
             _d[4] = _mat[32];
             _d[5] = _mat[40];
-            _d[6] = _mat[48];
+            _d[6] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
@@ -246,8 +246,7 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_solve(double t, const double *x, const d
             z[1] /= _d[1];
             z[2] /= _d[2];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
-            for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * SLEIGH_HAMILTON_NZ + j] = _mat[j * SLEIGH_HAMILTON_NZ + i];
+            sleigh_hamilton_mass_matrix(t, x, p, u, _mat); /* whole: the LDL' read its upper triangle */
             if (sleigh_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 3; i < SLEIGH_HAMILTON_NZ; ++i) z[i] = 0.0;
             sleigh_hamilton_lu_solve(_mat, piv, z);
@@ -374,9 +373,7 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_jacobian_factor(double t, const double *
                                                         double *_mat, int *piv, int *ldl, double *_d, double *rz, double *fz)
 {
     double _dx[SLEIGH_HAMILTON_NX];
-    int i, j;
     if (sleigh_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[2]);
     const double _w1 = cos(x[2]);
     _mat[0] = p[0];
@@ -408,7 +405,7 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_jacobian_factor(double t, const double *
             _d[3] = _mat[24];
             _d[4] = _mat[32];
             _d[5] = _mat[40];
-            _d[6] = _mat[48];
+            _d[6] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
@@ -428,8 +425,7 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_jacobian_factor(double t, const double *
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * SLEIGH_HAMILTON_NZ + j] = _mat[j * SLEIGH_HAMILTON_NZ + i];
+        sleigh_hamilton_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return sleigh_hamilton_lu_factor(_mat, piv);
 }

@@ -1171,8 +1171,8 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
     double _mat[WHIPPLE_BICYCLE_NZ * WHIPPLE_BICYCLE_NZ];
     int piv[WHIPPLE_BICYCLE_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < WHIPPLE_BICYCLE_NZ * WHIPPLE_BICYCLE_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = p[24] + p[18];
     const double _w1 = _w0 + p[11] + p[6];
     const double _w2 = cos(x[2]);
@@ -1980,11 +1980,11 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
             _d[5] = _mat[70];
             _d[6] = _mat[84];
             _d[7] = _mat[98];
-            _d[8] = _mat[112];
-            _d[9] = _mat[126];
-            _d[10] = _mat[140];
-            _d[11] = _mat[154];
-            _d[12] = _mat[168];
+            _d[8] = 0.0;
+            _d[9] = 0.0;
+            _d[10] = 0.0;
+            _d[11] = 0.0;
+            _d[12] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[2] = _mat[2]; _mat[26] = _w[2] * _r;
@@ -2003,16 +2003,16 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
             _mat[68] = _mat[44] - _mat[65] * _w[3];
             _mat[69] = _mat[57] - _mat[65] * _w[4];
             _d[5] -= _mat[65] * _w[5];
-            _mat[106] -= _mat[104] * _w[2];
-            _mat[107] -= _mat[104] * _w[3];
+            _mat[106] = 0.0 - _mat[104] * _w[2];
+            _mat[107] = 0.0 - _mat[104] * _w[3];
             _mat[108] = _mat[60] - _mat[104] * _w[4];
-            _mat[109] -= _mat[104] * _w[5];
+            _mat[109] = 0.0 - _mat[104] * _w[5];
             _d[8] -= _mat[104] * _w[8];
             _mat[145] = _mat[37] - _mat[143] * _w[2];
             _mat[146] = _mat[50] - _mat[143] * _w[3];
             _mat[147] = _mat[63] - _mat[143] * _w[4];
             _mat[148] = _mat[76] - _mat[143] * _w[5];
-            _mat[151] -= _mat[143] * _w[8];
+            _mat[151] = 0.0 - _mat[143] * _w[8];
             _d[11] -= _mat[143] * _w[11];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
@@ -2032,16 +2032,16 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
             _mat[68] -= _mat[66] * _w[3];
             _mat[69] -= _mat[66] * _w[4];
             _d[5] -= _mat[66] * _w[5];
-            _mat[119] -= _mat[118] * _w[2];
-            _mat[120] -= _mat[118] * _w[3];
+            _mat[119] = 0.0 - _mat[118] * _w[2];
+            _mat[120] = 0.0 - _mat[118] * _w[3];
             _mat[121] = _mat[61] - _mat[118] * _w[4];
-            _mat[122] -= _mat[118] * _w[5];
+            _mat[122] = 0.0 - _mat[118] * _w[5];
             _d[9] -= _mat[118] * _w[9];
             _mat[158] = _mat[38] - _mat[157] * _w[2];
             _mat[159] = _mat[51] - _mat[157] * _w[3];
             _mat[160] = _mat[64] - _mat[157] * _w[4];
             _mat[161] = _mat[77] - _mat[157] * _w[5];
-            _mat[165] -= _mat[157] * _w[9];
+            _mat[165] = 0.0 - _mat[157] * _w[9];
             _d[12] -= _mat[157] * _w[12];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
@@ -2060,44 +2060,44 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
             _mat[68] -= _mat[67] * _w[3];
             _mat[69] -= _mat[67] * _w[4];
             _d[5] -= _mat[67] * _w[5];
-            _mat[81] -= _mat[80] * _w[3];
+            _mat[81] = 0.0 - _mat[80] * _w[3];
             _mat[82] = _mat[58] - _mat[80] * _w[4];
-            _mat[83] -= _mat[80] * _w[5];
+            _mat[83] = 0.0 - _mat[80] * _w[5];
             _d[6] -= _mat[80] * _w[6];
             _mat[94] = _mat[46] - _mat[93] * _w[3];
             _mat[95] = _mat[59] - _mat[93] * _w[4];
-            _mat[96] -= _mat[93] * _w[5];
-            _mat[97] -= _mat[93] * _w[6];
+            _mat[96] = 0.0 - _mat[93] * _w[5];
+            _mat[97] = 0.0 - _mat[93] * _w[6];
             _d[7] -= _mat[93] * _w[7];
             _mat[107] -= _mat[106] * _w[3];
             _mat[108] -= _mat[106] * _w[4];
             _mat[109] -= _mat[106] * _w[5];
             _mat[110] = _mat[86] - _mat[106] * _w[6];
-            _mat[111] -= _mat[106] * _w[7];
+            _mat[111] = 0.0 - _mat[106] * _w[7];
             _d[8] -= _mat[106] * _w[8];
             _mat[120] -= _mat[119] * _w[3];
             _mat[121] -= _mat[119] * _w[4];
             _mat[122] -= _mat[119] * _w[5];
             _mat[123] = _mat[87] - _mat[119] * _w[6];
-            _mat[124] -= _mat[119] * _w[7];
-            _mat[125] -= _mat[119] * _w[8];
+            _mat[124] = 0.0 - _mat[119] * _w[7];
+            _mat[125] = 0.0 - _mat[119] * _w[8];
             _d[9] -= _mat[119] * _w[9];
             _mat[146] -= _mat[145] * _w[3];
             _mat[147] -= _mat[145] * _w[4];
             _mat[148] -= _mat[145] * _w[5];
-            _mat[149] -= _mat[145] * _w[6];
+            _mat[149] = 0.0 - _mat[145] * _w[6];
             _mat[150] = _mat[102] - _mat[145] * _w[7];
             _mat[151] -= _mat[145] * _w[8];
-            _mat[152] -= _mat[145] * _w[9];
+            _mat[152] = 0.0 - _mat[145] * _w[9];
             _d[11] -= _mat[145] * _w[11];
             _mat[159] -= _mat[158] * _w[3];
             _mat[160] -= _mat[158] * _w[4];
             _mat[161] -= _mat[158] * _w[5];
-            _mat[162] -= _mat[158] * _w[6];
+            _mat[162] = 0.0 - _mat[158] * _w[6];
             _mat[163] = _mat[103] - _mat[158] * _w[7];
-            _mat[164] -= _mat[158] * _w[8];
+            _mat[164] = 0.0 - _mat[158] * _w[8];
             _mat[165] -= _mat[158] * _w[9];
-            _mat[167] -= _mat[158] * _w[11];
+            _mat[167] = 0.0 - _mat[158] * _w[11];
             _d[12] -= _mat[158] * _w[12];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
@@ -2133,10 +2133,10 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
             _d[9] -= _mat[120] * _w[9];
             _mat[134] = _mat[62] - _mat[133] * _w[4];
             _mat[135] = _mat[75] - _mat[133] * _w[5];
-            _mat[136] -= _mat[133] * _w[6];
-            _mat[137] -= _mat[133] * _w[7];
-            _mat[138] -= _mat[133] * _w[8];
-            _mat[139] -= _mat[133] * _w[9];
+            _mat[136] = 0.0 - _mat[133] * _w[6];
+            _mat[137] = 0.0 - _mat[133] * _w[7];
+            _mat[138] = 0.0 - _mat[133] * _w[8];
+            _mat[139] = 0.0 - _mat[133] * _w[9];
             _d[10] -= _mat[133] * _w[10];
             _mat[147] -= _mat[146] * _w[4];
             _mat[148] -= _mat[146] * _w[5];
@@ -2144,7 +2144,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
             _mat[150] -= _mat[146] * _w[7];
             _mat[151] -= _mat[146] * _w[8];
             _mat[152] -= _mat[146] * _w[9];
-            _mat[153] -= _mat[146] * _w[10];
+            _mat[153] = 0.0 - _mat[146] * _w[10];
             _d[11] -= _mat[146] * _w[11];
             _mat[160] -= _mat[159] * _w[4];
             _mat[161] -= _mat[159] * _w[5];
@@ -2152,7 +2152,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
             _mat[163] -= _mat[159] * _w[7];
             _mat[164] -= _mat[159] * _w[8];
             _mat[165] -= _mat[159] * _w[9];
-            _mat[166] -= _mat[159] * _w[10];
+            _mat[166] = 0.0 - _mat[159] * _w[10];
             _mat[167] -= _mat[159] * _w[11];
             _d[12] -= _mat[159] * _w[12];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
@@ -2421,9 +2421,8 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
             z[0] = z[0] - _mat[26] * z[2] - _mat[39] * z[3] - _mat[52] * z[4] - _mat[65] * z[5] - _mat[104] * z[8] - _mat[143] * z[11];
         } while (0);
         (void)_w; (void)_r;
-        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on the original M */
-            for (i = 0; i < WHIPPLE_BICYCLE_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * WHIPPLE_BICYCLE_NZ + j] = _mat[j * WHIPPLE_BICYCLE_NZ + i];
+        if (!_ok) { /* a pivot of the wrong sign: LU with partial pivoting on M, made whole again */
+            whipple_bicycle_mass_matrix(t, x, p, u, _mat);
             if (whipple_bicycle_lu_factor(_mat, piv) != 0) return 1;
             whipple_bicycle_lu_solve(_mat, piv, z);
         }
@@ -2856,9 +2855,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
                                                         double *_mat, int *piv, int *ldl, double *_d, double *rz)
 {
     double _dx[WHIPPLE_BICYCLE_NX];
-    int i, j;
     if (whipple_bicycle_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < WHIPPLE_BICYCLE_NZ * WHIPPLE_BICYCLE_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = p[24] + p[18];
     const double _w1 = _w0 + p[11] + p[6];
     const double _w2 = sin(x[3]);
@@ -3252,11 +3249,11 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
             _d[5] = _mat[70];
             _d[6] = _mat[84];
             _d[7] = _mat[98];
-            _d[8] = _mat[112];
-            _d[9] = _mat[126];
-            _d[10] = _mat[140];
-            _d[11] = _mat[154];
-            _d[12] = _mat[168];
+            _d[8] = 0.0;
+            _d[9] = 0.0;
+            _d[10] = 0.0;
+            _d[11] = 0.0;
+            _d[12] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[2] = _mat[2]; _mat[26] = _w[2] * _r;
@@ -3275,16 +3272,16 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
             _mat[68] = _mat[44] - _mat[65] * _w[3];
             _mat[69] = _mat[57] - _mat[65] * _w[4];
             _d[5] -= _mat[65] * _w[5];
-            _mat[106] -= _mat[104] * _w[2];
-            _mat[107] -= _mat[104] * _w[3];
+            _mat[106] = 0.0 - _mat[104] * _w[2];
+            _mat[107] = 0.0 - _mat[104] * _w[3];
             _mat[108] = _mat[60] - _mat[104] * _w[4];
-            _mat[109] -= _mat[104] * _w[5];
+            _mat[109] = 0.0 - _mat[104] * _w[5];
             _d[8] -= _mat[104] * _w[8];
             _mat[145] = _mat[37] - _mat[143] * _w[2];
             _mat[146] = _mat[50] - _mat[143] * _w[3];
             _mat[147] = _mat[63] - _mat[143] * _w[4];
             _mat[148] = _mat[76] - _mat[143] * _w[5];
-            _mat[151] -= _mat[143] * _w[8];
+            _mat[151] = 0.0 - _mat[143] * _w[8];
             _d[11] -= _mat[143] * _w[11];
             if (!(_d[1] > 0.0 && _d[1] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[1];
@@ -3304,16 +3301,16 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
             _mat[68] -= _mat[66] * _w[3];
             _mat[69] -= _mat[66] * _w[4];
             _d[5] -= _mat[66] * _w[5];
-            _mat[119] -= _mat[118] * _w[2];
-            _mat[120] -= _mat[118] * _w[3];
+            _mat[119] = 0.0 - _mat[118] * _w[2];
+            _mat[120] = 0.0 - _mat[118] * _w[3];
             _mat[121] = _mat[61] - _mat[118] * _w[4];
-            _mat[122] -= _mat[118] * _w[5];
+            _mat[122] = 0.0 - _mat[118] * _w[5];
             _d[9] -= _mat[118] * _w[9];
             _mat[158] = _mat[38] - _mat[157] * _w[2];
             _mat[159] = _mat[51] - _mat[157] * _w[3];
             _mat[160] = _mat[64] - _mat[157] * _w[4];
             _mat[161] = _mat[77] - _mat[157] * _w[5];
-            _mat[165] -= _mat[157] * _w[9];
+            _mat[165] = 0.0 - _mat[157] * _w[9];
             _d[12] -= _mat[157] * _w[12];
             if (!(_d[2] > 0.0 && _d[2] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[2];
@@ -3332,44 +3329,44 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
             _mat[68] -= _mat[67] * _w[3];
             _mat[69] -= _mat[67] * _w[4];
             _d[5] -= _mat[67] * _w[5];
-            _mat[81] -= _mat[80] * _w[3];
+            _mat[81] = 0.0 - _mat[80] * _w[3];
             _mat[82] = _mat[58] - _mat[80] * _w[4];
-            _mat[83] -= _mat[80] * _w[5];
+            _mat[83] = 0.0 - _mat[80] * _w[5];
             _d[6] -= _mat[80] * _w[6];
             _mat[94] = _mat[46] - _mat[93] * _w[3];
             _mat[95] = _mat[59] - _mat[93] * _w[4];
-            _mat[96] -= _mat[93] * _w[5];
-            _mat[97] -= _mat[93] * _w[6];
+            _mat[96] = 0.0 - _mat[93] * _w[5];
+            _mat[97] = 0.0 - _mat[93] * _w[6];
             _d[7] -= _mat[93] * _w[7];
             _mat[107] -= _mat[106] * _w[3];
             _mat[108] -= _mat[106] * _w[4];
             _mat[109] -= _mat[106] * _w[5];
             _mat[110] = _mat[86] - _mat[106] * _w[6];
-            _mat[111] -= _mat[106] * _w[7];
+            _mat[111] = 0.0 - _mat[106] * _w[7];
             _d[8] -= _mat[106] * _w[8];
             _mat[120] -= _mat[119] * _w[3];
             _mat[121] -= _mat[119] * _w[4];
             _mat[122] -= _mat[119] * _w[5];
             _mat[123] = _mat[87] - _mat[119] * _w[6];
-            _mat[124] -= _mat[119] * _w[7];
-            _mat[125] -= _mat[119] * _w[8];
+            _mat[124] = 0.0 - _mat[119] * _w[7];
+            _mat[125] = 0.0 - _mat[119] * _w[8];
             _d[9] -= _mat[119] * _w[9];
             _mat[146] -= _mat[145] * _w[3];
             _mat[147] -= _mat[145] * _w[4];
             _mat[148] -= _mat[145] * _w[5];
-            _mat[149] -= _mat[145] * _w[6];
+            _mat[149] = 0.0 - _mat[145] * _w[6];
             _mat[150] = _mat[102] - _mat[145] * _w[7];
             _mat[151] -= _mat[145] * _w[8];
-            _mat[152] -= _mat[145] * _w[9];
+            _mat[152] = 0.0 - _mat[145] * _w[9];
             _d[11] -= _mat[145] * _w[11];
             _mat[159] -= _mat[158] * _w[3];
             _mat[160] -= _mat[158] * _w[4];
             _mat[161] -= _mat[158] * _w[5];
-            _mat[162] -= _mat[158] * _w[6];
+            _mat[162] = 0.0 - _mat[158] * _w[6];
             _mat[163] = _mat[103] - _mat[158] * _w[7];
-            _mat[164] -= _mat[158] * _w[8];
+            _mat[164] = 0.0 - _mat[158] * _w[8];
             _mat[165] -= _mat[158] * _w[9];
-            _mat[167] -= _mat[158] * _w[11];
+            _mat[167] = 0.0 - _mat[158] * _w[11];
             _d[12] -= _mat[158] * _w[12];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
@@ -3405,10 +3402,10 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
             _d[9] -= _mat[120] * _w[9];
             _mat[134] = _mat[62] - _mat[133] * _w[4];
             _mat[135] = _mat[75] - _mat[133] * _w[5];
-            _mat[136] -= _mat[133] * _w[6];
-            _mat[137] -= _mat[133] * _w[7];
-            _mat[138] -= _mat[133] * _w[8];
-            _mat[139] -= _mat[133] * _w[9];
+            _mat[136] = 0.0 - _mat[133] * _w[6];
+            _mat[137] = 0.0 - _mat[133] * _w[7];
+            _mat[138] = 0.0 - _mat[133] * _w[8];
+            _mat[139] = 0.0 - _mat[133] * _w[9];
             _d[10] -= _mat[133] * _w[10];
             _mat[147] -= _mat[146] * _w[4];
             _mat[148] -= _mat[146] * _w[5];
@@ -3416,7 +3413,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
             _mat[150] -= _mat[146] * _w[7];
             _mat[151] -= _mat[146] * _w[8];
             _mat[152] -= _mat[146] * _w[9];
-            _mat[153] -= _mat[146] * _w[10];
+            _mat[153] = 0.0 - _mat[146] * _w[10];
             _d[11] -= _mat[146] * _w[11];
             _mat[160] -= _mat[159] * _w[4];
             _mat[161] -= _mat[159] * _w[5];
@@ -3424,7 +3421,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
             _mat[163] -= _mat[159] * _w[7];
             _mat[164] -= _mat[159] * _w[8];
             _mat[165] -= _mat[159] * _w[9];
-            _mat[166] -= _mat[159] * _w[10];
+            _mat[166] = 0.0 - _mat[159] * _w[10];
             _mat[167] -= _mat[159] * _w[11];
             _d[12] -= _mat[159] * _w[12];
             if (!(_d[4] > 0.0 && _d[4] < 1.0e308)) { _ok = 0; break; }
@@ -3603,8 +3600,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < WHIPPLE_BICYCLE_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * WHIPPLE_BICYCLE_NZ + j] = _mat[j * WHIPPLE_BICYCLE_NZ + i];
+        whipple_bicycle_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return whipple_bicycle_lu_factor(_mat, piv);
 }

@@ -1233,8 +1233,8 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
     double _mat[WHIPPLE_BICYCLE_HAMILTON_NZ * WHIPPLE_BICYCLE_HAMILTON_NZ];
     int piv[WHIPPLE_BICYCLE_HAMILTON_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < WHIPPLE_BICYCLE_HAMILTON_NZ * WHIPPLE_BICYCLE_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = p[24] + p[18];
     const double _w1 = _w0 + p[11] + p[6];
     const double _w2 = cos(x[2]);
@@ -1769,11 +1769,11 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
             _d[13] = _mat[286];
             _d[14] = _mat[308];
             _d[15] = _mat[330];
-            _d[16] = _mat[352];
-            _d[17] = _mat[374];
-            _d[18] = _mat[396];
-            _d[19] = _mat[418];
-            _d[20] = _mat[440];
+            _d[16] = 0.0;
+            _d[17] = 0.0;
+            _d[18] = 0.0;
+            _d[19] = 0.0;
+            _d[20] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[2] = _mat[2]; _mat[42] = _w[2] * _r;
@@ -1819,14 +1819,14 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
             _mat[108] -= _mat[107] * _w[3];
             _mat[109] -= _mat[107] * _w[4];
             _d[5] -= _mat[107] * _w[5];
-            _mat[129] -= _mat[128] * _w[3];
+            _mat[129] = 0.0 - _mat[128] * _w[3];
             _mat[130] = _mat[90] - _mat[128] * _w[4];
-            _mat[131] -= _mat[128] * _w[5];
+            _mat[131] = 0.0 - _mat[128] * _w[5];
             _d[6] -= _mat[128] * _w[6];
             _mat[150] = _mat[70] - _mat[149] * _w[3];
             _mat[151] = _mat[91] - _mat[149] * _w[4];
-            _mat[152] -= _mat[149] * _w[5];
-            _mat[153] -= _mat[149] * _w[6];
+            _mat[152] = 0.0 - _mat[149] * _w[5];
+            _mat[153] = 0.0 - _mat[149] * _w[6];
             _d[7] -= _mat[149] * _w[7];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
@@ -1885,16 +1885,16 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
             _mat[284] = _mat[244] - _mat[281] * _w[11];
             _mat[285] = _mat[265] - _mat[281] * _w[12];
             _d[13] -= _mat[281] * _w[13];
-            _mat[346] -= _mat[344] * _w[10];
-            _mat[347] -= _mat[344] * _w[11];
+            _mat[346] = 0.0 - _mat[344] * _w[10];
+            _mat[347] = 0.0 - _mat[344] * _w[11];
             _mat[348] = _mat[268] - _mat[344] * _w[12];
-            _mat[349] -= _mat[344] * _w[13];
+            _mat[349] = 0.0 - _mat[344] * _w[13];
             _d[16] -= _mat[344] * _w[16];
             _mat[409] = _mat[229] - _mat[407] * _w[10];
             _mat[410] = _mat[250] - _mat[407] * _w[11];
             _mat[411] = _mat[271] - _mat[407] * _w[12];
             _mat[412] = _mat[292] - _mat[407] * _w[13];
-            _mat[415] -= _mat[407] * _w[16];
+            _mat[415] = 0.0 - _mat[407] * _w[16];
             _d[19] -= _mat[407] * _w[19];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
@@ -1914,16 +1914,16 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
             _mat[284] -= _mat[282] * _w[11];
             _mat[285] -= _mat[282] * _w[12];
             _d[13] -= _mat[282] * _w[13];
-            _mat[367] -= _mat[366] * _w[10];
-            _mat[368] -= _mat[366] * _w[11];
+            _mat[367] = 0.0 - _mat[366] * _w[10];
+            _mat[368] = 0.0 - _mat[366] * _w[11];
             _mat[369] = _mat[269] - _mat[366] * _w[12];
-            _mat[370] -= _mat[366] * _w[13];
+            _mat[370] = 0.0 - _mat[366] * _w[13];
             _d[17] -= _mat[366] * _w[17];
             _mat[430] = _mat[230] - _mat[429] * _w[10];
             _mat[431] = _mat[251] - _mat[429] * _w[11];
             _mat[432] = _mat[272] - _mat[429] * _w[12];
             _mat[433] = _mat[293] - _mat[429] * _w[13];
-            _mat[437] -= _mat[429] * _w[17];
+            _mat[437] = 0.0 - _mat[429] * _w[17];
             _d[20] -= _mat[429] * _w[20];
             if (!(_d[10] > 0.0 && _d[10] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
@@ -1942,44 +1942,44 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
             _mat[284] -= _mat[283] * _w[11];
             _mat[285] -= _mat[283] * _w[12];
             _d[13] -= _mat[283] * _w[13];
-            _mat[305] -= _mat[304] * _w[11];
+            _mat[305] = 0.0 - _mat[304] * _w[11];
             _mat[306] = _mat[266] - _mat[304] * _w[12];
-            _mat[307] -= _mat[304] * _w[13];
+            _mat[307] = 0.0 - _mat[304] * _w[13];
             _d[14] -= _mat[304] * _w[14];
             _mat[326] = _mat[246] - _mat[325] * _w[11];
             _mat[327] = _mat[267] - _mat[325] * _w[12];
-            _mat[328] -= _mat[325] * _w[13];
-            _mat[329] -= _mat[325] * _w[14];
+            _mat[328] = 0.0 - _mat[325] * _w[13];
+            _mat[329] = 0.0 - _mat[325] * _w[14];
             _d[15] -= _mat[325] * _w[15];
             _mat[347] -= _mat[346] * _w[11];
             _mat[348] -= _mat[346] * _w[12];
             _mat[349] -= _mat[346] * _w[13];
             _mat[350] = _mat[310] - _mat[346] * _w[14];
-            _mat[351] -= _mat[346] * _w[15];
+            _mat[351] = 0.0 - _mat[346] * _w[15];
             _d[16] -= _mat[346] * _w[16];
             _mat[368] -= _mat[367] * _w[11];
             _mat[369] -= _mat[367] * _w[12];
             _mat[370] -= _mat[367] * _w[13];
             _mat[371] = _mat[311] - _mat[367] * _w[14];
-            _mat[372] -= _mat[367] * _w[15];
-            _mat[373] -= _mat[367] * _w[16];
+            _mat[372] = 0.0 - _mat[367] * _w[15];
+            _mat[373] = 0.0 - _mat[367] * _w[16];
             _d[17] -= _mat[367] * _w[17];
             _mat[410] -= _mat[409] * _w[11];
             _mat[411] -= _mat[409] * _w[12];
             _mat[412] -= _mat[409] * _w[13];
-            _mat[413] -= _mat[409] * _w[14];
+            _mat[413] = 0.0 - _mat[409] * _w[14];
             _mat[414] = _mat[334] - _mat[409] * _w[15];
             _mat[415] -= _mat[409] * _w[16];
-            _mat[416] -= _mat[409] * _w[17];
+            _mat[416] = 0.0 - _mat[409] * _w[17];
             _d[19] -= _mat[409] * _w[19];
             _mat[431] -= _mat[430] * _w[11];
             _mat[432] -= _mat[430] * _w[12];
             _mat[433] -= _mat[430] * _w[13];
-            _mat[434] -= _mat[430] * _w[14];
+            _mat[434] = 0.0 - _mat[430] * _w[14];
             _mat[435] = _mat[335] - _mat[430] * _w[15];
-            _mat[436] -= _mat[430] * _w[16];
+            _mat[436] = 0.0 - _mat[430] * _w[16];
             _mat[437] -= _mat[430] * _w[17];
-            _mat[439] -= _mat[430] * _w[19];
+            _mat[439] = 0.0 - _mat[430] * _w[19];
             _d[20] -= _mat[430] * _w[20];
             if (!(_d[11] > 0.0 && _d[11] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[11];
@@ -2015,10 +2015,10 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
             _d[17] -= _mat[368] * _w[17];
             _mat[390] = _mat[270] - _mat[389] * _w[12];
             _mat[391] = _mat[291] - _mat[389] * _w[13];
-            _mat[392] -= _mat[389] * _w[14];
-            _mat[393] -= _mat[389] * _w[15];
-            _mat[394] -= _mat[389] * _w[16];
-            _mat[395] -= _mat[389] * _w[17];
+            _mat[392] = 0.0 - _mat[389] * _w[14];
+            _mat[393] = 0.0 - _mat[389] * _w[15];
+            _mat[394] = 0.0 - _mat[389] * _w[16];
+            _mat[395] = 0.0 - _mat[389] * _w[17];
             _d[18] -= _mat[389] * _w[18];
             _mat[411] -= _mat[410] * _w[12];
             _mat[412] -= _mat[410] * _w[13];
@@ -2026,7 +2026,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
             _mat[414] -= _mat[410] * _w[15];
             _mat[415] -= _mat[410] * _w[16];
             _mat[416] -= _mat[410] * _w[17];
-            _mat[417] -= _mat[410] * _w[18];
+            _mat[417] = 0.0 - _mat[410] * _w[18];
             _d[19] -= _mat[410] * _w[19];
             _mat[432] -= _mat[431] * _w[12];
             _mat[433] -= _mat[431] * _w[13];
@@ -2034,7 +2034,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
             _mat[435] -= _mat[431] * _w[15];
             _mat[436] -= _mat[431] * _w[16];
             _mat[437] -= _mat[431] * _w[17];
-            _mat[438] -= _mat[431] * _w[18];
+            _mat[438] = 0.0 - _mat[431] * _w[18];
             _mat[439] -= _mat[431] * _w[19];
             _d[20] -= _mat[431] * _w[20];
             if (!(_d[12] > 0.0 && _d[12] < 1.0e308)) { _ok = 0; break; }
@@ -2252,8 +2252,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
             z[1] = z[1] - _mat[43] * z[2] - _mat[64] * z[3] - _mat[85] * z[4] - _mat[106] * z[5];
             z[0] = z[0] - _mat[42] * z[2] - _mat[63] * z[3] - _mat[84] * z[4] - _mat[105] * z[5];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
-            for (i = 0; i < WHIPPLE_BICYCLE_HAMILTON_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * WHIPPLE_BICYCLE_HAMILTON_NZ + j] = _mat[j * WHIPPLE_BICYCLE_HAMILTON_NZ + i];
+            whipple_bicycle_hamilton_mass_matrix(t, x, p, u, _mat); /* whole: the LDL' read its upper triangle */
             if (whipple_bicycle_hamilton_lu_factor(_mat, piv) != 0) return 1;
             for (i = 8; i < WHIPPLE_BICYCLE_HAMILTON_NZ; ++i) z[i] = 0.0;
             whipple_bicycle_hamilton_lu_solve(_mat, piv, z);
@@ -3572,9 +3571,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
                                                                           double *_mat, int *piv, int *ldl, double *_d, double *rz, double *fz)
 {
     double _dx[WHIPPLE_BICYCLE_HAMILTON_NX];
-    int i, j;
     if (whipple_bicycle_hamilton_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < WHIPPLE_BICYCLE_HAMILTON_NZ * WHIPPLE_BICYCLE_HAMILTON_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = p[24] + p[18];
     const double _w1 = _w0 + p[11] + p[6];
     const double _w2 = cos(x[2]);
@@ -5251,11 +5248,11 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
             _d[13] = _mat[286];
             _d[14] = _mat[308];
             _d[15] = _mat[330];
-            _d[16] = _mat[352];
-            _d[17] = _mat[374];
-            _d[18] = _mat[396];
-            _d[19] = _mat[418];
-            _d[20] = _mat[440];
+            _d[16] = 0.0;
+            _d[17] = 0.0;
+            _d[18] = 0.0;
+            _d[19] = 0.0;
+            _d[20] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[2] = _mat[2]; _mat[42] = _w[2] * _r;
@@ -5301,14 +5298,14 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
             _mat[108] -= _mat[107] * _w[3];
             _mat[109] -= _mat[107] * _w[4];
             _d[5] -= _mat[107] * _w[5];
-            _mat[129] -= _mat[128] * _w[3];
+            _mat[129] = 0.0 - _mat[128] * _w[3];
             _mat[130] = _mat[90] - _mat[128] * _w[4];
-            _mat[131] -= _mat[128] * _w[5];
+            _mat[131] = 0.0 - _mat[128] * _w[5];
             _d[6] -= _mat[128] * _w[6];
             _mat[150] = _mat[70] - _mat[149] * _w[3];
             _mat[151] = _mat[91] - _mat[149] * _w[4];
-            _mat[152] -= _mat[149] * _w[5];
-            _mat[153] -= _mat[149] * _w[6];
+            _mat[152] = 0.0 - _mat[149] * _w[5];
+            _mat[153] = 0.0 - _mat[149] * _w[6];
             _d[7] -= _mat[149] * _w[7];
             if (!(_d[3] > 0.0 && _d[3] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[3];
@@ -5367,16 +5364,16 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
             _mat[284] = _mat[244] - _mat[281] * _w[11];
             _mat[285] = _mat[265] - _mat[281] * _w[12];
             _d[13] -= _mat[281] * _w[13];
-            _mat[346] -= _mat[344] * _w[10];
-            _mat[347] -= _mat[344] * _w[11];
+            _mat[346] = 0.0 - _mat[344] * _w[10];
+            _mat[347] = 0.0 - _mat[344] * _w[11];
             _mat[348] = _mat[268] - _mat[344] * _w[12];
-            _mat[349] -= _mat[344] * _w[13];
+            _mat[349] = 0.0 - _mat[344] * _w[13];
             _d[16] -= _mat[344] * _w[16];
             _mat[409] = _mat[229] - _mat[407] * _w[10];
             _mat[410] = _mat[250] - _mat[407] * _w[11];
             _mat[411] = _mat[271] - _mat[407] * _w[12];
             _mat[412] = _mat[292] - _mat[407] * _w[13];
-            _mat[415] -= _mat[407] * _w[16];
+            _mat[415] = 0.0 - _mat[407] * _w[16];
             _d[19] -= _mat[407] * _w[19];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[9];
@@ -5396,16 +5393,16 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
             _mat[284] -= _mat[282] * _w[11];
             _mat[285] -= _mat[282] * _w[12];
             _d[13] -= _mat[282] * _w[13];
-            _mat[367] -= _mat[366] * _w[10];
-            _mat[368] -= _mat[366] * _w[11];
+            _mat[367] = 0.0 - _mat[366] * _w[10];
+            _mat[368] = 0.0 - _mat[366] * _w[11];
             _mat[369] = _mat[269] - _mat[366] * _w[12];
-            _mat[370] -= _mat[366] * _w[13];
+            _mat[370] = 0.0 - _mat[366] * _w[13];
             _d[17] -= _mat[366] * _w[17];
             _mat[430] = _mat[230] - _mat[429] * _w[10];
             _mat[431] = _mat[251] - _mat[429] * _w[11];
             _mat[432] = _mat[272] - _mat[429] * _w[12];
             _mat[433] = _mat[293] - _mat[429] * _w[13];
-            _mat[437] -= _mat[429] * _w[17];
+            _mat[437] = 0.0 - _mat[429] * _w[17];
             _d[20] -= _mat[429] * _w[20];
             if (!(_d[10] > 0.0 && _d[10] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[10];
@@ -5424,44 +5421,44 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
             _mat[284] -= _mat[283] * _w[11];
             _mat[285] -= _mat[283] * _w[12];
             _d[13] -= _mat[283] * _w[13];
-            _mat[305] -= _mat[304] * _w[11];
+            _mat[305] = 0.0 - _mat[304] * _w[11];
             _mat[306] = _mat[266] - _mat[304] * _w[12];
-            _mat[307] -= _mat[304] * _w[13];
+            _mat[307] = 0.0 - _mat[304] * _w[13];
             _d[14] -= _mat[304] * _w[14];
             _mat[326] = _mat[246] - _mat[325] * _w[11];
             _mat[327] = _mat[267] - _mat[325] * _w[12];
-            _mat[328] -= _mat[325] * _w[13];
-            _mat[329] -= _mat[325] * _w[14];
+            _mat[328] = 0.0 - _mat[325] * _w[13];
+            _mat[329] = 0.0 - _mat[325] * _w[14];
             _d[15] -= _mat[325] * _w[15];
             _mat[347] -= _mat[346] * _w[11];
             _mat[348] -= _mat[346] * _w[12];
             _mat[349] -= _mat[346] * _w[13];
             _mat[350] = _mat[310] - _mat[346] * _w[14];
-            _mat[351] -= _mat[346] * _w[15];
+            _mat[351] = 0.0 - _mat[346] * _w[15];
             _d[16] -= _mat[346] * _w[16];
             _mat[368] -= _mat[367] * _w[11];
             _mat[369] -= _mat[367] * _w[12];
             _mat[370] -= _mat[367] * _w[13];
             _mat[371] = _mat[311] - _mat[367] * _w[14];
-            _mat[372] -= _mat[367] * _w[15];
-            _mat[373] -= _mat[367] * _w[16];
+            _mat[372] = 0.0 - _mat[367] * _w[15];
+            _mat[373] = 0.0 - _mat[367] * _w[16];
             _d[17] -= _mat[367] * _w[17];
             _mat[410] -= _mat[409] * _w[11];
             _mat[411] -= _mat[409] * _w[12];
             _mat[412] -= _mat[409] * _w[13];
-            _mat[413] -= _mat[409] * _w[14];
+            _mat[413] = 0.0 - _mat[409] * _w[14];
             _mat[414] = _mat[334] - _mat[409] * _w[15];
             _mat[415] -= _mat[409] * _w[16];
-            _mat[416] -= _mat[409] * _w[17];
+            _mat[416] = 0.0 - _mat[409] * _w[17];
             _d[19] -= _mat[409] * _w[19];
             _mat[431] -= _mat[430] * _w[11];
             _mat[432] -= _mat[430] * _w[12];
             _mat[433] -= _mat[430] * _w[13];
-            _mat[434] -= _mat[430] * _w[14];
+            _mat[434] = 0.0 - _mat[430] * _w[14];
             _mat[435] = _mat[335] - _mat[430] * _w[15];
-            _mat[436] -= _mat[430] * _w[16];
+            _mat[436] = 0.0 - _mat[430] * _w[16];
             _mat[437] -= _mat[430] * _w[17];
-            _mat[439] -= _mat[430] * _w[19];
+            _mat[439] = 0.0 - _mat[430] * _w[19];
             _d[20] -= _mat[430] * _w[20];
             if (!(_d[11] > 0.0 && _d[11] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[11];
@@ -5497,10 +5494,10 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
             _d[17] -= _mat[368] * _w[17];
             _mat[390] = _mat[270] - _mat[389] * _w[12];
             _mat[391] = _mat[291] - _mat[389] * _w[13];
-            _mat[392] -= _mat[389] * _w[14];
-            _mat[393] -= _mat[389] * _w[15];
-            _mat[394] -= _mat[389] * _w[16];
-            _mat[395] -= _mat[389] * _w[17];
+            _mat[392] = 0.0 - _mat[389] * _w[14];
+            _mat[393] = 0.0 - _mat[389] * _w[15];
+            _mat[394] = 0.0 - _mat[389] * _w[16];
+            _mat[395] = 0.0 - _mat[389] * _w[17];
             _d[18] -= _mat[389] * _w[18];
             _mat[411] -= _mat[410] * _w[12];
             _mat[412] -= _mat[410] * _w[13];
@@ -5508,7 +5505,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
             _mat[414] -= _mat[410] * _w[15];
             _mat[415] -= _mat[410] * _w[16];
             _mat[416] -= _mat[410] * _w[17];
-            _mat[417] -= _mat[410] * _w[18];
+            _mat[417] = 0.0 - _mat[410] * _w[18];
             _d[19] -= _mat[410] * _w[19];
             _mat[432] -= _mat[431] * _w[12];
             _mat[433] -= _mat[431] * _w[13];
@@ -5516,7 +5513,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
             _mat[435] -= _mat[431] * _w[15];
             _mat[436] -= _mat[431] * _w[16];
             _mat[437] -= _mat[431] * _w[17];
-            _mat[438] -= _mat[431] * _w[18];
+            _mat[438] = 0.0 - _mat[431] * _w[18];
             _mat[439] -= _mat[431] * _w[19];
             _d[20] -= _mat[431] * _w[20];
             if (!(_d[12] > 0.0 && _d[12] < 1.0e308)) { _ok = 0; break; }
@@ -5695,8 +5692,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < WHIPPLE_BICYCLE_HAMILTON_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * WHIPPLE_BICYCLE_HAMILTON_NZ + j] = _mat[j * WHIPPLE_BICYCLE_HAMILTON_NZ + i];
+        whipple_bicycle_hamilton_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return whipple_bicycle_hamilton_lu_factor(_mat, piv);
 }

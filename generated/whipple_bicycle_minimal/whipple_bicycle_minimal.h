@@ -1232,8 +1232,8 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
     double _mat[WHIPPLE_BICYCLE_MINIMAL_NZ * WHIPPLE_BICYCLE_MINIMAL_NZ];
     int piv[WHIPPLE_BICYCLE_MINIMAL_NZ];
     int i, j;
+    (void)i; (void)j; /* the sparse LDL' may need neither */
     (void)t; (void)x; (void)p; (void)u;
-    for (i = 0; i < WHIPPLE_BICYCLE_MINIMAL_NZ * WHIPPLE_BICYCLE_MINIMAL_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[2]);
     const double _w1 = (_w0*_w0);
     const double _w2 = cos(x[2]);
@@ -1736,11 +1736,11 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
             _d[10] = _mat[190];
             _d[11] = _mat[209];
             _d[12] = _mat[228];
-            _d[13] = _mat[247];
-            _d[14] = _mat[266];
-            _d[15] = _mat[285];
-            _d[16] = _mat[304];
-            _d[17] = _mat[323];
+            _d[13] = 0.0;
+            _d[14] = 0.0;
+            _d[15] = 0.0;
+            _d[16] = 0.0;
+            _d[17] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[2] = _mat[2]; _mat[36] = _w[2] * _r;
@@ -1793,16 +1793,16 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
             _mat[188] = _mat[154] - _mat[185] * _w[8];
             _mat[189] = _mat[172] - _mat[185] * _w[9];
             _d[10] -= _mat[185] * _w[10];
-            _mat[241] -= _mat[239] * _w[7];
-            _mat[242] -= _mat[239] * _w[8];
+            _mat[241] = 0.0 - _mat[239] * _w[7];
+            _mat[242] = 0.0 - _mat[239] * _w[8];
             _mat[243] = _mat[175] - _mat[239] * _w[9];
-            _mat[244] -= _mat[239] * _w[10];
+            _mat[244] = 0.0 - _mat[239] * _w[10];
             _d[13] -= _mat[239] * _w[13];
             _mat[295] = _mat[142] - _mat[293] * _w[7];
             _mat[296] = _mat[160] - _mat[293] * _w[8];
             _mat[297] = _mat[178] - _mat[293] * _w[9];
             _mat[298] = _mat[196] - _mat[293] * _w[10];
-            _mat[301] -= _mat[293] * _w[13];
+            _mat[301] = 0.0 - _mat[293] * _w[13];
             _d[16] -= _mat[293] * _w[16];
             if (!(_d[6] > 0.0 && _d[6] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
@@ -1822,16 +1822,16 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
             _mat[188] -= _mat[186] * _w[8];
             _mat[189] -= _mat[186] * _w[9];
             _d[10] -= _mat[186] * _w[10];
-            _mat[259] -= _mat[258] * _w[7];
-            _mat[260] -= _mat[258] * _w[8];
+            _mat[259] = 0.0 - _mat[258] * _w[7];
+            _mat[260] = 0.0 - _mat[258] * _w[8];
             _mat[261] = _mat[176] - _mat[258] * _w[9];
-            _mat[262] -= _mat[258] * _w[10];
+            _mat[262] = 0.0 - _mat[258] * _w[10];
             _d[14] -= _mat[258] * _w[14];
             _mat[313] = _mat[143] - _mat[312] * _w[7];
             _mat[314] = _mat[161] - _mat[312] * _w[8];
             _mat[315] = _mat[179] - _mat[312] * _w[9];
             _mat[316] = _mat[197] - _mat[312] * _w[10];
-            _mat[320] -= _mat[312] * _w[14];
+            _mat[320] = 0.0 - _mat[312] * _w[14];
             _d[17] -= _mat[312] * _w[17];
             if (!(_d[7] > 0.0 && _d[7] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
@@ -1850,44 +1850,44 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
             _mat[188] -= _mat[187] * _w[8];
             _mat[189] -= _mat[187] * _w[9];
             _d[10] -= _mat[187] * _w[10];
-            _mat[206] -= _mat[205] * _w[8];
+            _mat[206] = 0.0 - _mat[205] * _w[8];
             _mat[207] = _mat[173] - _mat[205] * _w[9];
-            _mat[208] -= _mat[205] * _w[10];
+            _mat[208] = 0.0 - _mat[205] * _w[10];
             _d[11] -= _mat[205] * _w[11];
             _mat[224] = _mat[156] - _mat[223] * _w[8];
             _mat[225] = _mat[174] - _mat[223] * _w[9];
-            _mat[226] -= _mat[223] * _w[10];
-            _mat[227] -= _mat[223] * _w[11];
+            _mat[226] = 0.0 - _mat[223] * _w[10];
+            _mat[227] = 0.0 - _mat[223] * _w[11];
             _d[12] -= _mat[223] * _w[12];
             _mat[242] -= _mat[241] * _w[8];
             _mat[243] -= _mat[241] * _w[9];
             _mat[244] -= _mat[241] * _w[10];
             _mat[245] = _mat[211] - _mat[241] * _w[11];
-            _mat[246] -= _mat[241] * _w[12];
+            _mat[246] = 0.0 - _mat[241] * _w[12];
             _d[13] -= _mat[241] * _w[13];
             _mat[260] -= _mat[259] * _w[8];
             _mat[261] -= _mat[259] * _w[9];
             _mat[262] -= _mat[259] * _w[10];
             _mat[263] = _mat[212] - _mat[259] * _w[11];
-            _mat[264] -= _mat[259] * _w[12];
-            _mat[265] -= _mat[259] * _w[13];
+            _mat[264] = 0.0 - _mat[259] * _w[12];
+            _mat[265] = 0.0 - _mat[259] * _w[13];
             _d[14] -= _mat[259] * _w[14];
             _mat[296] -= _mat[295] * _w[8];
             _mat[297] -= _mat[295] * _w[9];
             _mat[298] -= _mat[295] * _w[10];
-            _mat[299] -= _mat[295] * _w[11];
+            _mat[299] = 0.0 - _mat[295] * _w[11];
             _mat[300] = _mat[232] - _mat[295] * _w[12];
             _mat[301] -= _mat[295] * _w[13];
-            _mat[302] -= _mat[295] * _w[14];
+            _mat[302] = 0.0 - _mat[295] * _w[14];
             _d[16] -= _mat[295] * _w[16];
             _mat[314] -= _mat[313] * _w[8];
             _mat[315] -= _mat[313] * _w[9];
             _mat[316] -= _mat[313] * _w[10];
-            _mat[317] -= _mat[313] * _w[11];
+            _mat[317] = 0.0 - _mat[313] * _w[11];
             _mat[318] = _mat[233] - _mat[313] * _w[12];
-            _mat[319] -= _mat[313] * _w[13];
+            _mat[319] = 0.0 - _mat[313] * _w[13];
             _mat[320] -= _mat[313] * _w[14];
-            _mat[322] -= _mat[313] * _w[16];
+            _mat[322] = 0.0 - _mat[313] * _w[16];
             _d[17] -= _mat[313] * _w[17];
             if (!(_d[8] > 0.0 && _d[8] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[8];
@@ -1923,10 +1923,10 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
             _d[14] -= _mat[260] * _w[14];
             _mat[279] = _mat[177] - _mat[278] * _w[9];
             _mat[280] = _mat[195] - _mat[278] * _w[10];
-            _mat[281] -= _mat[278] * _w[11];
-            _mat[282] -= _mat[278] * _w[12];
-            _mat[283] -= _mat[278] * _w[13];
-            _mat[284] -= _mat[278] * _w[14];
+            _mat[281] = 0.0 - _mat[278] * _w[11];
+            _mat[282] = 0.0 - _mat[278] * _w[12];
+            _mat[283] = 0.0 - _mat[278] * _w[13];
+            _mat[284] = 0.0 - _mat[278] * _w[14];
             _d[15] -= _mat[278] * _w[15];
             _mat[297] -= _mat[296] * _w[9];
             _mat[298] -= _mat[296] * _w[10];
@@ -1934,7 +1934,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
             _mat[300] -= _mat[296] * _w[12];
             _mat[301] -= _mat[296] * _w[13];
             _mat[302] -= _mat[296] * _w[14];
-            _mat[303] -= _mat[296] * _w[15];
+            _mat[303] = 0.0 - _mat[296] * _w[15];
             _d[16] -= _mat[296] * _w[16];
             _mat[315] -= _mat[314] * _w[9];
             _mat[316] -= _mat[314] * _w[10];
@@ -1942,7 +1942,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
             _mat[318] -= _mat[314] * _w[12];
             _mat[319] -= _mat[314] * _w[13];
             _mat[320] -= _mat[314] * _w[14];
-            _mat[321] -= _mat[314] * _w[15];
+            _mat[321] = 0.0 - _mat[314] * _w[15];
             _mat[322] -= _mat[314] * _w[16];
             _d[17] -= _mat[314] * _w[17];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
@@ -2140,8 +2140,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
             z[1] = z[1] - _mat[37] * z[2] - _mat[55] * z[3] - _mat[73] * z[4];
             z[0] = z[0] - _mat[36] * z[2] - _mat[54] * z[3] - _mat[72] * z[4];
         } else { /* LU with partial pivoting: its pivots stay inside each diagonal block */
-            for (i = 0; i < WHIPPLE_BICYCLE_MINIMAL_NZ; ++i)
-                for (j = 0; j < i; ++j) _mat[i * WHIPPLE_BICYCLE_MINIMAL_NZ + j] = _mat[j * WHIPPLE_BICYCLE_MINIMAL_NZ + i];
+            whipple_bicycle_minimal_mass_matrix(t, x, p, u, _mat); /* whole: the LDL' read its upper triangle */
             if (whipple_bicycle_minimal_lu_factor(_mat, piv) != 0) return 1;
             for (i = 5; i < WHIPPLE_BICYCLE_MINIMAL_NZ; ++i) z[i] = 0.0;
             whipple_bicycle_minimal_lu_solve(_mat, piv, z);
@@ -2979,9 +2978,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
                                                                         double *_mat, int *piv, int *ldl, double *_d, double *rz, double *fz)
 {
     double _dx[WHIPPLE_BICYCLE_MINIMAL_NX];
-    int i, j;
     if (whipple_bicycle_minimal_solve(t, x, p, u, _dx, z) != 0) return 1;
-    for (i = 0; i < WHIPPLE_BICYCLE_MINIMAL_NZ * WHIPPLE_BICYCLE_MINIMAL_NZ; ++i) _mat[i] = 0.0;
     const double _w0 = sin(x[2]);
     const double _w1 = (_w0*_w0);
     const double _w2 = cos(x[2]);
@@ -3840,11 +3837,11 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
             _d[10] = _mat[190];
             _d[11] = _mat[209];
             _d[12] = _mat[228];
-            _d[13] = _mat[247];
-            _d[14] = _mat[266];
-            _d[15] = _mat[285];
-            _d[16] = _mat[304];
-            _d[17] = _mat[323];
+            _d[13] = 0.0;
+            _d[14] = 0.0;
+            _d[15] = 0.0;
+            _d[16] = 0.0;
+            _d[17] = 0.0;
             if (!(_d[0] > 0.0 && _d[0] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[0];
             _w[2] = _mat[2]; _mat[36] = _w[2] * _r;
@@ -3897,16 +3894,16 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
             _mat[188] = _mat[154] - _mat[185] * _w[8];
             _mat[189] = _mat[172] - _mat[185] * _w[9];
             _d[10] -= _mat[185] * _w[10];
-            _mat[241] -= _mat[239] * _w[7];
-            _mat[242] -= _mat[239] * _w[8];
+            _mat[241] = 0.0 - _mat[239] * _w[7];
+            _mat[242] = 0.0 - _mat[239] * _w[8];
             _mat[243] = _mat[175] - _mat[239] * _w[9];
-            _mat[244] -= _mat[239] * _w[10];
+            _mat[244] = 0.0 - _mat[239] * _w[10];
             _d[13] -= _mat[239] * _w[13];
             _mat[295] = _mat[142] - _mat[293] * _w[7];
             _mat[296] = _mat[160] - _mat[293] * _w[8];
             _mat[297] = _mat[178] - _mat[293] * _w[9];
             _mat[298] = _mat[196] - _mat[293] * _w[10];
-            _mat[301] -= _mat[293] * _w[13];
+            _mat[301] = 0.0 - _mat[293] * _w[13];
             _d[16] -= _mat[293] * _w[16];
             if (!(_d[6] > 0.0 && _d[6] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[6];
@@ -3926,16 +3923,16 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
             _mat[188] -= _mat[186] * _w[8];
             _mat[189] -= _mat[186] * _w[9];
             _d[10] -= _mat[186] * _w[10];
-            _mat[259] -= _mat[258] * _w[7];
-            _mat[260] -= _mat[258] * _w[8];
+            _mat[259] = 0.0 - _mat[258] * _w[7];
+            _mat[260] = 0.0 - _mat[258] * _w[8];
             _mat[261] = _mat[176] - _mat[258] * _w[9];
-            _mat[262] -= _mat[258] * _w[10];
+            _mat[262] = 0.0 - _mat[258] * _w[10];
             _d[14] -= _mat[258] * _w[14];
             _mat[313] = _mat[143] - _mat[312] * _w[7];
             _mat[314] = _mat[161] - _mat[312] * _w[8];
             _mat[315] = _mat[179] - _mat[312] * _w[9];
             _mat[316] = _mat[197] - _mat[312] * _w[10];
-            _mat[320] -= _mat[312] * _w[14];
+            _mat[320] = 0.0 - _mat[312] * _w[14];
             _d[17] -= _mat[312] * _w[17];
             if (!(_d[7] > 0.0 && _d[7] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[7];
@@ -3954,44 +3951,44 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
             _mat[188] -= _mat[187] * _w[8];
             _mat[189] -= _mat[187] * _w[9];
             _d[10] -= _mat[187] * _w[10];
-            _mat[206] -= _mat[205] * _w[8];
+            _mat[206] = 0.0 - _mat[205] * _w[8];
             _mat[207] = _mat[173] - _mat[205] * _w[9];
-            _mat[208] -= _mat[205] * _w[10];
+            _mat[208] = 0.0 - _mat[205] * _w[10];
             _d[11] -= _mat[205] * _w[11];
             _mat[224] = _mat[156] - _mat[223] * _w[8];
             _mat[225] = _mat[174] - _mat[223] * _w[9];
-            _mat[226] -= _mat[223] * _w[10];
-            _mat[227] -= _mat[223] * _w[11];
+            _mat[226] = 0.0 - _mat[223] * _w[10];
+            _mat[227] = 0.0 - _mat[223] * _w[11];
             _d[12] -= _mat[223] * _w[12];
             _mat[242] -= _mat[241] * _w[8];
             _mat[243] -= _mat[241] * _w[9];
             _mat[244] -= _mat[241] * _w[10];
             _mat[245] = _mat[211] - _mat[241] * _w[11];
-            _mat[246] -= _mat[241] * _w[12];
+            _mat[246] = 0.0 - _mat[241] * _w[12];
             _d[13] -= _mat[241] * _w[13];
             _mat[260] -= _mat[259] * _w[8];
             _mat[261] -= _mat[259] * _w[9];
             _mat[262] -= _mat[259] * _w[10];
             _mat[263] = _mat[212] - _mat[259] * _w[11];
-            _mat[264] -= _mat[259] * _w[12];
-            _mat[265] -= _mat[259] * _w[13];
+            _mat[264] = 0.0 - _mat[259] * _w[12];
+            _mat[265] = 0.0 - _mat[259] * _w[13];
             _d[14] -= _mat[259] * _w[14];
             _mat[296] -= _mat[295] * _w[8];
             _mat[297] -= _mat[295] * _w[9];
             _mat[298] -= _mat[295] * _w[10];
-            _mat[299] -= _mat[295] * _w[11];
+            _mat[299] = 0.0 - _mat[295] * _w[11];
             _mat[300] = _mat[232] - _mat[295] * _w[12];
             _mat[301] -= _mat[295] * _w[13];
-            _mat[302] -= _mat[295] * _w[14];
+            _mat[302] = 0.0 - _mat[295] * _w[14];
             _d[16] -= _mat[295] * _w[16];
             _mat[314] -= _mat[313] * _w[8];
             _mat[315] -= _mat[313] * _w[9];
             _mat[316] -= _mat[313] * _w[10];
-            _mat[317] -= _mat[313] * _w[11];
+            _mat[317] = 0.0 - _mat[313] * _w[11];
             _mat[318] = _mat[233] - _mat[313] * _w[12];
-            _mat[319] -= _mat[313] * _w[13];
+            _mat[319] = 0.0 - _mat[313] * _w[13];
             _mat[320] -= _mat[313] * _w[14];
-            _mat[322] -= _mat[313] * _w[16];
+            _mat[322] = 0.0 - _mat[313] * _w[16];
             _d[17] -= _mat[313] * _w[17];
             if (!(_d[8] > 0.0 && _d[8] < 1.0e308)) { _ok = 0; break; }
             _r = 1.0 / _d[8];
@@ -4027,10 +4024,10 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
             _d[14] -= _mat[260] * _w[14];
             _mat[279] = _mat[177] - _mat[278] * _w[9];
             _mat[280] = _mat[195] - _mat[278] * _w[10];
-            _mat[281] -= _mat[278] * _w[11];
-            _mat[282] -= _mat[278] * _w[12];
-            _mat[283] -= _mat[278] * _w[13];
-            _mat[284] -= _mat[278] * _w[14];
+            _mat[281] = 0.0 - _mat[278] * _w[11];
+            _mat[282] = 0.0 - _mat[278] * _w[12];
+            _mat[283] = 0.0 - _mat[278] * _w[13];
+            _mat[284] = 0.0 - _mat[278] * _w[14];
             _d[15] -= _mat[278] * _w[15];
             _mat[297] -= _mat[296] * _w[9];
             _mat[298] -= _mat[296] * _w[10];
@@ -4038,7 +4035,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
             _mat[300] -= _mat[296] * _w[12];
             _mat[301] -= _mat[296] * _w[13];
             _mat[302] -= _mat[296] * _w[14];
-            _mat[303] -= _mat[296] * _w[15];
+            _mat[303] = 0.0 - _mat[296] * _w[15];
             _d[16] -= _mat[296] * _w[16];
             _mat[315] -= _mat[314] * _w[9];
             _mat[316] -= _mat[314] * _w[10];
@@ -4046,7 +4043,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
             _mat[318] -= _mat[314] * _w[12];
             _mat[319] -= _mat[314] * _w[13];
             _mat[320] -= _mat[314] * _w[14];
-            _mat[321] -= _mat[314] * _w[15];
+            _mat[321] = 0.0 - _mat[314] * _w[15];
             _mat[322] -= _mat[314] * _w[16];
             _d[17] -= _mat[314] * _w[17];
             if (!(_d[9] > 0.0 && _d[9] < 1.0e308)) { _ok = 0; break; }
@@ -4225,8 +4222,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
         } while (0);
         (void)_w; (void)_r;
         if (_ok) { *ldl = 1; return 0; }
-        for (i = 0; i < WHIPPLE_BICYCLE_MINIMAL_NZ; ++i) /* a pivot of the wrong sign: LU on M, as the rhs */
-            for (j = 0; j < i; ++j) _mat[i * WHIPPLE_BICYCLE_MINIMAL_NZ + j] = _mat[j * WHIPPLE_BICYCLE_MINIMAL_NZ + i];
+        whipple_bicycle_minimal_mass_matrix(t, x, p, u, _mat); /* a pivot of the wrong sign: LU on M, as the rhs */
     }
     return whipple_bicycle_minimal_lu_factor(_mat, piv);
 }
