@@ -199,7 +199,24 @@ class CPrinter(EngineText, C99CodePrinter):  # type: ignore[misc]
         return self.scalar.number("1.0")
 
     def _print_Pow(self, expr: sympy.Pow) -> str:
-        return small_power(self, expr, self.one()) or super()._print_Pow(expr)
+        return (
+            small_power(self, expr, self.one())
+            or self._root_power(expr)
+            or super()._print_Pow(expr)
+        )
+
+    def _root_power(self, expr: sympy.Pow) -> str | None:
+        """x**(k/2) for odd k other than 1 (sqrt), |k| <= 2 SMALL_POWER + 1, as sqrt(x) times
+        x**((|k| - 1)/2), or one over that: pow() with a fractional exponent costs some fifty
+        times a square root, and the bicycle's front contact has two."""
+        base, exp = expr.as_base_exp()
+        if not (exp.is_Rational and exp.q == 2 and exp != sympy.S.Half):
+            return None
+        if abs(exp.p) > 2 * SMALL_POWER + 1:
+            return None
+        root = super()._print_Pow(sympy.Pow(base, sympy.S.Half, evaluate=False))
+        text = "*".join([root] + [self.parenthesize(base, 100)] * ((abs(int(exp.p)) - 1) // 2))
+        return f"({text})" if exp > 0 else f"({self.one()}/({text}))"
 
     def _print_Pi(self, expr: sympy.Expr) -> str:
         return self.scalar.literal(Fraction(PI)) if self.scalar.suffix else PI

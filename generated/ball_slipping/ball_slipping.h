@@ -465,7 +465,7 @@ BALL_SLIPPING_API int ball_slipping_jacobian_x(double t, const double *x, const 
     const double _w6 = _w5*x[8];
     const double _w7 = x[5] + x[1]*p[5];
     const double _w8 = (p[7]*p[7]) + (_w7*_w7) + (_w0*_w0);
-    const double _w9 = p[6]/pow(_w8, 1.5);
+    const double _w9 = p[6]/(sqrt(_w8)*_w8);
     const double _w10 = _w9*(_w7 + p[1]*(_w6 - _w4));
     const double _w11 = _w0*_w10;
     const double _w12 = p[6]/sqrt(_w8);
@@ -615,7 +615,7 @@ BALL_SLIPPING_API int ball_slipping_jacobian_p(double t, const double *x, const 
     const double _w14 = x[6] - x[0]*p[5];
     const double _w15 = x[5] + x[1]*p[5];
     const double _w16 = (_w15*_w15) + (p[7]*p[7]) + (_w14*_w14);
-    const double _w17 = pow(_w16, -0.5);
+    const double _w17 = (1.0/(sqrt(_w16)));
     const double _w18 = p[6]*_w17;
     const double _w19 = _w7*_w12;
     const double _w20 = _w11*x[8];
@@ -634,7 +634,7 @@ BALL_SLIPPING_API int ball_slipping_jacobian_p(double t, const double *x, const 
     const double _w33 = _w31*_z[2];
     const double _w34 = _w7*_w31;
     const double _w35 = _w15 + p[1]*_w13;
-    const double _w36 = p[6]/pow(_w16, 1.5);
+    const double _w36 = p[6]/(sqrt(_w16)*_w16);
     const double _w37 = 0.5*(-2*x[0]*_w14 + 2*x[1]*_w15)*_w36;
     const double _w38 = _w14 - (_w20 + _w19)*p[1];
     const double _w39 = p[1]*_w28;

@@ -366,7 +366,7 @@ BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_jacobian_factor(double t, 
     const double _w8 = sin(x[3]);
     const double _w9 = _w8*z[4];
     const double _w10 = sin(x[2]);
-    const double _w11 = p[6]/pow(_w4, 1.5);
+    const double _w11 = p[6]/(sqrt(_w4)*_w4);
     const double _w12 = _w11*(_w3 + p[1]*(_w10*z[3] - _w7*_w9));
     const double _w13 = p[1]*_w5;
     const double _w14 = _w13*_w10;
@@ -504,7 +504,7 @@ BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_jacobian_x(double t, const
     const double _w7 = _w6 + p[1]*(_w5 - _w3);
     const double _w8 = _z[1] - x[0]*p[5];
     const double _w9 = (p[7]*p[7]) + (_w6*_w6) + (_w8*_w8);
-    const double _w10 = p[6]*p[5]/pow(_w9, 1.5);
+    const double _w10 = p[6]*p[5]/(sqrt(_w9)*_w9);
     const double _w11 = _w8*_w10;
     const double _w12 = p[6]/sqrt(_w9);
     const double _w13 = _w12*p[5];
@@ -607,10 +607,10 @@ BALL_SLIPPING_HAMILTON_API int ball_slipping_hamilton_jacobian_p(double t, const
     const double _w6 = _z[1] - x[0]*p[5];
     const double _w7 = _z[0] + x[1]*p[5];
     const double _w8 = (p[7]*p[7]) + (_w7*_w7) + (_w6*_w6);
-    const double _w9 = pow(_w8, -0.5);
+    const double _w9 = (1.0/(sqrt(_w8)));
     const double _w10 = _w9*p[6];
     const double _w11 = _w7 + p[1]*_w5;
-    const double _w12 = p[6]/pow(_w8, 1.5);
+    const double _w12 = p[6]/(sqrt(_w8)*_w8);
     const double _w13 = 0.5*(-2*x[0]*_w6 + 2*x[1]*_w7)*_w12;
     const double _w14 = p[7]*_w12;
     const double _w15 = _w4*_w3;

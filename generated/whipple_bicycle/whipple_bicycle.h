@@ -488,7 +488,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_mass_matrix(double t, const double *x, c
     const double _w261 = _w53 + _w255 + _w254;
     const double _w262 = _w58 - _w56*_w38;
     const double _w263 = (_w36*_w36);
-    const double _w264 = pow((_w262*_w262) + _w263*_w184, -0.5);
+    const double _w264 = (1.0/(sqrt((_w262*_w262) + _w263*_w184)));
     const double _w265 = p[23]*_w264;
     const double _w266 = _w265*_w262;
     const double _w267 = _w266*_w256;
@@ -916,7 +916,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_forcing(double t, const double *x, const
     const double _w306 = _w9*_w305;
     const double _w307 = (_w299*_w299);
     const double _w308 = _w307 + _w306;
-    const double _w309 = pow(_w308, -1.5);
+    const double _w309 = (1.0/(sqrt(_w308)*_w308));
     const double _w310 = p[23]*_w309;
     const double _w311 = (-_w303 - _w301)*_w310;
     const double _w312 = (_w56*_w56);
@@ -1468,7 +1468,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
     const double _w292 = _w201*_w291;
     const double _w293 = (_w290*_w290);
     const double _w294 = _w293 + _w292;
-    const double _w295 = pow(_w294, -0.5);
+    const double _w295 = (1.0/(sqrt(_w294)));
     const double _w296 = p[23]*_w295;
     const double _w297 = _w296*_w290;
     const double _w298 = _w37*_w297;
@@ -1738,7 +1738,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_solve(double t, const double *x, const d
     const double _w562 = x[10]*x[12];
     const double _w563 = x[10]*x[14];
     const double _w564 = _w367 + _w365;
-    const double _w565 = pow(_w294, -1.5);
+    const double _w565 = (1.0/(sqrt(_w294)*_w294));
     const double _w566 = p[23]*_w565;
     const double _w567 = _w564*_w566;
     const double _w568 = -_w292;
@@ -3120,7 +3120,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_factor(double t, const double *
     const double _w261 = _w53 + _w255 + _w254;
     const double _w262 = _w58 - _w56*_w38;
     const double _w263 = (_w36*_w36);
-    const double _w264 = pow((_w262*_w262) + _w263*_w184, -0.5);
+    const double _w264 = (1.0/(sqrt((_w262*_w262) + _w263*_w184)));
     const double _w265 = p[23]*_w264;
     const double _w266 = _w265*_w262;
     const double _w267 = _w266*_w256;
@@ -4378,12 +4378,12 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_x(double t, const double *x, co
     const double _w617 = _w616*_w615;
     const double _w618 = (_w613*_w613);
     const double _w619 = _w618 + _w617;
-    const double _w620 = pow(_w619, -1.5);
+    const double _w620 = (1.0/(sqrt(_w619)*_w619));
     const double _w621 = 0.5*_w620;
     const double _w622 = _w200*_w147;
     const double _w623 = _w200*_w148;
     const double _w624 = _w377 - _w622 - _w623;
-    const double _w625 = pow(_w619, -0.5);
+    const double _w625 = (1.0/(sqrt(_w619)));
     const double _w626 = p[23]*_w625;
     const double _w627 = _w174*_w626;
     const double _w628 = _w91*_w627;
@@ -4485,7 +4485,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_x(double t, const double *x, co
     const double _w724 = _w200*_w723;
     const double _w725 = -_w722 + _w724;
     const double _w726 = x[10]*x[12];
-    const double _w727 = 1.5/pow(_w619, 2.5);
+    const double _w727 = 1.5/(sqrt(_w619)*_w619*_w619);
     const double _w728 = 2*_w181;
     const double _w729 = 2*_w51 + _w34*_w728;
     const double _w730 = 0.5*_w729;
@@ -8024,8 +8024,8 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_p(double t, const double *x, co
     const double _w754 = _w303 - _w753;
     const double _w755 = (_w754*_w754);
     const double _w756 = _w755 + _w752;
-    const double _w757 = pow(_w756, -1.5);
-    const double _w758 = pow(_w756, -0.5);
+    const double _w757 = (1.0/(sqrt(_w756)*_w756));
+    const double _w758 = (1.0/(sqrt(_w756)));
     const double _w759 = p[23]*_w758;
     const double _w760 = _w754*_w759;
     const double _w761 = _w577*_w153;
@@ -9562,7 +9562,7 @@ WHIPPLE_BICYCLE_API int whipple_bicycle_jacobian_p(double t, const double *x, co
     const double _w2292 = _w250*_w155;
     const double _w2293 = x[10]*x[14];
     const double _w2294 = _w2227 + _w2225;
-    const double _w2295 = -1.5*_w1906/pow(_w756, 2.5);
+    const double _w2295 = -1.5*_w1906/(sqrt(_w756)*_w756*_w756);
     const double _w2296 = p[23]*_w2295;
     const double _w2297 = _w908*_w2294 + _w911*_w2296;
     const double _w2298 = _w911*_w900;

@@ -538,7 +538,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_mass_matrix(double t, 
     const double _w310 = _w266 + _w53 + _w265;
     const double _w311 = _w58 - _w56*_w38;
     const double _w312 = (_w36*_w36);
-    const double _w313 = pow((_w311*_w311) + _w312*_w191, -0.5);
+    const double _w313 = (1.0/(sqrt((_w311*_w311) + _w312*_w191)));
     const double _w314 = p[23]*_w313;
     const double _w315 = _w314*_w311;
     const double _w316 = _w305*_w315;
@@ -970,7 +970,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_forcing(double t, cons
     const double _w306 = _w9*_w305;
     const double _w307 = (_w299*_w299);
     const double _w308 = _w307 + _w306;
-    const double _w309 = pow(_w308, -1.5);
+    const double _w309 = (1.0/(sqrt(_w308)*_w308));
     const double _w310 = p[23]*_w309;
     const double _w311 = (-_w303 - _w301)*_w310;
     const double _w312 = (_w56*_w56);
@@ -1580,7 +1580,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
     const double _w342 = _w208*_w341;
     const double _w343 = (_w340*_w340);
     const double _w344 = _w343 + _w342;
-    const double _w345 = pow(_w344, -0.5);
+    const double _w345 = (1.0/(sqrt(_w344)));
     const double _w346 = p[23]*_w345;
     const double _w347 = _w346*_w340;
     const double _w348 = _w37*_w347;
@@ -2414,7 +2414,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
         const double _w582 = z[2]*z[4];
         const double _w583 = z[2]*z[6];
         const double _w584 = _w392 + _w390;
-        const double _w585 = pow(_w344, -1.5);
+        const double _w585 = (1.0/(sqrt(_w344)*_w344));
         const double _w586 = p[23]*_w585;
         const double _w587 = _w584*_w586;
         const double _w588 = -_w342;
@@ -2709,7 +2709,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_solve(double t, const 
     const double _r21 = sin(_r16);
     const double _r22 = _r4*_r12;
     const double _r23 = _r22 - _r21*_r19;
-    const double _r24 = pow((_r23*_r23) + _r20*_r18, -0.5);
+    const double _r24 = (1.0/(sqrt((_r23*_r23) + _r20*_r18)));
     const double _r25 = p[23]*_r24;
     const double _r26 = _r25*_r19*_r18;
     const double _r27 = _r25*_r23;
@@ -3955,7 +3955,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
     const double _w380 = _w230*_w379;
     const double _w381 = (_w378*_w378);
     const double _w382 = _w381 + _w380;
-    const double _w383 = pow(_w382, -0.5);
+    const double _w383 = (1.0/(sqrt(_w382)));
     const double _w384 = p[23]*_w383;
     const double _w385 = _w378*_w384;
     const double _w386 = _w37*_w385;
@@ -4879,7 +4879,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_factor(double
     const double _w1304 = _w56*_w1303;
     const double _w1305 = _w1304 + _w434*_w1302;
     const double _w1306 = _w435 + _w433;
-    const double _w1307 = pow(_w382, -1.5);
+    const double _w1307 = (1.0/(sqrt(_w382)*_w382));
     const double _w1308 = p[23]*_w1307;
     const double _w1309 = _w415*_w1308;
     const double _w1310 = _w133 - _w56*_w112;
@@ -6555,7 +6555,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_x(double t, c
     const double _w632 = (_w17*_w17);
     const double _w633 = _w632*_w631;
     const double _w634 = _w630 + _w633;
-    const double _w635 = pow(_w634, -1.5);
+    const double _w635 = (1.0/(sqrt(_w634)*_w634));
     const double _w636 = 0.5*p[23];
     const double _w637 = _w635*_w636;
     const double _w638 = _w96*_w59;
@@ -6643,7 +6643,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_x(double t, c
     const double _w720 = _w220 + _w656;
     const double _w721 = -_w220 - _w656;
     const double _w722 = _z[2]*_z[4];
-    const double _w723 = 1.5/pow(_w634, 2.5);
+    const double _w723 = 1.5/(sqrt(_w634)*_w634*_w634);
     const double _w724 = 2*_w92;
     const double _w725 = 2*_w59;
     const double _w726 = _w725 + _w96*_w724;
@@ -7035,7 +7035,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_x(double t, c
     const double _w1112 = _w0*_w1111;
     const double _w1113 = -2*_w1112 + _w926*_w1110;
     const double _w1114 = 0.5*_w946;
-    const double _w1115 = pow(_w951, -1.5);
+    const double _w1115 = (1.0/(sqrt(_w951)*_w951));
     const double _w1116 = p[23]*_w1115;
     const double _w1117 = _w1116*_w1114;
     const double _w1118 = _w1117*_w1113;
@@ -10874,10 +10874,10 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_p(double t, c
     const double _w931 = (_w15*_w15);
     const double _w932 = _w931*_w930;
     const double _w933 = _w929 + _w932;
-    const double _w934 = pow(_w933, -1.5);
+    const double _w934 = (1.0/(sqrt(_w933)*_w933));
     const double _w935 = _w89*_w63;
     const double _w936 = _w67 + _w935;
-    const double _w937 = pow(_w933, -0.5);
+    const double _w937 = (1.0/(sqrt(_w933)));
     const double _w938 = p[23]*_w937;
     const double _w939 = _w936*_w938;
     const double _w940 = _w89*_w577;
@@ -11244,7 +11244,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_p(double t, c
     const double _w1301 = _w1194*_w1192;
     const double _w1302 = _w1249 - _w1301;
     const double _w1303 = (_w1302*_w1302) + _w1300;
-    const double _w1304 = pow(_w1303, -0.5);
+    const double _w1304 = (1.0/(sqrt(_w1303)));
     const double _w1305 = _w1304*_w1302;
     const double _w1306 = _w1194*_w1305;
     const double _w1307 = _w1298*_w1306;
@@ -11258,7 +11258,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_p(double t, c
     const double _w1315 = _w12*_w1314;
     const double _w1316 = _w1313*_w1315;
     const double _w1317 = _w1197*_w1302;
-    const double _w1318 = pow(_w1303, -1.5);
+    const double _w1318 = (1.0/(sqrt(_w1303)*_w1303));
     const double _w1319 = _w1192*_w1317;
     const double _w1320 = _w1194*_w1197;
     const double _w1321 = _w1169*_w1320;
@@ -12261,7 +12261,7 @@ WHIPPLE_BICYCLE_HAMILTON_API int whipple_bicycle_hamilton_jacobian_p(double t, c
     const double _w2318 = _w2317*_w1003 + _w938*_w2310;
     const double _w2319 = _w567*_w15;
     const double _w2320 = _w2318*_w954 + _w1031*_w2319;
-    const double _w2321 = -1.5*_w2315/pow(_w933, 2.5);
+    const double _w2321 = -1.5*_w2315/(sqrt(_w933)*_w933*_w933);
     const double _w2322 = p[23]*_w2321;
     const double _w2323 = 0.5*_w2312;
     const double _w2324 = _w1144*_w2323 + _w1012*_w1021;

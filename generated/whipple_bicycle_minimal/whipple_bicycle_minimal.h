@@ -249,7 +249,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_mass_matrix(double t, co
     const double _w35 = _w34 - _w33*_w12;
     const double _w36 = (_w15*_w15);
     const double _w37 = (_w9*_w9);
-    const double _w38 = pow((_w35*_w35) + _w36*_w37, -0.5);
+    const double _w38 = (1.0/(sqrt((_w35*_w35) + _w36*_w37)));
     const double _w39 = p[23]*_w38;
     const double _w40 = _w35*_w39;
     const double _w41 = _w40*_w10;
@@ -1034,7 +1034,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_forcing(double t, const 
     const double _w404 = _z[2]*_z[3];
     const double _w405 = p[5]*_w404;
     const double _w406 = _w149 + _w147;
-    const double _w407 = pow(_w29, -1.5);
+    const double _w407 = (1.0/(sqrt(_w29)*_w29));
     const double _w408 = p[23]*_w407;
     const double _w409 = _w408*_w150;
     const double _w410 = -_w21;
@@ -2305,7 +2305,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
         const double _w572 = _w69*_w19;
         const double _w573 = z[2]*z[3];
         const double _w574 = _w141 + _w139;
-        const double _w575 = pow(_w46, -1.5);
+        const double _w575 = (1.0/(sqrt(_w46)*_w46));
         const double _w576 = p[23]*_w575;
         const double _w577 = _w574*_w576;
         const double _w578 = -_w44;
@@ -3025,7 +3025,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
     const double _w43 = _w41*_w42;
     const double _w44 = (_w40*_w40);
     const double _w45 = _w44 + _w43;
-    const double _w46 = pow(_w45, -0.5);
+    const double _w46 = (1.0/(sqrt(_w45)));
     const double _w47 = p[23]*_w46;
     const double _w48 = _w40*_w47;
     const double _w49 = _w48*_w20;
@@ -3600,7 +3600,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_factor(double t
     const double _w618 = _w9*_w14;
     const double _w619 = _w14*_w12;
     const double _w620 = _w136 + _w134;
-    const double _w621 = pow(_w45, -1.5);
+    const double _w621 = (1.0/(sqrt(_w45)*_w45));
     const double _w622 = p[23]*_w621;
     const double _w623 = _w622*_w137;
     const double _w624 = -_w6*_w31;
@@ -4448,9 +4448,9 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_x(double t, con
     const double _w30 = (_w18*_w18);
     const double _w31 = _w30*_w29;
     const double _w32 = _w27 + _w31;
-    const double _w33 = pow(_w32, -1.5);
+    const double _w33 = (1.0/(sqrt(_w32)*_w32));
     const double _w34 = 0.5*_w33;
-    const double _w35 = pow(_w32, -0.5);
+    const double _w35 = (1.0/(sqrt(_w32)));
     const double _w36 = p[23]*_w35;
     const double _w37 = _w18*_w23;
     const double _w38 = _w17*_w22;
@@ -5155,7 +5155,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_x(double t, con
     const double _w737 = p[0]*_w247;
     const double _w738 = p[23]*_w240;
     const double _w739 = _z[2]*_z[3];
-    const double _w740 = 1.5/pow(_w32, 2.5);
+    const double _w740 = 1.5/(sqrt(_w32)*_w32*_w32);
     const double _w741 = 2*_w46;
     const double _w742 = 2*_w43;
     const double _w743 = _w20*_w741 + _w742;
@@ -7810,8 +7810,8 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_p(double t, con
     const double _w26 = (_w25*_w25);
     const double _w27 = _w24*_w26;
     const double _w28 = _w23 + _w27;
-    const double _w29 = pow(_w28, -1.5);
-    const double _w30 = pow(_w28, -0.5);
+    const double _w29 = (1.0/(sqrt(_w28)*_w28));
+    const double _w30 = (1.0/(sqrt(_w28)));
     const double _w31 = p[23]*_w30;
     const double _w32 = _w31*_w22;
     const double _w33 = _w13;
@@ -9208,7 +9208,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_jacobian_p(double t, con
     const double _w1424 = 2*_w22*_w35;
     const double _w1425 = _w24*_w67;
     const double _w1426 = _w1425 + _w1424;
-    const double _w1427 = -1.5*_w1426/pow(_w28, 2.5);
+    const double _w1427 = -1.5*_w1426/(sqrt(_w28)*_w28*_w28);
     const double _w1428 = p[23]*_w1427;
     const double _w1429 = _w1423*_w933 + _w987*_w1428;
     const double _w1430 = _w35*_w988 + _w22*_w1429;
