@@ -231,11 +231,15 @@ def c_state(eqs: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def time_c(eqs: Any, kane: Json, target_seconds: float, passes: int) -> Json:
-    """ns/call of eomgen's emitted minimal-form C rhs and of Kane's reference C, back to back
-    in the ctiming harness (``passes`` passes, order reversing), the best pass of each; and
-    the largest relative difference of (φ̈, δ̈, θ̈R) between the two at the state."""
+    """ns/call of eomgen's emitted C rhs in two forms and of Kane's reference C, back to back
+    in the ctiming harness (``passes`` passes, order reversing), the best pass of each: the
+    multiplier form, whose state (q, q̇) is the reference's (all eight accelerations from the
+    full state), and the minimal form ``eqs`` (x = (q, φ̇, δ̇, θ̇R), the dependent speeds
+    solved in the rhs); and the largest relative difference of (φ̈, δ̈, θ̈R) between each and
+    the reference at the state."""
     import tempfile
 
+    import eomgen
     from benchmarks import ctiming
     from benchmarks.kane_c import back_to_back
     from eomgen.api import generated_files
@@ -244,38 +248,53 @@ def time_c(eqs: Any, kane: Json, target_seconds: float, passes: int) -> Json:
     x_min, x_full = c_state(eqs)
     values = dict(zip([str(s) for s in eqs.parameters], eqs.parameter_defaults))
     p_ref = [float(values[n]) for n in kane["reference_c_info"]["parameters"]]
+    forms = {"minimal": (eqs, x_min), "multipliers": (eomgen.load(BICYCLE).derive(), x_full)}
     with tempfile.TemporaryDirectory(prefix="bicycle_c_") as work:
-        files = generated_files(eqs, Path(work))
-        write_atomically(files)
-        header = Path(work) / eqs.name / f"{eqs.name}.h"
-        runners: dict[str, Callable[[], Any]] = {
-            "eomgen": lambda: ctiming.time_eomgen_header(
-                header, eqs.name, x0=list(x_min), target_seconds=target_seconds
-            ),
-            "reference": lambda: ctiming.time_c_function(
-                kane["reference_c"],
-                "bicycle_ref_rhs(t, x, p, u, dxdt);",
-                16,
-                list(x_full),
-                p_ref,
-                nu=2,
-                u0=[0.0, 0.0],
-                target_seconds=target_seconds,
-            ),
-        }
+        headers = {}
+        for form, (form_eqs, _) in forms.items():
+            write_atomically(generated_files(form_eqs, Path(work)))
+            headers[form] = Path(work) / form_eqs.name / f"{form_eqs.name}.h"
+
+        def runner(form: str) -> Callable[[], Any]:
+            form_eqs, x = forms[form]
+            return lambda: ctiming.time_eomgen_header(
+                headers[form], form_eqs.name, x0=list(x), target_seconds=target_seconds
+            )
+
+        runners: dict[str, Callable[[], Any]] = {form: runner(form) for form in forms}
+        runners["reference"] = lambda: ctiming.time_c_function(
+            kane["reference_c"],
+            "bicycle_ref_rhs(t, x, p, u, dxdt);",
+            16,
+            list(x_full),
+            p_ref,
+            nu=2,
+            u0=[0.0, 0.0],
+            target_seconds=target_seconds,
+        )
         best = back_to_back(runners, passes)
-    ours, theirs = (
-        np.array(best["eomgen"].dxdt0[8:11]),
-        np.array(best["reference"].dxdt0)[[11, 13, 14]],
-    )
+    theirs = np.array(best["reference"].dxdt0)[[11, 13, 14]]
+    ours = {
+        "minimal": np.array(best["minimal"].dxdt0[8:11]),
+        "multipliers": np.array(best["multipliers"].dxdt0)[[11, 13, 14]],
+    }
+    reference_ns = best["reference"].ns_per_call
     return {
-        "eomgen_ns": best["eomgen"].ns_per_call,
-        "reference_ns": best["reference"].ns_per_call,
-        "ratio": best["eomgen"].ns_per_call / best["reference"].ns_per_call,
-        "max_rel_err": float(np.abs(ours - theirs).max() / np.abs(theirs).max()),
+        "forms": {
+            form: {
+                "ns": best[form].ns_per_call,
+                "ratio": best[form].ns_per_call / reference_ns,
+                "max_rel_err": float(np.abs(ours[form] - theirs).max() / np.abs(theirs).max()),
+                "compile_s": best[form].compile_s,
+            }
+            for form in forms
+        },
+        "reference_ns": reference_ns,
+        "max_rel_err": max(
+            float(np.abs(v - theirs).max() / np.abs(theirs).max()) for v in ours.values()
+        ),
         "passes": passes,
         "reference_compile_s": best["reference"].compile_s,
-        "eomgen_compile_s": best["eomgen"].compile_s,
     }
 
 
@@ -309,8 +328,9 @@ def section(quick: bool, log: Callable[[str], None] = print) -> Json:
             symbolic["reference_c_bytes"] = len(symbolic.pop("reference_c"))
             c = rec["c"]
             log(
-                f"  C: eomgen {c['eomgen_ns']:.0f} ns, Kane reference {c['reference_ns']:.0f} ns "
-                f"(ratio {c['ratio']:.2f}, max rel err {c['max_rel_err']:.1e})"
+                "  C: "
+                + ", ".join(f"eomgen {k} {v['ns']:.0f} ns" for k, v in c["forms"].items())
+                + f", Kane reference {c['reference_ns']:.0f} ns (max rel err {c['max_rel_err']:.1e})"
             )
         checks = [k["check"]["max_rel_err"] for k in rec["kane"].values() if k["check"]]
         rec["kane_verified"] = bool(checks)
@@ -375,11 +395,15 @@ def markdown(rec: Json | None) -> str:
     c = rec.get("c")
     c_line = "The C timing was not done (Kane's reference C did not finish).\n"
     if c:
+        f = c["forms"]
         c_line = (
             f"Emitted C, one rhs call in the ctiming harness (best of {c['passes']} passes back to "
-            f"back): eomgen's minimal form {c['eomgen_ns']:.0f} ns, the reference C printed from "
-            f"Kane's M and F (sympy.cse + ccode, dense LU) {c['reference_ns']:.0f} ns, ratio "
-            f"{c['ratio']:.2f} (target ≤ 1); (φ̈, δ̈, θ̈R) of the two differ by "
+            f"back): the reference C printed from Kane's M and F (sympy.cse + ccode, dense LU, "
+            f"state (q, q̇)) {c['reference_ns']:.0f} ns; eomgen's multiplier form (the same state) "
+            f"{f['multipliers']['ns']:.0f} ns, ratio {f['multipliers']['ratio']:.2f}; its minimal "
+            f"form (state (q, φ̇, δ̇, θ̇R), the dependent speeds solved in the rhs) "
+            f"{f['minimal']['ns']:.0f} ns, ratio {f['minimal']['ratio']:.2f} (target ≤ 1). "
+            f"(φ̈, δ̈, θ̈R) of each differ from the reference's by at most "
             f"{c['max_rel_err']:.1e} relative at a state off the upright.\n"
         )
     return (
