@@ -298,7 +298,8 @@ def test_float_math_functions() -> None:
         sympy.exp(x): "expf(x)",
         sympy.log(x): "logf(x)",
         sympy.sqrt(x): "sqrtf(x)",
-        x ** sympy.Rational(3, 2): "powf(x, 1.5f)",
+        x ** sympy.Rational(3, 2): "(sqrtf(x)*x)",  # a half-integer power: sqrt, not pow
+        x ** sympy.Rational(11, 2): "powf(x, 5.5f)",
         x**7: "powf(x, 7)",
         1 / x: "1.0f/x",
         x**-2: "(1.0f/(x*x))",
