@@ -118,12 +118,6 @@ class EngineText(FastText):
         text = self._engine(item, depth)
         return f"({text})" if prec <= level else text
 
-    def _engine_precedence(self, item: EngineExpr) -> float:
-        """fast_precedence of the rebuilt item."""
-        if not self._native(item):
-            return fast_precedence(self._rebuild(item))
-        return self._native_precedence(item)
-
     @staticmethod
     def _native_precedence(item: EngineExpr) -> float:
         """fast_precedence of the rebuilt item, for a node printed from SymEngine (_native)."""
