@@ -126,11 +126,12 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
         [[to_engine(e) for e in group] for group in groups]
     )
     mass_e = dict(zip(upper, mass_list))
-    rate_z = matrix(rates_e, unknowns)
+    rough = kinked([*rates_e, *mass_list, *forcing_e, *inertia_e])  # searched once for all
+    rate_z = matrix(rates_e, unknowns, rough)
     # ∂F/∂z: only a two-stage form's second block has forcing that uses unknowns (those of the
     # first block)
     coupling = (
-        {(r, m): d for (r, m), d in matrix(forcing_e, unknowns).items() if m < first}
+        {(r, m): d for (r, m), d in matrix(forcing_e, unknowns, rough).items() if m < first}
         if eqs.first_block
         else {}
     )
@@ -142,14 +143,14 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     jacobians = []
     for argument, wrt in zip(ARGUMENTS, (eqs.states, eqs.channels, eqs.parameters)):
         position = positions(wrt)
-        direct = matrix(rates_e, position)
+        direct = matrix(rates_e, position, rough)
         if not position:  # no input channels, say: nothing to differentiate
             g = Chained((), {})
         elif direct_size(sizes, position) <= DIRECT_LIMIT:
             inertia = bool(inertia_e)
-            g = _direct_partials(forcing_e, mass_e, z_e, position, residual, inertia)
+            g = _direct_partials(forcing_e, mass_e, z_e, position, residual, inertia, rough)
         else:
-            g = chained_matrix(residual, position)
+            g = chained_matrix(residual, position, rough)
         jacobians.append(
             _jacobian(argument, len(wrt), direct, g, rate_z, coupling, components, stages)
         )
@@ -254,13 +255,15 @@ def _direct_partials(
     wrt: Mapping[EngineExpr, int],
     residual: Sequence[EngineExpr],
     inertia: bool,
+    rough: bool,
 ) -> Chained:
     """G = ∂F/∂w − Σ_k (∂M_{:,k}/∂w) z_k at fixed z, differentiated directly, by its non-zero
-    cells (k, j); with M z written out (`inertia`) G = ∂(F − M z)/∂w of the `residual`."""
+    cells (k, j); with M z written out (`inertia`) G = ∂(F − M z)/∂w of the `residual`.
+    `rough`: whether F or M may have a kinked function (partials.kinked)."""
     if inertia:
-        return Chained((), {cell: v for cell, v in matrix(residual, wrt).items() if v != 0})
-    result = dict(matrix(forcing, wrt))
-    rough = kinked(mass.values())
+        cells = matrix(residual, wrt, rough).items()
+        return Chained((), {cell: v for cell, v in cells if v != 0})
+    result = dict(matrix(forcing, wrt, rough))
     for (i, k), entry in mass.items():
         for j, d in partials(entry, wrt, rough).items():
             for row, col in {(i, k), (k, i)}:  # M is symmetric: one derivative, both cells

@@ -88,10 +88,13 @@ def direct_size(sizes: TermSizes, wrt: Mapping[EngineExpr, int]) -> int:
     return sum(ops * sum(1 for s in symbols if s in wrt) for symbols, ops in sizes)
 
 
-def matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) -> dict[Cell, EngineExpr]:
+def matrix(
+    rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int], rough: bool | None = None
+) -> dict[Cell, EngineExpr]:
     """The non-zero ∂rows_i/∂w_j for the symbols w_j at index j of `wrt`, each row
-    differentiated only by the symbols it has."""
-    rough = kinked(rows)
+    differentiated only by the symbols it has; `rough`: whether the rows may have a kinked
+    function (`kinked`, found here if not given)."""
+    rough = kinked(rows) if rough is None else rough
     return {(i, j): d for i, expr in enumerate(rows) for j, d in partials(expr, wrt, rough).items()}
 
 
@@ -111,11 +114,14 @@ def partials(
     return {position[s]: d for s, d in zip(present, found) if d != 0}
 
 
-def chained_matrix(rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int]) -> Chained:
+def chained_matrix(
+    rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int], rough: bool | None = None
+) -> Chained:
     """The non-zero ∂rows_i/∂w_j by the chain rule through one CSE of the rows (module
-    docstring): the definitions hold the rows' temporaries and their partials."""
+    docstring): the definitions hold the rows' temporaries and their partials; `rough` as
+    for `matrix`."""
     pairs, reduced = symengine.cse([_depending(row, wrt) for row in rows])
-    rough = kinked(rows)  # the reduced rows have the functions the rows have
+    rough = kinked(rows) if rough is None else rough  # the reduced rows have the rows' functions
     names = (symengine.Symbol(f"{TEMPORARY}{k}") for k in count())
     rename: dict[EngineExpr, EngineExpr] = {}
     through: dict[EngineExpr, dict[int, EngineExpr]] = {}  # temporary: {j: ∂t/∂w_j}
