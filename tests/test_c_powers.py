@@ -17,7 +17,7 @@ import sympy
 from eomgen.emit.printing import SCALARS, CPrinter
 
 X = sympy.Symbol("x")
-ODD = [k for k in range(-11, 12, 2)]  # 1/2 is SymPy's own sqrt(); |k| > 9 keeps pow()
+ODD = list(range(-11, 12, 2))  # 1/2 is SymPy's own sqrt(); |k| > 9 keeps pow()
 
 
 def test_half_integer_powers_use_sqrt_and_keep_their_value(tmp_path: Path) -> None:

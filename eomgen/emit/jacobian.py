@@ -40,7 +40,7 @@ from eomgen.emit.partials import (
     matrix,
     partials,
     positions,
-    smooth_all,
+    smooth,
     term_sizes,
 )
 from eomgen.emit.plan import FunctionPlan, Slot, reduce_function
@@ -122,11 +122,14 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     unknowns = positions(eqs.unknowns)
     upper = eqs.mass_upper
     groups = (rates, [eqs.mass[c] for c in upper], eqs.forcing, eqs.mass_times_unknowns)
-    rates_e, mass_list, forcing_e, inertia_e = smooth_all(
-        [[to_engine(e) for e in group] for group in groups]
-    )
+    engine = [[to_engine(e) for e in group] for group in groups]
+    # one search of the shared trees for a kinked function (abs() among them) serves every
+    # partial of the plan; abs(g) becomes g sign(g), which stays kinked
+    rough = kinked(e for group in engine for e in group)
+    if rough:
+        engine = [[smooth(e) for e in group] for group in engine]
+    rates_e, mass_list, forcing_e, inertia_e = engine
     mass_e = dict(zip(upper, mass_list))
-    rough = kinked([*rates_e, *mass_list, *forcing_e, *inertia_e])  # searched once for all
     rate_z = matrix(rates_e, unknowns, rough)
     # ∂F/∂z: only a two-stage form's second block has forcing that uses unknowns (those of the
     # first block)

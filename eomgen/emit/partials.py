@@ -185,14 +185,6 @@ def _derivatives(
     return [_without_sign_derivatives(d) for d in found]
 
 
-def smooth_all(groups: Sequence[Sequence[EngineExpr]]) -> list[list[EngineExpr]]:
-    """smooth() of every expression of `groups`, which are searched for abs() together (the
-    mass matrix and forcing of a chain share most of their subtrees)."""
-    if not contains_any((e for group in groups for e in group), (symengine.Abs,)):
-        return [list(group) for group in groups]
-    return [[smooth(e) for e in group] for group in groups]
-
-
 def smooth(expr: EngineExpr) -> EngineExpr:
     """expr with every abs(g) written g sign(g), which differentiates by the product rule."""
     if not contains(expr, (symengine.Abs,)):
