@@ -45,16 +45,23 @@ class _Converter:
     places, the same cosines in many entries of M) costs its number of distinct nodes, where
     SymEngine's own converter walks the whole tree each time. Sums, products, powers and the
     functions of FUNCTIONS are rebuilt through SymEngine's constructors (which give what its
-    converter gives); any other node goes to that converter whole."""
+    converter gives); any other node goes to that converter whole.
+
+    The memory is keyed by the object (each entry holds it, so its id is not reused), not by
+    equality: a model loaded again after SymPy's cache is cleared or has dropped old objects
+    is made of new trees equal to old ones, and finding those by equality compared each
+    with SymPy's __eq__, which walks a tree without seeing its shared subtrees (a second
+    derivation and emission of the joint-angle pendulum at N = 16: 36 % more instructions
+    than the first)."""
 
     def __init__(self) -> None:
-        self.done: dict[sympy.Basic, EngineExpr] = {}
+        self.done: dict[int, tuple[sympy.Basic, EngineExpr]] = {}
 
     def __call__(self, expr: sympy.Basic) -> EngineExpr:
-        found = self.done.get(expr)
+        found = self.done.get(id(expr))
         if found is None:
-            found = self.done[expr] = self._build(expr)
-        return found
+            found = self.done[id(expr)] = (expr, self._build(expr))
+        return found[1]
 
     def _build(self, expr: sympy.Basic) -> EngineExpr:
         if isinstance(expr, UNDEFINED_DERIVATIVES):
