@@ -7,7 +7,7 @@ from typing import Any
 import pytest
 import sympy
 
-from eomgen.derive.engine import to_engine
+from eomgen.derive.engine import distinct_nodes, to_engine
 
 
 def _shared(depth: int) -> sympy.Expr:
@@ -44,3 +44,10 @@ def test_an_equal_tree_of_an_earlier_model_is_not_compared_node_by_node(
     monkeypatch.undo()
     assert converted == before
     assert calls < 100, f"{calls} comparisons of SymPy nodes"
+
+
+def test_distinct_nodes_counts_a_shared_subtree_once() -> None:
+    """x, then cos(e), cos(e)·e and cos(e)·e + e at each level: 1 + 3·depth nodes, where
+    the tree has 3**depth leaves (it is counted in microseconds, not walked)."""
+    assert distinct_nodes([to_engine(_shared(40))]) == 1 + 3 * 40
+    assert distinct_nodes([to_engine(_shared(40)), to_engine(_shared(2))]) == 1 + 3 * 40

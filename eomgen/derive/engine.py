@@ -264,6 +264,19 @@ def contains_any(
     return False
 
 
+def distinct_nodes(exprs: Iterable[Any]) -> int:
+    """How many distinct subexpressions `exprs` have together: their size as a graph, where
+    count_ops gives their size as trees (each path through a shared subtree counted)."""
+    seen: set[Any] = set()
+    stack = list(exprs)
+    while stack:
+        node = stack.pop()
+        if node not in seen:
+            seen.add(node)
+            stack.extend(node.args)
+    return len(seen)
+
+
 def symbols_in(exprs: Iterable[Any]) -> set[Any]:
     """The symbols of all `exprs` (SymPy or SymEngine), each distinct subexpression visited
     once, unlike free_symbols (see contains)."""

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import symengine
 
-from eomgen.derive.engine import EngineExpr, to_engine
+from eomgen.derive.engine import EngineExpr, distinct_nodes, to_engine
 from eomgen.emit.partials import (
     Cell,
     Chained,
@@ -53,6 +53,18 @@ ARGUMENTS = ("x", "u", "p")  # the Jacobians, by the argument they differentiate
 # above (those of the joint-angle pendulum at N = 16, 8·10⁵, take seconds to reduce, at
 # N = 24 half a minute)
 DIRECT_LIMIT = 200_000
+# Between DIRECT_FLOOR and DIRECT_LIMIT the two routes' work is weighed (_direct). SymEngine
+# differentiates the rows of F − M z as trees: a subtree they share is differentiated at each
+# use and its partials come back unshared, for the CSE to find again, so the direct route's
+# work is the direct_size of the trees; the chained route's is its CSE of the rows, which
+# walks each distinct subtree once, and the partials of those, about distinct nodes × columns
+# each. SHARING_COST weighs the second against the first (measured on systems/: the direct
+# route's operations are fewer where the trees share little, as in the absolute-angle
+# pendulum, 1.6·10⁴ against 2.0·10⁴ at N = 32; the chained route's where they share much, as
+# in the joint-angle pendulum's ∂/∂p at N = 16, 3.1·10³ against 3.6·10³, in two thirds of
+# the time)
+DIRECT_FLOOR = 60_000
+SHARING_COST = 5
 
 
 @dataclass(frozen=True)
@@ -143,13 +155,14 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     residual = _residual(forcing_e, mass_e, z_e, inertia_e)
     stages = (range(first), range(first, nz))
     sizes = term_sizes(residual)
+    nodes: list[int] = []  # the residual's distinct nodes, counted when first needed
     jacobians = []
     for argument, wrt in zip(ARGUMENTS, (eqs.states, eqs.channels, eqs.parameters)):
         position = positions(wrt)
         direct = matrix(rates_e, position, rough)
         if not position:  # no input channels, say: nothing to differentiate
             g = Chained((), {})
-        elif direct_size(sizes, position) <= DIRECT_LIMIT:
+        elif _direct(direct_size(sizes, position), len(position), residual, nodes):
             inertia = bool(inertia_e)
             g = _direct_partials(forcing_e, mass_e, z_e, position, residual, inertia, rough)
         else:
@@ -177,6 +190,19 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
         common,
         tuple(jacobians),
     )
+
+
+def _direct(size: int, columns: int, residual: Sequence[EngineExpr], nodes: list[int]) -> bool:
+    """Whether G is formed directly (DIRECT_FLOOR, DIRECT_LIMIT): its direct partials have an
+    estimated `size` in operations and `columns` symbols to differentiate by; `nodes` holds
+    the distinct nodes of the residual once counted."""
+    if size > DIRECT_LIMIT:
+        return False
+    if size <= DIRECT_FLOOR:
+        return True
+    if not nodes:
+        nodes.append(distinct_nodes(residual))
+    return size <= SHARING_COST * nodes[0] * columns
 
 
 def _jacobian(
