@@ -96,7 +96,8 @@ class Kinematics:
             )
         rate = sympy.diff(expr, self.t)
         for q, speed in [*zip(self.coordinates, self.speeds), *self.input_rates.items()]:
-            rate += sympy.diff(expr, q) * speed
+            if q in free:  # a constant offset of a frame in a chain of N: no N derivatives
+                rate += sympy.diff(expr, q) * speed
         return rate
 
 

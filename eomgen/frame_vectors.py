@@ -68,9 +68,11 @@ def merged(turns: Chain) -> Chain:
 
 
 def product(turns: Chain) -> sympy.Matrix:
-    """R = T_1 T_2 ⋯ T_n."""
-    result = sympy.eye(3)
-    for turn in turns:
+    """R = T_1 T_2 ⋯ T_n (the identity for no turns)."""
+    if not turns:
+        return sympy.eye(3)
+    result = turns[0].value()
+    for turn in turns[1:]:
         result = result * turn.value()
     return result
 

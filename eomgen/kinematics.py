@@ -83,12 +83,13 @@ def sequence_kinematics(
     ω = Σ_k Q_kᵀ e_k ȧ_k with Q_k = R_{k+1} ⋯ R_n, from Rᵀ Ṙ = Σ_k Q_kᵀ (R_kᵀ Ṙ_k) Q_k,
     R_kᵀ Ṙ_k = S(e_k) ȧ_k and Qᵀ S(e) Q = S(Qᵀ e); no simplification is needed."""
     factors = [rotation(axis, a) for axis, a in zip(axes, angles)]
-    rot = sympy.eye(3)
-    for factor in factors:
+    rot = factors[0]
+    for factor in factors[1:]:
         rot = rot * factor
-    omega = sympy.zeros(3, 1)
-    after = sympy.eye(3)
-    for axis, rate, factor in reversed(list(zip(axes, rates, factors))):
+    turns = list(zip(axes, rates, factors))
+    omega = sympy.Matrix(AXES[axes[-1]]) * rates[-1]  # Q_n = I (no product with eye(3))
+    after = factors[-1]
+    for axis, rate, factor in reversed(turns[:-1]):
         omega += after.T * sympy.Matrix(AXES[axis]) * rate
         after = factor * after
     return rot, omega
