@@ -27,6 +27,7 @@ test: $(STAMP)  ## the whole test suite
 
 lint: $(STAMP)
 	$(BIN)/ruff check eomgen tests benchmarks
+	$(BIN)/ruff format --check eomgen tests benchmarks
 	$(BIN)/mypy
 
 generate: $(STAMP)  ## regenerate every file in generated/, the analysis and linearisation reports too

@@ -161,8 +161,7 @@ def markdown(rec: Json | None) -> str:
         )
     load = ", ".join(f"{v:.2f}" for v in rec["loadavg"])
     return (
-        head
-        + "`benchmarks/ensembles.py`: `eomgen.ensemble` with `client=None` (one chunk, this "
+        head + "`benchmarks/ensembles.py`: `eomgen.ensemble` with `client=None` (one chunk, this "
         f"process) and on a LocalCluster of {rec['workers']} single-threaded worker processes "
         f"on this {rec['cores']}-core machine; best of the repeats, wall time. The cluster took "
         f"{rec['start_s']:.2f} s to start and {rec['warm_up_s']:.2f} s for the workers' first "

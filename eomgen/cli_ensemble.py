@@ -44,7 +44,11 @@ def add_ensemble_options(parser: argparse.ArgumentParser, replaces: tuple[str, .
         "ADDRESS (tcp://host:8786); give it after FILE or as --dask=ADDRESS",
     )
     group.add_argument(
-        "--workers", type=int, default=None, metavar="N", help="LocalCluster workers (default: cores)"
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="LocalCluster workers (default: cores)",
     )
     group.add_argument(
         "--dask-timeout",
@@ -54,8 +58,11 @@ def add_ensemble_options(parser: argparse.ArgumentParser, replaces: tuple[str, .
         help="seconds to wait for the scheduler at ADDRESS (default: 10)",
     )
     group.add_argument(
-        "--chunk", type=int, default=None, metavar="K", help="members per Dask task (default: "
-        "about four tasks per worker)"
+        "--chunk",
+        type=int,
+        default=None,
+        metavar="K",
+        help="members per Dask task (default: about four tasks per worker)",
     )
 
 
@@ -78,7 +85,11 @@ def ensemble_asked(args: argparse.Namespace) -> bool:
 def check_ensemble_options(args: argparse.Namespace) -> None:
     """--dask, --workers and --chunk only with --ensemble; --workers only for a LocalCluster."""
     if args.ensemble is None:
-        for given, option in ((args.dask, "--dask"), (args.workers, "--workers"), (args.chunk, "--chunk")):
+        for given, option in (
+            (args.dask, "--dask"),
+            (args.workers, "--workers"),
+            (args.chunk, "--chunk"),
+        ):
             if given is not None:
                 raise SpecError(None, f"{option} runs an ensemble", "add --ensemble TABLE.csv")
     if args.workers is not None and args.dask != LOCAL:

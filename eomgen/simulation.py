@@ -168,7 +168,9 @@ def simulated(
     start = time.perf_counter()
     traj = integrate(context, run, tolerances, progress)
     seconds = time.perf_counter() - start
-    multipliers = traj.z[:, eqs.nz - len(eqs.multipliers) :]  # the last unknowns (hamilton: after q̇, q̈)
+    multipliers = traj.z[
+        :, eqs.nz - len(eqs.multipliers) :
+    ]  # the last unknowns (hamilton: after q̇, q̈)
     names, units, kinds = layout(context)
     return Simulation(
         context.system.name,

@@ -112,7 +112,9 @@ def _contact(
     outputs: dict[str, sympy.Expr] = {}
     for axis, component in (("x", 0), ("y", 1)):
         derived.append(
-            DerivedConstraint(f"{name}_roll_{axis}", "nonholonomic", slip[component], wheel.location)
+            DerivedConstraint(
+                f"{name}_roll_{axis}", "nonholonomic", slip[component], wheel.location
+            )
         )
         outputs[f"{name}_force_{axis}"] = -sympy.Symbol(f"lambda_{name}_roll_{axis}")
     if not _vanishes(height, radius, kin):

@@ -37,9 +37,12 @@ MEMBERS = "u0,m,psi\n1.99,1.0,0\n0.5,1.0,0.3\n-1.2,1.0,-0.1\n1.0,1.0,2.0\n"
 
 @pytest.fixture(scope="module")
 def client() -> Iterator[Any]:
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
-    ) as local, distributed.Client(local) as connected:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+        ) as local,
+        distributed.Client(local) as connected,
+    ):
         yield connected
 
 

@@ -37,7 +37,9 @@ def test_the_emitted_rhs_is_f(tmp_path: Path) -> None:
         [-2 * np.cos(x[:, 0]) - np.cos(x[:, 1]), -2 * np.cos(x[:, 1]) - np.cos(x[:, 0])], 1
     )
     np.testing.assert_allclose(checker.module.rhs(0.0, x), want, rtol=1e-15, atol=1e-15)
-    native, status, _ = checker.native.evaluate("rhs", np.zeros(10), x, np.zeros(0), np.zeros((10, 0)))
+    native, status, _ = checker.native.evaluate(
+        "rhs", np.zeros(10), x, np.zeros(0), np.zeros((10, 0))
+    )
     assert status == 0
     np.testing.assert_allclose(native, want, rtol=1e-15, atol=1e-15)
     assert np.max(np.abs(checker.module.rhs(0.0, np.array([-np.pi / 2, -np.pi / 2])))) < 1e-15

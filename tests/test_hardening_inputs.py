@@ -185,4 +185,6 @@ def test_a_mode_index_named_after_a_coordinate_is_refused(
     assert main(["check", str(write(tmp_path, text))]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert "the mode index 'x' is already a name of the system" in lines[-2]
-    assert main(["check", str(write(tmp_path, text.replace("index: x", "index: j"), "j.yaml"))]) == 0
+    assert (
+        main(["check", str(write(tmp_path, text.replace("index: x", "index: j"), "j.yaml"))]) == 0
+    )

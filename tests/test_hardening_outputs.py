@@ -165,8 +165,10 @@ def test_a_later_run_does_not_replace_another_systems_folder(
     assert "holds the lagrange form of another system" in lines[-2]
     assert (out / "foo_hamilton" / "foo_hamilton.h").read_bytes() == before
     assert not (out / "foo").exists()
-    constrained = other.read_text(encoding="utf-8").replace("[x]", "[x, y]").replace(
-        "x_dot**2", "(x_dot**2 + y_dot**2)"
+    constrained = (
+        other.read_text(encoding="utf-8")
+        .replace("[x]", "[x, y]")
+        .replace("x_dot**2", "(x_dot**2 + y_dot**2)")
     )
     other.write_text(constrained + "constraints:\n  c: {holonomic: y - x}\n", encoding="utf-8")
     assert main(["derive", str(other), "-o", str(out), "-q"]) == 0

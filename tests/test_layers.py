@@ -98,4 +98,3 @@ def test_a_lower_module_imports_first(module: str) -> None:
         [sys.executable, "-c", f"import {module}"], capture_output=True, text=True, cwd=REPO
     )
     assert done.returncode == 0, done.stderr.splitlines()[-1:]
-

@@ -57,9 +57,7 @@ def complete_coordinates(
     jacobian = [[sympy.diff(f, q) for q in coords] for f in positions]
     engine = [to_engine(q) for q in coords]
     f_of = symengine.Lambdify(engine, [to_engine(f) for f in positions], real=True)
-    j_of = symengine.Lambdify(
-        engine, [to_engine(e) for row in jacobian for e in row], real=True
-    )
+    j_of = symengine.Lambdify(engine, [to_engine(e) for row in jacobian for e in row], real=True)
 
     def residual(q: np.ndarray) -> np.ndarray:
         return np.asarray(f_of(q), dtype=float).reshape(len(positions))

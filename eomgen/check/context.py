@@ -27,9 +27,7 @@ class Context:
     """The emitted C and NumPy code of one Equations, and the scopes of its check expressions:
     `scope` for quantities along a run, `parameter_scope` for values fixed before a run."""
 
-    def __init__(
-        self, system: System, eqs: Equations, folder: Path, numpy: bool = True
-    ) -> None:
+    def __init__(self, system: System, eqs: Equations, folder: Path, numpy: bool = True) -> None:
         """Emit into `folder` and load the code: the C always, the NumPy module unless
         `numpy` is False (a simulation needs only the C)."""
         self.system, self.eqs = system, eqs
@@ -123,4 +121,3 @@ def fixed_value(
             "division by zero): change the value or the run's parameters",
         )
     return value
-

@@ -88,7 +88,9 @@ def check_system(
         for run in system.spec.checks.runs:  # a bad `plot` entry fails with or without --plot
             for src in (s for pair in run.plot for s in pair):
                 checker.parse(src)
-        trajectories = [checker.integrate(run, tolerances, dense) for run in system.spec.checks.runs]
+        trajectories = [
+            checker.integrate(run, tolerances, dense) for run in system.spec.checks.runs
+        ]
         results = checker.agreement(trajectories)
         for traj in trajectories:
             results += checker.run_results(traj)

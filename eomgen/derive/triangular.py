@@ -51,8 +51,7 @@ def triangular_blocks(matrix: sympy.Matrix) -> list[Block]:
     row_of = {j: i for i, j in enumerate(col_of)}
     edges = [[row_of[j] for j in pattern[i] if j != col_of[i]] for i in range(n)]
     return [
-        Block(tuple(group), tuple(sorted(col_of[i] for i in group)))
-        for group in _components(edges)
+        Block(tuple(group), tuple(sorted(col_of[i] for i in group))) for group in _components(edges)
     ]
 
 

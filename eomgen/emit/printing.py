@@ -284,9 +284,7 @@ class NamedPrinter(Protocol):
     def doprint(self, expr: Any) -> str: ...
 
 
-def print_function(
-    fp: FunctionPlan, printer: NamedPrinter, slot: Callable[[Slot], str]
-) -> Block:
+def print_function(fp: FunctionPlan, printer: NamedPrinter, slot: Callable[[Slot], str]) -> Block:
     """Print one planned function; `slot` names the target of each assignment. The C and
     NumPy printers print the plan's SymEngine trees directly, any other its SymPy trees."""
     if isinstance(printer, EngineText):

@@ -77,13 +77,16 @@ def connect(
         count = workers if workers is not None else os.cpu_count() or 1
         if count < 1:
             raise SpecError(None, f"--workers must be at least 1, got {count}", "e.g. --workers 2")
-        with distributed.LocalCluster(
-            n_workers=count,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",  # any free port: 8787 may belong to another cluster
-            silence_logs=logging.CRITICAL,
-        ) as cluster, distributed.Client(cluster) as client:
+        with (
+            distributed.LocalCluster(
+                n_workers=count,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",  # any free port: 8787 may belong to another cluster
+                silence_logs=logging.CRITICAL,
+            ) as cluster,
+            distributed.Client(cluster) as client,
+        ):
             yield client
         return
     if not timeout > 0:

@@ -265,7 +265,9 @@ def run_ensemble(
     """Integrate every member of `prepared`, as simulate_ensemble does."""
     system, form, table, members = prepared.system, prepared.form, prepared.table, prepared.members
     key = hashlib.sha256(pickle.dumps((system, form))).hexdigest()
-    _contexts.put(key, prepared.context)  # this process (and in-process workers) need not compile it again
+    _contexts.put(
+        key, prepared.context
+    )  # this process (and in-process workers) need not compile it again
     job = _Job(key, table.path, system, form, tolerances)
     ranges = chunked(len(members), chunk, client)
     start = time.perf_counter()
@@ -336,7 +338,10 @@ def ensemble_parquet_bytes(result: EnsembleSimulation) -> bytes:
     data = result.data()
     names = ["member", *result.columns]
     return parquet_bytes(
-        {name: data[:, k].astype(np.int64) if k == 0 else data[:, k] for k, name in enumerate(names)},
+        {
+            name: data[:, k].astype(np.int64) if k == 0 else data[:, k]
+            for k, name in enumerate(names)
+        },
         {
             "title": _title(result),
             "units": ",".join(["", *result.units]),

@@ -99,16 +99,25 @@ def evaluate_states(
     times = np.broadcast_to(np.asarray(t, dtype=float), (count,))
     params = np.broadcast_to(
         np.asarray(shape.defaults if p is None else p, dtype=float).reshape(-1, shape.np)
-        if shape.np else np.zeros((1, 0)), (count, shape.np)
+        if shape.np
+        else np.zeros((1, 0)),
+        (count, shape.np),
     )
     inputs = np.broadcast_to(
         np.asarray(np.zeros(shape.nu) if u is None else u, dtype=float).reshape(-1, shape.nu)
-        if shape.nu else np.zeros((1, 0)), (count, shape.nu)
+        if shape.nu
+        else np.zeros((1, 0)),
+        (count, shape.nu),
     )
     ranges = chunked(count, chunk, client)
     chunks = [
-        _Rows(r.start, times[r.start : r.stop].copy(), states[r.start : r.stop],
-              params[r.start : r.stop].copy(), inputs[r.start : r.stop].copy())
+        _Rows(
+            r.start,
+            times[r.start : r.stop].copy(),
+            states[r.start : r.stop],
+            params[r.start : r.stop].copy(),
+            inputs[r.start : r.stop].copy(),
+        )
         for r in ranges
     ]
     results = run_chunks(_evaluate_chunk, entry, chunks, client)
@@ -116,7 +125,9 @@ def evaluate_states(
 
 
 def _stacked(
-    results: Sequence[tuple[np.ndarray, int, int] | ChunkFailure], chunks: Sequence[_Rows], count: int
+    results: Sequence[tuple[np.ndarray, int, int] | ChunkFailure],
+    chunks: Sequence[_Rows],
+    count: int,
 ) -> np.ndarray:
     """The chunks' values in one array, or the error of the first chunk that failed."""
     failed, first = 0, -1

@@ -124,9 +124,7 @@ def read_table(path: Path, known: Mapping[str, str], option: str = "--ensemble")
     )
 
 
-def _names(
-    where: str, number: int, header: str, known: Mapping[str, str]
-) -> list[tuple[str, int]]:
+def _names(where: str, number: int, header: str, known: Mapping[str, str]) -> list[tuple[str, int]]:
     """The header's names and their columns, each known and given once."""
     names: list[tuple[str, int]] = []
     for column, name in _cells(header):
@@ -161,7 +159,9 @@ def _number(at: Location, cell: str, name: str) -> float:
         if cell.lower() not in ("nan", "+nan", "-nan"):
             raise SpecError(
                 at,
-                f"'{cell}' in column '{name}' is not a number" if cell else f"empty cell in '{name}'",
+                f"'{cell}' in column '{name}' is not a number"
+                if cell
+                else f"empty cell in '{name}'",
                 "cells are plain numbers such as 0.3 or -1.5e-3; expressions are not evaluated",
             ) from None
     if not math.isfinite(value):

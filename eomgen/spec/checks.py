@@ -111,7 +111,6 @@ RUN_KEYS = {
 }
 
 
-
 def _run(node: Node, position: int) -> Run:
     rm = as_mapping(node, f"run {position + 1}")
     check_keys(rm, RUN_KEYS, f"run {position + 1}")
