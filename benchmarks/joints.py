@@ -2,10 +2,10 @@
 family of revolute joints (``systems/n_link_pendulum_joints.yaml``), against the same
 pendulum in absolute angles (``systems/n_link_pendulum.yaml``).
 
-Both files are derived and emitted as in section A (the best of three runs each). The joint-angle NumPy rhs
-is verified against ``pendulum.pendulum_rhs_numpy``, the independent closed form in absolute
-angles: at the state (a, ȧ) its (ȧ, ä), summed as θ_i = a_1 + ⋯ + a_i, must be the closed
-form's (θ̇, θ̈) at (θ, θ̇).
+Both files are derived and emitted as in section A (the best of five runs each, the two files
+taking turns). The joint-angle NumPy rhs is verified against ``pendulum.pendulum_rhs_numpy``,
+the independent closed form in absolute angles: at the state (a, ȧ) its (ȧ, ä), summed as
+θ_i = a_1 + ⋯ + a_i, must be the closed form's (θ̇, θ̈) at (θ, θ̇).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ Json = dict[str, Any]
 # derived by projection (eomgen.derive.projection); now about 2 s + 25 s
 NS: tuple[int, ...] = (8, 12, 16, 24)
 QUICK_NS: tuple[int, ...] = (4, 8)
-REPEATS = 3  # best of, each after clearing SymPy's cache
+REPEATS = 5  # best of, each after clearing SymPy's cache, the two files in turn
 HEAD = (
     "N",
     "derive s (absolute)",
@@ -70,8 +70,13 @@ def section(
     rows: Json = {}
     for n in ns:
         try:
-            a = _best(derive_and_emit, absolute, n, out_dir / f"absolute{n}", repeats)
-            j = _best(derive_and_emit, joints, n, out_dir / f"joints{n}", repeats)
+            a, j = _best_of_both(
+                derive_and_emit,
+                (absolute, joints),
+                n,
+                (out_dir / f"absolute{n}", out_dir / f"joints{n}"),
+                repeats,
+            )
             rows[str(n)] = {
                 "ok": True,
                 "absolute": {k: a[k] for k in ("derive_s", "emit_s", "rhs_ops")},
@@ -89,16 +94,24 @@ def section(
     return rows
 
 
-def _best(
-    derive_and_emit: Callable[..., Json], path: Path, n: int, out: Path, repeats: int
-) -> Json:
-    """The run of `repeats` with the least derive + emit time, SymPy's cache cleared before
-    each (a single run of a large model moved by up to half between bench runs)."""
-    runs = []
+def _best_of_both(
+    derive_and_emit: Callable[..., Json],
+    paths: tuple[Path, Path],
+    n: int,
+    outs: tuple[Path, Path],
+    repeats: int,
+) -> tuple[Json, Json]:
+    """For each of the two files, the run of `repeats` with the least derive + emit time,
+    SymPy's cache cleared before each. The two files take turns, so that both see the same
+    machine: a single run of a large model moved by up to half between bench runs, and the
+    ratio of the two is the target."""
+    runs: tuple[list[Json], list[Json]] = ([], [])
     for _ in range(repeats):
-        clear_sympy_cache()
-        runs.append(derive_and_emit(path, {"N": n}, out, 1))
-    return min(runs, key=lambda r: r["derive_s"] + r["emit_s"])
+        for path, out, done in zip(paths, outs, runs):
+            clear_sympy_cache()
+            done.append(derive_and_emit(path, {"N": n}, out, 1))
+    a, j = (min(done, key=lambda r: r["derive_s"] + r["emit_s"]) for done in runs)
+    return a, j
 
 
 def report_rows(rows: Json, num: Callable[[Any, str], str]) -> list[list[str]]:

@@ -137,8 +137,9 @@ def joints_report(rows: Json) -> str:
         "## J. N-link pendulum in joint angles, written with frames and joints\n\n"
         "`systems/n_link_pendulum_joints.yaml` (a family of revolute joints, velocities from "
         "the tree of frames) against `systems/n_link_pendulum.yaml` (absolute angles), each "
-        "derived and emitted as in section A, the best of three runs with SymPy's cache "
-        "cleared before each. *joints max err* is the joint-angle "
+        "derived and emitted as in section A, the best of five runs with SymPy's cache "
+        "cleared before each, the two files taking turns (so that both see the same "
+        "machine). *joints max err* is the joint-angle "
         "NumPy rhs, mapped to absolute angles θ_i = a_1 + ... + a_i, against the independent "
         "closed form at 4 seeded states.\n\n"
         + table(joints.HEAD, joints.report_rows(rows, num))
