@@ -20,7 +20,9 @@ A form may also solve in two stages (`first_block` > 0): M is then block diagona
 z[:first_block] is solved first from the leading block (whose forcing uses x only),
 and the rest of F may use those unknowns. The Hamiltonian form of a constrained
 system (2.136) solves M q̇ = p − b, then the multiplier system (2.134) at that q̇
-for (q̈, λ): z = (q̇, q̈, λ) and ṗ = ∂L/∂q + Q − Aᵀλ.
+for (q̈, λ): z = (q̇, q̈, λ) and ṗ = ∂L/∂q + Q − Aᵀλ. The minimal form with its dependent
+speeds solved numerically (eomgen.derive.minimal_numeric) solves them first, then the same
+multiplier system: z = (q̇_d, q̈, λ), x = (q, s) with s the independent speeds.
 """
 
 from __future__ import annotations
@@ -95,6 +97,23 @@ class Equations:
     @property
     def unknowns(self) -> tuple[sympy.Symbol, ...]:
         return self.accelerations + self.multipliers
+
+    @property
+    def unknown_blocks(self) -> tuple[tuple[str, int], ...]:
+        """z block by block, as (name, size), for the comments of the emitted code: (s_dot, λ);
+        q_dot in the Hamiltonian form, (q_dot, q_ddot, λ) in its two-stage form (2.136); and
+        (q_dot_d, q_ddot, λ) in the minimal form that solves for its dependent speeds q_dot_d
+        first (eomgen.derive.minimal_numeric)."""
+        blocks: list[tuple[str, int]]
+        if self.form == "hamilton":
+            blocks = [("q_dot", self.nq)] + ([("q_ddot", self.nq)] if self.first_block else [])
+        elif self.first_block:
+            blocks = [("q_dot_d", self.first_block), ("q_ddot", self.nq)]
+        else:
+            blocks = [("s_dot", self.ns)]
+        if self.multipliers:
+            blocks.append(("multipliers", len(self.multipliers)))
+        return tuple(blocks)
 
     @property
     def states(self) -> tuple[sympy.Symbol, ...]:

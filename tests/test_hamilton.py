@@ -16,6 +16,7 @@ from eomgen.check.evaluate import evaluate
 from eomgen.check.runner import Checker, _import, check_system
 from eomgen.derive.forms import applicable_forms, default_form
 from eomgen.derive.hamilton import SYMBOLIC_LIMIT, hamiltonian
+from eomgen.emit.render import render
 from eomgen.errors import ModelError
 
 KEPLER = REPO / "systems" / "kepler.yaml"
@@ -260,6 +261,15 @@ def test_hamilton_unknowns_are_speeds_not_accelerations() -> None:
     assert eqs.states == tuple(sympy.symbols("r theta p_r p_theta"))
     with pytest.raises(ValueError, match="speeds, not accelerations"):
         eqs.explicit_accelerations()
+    assert eqs.unknown_blocks == (("q_dot", 2),)
+
+
+def test_the_two_stage_header_counts_the_multipliers_after_q_dot_and_q_ddot() -> None:
+    eqs = load(REPO / "systems" / "sleigh.yaml").derive("hamilton")
+    assert eqs.unknown_blocks == (("q_dot", 3), ("q_ddot", 3), ("multipliers", 1))
+    header = render(eqs, ("c",))[f"{eqs.name}.h"]
+    assert f"#define {eqs.name.upper()}_Z_LAMBDA_SKATE 6 " in header
+    assert "after q_dot and q_ddot" in header and "z = (q_dot, q_ddot, multipliers)" in header
 
 
 def test_an_output_named_hamiltonian_is_refused(tmp_path: Path) -> None:

@@ -17,6 +17,7 @@ from eomgen.api import load, loads
 from eomgen.compiled import compile_equations
 from eomgen.derive.minimal import minimal
 from eomgen.derive.minimal_numeric import numeric_minimal
+from eomgen.emit.render import render
 from eomgen.errors import SpecError
 from eomgen.linear import default_point, linearize
 from eomgen.linear.emit import linear_files
@@ -63,6 +64,18 @@ def test_same_states_and_a_two_stage_solve(pair: tuple) -> None:
     m = len(numeric.multipliers)
     assert numeric.first_block == m and numeric.nz == m + numeric.nq + m
     assert not numeric.kinematics and len(numeric.rates) == numeric.nx
+
+
+def test_the_emitted_comments_say_what_z_holds(pair: tuple) -> None:
+    """z = (q_dot_d, q_ddot, multipliers), and the multiplier macros count from there: the
+    header does not describe the Hamiltonian form's momenta, the other two-stage solve."""
+    _, _, numeric = pair
+    m = len(numeric.multipliers)
+    assert numeric.unknown_blocks == (("q_dot_d", m), ("q_ddot", numeric.nq), ("multipliers", m))
+    header = render(numeric, ("c",))[f"{numeric.name}.h"]
+    first_multiplier = int(header.split(f"{numeric.name.upper()}_Z_")[1].split()[1])
+    assert first_multiplier == m + numeric.nq
+    assert "z = (q_dot_d, q_ddot, multipliers)" in header and "momenta" not in header
 
 
 def test_emitted_rhs_and_outputs_equal_the_symbolic_minimal_form(pair: tuple) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from eomgen.emit.layout import argument_names, layout
+from eomgen.emit.layout import argument_names, before_multipliers, layout, unknowns_text
 from eomgen.emit.ldl import ldl_factor_lines, ldl_solve_lines, ldl_substitution_lines
 from eomgen.emit.plan import Plan, Slot
 from eomgen.emit.printing import DOUBLE, CPrinter, Scalar, print_function
@@ -32,6 +32,9 @@ def c_context(eqs: Equations, plan: Plan, scalar: Scalar = DOUBLE) -> dict[str, 
         "nm": len(eqs.multipliers),
         "form": eqs.form,
         "multipliers": lay.multipliers,
+        "unknowns": unknowns_text(eqs),
+        "dependent_speeds": eqs.first_block > 0 and eqs.form != "hamilton",
+        "before_multipliers": before_multipliers(eqs, eqs.name.upper()),
         "nx": eqs.nx,
         "np": len(eqs.parameters),
         "nu": len(eqs.channels),

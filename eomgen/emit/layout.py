@@ -27,7 +27,7 @@ class Layout:
     parameters: tuple[Slot, ...]
     channels: tuple[Slot, ...]
     outputs: tuple[Slot, ...]
-    multipliers: tuple[Slot, ...]  # indices in z, after the speed derivatives
+    multipliers: tuple[Slot, ...]  # indices in z, after the other unknowns
     uses_accelerations: bool  # the outputs use z
     forcing_uses_unknowns: bool  # F's second block uses z[:first_block] (two-stage forms)
 
@@ -79,3 +79,20 @@ def argument_names(
     for i, s in enumerate(eqs.unknowns):
         names[s] = accel.format(i)
     return names
+
+
+def unknowns_text(eqs: Equations) -> str:
+    """z as the comments of the emitted code name it: "(s_dot, multipliers)", "(s_dot)", "q_dot"
+    (the Hamiltonian form), ...."""
+    names = [name for name, _ in eqs.unknown_blocks]
+    return "q_dot" if names == ["q_dot"] else f"({', '.join(names)})"
+
+
+def before_multipliers(eqs: Equations, upper: str) -> str:
+    """What z holds before the multipliers, for the comment above their C macros."""
+    blocks = [(name, size) for name, size in eqs.unknown_blocks if name != "multipliers"]
+    if blocks == [("s_dot", eqs.ns)]:
+        return f"the {upper}_NS speed derivatives"
+    if eqs.form == "hamilton":
+        return f"q_dot and q_ddot, {upper}_NQ each"
+    return f"the {blocks[0][1]} dependent speeds q_dot_d and the {upper}_NQ q_ddot"

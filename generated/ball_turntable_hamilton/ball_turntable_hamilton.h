@@ -69,7 +69,7 @@ extern "C" {
 #define BALL_TURNTABLE_HAMILTON_P_EPS 4 /* eps = 0.05 [rad]: incline angle */
 #define BALL_TURNTABLE_HAMILTON_P_OMEGA 5 /* Omega = 0.0 [rad/s]: turntable angular velocity about k */
 
-/* Multiplier indices in z (after the BALL_TURNTABLE_HAMILTON_NS speed derivatives). */
+/* Multiplier indices in z (after q_dot and q_ddot, BALL_TURNTABLE_HAMILTON_NQ each). */
 #define BALL_TURNTABLE_HAMILTON_Z_LAMBDA_ROLL_I 10 /* lambda_roll_i */
 #define BALL_TURNTABLE_HAMILTON_Z_LAMBDA_ROLL_J 11 /* lambda_roll_j */
 

@@ -67,7 +67,7 @@ extern "C" {
 #define FOUR_BAR_LINKAGE_HAMILTON_P_M3 6 /* m3 = 0.4 [kg]: rocker mass */
 #define FOUR_BAR_LINKAGE_HAMILTON_P_G 7 /* g = 9.81 [m/s^2]: gravitational acceleration */
 
-/* Multiplier indices in z (after the FOUR_BAR_LINKAGE_HAMILTON_NS speed derivatives). */
+/* Multiplier indices in z (after q_dot and q_ddot, FOUR_BAR_LINKAGE_HAMILTON_NQ each). */
 #define FOUR_BAR_LINKAGE_HAMILTON_Z_LAMBDA_LOOP_X 6 /* lambda_loop_x */
 #define FOUR_BAR_LINKAGE_HAMILTON_Z_LAMBDA_LOOP_Y 7 /* lambda_loop_y */
 

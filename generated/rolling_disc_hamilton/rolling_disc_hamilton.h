@@ -71,7 +71,7 @@ extern "C" {
 #define ROLLING_DISC_HAMILTON_P_RC 4 /* rC = 0.5 [m]: steady radius of the contact point's circle (checks) */
 #define ROLLING_DISC_HAMILTON_P_KB 5 /* kb = 0.0 [1/s]: Baumgarte gains alpha = beta of the multiplier form (0: none) */
 
-/* Multiplier indices in z (after the ROLLING_DISC_HAMILTON_NS speed derivatives). */
+/* Multiplier indices in z (after q_dot and q_ddot, ROLLING_DISC_HAMILTON_NQ each). */
 #define ROLLING_DISC_HAMILTON_Z_LAMBDA_CONTACT 12 /* lambda_contact */
 #define ROLLING_DISC_HAMILTON_Z_LAMBDA_ROLL_X 13 /* lambda_roll_x */
 #define ROLLING_DISC_HAMILTON_Z_LAMBDA_ROLL_Y 14 /* lambda_roll_y */

@@ -64,7 +64,7 @@ extern "C" {
 #define SLEIGH_HAMILTON_P_E 3 /* E = 2.0 [J]: energy of the runs */
 #define SLEIGH_HAMILTON_P_U0 4 /* u0 = 1.99 [m/s]: initial skate speed */
 
-/* Multiplier indices in z (after the SLEIGH_HAMILTON_NS speed derivatives). */
+/* Multiplier indices in z (after q_dot and q_ddot, SLEIGH_HAMILTON_NQ each). */
 #define SLEIGH_HAMILTON_Z_LAMBDA_SKATE 6 /* lambda_skate */
 
 /* Output indices in y. */

@@ -100,7 +100,7 @@ extern "C" {
 #define WHIPPLE_BICYCLE_HAMILTON_U_T_PHI 0 /* T_phi */
 #define WHIPPLE_BICYCLE_HAMILTON_U_T_DELTA 1 /* T_delta */
 
-/* Multiplier indices in z (after the WHIPPLE_BICYCLE_HAMILTON_NS speed derivatives). */
+/* Multiplier indices in z (after q_dot and q_ddot, WHIPPLE_BICYCLE_HAMILTON_NQ each). */
 #define WHIPPLE_BICYCLE_HAMILTON_Z_LAMBDA_REAR_ROLL_X 16 /* lambda_rear_roll_x */
 #define WHIPPLE_BICYCLE_HAMILTON_Z_LAMBDA_REAR_ROLL_Y 17 /* lambda_rear_roll_y */
 #define WHIPPLE_BICYCLE_HAMILTON_Z_LAMBDA_FRONT_CONTACT 18 /* lambda_front_contact */

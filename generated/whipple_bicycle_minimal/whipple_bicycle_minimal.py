@@ -18,7 +18,7 @@ NAME = "whipple_bicycle_minimal"
 NQ = 8
 NS = 3
 NX = 11
-NZ = 18  # unknowns of M z = F: q_dot, then q_ddot and the multipliers at that q_dot
+NZ = 18  # unknowns of M z = F: the dependent speeds, then q_ddot and the multipliers at that q_dot
 FORM = "minimal"
 STATE_NAMES = ("x", "y", "psi", "phi", "theta", "delta", "thR", "thF", "phi_dot", "delta_dot", "thR_dot", )
 PARAMETER_NAMES = ("w", "c", "lam", "g", "v", "rR", "mR", "IRxx", "IRyy", "xB", "zB", "mB", "IBxx", "IByy", "IBzz", "IBxz", "xH", "zH", "mH", "IHxx", "IHyy", "IHzz", "IHxz", "rF", "mF", "IFxx", "IFyy", )
