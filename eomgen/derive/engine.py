@@ -279,8 +279,11 @@ def distinct_nodes(exprs: Iterable[Any]) -> int:
 
 def symbols_in(exprs: Iterable[Any]) -> set[Any]:
     """The symbols of all `exprs` (SymPy or SymEngine), each distinct subexpression visited
-    once, unlike free_symbols (see contains)."""
-    seen: set[Any] = set()
+    once, unlike free_symbols (see contains). A SymPy subtree is known by its object: equal
+    subtrees built apart hash alike, and a set of them would compare them node by node (a
+    SymEngine node is a new wrapper at each `.args`, known by its value, compared in C++)."""
+    seen_engine: set[Any] = set()
+    seen_sympy: set[int] = set()
     found: set[Any] = set()
     stack = list(exprs)
     while stack:
@@ -290,7 +293,10 @@ def symbols_in(exprs: Iterable[Any]) -> set[Any]:
                 found.add(node)
             continue
         for arg in node.args:
-            if arg not in seen:
-                seen.add(arg)
+            seen, key = (
+                (seen_engine, arg) if isinstance(arg, symengine.Basic) else (seen_sympy, id(arg))
+            )
+            if key not in seen:
+                seen.add(key)
                 stack.append(arg)
     return found
