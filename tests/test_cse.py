@@ -6,9 +6,12 @@ from __future__ import annotations
 
 import random
 
+import pytest
 import sympy
+from conftest import REPO
 
-from eomgen.emit.plan import reduce_function
+from eomgen.api import load
+from eomgen.emit.plan import plan, reduce_function
 
 x, y, z, w0 = sympy.symbols("x y z _w0")
 
@@ -68,3 +71,40 @@ def test_the_prefix_names_the_temporaries_in_order() -> None:
         [sympy.sin(x) ** 2 + sympy.sin(x), sympy.cos(y) ** 2 + sympy.cos(y)], "_s"
     )
     assert [sym.name for sym, _ in temps] == [f"_s{k}" for k in range(len(temps))]
+
+
+@pytest.mark.parametrize(
+    ("system", "form"),
+    [
+        ("mass_chain", "lagrange"),  # a constant M, reduced on its own
+        ("kepler", "lagrange"),  # a diagonal M
+        ("sleigh", "hamilton"),  # two stages
+        ("rolling_disc", "minimal"),
+        ("four_bar_linkage", "multipliers"),
+    ],
+)
+def test_mass_matrix_and_forcing_taken_from_the_rhs_are_m_and_f(system: str, form: str) -> None:
+    """plan() takes mass_matrix and forcing from the rhs's CSE: each, its temporaries
+    substituted back, is M's upper triangle and F at random points."""
+    eqs = load(REPO / "systems" / f"{system}.yaml").derive(form)
+    shared = plan(eqs)
+    free = sorted(
+        set().union(*(e.free_symbols for e in (*eqs.mass.values(), *eqs.forcing))), key=str
+    )
+    rng = random.Random(3)
+    for function, slots, want in (
+        (
+            shared.mass_matrix,
+            [("M", c) for c in eqs.mass_upper],
+            [eqs.mass[c] for c in eqs.mass_upper],
+        ),
+        (shared.forcing, [("F", (i,)) for i in range(eqs.nz)], list(eqs.forcing)),
+    ):
+        assert list(function.slots) == slots
+        got = expand_back(function.temps, function.values)
+        assert len(got) == len(want)
+        for _ in range(3):
+            point = {s: rng.uniform(0.3, 1.3) for s in free}
+            for a, b in zip(got, want):
+                va, vb = complex(a.evalf(subs=point)), complex(b.evalf(subs=point))
+                assert abs(va - vb) <= 1e-12 * max(1.0, abs(vb))

@@ -146,12 +146,14 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_mass_matrix(double t, cons
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ * BALL_TURNTABLE_MINIMAL_NZ; ++i) M[i] = 0.0;
-    const double _w0 = (p[1]*p[1])*p[0];
-    const double _w1 = p[2]*_w0;
-    M[0] = _w1;
-    M[2] = _w1*cos(x[3]);
-    M[4] = _w0 + _w1;
-    M[8] = _w1 + _w0*((sin(x[3]))*(sin(x[3])));
+    const double _w0 = sin(x[3]);
+    const double _w1 = (p[1]*p[1])*p[0];
+    const double _w2 = p[2]*_w1;
+    const double _w3 = cos(x[3]);
+    M[0] = _w2;
+    M[2] = _w2*_w3;
+    M[4] = _w1 + _w2;
+    M[8] = _w2 + (_w0*_w0)*_w1;
     for (i = 0; i < BALL_TURNTABLE_MINIMAL_NZ; ++i) {
         int j;
         for (j = 0; j < i; ++j) M[i * BALL_TURNTABLE_MINIMAL_NZ + j] = M[j * BALL_TURNTABLE_MINIMAL_NZ + i];
@@ -163,22 +165,28 @@ BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_mass_matrix(double t, cons
 BALL_TURNTABLE_MINIMAL_API int ball_turntable_minimal_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = p[0]*sin(x[3]);
-    const double _w1 = (p[1]*p[1])*_w0;
-    const double _w2 = p[2]*_w1;
-    const double _w3 = x[6]*x[7];
+    const double _w0 = cos(x[2]);
+    const double _w1 = p[1]*_w0;
+    const double _w2 = sin(x[3]);
+    const double _w3 = _w2*x[7];
     const double _w4 = sin(x[2]);
-    const double _w5 = (p[5]*p[5]);
-    const double _w6 = p[1]*p[0]*_w5;
-    const double _w7 = _w1*p[5];
-    const double _w8 = cos(x[2]);
-    const double _w9 = p[1]*_w4;
-    const double _w10 = p[3]*sin(p[4]);
-    const double _w11 = p[1]*_w8;
-    const double _w12 = _w0*_w5;
-    F[0] = _w2*_w3;
-    F[1] = (-_w1 - _w2)*x[5]*x[7] + p[0]*_w9*_w10 + x[1]*_w6*_w8 - _w7*x[7] - x[0]*_w4*_w6;
-    F[2] = (_w1 + _w2)*x[6]*x[5] + _w7*x[6] + x[1]*_w9*_w12 + x[0]*_w12*_w11 - _w0*_w11*_w10 - _w1*_w3*cos(x[3]);
+    const double _w5 = p[1]*_w4;
+    const double _w6 = (p[1]*p[1])*p[0];
+    const double _w7 = p[2]*_w6;
+    const double _w8 = cos(x[3]);
+    const double _w9 = p[0]*_w5;
+    const double _w10 = (p[5]*p[5]);
+    const double _w11 = x[0]*_w10;
+    const double _w12 = _w2*_w6;
+    const double _w13 = _w12*p[5];
+    const double _w14 = p[0]*_w1;
+    const double _w15 = x[1]*_w10;
+    const double _w16 = p[3]*sin(p[4]);
+    const double _w17 = _w2*_w7;
+    const double _w18 = _w2*_w14;
+    F[0] = _w3*_w7*x[6];
+    F[1] = (-_w12 - _w17)*x[5]*x[7] + _w9*_w16 + _w14*_w15 - _w13*x[7] - _w11*_w9;
+    F[2] = (_w12 + _w17)*x[6]*x[5] + _w13*x[6] + _w2*_w9*_w15 + _w11*_w18 - _w18*_w16 - _w8*_w12*x[6]*x[7];
     return 0;
 }
 

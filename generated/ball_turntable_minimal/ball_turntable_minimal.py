@@ -141,12 +141,14 @@ def _mass_matrix(t, x, p, u):
     _p4 = p[..., 4]
     _p5 = p[..., 5]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
-    _w0 = (_p1*_p1)*_p0
-    _w1 = _p2*_w0
-    M[..., 0, 0] = _w1
-    M[..., 0, 2] = _w1*numpy.cos(_x3)
-    M[..., 1, 1] = _w0 + _w1
-    M[..., 2, 2] = _w1 + _w0*((numpy.sin(_x3))*(numpy.sin(_x3)))
+    _w0 = numpy.sin(_x3)
+    _w1 = (_p1*_p1)*_p0
+    _w2 = _p2*_w1
+    _w3 = numpy.cos(_x3)
+    M[..., 0, 0] = _w2
+    M[..., 0, 2] = _w2*_w3
+    M[..., 1, 1] = _w1 + _w2
+    M[..., 2, 2] = _w2 + (_w0*_w0)*_w1
     M[..., 2, 0] = M[..., 0, 2]
     return M
 
@@ -172,22 +174,28 @@ def _forcing(t, x, p, u):
     _p4 = p[..., 4]
     _p5 = p[..., 5]
     F = numpy.empty(x.shape[:-1] + (NZ,))
-    _w0 = _p0*numpy.sin(_x3)
-    _w1 = (_p1*_p1)*_w0
-    _w2 = _p2*_w1
-    _w3 = _x6*_x7
+    _w0 = numpy.cos(_x2)
+    _w1 = _p1*_w0
+    _w2 = numpy.sin(_x3)
+    _w3 = _w2*_x7
     _w4 = numpy.sin(_x2)
-    _w5 = (_p5*_p5)
-    _w6 = _p1*_p0*_w5
-    _w7 = _w1*_p5
-    _w8 = numpy.cos(_x2)
-    _w9 = _p1*_w4
-    _w10 = _p3*numpy.sin(_p4)
-    _w11 = _p1*_w8
-    _w12 = _w0*_w5
-    F[..., 0] = _w2*_w3
-    F[..., 1] = (-_w1 - _w2)*_x5*_x7 + _p0*_w9*_w10 + _x1*_w6*_w8 - _w7*_x7 - _x0*_w4*_w6
-    F[..., 2] = (_w1 + _w2)*_x6*_x5 + _w7*_x6 + _x1*_w9*_w12 + _x0*_w12*_w11 - _w0*_w11*_w10 - _w1*_w3*numpy.cos(_x3)
+    _w5 = _p1*_w4
+    _w6 = (_p1*_p1)*_p0
+    _w7 = _p2*_w6
+    _w8 = numpy.cos(_x3)
+    _w9 = _p0*_w5
+    _w10 = (_p5*_p5)
+    _w11 = _x0*_w10
+    _w12 = _w2*_w6
+    _w13 = _w12*_p5
+    _w14 = _p0*_w1
+    _w15 = _x1*_w10
+    _w16 = _p3*numpy.sin(_p4)
+    _w17 = _w2*_w7
+    _w18 = _w2*_w14
+    F[..., 0] = _w3*_w7*_x6
+    F[..., 1] = (-_w12 - _w17)*_x5*_x7 + _w9*_w16 + _w14*_w15 - _w13*_x7 - _w11*_w9
+    F[..., 2] = (_w12 + _w17)*_x6*_x5 + _w13*_x6 + _w2*_w9*_w15 + _w11*_w18 - _w18*_w16 - _w8*_w12*_x6*_x7
     return F
 
 

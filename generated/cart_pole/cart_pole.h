@@ -137,8 +137,9 @@ CART_POLE_API int cart_pole_mass_matrix(double t, const double *x, const double 
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < CART_POLE_NZ * CART_POLE_NZ; ++i) M[i] = 0.0;
+    const double _w0 = p[2]*p[1];
     M[0] = p[0] + p[1];
-    M[1] = p[2]*p[1]*cos(x[1]);
+    M[1] = _w0*cos(x[1]);
     M[3] = (p[2]*p[2])*p[1];
     for (i = 0; i < CART_POLE_NZ; ++i) {
         int j;
@@ -151,9 +152,10 @@ CART_POLE_API int cart_pole_mass_matrix(double t, const double *x, const double 
 CART_POLE_API int cart_pole_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = p[2]*p[1]*sin(x[1]);
-    F[0] = u[0] + _w0*(x[3]*x[3]);
-    F[1] = -p[3]*_w0;
+    const double _w0 = p[2]*p[1];
+    const double _w1 = _w0*sin(x[1]);
+    F[0] = u[0] + _w1*(x[3]*x[3]);
+    F[1] = -p[3]*_w1;
     return 0;
 }
 

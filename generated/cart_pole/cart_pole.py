@@ -139,8 +139,9 @@ def _mass_matrix(t, x, p, u):
     _p4 = p[..., 4]
     _u0 = u[..., 0]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
+    _w0 = _p2*_p1
     M[..., 0, 0] = _p0 + _p1
-    M[..., 0, 1] = _p2*_p1*numpy.cos(_x1)
+    M[..., 0, 1] = _w0*numpy.cos(_x1)
     M[..., 1, 1] = (_p2*_p2)*_p1
     M[..., 1, 0] = M[..., 0, 1]
     return M
@@ -163,9 +164,10 @@ def _forcing(t, x, p, u):
     _p4 = p[..., 4]
     _u0 = u[..., 0]
     F = numpy.empty(x.shape[:-1] + (NZ,))
-    _w0 = _p2*_p1*numpy.sin(_x1)
-    F[..., 0] = _u0 + _w0*(_x3*_x3)
-    F[..., 1] = -_p3*_w0
+    _w0 = _p2*_p1
+    _w1 = _w0*numpy.sin(_x1)
+    F[..., 0] = _u0 + _w1*(_x3*_x3)
+    F[..., 1] = -_p3*_w1
     return F
 
 

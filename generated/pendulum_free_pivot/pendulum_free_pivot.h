@@ -131,8 +131,9 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_mass_matrix(double t, const doub
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < PENDULUM_FREE_PIVOT_NZ * PENDULUM_FREE_PIVOT_NZ; ++i) M[i] = 0.0;
+    const double _w0 = p[2]*p[0];
     M[0] = p[0] + p[1];
-    M[1] = p[2]*p[0]*cos(x[1]);
+    M[1] = _w0*cos(x[1]);
     M[3] = (p[2]*p[2])*p[0];
     for (i = 0; i < PENDULUM_FREE_PIVOT_NZ; ++i) {
         int j;
@@ -145,9 +146,10 @@ PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_mass_matrix(double t, const doub
 PENDULUM_FREE_PIVOT_API int pendulum_free_pivot_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = p[2]*p[0]*sin(x[1]);
-    F[0] = _w0*(x[3]*x[3]);
-    F[1] = -p[3]*_w0;
+    const double _w0 = p[2]*p[0];
+    const double _w1 = _w0*sin(x[1]);
+    F[0] = _w1*(x[3]*x[3]);
+    F[1] = -p[3]*_w1;
     return 0;
 }
 

@@ -180,22 +180,28 @@ RIGID_BODY_QUASI_API int rigid_body_quasi_mass_matrix(double t, const double *x,
 RIGID_BODY_QUASI_API int rigid_body_quasi_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
-    const double _w0 = p[0]*x[10];
-    const double _w1 = p[0]*x[7];
-    const double _w2 = p[1]*p[0];
-    const double _w3 = _w2*cos(x[4]);
-    const double _w4 = p[5]*x[11];
-    const double _w5 = (x[10]*x[10]);
-    const double _w6 = p[7]*x[10];
-    const double _w7 = (x[11]*x[11]);
-    const double _w8 = p[6]*x[9];
-    const double _w9 = (x[9]*x[9]);
-    F[0] = _w2*sin(x[4]) + _w1*x[11] - x[8]*_w0;
-    F[1] = p[0]*x[8]*x[9] - p[0]*x[6]*x[11] - _w3*sin(x[5]);
-    F[2] = x[6]*_w0 - _w1*x[9] - _w3*cos(x[5]);
-    F[3] = _w7*p[6] - _w6*x[9] - _w5*p[6] + _w4*x[9] + (p[3] - p[4])*x[10]*x[11];
-    F[4] = _w9*p[7] - _w7*p[7] + (p[4] - p[2])*x[11]*x[9] + _w8*x[10] - _w4*x[10];
-    F[5] = _w5*p[5] - _w9*p[5] + _w6*x[11] + (p[2] - p[3])*x[10]*x[9] - _w8*x[11];
+    const double _w0 = sin(x[4]);
+    const double _w1 = cos(x[5]);
+    const double _w2 = sin(x[5]);
+    const double _w3 = cos(x[4]);
+    const double _w4 = _w1*_w3;
+    const double _w5 = _w2*_w3;
+    const double _w6 = p[0]*x[8];
+    const double _w7 = p[0]*x[7];
+    const double _w8 = p[1]*p[0];
+    const double _w9 = p[0]*x[6];
+    const double _w10 = p[5]*x[11];
+    const double _w11 = (x[10]*x[10]);
+    const double _w12 = p[7]*x[10];
+    const double _w13 = (x[11]*x[11]);
+    const double _w14 = p[6]*x[9];
+    const double _w15 = (x[9]*x[9]);
+    F[0] = _w0*_w8 + _w7*x[11] - _w6*x[10];
+    F[1] = _w6*x[9] - _w9*x[11] - _w5*_w8;
+    F[2] = _w9*x[10] - _w7*x[9] - _w4*_w8;
+    F[3] = _w13*p[6] - _w12*x[9] - _w11*p[6] + _w10*x[9] + (p[3] - p[4])*x[10]*x[11];
+    F[4] = _w15*p[7] - _w13*p[7] + (p[4] - p[2])*x[11]*x[9] + _w14*x[10] - _w10*x[10];
+    F[5] = _w11*p[5] - _w15*p[5] + _w12*x[11] + (p[2] - p[3])*x[10]*x[9] - _w14*x[11];
     return 0;
 }
 

@@ -148,10 +148,12 @@ SLEIGH_API int sleigh_mass_matrix(double t, const double *x, const double *p, co
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < SLEIGH_NZ * SLEIGH_NZ; ++i) M[i] = 0.0;
+    const double _w0 = sin(x[2]);
+    const double _w1 = cos(x[2]);
     M[0] = p[0];
-    M[3] = -sin(x[2]);
+    M[3] = -_w0;
     M[5] = p[0];
-    M[7] = cos(x[2]);
+    M[7] = _w1;
     M[10] = p[1];
     M[11] = -p[2];
     for (i = 0; i < SLEIGH_NZ; ++i) {
@@ -165,10 +167,12 @@ SLEIGH_API int sleigh_mass_matrix(double t, const double *x, const double *p, co
 SLEIGH_API int sleigh_forcing(double t, const double *x, const double *p, const double *u, double *F)
 {
     (void)t; (void)x; (void)p; (void)u;
+    const double _w0 = sin(x[2]);
+    const double _w1 = cos(x[2]);
     F[0] = 0;
     F[1] = 0;
     F[2] = 0;
-    F[3] = cos(x[2])*x[3]*x[5] + sin(x[2])*x[4]*x[5];
+    F[3] = _w1*x[3]*x[5] + _w0*x[4]*x[5];
     return 0;
 }
 

@@ -136,10 +136,12 @@ def _mass_matrix(t, x, p, u):
     _p3 = p[..., 3]
     _p4 = p[..., 4]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
+    _w0 = numpy.sin(_x2)
+    _w1 = numpy.cos(_x2)
     M[..., 0, 0] = _p0
-    M[..., 0, 3] = -numpy.sin(_x2)
+    M[..., 0, 3] = -_w0
     M[..., 1, 1] = _p0
-    M[..., 1, 3] = numpy.cos(_x2)
+    M[..., 1, 3] = _w1
     M[..., 2, 2] = _p1
     M[..., 2, 3] = -_p2
     M[..., 3, 0] = M[..., 0, 3]
@@ -166,10 +168,12 @@ def _forcing(t, x, p, u):
     _p3 = p[..., 3]
     _p4 = p[..., 4]
     F = numpy.empty(x.shape[:-1] + (NZ,))
+    _w0 = numpy.sin(_x2)
+    _w1 = numpy.cos(_x2)
     F[..., 0] = 0
     F[..., 1] = 0
     F[..., 2] = 0
-    F[..., 3] = numpy.cos(_x2)*_x3*_x5 + numpy.sin(_x2)*_x4*_x5
+    F[..., 3] = _w1*_x3*_x5 + _w0*_x4*_x5
     return F
 
 

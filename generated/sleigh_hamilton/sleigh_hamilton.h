@@ -149,13 +149,15 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_mass_matrix(double t, const double *x, c
     int i;
     (void)t; (void)x; (void)p; (void)u;
     for (i = 0; i < SLEIGH_HAMILTON_NZ * SLEIGH_HAMILTON_NZ; ++i) M[i] = 0.0;
+    const double _w0 = sin(x[2]);
+    const double _w1 = cos(x[2]);
     M[0] = p[0];
     M[8] = p[0];
     M[16] = p[1];
     M[24] = p[0];
-    M[27] = -sin(x[2]);
+    M[27] = -_w0;
     M[32] = p[0];
-    M[34] = cos(x[2]);
+    M[34] = _w1;
     M[40] = p[1];
     M[41] = -p[2];
     for (i = 0; i < SLEIGH_HAMILTON_NZ; ++i) {
@@ -175,13 +177,15 @@ SLEIGH_HAMILTON_API int sleigh_hamilton_forcing(double t, const double *x, const
     double _dx[SLEIGH_HAMILTON_NX], _z[SLEIGH_HAMILTON_NZ];
     if (sleigh_hamilton_solve(t, x, p, u, _dx, _z) != 0) return 1;
     (void)t; (void)x; (void)p; (void)u;
+    const double _w0 = sin(x[2]);
+    const double _w1 = cos(x[2]);
     F[0] = x[3];
     F[1] = x[4];
     F[2] = x[5];
     F[3] = 0;
     F[4] = 0;
     F[5] = 0;
-    F[6] = cos(x[2])*_z[0]*_z[2] + sin(x[2])*_z[1]*_z[2];
+    F[6] = _w1*_z[0]*_z[2] + _w0*_z[1]*_z[2];
     return 0;
 }
 

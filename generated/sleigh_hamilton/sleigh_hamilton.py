@@ -136,13 +136,15 @@ def _mass_matrix(t, x, p, u):
     _p3 = p[..., 3]
     _p4 = p[..., 4]
     M = numpy.zeros(x.shape[:-1] + (NZ, NZ))
+    _w0 = numpy.sin(_x2)
+    _w1 = numpy.cos(_x2)
     M[..., 0, 0] = _p0
     M[..., 1, 1] = _p0
     M[..., 2, 2] = _p1
     M[..., 3, 3] = _p0
-    M[..., 3, 6] = -numpy.sin(_x2)
+    M[..., 3, 6] = -_w0
     M[..., 4, 4] = _p0
-    M[..., 4, 6] = numpy.cos(_x2)
+    M[..., 4, 6] = _w1
     M[..., 5, 5] = _p1
     M[..., 5, 6] = -_p2
     M[..., 6, 3] = M[..., 3, 6]
@@ -178,13 +180,15 @@ def _forcing(t, x, p, u):
     _p3 = p[..., 3]
     _p4 = p[..., 4]
     F = numpy.empty(x.shape[:-1] + (NZ,))
+    _w0 = numpy.sin(_x2)
+    _w1 = numpy.cos(_x2)
     F[..., 0] = _x3
     F[..., 1] = _x4
     F[..., 2] = _x5
     F[..., 3] = 0
     F[..., 4] = 0
     F[..., 5] = 0
-    F[..., 6] = numpy.cos(_x2)*_z0*_z2 + numpy.sin(_x2)*_z1*_z2
+    F[..., 6] = _w1*_z0*_z2 + _w0*_z1*_z2
     return F
 
 
