@@ -68,12 +68,18 @@ def _system(spec: Spec, overrides: Mapping[str, float] | None) -> System:
 
 
 def generate(
-    eqs: Equations, target: str, out_dir: str | Path, scalar: str = "double"
+    eqs: Equations,
+    target: str,
+    out_dir: str | Path,
+    scalar: str = "double",
+    jacobians: tuple[str, ...] = ("x", "u", "p"),
 ) -> list[Path]:
     """Render one target ("c", "numpy" or "casadi") into out_dir/<name>/ and write it
-    atomically; returns the paths written. `scalar` "float" makes a single-precision C header.
-    The CasADi module (<name>_casadi.py) imports casadi, which eomgen itself never does."""
-    files = generated_files(eqs, out_dir, (target,), scalar)
+    atomically; returns the paths written. `scalar` "float" makes a single-precision C header;
+    `jacobians` are the arguments of the sparse Jacobians of dx/dt the C and NumPy targets
+    hold (() for none). The CasADi module (<name>_casadi.py) imports casadi, which eomgen
+    itself never does."""
+    files = generated_files(eqs, out_dir, (target,), scalar, jacobians)
     write_atomically(files)
     return sorted(files)
 

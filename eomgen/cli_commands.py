@@ -13,6 +13,7 @@ from eomgen.api import System, generated_files, load
 from eomgen.check.runs import ATOL, RTOL, Tolerances
 from eomgen.derive.forms import DEFAULT_FORMS, applicable_forms, code_name
 from eomgen.emit.files import check_writable, shown, stale_files, write_atomically
+from eomgen.emit.jacobian import ARGUMENTS as JACOBIAN_ARGUMENTS
 from eomgen.emit.render import TARGETS, banner_form
 from eomgen.errors import SpecError
 
@@ -106,6 +107,21 @@ def refuse_foreign(path: Path, text: str) -> None:
         )
 
 
+def _jacobians(text: str) -> tuple[str, ...]:
+    """The arguments of --jacobians: some of x, u, p, or none."""
+    chosen = tuple(a.strip() for a in text.split(",") if a.strip())
+    if chosen == ("none",):
+        return ()
+    wrong = [a for a in chosen if a not in JACOBIAN_ARGUMENTS]
+    if wrong or not chosen:
+        raise SpecError(
+            None,
+            f"--jacobians: no Jacobian by '{','.join(wrong)}'",
+            "give some of x, u, p separated by commas (x,u,p is the default), or none",
+        )
+    return chosen
+
+
 def derive_command(args: argparse.Namespace) -> int:
     from eomgen.linear import base_form
     from eomgen.linear.emit import linear_files
@@ -118,6 +134,7 @@ def derive_command(args: argparse.Namespace) -> int:
             f"--target: unknown target '{','.join(unknown)}'",
             f"targets: {', '.join(TARGETS)}",
         )
+    jacobians = _jacobians(args.jacobians)
     if args.form == "linear" and "casadi" in targets:
         raise SpecError(
             None,
@@ -144,7 +161,7 @@ def derive_command(args: argparse.Namespace) -> int:
                 names.append("linear")
             else:
                 eqs = system.derive(form)
-                chosen = generated_files(eqs, output, targets, args.scalar)
+                chosen = generated_files(eqs, output, targets, args.scalar, jacobians)
                 names.append(eqs.form)
             for folder in sorted({p.parent.name for p in chosen}):
                 claim(owners, folder, system, f"{names[-1]} form")

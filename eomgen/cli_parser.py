@@ -30,6 +30,7 @@ header and a NumPy module for them.
   eomgen analyse systems/sleigh.yaml              # conservation, integrability, reversal
   eomgen export fmu systems/sleigh.yaml -o fmu    # an FMI 2.0 (--fmi 3) FMU, ME and CS
   eomgen derive --target casadi systems/cart_pole.yaml   # casadi.Function objects
+  eomgen derive --jacobians x,u systems/cart_pole.yaml  # no d(dx/dt)/dp in the code
   eomgen simulate systems/sleigh.yaml --ensemble T.csv --dask -o runs.csv   # many runs
 
 The file format is described in docs/spec.md, bodies and frames in docs/bodies.md, the
@@ -103,6 +104,15 @@ def parser() -> argparse.ArgumentParser:
         help="floating type the C header computes in (default: double); 'float' emits a "
         "single-precision header for embedded targets (float literals, sinf, sqrtf, ...), "
         "accurate to a few 1e-7 relative times the condition of M; the NumPy module stays double",
+    )
+    derive.add_argument(
+        "--jacobians",
+        default="x,u,p",
+        metavar="LIST",
+        help="the sparse Jacobians of dx/dt the C and NumPy targets hold: comma-separated "
+        "among x, u, p, or 'none' for the equations alone (default: x,u,p); a large model "
+        "emits faster and smaller without those it does not need (the 32-link pendulum's "
+        "d/dx and d/dp are two thirds of its emission)",
     )
     derive.add_argument(
         "--check",

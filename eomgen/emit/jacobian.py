@@ -90,7 +90,7 @@ class JacobianPlan:
     coupling_cells: tuple[Cell, ...]  # (row r >= first, unknown m < first) of ∂F/∂z, row by row
     components: tuple[tuple[int, ...], ...]  # rows of M's connected blocks, by first row
     common: FunctionPlan  # ("m", (e,)): M; ("rz", (e,)): ∂R/∂z; ("fz", (e,)): ∂F/∂z
-    jacobians: tuple[Jacobian, ...]  # by ARGUMENTS
+    jacobians: tuple[Jacobian, ...]  # those asked for, in the order of ARGUMENTS
 
     def fed_cells(self, jac: Jacobian) -> list[int]:
         """The positions in jac.cells of the entries that ∂R/∂z Y adds to."""
@@ -100,6 +100,11 @@ class JacobianPlan:
             for e, (i, j) in enumerate(jac.cells)
             if any((k, j) in jac.solved_cells for k in rates.get(i, ()))
         ]
+
+
+def listed(names: Sequence[str]) -> str:
+    """ "a", "a and b", "a, b and c": names in a sentence of the emitted comments."""
+    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
 
 
 def products(
@@ -126,8 +131,9 @@ def _rows(cells: Iterable[Cell]) -> dict[int, list[int]]:
     return rows
 
 
-def jacobian_plan(eqs: Equations) -> JacobianPlan:
-    """Differentiate `eqs` for its three Jacobians and CSE each emitted function once."""
+def jacobian_plan(eqs: Equations, arguments: Sequence[str] = ARGUMENTS) -> JacobianPlan:
+    """Differentiate `eqs` for the Jacobians by `arguments` (some of ARGUMENTS; all three by
+    default) and CSE each emitted function once."""
     nz = eqs.nz
     first = eqs.first_block or nz
     rates = list(eqs.rates) if eqs.rates else [*eqs.kinematics, *eqs.unknowns[: eqs.ns]]
@@ -158,6 +164,8 @@ def jacobian_plan(eqs: Equations) -> JacobianPlan:
     nodes: list[int] = []  # the residual's distinct nodes, counted when first needed
     jacobians = []
     for argument, wrt in zip(ARGUMENTS, (eqs.states, eqs.channels, eqs.parameters)):
+        if argument not in arguments:
+            continue
         position = positions(wrt)
         direct = matrix(rates_e, position, rough)
         if not position:  # no input channels, say: nothing to differentiate

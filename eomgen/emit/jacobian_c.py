@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from eomgen.emit.jacobian import Jacobian, JacobianPlan
+from eomgen.emit.jacobian import Jacobian, JacobianPlan, listed
 from eomgen.emit.layout import argument_names
 from eomgen.emit.ldl import ldl_factor_lines, ldl_substitution_lines
 from eomgen.emit.plan import Plan, Slot
@@ -88,6 +88,7 @@ def jacobian_c_context(
         "fz_start": int_table(starts(fz_rows, nz - first), " " * 8),
         "fz_cols": int_table([m for _, m in jp.coupling_cells], " " * 8),
         "functions": [_function(eqs, jp, jac, scalar) for jac in jp.jacobians],
+        "names": listed([f"d(dx/dt)/d{jac.argument}" for jac in jp.jacobians]),
     }
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from eomgen.emit.jacobian import Jacobian, JacobianPlan, products
+from eomgen.emit.jacobian import Jacobian, JacobianPlan, listed, products
 from eomgen.emit.jacobian_c import int_table
 from eomgen.emit.layout import argument_names
 from eomgen.emit.partials import Cell
@@ -63,6 +63,10 @@ def jacobian_numpy_context(eqs: Equations, plan: Plan, jp: JacobianPlan) -> dict
         "common": print_function(jp.common, PyPrinter(names), common_slot),
         "sizes": (len(jp.mass_cells), len(jp.rate_cells), len(jp.coupling_cells)),
         "functions": [_function(jp, jac, groups, names) for jac in jp.jacobians],
+        "names": ("Jacobians " if len(jp.jacobians) > 1 else "Jacobian ")
+        + listed(
+            [f"{'jacobian' if k == 0 else ''}_{j.argument}" for k, j in enumerate(jp.jacobians)]
+        ),
     }
 
 

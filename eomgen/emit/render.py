@@ -12,7 +12,7 @@ import jinja2
 
 from eomgen.emit.c import c_context
 from eomgen.emit.casadi_module import casadi_context
-from eomgen.emit.jacobian import jacobian_plan
+from eomgen.emit.jacobian import ARGUMENTS, jacobian_plan
 from eomgen.emit.jacobian_c import jacobian_c_context
 from eomgen.emit.jacobian_numpy import jacobian_numpy_context
 from eomgen.emit.numpy_module import numpy_context
@@ -107,17 +107,26 @@ def banner_form(text: str) -> str | None:
 
 
 def render(
-    eqs: Equations, targets: tuple[str, ...] = DEFAULT_TARGETS, scalar: str = "double"
+    eqs: Equations,
+    targets: tuple[str, ...] = DEFAULT_TARGETS,
+    scalar: str = "double",
+    jacobians: tuple[str, ...] = ARGUMENTS,
 ) -> dict[str, str]:
     """Render `targets` from one shared plan; returns {relative file name: text}. The C header
-    computes in `scalar` ("double" or "float"); the NumPy and CasADi modules always in double."""
+    computes in `scalar` ("double" or "float"); the NumPy and CasADi modules always in double.
+    The C and NumPy targets hold the sparse Jacobians by the arguments `jacobians` (some of
+    "x", "u", "p"; none for the equations alone)."""
     unknown = [t for t in targets if t not in TARGETS]
     if unknown:
         raise ValueError(f"unknown target '{unknown[0]}'")
+    wrong = [a for a in jacobians if a not in ARGUMENTS]
+    if wrong:
+        raise ValueError(f"no Jacobian by '{wrong[0]}': the arguments are x, u and p")
     real = scalar_type(scalar)
     env = environment()
     shared = plan(eqs)
-    jacobians = cache(partial(jacobian_plan, eqs))  # the C and NumPy targets only
+    by = tuple(a for a in ARGUMENTS if a in jacobians)
+    planned = cache(partial(jacobian_plan, eqs, by))  # the C and NumPy targets only
     files: dict[str, str] = {}
     if "c" in targets:
         files[f"{eqs.name}.h"] = env.get_template("c/header.h.j2").render(
@@ -126,7 +135,7 @@ def render(
             version=__version__,
             source_sha256=eqs.source_hash,
             parameter_notes=[_note(*note) for note in eqs.parameter_notes],
-            jac=jacobian_c_context(eqs, shared, jacobians(), real),
+            jac=jacobian_c_context(eqs, shared, planned(), real) if by else None,
             **c_context(eqs, shared, real),
         )
     if "numpy" in targets:
@@ -146,7 +155,7 @@ def render(
             unpack=unpack,
             unpack_columns=columns,
             unpack_accel=accel,
-            jacn=jacobian_numpy_context(eqs, shared, jacobians()),
+            jacn=jacobian_numpy_context(eqs, shared, planned()) if by else None,
             **numpy_context(eqs, shared),
         )
     if "casadi" in targets:
@@ -203,11 +212,12 @@ def generated_files(
     out_dir: str | Path,
     targets: tuple[str, ...] = DEFAULT_TARGETS,
     scalar: str = "double",
+    jacobians: tuple[str, ...] = ARGUMENTS,
 ) -> dict[Path, str]:
     """Render `targets` for `eqs` into {path under out_dir/<name>/: text}, writing nothing;
-    the header computes in `scalar` (see render)."""
+    the header computes in `scalar`, with the Jacobians by `jacobians` (see render)."""
     folder = Path(out_dir) / eqs.name
     files: dict[Path, str] = {}
-    for name, text in render(eqs, targets, scalar).items():
+    for name, text in render(eqs, targets, scalar, jacobians).items():
         files[folder / name] = text
     return files
