@@ -2,10 +2,11 @@
 
 The absolute-angle N-link pendulum (systems/n_link_pendulum.yaml) at N = 24 and 32: eomgen's
 load + derive and its emission (``generated_files``: the C header and the NumPy module with
-their Jacobians, nothing written), against sympy.physics.mechanics' KanesMethod deriving the
-same pendulum (``peers_mechanics.derive_kane``: kanes_equations and the full M, F) in the
-same run, each the best of three runs with SymPy's cache cleared before every run. Run
-alone::
+their Jacobians, the default, and without them, ``--jacobians none``: the equations alone,
+what KanesMethod derives; nothing written), against sympy.physics.mechanics' KanesMethod
+deriving the same pendulum (``peers_mechanics.derive_kane``: kanes_equations and the full M,
+F) in the same run, each the best of three runs with SymPy's cache cleared before every run.
+Run alone::
 
     python benchmarks/scaling.py [--quick]
 """
@@ -50,10 +51,15 @@ def measure(n: int, repeats: int = REPEATS) -> Json:
         derived = time.perf_counter()
         with tempfile.TemporaryDirectory() as out:
             files = generated_files(eqs, out)
-        emitted = time.perf_counter()
+            emitted = time.perf_counter()
+            alone = generated_files(eqs, out, jacobians=())
+            equations = time.perf_counter()
         if not best or emitted - start < best["derive_s"] + best["emit_s"]:
             best = {"derive_s": derived - start, "emit_s": emitted - derived}
             best["bytes"] = sum(len(text) for text in files.values())
+        if equations - emitted < best.get("equations_s", float("inf")):
+            best["equations_s"] = equations - emitted
+            best["equations_bytes"] = sum(len(text) for text in alone.values())
         clear_sympy_cache()
         kane_start = time.perf_counter()
         derive_kane(n)
@@ -69,8 +75,8 @@ def section(quick: bool, log: Callable[[str], None] = print) -> Json:
             rows.append(measure(n, 1 if quick else REPEATS))
             r = rows[-1]
             log(
-                f"  N = {n}: derive {r['derive_s']:.2f} s, emit {r['emit_s']:.2f} s, "
-                f"KanesMethod {r['kane_s']:.2f} s"
+                f"  N = {n}: derive {r['derive_s']:.2f} s, emit {r['emit_s']:.2f} s "
+                f"({r['equations_s']:.2f} s without Jacobians), KanesMethod {r['kane_s']:.2f} s"
             )
         return {"ok": True, "rows": rows}
     except Exception as exc:
@@ -86,23 +92,28 @@ def markdown(rec: Json | None) -> str:
     if "rows" not in rec:
         return head + f"FAILED: {rec.get('error')}\n"
     lines = [
-        "| N | eomgen derive s | eomgen emit s | emit / derive | derive + emit s "
-        "| KanesMethod derive s | (derive + emit) / Kane | C + NumPy bytes |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| N | eomgen derive s | emit s | emit / derive | derive + emit s "
+        "| KanesMethod derive s | (derive + emit) / Kane | C + NumPy bytes "
+        "| emit s, no Jacobians | (derive + that) / Kane | bytes, no Jacobians |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rec["rows"]:
         total = r["derive_s"] + r["emit_s"]
+        alone = r["derive_s"] + r["equations_s"]
         lines.append(
             f"| {r['n']} | {r['derive_s']:.2f} | {r['emit_s']:.2f} | "
             f"{r['emit_s'] / r['derive_s']:.2f} | {total:.2f} | {r['kane_s']:.2f} | "
-            f"{total / r['kane_s']:.3f} | {r['bytes']:,} |"
+            f"{total / r['kane_s']:.3f} | {r['bytes']:,} | {r['equations_s']:.2f} | "
+            f"{alone / r['kane_s']:.3f} | {r['equations_bytes']:,} |"
         )
     repeats = rec["rows"][0].get("repeats", 1) if rec["rows"] else 1
     note = (
-        f"\nBest of {repeats} runs each, SymPy's cache cleared before "
-        "every run. Emission includes the sparse Jacobians d(dx/dt)/dx, /du, /dp of both targets. "
-        "Issue targets: emission no more than 3x the derivation, and derive + emit at N = 32 "
-        "within 1/10 of KanesMethod's derivation.\n"
+        f"\nBest of {repeats} runs each, SymPy's cache cleared before every run. *emit* is the "
+        "default emission, with the sparse Jacobians d(dx/dt)/dx, /du, /dp in both targets; "
+        "*no Jacobians* is `eomgen derive --jacobians none`, the equations alone (rhs, M, F, "
+        "outputs), which is what KanesMethod's derivation gives. Issue targets: emission no "
+        "more than 3x the derivation, and derive + emit at N = 32 within 1/10 of KanesMethod's "
+        "derivation.\n"
     )
     return head + "\n".join(lines) + "\n" + note
 
