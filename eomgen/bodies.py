@@ -26,6 +26,7 @@ import sympy
 from eomgen.derive.engine import pythagoras, to_engine, to_sympy
 from eomgen.errors import Location, SpecError
 from eomgen.kinematics import sequence_kinematics, unskew
+from eomgen.names import short
 from eomgen.spec.expressions import Scope, parse_smooth
 from eomgen.spec.schema import BodyDecl, OrientationDecl, Source
 
@@ -129,7 +130,7 @@ def positive_constant(
 ) -> sympy.Expr:
     """A constant that is positive with the default parameters (a mass, a wheel's radius)."""
     value = constant(src, scope, kin, f"the {what}")
-    if float(value.subs(kin.defaults)) <= 0:
+    if default_value(value, src, kin, f"the {what}") <= 0:
         raise SpecError(
             src.location,
             f"the {what} of {owner} is not positive with the default parameters",
@@ -155,6 +156,8 @@ def gravity_potential(
     if not gravity:
         return sympy.Integer(0)
     g = [constant(s, scope, kin, "gravity") for s in gravity]
+    for component, src in zip(g, gravity):
+        default_value(component, src, kin, "gravity")
     # r_G·g over g's non-zero components: SymPy's dot multiplies every coordinate of r_G by
     # 0 too, and each such product asks whether the coordinate is finite (a chain of 16
     # links spent 0.1 s there)
@@ -191,6 +194,20 @@ def constant(src: Source, scope: Scope, kin: Kinematics, what: str) -> sympy.Exp
     return expr
 
 
+def default_value(expr: sympy.Expr, src: Source, kin: Kinematics, what: str) -> float:
+    """A constant's value with the default parameters, refused unless finite and real
+    (sqrt(-m), or m/(l - 1) at l = 1, is no mass)."""
+    value = expr.subs(kin.defaults).evalf()
+    if not (value.is_real and value.is_finite):
+        raise SpecError(
+            src.location,
+            f"{what} '{short(src.text.strip())}' is not a finite real number with the default "
+            "parameters",
+            "a function is taken outside its real domain or at a pole: check the parameters",
+        )
+    return float(value)
+
+
 def body_inertia(decl: BodyDecl, scope: Scope, kin: Kinematics) -> sympy.Matrix:
     assert decl.inertia is not None
     rows = [[constant(s, scope, kin, "the inertia") for s in row] for row in decl.inertia]
@@ -204,7 +221,12 @@ def body_inertia(decl: BodyDecl, scope: Scope, kin: Kinematics) -> sympy.Matrix:
                 "J_G is symmetric: write each product of inertia twice alike",
             )
     where = decl.inertia[0][0].location
-    values = np.array(inertia.subs(kin.defaults).evalf(), dtype=float)
+    values = np.array(
+        [
+            [default_value(inertia[i, j], decl.inertia[i][j], kin, "the inertia") for j in range(3)]
+            for i in range(3)
+        ]
+    )
     moments = np.linalg.eigvalsh(values)
     scale = max(float(np.max(np.abs(moments))), 1e-300)
     if moments[0] < -INERTIA_TOL * scale or moments[0] + moments[1] < moments[2] * (
@@ -245,7 +267,14 @@ def _check_rotation(rot: sympy.Matrix, kin: Kinematics, where: Location) -> None
     symbols = [kin.t, *kin.coordinates, *kin.input_rates]
     for _ in range(SAMPLE_STATES):
         values = {**kin.defaults, **{s: rng.uniform(-1.3, 1.3) for s in symbols}}
-        sample = np.array(rot.subs(values).evalf(), dtype=float)
+        entries = rot.subs(values).evalf()
+        if not all(e.is_real and e.is_finite for e in entries):
+            raise SpecError(
+                where,
+                "the orientation matrix is not a finite real matrix at a sample state",
+                "its entries are real functions of the coordinates and t, e.g. cos(q)",
+            )
+        sample = np.array(entries, dtype=float)
         orthogonal = float(np.max(np.abs(sample.T @ sample - np.eye(3))))
         if orthogonal > ROTATION_TOL or abs(float(np.linalg.det(sample)) - 1) > ROTATION_TOL:
             raise SpecError(

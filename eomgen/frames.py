@@ -25,12 +25,13 @@ from functools import cached_property
 import numpy as np
 import sympy
 
-from eomgen.bodies import Kinematics, body_inertia, body_mass, constant, smooth
+from eomgen.bodies import Kinematics, body_inertia, body_mass, constant, default_value, smooth
 from eomgen.declarations import family_bound
 from eomgen.errors import Location, SpecError
 from eomgen.frame_vectors import Chain, Turn, VectorSum, merged, plus, product, square
 from eomgen.kinematics import AXES, rodrigues, sequence_kinematics
 from eomgen.spec.expressions import Scope, parse_expression
+from eomgen.spec.limits import MAX_TREE_ELEMENTS
 from eomgen.spec.schema import BodyDecl, FrameDecl, PlaceDecl, PointDecl, Source, Spec
 
 UNIT_TOL = 1e-9  # |n| − 1 of an axis vector with the default parameters
@@ -88,7 +89,8 @@ Place = tuple[sympy.Matrix, VectorSum]  # a point's position (inertial axes) and
 
 
 class Tree:
-    """The frames and points of a spec, resolved lazily from `world` with cycles refused."""
+    """The frames and points of a spec, each resolved after what it hangs from, back to
+    `world`, with cycles refused."""
 
     def __init__(self, spec: Spec, scope: Scope, sizes: Scope, kin: Kinematics) -> None:
         self.scope, self.sizes, self.kin = scope, sizes, kin
@@ -96,37 +98,73 @@ class Tree:
         self.points = _table(spec.points, "point", sizes)
         self.motions: dict[str, FrameMotion] = {"world": WORLD}
         self.places: dict[str, Place] = {}
-        self.visiting: list[str] = []
-        for name in self.frames:  # in file order: every parent and cycle is checked
-            self._motion(name)
-        for name in self.points:
-            self._place(name)
+        for kind, table in (("frame", self.frames), ("point", self.points)):
+            for name in table:  # in file order: every parent and cycle is checked
+                self._form(kind, name)
 
     def frame(self, ref: Source, index: int | None) -> FrameMotion:
         """The motion of the frame named by `ref` (inside a family with index `index`)."""
-        return self._motion(self._resolve(ref, index, self.frames, "frame"))
+        return self.motions[self._resolve(ref, index, self.frames, "frame")]
 
     def point(self, ref: Source, index: int | None) -> Place:
         """The position and velocity (inertial axes) of the point named by `ref`."""
-        return self._place(self._resolve(ref, index, self.points, "point"))
+        return self.places[self._resolve(ref, index, self.points, "point")]
 
-    def _motion(self, name: str) -> FrameMotion:
-        if name not in self.motions:
-            self._enter(name, self.frames[name].decl.location)
-            self.motions[name] = self._frame_motion(name, self.frames[name])
-            self.visiting.pop()
-        return self.motions[name]
+    def _form(self, kind: str, name: str) -> None:
+        """Form the frame or point `name` after everything it hangs from, on a stack of its
+        own: a chain declared child first would otherwise nest Python calls link by link, past
+        Python's recursion limit. A cycle through parents, origins and frames is refused."""
+        stack = [(kind, name)]
+        waiting = {(kind, name)}
+        needs: dict[tuple[str, str], list[tuple[str, str]]] = {}
+        while stack:
+            top = stack[-1]
+            if top not in needs:
+                needs[top] = self._needs(*top)
+            missing = next((n for n in needs[top] if not self._formed(*n)), None)
+            if missing is None:
+                if top[0] == "frame":
+                    self.motions[top[1]] = self._frame_motion(top[1], self.frames[top[1]])
+                else:
+                    self.places[top[1]] = self._point_place(self.points[top[1]])
+                waiting.discard(stack.pop())
+            elif missing in waiting:
+                loop = [n for _, n in stack[stack.index(missing) :]]
+                table = self.frames if missing[0] == "frame" else self.points
+                raise SpecError(
+                    table[missing[1]].decl.location,
+                    f"the frames and points form a cycle: {' -> '.join([*loop, missing[1]])}",
+                    "every frame must lead back to 'world' through its parents and origins",
+                )
+            else:
+                stack.append(missing)
+                waiting.add(missing)
 
-    def _place(self, name: str) -> Place:
-        if name not in self.places:
-            entry = self.points[name]
-            decl = entry.decl
-            assert isinstance(decl, PointDecl)
-            self._enter(name, decl.location)
-            host = self.frame(decl.frame, entry.index)
-            self.places[name] = self._offset(host, decl.offset, entry.index)
-            self.visiting.pop()
-        return self.places[name]
+    def _formed(self, kind: str, name: str) -> bool:
+        """Whether the frame or point `name` has its motion or place already."""
+        return name in (self.motions if kind == "frame" else self.places)
+
+    def _needs(self, kind: str, name: str) -> list[tuple[str, str]]:
+        """What a frame hangs from (its parent, and the point that is its origin) or a point
+        (its frame), as (kind, name) pairs."""
+        if kind == "point":
+            point = self.points[name]
+            assert isinstance(point.decl, PointDecl)
+            return [("frame", self._resolve(point.decl.frame, point.index, self.frames, "frame"))]
+        entry = self.frames[name]
+        decl = entry.decl
+        assert isinstance(decl, FrameDecl)
+        result = [("frame", self._resolve(decl.parent, entry.index, self.frames, "frame"))]
+        if decl.origin is not None and decl.origin.point is not None:
+            origin = self._resolve(decl.origin.point, entry.index, self.points, "point")
+            result.append(("point", origin))
+        return result
+
+    def _point_place(self, entry: _Entry) -> Place:
+        """A point's position and velocity, from its frame's (already formed)."""
+        decl = entry.decl
+        assert isinstance(decl, PointDecl)
+        return self._offset(self.frame(decl.frame, entry.index), decl.offset, entry.index)
 
     def place(self, host: FrameMotion, place: PlaceDecl | None, index: int | None) -> Place:
         """Position and velocity of a point, an offset in `host`'s axes, or host's origin."""
@@ -205,7 +243,9 @@ class Tree:
             return sympy.Matrix(AXES[axis])
         scope = self.indexed(index, where)
         n = sympy.Matrix([constant(s, scope, self.kin, "an axis") for s in axis])
-        norm = float(np.linalg.norm(np.array(n.subs(self.kin.defaults).evalf(), dtype=float)))
+        norm = float(
+            np.linalg.norm([default_value(e, s, self.kin, "an axis") for e, s in zip(n, axis)])
+        )
         if abs(norm - 1) > UNIT_TOL:
             raise SpecError(
                 axis[0].location,
@@ -214,16 +254,6 @@ class Tree:
                 "divide by the length, e.g. [0, sin(b), cos(b)]",
             )
         return n
-
-    def _enter(self, name: str, where: Location) -> None:
-        if name in self.visiting:
-            loop = " -> ".join([*self.visiting[self.visiting.index(name) :], name])
-            raise SpecError(
-                where,
-                f"the frames and points form a cycle: {loop}",
-                "every frame must lead back to 'world' through its parents and origins",
-            )
-        self.visiting.append(name)
 
     def _resolve(self, ref: Source, index: int | None, table: dict[str, _Entry], what: str) -> str:
         """`name` or `name[k]` with k an integer expression of the index and the sizes."""
@@ -248,7 +278,8 @@ class Tree:
         if family:
             hint = f"'{base}' is a family: name an element such as {family[0]}"
         else:
-            close = difflib.get_close_matches(name, [*table, "world"][:1000], n=1)
+            known = [*table, "world"] if what == "frame" else list(table)
+            close = difflib.get_close_matches(name, known[:1000], n=1)
             hint = f"did you mean '{close[0]}'?" if close else f"declare the {what} in '{what}s'"
         raise SpecError(ref.location, f"unknown {what} '{name}'", hint)
 
@@ -259,7 +290,7 @@ def _table(
     """Every frame or point by its name, families expanded; a name given twice is refused."""
     table: dict[str, _Entry] = {}
     for decl in decls:
-        for name, index in expand(decl.name, decl.family, sizes):
+        for name, index in expand(decl.name, decl.family, sizes, f"{what}s", len(table)):
             if name in table:
                 first = table[name].decl.location.brief()
                 raise SpecError(
@@ -272,12 +303,27 @@ def _table(
 
 
 def expand(
-    name: str, family: tuple[Source, Source] | None, sizes: Scope
+    name: str, family: tuple[Source, Source] | None, sizes: Scope, kind: str, count: int
 ) -> list[tuple[str, int | None]]:
-    """The names of a declaration: `name`, or `name[k]` for k in first..last."""
+    """The names of a declaration: `name`, or `name[k]` for k in first..last. A family is
+    refused if it is empty, or if with the `count` declared before it there would be more
+    than MAX_TREE_ELEMENTS `kind` ("frames", "points" or "bodies")."""
     if family is None:
         return [(name, None)]
     first, last = (family_bound(s, sizes) for s in family)
+    if last < first:
+        raise SpecError(
+            family[0].location,
+            f"family '{name}' is empty ({first}..{last})",
+            "the first index must not exceed the last",
+        )
+    if count + last - first + 1 > MAX_TREE_ELEMENTS:
+        raise SpecError(
+            family[1].location,
+            f"family '{name}' has {last - first + 1} elements: with the others, more than "
+            f"{MAX_TREE_ELEMENTS} {kind}",
+            f"a system has at most {MAX_TREE_ELEMENTS} {kind}, every family element counted",
+        )
     return [(f"{name}[{k}]", k) for k in range(first, last + 1)]
 
 
@@ -304,7 +350,7 @@ def bodies_on_frames(decls: list[BodyDecl], tree: Tree, kin: Kinematics) -> list
     declared: dict[str, BodyDecl] = {}
     for decl in decls:
         assert decl.frame is not None
-        for name, index in expand(decl.name, decl.family, tree.sizes):
+        for name, index in expand(decl.name, decl.family, tree.sizes, "bodies", len(declared)):
             if name in declared:
                 raise SpecError(
                     decl.location,

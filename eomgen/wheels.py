@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from eomgen.bodies import Kinematics, constant, positive_constant
+from eomgen.bodies import Kinematics, constant, default_value, positive_constant
 from eomgen.constraints import DerivedConstraint
 from eomgen.derive.engine import pythagoras, to_engine, to_sympy
 from eomgen.derive.trig import reduce_in, trig_reduce
@@ -76,7 +76,11 @@ def _down(wheel: WheelDecl, gravity: Sequence[Source], scope: Scope, kin: Kinema
     """+1 if the ground's normal into the ground is +e_z, −1 if it is −e_z."""
     if wheel.down is not None:
         return 1 if wheel.down == "+z" else -1
-    g_z = float(constant(gravity[2], scope, kin, "gravity").subs(kin.defaults)) if gravity else 0.0
+    g_z = (
+        default_value(constant(gravity[2], scope, kin, "gravity"), gravity[2], kin, "gravity")
+        if gravity
+        else 0.0
+    )
     if g_z == 0.0:
         raise SpecError(
             wheel.location,

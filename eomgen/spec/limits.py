@@ -10,6 +10,7 @@ MAX_FILE_BYTES = 256 * 1024  # size of one system file (the largest in systems/ 
 MAX_DEPTH = 20  # nesting of YAML mappings and lists, aliases expanded (the spec needs 6)
 MAX_YAML_NODES = 10_000  # YAML values (keys, lists, scalars) once every alias is expanded
 MAX_COORDINATES = 2000  # generalized coordinates, every family element counted (tests use 1002)
+MAX_TREE_ELEMENTS = 10_000  # frames, points or bodies on frames, every family element counted
 MAX_CONSTRAINTS = 200  # constraints of one system (their rank test costs K^2 n)
 MAX_SAMPLES = 100_000  # `samples` of one run
 MAX_SAMPLE_VALUES = 20_000_000  # samples times states of one run (160 MB of doubles)
