@@ -18,6 +18,7 @@ from conftest import REPO
 
 import eomgen
 from eomgen.cli import main
+from eomgen.errors import ModelError
 from eomgen.frame_vectors import Turn, cosines, merged, product
 from eomgen.kinematics import rotation, unskew
 
@@ -403,3 +404,27 @@ def test_a_spinning_wheel_has_the_rotational_energy_differentiated_by_hand(inert
     difference = sympy.lambdify(symbols, lagrangian - expected)
     values = np.random.default_rng(4).uniform(-1.5, 1.5, size=(6, len(symbols)))
     assert max(abs(difference(*x)) for x in values) < 1e-12
+
+
+TWIN_JOINTS = """
+name: twin
+parameters: {m: 1.0, l: 1.0}
+coordinates: [q1, q2]
+frames:
+  a: {parent: world, rotation: {axis: z, angle: q1}}
+  b: {parent: a, rotation: {axis: z, angle: q2}}
+bodies:
+  rod: {frame: b, mass: m, centre: [l, 0, 0], inertia: [0.1, 0.1, 0.2]}
+"""
+
+
+@pytest.mark.parametrize("extra", ["", "kinetic: m/2*q1_dot**2\n"])
+def test_two_joints_about_one_axis_leave_the_mass_matrix_singular(extra: str) -> None:
+    """The body turns by q1 + q2 alone: M has rank one (with a hand-written term in q1_dot
+    too), which the projection's M z rows, evaluated column by column, must show."""
+    system = eomgen.loads(TWIN_JOINTS + extra)
+    if extra:  # m q1_dot²/2 more makes M regular
+        assert system.derive().mass_matrix.shape == (2, 2)
+        return
+    with pytest.raises(ModelError, match="singular at generic states"):
+        system.derive()

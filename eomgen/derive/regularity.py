@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import symengine
 import sympy
 
-from eomgen.derive.engine import EngineExpr, to_engine
+from eomgen.derive.engine import EngineExpr, symbols_in, to_engine
 from eomgen.errors import ModelError
 from eomgen.model import Model
 
@@ -19,9 +19,15 @@ def check_mass_matrix(
     model: Model,
     mass: Mapping[tuple[int, int], sympy.Expr | EngineExpr],
     size: int | None = None,
+    times: tuple[Sequence[EngineExpr], Sequence[EngineExpr]] | None = None,
 ) -> None:
     """Evaluate M (size × size, default: one row per coordinate; entries in SymPy or SymEngine)
-    at two generic states with the default parameters; raise if it is singular at both."""
+    at two generic states with the default parameters; raise if it is singular at both.
+
+    `times` = (rows, z): M z written out with the unknowns z as symbols, when a form has it
+    more compactly than M (eomgen.derive.projection: a chain in joint angles shares its
+    cosines there, and its M entries hold O(N) products each); M's columns are then the rows
+    at z = e_j, all evaluated in one call (the 32-link chain: 0.2 s against 0.8 s for M)."""
     n = len(model.coordinates) if size is None else size
     cells = sorted(mass)
     rows = {i for i, _ in cells}
@@ -35,21 +41,33 @@ def check_mass_matrix(
             f"add a term in {name.partition('[')[0]}_dot to the kinetic energy, or drop '{name}'",
         )
     parameters = [to_engine(p.symbol) for p in model.parameters]
-    entries = [e if isinstance(e, symengine.Basic) else to_engine(e) for e in map(mass.get, cells)]
-    moving = sorted({s for e in entries for s in e.free_symbols} - set(parameters), key=str)
-    moving = moving or [to_engine(model.t)]  # Lambdify needs at least one argument
+    if times is None:
+        exprs = [
+            e if isinstance(e, symengine.Basic) else to_engine(e) for e in map(mass.get, cells)
+        ]
+        unknowns: list[EngineExpr] = []
+    else:
+        exprs, unknowns = list(times[0]), list(times[1])
+    given = set(parameters) | set(unknowns)
+    moving = sorted(symbols_in(exprs) - given, key=str) or [to_engine(model.t)]
     # evaluated twice at most: SymEngine's interpreter, not its LLVM compiler (0.7 s for the
     # 1024 entries of the N = 32 pendulum, against 0.05 s)
-    evaluate = symengine.Lambdify([*moving, *parameters], entries, cse=True, backend="lambda")
+    evaluate = symengine.Lambdify(
+        [*moving, *parameters, *unknowns], exprs, cse=True, backend="lambda"
+    )
     defaults = [p.default for p in model.parameters]
     singular = True
     for seed in SAMPLE_SEEDS:
         rng = np.random.default_rng(seed)
-        state = rng.uniform(0.2, 0.9, size=len(moving)).tolist()
-        values = np.asarray(evaluate(state + defaults), dtype=float)
-        dense = np.zeros((n, n))
-        for (i, j), v in zip(cells, values.ravel()):
-            dense[i, j] = v
+        state = rng.uniform(0.2, 0.9, size=len(moving)).tolist() + defaults
+        if times is None:
+            values = np.asarray(evaluate(state), dtype=float).ravel()
+            dense = np.zeros((n, n))
+            for (i, j), v in zip(cells, values):
+                dense[i, j] = v
+        else:  # column j of M is M e_j
+            inputs = np.hstack([np.tile(state, (n, 1)), np.eye(n)])
+            dense = np.asarray(evaluate(inputs), dtype=float).reshape(n, n).T
         diagonal = all(i == j for i, j in cells)
         regular = np.all(np.diag(dense) != 0) if diagonal else full_rank(dense)
         if np.all(np.isfinite(dense)) and regular:
