@@ -76,6 +76,7 @@ def test_the_emitted_comments_say_what_z_holds(pair: tuple) -> None:
     first_multiplier = int(header.split(f"{numeric.name.upper()}_Z_")[1].split()[1])
     assert first_multiplier == m + numeric.nq
     assert "z = (q_dot_d, q_ddot, multipliers)" in header and "momenta" not in header
+    assert "normal matrix A_d' A_d" in header and "two copies of the mass matrix" not in header
 
 
 def test_emitted_rhs_and_outputs_equal_the_symbolic_minimal_form(pair: tuple) -> None:

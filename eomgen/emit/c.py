@@ -4,7 +4,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from eomgen.emit.layout import argument_names, before_multipliers, layout, unknowns_text
+from eomgen.emit.layout import (
+    argument_names,
+    before_multipliers,
+    layout,
+    positive_blocks,
+    unknowns_text,
+)
 from eomgen.emit.ldl import ldl_factor_lines, ldl_solve_lines, ldl_substitution_lines
 from eomgen.emit.plan import Plan, Slot
 from eomgen.emit.printing import DOUBLE, CPrinter, Scalar, print_function
@@ -71,6 +77,7 @@ def _staged(
     nz, first = eqs.nz, eqs.first_block
     return {
         "first": first,
+        "positive": positive_blocks(eqs),
         "factor": ldl_factor_lines(nz, positive, cells, scalar=scalar),
         "solve_first": ldl_substitution_lines(nz, cells, 0, first),
         "solve_second": ldl_substitution_lines(nz, cells, first, nz),

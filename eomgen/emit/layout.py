@@ -96,3 +96,11 @@ def before_multipliers(eqs: Equations, upper: str) -> str:
     if eqs.form == "hamilton":
         return f"q_dot and q_ddot, {upper}_NQ each"
     return f"the {blocks[0][1]} dependent speeds q_dot_d and the {upper}_NQ q_ddot"
+
+
+def positive_blocks(eqs: Equations) -> str:
+    """The blocks of a two-stage M whose LDLᵀ pivots are positive, for the emitted comments
+    ("... > 0 for the <this>")."""
+    if eqs.form == "hamilton":
+        return "two copies of the mass matrix"
+    return "normal matrix A_d' A_d and the mass matrix"

@@ -13,7 +13,7 @@ import re
 from collections.abc import Sequence
 from typing import Any
 
-from eomgen.emit.layout import argument_names, layout
+from eomgen.emit.layout import argument_names, layout, positive_blocks
 from eomgen.emit.ldl import ldl_numpy_lines
 from eomgen.emit.plan import Plan, Slot
 from eomgen.emit.printing import Block, PyPrinter, double_literal, print_function
@@ -117,6 +117,7 @@ def numpy_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "outputs_need_rhs": lay.uses_accelerations,
         "forcing_needs_solve": lay.forcing_uses_unknowns,
         "first": first,
+        "positive_blocks": positive_blocks(eqs) if first else None,
         "second": steps[3],
         "operations": plan.operations(),
     }

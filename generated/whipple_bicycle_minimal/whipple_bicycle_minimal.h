@@ -1822,7 +1822,7 @@ WHIPPLE_BICYCLE_MINIMAL_API int whipple_bicycle_minimal_solve(double t, const do
     z[4] = -_w414*_w134 - _w412*_w124;
     {
         /* One sparse LDL' of the block-diagonal M (pivots in order: > 0 for the
-         * two copies of the mass matrix, < 0 for the multipliers), then z[0..4]
+         * normal matrix A_d' A_d and the mass matrix, < 0 for the multipliers), then z[0..4]
          * from the first block, F of the second block at that z, and the rest of z. */
         double _d[WHIPPLE_BICYCLE_MINIMAL_NZ], _w[WHIPPLE_BICYCLE_MINIMAL_NZ], _r = 0.0;
         int _ok = 1;

@@ -2012,7 +2012,7 @@ def _columns(t, x, p, u):
     _F4 = -_w414*_w134 - _w412*_w124
     del _w134, _w414
     M = None  # stays None if the sparse LDLᵀ succeeds; else M for LU, block by block
-    try:  # one LDLᵀ of the block-diagonal M, pivots > 0 for the two copies of the mass matrix, < 0 for the multipliers
+    try:  # one LDLᵀ of the block-diagonal M, pivots > 0 for the normal matrix A_d' A_d and the mass matrix, < 0 for the multipliers
         _r = _inverse_pivot(_M0_0, True)
         _l2_0 = _M0_2 * _r
         _l3_0 = _M0_3 * _r
