@@ -4,6 +4,8 @@ Theorems 2.1-2.3, Example 2.6 (Hamiltonian matrices), Example 2.18, the sleigh's
 
 from __future__ import annotations
 
+import importlib
+
 import numpy as np
 import pytest
 import sympy
@@ -360,3 +362,27 @@ def test_a_kepler_circle_is_the_steady_motion_of_the_default_rule() -> None:
     assert point.steady and point.state[0] == pytest.approx((1 / 1.2**2) ** (1 / 3), rel=1e-12)
     values = eigenvalues(linearize(eqs, point.state, point.parameters).a)
     assert np.sort(values.imag) == pytest.approx([-1.2, 0, 0, 1.2], abs=1e-12)
+
+
+def test_the_compiled_arrays_replace_the_interpreted_ones_with_the_same_values(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The arrays are interpreted first and compiled after COMPILE_AFTER evaluations: the
+    linearisation is the same on both sides of the switch (the rolling disc, minimal form)."""
+    lin_module = importlib.import_module("eomgen.linear.linearize")
+    eqs = eomgen.load(REPO / "systems" / "rolling_disc.yaml").derive("minimal")
+    monkeypatch.setattr(lin_module, "COMPILE_AFTER", 6)
+    p = np.array(eqs.parameter_defaults, float)
+    rng = np.random.default_rng(5)
+    x = rng.uniform(0.2, 0.8, size=eqs.nx)
+    interpreted = lin_module.linearize(eqs, x, p)  # a few evaluations, below the switch
+    compiled = lin_module._compiled(eqs)
+    assert 0 < compiled.evaluations < 6
+    interpreter = compiled.function
+    for _ in range(3):
+        again = lin_module.linearize(eqs, x, p)
+    assert compiled.evaluations > 6 and compiled.function is not interpreter
+    for name in ("a", "b", "c", "d"):
+        want, got = getattr(interpreted, name), getattr(again, name)
+        scale = max(1.0, float(np.max(np.abs(want), initial=0.0)))
+        assert np.allclose(got, want, rtol=1e-12, atol=1e-12 * scale)

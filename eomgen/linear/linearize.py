@@ -77,6 +77,14 @@ class Linearization:
         return [(self.state_names[j], kind) for j, kind in decoupled_states(self.a)]
 
 
+# The arrays are evaluated by SymEngine's interpreter ("lambda") first: it is built in a
+# fraction of the time LLVM takes to compile them (the bicycle's: 1.3 s against 4.3 s, most
+# of a first linearisation) and evaluates them about eight times slower (3 ms against 0.4 ms,
+# a linearisation takes three or four evaluations); after COMPILE_AFTER evaluations, when
+# the interpreter has cost about what the compilation would, they are compiled.
+COMPILE_AFTER = 1000
+
+
 class _Compiled:
     """Sparse Jacobians of one Equations, differentiated and compiled once with SymEngine.
 
@@ -115,8 +123,11 @@ class _Compiled:
             self.shapes[f"{prefix}z"] = (size, nz)
         self.shapes.update({f"Mx{k}": (nz, nx) for k in range(nz)})
         # with CSE: the entries share subtrees (a bicycle's), which Lambdify would copy out
-        exprs = [e for *_, e in self.entries]
-        self.function = symengine.Lambdify(self.args, exprs, real=True, cse=True)
+        self.exprs = [e for *_, e in self.entries]
+        self.function = symengine.Lambdify(
+            self.args, self.exprs, real=True, cse=True, backend="lambda"
+        )
+        self.evaluations = 0
         values = [e for name, *_, e in self.entries if name in ("M", "F", "R")]
         self.timed = to_engine(eqs.t) in symbols_in(values)  # inputs u(t) are substituted
 
@@ -160,6 +171,9 @@ class _Compiled:
         self, t: float, x: np.ndarray, p: np.ndarray, u: np.ndarray, z: np.ndarray
     ) -> dict[str, np.ndarray]:
         row = np.concatenate([[t], x, p, u, z])
+        self.evaluations += 1
+        if self.evaluations == COMPILE_AFTER:  # SymEngine's default backend: LLVM if it has it
+            self.function = symengine.Lambdify(self.args, self.exprs, real=True, cse=True)
         values = np.asarray(self.function(row), dtype=float).ravel()
         result = {name: np.zeros(shape) for name, shape in self.shapes.items()}
         for (name, i, j, _), v in zip(self.entries, values):
