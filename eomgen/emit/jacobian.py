@@ -174,7 +174,7 @@ def jacobian_plan(eqs: Equations, arguments: Sequence[str] = ARGUMENTS) -> Jacob
             inertia = bool(inertia_e)
             g = _direct_partials(forcing_e, mass_e, z_e, position, residual, inertia, rough)
         else:
-            g = chained_matrix(residual, position, rough)
+            g = chained_matrix(residual, position, rough, sizes)
         jacobians.append(
             _jacobian(argument, len(wrt), direct, g, rate_z, coupling, components, stages)
         )

@@ -68,16 +68,20 @@ def positions(symbols: Iterable[sympy.Symbol]) -> dict[EngineExpr, int]:
     return {to_engine(s): j for j, s in enumerate(symbols)}
 
 
-# each term of some rows: its symbols and 1 + its operations
-TermSizes = list[tuple[set[EngineExpr], int]]
+# the terms of each of some rows, each with its symbols and 1 + its operations
+TermSizes = list[list[tuple[EngineExpr, set[EngineExpr], int]]]
 
 
 def term_sizes(rows: Iterable[EngineExpr]) -> TermSizes:
-    """What direct_size reads of `rows`, found once for every argument differentiated by."""
+    """What direct_size and chained_matrix read of `rows`, found once for every argument
+    differentiated by (the symbols of every term: a tenth of the 24-link joint-angle
+    pendulum's emission when each argument found them again)."""
     return [
-        (free_symbols(term), int(symengine.count_ops(term)) + 1)
+        [
+            (term, free_symbols(term), int(symengine.count_ops(term)) + 1)
+            for term in (row.args if isinstance(row, symengine.Add) else (row,))
+        ]
         for row in rows
-        for term in (row.args if isinstance(row, symengine.Add) else (row,))
     ]
 
 
@@ -85,7 +89,9 @@ def direct_size(sizes: TermSizes, wrt: Mapping[EngineExpr, int]) -> int:
     """The operations of the direct partials of the rows of `sizes` (`matrix`), estimated
     without forming them: each term of a row counted once for every symbol of `wrt` it has
     (within 1.5x of the count for the systems of systems/)."""
-    return sum(ops * sum(1 for s in symbols if s in wrt) for symbols, ops in sizes)
+    return sum(
+        ops * sum(1 for s in symbols if s in wrt) for row in sizes for _, symbols, ops in row
+    )
 
 
 def matrix(
@@ -115,12 +121,16 @@ def partials(
 
 
 def chained_matrix(
-    rows: Sequence[EngineExpr], wrt: Mapping[EngineExpr, int], rough: bool | None = None
+    rows: Sequence[EngineExpr],
+    wrt: Mapping[EngineExpr, int],
+    rough: bool | None = None,
+    sizes: TermSizes | None = None,
 ) -> Chained:
     """The non-zero ∂rows_i/∂w_j by the chain rule through one CSE of the rows (module
     docstring): the definitions hold the rows' temporaries and their partials; `rough` as
-    for `matrix`."""
-    pairs, reduced = symengine.cse([_depending(row, wrt) for row in rows])
+    for `matrix`; `sizes` the rows' term_sizes, if known."""
+    terms = term_sizes(rows) if sizes is None else sizes
+    pairs, reduced = symengine.cse([_depending(row, wrt) for row in terms])
     rough = kinked(rows) if rough is None else rough  # the reduced rows have the rows' functions
     names = (symengine.Symbol(f"{TEMPORARY}{k}") for k in count())
     rename: dict[EngineExpr, EngineExpr] = {}
@@ -161,10 +171,12 @@ def chained_matrix(
     return Chained(tuple(definitions), cells)
 
 
-def _depending(row: EngineExpr, wrt: Mapping[EngineExpr, int]) -> EngineExpr:
-    """The terms of the sum `row` that have a symbol of `wrt` (the others have no partials)."""
-    terms = row.args if isinstance(row, symengine.Add) else (row,)
-    return symengine.Add(*(t for t in terms if any(s in wrt for s in free_symbols(t))))
+def _depending(
+    row: list[tuple[EngineExpr, set[EngineExpr], int]], wrt: Mapping[EngineExpr, int]
+) -> EngineExpr:
+    """The sum of the terms of a row (of term_sizes) that have a symbol of `wrt` (the others
+    have no partials)."""
+    return symengine.Add(*(t for t, symbols, _ in row if any(s in wrt for s in symbols)))
 
 
 def _renamed(expr: EngineExpr, rename: Mapping[EngineExpr, EngineExpr]) -> EngineExpr:
