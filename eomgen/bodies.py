@@ -172,8 +172,15 @@ def smooth(src: Source, scope: Scope) -> sympy.Expr:
     )
 
 
-def constant(src: Source, scope: Scope, kin: Kinematics, what: str) -> sympy.Expr:
-    """A mass, an inertia or gravity: a constant, which enters T or V and so is smooth."""
+def constant(
+    src: Source,
+    scope: Scope,
+    kin: Kinematics,
+    what: str,
+    hint: str = "masses, inertias in body axes and gravity are constant: use parameters only",
+) -> sympy.Expr:
+    """A mass, an inertia or gravity (or an axis): a constant, which enters T or V and so is
+    smooth; `hint` is the advice given if it depends on the motion."""
     expr = parse_smooth(
         src.text, src.location, scope, "masses, inertias and gravity enter the energy: no abs()"
     )
@@ -189,7 +196,7 @@ def constant(src: Source, scope: Scope, kin: Kinematics, what: str) -> sympy.Exp
         raise SpecError(
             src.location,
             f"{what} '{src.text.strip()}' depends on '{name}'",
-            "masses, inertias in body axes and gravity are constant: use parameters only",
+            hint,
         )
     return expr
 

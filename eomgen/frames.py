@@ -242,7 +242,8 @@ class Tree:
         if isinstance(axis, str):
             return sympy.Matrix(AXES[axis])
         scope = self.indexed(index, where)
-        n = sympy.Matrix([constant(s, scope, self.kin, "an axis") for s in axis])
+        fixed = "an axis is fixed in the parent frame's axes: use parameters only (a turning axis is another frame)"
+        n = sympy.Matrix([constant(s, scope, self.kin, "an axis", fixed) for s in axis])
         norm = float(
             np.linalg.norm([default_value(e, s, self.kin, "an axis") for e, s in zip(n, axis)])
         )

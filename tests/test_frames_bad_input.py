@@ -209,3 +209,13 @@ def test_a_cycle_at_the_end_of_a_long_chain_is_located_at_its_first_frame() -> N
     assert (info.value.location.line, info.value.location.column) == at(text, '"f[1..N]"')
     assert info.value.message.startswith("the frames and points form a cycle: f[1] -> p[2] -> f[2]")
     assert info.value.message.endswith("-> f[401] -> f[1]")
+
+
+def test_an_axis_that_turns_with_a_coordinate_gets_an_axis_hint() -> None:
+    text = _edit(PENDULUM, "coordinates: [q]", "coordinates: [q, r]")
+    text = _edit(text, "axis: z", "axis: [0, sin(r), cos(r)]")
+    with pytest.raises(SpecError) as info:
+        eomgen.loads(text)
+    assert info.value.message == "an axis 'sin(r)' depends on 'r'"
+    assert "a turning axis is another frame" in info.value.hint
+    assert "masses" not in info.value.hint
