@@ -219,3 +219,16 @@ def test_an_axis_that_turns_with_a_coordinate_gets_an_axis_hint() -> None:
     assert info.value.message == "an axis 'sin(r)' depends on 'r'"
     assert "a turning axis is another frame" in info.value.hint
     assert "masses" not in info.value.hint
+
+
+def test_a_spherical_joint_without_its_sequence_names_the_key_the_file_has() -> None:
+    text = _edit(PENDULUM, "coordinates: [q]", "coordinates: [a, b, c]")
+    text = _edit(
+        text,
+        "frames:\n  arm: {parent: world, rotation: {axis: z, angle: q}}",
+        "joints:\n  arm: {spherical: , parent: world, angles: [a, b, c]}",
+    )
+    with pytest.raises(SpecError) as info:
+        eomgen.loads(text)
+    assert info.value.message == "'joints.arm.spherical' has no value"
+    assert "spherical:" in info.value.hint

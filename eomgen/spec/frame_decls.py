@@ -168,6 +168,7 @@ def _joint(key_node: Scalar, value: Node) -> FrameDecl:
         slide_axis = axes if axes is not None else vector
         slide = source(jm.get("distance"), f"{where}.distance")
     else:
+        as_scalar(kind_node, f"{where}.{kind}")  # its sequence: named by the key the file has
         rotation = _sequence(kind_node, jm.get("angles"), f"{where}", jm.location)
     return FrameDecl(name, family, parent, rotation, origin, key_node.location, slide_axis, slide)
 
