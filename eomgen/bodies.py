@@ -259,7 +259,7 @@ def _orientation(
         return sequence_kinematics(decl.sequence, angles, rates)
     assert decl.matrix is not None
     rot = sympy.Matrix([[smooth(s, scope) for s in row] for row in decl.matrix])
-    _check_rotation(rot, kin, decl.location)
+    _check_rotation(rot, kin, decl.location, [s for row in decl.matrix for s in row])
     rot_dot = sympy.Matrix(
         3,
         3,
@@ -268,17 +268,22 @@ def _orientation(
     return rot, unskew(rot.T * rot_dot)
 
 
-def _check_rotation(rot: sympy.Matrix, kin: Kinematics, where: Location) -> None:
-    """RᵀR = I and det R = 1 at sample states (default parameters, seeded random q and t)."""
+def _check_rotation(
+    rot: sympy.Matrix, kin: Kinematics, where: Location, sources: Sequence[Source]
+) -> None:
+    """RᵀR = I and det R = 1 at sample states (default parameters, seeded random q and t);
+    `sources` are the entries as written, row by row, to point at one that is not real."""
     rng = random.Random(1)
     symbols = [kin.t, *kin.coordinates, *kin.input_rates]
     for _ in range(SAMPLE_STATES):
         values = {**kin.defaults, **{s: rng.uniform(-1.3, 1.3) for s in symbols}}
         entries = rot.subs(values).evalf()
-        if not all(e.is_real and e.is_finite for e in entries):
+        bad = next((k for k, e in enumerate(entries) if not (e.is_real and e.is_finite)), None)
+        if bad is not None:
             raise SpecError(
-                where,
-                "the orientation matrix is not a finite real matrix at a sample state",
+                sources[bad].location,
+                f"the orientation matrix entry '{short(sources[bad].text.strip())}' is not a "
+                "finite real number at a sample state",
                 "its entries are real functions of the coordinates and t, e.g. cos(q)",
             )
         sample = np.array(entries, dtype=float)

@@ -140,8 +140,8 @@ BAD = [
     (
         "orientation matrix complex at a sample state",
         _edit(ABSOLUTE, "[0, 0, 1]]", "[0, 0, sqrt(q - 5)]]"),
-        "{matrix",
-        "the orientation matrix is not a finite real matrix at a sample state",
+        "sqrt(q - 5)",
+        "the orientation matrix entry 'sqrt(q - 5)' is not a finite real number",
     ),
     (
         "family of 10**30 frames",
