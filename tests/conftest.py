@@ -48,3 +48,33 @@ def golden_compiled(header: Path) -> CompiledModel:
     """The compiled entry of a header in generated/, shaped by the NumPy module beside it."""
     module = _import(header.with_suffix(".py"), header.stem + "_golden")
     return CompiledModel(header, Shape.of_module(module))
+
+
+# a pendulum on a frame, the smallest file with frames, points and bodies
+FRAME_PENDULUM = """\
+name: bad
+parameters: {m: 1.0, l: 1.0, g: 9.81}
+coordinates: [q]
+gravity: [0, -g, 0]
+frames:
+  arm: {parent: world, rotation: {axis: z, angle: q}}
+points:
+  tip: {frame: arm, offset: [0, -l, 0]}
+bodies:
+  bob: {frame: arm, mass: m, centre: tip}
+"""
+
+# the rolling disc as a wheel on a tree of frames
+WHEEL_DISC = """\
+name: wheel_mistakes
+parameters: {m: 1.0, R: 0.3, g: 9.81}
+coordinates: [x, y, z, psi, phi, theta]
+gravity: [0, 0, g]
+frames:
+  lean: {parent: world, rotation: {sequence: zx, angles: [psi, phi]}, origin: [x, y, z]}
+  disc: {parent: lean, rotation: {axis: z, angle: theta}}
+bodies:
+  disc: {frame: disc, mass: m, inertia: [m*R**2/4, m*R**2/4, m*R**2/2]}
+wheels:
+  disc: {frame: disc, axle: z, radius: R}
+"""

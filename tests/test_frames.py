@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 import sympy
-from conftest import REPO
+from conftest import FRAME_PENDULUM, REPO
 
 import eomgen
 from eomgen.cli import main
@@ -24,18 +24,7 @@ from eomgen.kinematics import rotation, unskew
 
 SYSTEMS = REPO / "systems"
 
-PENDULUM = """\
-name: bad
-parameters: {m: 1.0, l: 1.0, g: 9.81}
-coordinates: [q]
-gravity: [0, -g, 0]
-frames:
-  arm: {parent: world, rotation: {axis: z, angle: q}}
-points:
-  tip: {frame: arm, offset: [0, -l, 0]}
-bodies:
-  bob: {frame: arm, mass: m, centre: tip}
-"""
+PENDULUM = FRAME_PENDULUM
 
 
 def _edit(old: str, new: str) -> str:

@@ -13,24 +13,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import bounded
+from conftest import FRAME_PENDULUM, WHEEL_DISC, bounded
 
 import eomgen
 from eomgen.cli import main
 from eomgen.errors import SpecError
 
-PENDULUM = """\
-name: bad
-parameters: {m: 1.0, l: 1.0, g: 9.81}
-coordinates: [q]
-gravity: [0, -g, 0]
-frames:
-  arm: {parent: world, rotation: {axis: z, angle: q}}
-points:
-  tip: {frame: arm, offset: [0, -l, 0]}
-bodies:
-  bob: {frame: arm, mass: m, centre: tip}
-"""
+PENDULUM = FRAME_PENDULUM
 
 ABSOLUTE = """\
 name: bad
@@ -45,19 +34,7 @@ bodies:
     orientation: {matrix: [[cos(q), -sin(q), 0], [sin(q), cos(q), 0], [0, 0, 1]]}
 """
 
-DISC = """\
-name: bad
-parameters: {m: 1.0, R: 0.3, g: 9.81}
-coordinates: [x, y, z, psi, phi, theta]
-gravity: [0, 0, g]
-frames:
-  lean: {parent: world, rotation: {sequence: zx, angles: [psi, phi]}, origin: [x, y, z]}
-  disc: {parent: lean, rotation: {axis: z, angle: theta}}
-bodies:
-  disc: {frame: disc, mass: m, inertia: [m*R**2/4, m*R**2/4, m*R**2/2]}
-wheels:
-  disc: {frame: disc, axle: z, radius: R}
-"""
+DISC = WHEEL_DISC
 
 # a chain whose links are declared child first, each frame's origin a point on the next one
 CHILD_FIRST = """\

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 import sympy
-from conftest import REPO
+from conftest import REPO, WHEEL_DISC
 
 import eomgen
 from eomgen.cli import main
@@ -167,19 +167,7 @@ wheels:
     assert not {phi_dot, psi_dot} & rows[0].free_symbols
 
 
-GOOD = """\
-name: wheel_mistakes
-parameters: {m: 1.0, R: 0.3, g: 9.81}
-coordinates: [x, y, z, psi, phi, theta]
-gravity: [0, 0, g]
-frames:
-  lean: {parent: world, rotation: {sequence: zx, angles: [psi, phi]}, origin: [x, y, z]}
-  disc: {parent: lean, rotation: {axis: z, angle: theta}}
-bodies:
-  disc: {frame: disc, mass: m, inertia: [m*R**2/4, m*R**2/4, m*R**2/2]}
-wheels:
-  disc: {frame: disc, axle: z, radius: R}
-"""
+GOOD = WHEEL_DISC
 
 
 def _bad(old: str, new: str) -> str:
