@@ -82,8 +82,8 @@ def argument_names(
 
 
 def unknowns_text(eqs: Equations) -> str:
-    """z as the comments of the emitted code name it: "(s_dot, multipliers)", "(s_dot)", "q_dot"
-    (the Hamiltonian form), ...."""
+    """z as the comments of the emitted code name it (Equations.unknown_blocks): "(s_dot)",
+    "(s_dot, multipliers)", "q_dot" (the Hamiltonian form), "(q_dot, q_ddot, multipliers)"."""
     names = [name for name, _ in eqs.unknown_blocks]
     return "q_dot" if names == ["q_dot"] else f"({', '.join(names)})"
 
