@@ -3,6 +3,7 @@ every form; (2.75), (2.79) and the quasi-velocity equations (2.76)-(2.78), (2.80
 
 from __future__ import annotations
 
+import random
 import textwrap
 from pathlib import Path
 
@@ -10,7 +11,7 @@ import pytest
 import sympy
 from conftest import REPO
 
-from eomgen.api import load
+from eomgen.api import load, loads
 from eomgen.check.runner import check_system
 from eomgen.derive.inverse import inverse
 from eomgen.derive.quasi import quasi_gamma
@@ -289,3 +290,26 @@ def test_disc_case_1_of_table_2_1_is_impossible() -> None:
     steady = phidd.xreplace({phid: 0, thd: r_c / R * psid, phi: 3 * sympy.pi / 4})
     (psi_sq,) = sympy.solve(steady.subs(psid**2, sympy.Symbol("s")), sympy.Symbol("s"))
     assert float(psi_sq.subs({g: 9.81, R: 0.025})) < 0
+
+
+DRIVEN_TRACK = """
+name: driven_track
+parameters: {m: 1.0}
+coordinates: [x, y]
+kinetic: m/2*(x_dot**2 + y_dot**2)
+constraints:
+  track: {nonholonomic: y_dot - sin(x)*x_dot + t*cos(y)}
+"""
+
+
+def test_the_acceleration_row_of_a_constraint_is_minus_its_velocity_bias() -> None:
+    """A = (−sin x, 1), b = t cos y: −(Ȧ q̇ + ḃ) = cos(x) ẋ² − cos(y) + t sin(y) ẏ, written out
+    here against the multiplier form's constraint row (velocity_bias, in SymEngine)."""
+    eqs = loads(DRIVEN_TRACK).derive("multipliers")
+    t, x, y, x_dot, y_dot = sympy.symbols("t x y x_dot y_dot")
+    want = sympy.cos(x) * x_dot**2 - sympy.cos(y) + t * sympy.sin(y) * y_dot
+    rng = random.Random(2)
+    for _ in range(4):
+        point = {s: rng.uniform(-1.5, 1.5) for s in (t, x, y, x_dot, y_dot)}
+        got = float(eqs.forcing[2].subs(point))
+        assert abs(got - float(want.subs(point))) <= 1e-12

@@ -85,7 +85,7 @@ def numeric_minimal(model: Model) -> Equations:
     forcing += terms.forcing
     for con in cons:
         bias = velocity_bias(model, con.velocity_residual(speeds).xreplace(explicit))
-        forcing.append(to_sympy(collect_monomials(to_engine(-bias), speed_set)))
+        forcing.append(to_sympy(collect_monomials(-bias, speed_set)))
     quasi = {
         v.symbol: sympy.Add(*(r * q for r, q in zip(v.row, speeds)))
         for v in model.constraints.quasi

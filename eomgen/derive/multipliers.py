@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import sympy
 
-from eomgen.derive.engine import collect_monomials, to_engine, to_sympy
+from eomgen.derive.engine import EngineExpr, collect_monomials, gradient, to_engine, to_sympy
 from eomgen.derive.lagrange import (
     LagrangeTerms,
     common_fields,
@@ -26,12 +26,20 @@ from eomgen.errors import ModelError
 from eomgen.model import Model
 
 
-def velocity_bias(model: Model, g: sympy.Expr) -> sympy.Expr:
+def velocity_bias(model: Model, g: sympy.Expr) -> EngineExpr:
     """Ȧ q̇ + ḃ for the velocity residual g = A q̇ + b: its time derivative less A q̈,
-    ∂g/∂t + Σ_j (∂g/∂q_j) q̇_j, so that d/dt (A q̇ + b) = 0 reads A q̈ = −(Ȧ q̇ + ḃ)."""
-    return sympy.diff(g, model.t) + sum(
-        (sympy.diff(g, c.q) * c.speed for c in model.coordinates), sympy.Integer(0)
-    )
+    ∂g/∂t + Σ_j (∂g/∂q_j) q̇_j, so that d/dt (A q̇ + b) = 0 reads A q̈ = −(Ȧ q̇ + ḃ).
+
+    Differentiated in SymEngine, each ∂/∂q_j over the terms that have q_j (the bicycle's five
+    rows took 0.9 s in SymPy, against 0.3 s for the rest of its minimal form): constraints
+    are smooth (abs, sign, floor and ceiling, whose derivatives SymEngine leaves unevaluated,
+    are refused in them when the file is read)."""
+    engine = to_engine(g)
+    qs = [to_engine(c.q) for c in model.coordinates]
+    bias = engine.diff(to_engine(model.t))
+    for d, c in zip(gradient(engine, qs), model.coordinates):
+        bias += d * to_engine(c.speed)
+    return bias
 
 
 def multipliers(model: Model, terms: LagrangeTerms | None = None) -> Equations:
@@ -63,10 +71,10 @@ def multipliers(model: Model, terms: LagrangeTerms | None = None) -> Equations:
         rhs = -velocity_bias(model, g)
         if gains is not None:
             alpha, beta = gains
-            rhs -= 2 * alpha * g
+            rhs -= to_engine(2 * alpha * g)
             if con.position is not None:
-                rhs -= beta**2 * con.position.xreplace(explicit)
-        forcing.append(to_sympy(collect_monomials(to_engine(rhs), speed_set)))
+                rhs -= to_engine(beta**2 * con.position.xreplace(explicit))
+        forcing.append(to_sympy(collect_monomials(rhs, speed_set)))
         residuals[f"residual_{con.name}"] = g
         if con.position is not None:
             residuals[f"position_{con.name}"] = con.position.xreplace(explicit)
