@@ -20,6 +20,7 @@ from eomgen.compiled import CompiledModel, compile_equations
 from eomgen.derive.forms import FORMS
 from eomgen.derive.hamilton import hamiltonian
 from eomgen.emit.files import check_writable, write_atomically
+from eomgen.emit.jacobian import ARGUMENTS
 from eomgen.emit.render import generated_files
 from eomgen.equations import Equations
 from eomgen.errors import SpecError
@@ -72,7 +73,7 @@ def generate(
     target: str,
     out_dir: str | Path,
     scalar: str = "double",
-    jacobians: tuple[str, ...] = ("x", "u", "p"),
+    jacobians: tuple[str, ...] = ARGUMENTS,
 ) -> list[Path]:
     """Render one target ("c", "numpy" or "casadi") into out_dir/<name>/ and write it
     atomically; returns the paths written. `scalar` "float" makes a single-precision C header;

@@ -116,7 +116,7 @@ def _jacobians(text: str) -> tuple[str, ...]:
     if wrong or not chosen:
         raise SpecError(
             None,
-            f"--jacobians: no Jacobian by '{','.join(wrong)}'",
+            f"--jacobians: no Jacobian by '{','.join(wrong)}'" if wrong else "--jacobians: empty",
             "give some of x, u, p separated by commas (x,u,p is the default), or none",
         )
     return chosen

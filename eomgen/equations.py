@@ -99,16 +99,22 @@ class Equations:
         return self.accelerations + self.multipliers
 
     @property
+    def solves_dependent_speeds(self) -> bool:
+        """Whether the first of two stages solves for dependent speeds (the minimal form of
+        eomgen.derive.minimal_numeric), not for q̇ (the constrained Hamiltonian form)."""
+        return bool(self.first_block) and self.form != "hamilton"
+
+    @property
     def unknown_blocks(self) -> tuple[tuple[str, int], ...]:
         """z block by block, as (name, size), for the comments of the emitted code: (s_dot, λ);
         q_dot in the Hamiltonian form, (q_dot, q_ddot, λ) in its two-stage form (2.136); and
         (q_dot_d, q_ddot, λ) in the minimal form that solves for its dependent speeds q_dot_d
         first (eomgen.derive.minimal_numeric)."""
         blocks: list[tuple[str, int]]
-        if self.form == "hamilton":
-            blocks = [("q_dot", self.nq)] + ([("q_ddot", self.nq)] if self.first_block else [])
-        elif self.first_block:
+        if self.solves_dependent_speeds:
             blocks = [("q_dot_d", self.first_block), ("q_ddot", self.nq)]
+        elif self.form == "hamilton":
+            blocks = [("q_dot", self.nq)] + ([("q_ddot", self.nq)] if self.first_block else [])
         else:
             blocks = [("s_dot", self.ns)]
         if self.multipliers:

@@ -115,6 +115,9 @@ def test_the_cli_refuses_an_unknown_argument_and_writes_nothing(tmp_path: Path) 
     run = _derive("--jacobians", "x,q", "-o", str(out))
     assert run.returncode != 0 and not out.exists()
     assert "--jacobians: no Jacobian by 'q'" in run.stderr and "Traceback" not in run.stderr
+    run = _derive("--jacobians", " , ", "-o", str(out))
+    assert run.returncode != 0 and not out.exists()
+    assert "--jacobians: empty" in run.stderr and "Traceback" not in run.stderr
     run = _derive("-q", "--jacobians", "none", "-o", str(out))
     assert run.returncode == 0, run.stderr
     assert "jacobian" not in (out / "cart_pole" / "cart_pole.h").read_text(encoding="utf-8")

@@ -98,7 +98,7 @@ def lagrange_terms(model: Model, projection: bool = True) -> LagrangeTerms:
     outputs_convert: Callable[[EngineExpr], sympy.Expr] = to_sympy if bodies is None else convert
     accelerations = [to_engine(c.accel) for c in model.coordinates]
     inertia_rows = None if terms.inertia is None else (terms.inertia, accelerations)
-    check_mass_matrix(model, terms.mass, times=inertia_rows)
+    check_mass_matrix(model, terms.mass, mass_times=inertia_rows)
     mass = {cell: convert(e) for cell, e in terms.mass.items()}
     f = [
         (convert(fi) + q).xreplace(model.explicit_inputs)

@@ -19,12 +19,12 @@ def check_mass_matrix(
     model: Model,
     mass: Mapping[tuple[int, int], sympy.Expr | EngineExpr],
     size: int | None = None,
-    times: tuple[Sequence[EngineExpr], Sequence[EngineExpr]] | None = None,
+    mass_times: tuple[Sequence[EngineExpr], Sequence[EngineExpr]] | None = None,
 ) -> None:
     """Evaluate M (size × size, default: one row per coordinate; entries in SymPy or SymEngine)
     at two generic states with the default parameters; raise if it is singular at both.
 
-    `times` = (rows, z): M z written out with the unknowns z as symbols, when a form has it
+    `mass_times` = (rows, z): M z written out with the unknowns z as symbols, when a form has it
     more compactly than M (eomgen.derive.projection: a chain in joint angles shares its
     cosines there, and its M entries hold O(N) products each); M's columns are then the rows
     at z = e_j, all evaluated in one call (the 32-link chain: 0.2 s against 0.8 s for M)."""
@@ -41,13 +41,13 @@ def check_mass_matrix(
             f"add a term in {name.partition('[')[0]}_dot to the kinetic energy, or drop '{name}'",
         )
     parameters = [to_engine(p.symbol) for p in model.parameters]
-    if times is None:
+    if mass_times is None:
         exprs = [
             e if isinstance(e, symengine.Basic) else to_engine(e) for e in map(mass.get, cells)
         ]
         unknowns: list[EngineExpr] = []
     else:
-        exprs, unknowns = list(times[0]), list(times[1])
+        exprs, unknowns = list(mass_times[0]), list(mass_times[1])
     given = set(parameters) | set(unknowns)
     moving = sorted(symbols_in(exprs) - given, key=str) or [to_engine(model.t)]
     # evaluated twice at most: SymEngine's interpreter, not its LLVM compiler (0.7 s for the
@@ -60,7 +60,7 @@ def check_mass_matrix(
     for seed in SAMPLE_SEEDS:
         rng = np.random.default_rng(seed)
         state = rng.uniform(0.2, 0.9, size=len(moving)).tolist() + defaults
-        if times is None:
+        if mass_times is None:
             values = np.asarray(evaluate(state), dtype=float).ravel()
             dense = np.zeros((n, n))
             for (i, j), v in zip(cells, values):

@@ -90,17 +90,16 @@ def unknowns_text(eqs: Equations) -> str:
 
 def before_multipliers(eqs: Equations, upper: str) -> str:
     """What z holds before the multipliers, for the comment above their C macros."""
-    blocks = [(name, size) for name, size in eqs.unknown_blocks if name != "multipliers"]
-    if blocks == [("s_dot", eqs.ns)]:
-        return f"the {upper}_NS speed derivatives"
-    if eqs.form == "hamilton":
+    if eqs.solves_dependent_speeds:
+        return f"the {eqs.first_block} dependent speeds q_dot_d and the {upper}_NQ q_ddot"
+    if eqs.first_block:
         return f"q_dot and q_ddot, {upper}_NQ each"
-    return f"the {blocks[0][1]} dependent speeds q_dot_d and the {upper}_NQ q_ddot"
+    return f"the {upper}_NS speed derivatives"
 
 
 def positive_blocks(eqs: Equations) -> str:
     """The blocks of a two-stage M whose LDLᵀ pivots are positive, for the emitted comments
     ("... > 0 for the <this>")."""
-    if eqs.form == "hamilton":
-        return "two copies of the mass matrix"
-    return "normal matrix A_d' A_d and the mass matrix"
+    if eqs.solves_dependent_speeds:
+        return "normal matrix A_d' A_d and the mass matrix"
+    return "two copies of the mass matrix"

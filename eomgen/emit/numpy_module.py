@@ -118,6 +118,7 @@ def numpy_context(eqs: Equations, plan: Plan) -> dict[str, Any]:
         "forcing_needs_solve": lay.forcing_uses_unknowns,
         "first": first,
         "positive_blocks": positive_blocks(eqs) if first else None,
+        "dependent_speeds": eqs.solves_dependent_speeds,
         "second": steps[3],
         "operations": plan.operations(),
     }

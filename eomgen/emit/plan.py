@@ -96,18 +96,16 @@ def second_alone(eqs: Equations) -> FunctionPlan:
     return reduce_function([("F", (i,)) for i in range(first, nz)], list(eqs.forcing[first:]), "_s")
 
 
-def _part(
-    joint: Reduction, slots: list[Slot], outputs: Sequence[int], prefix: str = "_w"
-) -> FunctionPlan:
+def _part(joint: Reduction, slots: list[Slot], outputs: Sequence[int]) -> FunctionPlan:
     """The function of `joint`'s values at `outputs`: the temporaries they use, in order of
-    use, named afresh from `prefix`, so that a function taken from a larger CSE reads as if
-    it had its own."""
+    use, named afresh, so that a function taken from a larger CSE reads as if it had its
+    own."""
     values = tuple(joint.values[k] for k in outputs)
     pairs = tuple(in_order_of_use(joint.pairs, values))
     ops = sum(int(symengine.count_ops(v)) for _, v in pairs) + sum(
         int(symengine.count_ops(v)) for v in values
     )
-    return _function(Reduction(pairs, values, ops), slots, prefix)
+    return _function(Reduction(pairs, values, ops), slots, "_w")
 
 
 def _staged(

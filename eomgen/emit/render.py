@@ -188,7 +188,7 @@ def _description(eqs: Equations) -> str:
     done = "functions return 0 on success."
     if eqs.nz == 0:
         return f"{eqs.name}: dx/dt = f(t, x, p, u) given directly (first_order); {done}"
-    if eqs.first_block and eqs.form != "hamilton":  # eomgen.derive.minimal_numeric
+    if eqs.solves_dependent_speeds:
         return (
             f"{eqs.name}: A_d' A_d q_dot_d = -A_d' (A_i s + b) for the dependent speeds q_dot_d "
             f"with x = (q, s), then the constrained accelerations and multipliers at that q_dot "
