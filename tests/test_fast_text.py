@@ -22,6 +22,7 @@ from sympy.printing.str import StrPrinter
 
 import eomgen
 from eomgen.derive.engine import Rebuilder, to_engine
+from eomgen.emit.engine_text import TextMemo
 from eomgen.emit.plan import plan
 from eomgen.emit.printing import DOUBLE, FLOAT, CPrinter, PyPrinter, print_function
 from eomgen.errors import ModelError
@@ -141,9 +142,51 @@ def test_engine_trees_print_as_their_sympy_trees(name: str, fast: Any, slow: Any
     assert printed > 400
 
 
+@pytest.mark.parametrize("first", range(len(PRINTERS)), ids=[p[0] for p in PRINTERS])
+def test_a_shape_recorded_by_one_printer_prints_as_the_next_printer_prints(first: int) -> None:
+    """A tree printed from the shape another printer recorded (TextMemo) reads as the
+    reference prints its rebuilt tree: C double, C float and NumPy after each other."""
+    canonical = [e for e in expressions() if not e.has(sympy.re, sympy.im)]
+    engine = [to_engine(e) for e in canonical]
+    rename = {to_engine(X[1]): "_w0"}
+    fasts = [fast() for _, fast, _ in PRINTERS]
+    slows = [slow() for _, _, slow in PRINTERS]
+    for printer in (*fasts, *slows):
+        printer.names[sympy.Symbol("_w0")] = "_w0"
+    order = [first, *(k for k in range(len(PRINTERS)) if k != first)]
+    reused = 0
+    for expr in engine:
+        rebuild, memo = Rebuilder(rename), TextMemo()
+        for k in order:
+            known = id(expr) in memo
+            try:
+                text = fasts[k].engine_doprint(expr, rebuild, memo)
+            except ModelError as exc:
+                text = f"refused: {exc}"
+            assert text == outcome(slows[k], rebuild(expr)), (PRINTERS[k][0], expr)
+            reused += known and memo[id(expr)][1] is not None
+    assert reused > 500
+
+
+def test_a_leaf_whose_sign_differs_is_printed_afresh() -> None:
+    """The layout of a sum depends on whether a term's text begins with a minus: where a
+    printer spells a symbol with a leading minus and the recording printer did not, the
+    tree is printed afresh, not filled in, and still reads as the reference prints it."""
+    x, y = X[0], X[1]
+    names = {x: "-s0", y: "s1"}  # absurd as a name, but the minus is what matters
+    memo, rebuild = TextMemo(), Rebuilder({})
+    for expr in (to_engine(x + y), to_engine(y - x), to_engine(2 * y + sympy.sin(y) * x)):
+        plain = CPrinter(NAMES).engine_doprint(expr, rebuild, memo)
+        assert plain == ReferenceC(NAMES).doprint(rebuild(expr))
+        minus = CPrinter(names).engine_doprint(expr, rebuild, memo)
+        assert minus == ReferenceC(names).doprint(rebuild(expr)), expr
+    assert CPrinter(names).engine_doprint(to_engine(x + y), rebuild, memo) == "s1 - s0"
+
+
 def test_a_derived_plan_prints_as_sympy_prints_it() -> None:
     """Every function of the rolling disc's multiplier form (trig, squares, divisions), printed
-    from SymEngine by print_function and from SymPy by the reference printers."""
+    from SymEngine by print_function and from SymPy by the reference printers; the NumPy
+    printer fills in the shapes the C printer recorded in the plan's memo."""
     eqs = eomgen.load(REPO / "systems" / "rolling_disc.yaml").derive("multipliers")
     functions = plan(eqs)
     planned = [functions.rhs, functions.mass_matrix, functions.forcing, functions.outputs]

@@ -10,7 +10,7 @@ only print the same plan differently.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import symengine
@@ -18,6 +18,7 @@ import sympy
 
 from eomgen.derive.cost import Reduction, in_order_of_use, reduce_expressions, temporary_names
 from eomgen.derive.engine import EngineExpr, Rebuilder
+from eomgen.emit.engine_text import TextMemo
 from eomgen.equations import Equations, MassStructure
 
 Slot = tuple[str, tuple[int, ...]]
@@ -29,13 +30,15 @@ class FunctionPlan:
 
     The expressions stay in SymEngine (`pairs`, `exprs`): the C and NumPy printers print them
     as they are (eomgen.emit.engine_text); `rebuild` gives them in SymPy, the temporaries
-    renamed, for the printers that need SymPy trees (`temps`, `values`)."""
+    renamed, for the printers that need SymPy trees (`temps`, `values`). The C and NumPy
+    printers share the `memo` of its printed trees (eomgen.emit.engine_text.Shape)."""
 
     slots: tuple[Slot, ...]
     pairs: tuple[tuple[EngineExpr, EngineExpr], ...]
     exprs: tuple[EngineExpr, ...]
     operations: int
     rebuild: Rebuilder
+    memo: TextMemo = field(default_factory=TextMemo, repr=False)
 
     @cached_property
     def temps(self) -> tuple[tuple[sympy.Symbol, sympy.Expr], ...]:

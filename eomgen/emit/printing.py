@@ -286,12 +286,14 @@ class NamedPrinter(Protocol):
 
 def print_function(fp: FunctionPlan, printer: NamedPrinter, slot: Callable[[Slot], str]) -> Block:
     """Print one planned function; `slot` names the target of each assignment. The C and
-    NumPy printers print the plan's SymEngine trees directly, any other its SymPy trees."""
+    NumPy printers print the plan's SymEngine trees directly, each tree's shape recorded in
+    the plan's memo by the first of them and reused by the others; any other printer prints
+    its SymPy trees."""
     if isinstance(printer, EngineText):
         engine, names = printer, fp.rebuild.rename
 
         def text(expr: Any) -> str:
-            return engine.engine_doprint(expr, fp.rebuild)
+            return engine.engine_doprint(expr, fp.rebuild, fp.memo)
 
         temps = tuple((names[old], text(value)) for old, value in fp.pairs)
         assignments = tuple((slot(s), text(v)) for s, v in zip(fp.slots, fp.exprs))
