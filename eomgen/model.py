@@ -16,6 +16,7 @@ from functools import cached_property
 import sympy
 
 from eomgen.bodies import Kinematics, build_bodies, gravity_potential
+from eomgen.collector import cycles_collected_after
 from eomgen.constraints import ConstraintSet, build_constraints
 from eomgen.declarations import (
     Coordinate,
@@ -98,6 +99,7 @@ class Model:
         return replace(scope, names={**scope.names, **extra})
 
 
+@cycles_collected_after
 def build_model(spec: Spec, overrides: Mapping[str, float] | None = None) -> Model:
     """Parse every expression of `spec` into SymPy, checking names and index ranges.
 

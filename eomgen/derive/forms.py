@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 
+from eomgen.collector import cycles_collected_after
 from eomgen.derive.first_order import first_order
 from eomgen.derive.hamilton import hamilton
 from eomgen.derive.lagrange import euler_lagrange
@@ -55,6 +56,7 @@ def code_name(model: Model, form: str | None = None) -> str:
     return model.name if chosen == default_form(model) else f"{model.name}_{chosen}"
 
 
+@cycles_collected_after
 def derive(model: Model, form: str | None = None) -> Equations:
     """Derive `model` in formulation `form` (default: see default_form). Code for a form other
     than the default is named <system>_<form>, so several forms can be included together."""

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import jinja2
 
+from eomgen.collector import cycles_collected_after
 from eomgen.emit.c import c_context
 from eomgen.emit.casadi_module import casadi_context
 from eomgen.emit.jacobian import ARGUMENTS, jacobian_plan
@@ -106,6 +107,7 @@ def banner_form(text: str) -> str | None:
     return found.group(1) if found else None
 
 
+@cycles_collected_after
 def render(
     eqs: Equations,
     targets: tuple[str, ...] = DEFAULT_TARGETS,

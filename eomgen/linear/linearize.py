@@ -23,6 +23,7 @@ import numpy as np
 import symengine
 import sympy
 
+from eomgen.collector import cycles_collected_after
 from eomgen.derive.engine import free_symbols, gradient, symbols_in, to_engine
 from eomgen.equations import Equations
 from eomgen.linear import kinks
@@ -200,6 +201,7 @@ class _Compiled:
 _CACHE: dict[int, _Compiled] = {}
 
 
+@cycles_collected_after
 def _compiled(eqs: Equations) -> _Compiled:
     key = id(eqs)
     if key not in _CACHE or _CACHE[key].eqs is not eqs:
