@@ -15,6 +15,7 @@ PACKAGE = REPO / "eomgen"
 # lowest first; the Equations IR sits below the formulations that produce it
 LAYERS = [
     ("eomgen.errors", "eomgen.version", "eomgen.names", "eomgen.choices", "eomgen.archives"),
+    ("eomgen.collector",),  # the garbage-collector pause, used by every layer that builds trees
     ("eomgen.spec",),
     ("eomgen.emitted_names", "eomgen.declarations"),  # a spec's declared and emitted names
     # engine: SymPy <-> SymEngine
