@@ -3,8 +3,9 @@
 A derivation or an emission allocates millions of short-lived SymPy and SymEngine objects.
 Their allocation counts trigger the cyclic collector again and again, and each of its full
 collections walks every tracked object of the process, those of the caller's other work
-included: in a process that holds a few other derived models (a notebook, `make bench`), the
-collector took 0.4 to 0.9 s of the 32-link pendulum's 2.5 to 3.5 s of derive and emit. The
+included: measured with gc.callbacks, the collector took 0.2 s of the 32-link pendulum's
+2.7 s of derive and emit in a process of its own, and 0.4 s of 3.6 s in one that holds four
+other derived models (as a notebook or `make bench` does). The
 trees hold no reference cycles, so reference counting frees them as before; a cycle left
 behind waits for the collector's next run once it is enabled again.
 """

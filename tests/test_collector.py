@@ -57,7 +57,9 @@ def test_an_error_inside_enables_the_collector_again(collector_state: None) -> N
     assert gc.isenabled()
 
 
-def test_load_derive_and_render_leave_the_collector_on(collector_state: None) -> None:
+def test_no_collection_runs_while_render_works_and_the_collector_is_on_after(
+    collector_state: None,
+) -> None:
     gc.enable()
     calls: list[bool] = []
 

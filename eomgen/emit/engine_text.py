@@ -74,6 +74,12 @@ class Shape:
         return "".join(out)
 
 
+def _product_precedence(first: EngineExpr) -> int:
+    """fast_precedence of a product whose first factor is `first`: a sum's if that is a
+    negative number (the product prints with a leading minus), else a product's."""
+    return ADD if isinstance(first, _NUMBER) and first.is_negative else MUL
+
+
 class TextMemo(dict[int, tuple[EngineExpr, Shape | None]]):
     """The shapes of one function's trees printed so far, by the tree's id (the tree is kept
     with its shape, so the id stays its own); None for a tree that SymPy's doprint prints.
@@ -147,15 +153,8 @@ class EngineText(FastText):
         self._fast = True
         texts: list[str] = []
         try:
-            atoms = self._atoms
             for leaf, minus in zip(shape.leaves, shape.minus):
-                kind = leaf[0]
-                if kind == "atom":
-                    text = atoms.get(leaf[1]) or self._atom_text(leaf[1], leaf[2])
-                elif kind == "strip":
-                    text = texts[leaf[1]][1:]
-                else:
-                    text = self._leaf_text(leaf)
+                text = texts[leaf[1]][1:] if leaf[0] == "strip" else self._leaf_text(leaf)
                 if text.startswith("-") is not minus:
                     return None
                 texts.append(text)
@@ -265,10 +264,8 @@ class EngineText(FastText):
             return mark if mark is not None else self._engine(item, depth)
         if type(item) is _MUL:
             args = item.args
-            first = args[0]
-            product = ADD if isinstance(first, _NUMBER) and first.is_negative else MUL
             text = self._engine_mul(item, depth, args)
-            return f"({text})" if product <= level else text
+            return f"({text})" if _product_precedence(args[0]) <= level else text
         if not self._native(item):
             return self._leaf(("paren", item, level, depth))
         if isinstance(item, _RATIONAL) and not item.is_negative:
@@ -284,8 +281,7 @@ class EngineText(FastText):
         if kind is _ADD:
             return ADD
         if kind is _MUL:
-            first = item.args[0]
-            return ADD if isinstance(first, _NUMBER) and first.is_negative else MUL
+            return _product_precedence(item.args[0])
         if kind is _SYMBOL:
             return ATOM
         if kind is _POW:
@@ -301,9 +297,7 @@ class EngineText(FastText):
         for term in expr.args:
             if type(term) is _MUL:  # _engine and _native_precedence of the term, one .args
                 args = term.args
-                first = args[0]
-                is_add = False
-                prec = ADD if isinstance(first, _NUMBER) and first.is_negative else MUL
+                is_add, prec = False, _product_precedence(args[0])
                 text = self._engine_mul(term, depth + 1, args)
             elif self._native(term):
                 text = self._engine(term, depth + 1)
@@ -331,8 +325,8 @@ class EngineText(FastText):
             if not self._native(arg) and isinstance(self._rebuild(arg), STRUCTURAL):
                 return self._sympy_text(expr, depth)  # SymPy sees other factors
         first = args[0]
-        negative = isinstance(first, _NUMBER) and first.is_negative
-        prec = ADD if negative else MUL  # _native_precedence(expr)
+        prec = _product_precedence(first)  # _native_precedence(expr)
+        negative = prec == ADD
         sign = ""
         items: list[EngineExpr] = list(args)
         if negative:
